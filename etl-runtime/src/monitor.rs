@@ -1,0 +1,499 @@
+//! The streaming monitor: one forward pass over the table per frame.
+
+use crate::distance;
+use crate::robustness::{self, and, not, or};
+use crate::table::{InputId, Metric, MonitorTable, NodeId, Op, Sense, SpecId, TargetId};
+use crate::window::{Summary, Swag, Wedge};
+use core::fmt;
+
+/// A robustness value that has become final: `ρ(spec, t) = rho`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Verdict {
+    /// The spec.
+    pub spec: SpecId,
+    /// The time (frame index) the value is about — not the frame it was emitted at.
+    pub t: u64,
+    /// The robustness `ρ(spec, t)`.
+    pub rho: f32,
+}
+
+/// Why a frame was rejected. A rejected frame leaves the monitor's state as it was.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
+pub enum FrameError {
+    /// The frame does not have the table's frame length.
+    WrongLength {
+        /// Floats the table expects (all inputs in declaration order).
+        expected: usize,
+        /// Floats given.
+        found: usize,
+    },
+    /// A value is NaN or infinite.
+    NonFinite {
+        /// Its position in the frame.
+        index: usize,
+    },
+    /// A distance came out NaN (the embedding's values overflow `f32` arithmetic).
+    BadDistance {
+        /// The distance node.
+        node: NodeId,
+    },
+    /// [`Monitor::finish`] was called; [`Monitor::reset`] starts a new trace.
+    Finished,
+}
+
+impl fmt::Display for FrameError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match *self {
+            FrameError::WrongLength { expected, found } => {
+                write!(
+                    f,
+                    "frame has {found} floats but the table expects {expected}"
+                )
+            }
+            FrameError::NonFinite { index } => write!(f, "frame value {index} is NaN or infinite"),
+            FrameError::BadDistance { node } => {
+                write!(
+                    f,
+                    "distance node {} is NaN for this frame (values too large)",
+                    node.0
+                )
+            }
+            FrameError::Finished => {
+                f.write_str("the monitor has finished; reset it to start a new trace")
+            }
+        }
+    }
+}
+
+impl core::error::Error for FrameError {}
+
+/// Caller-supplied storage of the wrong size.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct StorageError {
+    /// Words the table needs ([`MonitorTable::state_words`]).
+    pub needed: usize,
+    /// Words given.
+    pub found: usize,
+}
+
+impl fmt::Display for StorageError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "monitor storage has {} words but the table needs exactly {}",
+            self.found, self.needed
+        )
+    }
+}
+
+impl core::error::Error for StorageError {}
+
+/// Counters a deployment reports.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Stats {
+    /// Frames accepted.
+    pub frames: u64,
+    /// Frames rejected by [`Monitor::step`].
+    pub rejected: u64,
+}
+
+/// A streaming monitor over a loaded table and caller-supplied state.
+///
+/// ```
+/// # fn main() -> Result<(), Box<dyn std::error::Error>> {
+/// # let words = etl_runtime::doc_example_table(); // spec `slow = G[0,9] (speed < 0.5)`
+/// use etl_runtime::{Monitor, MonitorTable};
+/// let (table, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&words))?;
+/// let mut state = vec![0u32; table.state_words()];
+/// let mut monitor = Monitor::new(table, &mut state)?;
+/// for speed in [0.1, 0.2, 0.3] {
+///     for v in monitor.step(&[speed])? {
+///         println!("rho({}, {}) = {}", v.spec.0, v.t, v.rho);
+///     }
+/// }
+/// // The trace ends: windows are clipped to it.
+/// let last: Vec<_> = monitor.finish().collect();
+/// assert_eq!(last.len(), 3);
+/// assert_eq!(last[0].rho, 0.5 - 0.3);
+/// # Ok(()) }
+/// ```
+pub struct Monitor<'t, 's> {
+    table: MonitorTable<'t>,
+    state: &'s mut [u32],
+    /// Ticks run so far: frames, then flush ticks after `finish`.
+    tick: u64,
+    /// The trace length, once `finish` has been called.
+    end: Option<u64>,
+    stats: Stats,
+}
+
+impl<'t, 's> Monitor<'t, 's> {
+    /// A monitor at the start of a trace.
+    ///
+    /// # Errors
+    /// [`StorageError`] unless `state.len() == table.state_words()`.
+    pub fn new(
+        table: MonitorTable<'t>,
+        state: &'s mut [u32],
+    ) -> Result<Monitor<'t, 's>, StorageError> {
+        if state.len() != table.state_words() {
+            return Err(StorageError {
+                needed: table.state_words(),
+                found: state.len(),
+            });
+        }
+        let mut m = Monitor {
+            table,
+            state,
+            tick: 0,
+            end: None,
+            stats: Stats::default(),
+        };
+        m.reset();
+        Ok(m)
+    }
+
+    /// Forgets everything and starts a new trace at time 0 (the statistics too).
+    pub fn reset(&mut self) {
+        self.state.fill(0);
+        for i in 0..self.table.node_count() {
+            let id = NodeId(i as u32);
+            let at = self.table.node_state_offset(id);
+            let region = &mut self.state[at..at + self.table.node_state_words(id)];
+            match self.table.node(id) {
+                Op::OnceUnbounded { .. } | Op::SinceUnbounded { .. } => {
+                    region[0] = robustness::BOTTOM.to_bits()
+                }
+                Op::HistoricallyUnbounded { .. } => region[0] = robustness::TOP.to_bits(),
+                Op::Until { .. } | Op::Since { .. } => Swag::reset(region),
+                _ => {}
+            }
+        }
+        self.tick = 0;
+        self.end = None;
+        self.stats = Stats::default();
+    }
+
+    /// The table this monitor runs.
+    pub fn table(&self) -> &MonitorTable<'t> {
+        &self.table
+    }
+
+    /// Frames accepted and rejected so far.
+    pub fn stats(&self) -> Stats {
+        self.stats
+    }
+
+    /// Feeds the next frame (all inputs, in declaration order) and returns the
+    /// verdicts that became final with it: for each spec with delay `D`, the
+    /// value for time `t = frame − D`, once `t ≥ 0`.
+    ///
+    /// # Errors
+    /// A [`FrameError`] for a frame of the wrong length, with a non-finite value,
+    /// or whose distances are NaN; the frame is counted as rejected and the
+    /// state is left as it was.
+    pub fn step(&mut self, frame: &[f32]) -> Result<Verdicts<'_, 't, 's>, FrameError> {
+        if let Err(e) = self.check_frame(frame) {
+            self.stats.rejected += 1;
+            return Err(e);
+        }
+        if let Err(e) = self.compute_signals(frame) {
+            self.stats.rejected += 1;
+            return Err(e);
+        }
+        self.run_tick(true);
+        self.stats.frames += 1;
+        Ok(Verdicts {
+            monitor: self,
+            next: 0,
+        })
+    }
+
+    /// Ends the trace: returns the remaining verdicts, computed with windows
+    /// clipped to the trace (`max ∅ = −inf`, `min ∅ = +inf`), in time order per
+    /// spec. After this, [`Monitor::step`] fails until [`Monitor::reset`].
+    pub fn finish(&mut self) -> Finish<'_, 't, 's> {
+        let next = if self.end.is_none() {
+            self.end = Some(self.tick);
+            self.table.spec_count() // nothing pending from the last frame's tick
+        } else {
+            usize::MAX
+        };
+        Finish {
+            monitor: self,
+            next,
+        }
+    }
+
+    fn check_frame(&self, frame: &[f32]) -> Result<(), FrameError> {
+        if self.end.is_some() {
+            return Err(FrameError::Finished);
+        }
+        if frame.len() != self.table.frame_len() {
+            return Err(FrameError::WrongLength {
+                expected: self.table.frame_len(),
+                found: frame.len(),
+            });
+        }
+        match frame.iter().position(|v| !v.is_finite()) {
+            Some(index) => Err(FrameError::NonFinite { index }),
+            None => Ok(()),
+        }
+    }
+
+    fn input<'f>(&self, frame: &'f [f32], input: InputId) -> &'f [f32] {
+        let i = self.table.input(input);
+        &frame[i.offset..i.offset + i.kind.len()]
+    }
+
+    /// Computes every signal node's value into its slot. Only value slots are
+    /// written, and they are rewritten every frame, so a rejection here leaves
+    /// the monitor's state as it was.
+    fn compute_signals(&mut self, frame: &[f32]) -> Result<(), FrameError> {
+        for i in 0..self.table.signal_count() {
+            let id = NodeId(i as u32);
+            let value = match self.table.node(id) {
+                Op::Input { input } => self.input(frame, input)[0],
+                Op::Dist {
+                    metric,
+                    input,
+                    target,
+                } => dist(&self.table, metric, self.input(frame, input), target),
+                _ => 0.0,
+            };
+            if value.is_nan() {
+                return Err(FrameError::BadDistance { node: id });
+            }
+            self.state[i] = value.to_bits();
+        }
+        Ok(())
+    }
+
+    /// The time node `delay` is about at this tick, if it emits a value now.
+    fn emits(&self, delay: u32) -> Option<u64> {
+        let t = self.tick.checked_sub(delay as u64)?;
+        match self.end {
+            Some(n) if t >= n => None,
+            _ => Some(t),
+        }
+    }
+
+    fn value(&self, x: NodeId) -> f32 {
+        f32::from_bits(self.state[x.index()])
+    }
+
+    /// One forward pass over the formula nodes, then the tick advances.
+    fn run_tick(&mut self, has_frame: bool) {
+        let table = self.table;
+        for i in table.signal_count()..table.node_count() {
+            let id = NodeId(i as u32);
+            let op = table.node(id);
+            let own = self.emits(table.node_delay(id));
+            let at = table.node_state_offset(id);
+            let len = table.node_state_words(id);
+            // The value of operand `x` for time `k`, if `x` emits one at this tick.
+            let operand =
+                |m: &Self, x: NodeId| m.emits(table.node_delay(x)).map(|k| (k, m.value(x)));
+            let out = match op {
+                Op::Input { .. } | Op::Dist { .. } => None,
+                Op::Const { value } => own.map(|_| value),
+                Op::Cmp {
+                    signal,
+                    sense,
+                    threshold,
+                } => has_frame.then(|| {
+                    let s = self.value(signal);
+                    match sense {
+                        Sense::Below => robustness::pred(threshold, s),
+                        Sense::Above => robustness::pred(s, threshold),
+                    }
+                }),
+                Op::Not { x } => own.map(|_| not(self.value(x))),
+                Op::And { x, y } => own.map(|_| and(self.value(x), self.value(y))),
+                Op::Or { x, y } => own.map(|_| or(self.value(x), self.value(y))),
+                Op::Delay { x, ticks } => {
+                    let input = operand(self, x);
+                    let region = &mut self.state[at..at + len];
+                    if self.tick >= table.node_delay(x) as u64 {
+                        // The ring advances every tick once the operand has started,
+                        // so the slot read now was written exactly `ticks` ticks ago.
+                        let head = region[0] as usize;
+                        let out = f32::from_bits(region[1 + head]);
+                        region[1 + head] = input.map_or(0, |(_, v)| v.to_bits());
+                        region[0] = if head + 1 == ticks as usize {
+                            0
+                        } else {
+                            head as u32 + 1
+                        };
+                        own.map(|_| out)
+                    } else {
+                        None
+                    }
+                }
+                Op::Eventually { x, window } | Op::Always { x, window } => {
+                    let input = operand(self, x);
+                    let max = matches!(op, Op::Eventually { .. });
+                    let mut w = Wedge::new(&mut self.state[at..at + len], window.width(), max);
+                    if let Some((k, v)) = input {
+                        w.push(k as u32, v, (k as u32).wrapping_sub(window.hi - window.lo));
+                    }
+                    own.map(|t| {
+                        w.evict((t as u32).wrapping_add(window.lo));
+                        w.get()
+                    })
+                }
+                Op::Once { x, window } | Op::Historically { x, window } => {
+                    let input = operand(self, x);
+                    let max = matches!(op, Op::Once { .. });
+                    let mut w = Wedge::new(&mut self.state[at..at + len], window.width(), max);
+                    if let Some((k, v)) = input {
+                        w.push(k as u32, v, (k as u32).wrapping_sub(window.hi - window.lo));
+                    }
+                    own.map(|t| {
+                        w.evict((t as u32).wrapping_sub(window.hi));
+                        w.get()
+                    })
+                }
+                Op::OnceUnbounded { x } | Op::HistoricallyUnbounded { x } => {
+                    let input = operand(self, x);
+                    let once = matches!(op, Op::OnceUnbounded { .. });
+                    let r = f32::from_bits(self.state[at]);
+                    let r = match input {
+                        Some((_, v)) if once => or(r, v),
+                        Some((_, v)) => and(r, v),
+                        None => r,
+                    };
+                    self.state[at] = r.to_bits();
+                    own.map(|_| r)
+                }
+                Op::SinceUnbounded { phi, psi } => {
+                    let input = operand(self, psi).map(|(_, v)| (self.value(phi), v));
+                    let mut r = f32::from_bits(self.state[at]);
+                    if let Some((p, q)) = input {
+                        r = or(q, and(p, r));
+                    }
+                    self.state[at] = r.to_bits();
+                    own.map(|_| r)
+                }
+                Op::Until { phi, psi, window } | Op::Since { phi, psi, window } => {
+                    let input = operand(self, psi).map(|(k, v)| {
+                        (
+                            k,
+                            Summary {
+                                u: v,
+                                m: self.value(phi),
+                            },
+                        )
+                    });
+                    let past = matches!(op, Op::Since { .. });
+                    let mut w = Swag::new(&mut self.state[at..at + len], window.width(), past);
+                    if let Some((k, e)) = input {
+                        w.push(k as u32, e, (k as u32).wrapping_sub(window.hi - window.lo));
+                    }
+                    own.map(|t| {
+                        let lo = if past {
+                            (t as u32).wrapping_sub(window.hi)
+                        } else {
+                            (t as u32).wrapping_add(window.lo)
+                        };
+                        w.evict(lo);
+                        w.get().u
+                    })
+                }
+            };
+            if let Some(v) = out {
+                self.state[i] = v.to_bits();
+            }
+        }
+        self.tick += 1;
+    }
+
+    /// The verdict of spec `s` at the tick just run, if it emitted one.
+    fn verdict(&self, s: usize) -> Option<Verdict> {
+        let spec = self.table.spec(SpecId(s as u32));
+        let t = (self.tick - 1).checked_sub(spec.delay as u64)?;
+        if self.end.is_some_and(|n| t >= n) {
+            return None;
+        }
+        Some(Verdict {
+            spec: SpecId(s as u32),
+            t,
+            rho: self.value(spec.root),
+        })
+    }
+}
+
+/// `metric(x, target)`, over the nearest member of a target set.
+fn dist(table: &MonitorTable<'_>, metric: Metric, x: &[f32], target: TargetId) -> f32 {
+    let t = table.target(target);
+    let cols = t.cols as usize;
+    let mut best = if metric == Metric::CosSim {
+        f32::NEG_INFINITY
+    } else {
+        f32::INFINITY
+    };
+    for m in 0..t.members as usize {
+        let y = t.member(m);
+        let d = match metric {
+            Metric::L1 => distance::l1(x, y),
+            Metric::L2 => distance::l2(x, y),
+            Metric::Cos => distance::cos(x, y, t.norms[m]),
+            Metric::CosSim => distance::cos_sim(x, y, t.norms[m]),
+            Metric::Chamfer => distance::chamfer(x, y, cols),
+        };
+        best = if metric == Metric::CosSim {
+            or(best, d)
+        } else {
+            and(best, d)
+        };
+    }
+    best
+}
+
+/// The verdicts a frame made final, from [`Monitor::step`].
+pub struct Verdicts<'m, 't, 's> {
+    monitor: &'m Monitor<'t, 's>,
+    next: usize,
+}
+
+impl Iterator for Verdicts<'_, '_, '_> {
+    type Item = Verdict;
+    fn next(&mut self) -> Option<Verdict> {
+        while self.next < self.monitor.table.spec_count() {
+            self.next += 1;
+            if let Some(v) = self.monitor.verdict(self.next - 1) {
+                return Some(v);
+            }
+        }
+        None
+    }
+}
+
+/// The remaining verdicts at the end of a trace, from [`Monitor::finish`]; the
+/// monitor runs its flush ticks as this iterator is advanced.
+pub struct Finish<'m, 't, 's> {
+    monitor: &'m mut Monitor<'t, 's>,
+    next: usize,
+}
+
+impl Iterator for Finish<'_, '_, '_> {
+    type Item = Verdict;
+    fn next(&mut self) -> Option<Verdict> {
+        let m = &mut *self.monitor;
+        let end = m.end? + m.table.max_delay() as u64;
+        loop {
+            while self.next < m.table.spec_count() {
+                self.next += 1;
+                if let Some(v) = m.verdict(self.next - 1) {
+                    return Some(v);
+                }
+            }
+            if m.tick >= end {
+                return None;
+            }
+            m.run_tick(false);
+            self.next = 0;
+        }
+    }
+}

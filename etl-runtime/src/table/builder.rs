@@ -1,0 +1,348 @@
+//! Writing tables (feature `alloc`): the host compiler's half of the format.
+//!
+//! The builder computes every derived field (delays, state offsets, sizes,
+//! target norms) with the same functions the loader checks them with, and
+//! validates its own output with [`MonitorTable::from_bytes`].
+
+use super::op::{self, Kind, Op};
+use super::{
+    ENDIANNESS_CHECK, HEADER_WORDS, InputId, InputKind, LABEL, MonitorTable, NodeId, SpecId,
+    TableError, TargetId, VERSION,
+};
+use alloc::collections::BTreeMap;
+use alloc::string::String;
+use alloc::vec::Vec;
+use core::fmt;
+
+/// Why a table could not be built.
+#[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
+pub enum BuildError {
+    /// The operands of a node do not fit it (a compiler bug: delays not aligned,
+    /// a past window over too short a delay, ids out of range, kinds mixed).
+    BadNode {
+        /// The rejected operation.
+        op: Op,
+        /// What is wrong.
+        reason: &'static str,
+    },
+    /// A target's data length is not `members × rows × cols`, or is empty.
+    BadTarget {
+        /// The target's name.
+        name: String,
+    },
+    /// The finished table failed validation (a builder bug).
+    Invalid(TableError),
+}
+
+impl fmt::Display for BuildError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            BuildError::BadNode { op, reason } => write!(f, "cannot add node {op:?}: {reason}"),
+            BuildError::BadTarget { name } => write!(f, "target `{name}` has a bad shape"),
+            BuildError::Invalid(e) => write!(f, "built table is invalid: {e}"),
+        }
+    }
+}
+
+impl core::error::Error for BuildError {}
+
+struct TargetRecord {
+    name: String,
+    members: u32,
+    rows: u32,
+    cols: u32,
+    data: Vec<f32>,
+}
+
+/// Builds a monitor table node by node; identical nodes are stored once.
+///
+/// ```
+/// use etl_runtime::table::{InputKind, Op, Sense, TableBuilder, Window};
+/// use etl_runtime::MonitorTable;
+/// let mut b = TableBuilder::new();
+/// let speed = b.input("speed", InputKind::Scalar);
+/// let s = b.node(Op::Input { input: speed })?;
+/// let slow = b.node(Op::Cmp { signal: s, sense: Sense::Below, threshold: 0.5 })?;
+/// let g = b.node(Op::Always { x: slow, window: Window { lo: 0, hi: 9 } })?;
+/// b.spec("slow", g);
+/// let words = b.finish()?;
+/// let (table, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&words))?;
+/// assert_eq!(table.max_delay(), 9);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+#[derive(Default)]
+pub struct TableBuilder {
+    inputs: Vec<(String, InputKind)>,
+    targets: Vec<TargetRecord>,
+    nodes: Vec<(Op, u32)>,
+    interned: BTreeMap<[u32; 5], NodeId>,
+    specs: Vec<(String, NodeId)>,
+    rate_millihz: u32,
+}
+
+impl TableBuilder {
+    /// An empty builder.
+    pub fn new() -> TableBuilder {
+        TableBuilder::default()
+    }
+
+    /// Declares the next input; frames hold inputs in declaration order.
+    pub fn input(&mut self, name: &str, kind: InputKind) -> InputId {
+        self.inputs.push((name.into(), kind));
+        InputId(self.inputs.len() as u32 - 1)
+    }
+
+    /// Adds a target set of `members` members, each `rows × cols` floats
+    /// (`rows` is 1 for vector targets), row-major.
+    ///
+    /// # Errors
+    /// [`BuildError::BadTarget`] if the shape is empty or does not match `data`.
+    pub fn target(
+        &mut self,
+        name: &str,
+        members: u32,
+        rows: u32,
+        cols: u32,
+        data: Vec<f32>,
+    ) -> Result<TargetId, BuildError> {
+        let n = (members as usize)
+            .checked_mul(rows as usize)
+            .and_then(|n| n.checked_mul(cols as usize));
+        if n != Some(data.len()) || data.is_empty() {
+            return Err(BuildError::BadTarget { name: name.into() });
+        }
+        self.targets.push(TargetRecord {
+            name: name.into(),
+            members,
+            rows,
+            cols,
+            data,
+        });
+        Ok(TargetId(self.targets.len() as u32 - 1))
+    }
+
+    /// Adds a node (or returns the identical node added before).
+    ///
+    /// # Errors
+    /// [`BuildError::BadNode`] if an operand is unknown, of the wrong kind, or of
+    /// the wrong delay, or if a signal node follows a formula node.
+    pub fn node(&mut self, op: Op) -> Result<NodeId, BuildError> {
+        let key = op.encode();
+        if let Some(&id) = self.interned.get(&key) {
+            return Ok(id);
+        }
+        let bad = |reason| BuildError::BadNode { op, reason };
+        if op.operands().any(|x| x.index() >= self.nodes.len()) {
+            return Err(bad("operand id out of range"));
+        }
+        if op.kind() == Kind::Signal && self.nodes.iter().any(|(o, _)| o.kind() == Kind::Robustness)
+        {
+            return Err(bad("signal nodes must all be added before formula nodes"));
+        }
+        let delay = op::delay_of(&op, |x| self.nodes[x.index()].1)
+            .ok_or_else(|| bad("operand delays do not fit"))?;
+        let id = NodeId(self.nodes.len() as u32);
+        self.nodes.push((op, delay));
+        self.interned.insert(key, id);
+        Ok(id)
+    }
+
+    /// The delay of a node added before.
+    ///
+    /// # Panics
+    /// If `id` was not returned by this builder.
+    pub fn delay(&self, id: NodeId) -> u32 {
+        self.nodes[id.index()].1
+    }
+
+    /// Adds `x` delayed so that its delay becomes `delay` (no node if it already is).
+    ///
+    /// # Errors
+    /// [`BuildError::BadNode`] if `x`'s delay is already larger.
+    pub fn align(&mut self, x: NodeId, delay: u32) -> Result<NodeId, BuildError> {
+        let have = self.delay(x);
+        match delay.checked_sub(have) {
+            Some(0) => Ok(x),
+            Some(ticks) => self.node(Op::Delay { x, ticks }),
+            None => Err(BuildError::BadNode {
+                op: Op::Delay { x, ticks: 0 },
+                reason: "cannot align to a smaller delay",
+            }),
+        }
+    }
+
+    /// Declares a spec whose robustness is node `root`.
+    pub fn spec(&mut self, name: &str, root: NodeId) -> SpecId {
+        self.specs.push((name.into(), root));
+        SpecId(self.specs.len() as u32 - 1)
+    }
+
+    /// Records the declared frame rate (informational).
+    pub fn rate_millihz(&mut self, rate: u32) {
+        self.rate_millihz = rate;
+    }
+
+    /// Writes the table, validates it, and returns its words.
+    ///
+    /// # Errors
+    /// [`BuildError::Invalid`] if the result fails validation.
+    pub fn finish(self) -> Result<Vec<u32>, BuildError> {
+        let mut names: Vec<u32> = Vec::new();
+        let mut name = |s: &str| -> u32 {
+            let offset = names.len() as u32 * 4;
+            names.push(s.len() as u32);
+            let mut bytes = s.as_bytes().to_vec();
+            bytes.resize(s.len().div_ceil(4) * 4, 0);
+            names.extend(
+                bytes
+                    .chunks_exact(4)
+                    .map(|c| u32::from_le_bytes([c[0], c[1], c[2], c[3]])),
+            );
+            offset
+        };
+        let mut w: Vec<u32> = Vec::new();
+        w.extend(
+            LABEL
+                .chunks_exact(4)
+                .map(|c| u32::from_le_bytes([c[0], c[1], c[2], c[3]])),
+        );
+        w.extend([ENDIANNESS_CHECK, VERSION, 0]);
+        let frame_len: usize = self.inputs.iter().map(|(_, k)| k.len()).sum();
+        let mut state = self.nodes.len() as u32;
+        let mut node_words = Vec::new();
+        for &(op, delay) in &self.nodes {
+            node_words.extend(op.encode());
+            node_words.extend([state, delay, 0]);
+            state += op::state_words_of(&op).unwrap_or(0);
+        }
+        let max_delay = self
+            .specs
+            .iter()
+            .map(|&(_, r)| self.nodes.get(r.index()).map_or(0, |n| n.1))
+            .max()
+            .unwrap_or(0);
+        let mut data: Vec<f32> = Vec::new();
+        let mut target_words = Vec::new();
+        for t in &self.targets {
+            let data_at = data.len() as u32;
+            data.extend_from_slice(&t.data);
+            let norms_at = data.len() as u32;
+            data.extend(
+                t.data
+                    .chunks_exact(t.cols as usize)
+                    .map(crate::distance::norm),
+            );
+            target_words.extend([t.members, t.rows, t.cols, data_at, norms_at, name(&t.name)]);
+        }
+        let mut input_words = Vec::new();
+        for (n, kind) in &self.inputs {
+            let (k, rows, cols) = match *kind {
+                InputKind::Scalar => (0, 1, 1),
+                InputKind::Vector { dims } => (1, 1, dims),
+                InputKind::Patches { patches, dims } => (2, patches, dims),
+            };
+            input_words.extend([k, rows, cols, name(n)]);
+        }
+        let mut spec_words = Vec::new();
+        for (n, root) in &self.specs {
+            let delay = self.nodes.get(root.index()).map_or(0, |n| n.1);
+            spec_words.extend([root.0, delay, name(n)]);
+        }
+        w.extend([
+            self.inputs.len() as u32,
+            self.targets.len() as u32,
+            self.nodes.len() as u32,
+            self.specs.len() as u32,
+            frame_len as u32,
+            state,
+            max_delay,
+            data.len() as u32,
+            names.len() as u32,
+            self.rate_millihz,
+            0,
+        ]);
+        debug_assert_eq!(w.len(), HEADER_WORDS);
+        w.extend(input_words);
+        w.extend(target_words);
+        w.extend(node_words);
+        w.extend(spec_words);
+        w.extend(data.iter().map(|f| f.to_bits()));
+        w.extend(names);
+        MonitorTable::from_bytes(bytemuck::cast_slice(&w)).map_err(BuildError::Invalid)?;
+        Ok(w)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::table::{Sense, Window};
+
+    /// The table behind `doc_example_table()`.
+    pub(crate) fn slow_table() -> Vec<u32> {
+        let mut b = TableBuilder::new();
+        let speed = b.input("speed", InputKind::Scalar);
+        let s = b.node(Op::Input { input: speed }).unwrap();
+        let slow = b
+            .node(Op::Cmp {
+                signal: s,
+                sense: Sense::Below,
+                threshold: 0.5,
+            })
+            .unwrap();
+        let g = b
+            .node(Op::Always {
+                x: slow,
+                window: Window { lo: 0, hi: 9 },
+            })
+            .unwrap();
+        b.spec("slow", g);
+        b.finish().unwrap()
+    }
+
+    #[test]
+    fn doc_table_is_what_the_builder_writes() {
+        assert_eq!(
+            crate::doc_example_table().as_slice(),
+            slow_table().as_slice(),
+            "{:?}",
+            slow_table()
+        );
+    }
+
+    #[test]
+    fn identical_nodes_are_shared() {
+        let mut b = TableBuilder::new();
+        let speed = b.input("speed", InputKind::Scalar);
+        let s1 = b.node(Op::Input { input: speed }).unwrap();
+        let s2 = b.node(Op::Input { input: speed }).unwrap();
+        assert_eq!(s1, s2);
+    }
+
+    #[test]
+    fn misaligned_operands_are_refused() {
+        let mut b = TableBuilder::new();
+        let speed = b.input("speed", InputKind::Scalar);
+        let s = b.node(Op::Input { input: speed }).unwrap();
+        let p = b
+            .node(Op::Cmp {
+                signal: s,
+                sense: Sense::Below,
+                threshold: 0.5,
+            })
+            .unwrap();
+        let f = b
+            .node(Op::Eventually {
+                x: p,
+                window: Window { lo: 0, hi: 3 },
+            })
+            .unwrap();
+        assert!(matches!(
+            b.node(Op::And { x: p, y: f }),
+            Err(BuildError::BadNode { .. })
+        ));
+        let p3 = b.align(p, 3).unwrap();
+        assert!(b.node(Op::And { x: p3, y: f }).is_ok());
+    }
+}

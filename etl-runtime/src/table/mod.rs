@@ -1,0 +1,327 @@
+//! The monitor table: a flat, versioned, validated binary artifact.
+//!
+//! The byte layout is described in `docs/FORMAT.md`. [`MonitorTable::from_bytes`]
+//! checks every invariant the stepping code relies on, so [`crate::Monitor`] can
+//! trust a loaded table and still never panics.
+
+#[cfg(feature = "alloc")]
+mod builder;
+mod op;
+mod validate;
+
+#[cfg(feature = "alloc")]
+pub use builder::{BuildError, TableBuilder};
+pub use op::{MAX_FRAMES, Metric, NODE_WORDS, Op, Sense, Window};
+pub use validate::TableError;
+
+/// The label at the start of every table.
+pub const LABEL: [u8; 8] = *b"ETLTABLE";
+/// Written as a native `u32`; reads back as this value only in little-endian order.
+pub const ENDIANNESS_CHECK: u32 = 0x0000_FEFF;
+/// The format version this crate reads and writes. Bumped on every format change.
+pub const VERSION: u32 = 1;
+/// Words in the fixed header.
+pub const HEADER_WORDS: usize = 16;
+/// Words per input record: kind, rows, cols, name.
+pub const INPUT_WORDS: usize = 4;
+/// Words per target record: members, rows, cols, data offset, norms offset, name.
+pub const TARGET_WORDS: usize = 6;
+/// Words per spec record: root node, delay, name.
+pub const SPEC_WORDS: usize = 3;
+
+macro_rules! id {
+    ($(#[$m:meta])* $name:ident) => {
+        $(#[$m])*
+        #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+        pub struct $name(pub u32);
+        impl $name {
+            /// The id as an index.
+            pub fn index(self) -> usize {
+                self.0 as usize
+            }
+        }
+    };
+}
+id!(
+    /// Index of a node in evaluation order.
+    NodeId
+);
+id!(
+    /// Index of an input, in declaration order.
+    InputId
+);
+id!(
+    /// Index of a target embedding (or target set).
+    TargetId
+);
+id!(
+    /// Index of a spec.
+    SpecId
+);
+
+/// The shape of one input's per-frame value.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum InputKind {
+    /// One `f32`.
+    Scalar,
+    /// An embedding of `dims` floats.
+    Vector {
+        /// Number of floats.
+        dims: u32,
+    },
+    /// A set of `patches` embeddings of `dims` floats each, row-major.
+    Patches {
+        /// Number of patches.
+        patches: u32,
+        /// Floats per patch.
+        dims: u32,
+    },
+}
+
+impl InputKind {
+    /// Number of floats this input occupies in a frame.
+    pub fn len(self) -> usize {
+        match self {
+            InputKind::Scalar => 1,
+            InputKind::Vector { dims } => dims as usize,
+            InputKind::Patches { patches, dims } => patches as usize * dims as usize,
+        }
+    }
+    /// Whether the input occupies no floats (never true in a valid table).
+    pub fn is_empty(self) -> bool {
+        self.len() == 0
+    }
+}
+
+/// An input of a loaded table.
+#[derive(Clone, Copy, Debug)]
+pub struct Input<'a> {
+    /// Its name in the spec.
+    pub name: &'a str,
+    /// Its shape.
+    pub kind: InputKind,
+    /// Offset of its first float in a frame.
+    pub offset: usize,
+}
+
+/// A target (or target set) of a loaded table.
+#[derive(Clone, Copy, Debug)]
+pub struct Target<'a> {
+    /// Its name in the spec.
+    pub name: &'a str,
+    /// Members of the set (1 for a single target).
+    pub members: u32,
+    /// Rows per member: 1 for a vector target, the patch count for a patch set.
+    pub rows: u32,
+    /// Floats per row.
+    pub cols: u32,
+    /// `members × rows × cols` floats, row-major.
+    pub data: &'a [f32],
+    /// The Euclidean norm of each row (`members × rows`).
+    pub norms: &'a [f32],
+}
+
+impl<'a> Target<'a> {
+    /// The floats of member `m` (`rows × cols`).
+    pub fn member(&self, m: usize) -> &'a [f32] {
+        let n = self.rows as usize * self.cols as usize;
+        &self.data[m * n..(m + 1) * n]
+    }
+}
+
+/// A spec of a loaded table.
+#[derive(Clone, Copy, Debug)]
+pub struct Spec<'a> {
+    /// Its name.
+    pub name: &'a str,
+    /// The node whose value is the spec's robustness.
+    pub root: NodeId,
+    /// Frames after time `t` at which `ρ(spec, t)` becomes final.
+    pub delay: u32,
+}
+
+/// A validated monitor table, borrowing the bytes it was loaded from.
+///
+/// ```
+/// # fn main() -> Result<(), etl_runtime::table::TableError> {
+/// # let words = etl_runtime::doc_example_table();
+/// # let bytes: &[u8] = bytemuck::cast_slice(&words);
+/// use etl_runtime::MonitorTable;
+/// let (table, used) = MonitorTable::from_bytes(bytes)?;
+/// assert_eq!(used, bytes.len());
+/// println!("{} specs, {} bytes of state", table.specs().count(), table.state_bytes());
+/// # Ok(()) }
+/// ```
+#[derive(Clone, Copy, Debug)]
+pub struct MonitorTable<'a> {
+    pub(crate) words: &'a [u32],
+    pub(crate) layout: validate::Layout,
+}
+
+impl<'a> MonitorTable<'a> {
+    /// Number of inputs.
+    pub fn input_count(&self) -> usize {
+        self.layout.inputs.len
+    }
+    /// Number of targets.
+    pub fn target_count(&self) -> usize {
+        self.layout.targets.len
+    }
+    /// Number of nodes.
+    pub fn node_count(&self) -> usize {
+        self.layout.nodes.len
+    }
+    /// Number of specs.
+    pub fn spec_count(&self) -> usize {
+        self.layout.specs.len
+    }
+    /// Floats in one frame: all inputs in declaration order.
+    pub fn frame_len(&self) -> usize {
+        self.layout.frame_len
+    }
+    /// Words of caller-supplied state [`crate::Monitor::new`] needs.
+    pub fn state_words(&self) -> usize {
+        self.layout.state_words
+    }
+    /// Bytes of caller-supplied state, `4 × state_words()`.
+    pub fn state_bytes(&self) -> usize {
+        self.layout.state_words * 4
+    }
+    /// The largest spec delay: frames the monitor runs behind the newest frame.
+    pub fn max_delay(&self) -> u32 {
+        self.layout.max_delay
+    }
+    /// The declared frame rate in millihertz, if the spec declared one.
+    pub fn rate_millihz(&self) -> Option<u32> {
+        (self.layout.rate_millihz != 0).then_some(self.layout.rate_millihz)
+    }
+    /// Number of signal nodes (they come first in evaluation order).
+    pub fn signal_count(&self) -> usize {
+        self.layout.signals
+    }
+
+    fn record(&self, section: validate::Section, i: usize) -> &'a [u32] {
+        let start = section.start + i * section.stride;
+        &self.words[start..start + section.stride]
+    }
+
+    /// Input `i`.
+    ///
+    /// # Panics
+    /// If `i >= self.input_count()`.
+    pub fn input(&self, i: InputId) -> Input<'a> {
+        assert!(i.index() < self.input_count(), "input id out of range");
+        let r = self.record(self.layout.inputs, i.index());
+        let kind = validate::input_kind(r[0], r[1], r[2]).unwrap_or(InputKind::Scalar);
+        let offset = self.inputs().take(i.index()).map(|x| x.kind.len()).sum();
+        Input {
+            name: self.name(r[3]),
+            kind,
+            offset,
+        }
+    }
+
+    /// All inputs, in declaration order (frame order).
+    pub fn inputs(&self) -> impl Iterator<Item = Input<'a>> + '_ {
+        let mut offset = 0;
+        (0..self.input_count()).map(move |i| {
+            let r = self.record(self.layout.inputs, i);
+            let kind = validate::input_kind(r[0], r[1], r[2]).unwrap_or(InputKind::Scalar);
+            let input = Input {
+                name: self.name(r[3]),
+                kind,
+                offset,
+            };
+            offset += kind.len();
+            input
+        })
+    }
+
+    /// Target `i`.
+    ///
+    /// # Panics
+    /// If `i >= self.target_count()`.
+    pub fn target(&self, i: TargetId) -> Target<'a> {
+        let r = self.record(self.layout.targets, i.index());
+        let data_start = self.layout.target_data.start + r[3] as usize;
+        let norms_start = self.layout.target_data.start + r[4] as usize;
+        let n = r[0] as usize * r[1] as usize;
+        let all: &'a [f32] = bytemuck::cast_slice(self.words);
+        Target {
+            name: self.name(r[5]),
+            members: r[0],
+            rows: r[1],
+            cols: r[2],
+            data: &all[data_start..data_start + n * r[2] as usize],
+            norms: &all[norms_start..norms_start + n],
+        }
+    }
+
+    /// All targets.
+    pub fn targets(&self) -> impl Iterator<Item = Target<'a>> + '_ {
+        (0..self.target_count()).map(|i| self.target(TargetId(i as u32)))
+    }
+
+    /// Node `i`'s operation.
+    ///
+    /// # Panics
+    /// If `i >= self.node_count()`.
+    pub fn node(&self, i: NodeId) -> Op {
+        // Validated at load time: every record decodes.
+        Op::decode(self.record(self.layout.nodes, i.index())).unwrap_or(Op::Const { value: 0.0 })
+    }
+
+    /// Node `i`'s delay in frames.
+    pub fn node_delay(&self, i: NodeId) -> u32 {
+        self.record(self.layout.nodes, i.index())[6]
+    }
+
+    /// Offset of node `i`'s state region (beyond the value slots), in words.
+    pub fn node_state_offset(&self, i: NodeId) -> usize {
+        self.record(self.layout.nodes, i.index())[5] as usize
+    }
+
+    /// Words of node `i`'s state region (beyond its value slot).
+    pub fn node_state_words(&self, i: NodeId) -> usize {
+        op::state_words_of(&self.node(i)).unwrap_or(0) as usize
+    }
+
+    /// Spec `i`.
+    ///
+    /// # Panics
+    /// If `i >= self.spec_count()`.
+    pub fn spec(&self, i: SpecId) -> Spec<'a> {
+        let r = self.record(self.layout.specs, i.index());
+        Spec {
+            name: self.name(r[2]),
+            root: NodeId(r[0]),
+            delay: r[1],
+        }
+    }
+
+    /// All specs.
+    pub fn specs(&self) -> impl Iterator<Item = Spec<'a>> + '_ {
+        (0..self.spec_count()).map(|i| self.spec(SpecId(i as u32)))
+    }
+
+    /// The spec called `name`.
+    pub fn spec_by_name(&self, name: &str) -> Option<SpecId> {
+        (0..self.spec_count())
+            .map(|i| SpecId(i as u32))
+            .find(|&i| self.spec(i).name == name)
+    }
+
+    fn name(&self, offset: u32) -> &'a str {
+        validate::name_at(self.words, self.layout.names, offset).unwrap_or("")
+    }
+
+    /// The words this table was loaded from (header through names section).
+    pub fn as_words(&self) -> &'a [u32] {
+        &self.words[..self.layout.total_words]
+    }
+
+    /// The table's bytes, ready to write to a file.
+    pub fn as_bytes(&self) -> &'a [u8] {
+        bytemuck::cast_slice(self.as_words())
+    }
+}
