@@ -4,6 +4,8 @@
 //! All kernels take finite inputs; they may overflow to `inf` for huge values,
 //! and the monitor rejects a frame whose distance comes out NaN.
 
+use crate::table::{Metric, Target};
+
 /// Sum of absolute differences, `Σ |xᵢ − yᵢ|`.
 ///
 /// ```
@@ -78,12 +80,30 @@ pub fn chamfer(a: &[f32], b: &[f32], cols: usize) -> f32 {
     }
     let nearest_sum = |from: &[f32], to: &[f32]| -> f32 {
         from.chunks_exact(cols)
-            .map(|p| {
-                to.chunks_exact(cols)
-                    .map(|q| l2_squared(p, q))
-                    .fold(f32::INFINITY, f32::min)
-            })
+            .map(|p| to.chunks_exact(cols).map(|q| l2_squared(p, q)).fold(f32::INFINITY, f32::min))
             .sum()
     };
     nearest_sum(a, b) + nearest_sum(b, a)
+}
+
+/// `metric(x, target)` for a target or target set: the distance to the nearest
+/// member (for [`Metric::CosSim`], the largest similarity). The runtime and the
+/// reference evaluator both call this, member by member in the same order.
+pub fn to_target(metric: Metric, x: &[f32], target: &Target<'_>) -> f32 {
+    use crate::robustness::{and, or};
+    let cols = target.cols as usize;
+    let similarity = metric == Metric::CosSim;
+    let mut best = if similarity { f32::NEG_INFINITY } else { f32::INFINITY };
+    for m in 0..target.members as usize {
+        let y = target.member(m);
+        let d = match metric {
+            Metric::L1 => l1(x, y),
+            Metric::L2 => l2(x, y),
+            Metric::Cos => cos(x, y, target.norms[m]),
+            Metric::CosSim => cos_sim(x, y, target.norms[m]),
+            Metric::Chamfer => chamfer(x, y, cols),
+        };
+        best = if similarity { or(best, d) } else { and(best, d) };
+    }
+    best
 }

@@ -2,7 +2,7 @@
 
 use crate::distance;
 use crate::robustness::{self, and, not, or};
-use crate::table::{InputId, Metric, MonitorTable, NodeId, Op, Sense, SpecId, TargetId};
+use crate::table::{InputId, MonitorTable, NodeId, Op, Sense, SpecId};
 use crate::window::{Summary, Swag, Wedge};
 use core::fmt;
 
@@ -46,22 +46,13 @@ impl fmt::Display for FrameError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match *self {
             FrameError::WrongLength { expected, found } => {
-                write!(
-                    f,
-                    "frame has {found} floats but the table expects {expected}"
-                )
+                write!(f, "frame has {found} floats but the table expects {expected}")
             }
             FrameError::NonFinite { index } => write!(f, "frame value {index} is NaN or infinite"),
             FrameError::BadDistance { node } => {
-                write!(
-                    f,
-                    "distance node {} is NaN for this frame (values too large)",
-                    node.0
-                )
+                write!(f, "distance node {} is NaN for this frame (values too large)", node.0)
             }
-            FrameError::Finished => {
-                f.write_str("the monitor has finished; reset it to start a new trace")
-            }
+            FrameError::Finished => f.write_str("the monitor has finished; reset it to start a new trace"),
         }
     }
 }
@@ -79,11 +70,7 @@ pub struct StorageError {
 
 impl fmt::Display for StorageError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(
-            f,
-            "monitor storage has {} words but the table needs exactly {}",
-            self.found, self.needed
-        )
+        write!(f, "monitor storage has {} words but the table needs exactly {}", self.found, self.needed)
     }
 }
 
@@ -133,23 +120,11 @@ impl<'t, 's> Monitor<'t, 's> {
     ///
     /// # Errors
     /// [`StorageError`] unless `state.len() == table.state_words()`.
-    pub fn new(
-        table: MonitorTable<'t>,
-        state: &'s mut [u32],
-    ) -> Result<Monitor<'t, 's>, StorageError> {
+    pub fn new(table: MonitorTable<'t>, state: &'s mut [u32]) -> Result<Monitor<'t, 's>, StorageError> {
         if state.len() != table.state_words() {
-            return Err(StorageError {
-                needed: table.state_words(),
-                found: state.len(),
-            });
+            return Err(StorageError { needed: table.state_words(), found: state.len() });
         }
-        let mut m = Monitor {
-            table,
-            state,
-            tick: 0,
-            end: None,
-            stats: Stats::default(),
-        };
+        let mut m = Monitor { table, state, tick: 0, end: None, stats: Stats::default() };
         m.reset();
         Ok(m)
     }
@@ -162,9 +137,7 @@ impl<'t, 's> Monitor<'t, 's> {
             let at = self.table.node_state_offset(id);
             let region = &mut self.state[at..at + self.table.node_state_words(id)];
             match self.table.node(id) {
-                Op::OnceUnbounded { .. } | Op::SinceUnbounded { .. } => {
-                    region[0] = robustness::BOTTOM.to_bits()
-                }
+                Op::OnceUnbounded { .. } | Op::SinceUnbounded { .. } => region[0] = robustness::BOTTOM.to_bits(),
                 Op::HistoricallyUnbounded { .. } => region[0] = robustness::TOP.to_bits(),
                 Op::Until { .. } | Op::Since { .. } => Swag::reset(region),
                 _ => {}
@@ -204,10 +177,7 @@ impl<'t, 's> Monitor<'t, 's> {
         }
         self.run_tick(true);
         self.stats.frames += 1;
-        Ok(Verdicts {
-            monitor: self,
-            next: 0,
-        })
+        Ok(Verdicts { monitor: self, next: 0 })
     }
 
     /// Ends the trace: returns the remaining verdicts, computed with windows
@@ -220,10 +190,7 @@ impl<'t, 's> Monitor<'t, 's> {
         } else {
             usize::MAX
         };
-        Finish {
-            monitor: self,
-            next,
-        }
+        Finish { monitor: self, next }
     }
 
     fn check_frame(&self, frame: &[f32]) -> Result<(), FrameError> {
@@ -231,10 +198,7 @@ impl<'t, 's> Monitor<'t, 's> {
             return Err(FrameError::Finished);
         }
         if frame.len() != self.table.frame_len() {
-            return Err(FrameError::WrongLength {
-                expected: self.table.frame_len(),
-                found: frame.len(),
-            });
+            return Err(FrameError::WrongLength { expected: self.table.frame_len(), found: frame.len() });
         }
         match frame.iter().position(|v| !v.is_finite()) {
             Some(index) => Err(FrameError::NonFinite { index }),
@@ -255,11 +219,9 @@ impl<'t, 's> Monitor<'t, 's> {
             let id = NodeId(i as u32);
             let value = match self.table.node(id) {
                 Op::Input { input } => self.input(frame, input)[0],
-                Op::Dist {
-                    metric,
-                    input,
-                    target,
-                } => dist(&self.table, metric, self.input(frame, input), target),
+                Op::Dist { metric, input, target } => {
+                    distance::to_target(metric, self.input(frame, input), &self.table.target(target))
+                }
                 _ => 0.0,
             };
             if value.is_nan() {
@@ -293,16 +255,11 @@ impl<'t, 's> Monitor<'t, 's> {
             let at = table.node_state_offset(id);
             let len = table.node_state_words(id);
             // The value of operand `x` for time `k`, if `x` emits one at this tick.
-            let operand =
-                |m: &Self, x: NodeId| m.emits(table.node_delay(x)).map(|k| (k, m.value(x)));
+            let operand = |m: &Self, x: NodeId| m.emits(table.node_delay(x)).map(|k| (k, m.value(x)));
             let out = match op {
                 Op::Input { .. } | Op::Dist { .. } => None,
                 Op::Const { value } => own.map(|_| value),
-                Op::Cmp {
-                    signal,
-                    sense,
-                    threshold,
-                } => has_frame.then(|| {
+                Op::Cmp { signal, sense, threshold } => has_frame.then(|| {
                     let s = self.value(signal);
                     match sense {
                         Sense::Below => robustness::pred(threshold, s),
@@ -321,11 +278,7 @@ impl<'t, 's> Monitor<'t, 's> {
                         let head = region[0] as usize;
                         let out = f32::from_bits(region[1 + head]);
                         region[1 + head] = input.map_or(0, |(_, v)| v.to_bits());
-                        region[0] = if head + 1 == ticks as usize {
-                            0
-                        } else {
-                            head as u32 + 1
-                        };
+                        region[0] = if head + 1 == ticks as usize { 0 } else { head as u32 + 1 };
                         own.map(|_| out)
                     } else {
                         None
@@ -377,26 +330,15 @@ impl<'t, 's> Monitor<'t, 's> {
                     own.map(|_| r)
                 }
                 Op::Until { phi, psi, window } | Op::Since { phi, psi, window } => {
-                    let input = operand(self, psi).map(|(k, v)| {
-                        (
-                            k,
-                            Summary {
-                                u: v,
-                                m: self.value(phi),
-                            },
-                        )
-                    });
+                    let input = operand(self, psi).map(|(k, v)| (k, Summary { u: v, m: self.value(phi) }));
                     let past = matches!(op, Op::Since { .. });
                     let mut w = Swag::new(&mut self.state[at..at + len], window.width(), past);
                     if let Some((k, e)) = input {
                         w.push(k as u32, e, (k as u32).wrapping_sub(window.hi - window.lo));
                     }
                     own.map(|t| {
-                        let lo = if past {
-                            (t as u32).wrapping_sub(window.hi)
-                        } else {
-                            (t as u32).wrapping_add(window.lo)
-                        };
+                        let lo =
+                            if past { (t as u32).wrapping_sub(window.hi) } else { (t as u32).wrapping_add(window.lo) };
                         w.evict(lo);
                         w.get().u
                     })
@@ -416,39 +358,8 @@ impl<'t, 's> Monitor<'t, 's> {
         if self.end.is_some_and(|n| t >= n) {
             return None;
         }
-        Some(Verdict {
-            spec: SpecId(s as u32),
-            t,
-            rho: self.value(spec.root),
-        })
+        Some(Verdict { spec: SpecId(s as u32), t, rho: self.value(spec.root) })
     }
-}
-
-/// `metric(x, target)`, over the nearest member of a target set.
-fn dist(table: &MonitorTable<'_>, metric: Metric, x: &[f32], target: TargetId) -> f32 {
-    let t = table.target(target);
-    let cols = t.cols as usize;
-    let mut best = if metric == Metric::CosSim {
-        f32::NEG_INFINITY
-    } else {
-        f32::INFINITY
-    };
-    for m in 0..t.members as usize {
-        let y = t.member(m);
-        let d = match metric {
-            Metric::L1 => distance::l1(x, y),
-            Metric::L2 => distance::l2(x, y),
-            Metric::Cos => distance::cos(x, y, t.norms[m]),
-            Metric::CosSim => distance::cos_sim(x, y, t.norms[m]),
-            Metric::Chamfer => distance::chamfer(x, y, cols),
-        };
-        best = if metric == Metric::CosSim {
-            or(best, d)
-        } else {
-            and(best, d)
-        };
-    }
-    best
 }
 
 /// The verdicts a frame made final, from [`Monitor::step`].

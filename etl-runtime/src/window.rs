@@ -71,11 +71,7 @@ impl<'a> Wedge<'a> {
     /// The aggregate of the entries, or the identity (`-inf` for max, `+inf` for min).
     pub fn get(&self) -> f32 {
         if self.words[1] == 0 {
-            return if self.max {
-                f32::NEG_INFINITY
-            } else {
-                f32::INFINITY
-            };
+            return if self.max { f32::NEG_INFINITY } else { f32::INFINITY };
         }
         f32::from_bits(self.words[self.slot(0) + 1])
     }
@@ -89,10 +85,7 @@ pub(crate) struct Summary {
 }
 
 /// The monoid's identity, `(−inf, +inf)`.
-pub(crate) const IDENTITY: Summary = Summary {
-    u: f32::NEG_INFINITY,
-    m: f32::INFINITY,
-};
+pub(crate) const IDENTITY: Summary = Summary { u: f32::NEG_INFINITY, m: f32::INFINITY };
 
 /// Combines an older segment with a newer one.
 ///
@@ -103,15 +96,8 @@ pub(crate) const IDENTITY: Summary = Summary {
 #[inline]
 pub(crate) fn combine(older: Summary, newer: Summary, past: bool) -> Summary {
     use crate::robustness::{and, or};
-    let u = if past {
-        or(and(older.u, newer.m), newer.u)
-    } else {
-        or(older.u, and(older.m, newer.u))
-    };
-    Summary {
-        u,
-        m: and(older.m, newer.m),
-    }
+    let u = if past { or(and(older.u, newer.m), newer.u) } else { or(older.u, and(older.m, newer.u)) };
+    Summary { u, m: and(older.m, newer.m) }
 }
 
 /// Two-stacks sliding-window aggregation over a non-commutative monoid
@@ -147,10 +133,7 @@ impl<'a> Swag<'a> {
     }
 
     fn read(&self, at: usize) -> Summary {
-        Summary {
-            u: f32::from_bits(self.words[at]),
-            m: f32::from_bits(self.words[at + 1]),
-        }
+        Summary { u: f32::from_bits(self.words[at]), m: f32::from_bits(self.words[at + 1]) }
     }
 
     fn write(&mut self, at: usize, s: Summary) {

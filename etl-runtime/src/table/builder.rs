@@ -6,8 +6,8 @@
 
 use super::op::{self, Kind, Op};
 use super::{
-    ENDIANNESS_CHECK, HEADER_WORDS, InputId, InputKind, LABEL, MonitorTable, NodeId, SpecId,
-    TableError, TargetId, VERSION,
+    ENDIANNESS_CHECK, HEADER_WORDS, InputId, InputKind, LABEL, MonitorTable, NodeId, SpecId, TableError, TargetId,
+    VERSION,
 };
 use alloc::collections::BTreeMap;
 use alloc::string::String;
@@ -106,19 +106,11 @@ impl TableBuilder {
         cols: u32,
         data: Vec<f32>,
     ) -> Result<TargetId, BuildError> {
-        let n = (members as usize)
-            .checked_mul(rows as usize)
-            .and_then(|n| n.checked_mul(cols as usize));
+        let n = (members as usize).checked_mul(rows as usize).and_then(|n| n.checked_mul(cols as usize));
         if n != Some(data.len()) || data.is_empty() {
             return Err(BuildError::BadTarget { name: name.into() });
         }
-        self.targets.push(TargetRecord {
-            name: name.into(),
-            members,
-            rows,
-            cols,
-            data,
-        });
+        self.targets.push(TargetRecord { name: name.into(), members, rows, cols, data });
         Ok(TargetId(self.targets.len() as u32 - 1))
     }
 
@@ -136,12 +128,10 @@ impl TableBuilder {
         if op.operands().any(|x| x.index() >= self.nodes.len()) {
             return Err(bad("operand id out of range"));
         }
-        if op.kind() == Kind::Signal && self.nodes.iter().any(|(o, _)| o.kind() == Kind::Robustness)
-        {
+        if op.kind() == Kind::Signal && self.nodes.iter().any(|(o, _)| o.kind() == Kind::Robustness) {
             return Err(bad("signal nodes must all be added before formula nodes"));
         }
-        let delay = op::delay_of(&op, |x| self.nodes[x.index()].1)
-            .ok_or_else(|| bad("operand delays do not fit"))?;
+        let delay = op::delay_of(&op, |x| self.nodes[x.index()].1).ok_or_else(|| bad("operand delays do not fit"))?;
         let id = NodeId(self.nodes.len() as u32);
         self.nodes.push((op, delay));
         self.interned.insert(key, id);
@@ -165,10 +155,9 @@ impl TableBuilder {
         match delay.checked_sub(have) {
             Some(0) => Ok(x),
             Some(ticks) => self.node(Op::Delay { x, ticks }),
-            None => Err(BuildError::BadNode {
-                op: Op::Delay { x, ticks: 0 },
-                reason: "cannot align to a smaller delay",
-            }),
+            None => {
+                Err(BuildError::BadNode { op: Op::Delay { x, ticks: 0 }, reason: "cannot align to a smaller delay" })
+            }
         }
     }
 
@@ -194,19 +183,11 @@ impl TableBuilder {
             names.push(s.len() as u32);
             let mut bytes = s.as_bytes().to_vec();
             bytes.resize(s.len().div_ceil(4) * 4, 0);
-            names.extend(
-                bytes
-                    .chunks_exact(4)
-                    .map(|c| u32::from_le_bytes([c[0], c[1], c[2], c[3]])),
-            );
+            names.extend(bytes.chunks_exact(4).map(|c| u32::from_le_bytes([c[0], c[1], c[2], c[3]])));
             offset
         };
         let mut w: Vec<u32> = Vec::new();
-        w.extend(
-            LABEL
-                .chunks_exact(4)
-                .map(|c| u32::from_le_bytes([c[0], c[1], c[2], c[3]])),
-        );
+        w.extend(LABEL.chunks_exact(4).map(|c| u32::from_le_bytes([c[0], c[1], c[2], c[3]])));
         w.extend([ENDIANNESS_CHECK, VERSION, 0]);
         let frame_len: usize = self.inputs.iter().map(|(_, k)| k.len()).sum();
         let mut state = self.nodes.len() as u32;
@@ -216,23 +197,15 @@ impl TableBuilder {
             node_words.extend([state, delay, 0]);
             state += op::state_words_of(&op).unwrap_or(0);
         }
-        let max_delay = self
-            .specs
-            .iter()
-            .map(|&(_, r)| self.nodes.get(r.index()).map_or(0, |n| n.1))
-            .max()
-            .unwrap_or(0);
+        let max_delay =
+            self.specs.iter().map(|&(_, r)| self.nodes.get(r.index()).map_or(0, |n| n.1)).max().unwrap_or(0);
         let mut data: Vec<f32> = Vec::new();
         let mut target_words = Vec::new();
         for t in &self.targets {
             let data_at = data.len() as u32;
             data.extend_from_slice(&t.data);
             let norms_at = data.len() as u32;
-            data.extend(
-                t.data
-                    .chunks_exact(t.cols as usize)
-                    .map(crate::distance::norm),
-            );
+            data.extend(t.data.chunks_exact(t.cols as usize).map(crate::distance::norm));
             target_words.extend([t.members, t.rows, t.cols, data_at, norms_at, name(&t.name)]);
         }
         let mut input_words = Vec::new();
@@ -284,31 +257,15 @@ mod tests {
         let mut b = TableBuilder::new();
         let speed = b.input("speed", InputKind::Scalar);
         let s = b.node(Op::Input { input: speed }).unwrap();
-        let slow = b
-            .node(Op::Cmp {
-                signal: s,
-                sense: Sense::Below,
-                threshold: 0.5,
-            })
-            .unwrap();
-        let g = b
-            .node(Op::Always {
-                x: slow,
-                window: Window { lo: 0, hi: 9 },
-            })
-            .unwrap();
+        let slow = b.node(Op::Cmp { signal: s, sense: Sense::Below, threshold: 0.5 }).unwrap();
+        let g = b.node(Op::Always { x: slow, window: Window { lo: 0, hi: 9 } }).unwrap();
         b.spec("slow", g);
         b.finish().unwrap()
     }
 
     #[test]
     fn doc_table_is_what_the_builder_writes() {
-        assert_eq!(
-            crate::doc_example_table().as_slice(),
-            slow_table().as_slice(),
-            "{:?}",
-            slow_table()
-        );
+        assert_eq!(crate::doc_example_table().as_slice(), slow_table().as_slice(), "{:?}", slow_table());
     }
 
     #[test]
@@ -325,23 +282,9 @@ mod tests {
         let mut b = TableBuilder::new();
         let speed = b.input("speed", InputKind::Scalar);
         let s = b.node(Op::Input { input: speed }).unwrap();
-        let p = b
-            .node(Op::Cmp {
-                signal: s,
-                sense: Sense::Below,
-                threshold: 0.5,
-            })
-            .unwrap();
-        let f = b
-            .node(Op::Eventually {
-                x: p,
-                window: Window { lo: 0, hi: 3 },
-            })
-            .unwrap();
-        assert!(matches!(
-            b.node(Op::And { x: p, y: f }),
-            Err(BuildError::BadNode { .. })
-        ));
+        let p = b.node(Op::Cmp { signal: s, sense: Sense::Below, threshold: 0.5 }).unwrap();
+        let f = b.node(Op::Eventually { x: p, window: Window { lo: 0, hi: 3 } }).unwrap();
+        assert!(matches!(b.node(Op::And { x: p, y: f }), Err(BuildError::BadNode { .. })));
         let p3 = b.align(p, 3).unwrap();
         assert!(b.node(Op::And { x: p3, y: f }).is_ok());
     }

@@ -214,11 +214,7 @@ impl<'a> MonitorTable<'a> {
         let r = self.record(self.layout.inputs, i.index());
         let kind = validate::input_kind(r[0], r[1], r[2]).unwrap_or(InputKind::Scalar);
         let offset = self.inputs().take(i.index()).map(|x| x.kind.len()).sum();
-        Input {
-            name: self.name(r[3]),
-            kind,
-            offset,
-        }
+        Input { name: self.name(r[3]), kind, offset }
     }
 
     /// All inputs, in declaration order (frame order).
@@ -227,11 +223,7 @@ impl<'a> MonitorTable<'a> {
         (0..self.input_count()).map(move |i| {
             let r = self.record(self.layout.inputs, i);
             let kind = validate::input_kind(r[0], r[1], r[2]).unwrap_or(InputKind::Scalar);
-            let input = Input {
-                name: self.name(r[3]),
-                kind,
-                offset,
-            };
+            let input = Input { name: self.name(r[3]), kind, offset };
             offset += kind.len();
             input
         })
@@ -292,11 +284,7 @@ impl<'a> MonitorTable<'a> {
     /// If `i >= self.spec_count()`.
     pub fn spec(&self, i: SpecId) -> Spec<'a> {
         let r = self.record(self.layout.specs, i.index());
-        Spec {
-            name: self.name(r[2]),
-            root: NodeId(r[0]),
-            delay: r[1],
-        }
+        Spec { name: self.name(r[2]), root: NodeId(r[0]), delay: r[1] }
     }
 
     /// All specs.
@@ -306,9 +294,7 @@ impl<'a> MonitorTable<'a> {
 
     /// The spec called `name`.
     pub fn spec_by_name(&self, name: &str) -> Option<SpecId> {
-        (0..self.spec_count())
-            .map(|i| SpecId(i as u32))
-            .find(|&i| self.spec(i).name == name)
+        (0..self.spec_count()).map(|i| SpecId(i as u32)).find(|&i| self.spec(i).name == name)
     }
 
     fn name(&self, offset: u32) -> &'a str {

@@ -118,19 +118,11 @@ pub enum Op {
     Input { input: InputId },
     /// `metric(input, target)`; for a target set, the minimum over its members
     /// (the maximum for [`Metric::CosSim`]).
-    Dist {
-        metric: Metric,
-        input: InputId,
-        target: TargetId,
-    },
+    Dist { metric: Metric, input: InputId, target: TargetId },
     /// A constant robustness (`true` is `+inf`, `false` is `-inf`).
     Const { value: f32 },
     /// A predicate comparing a signal node with a threshold.
-    Cmp {
-        signal: NodeId,
-        sense: Sense,
-        threshold: f32,
-    },
+    Cmp { signal: NodeId, sense: Sense, threshold: f32 },
     /// `¬x`.
     Not { x: NodeId },
     /// `x ∧ y`.
@@ -154,19 +146,11 @@ pub enum Op {
     /// The witness part of `φ U[lo,hi] ψ`:
     /// `max_{k∈[t+lo,t+hi]} min(ψ(k), min_{j∈[t+lo,k)} φ(j))`.
     /// For `lo > 0` the compiler conjoins `G[0,lo−1] φ` (see `docs/FORMAT.md`).
-    Until {
-        phi: NodeId,
-        psi: NodeId,
-        window: Window,
-    },
+    Until { phi: NodeId, psi: NodeId, window: Window },
     /// The witness part of `φ S[lo,hi] ψ`:
     /// `max_{k∈[t−hi,t−lo]} min(ψ(k), min_{j∈(k,t−lo]} φ(j))`.
     /// For `lo > 0` the compiler conjoins `H[0,lo−1] φ`.
-    Since {
-        phi: NodeId,
-        psi: NodeId,
-        window: Window,
-    },
+    Since { phi: NodeId, psi: NodeId, window: Window },
     /// `φ S ψ` over the whole past.
     SinceUnbounded { phi: NodeId, psi: NodeId },
 }
@@ -219,13 +203,9 @@ pub(crate) fn state_words_of(op: &Op) -> Option<u32> {
         | Op::Once { window, .. }
         | Op::Historically { window, .. } => window.width().checked_mul(2)?.checked_add(2),
         // The running aggregate.
-        Op::OnceUnbounded { .. } | Op::HistoricallyUnbounded { .. } | Op::SinceUnbounded { .. } => {
-            Some(1)
-        }
+        Op::OnceUnbounded { .. } | Op::HistoricallyUnbounded { .. } | Op::SinceUnbounded { .. } => Some(1),
         // Two-stacks aggregator: 6 header words + (raw u, raw m, agg u, agg m) per slot.
-        Op::Until { window, .. } | Op::Since { window, .. } => {
-            window.width().checked_mul(4)?.checked_add(6)
-        }
+        Op::Until { window, .. } | Op::Since { window, .. } => window.width().checked_mul(4)?.checked_add(6),
     }
 }
 
@@ -244,9 +224,9 @@ impl Op {
             | Op::OnceUnbounded { x }
             | Op::HistoricallyUnbounded { x } => (Some(x), None),
             Op::And { x, y } | Op::Or { x, y } => (Some(x), Some(y)),
-            Op::Until { phi, psi, .. }
-            | Op::Since { phi, psi, .. }
-            | Op::SinceUnbounded { phi, psi } => (Some(phi), Some(psi)),
+            Op::Until { phi, psi, .. } | Op::Since { phi, psi, .. } | Op::SinceUnbounded { phi, psi } => {
+                (Some(phi), Some(psi))
+            }
         };
         a.into_iter().chain(b)
     }
@@ -275,17 +255,9 @@ impl Op {
     pub(crate) fn encode(&self) -> [u32; 5] {
         match *self {
             Op::Input { input } => [code::INPUT, input.0, 0, 0, 0],
-            Op::Dist {
-                metric,
-                input,
-                target,
-            } => [code::DIST, metric.code(), input.0, target.0, 0],
+            Op::Dist { metric, input, target } => [code::DIST, metric.code(), input.0, target.0, 0],
             Op::Const { value } => [code::CONST, value.to_bits(), 0, 0, 0],
-            Op::Cmp {
-                signal,
-                sense,
-                threshold,
-            } => {
+            Op::Cmp { signal, sense, threshold } => {
                 let s = match sense {
                     Sense::Below => 0,
                     Sense::Above => 1,
@@ -316,14 +288,8 @@ impl Op {
         let window = || (p2 <= p3 && p3 < MAX_FRAMES).then_some(Window { lo: p2, hi: p3 });
         Some(match opcode {
             code::INPUT => Op::Input { input: InputId(p0) },
-            code::DIST => Op::Dist {
-                metric: Metric::from_code(p0)?,
-                input: InputId(p1),
-                target: TargetId(p2),
-            },
-            code::CONST => Op::Const {
-                value: f32::from_bits(p0),
-            },
+            code::DIST => Op::Dist { metric: Metric::from_code(p0)?, input: InputId(p1), target: TargetId(p2) },
+            code::CONST => Op::Const { value: f32::from_bits(p0) },
             code::CMP => Op::Cmp {
                 signal: NodeId(p0),
                 sense: match p1 {
@@ -334,50 +300,18 @@ impl Op {
                 threshold: f32::from_bits(p2),
             },
             code::NOT => Op::Not { x: NodeId(p0) },
-            code::AND => Op::And {
-                x: NodeId(p0),
-                y: NodeId(p1),
-            },
-            code::OR => Op::Or {
-                x: NodeId(p0),
-                y: NodeId(p1),
-            },
-            code::DELAY => Op::Delay {
-                x: NodeId(p0),
-                ticks: p1,
-            },
-            code::EVENTUALLY => Op::Eventually {
-                x: NodeId(p0),
-                window: window()?,
-            },
-            code::ALWAYS => Op::Always {
-                x: NodeId(p0),
-                window: window()?,
-            },
-            code::ONCE => Op::Once {
-                x: NodeId(p0),
-                window: window()?,
-            },
-            code::HISTORICALLY => Op::Historically {
-                x: NodeId(p0),
-                window: window()?,
-            },
+            code::AND => Op::And { x: NodeId(p0), y: NodeId(p1) },
+            code::OR => Op::Or { x: NodeId(p0), y: NodeId(p1) },
+            code::DELAY => Op::Delay { x: NodeId(p0), ticks: p1 },
+            code::EVENTUALLY => Op::Eventually { x: NodeId(p0), window: window()? },
+            code::ALWAYS => Op::Always { x: NodeId(p0), window: window()? },
+            code::ONCE => Op::Once { x: NodeId(p0), window: window()? },
+            code::HISTORICALLY => Op::Historically { x: NodeId(p0), window: window()? },
             code::ONCE_UNBOUNDED => Op::OnceUnbounded { x: NodeId(p0) },
             code::HISTORICALLY_UNBOUNDED => Op::HistoricallyUnbounded { x: NodeId(p0) },
-            code::UNTIL => Op::Until {
-                phi: NodeId(p0),
-                psi: NodeId(p1),
-                window: window()?,
-            },
-            code::SINCE => Op::Since {
-                phi: NodeId(p0),
-                psi: NodeId(p1),
-                window: window()?,
-            },
-            code::SINCE_UNBOUNDED => Op::SinceUnbounded {
-                phi: NodeId(p0),
-                psi: NodeId(p1),
-            },
+            code::UNTIL => Op::Until { phi: NodeId(p0), psi: NodeId(p1), window: window()? },
+            code::SINCE => Op::Since { phi: NodeId(p0), psi: NodeId(p1), window: window()? },
+            code::SINCE_UNBOUNDED => Op::SinceUnbounded { phi: NodeId(p0), psi: NodeId(p1) },
             _ => return None,
         })
     }

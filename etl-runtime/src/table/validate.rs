@@ -3,8 +3,8 @@
 
 use super::op::{self, Kind, Metric, Op};
 use super::{
-    ENDIANNESS_CHECK, HEADER_WORDS, INPUT_WORDS, InputKind, LABEL, MonitorTable, NODE_WORDS,
-    SPEC_WORDS, TARGET_WORDS, VERSION,
+    ENDIANNESS_CHECK, HEADER_WORDS, INPUT_WORDS, InputKind, LABEL, MonitorTable, NODE_WORDS, SPEC_WORDS, TARGET_WORDS,
+    VERSION,
 };
 use core::fmt;
 
@@ -67,29 +67,15 @@ impl fmt::Display for TableError {
             TableError::BadLabel => f.write_str("not a monitor table (bad label)"),
             TableError::BadEndianness => f.write_str("table was written in another byte order"),
             TableError::UnsupportedVersion { found, supported } => {
-                write!(
-                    f,
-                    "table format version {found} is not supported (this build reads {supported})"
-                )
+                write!(f, "table format version {found} is not supported (this build reads {supported})")
             }
             TableError::Overflow { what } => {
                 write!(f, "table declares sizes that overflow ({what})")
             }
-            TableError::HeaderMismatch {
-                field,
-                declared,
-                computed,
-            } => {
-                write!(
-                    f,
-                    "table header declares {field} = {declared}, but the sections give {computed}"
-                )
+            TableError::HeaderMismatch { field, declared, computed } => {
+                write!(f, "table header declares {field} = {declared}, but the sections give {computed}")
             }
-            TableError::Invalid {
-                section,
-                index,
-                reason,
-            } => {
+            TableError::Invalid { section, index, reason } => {
                 write!(f, "{section} {index} is invalid: {reason}")
             }
         }
@@ -160,22 +146,14 @@ fn add(a: usize, b: usize, what: &'static str) -> Result<usize, TableError> {
 }
 
 fn invalid(section: &'static str, index: usize, reason: &'static str) -> TableError {
-    TableError::Invalid {
-        section,
-        index: index as u32,
-        reason,
-    }
+    TableError::Invalid { section, index: index as u32, reason }
 }
 
 fn check_header(field: &'static str, declared: u32, computed: usize) -> Result<(), TableError> {
     if declared as usize == computed {
         Ok(())
     } else {
-        Err(TableError::HeaderMismatch {
-            field,
-            declared,
-            computed: computed.min(u32::MAX as usize) as u32,
-        })
+        Err(TableError::HeaderMismatch { field, declared, computed: computed.min(u32::MAX as usize) as u32 })
     }
 }
 
@@ -195,14 +173,10 @@ impl<'a> MonitorTable<'a> {
     pub fn from_bytes(bytes: &'a [u8]) -> Result<(MonitorTable<'a>, usize), TableError> {
         let header_bytes = HEADER_WORDS * 4;
         if bytes.len() < header_bytes {
-            return Err(TableError::TooShort {
-                needed: header_bytes,
-                found: bytes.len(),
-            });
+            return Err(TableError::TooShort { needed: header_bytes, found: bytes.len() });
         }
         let usable = bytes.len() / 4 * 4;
-        let words: &[u32] =
-            bytemuck::try_cast_slice(&bytes[..usable]).map_err(|_| TableError::Misaligned)?;
+        let words: &[u32] = bytemuck::try_cast_slice(&bytes[..usable]).map_err(|_| TableError::Misaligned)?;
         let h = &words[..HEADER_WORDS];
         if bytemuck::cast_slice::<u32, u8>(&h[0..2]) != LABEL {
             return Err(TableError::BadLabel);
@@ -211,26 +185,18 @@ impl<'a> MonitorTable<'a> {
             return Err(TableError::BadEndianness);
         }
         if h[3] != VERSION {
-            return Err(TableError::UnsupportedVersion {
-                found: h[3],
-                supported: VERSION,
-            });
+            return Err(TableError::UnsupportedVersion { found: h[3], supported: VERSION });
         }
         if h[4] != 0 || h[15] != 0 {
             return Err(invalid("header", 0, "reserved words must be zero"));
         }
         let count = |i: usize| h[i] as usize;
         let mut at = HEADER_WORDS;
-        let mut section =
-            |len: usize, stride: usize, what: &'static str| -> Result<Section, TableError> {
-                let s = Section {
-                    start: at,
-                    len,
-                    stride,
-                };
-                at = add(at, mul(len, stride, what)?, what)?;
-                Ok(s)
-            };
+        let mut section = |len: usize, stride: usize, what: &'static str| -> Result<Section, TableError> {
+            let s = Section { start: at, len, stride };
+            at = add(at, mul(len, stride, what)?, what)?;
+            Ok(s)
+        };
         let mut layout = Layout {
             inputs: section(count(5), INPUT_WORDS, "input count × input size")?,
             targets: section(count(6), TARGET_WORDS, "target count × target size")?,
@@ -244,10 +210,7 @@ impl<'a> MonitorTable<'a> {
         layout.total_words = at;
         let needed = mul(at, 4, "table size in bytes")?;
         if words.len() < at {
-            return Err(TableError::TooShort {
-                needed,
-                found: bytes.len(),
-            });
+            return Err(TableError::TooShort { needed, found: bytes.len() });
         }
         let words = &words[..at];
         let table = MonitorTable { words, layout };
@@ -265,12 +228,7 @@ impl<'a> MonitorTable<'a> {
         Ok((MonitorTable { words, layout }, needed))
     }
 
-    fn checked_name(
-        &self,
-        section: &'static str,
-        index: usize,
-        offset: u32,
-    ) -> Result<(), TableError> {
+    fn checked_name(&self, section: &'static str, index: usize, offset: u32) -> Result<(), TableError> {
         name_at(self.words, self.layout.names, offset)
             .map(|_| ())
             .ok_or_else(|| invalid(section, index, "name is out of range or not UTF-8"))
@@ -280,8 +238,7 @@ impl<'a> MonitorTable<'a> {
         let mut frame_len = 0usize;
         for i in 0..self.input_count() {
             let r = self.record(self.layout.inputs, i);
-            let kind = input_kind(r[0], r[1], r[2])
-                .ok_or_else(|| invalid("input", i, "bad kind or shape"))?;
+            let kind = input_kind(r[0], r[1], r[2]).ok_or_else(|| invalid("input", i, "bad kind or shape"))?;
             self.checked_name("input", i, r[3])?;
             frame_len = add(frame_len, kind.len(), "frame length")?;
         }
@@ -331,8 +288,7 @@ impl<'a> MonitorTable<'a> {
         };
         for i in 0..n {
             let r = self.record(self.layout.nodes, i);
-            let op =
-                Op::decode(r).ok_or_else(|| invalid("node", i, "unknown opcode or bad window"))?;
+            let op = Op::decode(r).ok_or_else(|| invalid("node", i, "unknown opcode or bad window"))?;
             if op.encode() != r[..5] {
                 return Err(invalid("node", i, "unused operand words must be zero"));
             }
@@ -345,11 +301,7 @@ impl<'a> MonitorTable<'a> {
             }
             match op.kind() {
                 Kind::Signal if signals != i => {
-                    return Err(invalid(
-                        "node",
-                        i,
-                        "signal nodes must come before all others",
-                    ));
+                    return Err(invalid("node", i, "signal nodes must come before all others"));
                 }
                 Kind::Signal => signals += 1,
                 Kind::Robustness => {}
@@ -361,31 +313,18 @@ impl<'a> MonitorTable<'a> {
                 return Err(invalid("node", i, "stored delay is wrong"));
             }
             if r[5] as usize != state {
-                return Err(invalid(
-                    "node",
-                    i,
-                    "state offset does not follow the previous node's region",
-                ));
+                return Err(invalid("node", i, "state offset does not follow the previous node's region"));
             }
-            let words = op::state_words_of(&op).ok_or(TableError::Overflow {
-                what: "node state words",
-            })?;
+            let words = op::state_words_of(&op).ok_or(TableError::Overflow { what: "node state words" })?;
             state = add(state, words as usize, "state words")?;
         }
         if state > u32::MAX as usize {
-            return Err(TableError::Overflow {
-                what: "state words",
-            });
+            return Err(TableError::Overflow { what: "state words" });
         }
         Ok((signals, state))
     }
 
-    fn validate_op(
-        &self,
-        i: usize,
-        op: &Op,
-        kind_of: &dyn Fn(usize) -> Kind,
-    ) -> Result<(), TableError> {
+    fn validate_op(&self, i: usize, op: &Op, kind_of: &dyn Fn(usize) -> Kind) -> Result<(), TableError> {
         let robustness = |x: super::NodeId| kind_of(x.index()) == Kind::Robustness;
         match *op {
             Op::Input { input } => {
@@ -394,11 +333,7 @@ impl<'a> MonitorTable<'a> {
                     return Err(invalid("node", i, "input node reads a non-scalar input"));
                 }
             }
-            Op::Dist {
-                metric,
-                input,
-                target,
-            } => {
+            Op::Dist { metric, input, target } => {
                 let kind = self.input_kind_checked(i, input)?;
                 if target.index() >= self.target_count() {
                     return Err(invalid("node", i, "target id out of range"));
@@ -412,19 +347,13 @@ impl<'a> MonitorTable<'a> {
                     (_, _) => false,
                 };
                 if !fits {
-                    return Err(invalid(
-                        "node",
-                        i,
-                        "metric, input and target shapes do not fit",
-                    ));
+                    return Err(invalid("node", i, "metric, input and target shapes do not fit"));
                 }
             }
             Op::Const { value } if value.is_nan() => {
                 return Err(invalid("node", i, "NaN constant"));
             }
-            Op::Cmp {
-                signal, threshold, ..
-            } => {
+            Op::Cmp { signal, threshold, .. } => {
                 if kind_of(signal.index()) != Kind::Signal {
                     return Err(invalid("node", i, "comparison operand is not a signal"));
                 }
@@ -463,11 +392,7 @@ impl<'a> MonitorTable<'a> {
                 return Err(invalid("spec", i, "root node is a signal, not a formula"));
             }
             if self.node_delay(super::NodeId(r[0])) != r[1] {
-                return Err(invalid(
-                    "spec",
-                    i,
-                    "stored delay differs from its root node's",
-                ));
+                return Err(invalid("spec", i, "stored delay differs from its root node's"));
             }
             self.checked_name("spec", i, r[2])?;
             max_delay = max_delay.max(r[1]);

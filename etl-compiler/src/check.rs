@@ -1,0 +1,587 @@
+//! Name resolution and checking: [`ast::File`] → [`hir::Program`].
+//!
+//! Every problem is collected; a declaration that fails is left out and the
+//! rest are still checked, so one run reports everything.
+
+use crate::ast::{self, BinaryTemporal, CmpOp, Expr, ExprKind, Ident, Item, Operand, UnaryTemporal};
+use crate::diagnostic::{Diagnostic, Span};
+use crate::hir::{Formula, FormulaKind, Input, Program, Signal, Spec, Target, Unary};
+use crate::lexer::Unit;
+use crate::npy;
+use etl_runtime::table::{InputId, InputKind, MAX_FRAMES, Metric, Sense, TargetId, Window};
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+/// Where target paths are resolved from, and how files are read.
+pub struct Context {
+    /// The spec file's directory: target paths are relative to it.
+    pub base_dir: PathBuf,
+}
+
+impl Context {
+    /// Resolves target paths against `dir`.
+    pub fn new(dir: impl Into<PathBuf>) -> Context {
+        Context { base_dir: dir.into() }
+    }
+}
+
+enum Name {
+    Input(InputId),
+    Target { id: Option<TargetId> },
+    Let(Option<Formula>),
+}
+
+struct TargetSlot {
+    name: String,
+    span: Span,
+    array: npy::Array,
+    /// (members, rows, cols) fixed by the first use.
+    layout: Option<(u32, u32, u32, Span)>,
+}
+
+struct Checker<'c> {
+    ctx: &'c Context,
+    diagnostics: Vec<Diagnostic>,
+    names: HashMap<String, (Name, Span)>,
+    inputs: Vec<Input>,
+    targets: Vec<TargetSlot>,
+    specs: Vec<Spec>,
+    spec_names: HashMap<String, Span>,
+    metric: Option<(Metric, Span)>,
+    rate: Option<(f64, Span)>,
+}
+
+/// Checks a parsed file. Returns the program (with the declarations that
+/// checked) and every diagnostic.
+pub fn check(file: &ast::File, ctx: &Context) -> (Program, Vec<Diagnostic>) {
+    let mut c = Checker {
+        ctx,
+        diagnostics: vec![],
+        names: HashMap::new(),
+        inputs: vec![],
+        targets: vec![],
+        specs: vec![],
+        spec_names: HashMap::new(),
+        metric: None,
+        rate: None,
+    };
+    for item in &file.items {
+        c.item(item);
+    }
+    if c.specs.is_empty() && c.diagnostics.iter().all(|d| !d.is_error()) {
+        c.diagnostics.push(
+            Diagnostic::file_error("the file declares no spec")
+                .with_note("hint: add one, e.g. `spec reach = F[0, 30] (dist(z, goal) <= 0.3)`"),
+        );
+    }
+    c.finish()
+}
+
+const METRIC_NAMES: &str = "`l1`, `l2`, `cos`, `cos_sim`, `chamfer` or `dist`";
+
+fn metric_named(name: &str) -> Option<Metric> {
+    Some(match name {
+        "l1" => Metric::L1,
+        "l2" => Metric::L2,
+        "cos" => Metric::Cos,
+        "cos_sim" => Metric::CosSim,
+        "chamfer" => Metric::Chamfer,
+        _ => return None,
+    })
+}
+
+/// The closest of `candidates` to `name`, if close enough to be a typo.
+fn suggest<'a>(name: &str, candidates: impl Iterator<Item = &'a str>) -> Option<&'a str> {
+    fn distance(a: &str, b: &str) -> usize {
+        let b: Vec<char> = b.chars().collect();
+        let mut row: Vec<usize> = (0..=b.len()).collect();
+        for (i, ca) in a.chars().enumerate() {
+            let mut prev = row[0];
+            row[0] = i + 1;
+            for (j, &cb) in b.iter().enumerate() {
+                let cur = row[j + 1];
+                row[j + 1] = (prev + usize::from(ca != cb)).min(row[j] + 1).min(cur + 1);
+                prev = cur;
+            }
+        }
+        row[b.len()]
+    }
+    candidates.map(|c| (distance(name, c), c)).filter(|&(d, c)| d <= 2.max(c.len() / 3) && d < c.len()).min().map(|x| x.1)
+}
+
+impl Checker<'_> {
+    fn error(&mut self, d: Diagnostic) {
+        self.diagnostics.push(d);
+    }
+
+    fn declare(&mut self, ident: &Ident, name: Name) -> bool {
+        if let Some((_, first)) = self.names.get(&ident.name) {
+            let first = *first;
+            self.error(
+                Diagnostic::error(format!("`{}` is declared twice", ident.name), ident.span, "declared again here")
+                    .with_label(first, "first declared here")
+                    .with_note("hint: inputs, targets and lets share one namespace; rename one"),
+            );
+            return false;
+        }
+        self.names.insert(ident.name.clone(), (name, ident.span));
+        true
+    }
+
+    fn item(&mut self, item: &Item) {
+        match item {
+            Item::Input { name, ty } => {
+                let kind = match ty.dims.as_slice() {
+                    [] => InputKind::Scalar,
+                    [(d, _)] => InputKind::Vector { dims: *d as u32 },
+                    [(n, _), (d, _)] => InputKind::Patches { patches: *n as u32, dims: *d as u32 },
+                    _ => {
+                        self.error(
+                            Diagnostic::error("an input has at most two dimensions", ty.span, "too many dimensions")
+                                .with_note("hint: `f32`, `f32[768]` (an embedding) or `f32[256][384]` (patches)"),
+                        );
+                        return;
+                    }
+                };
+                let id = InputId(self.inputs.len() as u32);
+                if self.declare(name, Name::Input(id)) {
+                    self.inputs.push(Input { name: name.name.clone(), kind, span: name.span });
+                }
+            }
+            Item::Target { name, path, path_span } => {
+                let full = self.ctx.base_dir.join(path);
+                let array = match npy::load_npy(&full) {
+                    Ok(a) => Some(a),
+                    Err(e) => {
+                        self.error(
+                            Diagnostic::error(format!("cannot load target `{}`", name.name), *path_span, e)
+                                .with_note(format!("paths are relative to the spec file's directory ({})", display_dir(&self.ctx.base_dir))),
+                        );
+                        None
+                    }
+                };
+                let array = array.and_then(|a| self.check_target_array(name, *path_span, a));
+                let id = array.map(|array| {
+                    self.targets.push(TargetSlot { name: name.name.clone(), span: name.span, array, layout: None });
+                    TargetId(self.targets.len() as u32 - 1)
+                });
+                self.declare(name, Name::Target { id });
+            }
+            Item::Metric { name } => {
+                let Some(metric) = metric_named(&name.name).filter(|m| *m != Metric::CosSim) else {
+                    self.error(
+                        Diagnostic::error(format!("unknown metric `{}`", name.name), name.span, "not a distance")
+                            .with_note("hint: the default metric is one of `l1`, `l2`, `cos`, `chamfer`"),
+                    );
+                    return;
+                };
+                if let Some((_, first)) = self.metric {
+                    self.error(
+                        Diagnostic::error("the default metric is declared twice", name.span, "declared again here")
+                            .with_label(first, "first declared here"),
+                    );
+                    return;
+                }
+                self.metric = Some((metric, name.span));
+            }
+            Item::Rate { value, span } => {
+                if !(value.is_finite() && *value > 0.0) {
+                    self.error(Diagnostic::error("the frame rate must be positive", *span, "not a positive rate"));
+                } else if let Some((_, first)) = self.rate {
+                    self.error(
+                        Diagnostic::error("the frame rate is declared twice", *span, "declared again here")
+                            .with_label(first, "first declared here"),
+                    );
+                } else {
+                    self.rate = Some((*value, *span));
+                }
+            }
+            Item::Let { name, body } => {
+                let formula = self.formula(body);
+                self.declare(name, Name::Let(formula));
+            }
+            Item::Spec { name, body } => {
+                let formula = self.formula(body);
+                if let Some(first) = self.spec_names.get(&name.name) {
+                    let first = *first;
+                    self.error(
+                        Diagnostic::error(format!("spec `{}` is declared twice", name.name), name.span, "declared again here")
+                            .with_label(first, "first declared here"),
+                    );
+                    return;
+                }
+                self.spec_names.insert(name.name.clone(), name.span);
+                if let Some(formula) = formula {
+                    self.specs.push(Spec { name: name.name.clone(), formula, span: name.span });
+                }
+            }
+        }
+    }
+
+    fn check_target_array(&mut self, name: &Ident, span: Span, a: npy::Array) -> Option<npy::Array> {
+        if a.shape.is_empty() || a.shape.len() > 3 || a.data.is_empty() {
+            self.error(
+                Diagnostic::error(format!("target `{}` has shape {}", name.name, a.shape_text()), span, "unusable shape")
+                    .with_note("expected (d,) for an embedding, (m, d) for a set of m embeddings or one patch set, (k, m, d) for k patch sets"),
+            );
+            return None;
+        }
+        if let Some(i) = a.data.iter().position(|v| !v.is_finite()) {
+            self.error(Diagnostic::error(
+                format!("target `{}` has a non-finite value at flat index {i}", name.name),
+                span,
+                "NaN or infinite value in this file",
+            ));
+            return None;
+        }
+        Some(a)
+    }
+
+    fn finish(self) -> (Program, Vec<Diagnostic>) {
+        let targets = self
+            .targets
+            .into_iter()
+            .map(|t| {
+                // An unused target keeps its file's own layout: rows of its last axis.
+                let (members, rows, cols) = t.layout.map(|(m, r, c, _)| (m, r, c)).unwrap_or_else(|| {
+                    let cols = *t.array.shape.last().unwrap_or(&1) as u32;
+                    ((t.array.data.len() / cols.max(1) as usize) as u32, 1, cols)
+                });
+                let norms = t.array.data.chunks_exact(cols.max(1) as usize).map(etl_runtime::distance::norm).collect();
+                Target { name: t.name, members, rows, cols, data: t.array.data, norms, span: t.span }
+            })
+            .collect();
+        let program = Program { inputs: self.inputs, targets, specs: self.specs, rate_hz: self.rate.map(|r| r.0) };
+        (program, self.diagnostics)
+    }
+
+    fn formula(&mut self, e: &Expr) -> Option<Formula> {
+        let kind = match &e.kind {
+            ExprKind::Bool(b) => FormulaKind::Const(*b),
+            ExprKind::Ref(name) => return self.reference(name),
+            ExprKind::Not(x) => FormulaKind::Not(Box::new(self.formula(x)?)),
+            ExprKind::And(a, b) | ExprKind::Or(a, b) | ExprKind::Implies(a, b) => {
+                let (a, b) = (self.formula(a), self.formula(b));
+                let (a, b) = (Box::new(a?), Box::new(b?));
+                match e.kind {
+                    ExprKind::And(..) => FormulaKind::And(a, b),
+                    ExprKind::Or(..) => FormulaKind::Or(a, b),
+                    _ => FormulaKind::Implies(a, b),
+                }
+            }
+            ExprKind::Unary { op, interval, body, .. } => {
+                let window = self.window(interval.as_ref());
+                let body = self.formula(body);
+                let op = match op {
+                    UnaryTemporal::Eventually => Unary::Eventually,
+                    UnaryTemporal::Always => Unary::Always,
+                    UnaryTemporal::Once => Unary::Once,
+                    UnaryTemporal::Historically => Unary::Historically,
+                };
+                FormulaKind::Temporal { op, window: window?, body: Box::new(body?) }
+            }
+            ExprKind::Binary { op, interval, lhs, rhs, .. } => {
+                let window = self.window(interval.as_ref());
+                let (phi, psi) = (self.formula(lhs), self.formula(rhs));
+                let (window, phi, psi) = (window?, Box::new(phi?), Box::new(psi?));
+                match op {
+                    BinaryTemporal::Until => FormulaKind::Until { window, phi, psi },
+                    BinaryTemporal::Since => FormulaKind::Since { window, phi, psi },
+                }
+            }
+            ExprKind::Cmp { lhs, op, op_span, rhs } => self.comparison(lhs, *op, *op_span, rhs)?,
+        };
+        Some(Formula { kind, span: e.span })
+    }
+
+    fn reference(&mut self, name: &Ident) -> Option<Formula> {
+        match self.names.get(&name.name) {
+            Some((Name::Let(f), _)) => f.clone(),
+            Some((Name::Input(id), _)) => {
+                let hint = if self.inputs[id.index()].kind == InputKind::Scalar {
+                    format!("hint: compare it with a constant: `{} < 1.0`", name.name)
+                } else {
+                    format!("hint: compare a distance: `dist({}, target) <= 0.3`", name.name)
+                };
+                self.error(
+                    Diagnostic::error(format!("`{}` is an input, not a formula", name.name), name.span, "an input")
+                        .with_note(hint),
+                );
+                None
+            }
+            Some((Name::Target { .. }, _)) => {
+                self.error(
+                    Diagnostic::error(format!("`{}` is a target, not a formula", name.name), name.span, "a target")
+                        .with_note(format!("hint: compare a distance to it: `dist(z, {}) <= 0.3`", name.name)),
+                );
+                None
+            }
+            None => {
+                let lets: Vec<String> =
+                    self.names.iter().filter(|(_, (n, _))| matches!(n, Name::Let(_))).map(|(k, _)| k.clone()).collect();
+                let mut d = Diagnostic::error(format!("unknown name `{}`", name.name), name.span, "not declared");
+                if let Some(s) = suggest(&name.name, lets.iter().map(String::as_str)) {
+                    d = d.with_note(format!("hint: did you mean `{s}`?"));
+                } else {
+                    d = d.with_note("hint: declare it first with `let name = ...`");
+                }
+                self.error(d);
+                None
+            }
+        }
+    }
+
+    /// The window in frames; `Some(None)` for no interval (unbounded).
+    fn window(&mut self, interval: Option<&ast::Interval>) -> Option<Option<Window>> {
+        let Some(iv) = interval else { return Some(None) };
+        let lo = self.frames(&iv.lo);
+        let hi = self.frames(&iv.hi);
+        let (lo, hi) = (lo?, hi?);
+        if lo > hi {
+            self.error(
+                Diagnostic::error(format!("interval [{lo}, {hi}] is empty"), iv.span, "lower bound exceeds upper bound")
+                    .with_note(format!("hint: write [{hi}, {lo}]")),
+            );
+            return None;
+        }
+        Some(Some(Window { lo, hi }))
+    }
+
+    fn frames(&mut self, b: &ast::Bound) -> Option<u32> {
+        let (frames, what) = match b.unit {
+            Unit::None => (b.value, "frames".to_string()),
+            Unit::Seconds | Unit::Millis => {
+                let Some((rate, _)) = self.rate else {
+                    self.error(
+                        Diagnostic::error("a bound in seconds needs a frame rate", b.span, "no `rate` declared before this")
+                            .with_note("hint: declare `rate 30 Hz` at the top of the file, or give bounds in frames"),
+                    );
+                    return None;
+                };
+                let secs = if b.unit == Unit::Millis { b.value / 1000.0 } else { b.value };
+                (secs * rate, format!("frames at {rate} Hz"))
+            }
+        };
+        let rounded = frames.round();
+        if !(frames >= 0.0) || (frames - rounded).abs() > 1e-9 * rounded.max(1.0) {
+            self.error(
+                Diagnostic::error(format!("bound is {frames} {what}, not a whole number of frames"), b.span, "not whole")
+                    .with_note("hint: bounds must be whole, non-negative frame counts"),
+            );
+            return None;
+        }
+        if rounded >= MAX_FRAMES as f64 {
+            self.error(Diagnostic::error(
+                format!("bound of {rounded} frames is too large (the limit is {})", MAX_FRAMES - 1),
+                b.span,
+                "too large",
+            ));
+            return None;
+        }
+        Some(rounded as u32)
+    }
+
+    fn comparison(&mut self, lhs: &Operand, op: CmpOp, op_span: Span, rhs: &Operand) -> Option<FormulaKind> {
+        let (signal_side, value, value_span, flipped) = match (lhs, rhs) {
+            (Operand::Number { value, span }, other) => (other, *value, *span, true),
+            (other, Operand::Number { value, span }) => (other, *value, *span, false),
+            _ => {
+                self.error(
+                    Diagnostic::error("a comparison needs a constant on one side", lhs.span().to(rhs.span()), "no constant here")
+                        .with_note("hint: `dist(z, goal) <= 0.3` or `speed < 0.5`"),
+                );
+                return None;
+            }
+        };
+        if let Operand::Number { .. } = signal_side {
+            self.error(
+                Diagnostic::error("a comparison of two constants", lhs.span().to(rhs.span()), "no signal here")
+                    .with_note("hint: use `true` or `false`"),
+            );
+            return None;
+        }
+        let signal = self.signal(signal_side);
+        let threshold = value as f32;
+        if !threshold.is_finite() {
+            self.error(Diagnostic::error(
+                format!("threshold {value} is not a finite f32"),
+                value_span,
+                "thresholds must be finite 32-bit floats",
+            ));
+            return None;
+        }
+        // `signal < c` and `c > signal` both mean "signal below c".
+        let below = matches!(op, CmpOp::Lt | CmpOp::Le) != flipped;
+        let _ = op_span;
+        let sense = if below { Sense::Below } else { Sense::Above };
+        Some(FormulaKind::Pred { signal: signal?, sense, threshold })
+    }
+
+    fn signal(&mut self, operand: &Operand) -> Option<Signal> {
+        match operand {
+            Operand::Number { .. } => None,
+            Operand::Name(name) => match self.names.get(&name.name) {
+                Some((Name::Input(id), _)) if self.inputs[id.index()].kind == InputKind::Scalar => Some(Signal::Scalar(*id)),
+                Some((Name::Input(_), _)) => {
+                    self.error(
+                        Diagnostic::error(format!("`{}` is an embedding, not a scalar", name.name), name.span, "not a scalar")
+                            .with_note(format!("hint: compare a distance: `dist({}, target) <= 0.3`", name.name)),
+                    );
+                    None
+                }
+                _ => {
+                    let scalars: Vec<String> = self
+                        .inputs
+                        .iter()
+                        .filter(|i| i.kind == InputKind::Scalar)
+                        .map(|i| i.name.clone())
+                        .collect();
+                    let mut d = Diagnostic::error(format!("unknown scalar input `{}`", name.name), name.span, "not an input");
+                    d = match suggest(&name.name, scalars.iter().map(String::as_str)) {
+                        Some(s) => d.with_note(format!("hint: did you mean `{s}`?")),
+                        None => d.with_note(format!("hint: declare it with `input {}: f32`", name.name)),
+                    };
+                    self.error(d);
+                    None
+                }
+            },
+            Operand::Call { func, args, span } => self.dist_call(func, args, *span),
+        }
+    }
+
+    fn dist_call(&mut self, func: &Ident, args: &[Ident], span: Span) -> Option<Signal> {
+        let explicit = metric_named(&func.name);
+        if explicit.is_none() && func.name != "dist" {
+            let names = ["l1", "l2", "cos", "cos_sim", "chamfer", "dist"];
+            let mut d = Diagnostic::error(format!("unknown distance `{}`", func.name), func.span, "not a distance");
+            d = match suggest(&func.name, names.into_iter()) {
+                Some(s) => d.with_note(format!("hint: did you mean `{s}`?")),
+                None => d.with_note(format!("expected one of {METRIC_NAMES}")),
+            };
+            self.error(d);
+            return None;
+        }
+        let [input, target] = args else {
+            self.error(Diagnostic::error(
+                format!("`{}` takes 2 arguments (an input and a target), found {}", func.name, args.len()),
+                span,
+                "wrong number of arguments",
+            ));
+            return None;
+        };
+        let input_id = match self.names.get(&input.name) {
+            Some((Name::Input(id), _)) => Some(*id),
+            _ => {
+                let inputs: Vec<String> = self.inputs.iter().map(|i| i.name.clone()).collect();
+                let mut d = Diagnostic::error(format!("unknown input `{}`", input.name), input.span, "not an input");
+                if let Some(s) = suggest(&input.name, inputs.iter().map(String::as_str)) {
+                    d = d.with_note(format!("hint: did you mean `{s}`?"));
+                }
+                self.error(d);
+                None
+            }
+        };
+        let target_id = match self.names.get(&target.name) {
+            Some((Name::Target { id }, _)) => Some(*id),
+            _ => {
+                let targets: Vec<String> = self.targets.iter().map(|t| t.name.clone()).collect();
+                let mut d = Diagnostic::error(format!("unknown target `{}`", target.name), target.span, "not a target");
+                d = match suggest(&target.name, targets.iter().map(String::as_str)) {
+                    Some(s) => d.with_note(format!("hint: did you mean `{s}`?")),
+                    None => d.with_note(format!("hint: declare it with `target {} = \"path/to/{}.npy\"`", target.name, target.name)),
+                };
+                self.error(d);
+                None
+            }
+        };
+        // A target whose file failed to load was already reported.
+        let (input_id, target_id) = (input_id?, target_id??);
+        let input_decl = self.inputs[input_id.index()].clone();
+        let metric = match explicit {
+            Some(m) => m,
+            None => match (self.metric, input_decl.kind) {
+                (Some((m, _)), _) => m,
+                (None, InputKind::Patches { .. }) => Metric::Chamfer,
+                (None, _) => Metric::L2,
+            },
+        };
+        let slot = &self.targets[target_id.index()];
+        let shape = slot.array.shape.clone();
+        let shape_text = npy::shape_text(&shape);
+        let layout = match (metric, input_decl.kind) {
+            (_, InputKind::Scalar) => {
+                self.error(
+                    Diagnostic::error(format!("`{}` is a scalar; distances need an embedding", input.name), input.span, "a scalar input")
+                        .with_note(format!("hint: compare the scalar directly: `{} < 1.0`", input.name)),
+                );
+                return None;
+            }
+            (Metric::Chamfer, InputKind::Vector { .. }) => {
+                self.error(
+                    Diagnostic::error(format!("chamfer needs a patch set, but `{}` is one embedding", input.name), span, "chamfer on a vector input")
+                        .with_label(input_decl.span, "declared as a vector here")
+                        .with_note("hint: declare patches as `input p: f32[256][384]`, or use `l2`/`cos` for vectors"),
+                );
+                return None;
+            }
+            (m, InputKind::Patches { .. }) if m != Metric::Chamfer => {
+                self.error(
+                    Diagnostic::error(format!("`{}` is a patch set; {} compares single embeddings", input.name, m.name()), span, "vector metric on patches")
+                        .with_label(input_decl.span, "declared as patches here")
+                        .with_note("hint: use `chamfer(p, target)` for patch sets"),
+                );
+                return None;
+            }
+            (_, InputKind::Vector { dims }) => match shape.as_slice() {
+                [d] if *d == dims as usize => (1, 1, dims),
+                [m, d] if *d == dims as usize => (*m as u32, 1, dims),
+                _ => return self.dims_error(target, input, &input_decl, &shape_text, dims),
+            },
+            (_, InputKind::Patches { dims, .. }) => match shape.as_slice() {
+                [m, d] if *d == dims as usize => (1, *m as u32, dims),
+                [k, m, d] if *d == dims as usize => (*k as u32, *m as u32, dims),
+                _ => return self.dims_error(target, input, &input_decl, &shape_text, dims),
+            },
+        };
+        let slot = &mut self.targets[target_id.index()];
+        match slot.layout {
+            None => slot.layout = Some((layout.0, layout.1, layout.2, span)),
+            Some((m, r, c, first)) if (m, r, c) != layout => {
+                self.error(
+                    Diagnostic::error(format!("target `{}` is used with inputs of different shapes", target.name), span, "used here as one shape")
+                        .with_label(first, "and here as another"),
+                );
+                return None;
+            }
+            Some(_) => {}
+        }
+        Some(Signal::Dist { metric, input: input_id, target: target_id })
+    }
+
+    fn dims_error(&mut self, target: &Ident, input: &Ident, decl: &Input, shape: &str, dims: u32) -> Option<Signal> {
+        let what = match decl.kind {
+            InputKind::Patches { .. } => format!("patches of {dims} floats"),
+            _ => format!("{dims} dimensions"),
+        };
+        let last = self
+            .targets
+            .iter()
+            .find(|t| t.name == target.name)
+            .and_then(|t| t.array.shape.last().copied())
+            .unwrap_or(0);
+        self.error(
+            Diagnostic::error(
+                format!("target `{}` has {last} dimensions but input `{}` has {what}", target.name, input.name),
+                target.span,
+                format!("shape {shape}"),
+            )
+            .with_label(decl.span, format!("`{}` declared with {what}", input.name))
+            .with_note("hint: the target must come from the same encoder as the input"),
+        );
+        None
+    }
+}
+
+fn display_dir(dir: &Path) -> String {
+    if dir.as_os_str().is_empty() { ".".into() } else { dir.display().to_string() }
+}

@@ -1,0 +1,91 @@
+//! Human-readable listings of a table: `etlc dump` and the memory report of
+//! `etlc compile`.
+
+use etl_runtime::MonitorTable;
+use etl_runtime::table::{InputKind, NodeId, Op, Sense};
+use std::fmt::Write;
+
+fn kind_text(kind: InputKind) -> String {
+    match kind {
+        InputKind::Scalar => "f32".into(),
+        InputKind::Vector { dims } => format!("f32[{dims}]"),
+        InputKind::Patches { patches, dims } => format!("f32[{patches}][{dims}]"),
+    }
+}
+
+/// The memory report: what the monitor needs, per spec delay.
+pub fn memory_report(table: &MonitorTable<'_>) -> String {
+    let mut s = String::new();
+    let _ = writeln!(s, "table: {} bytes ({} nodes, {} targets)", table.as_bytes().len(), table.node_count(), table.target_count());
+    let _ = writeln!(
+        s,
+        "state: {} bytes ({} words) — Monitor::new needs exactly this much storage",
+        table.state_bytes(),
+        table.state_words()
+    );
+    let _ = writeln!(s, "frame: {} floats ({} bytes)", table.frame_len(), table.frame_len() * 4);
+    for spec in table.specs() {
+        let _ = writeln!(s, "spec `{}`: delay {} frames (ρ(t) is final after frame t+{})", spec.name, spec.delay, spec.delay);
+    }
+    s
+}
+
+/// A full listing: header, inputs, targets, nodes in evaluation order with
+/// their delay and state, specs.
+pub fn dump(table: &MonitorTable<'_>) -> String {
+    let mut s = String::new();
+    let _ = writeln!(s, "monitor table, format version {}", etl_runtime::table::VERSION);
+    if let Some(r) = table.rate_millihz() {
+        let _ = writeln!(s, "rate: {} Hz", r as f64 / 1000.0);
+    }
+    s.push_str(&memory_report(table));
+    let _ = writeln!(s, "\ninputs (frame order):");
+    for (i, input) in table.inputs().enumerate() {
+        let _ = writeln!(s, "  i{i} {}: {} at frame offset {}", input.name, kind_text(input.kind), input.offset);
+    }
+    let _ = writeln!(s, "\ntargets:");
+    for (i, t) in table.targets().enumerate() {
+        let _ = writeln!(s, "  t{i} {}: {} member(s) × {} row(s) × {} floats", t.name, t.members, t.rows, t.cols);
+    }
+    let _ = writeln!(s, "\nnodes (evaluation order):");
+    let _ = writeln!(s, "  {:>5}  {:<40} {:>6} {:>12}", "id", "op", "delay", "state bytes");
+    for i in 0..table.node_count() {
+        let id = NodeId(i as u32);
+        let op = table.node(id);
+        let bytes = 4 * (1 + table.node_state_words(id));
+        let _ = writeln!(s, "  {:>5}  {:<40} {:>6} {:>12}", format!("n{i}"), op_text(table, &op), table.node_delay(id), bytes);
+    }
+    let _ = writeln!(s, "\nspecs:");
+    for spec in table.specs() {
+        let _ = writeln!(s, "  {} = n{} (delay {})", spec.name, spec.root.0, spec.delay);
+    }
+    s
+}
+
+fn op_text(table: &MonitorTable<'_>, op: &Op) -> String {
+    let w = |w: etl_runtime::table::Window| format!("[{},{}]", w.lo, w.hi);
+    match *op {
+        Op::Input { input } => format!("input {}", table.input(input).name),
+        Op::Dist { metric, input, target } => {
+            format!("{}({}, {})", metric.name(), table.input(input).name, table.target(target).name)
+        }
+        Op::Const { value } => format!("const {value}"),
+        Op::Cmp { signal, sense, threshold } => match sense {
+            Sense::Below => format!("{threshold} - n{}", signal.0),
+            Sense::Above => format!("n{} - {threshold}", signal.0),
+        },
+        Op::Not { x } => format!("!n{}", x.0),
+        Op::And { x, y } => format!("n{} && n{}", x.0, y.0),
+        Op::Or { x, y } => format!("n{} || n{}", x.0, y.0),
+        Op::Delay { x, ticks } => format!("delay n{} by {ticks}", x.0),
+        Op::Eventually { x, window } => format!("F{} n{}", w(window), x.0),
+        Op::Always { x, window } => format!("G{} n{}", w(window), x.0),
+        Op::Once { x, window } => format!("O{} n{}", w(window), x.0),
+        Op::Historically { x, window } => format!("H{} n{}", w(window), x.0),
+        Op::OnceUnbounded { x } => format!("O n{}", x.0),
+        Op::HistoricallyUnbounded { x } => format!("H n{}", x.0),
+        Op::Until { phi, psi, window } => format!("n{} U{} n{} (witness part)", phi.0, w(window), psi.0),
+        Op::Since { phi, psi, window } => format!("n{} S{} n{} (witness part)", phi.0, w(window), psi.0),
+        Op::SinceUnbounded { phi, psi } => format!("n{} S n{}", phi.0, psi.0),
+    }
+}

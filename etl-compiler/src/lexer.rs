@@ -1,0 +1,277 @@
+//! Tokens of the spec language.
+
+use crate::diagnostic::{Diagnostic, Span};
+
+/// A token's kind.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Tok {
+    /// A name or keyword.
+    Ident(String),
+    /// A number, possibly with a duration unit attached (`2s`, `500ms`).
+    #[allow(missing_docs)]
+    Number { value: f64, unit: Unit },
+    /// A double-quoted string.
+    Str(String),
+    /// `(`
+    LParen,
+    /// `)`
+    RParen,
+    /// `[`
+    LBracket,
+    /// `]`
+    RBracket,
+    /// `,`
+    Comma,
+    /// `:`
+    Colon,
+    /// `;`
+    Semi,
+    /// `=`
+    Eq,
+    /// `!`
+    Bang,
+    /// `&&`
+    AndAnd,
+    /// `||`
+    OrOr,
+    /// `->`
+    Arrow,
+    /// `<`
+    Lt,
+    /// `<=`
+    Le,
+    /// `>`
+    Gt,
+    /// `>=`
+    Ge,
+    /// End of input.
+    Eof,
+}
+
+/// The unit written after a number.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Unit {
+    /// No unit: frames (in bounds) or a plain value.
+    None,
+    /// `s`
+    Seconds,
+    /// `ms`
+    Millis,
+}
+
+/// A token and where it is.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Token {
+    /// What it is.
+    pub tok: Tok,
+    /// Where it is.
+    pub span: Span,
+}
+
+impl Tok {
+    /// How the token is shown in "expected ..., found ..." messages.
+    pub fn describe(&self) -> String {
+        match self {
+            Tok::Ident(s) => format!("`{s}`"),
+            Tok::Number { .. } => "a number".into(),
+            Tok::Str(_) => "a string".into(),
+            Tok::Eof => "the end of the file".into(),
+            other => format!("`{}`", other.text()),
+        }
+    }
+    fn text(&self) -> &'static str {
+        match self {
+            Tok::LParen => "(",
+            Tok::RParen => ")",
+            Tok::LBracket => "[",
+            Tok::RBracket => "]",
+            Tok::Comma => ",",
+            Tok::Colon => ":",
+            Tok::Semi => ";",
+            Tok::Eq => "=",
+            Tok::Bang => "!",
+            Tok::AndAnd => "&&",
+            Tok::OrOr => "||",
+            Tok::Arrow => "->",
+            Tok::Lt => "<",
+            Tok::Le => "<=",
+            Tok::Gt => ">",
+            Tok::Ge => ">=",
+            _ => "",
+        }
+    }
+}
+
+/// Splits `src` into tokens (ending with [`Tok::Eof`]); bad characters are
+/// reported and skipped, so lexing always finishes.
+pub fn lex(src: &str, diagnostics: &mut Vec<Diagnostic>) -> Vec<Token> {
+    let bytes = src.as_bytes();
+    let mut out = Vec::new();
+    let mut i = 0;
+    while i < bytes.len() {
+        let c = bytes[i];
+        let start = i;
+        let one = |tok| (tok, 1);
+        let two = |tok| (tok, 2);
+        let next = bytes.get(i + 1).copied();
+        let (tok, len) = match c {
+            b' ' | b'\t' | b'\r' | b'\n' => {
+                i += 1;
+                continue;
+            }
+            b'#' => {
+                while i < bytes.len() && bytes[i] != b'\n' {
+                    i += 1;
+                }
+                continue;
+            }
+            b'/' if next == Some(b'/') => {
+                while i < bytes.len() && bytes[i] != b'\n' {
+                    i += 1;
+                }
+                continue;
+            }
+            b'(' => one(Tok::LParen),
+            b')' => one(Tok::RParen),
+            b'[' => one(Tok::LBracket),
+            b']' => one(Tok::RBracket),
+            b',' => one(Tok::Comma),
+            b':' => one(Tok::Colon),
+            b';' => one(Tok::Semi),
+            b'=' => one(Tok::Eq),
+            b'!' => one(Tok::Bang),
+            b'&' if next == Some(b'&') => two(Tok::AndAnd),
+            b'|' if next == Some(b'|') => two(Tok::OrOr),
+            b'-' if next == Some(b'>') => two(Tok::Arrow),
+            b'<' if next == Some(b'=') => two(Tok::Le),
+            b'<' => one(Tok::Lt),
+            b'>' if next == Some(b'=') => two(Tok::Ge),
+            b'>' => one(Tok::Gt),
+            b'"' => {
+                let mut j = i + 1;
+                while j < bytes.len() && bytes[j] != b'"' && bytes[j] != b'\n' {
+                    j += 1;
+                }
+                if j >= bytes.len() || bytes[j] != b'"' {
+                    diagnostics.push(
+                        Diagnostic::error("unterminated string", Span::new(i, j), "this string has no closing `\"`")
+                            .with_note("hint: strings end on the same line"),
+                    );
+                    i = j;
+                    continue;
+                }
+                (Tok::Str(src[i + 1..j].to_string()), j + 1 - i)
+            }
+            b'0'..=b'9' | b'.' | b'-' | b'+' => match number(src, i) {
+                Some((tok, len)) => (tok, len),
+                None => {
+                    diagnostics.push(Diagnostic::error(
+                        format!("unexpected character `{}`", c as char),
+                        Span::new(i, i + 1),
+                        "not part of any token",
+                    ));
+                    i += 1;
+                    continue;
+                }
+            },
+            c if c.is_ascii_alphabetic() || c == b'_' => {
+                let mut j = i;
+                while j < bytes.len() && (bytes[j].is_ascii_alphanumeric() || bytes[j] == b'_') {
+                    j += 1;
+                }
+                (Tok::Ident(src[i..j].to_string()), j - i)
+            }
+            _ => {
+                let ch = src[i..].chars().next().unwrap_or('?');
+                diagnostics.push(Diagnostic::error(
+                    format!("unexpected character `{ch}`"),
+                    Span::new(i, i + ch.len_utf8()),
+                    "not part of any token",
+                ));
+                i += ch.len_utf8();
+                continue;
+            }
+        };
+        i += len;
+        out.push(Token { tok, span: Span::new(start, i) });
+    }
+    out.push(Token { tok: Tok::Eof, span: Span::new(src.len(), src.len()) });
+    out
+}
+
+/// A number at `i`: `[+-]digits[.digits][e[+-]digits]` with an optional `s` or
+/// `ms` suffix directly after it.
+fn number(src: &str, i: usize) -> Option<(Tok, usize)> {
+    let b = src.as_bytes();
+    let mut j = i;
+    if matches!(b[j], b'-' | b'+') {
+        j += 1;
+    }
+    let digits_start = j;
+    while j < b.len() && (b[j].is_ascii_digit() || b[j] == b'.') {
+        j += 1;
+    }
+    if j == digits_start || !b[digits_start..j].iter().any(u8::is_ascii_digit) {
+        return None;
+    }
+    if j < b.len() && matches!(b[j], b'e' | b'E') {
+        let mut k = j + 1;
+        if k < b.len() && matches!(b[k], b'-' | b'+') {
+            k += 1;
+        }
+        if k < b.len() && b[k].is_ascii_digit() {
+            while k < b.len() && b[k].is_ascii_digit() {
+                k += 1;
+            }
+            j = k;
+        }
+    }
+    let value: f64 = src[i..j].parse().ok()?;
+    let rest = &src[j..];
+    let is_word_end = |k: usize| !rest.as_bytes().get(k).is_some_and(|c| c.is_ascii_alphanumeric() || *c == b'_');
+    let (unit, extra) = if rest.starts_with("ms") && is_word_end(2) {
+        (Unit::Millis, 2)
+    } else if rest.starts_with('s') && is_word_end(1) {
+        (Unit::Seconds, 1)
+    } else {
+        (Unit::None, 0)
+    };
+    Some((Tok::Number { value, unit }, j + extra - i))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn toks(s: &str) -> Vec<Tok> {
+        let mut d = vec![];
+        let t = lex(s, &mut d);
+        assert!(d.is_empty(), "{d:?}");
+        t.into_iter().map(|t| t.tok).collect()
+    }
+
+    #[test]
+    fn numbers_units_and_arrows() {
+        assert_eq!(
+            toks("a -> -0.5 2s 500ms 1e-3 // c"),
+            vec![
+                Tok::Ident("a".into()),
+                Tok::Arrow,
+                Tok::Number { value: -0.5, unit: Unit::None },
+                Tok::Number { value: 2.0, unit: Unit::Seconds },
+                Tok::Number { value: 500.0, unit: Unit::Millis },
+                Tok::Number { value: 1e-3, unit: Unit::None },
+                Tok::Eof
+            ]
+        );
+    }
+
+    #[test]
+    fn bad_characters_are_reported_and_skipped() {
+        let mut d = vec![];
+        let t = lex("a $ b", &mut d);
+        assert_eq!(d.len(), 1);
+        assert_eq!(d[0].labels[0].span, Span::new(2, 3));
+        assert_eq!(t.len(), 3);
+    }
+}

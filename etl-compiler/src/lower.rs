@@ -1,0 +1,200 @@
+//! Lowering: [`hir::Program`] → monitor table.
+//!
+//! Each distinct signal is one node computed once per frame, however often it
+//! appears; identical sub-formulas are shared (the builder interns nodes).
+//! Operands of different delays are aligned with delay lines. Two rewrites keep
+//! every runtime node simple (both exact, since min and max distribute):
+//!
+//! - `φ U[a,b] ψ (t) = min( G[0,a−1] φ (t), max_{k∈[t+a,t+b]} min(ψ(k), min_{j∈[t+a,k)} φ(j)) )`
+//!   for `a > 0` — the second part is the runtime's `Until` node. (The
+//!   continuous-time rewrite `F[a,b]ψ ∧ G[0,a](φ U ψ)` is wrong in discrete time.)
+//! - `φ S[a,b] ψ (t) = min( H[0,a−1] φ (t), max_{k∈[t−b,t−a]} min(ψ(k), min_{j∈(k,t−a]} φ(j)) )`.
+
+use crate::diagnostic::{Diagnostic, Span};
+use crate::hir::{Formula, FormulaKind, Program, Signal, Unary};
+use etl_runtime::robustness::{BOTTOM, TOP};
+use etl_runtime::table::{BuildError, NodeId, Op, TableBuilder, Window};
+use std::collections::HashMap;
+
+/// Lowers a checked program into table words.
+///
+/// # Errors
+/// A diagnostic for each unbounded future operator (streaming cannot wait for
+/// the end of the trace), and for tables too large to build.
+pub fn lower(program: &Program) -> Result<Vec<u32>, Vec<Diagnostic>> {
+    let mut b = TableBuilder::new();
+    for input in &program.inputs {
+        b.input(&input.name, input.kind);
+    }
+    let mut diagnostics = Vec::new();
+    for t in &program.targets {
+        if let Err(e) = b.target(&t.name, t.members, t.rows, t.cols, t.data.clone()) {
+            diagnostics.push(internal(e, t.span));
+        }
+    }
+    if let Some(rate) = program.rate_hz {
+        b.rate_millihz((rate * 1000.0).round().min(u32::MAX as f64) as u32);
+    }
+    let mut l = Lowering { b, signals: HashMap::new() };
+    // Signal nodes come first in evaluation order.
+    for spec in &program.specs {
+        if let Err(e) = l.signals(&spec.formula) {
+            diagnostics.push(internal(e, spec.span));
+        }
+    }
+    for spec in &program.specs {
+        if let Some(f) = spec.formula.unbounded_future() {
+            diagnostics.push(unbounded(f, &spec.name));
+            continue;
+        }
+        match l.formula(&spec.formula) {
+            Ok(root) => {
+                l.b.spec(&spec.name, root);
+            }
+            Err(e) => diagnostics.push(internal(e, spec.span)),
+        }
+    }
+    if !diagnostics.is_empty() {
+        return Err(diagnostics);
+    }
+    l.b.finish().map_err(|e| vec![internal(e, Span::default())])
+}
+
+fn unbounded(f: &Formula, spec: &str) -> Diagnostic {
+    let op = match &f.kind {
+        FormulaKind::Temporal { op, .. } => op.letter(),
+        _ => "U",
+    };
+    let example = if op == "U" { "φ U[0, 300] ψ".to_string() } else { format!("{op}[0, 300] φ") };
+    Diagnostic::error(
+        format!("unbounded `{op}` in spec `{spec}` cannot be monitored on a stream"),
+        f.span,
+        "no upper bound",
+    )
+    .with_note(format!("hint: bound it, e.g. `{example}`: a streaming monitor must know how long to wait"))
+    .with_note("`etlc eval` accepts unbounded future operators on finite traces")
+}
+
+fn internal(e: BuildError, span: Span) -> Diagnostic {
+    Diagnostic::error(format!("cannot build the monitor table: {e}"), span, "while lowering this")
+}
+
+struct Lowering {
+    b: TableBuilder,
+    signals: HashMap<Signal, NodeId>,
+}
+
+impl Lowering {
+    fn signals(&mut self, f: &Formula) -> Result<(), BuildError> {
+        if let FormulaKind::Pred { signal, .. } = f.kind {
+            let op = match signal {
+                Signal::Scalar(input) => Op::Input { input },
+                Signal::Dist { metric, input, target } => Op::Dist { metric, input, target },
+            };
+            let id = self.b.node(op)?;
+            self.signals.insert(signal, id);
+        }
+        f.children().into_iter().try_for_each(|c| self.signals(c))
+    }
+
+    fn delay(&self, x: NodeId) -> u32 {
+        self.b.delay(x)
+    }
+
+    /// Both operands delayed to the larger delay (and at least `min`).
+    fn aligned(&mut self, x: NodeId, y: NodeId, min: u32) -> Result<(NodeId, NodeId), BuildError> {
+        let d = self.delay(x).max(self.delay(y)).max(min);
+        Ok((self.b.align(x, d)?, self.b.align(y, d)?))
+    }
+
+    fn and(&mut self, x: NodeId, y: NodeId) -> Result<NodeId, BuildError> {
+        let (x, y) = self.aligned(x, y, 0)?;
+        self.b.node(Op::And { x, y })
+    }
+
+    fn formula(&mut self, f: &Formula) -> Result<NodeId, BuildError> {
+        Ok(match &f.kind {
+            FormulaKind::Const(v) => self.b.node(Op::Const { value: if *v { TOP } else { BOTTOM } })?,
+            FormulaKind::Pred { signal, sense, threshold } => {
+                self.b.node(Op::Cmp { signal: self.signals[signal], sense: *sense, threshold: *threshold })?
+            }
+            FormulaKind::Not(x) => {
+                let x = self.formula(x)?;
+                self.b.node(Op::Not { x })?
+            }
+            FormulaKind::And(a, b) => {
+                let (a, b) = (self.formula(a)?, self.formula(b)?);
+                self.and(a, b)?
+            }
+            FormulaKind::Or(a, b) => {
+                let (a, b) = (self.formula(a)?, self.formula(b)?);
+                let (x, y) = self.aligned(a, b, 0)?;
+                self.b.node(Op::Or { x, y })?
+            }
+            FormulaKind::Implies(a, b) => {
+                let a = self.formula(a)?;
+                let not_a = self.b.node(Op::Not { x: a })?;
+                let b = self.formula(b)?;
+                let (x, y) = self.aligned(not_a, b, 0)?;
+                self.b.node(Op::Or { x, y })?
+            }
+            FormulaKind::Temporal { op, window, body } => {
+                let x = self.formula(body)?;
+                self.temporal(*op, *window, x)?
+            }
+            FormulaKind::Until { window: Some(window), phi, psi } => {
+                let (p, q) = (self.formula(phi)?, self.formula(psi)?);
+                let (pa, qa) = self.aligned(p, q, 0)?;
+                let witness = self.b.node(Op::Until { phi: pa, psi: qa, window: *window })?;
+                if window.lo == 0 {
+                    witness
+                } else {
+                    let hold = self.b.node(Op::Always { x: p, window: Window { lo: 0, hi: window.lo - 1 } })?;
+                    self.and(hold, witness)?
+                }
+            }
+            FormulaKind::Since { window, phi, psi } => {
+                let (p, q) = (self.formula(phi)?, self.formula(psi)?);
+                match window {
+                    None => {
+                        let (phi, psi) = self.aligned(p, q, 0)?;
+                        self.b.node(Op::SinceUnbounded { phi, psi })?
+                    }
+                    Some(window) => {
+                        let (pa, qa) = self.aligned(p, q, window.lo)?;
+                        let witness = self.b.node(Op::Since { phi: pa, psi: qa, window: *window })?;
+                        if window.lo == 0 {
+                            witness
+                        } else {
+                            let hold =
+                                self.b.node(Op::Historically { x: p, window: Window { lo: 0, hi: window.lo - 1 } })?;
+                            self.and(hold, witness)?
+                        }
+                    }
+                }
+            }
+            // Rejected by `lower` before this is reached.
+            FormulaKind::Until { window: None, .. } => {
+                return Err(BuildError::BadNode { op: Op::Const { value: 0.0 }, reason: "unbounded until" });
+            }
+        })
+    }
+
+    fn temporal(&mut self, op: Unary, window: Option<Window>, x: NodeId) -> Result<NodeId, BuildError> {
+        let node = match (op, window) {
+            (Unary::Eventually, Some(window)) => Op::Eventually { x, window },
+            (Unary::Always, Some(window)) => Op::Always { x, window },
+            (Unary::Once | Unary::Historically, Some(window)) => {
+                // A past window ending `lo` frames back needs an operand at least that late.
+                let x = self.b.align(x, self.delay(x).max(window.lo))?;
+                if op == Unary::Once { Op::Once { x, window } } else { Op::Historically { x, window } }
+            }
+            (Unary::Once, None) => Op::OnceUnbounded { x },
+            (Unary::Historically, None) => Op::HistoricallyUnbounded { x },
+            (Unary::Eventually | Unary::Always, None) => {
+                return Err(BuildError::BadNode { op: Op::Const { value: 0.0 }, reason: "unbounded future" });
+            }
+        };
+        self.b.node(node)
+    }
+}

@@ -1,0 +1,156 @@
+//! Recorded traces: `.npy` (one input), `.npz` (one array per input name),
+//! `.csv` (scalar inputs by column name).
+
+use crate::npy;
+use etl_runtime::table::InputKind;
+use std::path::Path;
+
+/// A finite trace: `len` frames, each `frame_len` floats laid out as the
+/// monitor expects (inputs in declaration order).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Trace {
+    frame_len: usize,
+    data: Vec<f32>,
+    len: usize,
+}
+
+impl Trace {
+    /// A trace from concatenated frames.
+    ///
+    /// # Panics
+    /// If `data.len()` is not a multiple of `frame_len`, or `frame_len` is 0.
+    pub fn from_frames(frame_len: usize, data: Vec<f32>) -> Trace {
+        assert!(frame_len > 0 && data.len() % frame_len == 0, "trace data is not whole frames");
+        Trace { frame_len, len: data.len() / frame_len, data }
+    }
+    /// Number of frames.
+    pub fn len(&self) -> usize {
+        self.len
+    }
+    /// Whether the trace has no frames.
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+    /// Floats per frame.
+    pub fn frame_len(&self) -> usize {
+        self.frame_len
+    }
+    /// Frame `t`.
+    pub fn frame(&self, t: usize) -> &[f32] {
+        &self.data[t * self.frame_len..(t + 1) * self.frame_len]
+    }
+    /// All frames.
+    pub fn frames(&self) -> impl Iterator<Item = &[f32]> {
+        self.data.chunks_exact(self.frame_len)
+    }
+}
+
+/// Shape expected of an input's array in a trace file.
+fn expected_shape(kind: InputKind) -> String {
+    match kind {
+        InputKind::Scalar => "(n,)".into(),
+        InputKind::Vector { dims } => format!("(n, {dims})"),
+        InputKind::Patches { patches, dims } => format!("(n, {patches}, {dims})"),
+    }
+}
+
+/// Frame count of `a` if it is a trace of `kind`.
+fn frames_of(a: &npy::Array, kind: InputKind) -> Option<usize> {
+    let n = *a.shape.first()?;
+    let ok = match (kind, &a.shape[1..]) {
+        (InputKind::Scalar, []) | (InputKind::Scalar, [1]) => true,
+        (InputKind::Vector { dims }, [d]) => *d == dims as usize,
+        (InputKind::Patches { patches, dims }, [p, d]) => *p == patches as usize && *d == dims as usize,
+        _ => false,
+    };
+    ok.then_some(n)
+}
+
+/// Loads a trace for inputs `(name, kind)` (declaration order) from `path`,
+/// choosing the format by extension.
+///
+/// # Errors
+/// A message saying which input is missing or has the wrong shape, or why the
+/// file could not be read.
+pub fn load(path: &Path, inputs: &[(String, InputKind)]) -> Result<Trace, String> {
+    let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
+    let frame_len: usize = inputs.iter().map(|(_, k)| k.len()).sum();
+    if inputs.is_empty() {
+        return Err("the spec declares no inputs, so no trace can feed it".into());
+    }
+    let arrays: Vec<npy::Array> = match ext.as_str() {
+        "npy" => {
+            if inputs.len() != 1 {
+                let names: Vec<&str> = inputs.iter().map(|(n, _)| n.as_str()).collect();
+                return Err(format!(
+                    "a .npy trace holds one input, but the spec has {} ({}); save an .npz with one array per input name",
+                    inputs.len(),
+                    names.join(", ")
+                ));
+            }
+            vec![npy::load_npy(path)?]
+        }
+        "npz" => {
+            let mut all = npy::load_npz(path)?;
+            let mut out = Vec::new();
+            for (name, _) in inputs {
+                let i = all.iter().position(|(n, _)| n == name).ok_or_else(|| {
+                    let have: Vec<&str> = all.iter().map(|(n, _)| n.as_str()).collect();
+                    format!("the .npz has no array `{name}` (it has: {})", have.join(", "))
+                })?;
+                out.push(all.swap_remove(i).1);
+            }
+            out
+        }
+        "csv" => return load_csv(path, inputs),
+        _ => return Err(format!("unknown trace format `.{ext}`: expected .npy, .npz or .csv")),
+    };
+    let mut len = None;
+    for ((name, kind), a) in inputs.iter().zip(&arrays) {
+        let n = frames_of(a, *kind).ok_or_else(|| {
+            format!("input `{name}` needs an array of shape {}, found {}", expected_shape(*kind), a.shape_text())
+        })?;
+        match len {
+            Some(m) if m != n => return Err(format!("input `{name}` has {n} frames but an earlier input has {m}")),
+            _ => len = Some(n),
+        }
+    }
+    let len = len.unwrap_or(0);
+    let mut data = Vec::with_capacity(len * frame_len);
+    for t in 0..len {
+        for ((_, kind), a) in inputs.iter().zip(&arrays) {
+            let k = kind.len();
+            data.extend_from_slice(&a.data[t * k..(t + 1) * k]);
+        }
+    }
+    Ok(Trace { frame_len, data, len })
+}
+
+fn load_csv(path: &Path, inputs: &[(String, InputKind)]) -> Result<Trace, String> {
+    let text = std::fs::read_to_string(path).map_err(|e| format!("cannot read `{}`: {e}", path.display()))?;
+    let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty());
+    let (_, header) = lines.next().ok_or("the CSV file is empty")?;
+    let columns: Vec<&str> = header.split(',').map(str::trim).collect();
+    let mut picks = Vec::new();
+    for (name, kind) in inputs {
+        if *kind != InputKind::Scalar {
+            return Err(format!("input `{name}` is an embedding; CSV traces hold scalar inputs only (use .npy or .npz)"));
+        }
+        let c = columns
+            .iter()
+            .position(|c| c == name)
+            .ok_or_else(|| format!("the CSV has no column `{name}` (columns: {})", columns.join(", ")))?;
+        picks.push(c);
+    }
+    let mut data = Vec::new();
+    for (lineno, line) in lines {
+        let cells: Vec<&str> = line.split(',').map(str::trim).collect();
+        for (&c, (name, _)) in picks.iter().zip(inputs) {
+            let cell = cells.get(c).ok_or_else(|| format!("line {}: missing column `{name}`", lineno + 1))?;
+            let v: f32 =
+                cell.parse().map_err(|_| format!("line {}: `{cell}` in column `{name}` is not a number", lineno + 1))?;
+            data.push(v);
+        }
+    }
+    Ok(Trace { frame_len: inputs.len(), len: data.len() / inputs.len(), data })
+}
