@@ -1,1 +1,7 @@
-fn main() {}
+//! The workspace's one integration-test binary.
+
+mod cli;
+mod conformance;
+mod diagnostics;
+mod differential;
+mod table_loader;

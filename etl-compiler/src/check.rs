@@ -106,7 +106,11 @@ fn suggest<'a>(name: &str, candidates: impl Iterator<Item = &'a str>) -> Option<
         }
         row[b.len()]
     }
-    candidates.map(|c| (distance(name, c), c)).filter(|&(d, c)| d <= 2.max(c.len() / 3) && d < c.len()).min().map(|x| x.1)
+    candidates
+        .map(|c| (distance(name, c), c))
+        .filter(|&(d, c)| d <= 2.max(c.len() / 3) && d < c.len())
+        .min()
+        .map(|x| x.1)
 }
 
 impl Checker<'_> {
@@ -154,8 +158,12 @@ impl Checker<'_> {
                     Ok(a) => Some(a),
                     Err(e) => {
                         self.error(
-                            Diagnostic::error(format!("cannot load target `{}`", name.name), *path_span, e)
-                                .with_note(format!("paths are relative to the spec file's directory ({})", display_dir(&self.ctx.base_dir))),
+                            Diagnostic::error(format!("cannot load target `{}`", name.name), *path_span, e).with_note(
+                                format!(
+                                    "paths are relative to the spec file's directory ({})",
+                                    display_dir(&self.ctx.base_dir)
+                                ),
+                            ),
                         );
                         None
                     }
@@ -205,8 +213,12 @@ impl Checker<'_> {
                 if let Some(first) = self.spec_names.get(&name.name) {
                     let first = *first;
                     self.error(
-                        Diagnostic::error(format!("spec `{}` is declared twice", name.name), name.span, "declared again here")
-                            .with_label(first, "first declared here"),
+                        Diagnostic::error(
+                            format!("spec `{}` is declared twice", name.name),
+                            name.span,
+                            "declared again here",
+                        )
+                        .with_label(first, "first declared here"),
                     );
                     return;
                 }
@@ -339,8 +351,12 @@ impl Checker<'_> {
         let (lo, hi) = (lo?, hi?);
         if lo > hi {
             self.error(
-                Diagnostic::error(format!("interval [{lo}, {hi}] is empty"), iv.span, "lower bound exceeds upper bound")
-                    .with_note(format!("hint: write [{hi}, {lo}]")),
+                Diagnostic::error(
+                    format!("interval [{lo}, {hi}] is empty"),
+                    iv.span,
+                    "lower bound exceeds upper bound",
+                )
+                .with_note(format!("hint: write [{hi}, {lo}]")),
             );
             return None;
         }
@@ -353,8 +369,12 @@ impl Checker<'_> {
             Unit::Seconds | Unit::Millis => {
                 let Some((rate, _)) = self.rate else {
                     self.error(
-                        Diagnostic::error("a bound in seconds needs a frame rate", b.span, "no `rate` declared before this")
-                            .with_note("hint: declare `rate 30 Hz` at the top of the file, or give bounds in frames"),
+                        Diagnostic::error(
+                            "a bound in seconds needs a frame rate",
+                            b.span,
+                            "no `rate` declared before this",
+                        )
+                        .with_note("hint: declare `rate 30 Hz` at the top of the file, or give bounds in frames"),
                     );
                     return None;
                 };
@@ -365,8 +385,12 @@ impl Checker<'_> {
         let rounded = frames.round();
         if !(frames >= 0.0) || (frames - rounded).abs() > 1e-9 * rounded.max(1.0) {
             self.error(
-                Diagnostic::error(format!("bound is {frames} {what}, not a whole number of frames"), b.span, "not whole")
-                    .with_note("hint: bounds must be whole, non-negative frame counts"),
+                Diagnostic::error(
+                    format!("bound is {frames} {what}, not a whole number of frames"),
+                    b.span,
+                    "not whole",
+                )
+                .with_note("hint: bounds must be whole, non-negative frame counts"),
             );
             return None;
         }
@@ -387,8 +411,12 @@ impl Checker<'_> {
             (other, Operand::Number { value, span }) => (other, *value, *span, false),
             _ => {
                 self.error(
-                    Diagnostic::error("a comparison needs a constant on one side", lhs.span().to(rhs.span()), "no constant here")
-                        .with_note("hint: `dist(z, goal) <= 0.3` or `speed < 0.5`"),
+                    Diagnostic::error(
+                        "a comparison needs a constant on one side",
+                        lhs.span().to(rhs.span()),
+                        "no constant here",
+                    )
+                    .with_note("hint: `dist(z, goal) <= 0.3` or `speed < 0.5`"),
                 );
                 return None;
             }
@@ -404,7 +432,7 @@ impl Checker<'_> {
         let threshold = value as f32;
         if !threshold.is_finite() {
             self.error(Diagnostic::error(
-                format!("threshold {value} is not a finite f32"),
+                format!("threshold {value:e} is not a finite f32"),
                 value_span,
                 "thresholds must be finite 32-bit floats",
             ));
@@ -421,22 +449,25 @@ impl Checker<'_> {
         match operand {
             Operand::Number { .. } => None,
             Operand::Name(name) => match self.names.get(&name.name) {
-                Some((Name::Input(id), _)) if self.inputs[id.index()].kind == InputKind::Scalar => Some(Signal::Scalar(*id)),
+                Some((Name::Input(id), _)) if self.inputs[id.index()].kind == InputKind::Scalar => {
+                    Some(Signal::Scalar(*id))
+                }
                 Some((Name::Input(_), _)) => {
                     self.error(
-                        Diagnostic::error(format!("`{}` is an embedding, not a scalar", name.name), name.span, "not a scalar")
-                            .with_note(format!("hint: compare a distance: `dist({}, target) <= 0.3`", name.name)),
+                        Diagnostic::error(
+                            format!("`{}` is an embedding, not a scalar", name.name),
+                            name.span,
+                            "not a scalar",
+                        )
+                        .with_note(format!("hint: compare a distance: `dist({}, target) <= 0.3`", name.name)),
                     );
                     None
                 }
                 _ => {
-                    let scalars: Vec<String> = self
-                        .inputs
-                        .iter()
-                        .filter(|i| i.kind == InputKind::Scalar)
-                        .map(|i| i.name.clone())
-                        .collect();
-                    let mut d = Diagnostic::error(format!("unknown scalar input `{}`", name.name), name.span, "not an input");
+                    let scalars: Vec<String> =
+                        self.inputs.iter().filter(|i| i.kind == InputKind::Scalar).map(|i| i.name.clone()).collect();
+                    let mut d =
+                        Diagnostic::error(format!("unknown scalar input `{}`", name.name), name.span, "not an input");
                     d = match suggest(&name.name, scalars.iter().map(String::as_str)) {
                         Some(s) => d.with_note(format!("hint: did you mean `{s}`?")),
                         None => d.with_note(format!("hint: declare it with `input {}: f32`", name.name)),
@@ -488,7 +519,10 @@ impl Checker<'_> {
                 let mut d = Diagnostic::error(format!("unknown target `{}`", target.name), target.span, "not a target");
                 d = match suggest(&target.name, targets.iter().map(String::as_str)) {
                     Some(s) => d.with_note(format!("hint: did you mean `{s}`?")),
-                    None => d.with_note(format!("hint: declare it with `target {} = \"path/to/{}.npy\"`", target.name, target.name)),
+                    None => d.with_note(format!(
+                        "hint: declare it with `target {} = \"path/to/{}.npy\"`",
+                        target.name, target.name
+                    )),
                 };
                 self.error(d);
                 None
@@ -511,24 +545,36 @@ impl Checker<'_> {
         let layout = match (metric, input_decl.kind) {
             (_, InputKind::Scalar) => {
                 self.error(
-                    Diagnostic::error(format!("`{}` is a scalar; distances need an embedding", input.name), input.span, "a scalar input")
-                        .with_note(format!("hint: compare the scalar directly: `{} < 1.0`", input.name)),
+                    Diagnostic::error(
+                        format!("`{}` is a scalar; distances need an embedding", input.name),
+                        input.span,
+                        "a scalar input",
+                    )
+                    .with_note(format!("hint: compare the scalar directly: `{} < 1.0`", input.name)),
                 );
                 return None;
             }
             (Metric::Chamfer, InputKind::Vector { .. }) => {
                 self.error(
-                    Diagnostic::error(format!("chamfer needs a patch set, but `{}` is one embedding", input.name), span, "chamfer on a vector input")
-                        .with_label(input_decl.span, "declared as a vector here")
-                        .with_note("hint: declare patches as `input p: f32[256][384]`, or use `l2`/`cos` for vectors"),
+                    Diagnostic::error(
+                        format!("chamfer needs a patch set, but `{}` is one embedding", input.name),
+                        span,
+                        "chamfer on a vector input",
+                    )
+                    .with_label(input_decl.span, "declared as a vector here")
+                    .with_note("hint: declare patches as `input p: f32[256][384]`, or use `l2`/`cos` for vectors"),
                 );
                 return None;
             }
             (m, InputKind::Patches { .. }) if m != Metric::Chamfer => {
                 self.error(
-                    Diagnostic::error(format!("`{}` is a patch set; {} compares single embeddings", input.name, m.name()), span, "vector metric on patches")
-                        .with_label(input_decl.span, "declared as patches here")
-                        .with_note("hint: use `chamfer(p, target)` for patch sets"),
+                    Diagnostic::error(
+                        format!("`{}` is a patch set; {} compares single embeddings", input.name, m.name()),
+                        span,
+                        "vector metric on patches",
+                    )
+                    .with_label(input_decl.span, "declared as patches here")
+                    .with_note("hint: use `chamfer(p, target)` for patch sets"),
                 );
                 return None;
             }
@@ -548,8 +594,12 @@ impl Checker<'_> {
             None => slot.layout = Some((layout.0, layout.1, layout.2, span)),
             Some((m, r, c, first)) if (m, r, c) != layout => {
                 self.error(
-                    Diagnostic::error(format!("target `{}` is used with inputs of different shapes", target.name), span, "used here as one shape")
-                        .with_label(first, "and here as another"),
+                    Diagnostic::error(
+                        format!("target `{}` is used with inputs of different shapes", target.name),
+                        span,
+                        "used here as one shape",
+                    )
+                    .with_label(first, "and here as another"),
                 );
                 return None;
             }

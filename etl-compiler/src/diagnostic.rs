@@ -130,10 +130,8 @@ pub fn render(file_name: &str, source: &str, diagnostics: &[Diagnostic]) -> Stri
                 cs::Label::new(style, (), start..end).with_message(&l.message)
             })
             .collect();
-        let diagnostic = cs::Diagnostic::new(severity)
-            .with_message(&d.message)
-            .with_labels(labels)
-            .with_notes(d.notes.clone());
+        let diagnostic =
+            cs::Diagnostic::new(severity).with_message(&d.message).with_labels(labels).with_notes(d.notes.clone());
         let mut writer = term::termcolor::NoColor::new(Vec::<u8>::new());
         match term::emit(&mut writer, &config, &file, &diagnostic) {
             Ok(()) => out.push_str(&String::from_utf8_lossy(&writer.into_inner())),

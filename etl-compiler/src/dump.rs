@@ -16,7 +16,13 @@ fn kind_text(kind: InputKind) -> String {
 /// The memory report: what the monitor needs, per spec delay.
 pub fn memory_report(table: &MonitorTable<'_>) -> String {
     let mut s = String::new();
-    let _ = writeln!(s, "table: {} bytes ({} nodes, {} targets)", table.as_bytes().len(), table.node_count(), table.target_count());
+    let _ = writeln!(
+        s,
+        "table: {} bytes ({} nodes, {} targets)",
+        table.as_bytes().len(),
+        table.node_count(),
+        table.target_count()
+    );
     let _ = writeln!(
         s,
         "state: {} bytes ({} words) — Monitor::new needs exactly this much storage",
@@ -25,7 +31,11 @@ pub fn memory_report(table: &MonitorTable<'_>) -> String {
     );
     let _ = writeln!(s, "frame: {} floats ({} bytes)", table.frame_len(), table.frame_len() * 4);
     for spec in table.specs() {
-        let _ = writeln!(s, "spec `{}`: delay {} frames (ρ(t) is final after frame t+{})", spec.name, spec.delay, spec.delay);
+        let _ = writeln!(
+            s,
+            "spec `{}`: delay {} frames (ρ(t) is final after frame t+{})",
+            spec.name, spec.delay, spec.delay
+        );
     }
     s
 }
@@ -53,7 +63,14 @@ pub fn dump(table: &MonitorTable<'_>) -> String {
         let id = NodeId(i as u32);
         let op = table.node(id);
         let bytes = 4 * (1 + table.node_state_words(id));
-        let _ = writeln!(s, "  {:>5}  {:<40} {:>6} {:>12}", format!("n{i}"), op_text(table, &op), table.node_delay(id), bytes);
+        let _ = writeln!(
+            s,
+            "  {:>5}  {:<40} {:>6} {:>12}",
+            format!("n{i}"),
+            op_text(table, &op),
+            table.node_delay(id),
+            bytes
+        );
     }
     let _ = writeln!(s, "\nspecs:");
     for spec in table.specs() {

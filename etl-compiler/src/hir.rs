@@ -147,17 +147,33 @@ pub enum FormulaKind {
     /// `true` / `false`.
     Const(bool),
     /// `signal <= threshold` (`Below`) or `signal >= threshold` (`Above`).
-    Pred { signal: Signal, sense: Sense, threshold: f32 },
+    Pred {
+        signal: Signal,
+        sense: Sense,
+        threshold: f32,
+    },
     Not(Box<Formula>),
     And(Box<Formula>, Box<Formula>),
     Or(Box<Formula>, Box<Formula>),
     /// `a -> b`, robustness `max(−ρa, ρb)`.
     Implies(Box<Formula>, Box<Formula>),
-    Temporal { op: Unary, window: Option<Window>, body: Box<Formula> },
+    Temporal {
+        op: Unary,
+        window: Option<Window>,
+        body: Box<Formula>,
+    },
     /// `phi U[a,b] psi`.
-    Until { window: Option<Window>, phi: Box<Formula>, psi: Box<Formula> },
+    Until {
+        window: Option<Window>,
+        phi: Box<Formula>,
+        psi: Box<Formula>,
+    },
     /// `phi S[a,b] psi`.
-    Since { window: Option<Window>, phi: Box<Formula>, psi: Box<Formula> },
+    Since {
+        window: Option<Window>,
+        phi: Box<Formula>,
+        psi: Box<Formula>,
+    },
 }
 
 impl Formula {
@@ -221,7 +237,9 @@ impl fmt::Display for Show<'_> {
             FormulaKind::And(a, b) => write!(out, "({}) && ({})", sub(a), sub(b)),
             FormulaKind::Or(a, b) => write!(out, "({}) || ({})", sub(a), sub(b)),
             FormulaKind::Implies(a, b) => write!(out, "({}) -> ({})", sub(a), sub(b)),
-            FormulaKind::Temporal { op, window: w, body } => write!(out, "{}{} ({})", op.letter(), window(w), sub(body)),
+            FormulaKind::Temporal { op, window: w, body } => {
+                write!(out, "{}{} ({})", op.letter(), window(w), sub(body))
+            }
             FormulaKind::Until { window: w, phi, psi } => write!(out, "({}) U{} ({})", sub(phi), window(w), sub(psi)),
             FormulaKind::Since { window: w, phi, psi } => write!(out, "({}) S{} ({})", sub(phi), window(w), sub(psi)),
         }

@@ -28,6 +28,7 @@
 
 pub mod ast;
 pub mod check;
+pub mod cli;
 pub mod diagnostic;
 pub mod dump;
 pub mod hir;
@@ -49,6 +50,8 @@ pub fn check_source(src: &str, dir: &Path) -> Result<hir::Program, Vec<Diagnosti
     let (file, mut diagnostics) = parser::parse(src);
     let (program, more) = check::check(&file, &check::Context::new(dir));
     diagnostics.extend(more);
+    // Report in source order, file-level problems last.
+    diagnostics.sort_by_key(|d| d.labels.first().map_or(u32::MAX, |l| l.span.start));
     if diagnostics.iter().any(Diagnostic::is_error) { Err(diagnostics) } else { Ok(program) }
 }
 

@@ -3,6 +3,7 @@
 use npyz::{DType, NpyFile, Order, TypeChar, WriterBuilder};
 use std::fs;
 use std::io::{self, Read};
+
 use std::path::Path;
 
 /// A dense array in C (row-major) order.
@@ -35,7 +36,10 @@ pub fn shape_text(shape: &[usize]) -> String {
 /// A message for an I/O failure, a malformed header, or another dtype (with a
 /// hint to convert).
 pub fn read_npy<R: Read>(reader: R) -> Result<Array, String> {
-    let npy = NpyFile::new(reader).map_err(|e| format!("not a valid .npy file: {e}"))?;
+    read_npy_file(NpyFile::new(reader).map_err(|e| format!("not a valid .npy file: {e}"))?)
+}
+
+fn read_npy_file<R: Read>(npy: NpyFile<R>) -> Result<Array, String> {
     let shape: Vec<usize> = npy.shape().iter().map(|&d| d as usize).collect();
     let order = npy.order();
     let wide = match npy.dtype() {
@@ -49,7 +53,11 @@ pub fn read_npy<R: Read>(reader: R) -> Result<Array, String> {
         }
     };
     let data: Vec<f32> = if wide {
-        npy.into_vec::<f64>().map_err(|e| format!("cannot read the array data: {e}"))?.into_iter().map(|v| v as f32).collect()
+        npy.into_vec::<f64>()
+            .map_err(|e| format!("cannot read the array data: {e}"))?
+            .into_iter()
+            .map(|v| v as f32)
+            .collect()
     } else {
         npy.into_vec::<f32>().map_err(|e| format!("cannot read the array data: {e}"))?
     };
@@ -104,18 +112,12 @@ pub fn load_npz(path: &Path) -> Result<Vec<(String, Array)>, String> {
     for name in names {
         let file = archive
             .by_name(&name)
-            .map_err(|e| format!("cannot read array `{name}`: {e}"))?
+            .map_err(|e| format!("array `{name}` is not a valid .npy: {e}"))?
             .ok_or_else(|| format!("array `{name}` disappeared from the archive"))?;
-        let mut bytes = Vec::new();
-        file.into_inner().read_to_end(&mut bytes).map_err(|e| format!("cannot read array `{name}`: {e}"))?;
-        let array = read_npy_body(&bytes).map_err(|e| format!("array `{name}`: {e}"))?;
+        let array = read_npy_file(file).map_err(|e| format!("array `{name}`: {e}"))?;
         out.push((name, array));
     }
     Ok(out)
-}
-
-fn read_npy_body(bytes: &[u8]) -> Result<Array, String> {
-    read_npy(io::Cursor::new(bytes))
 }
 
 /// Writes an `f32` array as `.npy` (C order).

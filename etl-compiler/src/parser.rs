@@ -11,7 +11,22 @@ use crate::lexer::{Tok, Token, Unit, lex};
 const ITEM_KEYWORDS: [&str; 6] = ["input", "target", "metric", "rate", "let", "spec"];
 /// Words that cannot name inputs, targets or lets.
 pub const RESERVED: [&str; 17] = [
-    "input", "target", "metric", "rate", "let", "spec", "true", "false", "F", "G", "O", "H", "U", "S", "f32", "inf",
+    "input",
+    "target",
+    "metric",
+    "rate",
+    "let",
+    "spec",
+    "true",
+    "false",
+    "F",
+    "G",
+    "O",
+    "H",
+    "U",
+    "S",
+    "f32",
+    "inf",
     "normalized",
 ];
 
@@ -98,9 +113,9 @@ impl Parser {
         if self.peek().tok == tok { Ok(self.bump()) } else { Err(self.expected(what)) }
     }
 
-    /// Skips to the next token that starts a declaration.
+    /// Skips to the next token that starts a declaration. (`item` always
+    /// consumes its keyword, so stopping at one always makes progress.)
     fn recover(&mut self) {
-        self.bump();
         while !self.at_eof() && !ITEM_KEYWORDS.iter().any(|k| self.at_word(k)) {
             self.bump();
         }
@@ -301,7 +316,8 @@ impl Parser {
                     .with_note("hint: leave out the interval for an unbounded operator: `F φ`, `O φ`"),
             )),
             _ => Err(Box::new(
-                (*self.expected("a bound (frames, or seconds like `2s`)")).with_note("hint: intervals look like `[0, 30]`"),
+                (*self.expected("a bound (frames, or seconds like `2s`)"))
+                    .with_note("hint: intervals look like `[0, 30]`"),
             )),
         }
     }
@@ -312,7 +328,10 @@ impl Parser {
             Tok::LParen => {
                 self.bump();
                 let inner = self.formula()?;
-                let close = self.expect(Tok::RParen, "`)`")?.span;
+                let close = self
+                    .expect(Tok::RParen, "`)`")
+                    .map_err(|d| Box::new(d.with_label(t.span, "this `(` is never closed")))?
+                    .span;
                 Ok(Expr { kind: inner.kind, span: t.span.to(close) })
             }
             Tok::Ident(w) if w == "true" || w == "false" => {

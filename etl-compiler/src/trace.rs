@@ -134,7 +134,9 @@ fn load_csv(path: &Path, inputs: &[(String, InputKind)]) -> Result<Trace, String
     let mut picks = Vec::new();
     for (name, kind) in inputs {
         if *kind != InputKind::Scalar {
-            return Err(format!("input `{name}` is an embedding; CSV traces hold scalar inputs only (use .npy or .npz)"));
+            return Err(format!(
+                "input `{name}` is an embedding; CSV traces hold scalar inputs only (use .npy or .npz)"
+            ));
         }
         let c = columns
             .iter()
@@ -147,8 +149,9 @@ fn load_csv(path: &Path, inputs: &[(String, InputKind)]) -> Result<Trace, String
         let cells: Vec<&str> = line.split(',').map(str::trim).collect();
         for (&c, (name, _)) in picks.iter().zip(inputs) {
             let cell = cells.get(c).ok_or_else(|| format!("line {}: missing column `{name}`", lineno + 1))?;
-            let v: f32 =
-                cell.parse().map_err(|_| format!("line {}: `{cell}` in column `{name}` is not a number", lineno + 1))?;
+            let v: f32 = cell
+                .parse()
+                .map_err(|_| format!("line {}: `{cell}` in column `{name}` is not a number", lineno + 1))?;
             data.push(v);
         }
     }

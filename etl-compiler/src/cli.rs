@@ -1,0 +1,296 @@
+//! The `etlc` command line, as a library function so tests can run it in-process.
+//!
+//! ```
+//! let mut out = Vec::new();
+//! let mut err = Vec::new();
+//! let code = etl_compiler::cli::run(["etlc", "--version"], &mut out, &mut err);
+//! assert_eq!(code, 0);
+//! assert!(String::from_utf8(out).unwrap().starts_with("etlc "));
+//! ```
+
+use crate::diagnostic::{Diagnostic, render};
+use crate::{AlignedBytes, check_source, dump, hir, lower, reference, trace};
+use clap::{Parser, Subcommand};
+use etl_runtime::table::InputKind;
+use etl_runtime::{Monitor, MonitorTable};
+use std::ffi::OsString;
+use std::io::{self, Write};
+use std::path::{Path, PathBuf};
+
+#[derive(Parser)]
+#[command(name = "etlc", version, about = "Embedding Temporal Logic: check, compile and monitor specs", long_about = None)]
+#[command(
+    after_help = "Examples:\n  etlc check examples/reach_avoid/spec.etl\n  etlc compile examples/reach_avoid/spec.etl -o spec.etlm\n  etlc run spec.etlm --trace examples/reach_avoid/trace.npy\n  etlc eval examples/reach_avoid/spec.etl --trace examples/reach_avoid/trace.npy"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Parse and check a spec; report every problem with its location.
+    Check {
+        /// The spec file (.etl).
+        spec: PathBuf,
+        /// Accept unbounded future operators (for `eval` on finite traces).
+        #[arg(long)]
+        offline: bool,
+    },
+    /// Compile a spec into a monitor table and print the memory it needs.
+    Compile {
+        /// The spec file (.etl).
+        spec: PathBuf,
+        /// Where to write the table.
+        #[arg(short, long, value_name = "FILE")]
+        output: PathBuf,
+    },
+    /// List a table's inputs, targets, nodes (with delays and state) and specs.
+    Dump {
+        /// A spec (.etl, compiled first) or a table (.etlm).
+        file: PathBuf,
+    },
+    /// Score a recorded trace with the reference evaluator (unbounded operators allowed).
+    Eval {
+        /// The spec file (.etl).
+        spec: PathBuf,
+        #[command(flatten)]
+        out: Output,
+    },
+    /// Run the streaming monitor over a recorded trace, frame by frame.
+    Run {
+        /// A spec (.etl, compiled first) or a table (.etlm).
+        file: PathBuf,
+        #[command(flatten)]
+        out: Output,
+    },
+}
+
+#[derive(clap::Args)]
+struct Output {
+    /// The trace: .npy (one input, n × dims), .npz (one array per input name) or .csv (scalar inputs by column).
+    #[arg(long, value_name = "FILE")]
+    trace: PathBuf,
+    /// Exit with status 1 if any spec's satisfaction score ρ(0) is negative.
+    #[arg(long)]
+    fail_on_violation: bool,
+    /// Do not print the per-spec summary on stderr.
+    #[arg(short, long)]
+    quiet: bool,
+}
+
+/// A failure already explained to the user.
+struct Reported;
+
+/// Exit status: success.
+pub const EXIT_OK: u8 = 0;
+/// Exit status: `--fail-on-violation` and a spec's ρ(0) < 0.
+pub const EXIT_VIOLATION: u8 = 1;
+/// Exit status: bad input (spec, table, trace, arguments) or I/O failure.
+pub const EXIT_ERROR: u8 = 2;
+
+/// Runs `etlc` with `args` (the first is the program name), writing results to
+/// `stdout` and diagnostics to `stderr`; returns the exit status.
+pub fn run<I, T>(args: I, stdout: &mut dyn Write, stderr: &mut dyn Write) -> u8
+where
+    I: IntoIterator<Item = T>,
+    T: Into<OsString> + Clone,
+{
+    let cli = match Cli::try_parse_from(args) {
+        Ok(cli) => cli,
+        Err(e) => {
+            let text = e.render().to_string();
+            return if e.use_stderr() {
+                let _ = write!(stderr, "{text}");
+                EXIT_ERROR
+            } else {
+                let _ = write!(stdout, "{text}");
+                EXIT_OK
+            };
+        }
+    };
+    let mut io = Io { out: stdout, err: stderr };
+    match io.command(cli.command) {
+        Ok(code) => code,
+        Err(Reported) => EXIT_ERROR,
+    }
+}
+
+struct Io<'a> {
+    out: &'a mut dyn Write,
+    err: &'a mut dyn Write,
+}
+
+fn spec_dir(path: &Path) -> &Path {
+    path.parent().unwrap_or(Path::new("."))
+}
+
+impl Io<'_> {
+    fn fail(&mut self, message: impl std::fmt::Display) -> Reported {
+        let _ = writeln!(self.err, "error: {message}");
+        Reported
+    }
+
+    fn read_source(&mut self, path: &Path) -> Result<String, Reported> {
+        std::fs::read_to_string(path).map_err(|e| self.fail(format_args!("cannot read `{}`: {e}", path.display())))
+    }
+
+    fn report(&mut self, path: &Path, src: &str, diagnostics: &[Diagnostic]) {
+        let _ = write!(self.err, "{}", render(&path.display().to_string(), src, diagnostics));
+    }
+
+    /// Parses and checks a spec; prints every diagnostic on failure.
+    fn checked(&mut self, path: &Path) -> Result<(String, hir::Program), Reported> {
+        let src = self.read_source(path)?;
+        match check_source(&src, spec_dir(path)) {
+            Ok(program) => Ok((src, program)),
+            Err(diagnostics) => {
+                self.report(path, &src, &diagnostics);
+                let n = diagnostics.iter().filter(|d| d.is_error()).count();
+                Err(self.fail(format_args!("`{}` has {n} error{}", path.display(), if n == 1 { "" } else { "s" })))
+            }
+        }
+    }
+
+    fn compiled(&mut self, path: &Path) -> Result<Vec<u32>, Reported> {
+        let (src, program) = self.checked(path)?;
+        lower::lower(&program).map_err(|diagnostics| {
+            self.report(path, &src, &diagnostics);
+            self.fail(format_args!("`{}` cannot be compiled into a streaming monitor", path.display()))
+        })
+    }
+
+    /// Table bytes from a spec (compiled now) or a table file.
+    fn table_bytes(&mut self, path: &Path) -> Result<AlignedBytes, Reported> {
+        if path.extension().is_some_and(|e| e == "etl") {
+            let words = self.compiled(path)?;
+            return Ok(AlignedBytes::new(bytemuck::cast_slice(&words)));
+        }
+        let bytes =
+            std::fs::read(path).map_err(|e| self.fail(format_args!("cannot read `{}`: {e}", path.display())))?;
+        Ok(AlignedBytes::new(&bytes))
+    }
+
+    fn load_table<'a>(&mut self, path: &Path, bytes: &'a AlignedBytes) -> Result<MonitorTable<'a>, Reported> {
+        MonitorTable::from_bytes(bytes.bytes())
+            .map(|(t, _)| t)
+            .map_err(|e| self.fail(format_args!("`{}` is not a valid monitor table: {e}", path.display())))
+    }
+
+    fn command(&mut self, command: Command) -> Result<u8, Reported> {
+        match command {
+            Command::Check { spec, offline } => {
+                let (src, program) = self.checked(&spec)?;
+                if !offline {
+                    if let Err(diagnostics) = lower::lower(&program) {
+                        self.report(&spec, &src, &diagnostics);
+                        return Err(self.fail(
+                            "the spec cannot be monitored on a stream (pass --offline to check it for `etlc eval`)",
+                        ));
+                    }
+                }
+                let n = program.specs.len();
+                let _ = writeln!(self.out, "{}: ok, {n} spec{}", spec.display(), if n == 1 { "" } else { "s" });
+                Ok(EXIT_OK)
+            }
+            Command::Compile { spec, output } => {
+                let words = self.compiled(&spec)?;
+                let bytes: &[u8] = bytemuck::cast_slice(&words);
+                std::fs::write(&output, bytes)
+                    .map_err(|e| self.fail(format_args!("cannot write `{}`: {e}", output.display())))?;
+                let aligned = AlignedBytes::new(bytes);
+                let table = self.load_table(&output, &aligned)?;
+                let _ = writeln!(self.out, "wrote {}", output.display());
+                let _ = write!(self.out, "{}", dump::memory_report(&table));
+                Ok(EXIT_OK)
+            }
+            Command::Dump { file } => {
+                let bytes = self.table_bytes(&file)?;
+                let table = self.load_table(&file, &bytes)?;
+                let _ = write!(self.out, "{}", dump::dump(&table));
+                Ok(EXIT_OK)
+            }
+            Command::Eval { spec, out } => {
+                let (_, program) = self.checked(&spec)?;
+                let inputs: Vec<(String, InputKind)> =
+                    program.inputs.iter().map(|i| (i.name.clone(), i.kind)).collect();
+                let trace = self.trace(&out.trace, &inputs)?;
+                let values = reference::evaluate_all(&program, &trace);
+                let names: Vec<&str> = program.specs.iter().map(|s| s.name.as_str()).collect();
+                self.emit(&names, &values, &out)
+            }
+            Command::Run { file, out } => {
+                let bytes = self.table_bytes(&file)?;
+                let table = self.load_table(&file, &bytes)?;
+                let inputs: Vec<(String, InputKind)> = table.inputs().map(|i| (i.name.to_string(), i.kind)).collect();
+                let trace = self.trace(&out.trace, &inputs)?;
+                let values = self.stream(table, &trace)?;
+                let names: Vec<&str> = table.specs().map(|s| s.name).collect();
+                self.emit(&names, &values, &out)
+            }
+        }
+    }
+
+    fn trace(&mut self, path: &Path, inputs: &[(String, InputKind)]) -> Result<trace::Trace, Reported> {
+        trace::load(path, inputs).map_err(|e| self.fail(format_args!("{}: {e}", path.display())))
+    }
+
+    /// Runs the monitor over the trace; `result[spec][t]`.
+    fn stream(&mut self, table: MonitorTable<'_>, trace: &trace::Trace) -> Result<Vec<Vec<f32>>, Reported> {
+        let mut state = vec![0u32; table.state_words()];
+        let mut monitor = Monitor::new(table, &mut state).map_err(|e| self.fail(e))?;
+        let mut values = vec![vec![f32::NAN; trace.len()]; table.spec_count()];
+        let mut put = |v: etl_runtime::Verdict| values[v.spec.index()][v.t as usize] = v.rho;
+        for (t, frame) in trace.frames().enumerate() {
+            match monitor.step(frame) {
+                Ok(verdicts) => verdicts.for_each(&mut put),
+                Err(e) => return Err(self.fail(format_args!("frame {t}: {e}"))),
+            }
+        }
+        monitor.finish().for_each(&mut put);
+        Ok(values)
+    }
+
+    /// Prints the CSV (and a summary on stderr); the exit status follows `--fail-on-violation`.
+    fn emit(&mut self, names: &[&str], values: &[Vec<f32>], out: &Output) -> Result<u8, Reported> {
+        let n = values.first().map_or(0, Vec::len);
+        let mut w = io::BufWriter::new(&mut *self.out);
+        let mut write = || -> io::Result<()> {
+            writeln!(w, "t,{}", names.join(","))?;
+            for t in 0..n {
+                write!(w, "{t}")?;
+                for spec in values {
+                    write!(w, ",{}", spec[t])?;
+                }
+                writeln!(w)?;
+            }
+            w.flush()
+        };
+        let written = write();
+        drop(w);
+        if let Err(e) = written {
+            if e.kind() != io::ErrorKind::BrokenPipe {
+                return Err(self.fail(format_args!("cannot write the output: {e}")));
+            }
+        }
+        let mut violated = false;
+        for (name, spec) in names.iter().zip(values) {
+            let Some(&rho0) = spec.first() else { continue };
+            violated |= rho0 < 0.0;
+            if !out.quiet {
+                let verdict = if rho0 > 0.0 {
+                    "satisfied"
+                } else if rho0 < 0.0 {
+                    "violated"
+                } else {
+                    "on the boundary"
+                };
+                let _ = writeln!(self.err, "spec `{name}`: ρ(0) = {rho0} ({verdict})");
+            }
+        }
+        if n == 0 && !out.quiet {
+            let _ = writeln!(self.err, "the trace has no frames: no scores");
+        }
+        Ok(if violated && out.fail_on_violation { EXIT_VIOLATION } else { EXIT_OK })
+    }
+}

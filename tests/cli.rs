@@ -1,0 +1,140 @@
+//! `etlc` end to end, in-process (the same function the binary runs).
+
+use std::path::{Path, PathBuf};
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).to_path_buf()
+}
+
+fn example(file: &str) -> String {
+    root().join("examples/reach_avoid").join(file).display().to_string()
+}
+
+/// Runs etlc; returns (status, stdout, stderr).
+pub fn etlc(args: &[&str]) -> (u8, String, String) {
+    let mut out = Vec::new();
+    let mut err = Vec::new();
+    let all: Vec<&str> = std::iter::once("etlc").chain(args.iter().copied()).collect();
+    let code = etl::compiler::cli::run(all, &mut out, &mut err);
+    (code, String::from_utf8(out).unwrap(), String::from_utf8(err).unwrap())
+}
+
+fn temp_dir(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("etl-cli-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+#[test]
+fn check_compile_dump_run_and_eval_the_bundled_example() {
+    let spec = example("spec.etl");
+    let trace = example("trace.npy");
+    let (code, out, _) = etlc(&["check", &spec]);
+    assert_eq!(code, 0);
+    assert!(out.contains("ok, 3 specs"), "{out}");
+
+    let dir = temp_dir("example");
+    let table = dir.join("spec.etlm").display().to_string();
+    let (code, out, err) = etlc(&["compile", &spec, "-o", &table]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("state:") && out.contains("spec `reach_avoid`: delay 90 frames"), "{out}");
+
+    let (code, out, _) = etlc(&["dump", &table]);
+    assert_eq!(code, 0);
+    assert!(out.contains("cos(z, kitchen)") && out.contains("G[0,90]"), "{out}");
+
+    let (code, run, err) = etlc(&["run", &table, "--trace", &trace]);
+    assert_eq!(code, 0, "{err}");
+    let (code, eval, _) = etlc(&["eval", &spec, "--trace", &trace]);
+    assert_eq!(code, 0);
+    assert_eq!(run, eval, "the streaming monitor and the reference evaluator print the same CSV");
+    let lines: Vec<&str> = run.lines().collect();
+    assert_eq!(lines[0], "t,reach_avoid,settle,safe_arrival");
+    assert_eq!(lines.len(), 1 + 150);
+    assert!(err.contains("spec `reach_avoid`: ρ(0) = -") && err.contains("(violated)"), "{err}");
+
+    // The stove glance breaks reach_avoid: --fail-on-violation turns that into status 1.
+    let (code, _, _) = etlc(&["run", &spec, "--trace", &trace, "--fail-on-violation", "--quiet"]);
+    assert_eq!(code, 1);
+    std::fs::remove_dir_all(dir).ok();
+}
+
+#[test]
+fn unbounded_future_is_for_eval_only() {
+    let dir = temp_dir("unbounded");
+    let spec = dir.join("s.etl");
+    std::fs::write(&spec, "input u: f32\nspec reach = F (u > 0)\n").unwrap();
+    let csv = dir.join("t.csv");
+    std::fs::write(&csv, "u\n-0.0461393\n-0.05276561\n0.08344626\n0.0541718\n").unwrap();
+    let spec = spec.display().to_string();
+    let csv = csv.display().to_string();
+
+    let (code, _, err) = etlc(&["run", &spec, "--trace", &csv]);
+    assert_eq!(code, 2);
+    assert!(err.contains("unbounded `F`") && err.contains("hint: bound it, e.g. `F[0, 300] φ`"), "{err}");
+
+    let (code, out, _) = etlc(&["eval", &spec, "--trace", &csv]);
+    assert_eq!(code, 0);
+    assert_eq!(out, "t,reach\n0,0.08344626\n1,0.08344626\n2,0.08344626\n3,0.0541718\n");
+    let (code, _, _) = etlc(&["check", &spec, "--offline"]);
+    assert_eq!(code, 0);
+    std::fs::remove_dir_all(dir).ok();
+}
+
+#[test]
+fn bad_inputs_exit_2_with_a_message() {
+    let spec = example("spec.etl");
+    let (code, _, err) = etlc(&["run", &spec, "--trace", "/nonexistent/trace.npy"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("cannot open `/nonexistent/trace.npy`"), "{err}");
+
+    let dir = temp_dir("bad");
+    let wrong = dir.join("wrong.npy");
+    etl::compiler::npy::write_npy(&wrong, &[4, 7], &[0.0; 28]).unwrap();
+    let (code, _, err) = etlc(&["run", &spec, "--trace", &wrong.display().to_string()]);
+    assert_eq!(code, 2);
+    assert!(err.contains("input `z` needs an array of shape (n, 32), found (4, 7)"), "{err}");
+
+    let junk = dir.join("junk.etlm");
+    std::fs::write(&junk, b"not a table at all, not even close: just some text that is longer than a header is")
+        .unwrap();
+    let (code, _, err) = etlc(&["dump", &junk.display().to_string()]);
+    assert_eq!(code, 2);
+    assert!(err.contains("is not a valid monitor table: not a monitor table (bad label)"), "{err}");
+
+    let (code, _, err) = etlc(&["frobnicate"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("unrecognized subcommand"), "{err}");
+    std::fs::remove_dir_all(dir).ok();
+}
+
+#[test]
+fn help_explains_itself() {
+    let (code, out, _) = etlc(&["--help"]);
+    assert_eq!(code, 0);
+    for cmd in ["check", "compile", "dump", "eval", "run"] {
+        assert!(out.contains(cmd), "{out}");
+    }
+    let (code, out, _) = etlc(&["run", "--help"]);
+    assert_eq!(code, 0);
+    assert!(out.contains("--fail-on-violation") && out.contains(".npz"), "{out}");
+}
+
+#[test]
+fn npz_traces_feed_several_inputs() {
+    let dir = temp_dir("npz");
+    let spec = dir.join("s.etl");
+    std::fs::write(&spec, "input z: f32[2]\ninput speed: f32\ntarget home = \"home.npy\"\nspec ok = G[0, 1] (l1(z, home) <= 1 && speed < 2)\n").unwrap();
+    etl::compiler::npy::write_npy(&dir.join("home.npy"), &[2], &[0.0, 0.0]).unwrap();
+    let npz = dir.join("t.npz");
+    etl::compiler::npy::write_npz(
+        &npz,
+        &[("speed", &[3], &[1.0, 1.5, 0.5]), ("z", &[3, 2], &[0.0, 0.5, 0.25, 0.25, 1.0, 1.0])],
+    )
+    .unwrap();
+    let (code, out, err) = etlc(&["run", &spec.display().to_string(), "--trace", &npz.display().to_string()]);
+    assert_eq!(code, 0, "{err}");
+    // ρ(t) = min over [t, t+1] of min(1 - l1, 2 - speed).
+    assert_eq!(out, "t,ok\n0,0.5\n1,-1\n2,-1\n");
+    std::fs::remove_dir_all(dir).ok();
+}

@@ -1,0 +1,222 @@
+//! The streaming runtime against the reference evaluator, on random formulas
+//! and random traces: every `(spec, t, ρ)` equal, bitwise.
+
+use etl::compiler::hir::{Formula, FormulaKind, Input, Program, Signal, Spec, Target, Unary};
+use etl::compiler::trace::Trace;
+use etl::compiler::{AlignedBytes, diagnostic::Span, lower, reference};
+use etl::runtime::table::{InputId, InputKind, Metric, Sense, TargetId, Window};
+use etl::runtime::{FrameError, Monitor, MonitorTable};
+use proptest::prelude::*;
+
+const DIMS: usize = 3;
+
+/// Inputs `p`, `q` (scalars) and `z: f32[3]`; targets `a` (one vector) and `b` (a set of two).
+pub fn program(formulas: Vec<Formula>) -> Program {
+    let input = |name: &str, kind| Input { name: name.into(), kind, span: Span::default() };
+    let target = |name: &str, members: u32, data: Vec<f32>| Target {
+        name: name.into(),
+        members,
+        rows: 1,
+        cols: DIMS as u32,
+        norms: data.chunks(DIMS).map(etl::runtime::distance::norm).collect(),
+        data,
+        span: Span::default(),
+    };
+    Program {
+        inputs: vec![
+            input("p", InputKind::Scalar),
+            input("q", InputKind::Scalar),
+            input("z", InputKind::Vector { dims: DIMS as u32 }),
+        ],
+        targets: vec![target("a", 1, vec![1.0, 0.0, 0.5]), target("b", 2, vec![0.0, 1.0, 0.0, -0.5, 0.25, 1.0])],
+        specs: formulas
+            .into_iter()
+            .enumerate()
+            .map(|(i, formula)| Spec { name: format!("s{i}"), formula, span: Span::default() })
+            .collect(),
+        rate_hz: None,
+    }
+}
+
+fn signal() -> impl Strategy<Value = Signal> {
+    let dist = |metric, target| Signal::Dist { metric, input: InputId(2), target: TargetId(target) };
+    prop_oneof![
+        3 => Just(Signal::Scalar(InputId(0))),
+        2 => Just(Signal::Scalar(InputId(1))),
+        1 => Just(dist(Metric::L2, 0)),
+        1 => Just(dist(Metric::L1, 1)),
+        1 => Just(dist(Metric::Cos, 1)),
+        1 => Just(dist(Metric::CosSim, 0)),
+    ]
+}
+
+/// Thresholds on a coarse grid, so that ties (equal robustness) are common.
+fn threshold() -> impl Strategy<Value = f32> {
+    prop_oneof![(-4i32..=4).prop_map(|k| k as f32 * 0.5), -2.0f32..2.0]
+}
+
+fn window(max: u32) -> BoxedStrategy<Window> {
+    (0..=max).prop_flat_map(move |lo| (Just(lo), lo..=max)).prop_map(|(lo, hi)| Window { lo, hi }).boxed()
+}
+
+fn f(kind: FormulaKind) -> Formula {
+    Formula::new(kind)
+}
+
+/// Random formulas over every operator, depth ≤ 5, windows ≤ 60 frames.
+/// `streaming` leaves out unbounded future operators.
+pub fn formula(streaming: bool) -> impl Strategy<Value = Formula> {
+    let leaf = prop_oneof![
+        8 => (signal(), any::<bool>(), threshold()).prop_map(|(signal, below, threshold)| f(FormulaKind::Pred {
+            signal,
+            sense: if below { Sense::Below } else { Sense::Above },
+            threshold
+        })),
+        1 => any::<bool>().prop_map(|b| f(FormulaKind::Const(b))),
+    ];
+    leaf.prop_recursive(5, 24, 2, move |inner| {
+        let b = |x: Formula| Box::new(x);
+        let future_window = if streaming {
+            window(60).prop_map(Some).boxed()
+        } else {
+            proptest::option::weighted(0.8, window(60)).boxed()
+        };
+        let past_window = proptest::option::weighted(0.8, window(60));
+        prop_oneof![
+            inner.clone().prop_map(move |x| f(FormulaKind::Not(b(x)))),
+            (inner.clone(), inner.clone()).prop_map(move |(x, y)| f(FormulaKind::And(b(x), b(y)))),
+            (inner.clone(), inner.clone()).prop_map(move |(x, y)| f(FormulaKind::Or(b(x), b(y)))),
+            (inner.clone(), inner.clone()).prop_map(move |(x, y)| f(FormulaKind::Implies(b(x), b(y)))),
+            (prop_oneof![Just(Unary::Eventually), Just(Unary::Always)], future_window.clone(), inner.clone())
+                .prop_map(move |(op, window, x)| f(FormulaKind::Temporal { op, window, body: b(x) })),
+            (prop_oneof![Just(Unary::Once), Just(Unary::Historically)], past_window.clone(), inner.clone())
+                .prop_map(move |(op, window, x)| f(FormulaKind::Temporal { op, window, body: b(x) })),
+            (future_window, inner.clone(), inner.clone()).prop_map(move |(window, x, y)| f(FormulaKind::Until {
+                window,
+                phi: b(x),
+                psi: b(y)
+            })),
+            (past_window, inner.clone(), inner).prop_map(move |(window, x, y)| f(FormulaKind::Since {
+                window,
+                phi: b(x),
+                psi: b(y)
+            })),
+        ]
+    })
+}
+
+/// Traces of 0 to 300 frames of (p, q, z), values on a coarse grid (ties) or free.
+pub fn trace() -> impl Strategy<Value = Trace> {
+    let value = prop_oneof![3 => (-4i32..=4).prop_map(|k| k as f32 * 0.5), 1 => -3.0f32..3.0];
+    proptest::collection::vec(proptest::collection::vec(value, 2 + DIMS), 0..300)
+        .prop_map(|frames| Trace::from_frames(2 + DIMS, frames.concat()))
+}
+
+/// Runs the monitor over `trace`; returns each spec's `(t, ρ)` in emission order.
+/// `garbage` frames (rejected: wrong length or NaN) are interleaved to check
+/// they change nothing.
+pub fn run_monitor(table: MonitorTable<'_>, trace: &Trace, garbage: &[usize]) -> Vec<Vec<(u64, f32)>> {
+    let mut state = vec![0u32; table.state_words()];
+    let mut monitor = Monitor::new(table, &mut state).expect("storage of the stated size");
+    let mut out = vec![Vec::new(); table.spec_count()];
+    for (t, frame) in trace.frames().enumerate() {
+        if garbage.contains(&t) {
+            let mut bad = frame.to_vec();
+            let at = t % bad.len();
+            bad[at] = f32::NAN;
+            assert!(matches!(monitor.step(&bad), Err(FrameError::NonFinite { .. })));
+            assert!(matches!(monitor.step(&frame[1..]), Err(FrameError::WrongLength { .. })));
+        }
+        for v in monitor.step(frame).expect("valid frame") {
+            out[v.spec.index()].push((v.t, v.rho));
+        }
+    }
+    for v in monitor.finish() {
+        out[v.spec.index()].push((v.t, v.rho));
+    }
+    assert_eq!(monitor.stats().frames, trace.len() as u64);
+    assert_eq!(monitor.stats().rejected, 2 * garbage.iter().filter(|&&g| g < trace.len()).count() as u64);
+    out
+}
+
+fn bits(v: &[f32]) -> Vec<u32> {
+    v.iter().map(|x| x.to_bits()).collect()
+}
+
+/// Compiles, runs, and compares with the reference; the table also goes
+/// through a byte copy (as if written to a file and read back).
+pub fn assert_runtime_matches_reference(program: &Program, trace: &Trace, garbage: &[usize]) {
+    let words = lower::lower(program).unwrap_or_else(|d| panic!("lowering failed: {d:?}"));
+    let copy = AlignedBytes::new(bytemuck::cast_slice(&words));
+    let (table, used) = MonitorTable::from_bytes(copy.bytes()).expect("compiled table loads");
+    assert_eq!(used, copy.bytes().len());
+    let streamed = run_monitor(table, trace, garbage);
+    for (spec, emitted) in program.specs.iter().zip(&streamed) {
+        let expected = reference::evaluate(program, &spec.formula, trace);
+        let times: Vec<u64> = emitted.iter().map(|v| v.0).collect();
+        assert_eq!(
+            times,
+            (0..trace.len() as u64).collect::<Vec<_>>(),
+            "each t once, in order: {}",
+            spec.formula.display(program)
+        );
+        let got: Vec<f32> = emitted.iter().map(|v| v.1).collect();
+        assert_eq!(
+            bits(&got),
+            bits(&expected),
+            "spec {}\nruntime   {got:?}\nreference {expected:?}",
+            spec.formula.display(program)
+        );
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 400, ..ProptestConfig::default() })]
+
+    #[test]
+    fn runtime_equals_reference_bitwise(
+        formulas in proptest::collection::vec(formula(true), 1..4),
+        trace in trace(),
+        garbage in proptest::collection::vec(0usize..300, 0..3),
+    ) {
+        assert_runtime_matches_reference(&program(formulas), &trace, &garbage);
+    }
+}
+
+#[test]
+fn paper_worked_example() {
+    // §3.2: f_u over four frames; ρ(F(f_u > 0), 0) is its maximum.
+    let fu = [-0.0461393f32, -0.05276561, 0.08344626, 0.0541718];
+    let pred = f(FormulaKind::Pred { signal: Signal::Scalar(InputId(0)), sense: Sense::Above, threshold: 0.0 });
+    let program = program(vec![
+        f(FormulaKind::Temporal { op: Unary::Eventually, window: None, body: Box::new(pred.clone()) }),
+        f(FormulaKind::Temporal { op: Unary::Eventually, window: Some(Window { lo: 0, hi: 3 }), body: Box::new(pred) }),
+    ]);
+    let trace = Trace::from_frames(5, fu.iter().flat_map(|&u| [u, 0.0, 0.0, 0.0, 0.0]).collect());
+    let unbounded = reference::evaluate(&program, &program.specs[0].formula, &trace);
+    assert_eq!(unbounded[0], 0.08344626);
+    let bounded = program.specs[1..].to_vec();
+    let program = Program { specs: bounded, ..program };
+    assert_runtime_matches_reference(&program, &trace, &[]);
+}
+
+#[test]
+fn until_with_a_positive_lower_bound_is_not_the_continuous_rewrite() {
+    // φ U[2,3] ψ at t needs a witness k ∈ [t+2, t+3] with ψ(k) and φ on [t, k):
+    // φ must hold from t itself, not only from t+2 as `F[2,3]ψ ∧ G[0,2](φ U ψ)` suggests.
+    // Here φ = p > 0 holds on frames 0..2 and ψ = q > 0 at frame 2.
+    let until = f(FormulaKind::Until {
+        window: Some(Window { lo: 2, hi: 3 }),
+        phi: Box::new(f(FormulaKind::Pred { signal: Signal::Scalar(InputId(0)), sense: Sense::Above, threshold: 0.0 })),
+        psi: Box::new(f(FormulaKind::Pred { signal: Signal::Scalar(InputId(1)), sense: Sense::Above, threshold: 0.0 })),
+    });
+    let program = program(vec![until]);
+    // frames: (p, q): φ holds at 0 and 1, ψ at 2 → satisfied at t = 0 with ρ = min(1, 1, 1).
+    let rows = [[1.0, -1.0], [1.0, -1.0], [-1.0, 1.0], [-1.0, -1.0]];
+    let trace = Trace::from_frames(5, rows.iter().flat_map(|r| [r[0], r[1], 0.0, 0.0, 0.0]).collect());
+    let rho = reference::evaluate(&program, &program.specs[0].formula, &trace);
+    assert_eq!(rho[0], 1.0);
+    // t = 1: the only witness in the trace is k = 3: min(ψ(3), φ(1), φ(2)) = -1.
+    assert_eq!(rho[1], -1.0);
+    assert_runtime_matches_reference(&program, &trace, &[]);
+}

@@ -1,0 +1,141 @@
+//! `MonitorTable::from_bytes` never panics and rejects what it must; committed
+//! tables stay loadable (compatibility fixtures); saved fuzz inputs replay.
+
+use etl::compiler::{AlignedBytes, compile_source};
+use etl::runtime::{Monitor, MonitorTable, TableError};
+use proptest::prelude::*;
+use std::path::Path;
+
+const SPEC: &str = "input p: f32\ninput q: f32\n\
+    spec a = G[0, 5] (p < 1) && F[2, 4] (q >= 0)\n\
+    spec b = (p > 0) U[1, 3] (q > 0) || O[2, 6] (p <= 0.5)\n\
+    spec c = (p > 0) S (q < 0.5) -> H (q > -1)";
+
+fn table_words() -> Vec<u32> {
+    compile_source(SPEC, ".".as_ref()).expect("spec compiles")
+}
+
+/// Loads `bytes`; if they validate, steps the monitor over a few frames. Must not panic.
+pub fn exercise(bytes: &[u8]) -> Result<(), TableError> {
+    let aligned = AlignedBytes::new(bytes);
+    let (table, _) = MonitorTable::from_bytes(aligned.bytes())?;
+    if table.state_words() > 1 << 20 || table.frame_len() > 1 << 16 {
+        return Ok(()); // valid but too large to exercise cheaply
+    }
+    let mut state = vec![0u32; table.state_words()];
+    let mut monitor = Monitor::new(table, &mut state).expect("exact storage");
+    let frame = vec![0.25f32; table.frame_len()];
+    for _ in 0..8 {
+        let _ = monitor.step(&frame).map(|v| v.count());
+    }
+    let _ = monitor.finish().take(10_000).count();
+    Ok(())
+}
+
+#[test]
+fn every_truncation_is_an_error() {
+    let words = table_words();
+    let bytes: &[u8] = bytemuck::cast_slice(&words);
+    for len in 0..bytes.len() {
+        assert!(exercise(&bytes[..len]).is_err(), "truncated to {len} bytes yet valid");
+    }
+    assert!(exercise(bytes).is_ok());
+}
+
+#[test]
+fn misaligned_label_version_and_endianness_are_reported() {
+    let words = table_words();
+    let bytes: &[u8] = bytemuck::cast_slice(&words);
+    let mut shifted = vec![0u8; bytes.len() + 1];
+    shifted[1..].copy_from_slice(bytes);
+    assert_eq!(MonitorTable::from_bytes(&shifted[1..]).unwrap_err(), TableError::Misaligned);
+
+    let mut w = words.clone();
+    w[0] ^= 1;
+    assert_eq!(exercise(bytemuck::cast_slice(&w)).unwrap_err(), TableError::BadLabel);
+    let mut w = words.clone();
+    w[2] = w[2].swap_bytes();
+    assert_eq!(exercise(bytemuck::cast_slice(&w)).unwrap_err(), TableError::BadEndianness);
+    let mut w = words.clone();
+    w[3] += 1;
+    assert!(matches!(exercise(bytemuck::cast_slice(&w)), Err(TableError::UnsupportedVersion { .. })));
+}
+
+#[test]
+fn a_table_followed_by_other_data_reports_its_own_length() {
+    let mut words = table_words();
+    let len = words.len() * 4;
+    words.extend([7, 7, 7]);
+    let (_, used) = MonitorTable::from_bytes(bytemuck::cast_slice(&words)).unwrap();
+    assert_eq!(used, len);
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 2000, ..ProptestConfig::default() })]
+
+    /// Any word changed to any value: an error or a table that steps without panicking.
+    #[test]
+    fn mutated_tables_never_panic(edits in proptest::collection::vec((any::<usize>(), any::<u32>()), 1..4)) {
+        let mut words = table_words();
+        for (at, value) in edits {
+            let i = at % words.len();
+            words[i] = value;
+        }
+        let _ = exercise(bytemuck::cast_slice(&words));
+    }
+
+    /// Small edits (±1, bit flips) hit the checks that random values rarely reach.
+    #[test]
+    fn nudged_tables_never_panic(at in any::<usize>(), bit in 0u32..32, plus in any::<bool>()) {
+        let mut words = table_words();
+        let i = at % words.len();
+        words[i] = if plus { words[i].wrapping_add(1) } else { words[i] ^ (1 << bit) };
+        let _ = exercise(bytemuck::cast_slice(&words));
+    }
+
+    #[test]
+    fn random_bytes_never_panic(bytes in proptest::collection::vec(any::<u8>(), 0..512)) {
+        let _ = exercise(&bytes);
+    }
+}
+
+/// Inputs saved from fuzzing and from bugs: each must load or fail without panicking.
+#[test]
+fn saved_fuzz_inputs_replay() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fuzz-inputs/table");
+    let mut n = 0;
+    for entry in std::fs::read_dir(&dir).expect("fuzz input folder") {
+        let path = entry.unwrap().path();
+        let bytes = std::fs::read(&path).unwrap();
+        let _ = exercise(&bytes);
+        n += 1;
+    }
+    assert!(n > 0, "no saved inputs in {}", dir.display());
+}
+
+/// Tables committed by earlier builds load, equal what the compiler writes
+/// today, and run. A format change must bump the version and regenerate them.
+#[test]
+fn compatibility_fixtures_still_load() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures");
+    let mut n = 0;
+    for entry in std::fs::read_dir(&dir).expect("fixtures folder") {
+        let path = entry.unwrap().path();
+        if path.extension().is_none_or(|e| e != "etlm") {
+            continue;
+        }
+        let spec = path.with_extension("etl");
+        let src = std::fs::read_to_string(&spec).unwrap();
+        let fresh = compile_source(&src, &dir).unwrap();
+        let committed = std::fs::read(&path).unwrap();
+        assert_eq!(
+            bytemuck::cast_slice::<u32, u8>(&fresh),
+            &committed[..],
+            "{} differs from a fresh compile",
+            path.display()
+        );
+        exercise(&committed).unwrap();
+        n += 1;
+    }
+    assert!(n > 0);
+}
