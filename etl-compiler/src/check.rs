@@ -383,7 +383,7 @@ impl Checker<'_> {
             }
         };
         let rounded = frames.round();
-        if !(frames >= 0.0) || (frames - rounded).abs() > 1e-9 * rounded.max(1.0) {
+        if frames.is_nan() || frames < 0.0 || (frames - rounded).abs() > 1e-9 * rounded.max(1.0) {
             self.error(
                 Diagnostic::error(
                     format!("bound is {frames} {what}, not a whole number of frames"),

@@ -181,13 +181,11 @@ impl Io<'_> {
         match command {
             Command::Check { spec, offline } => {
                 let (src, program) = self.checked(&spec)?;
-                if !offline {
-                    if let Err(diagnostics) = lower::lower(&program) {
-                        self.report(&spec, &src, &diagnostics);
-                        return Err(self.fail(
-                            "the spec cannot be monitored on a stream (pass --offline to check it for `etlc eval`)",
-                        ));
-                    }
+                if !offline && let Err(diagnostics) = lower::lower(&program) {
+                    self.report(&spec, &src, &diagnostics);
+                    return Err(self.fail(
+                        "the spec cannot be monitored on a stream (pass --offline to check it for `etlc eval`)",
+                    ));
                 }
                 let n = program.specs.len();
                 let _ = writeln!(self.out, "{}: ok, {n} spec{}", spec.display(), if n == 1 { "" } else { "s" });
@@ -268,10 +266,10 @@ impl Io<'_> {
         };
         let written = write();
         drop(w);
-        if let Err(e) = written {
-            if e.kind() != io::ErrorKind::BrokenPipe {
-                return Err(self.fail(format_args!("cannot write the output: {e}")));
-            }
+        if let Err(e) = written
+            && e.kind() != io::ErrorKind::BrokenPipe
+        {
+            return Err(self.fail(format_args!("cannot write the output: {e}")));
         }
         let mut violated = false;
         for (name, spec) in names.iter().zip(values) {

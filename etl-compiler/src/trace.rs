@@ -20,7 +20,7 @@ impl Trace {
     /// # Panics
     /// If `data.len()` is not a multiple of `frame_len`, or `frame_len` is 0.
     pub fn from_frames(frame_len: usize, data: Vec<f32>) -> Trace {
-        assert!(frame_len > 0 && data.len() % frame_len == 0, "trace data is not whole frames");
+        assert!(frame_len > 0 && data.len().is_multiple_of(frame_len), "trace data is not whole frames");
         Trace { frame_len, len: data.len() / frame_len, data }
     }
     /// Number of frames.

@@ -127,7 +127,7 @@ pub(crate) fn input_kind(kind: u32, rows: u32, cols: u32) -> Option<InputKind> {
 /// The name stored at byte `offset` of the names section: a `u32` byte length,
 /// then UTF-8 bytes. `offset` must be a multiple of 4.
 pub(crate) fn name_at(words: &[u32], names: Section, offset: u32) -> Option<&str> {
-    if offset % 4 != 0 {
+    if !offset.is_multiple_of(4) {
         return None;
     }
     let section = words.get(names.start..names.end())?;

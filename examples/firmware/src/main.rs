@@ -1,0 +1,67 @@
+//! A bare-metal firmware that runs an ETL monitor with no operating system, no
+//! standard library and no allocator. Build it with
+//!
+//! ```text
+//! cd examples/firmware && cargo build --release    # target thumbv7em-none-eabihf
+//! ```
+//!
+//! The table is compiled on the host (`etlc compile spec.etl -o spec.etlm`) and
+//! embedded; the monitor's state is a stack array whose size `etlc compile` printed.
+#![no_std]
+#![no_main]
+
+use core::panic::PanicInfo;
+use etl_runtime::{Monitor, MonitorTable};
+
+/// Tables are loaded from 4-byte-aligned memory.
+#[repr(C, align(4))]
+struct Aligned<T: ?Sized>(T);
+
+const BYTES: &[u8] = include_bytes!("../spec.etlm");
+static TABLE: Aligned<[u8; BYTES.len()]> = Aligned(*include_bytes!("../spec.etlm"));
+
+/// The state size the compiler stated (header word 10, see docs/FORMAT.md),
+/// read at build time so the stack array always fits the embedded table.
+const STATE_WORDS: usize = u32::from_le_bytes([BYTES[40], BYTES[41], BYTES[42], BYTES[43]]) as usize;
+
+/// Stands in for the robot's sensors: a base that drives towards a wall.
+fn frame(k: u32) -> [f32; 2] {
+    let clearance = 3.0 - 0.01 * (k % 300) as f32;
+    let speed = if clearance < 1.0 { 0.2 } else { 0.8 };
+    [speed, clearance]
+}
+
+/// Stands in for whatever acts on a violation (a brake line, a log).
+fn on_violation(spec: u32, t: u64) {
+    core::hint::black_box((spec, t));
+}
+
+fn run() -> Option<()> {
+    let (table, _) = MonitorTable::from_bytes(&TABLE.0).ok()?;
+    let mut state = [0u32; STATE_WORDS];
+    let mut monitor = Monitor::new(table, state.get_mut(..table.state_words())?).ok()?;
+    let mut k = 0u32;
+    loop {
+        if let Ok(verdicts) = monitor.step(&frame(k)) {
+            for v in verdicts.filter(|v| v.rho < 0.0) {
+                on_violation(v.spec.0, v.t);
+            }
+        }
+        k = k.wrapping_add(1);
+    }
+}
+
+#[unsafe(no_mangle)]
+pub extern "C" fn _start() -> ! {
+    let _ = run();
+    loop {
+        core::hint::spin_loop();
+    }
+}
+
+#[panic_handler]
+fn panic(_: &PanicInfo) -> ! {
+    loop {
+        core::hint::spin_loop();
+    }
+}
