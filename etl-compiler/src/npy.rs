@@ -100,14 +100,15 @@ pub fn load_npy(path: &Path) -> Result<Array, String> {
     read_npy(io::BufReader::new(file))
 }
 
-/// Loads every array of a `.npz` file, in archive order.
+/// Loads every array of a `.npz` file, sorted by name.
 ///
 /// # Errors
 /// A message naming what failed.
 pub fn load_npz(path: &Path) -> Result<Vec<(String, Array)>, String> {
     let mut archive =
         npyz::npz::NpzArchive::open(path).map_err(|e| format!("cannot open `{}` as .npz: {e}", path.display()))?;
-    let names: Vec<String> = archive.array_names().map(str::to_string).collect();
+    let mut names: Vec<String> = archive.array_names().map(str::to_string).collect();
+    names.sort();
     let mut out = Vec::new();
     for name in names {
         let file = archive
