@@ -135,7 +135,8 @@ pub fn run_monitor(table: MonitorTable<'_>, trace: &Trace, garbage: &[usize]) ->
         out[v.spec.index()].push((v.t, v.rho));
     }
     assert_eq!(monitor.stats().frames, trace.len() as u64);
-    assert_eq!(monitor.stats().rejected, 2 * garbage.iter().filter(|&&g| g < trace.len()).count() as u64);
+    let bad_slots = (0..trace.len()).filter(|t| garbage.contains(t)).count() as u64;
+    assert_eq!(monitor.stats().rejected, 2 * bad_slots);
     out
 }
 
@@ -171,7 +172,7 @@ pub fn assert_runtime_matches_reference(program: &Program, trace: &Trace, garbag
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 400, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 2000, ..ProptestConfig::default() })]
 
     #[test]
     fn runtime_equals_reference_bitwise(

@@ -55,7 +55,8 @@ pub fn dump(table: &MonitorTable<'_>) -> String {
     }
     let _ = writeln!(s, "\ntargets:");
     for (i, t) in table.targets().enumerate() {
-        let _ = writeln!(s, "  t{i} {}: {} member(s) × {} row(s) × {} floats", t.name, t.members, t.rows, t.cols);
+        let e = t.embeddings;
+        let _ = writeln!(s, "  t{i} {}: {} member(s) × {} row(s) × {} floats", t.name, e.members, e.rows, e.cols);
     }
     let _ = writeln!(s, "\nnodes (evaluation order):");
     let _ = writeln!(s, "  {:>5}  {:<40} {:>6} {:>12}", "id", "op", "delay", "state bytes");

@@ -62,9 +62,8 @@ pub struct Target {
 
 impl Target {
     /// A view in the runtime's terms, so both sides share the distance code.
-    pub fn view(&self) -> etl_runtime::table::Target<'_> {
-        etl_runtime::table::Target {
-            name: &self.name,
+    pub fn view(&self) -> etl_runtime::table::Embeddings<'_> {
+        etl_runtime::table::Embeddings {
             members: self.members,
             rows: self.rows,
             cols: self.cols,

@@ -4,7 +4,7 @@
 //! All kernels take finite inputs; they may overflow to `inf` for huge values,
 //! and the monitor rejects a frame whose distance comes out NaN.
 
-use crate::table::{Metric, Target};
+use crate::table::{Embeddings, Metric};
 
 /// Sum of absolute differences, `Σ |xᵢ − yᵢ|`.
 ///
@@ -89,7 +89,7 @@ pub fn chamfer(a: &[f32], b: &[f32], cols: usize) -> f32 {
 /// `metric(x, target)` for a target or target set: the distance to the nearest
 /// member (for [`Metric::CosSim`], the largest similarity). The runtime and the
 /// reference evaluator both call this, member by member in the same order.
-pub fn to_target(metric: Metric, x: &[f32], target: &Target<'_>) -> f32 {
+pub fn to_target(metric: Metric, x: &[f32], target: &Embeddings<'_>) -> f32 {
     use crate::robustness::{and, or};
     let cols = target.cols as usize;
     let similarity = metric == Metric::CosSim;

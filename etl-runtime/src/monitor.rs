@@ -207,8 +207,8 @@ impl<'t, 's> Monitor<'t, 's> {
     }
 
     fn input<'f>(&self, frame: &'f [f32], input: InputId) -> &'f [f32] {
-        let i = self.table.input(input);
-        &frame[i.offset..i.offset + i.kind.len()]
+        let (kind, offset) = self.table.input_slot(input);
+        &frame[offset..offset + kind.len()]
     }
 
     /// Computes every signal node's value into its slot. Only value slots are
@@ -220,7 +220,7 @@ impl<'t, 's> Monitor<'t, 's> {
             let value = match self.table.node(id) {
                 Op::Input { input } => self.input(frame, input)[0],
                 Op::Dist { metric, input, target } => {
-                    distance::to_target(metric, self.input(frame, input), &self.table.target(target))
+                    distance::to_target(metric, self.input(frame, input), &self.table.embeddings(target))
                 }
                 _ => 0.0,
             };

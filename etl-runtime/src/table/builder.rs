@@ -209,13 +209,15 @@ impl TableBuilder {
             target_words.extend([t.members, t.rows, t.cols, data_at, norms_at, name(&t.name)]);
         }
         let mut input_words = Vec::new();
+        let mut offset = 0;
         for (n, kind) in &self.inputs {
             let (k, rows, cols) = match *kind {
                 InputKind::Scalar => (0, 1, 1),
                 InputKind::Vector { dims } => (1, 1, dims),
                 InputKind::Patches { patches, dims } => (2, patches, dims),
             };
-            input_words.extend([k, rows, cols, name(n)]);
+            input_words.extend([k, rows, cols, offset, name(n)]);
+            offset += kind.len() as u32;
         }
         let mut spec_words = Vec::new();
         for (n, root) in &self.specs {

@@ -22,8 +22,8 @@ pub const ENDIANNESS_CHECK: u32 = 0x0000_FEFF;
 pub const VERSION: u32 = 1;
 /// Words in the fixed header.
 pub const HEADER_WORDS: usize = 16;
-/// Words per input record: kind, rows, cols, name.
-pub const INPUT_WORDS: usize = 4;
+/// Words per input record: kind, rows, cols, frame offset, name.
+pub const INPUT_WORDS: usize = 5;
 /// Words per target record: members, rows, cols, data offset, norms offset, name.
 pub const TARGET_WORDS: usize = 6;
 /// Words per spec record: root node, delay, name.
@@ -109,6 +109,13 @@ pub struct Input<'a> {
 pub struct Target<'a> {
     /// Its name in the spec.
     pub name: &'a str,
+    /// Its values.
+    pub embeddings: Embeddings<'a>,
+}
+
+/// A target's values: `members` embeddings (or patch sets) of `rows × cols` floats.
+#[derive(Clone, Copy, Debug)]
+pub struct Embeddings<'a> {
     /// Members of the set (1 for a single target).
     pub members: u32,
     /// Rows per member: 1 for a vector target, the patch count for a patch set.
@@ -121,7 +128,7 @@ pub struct Target<'a> {
     pub norms: &'a [f32],
 }
 
-impl<'a> Target<'a> {
+impl<'a> Embeddings<'a> {
     /// The floats of member `m` (`rows × cols`).
     pub fn member(&self, m: usize) -> &'a [f32] {
         let n = self.rows as usize * self.cols as usize;
@@ -210,23 +217,20 @@ impl<'a> MonitorTable<'a> {
     /// # Panics
     /// If `i >= self.input_count()`.
     pub fn input(&self, i: InputId) -> Input<'a> {
-        assert!(i.index() < self.input_count(), "input id out of range");
         let r = self.record(self.layout.inputs, i.index());
-        let kind = validate::input_kind(r[0], r[1], r[2]).unwrap_or(InputKind::Scalar);
-        let offset = self.inputs().take(i.index()).map(|x| x.kind.len()).sum();
-        Input { name: self.name(r[3]), kind, offset }
+        let (kind, offset) = self.input_slot(i);
+        Input { name: self.name(r[4]), kind, offset }
+    }
+
+    /// Input `i`'s shape and frame offset, without decoding its name (the per-frame path).
+    pub(crate) fn input_slot(&self, i: InputId) -> (InputKind, usize) {
+        let r = self.record(self.layout.inputs, i.index());
+        (validate::input_kind(r[0], r[1], r[2]).unwrap_or(InputKind::Scalar), r[3] as usize)
     }
 
     /// All inputs, in declaration order (frame order).
     pub fn inputs(&self) -> impl Iterator<Item = Input<'a>> + '_ {
-        let mut offset = 0;
-        (0..self.input_count()).map(move |i| {
-            let r = self.record(self.layout.inputs, i);
-            let kind = validate::input_kind(r[0], r[1], r[2]).unwrap_or(InputKind::Scalar);
-            let input = Input { name: self.name(r[3]), kind, offset };
-            offset += kind.len();
-            input
-        })
+        (0..self.input_count()).map(|i| self.input(InputId(i as u32)))
     }
 
     /// Target `i`.
@@ -235,12 +239,20 @@ impl<'a> MonitorTable<'a> {
     /// If `i >= self.target_count()`.
     pub fn target(&self, i: TargetId) -> Target<'a> {
         let r = self.record(self.layout.targets, i.index());
+        Target { name: self.name(r[5]), embeddings: self.embeddings(i) }
+    }
+
+    /// Target `i`'s values, without decoding its name (the per-frame path).
+    ///
+    /// # Panics
+    /// If `i >= self.target_count()`.
+    pub fn embeddings(&self, i: TargetId) -> Embeddings<'a> {
+        let r = self.record(self.layout.targets, i.index());
         let data_start = self.layout.target_data.start + r[3] as usize;
         let norms_start = self.layout.target_data.start + r[4] as usize;
         let n = r[0] as usize * r[1] as usize;
         let all: &'a [f32] = bytemuck::cast_slice(self.words);
-        Target {
-            name: self.name(r[5]),
+        Embeddings {
             members: r[0],
             rows: r[1],
             cols: r[2],

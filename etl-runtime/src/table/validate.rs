@@ -239,7 +239,10 @@ impl<'a> MonitorTable<'a> {
         for i in 0..self.input_count() {
             let r = self.record(self.layout.inputs, i);
             let kind = input_kind(r[0], r[1], r[2]).ok_or_else(|| invalid("input", i, "bad kind or shape"))?;
-            self.checked_name("input", i, r[3])?;
+            if r[3] as usize != frame_len {
+                return Err(invalid("input", i, "frame offset does not follow the previous input"));
+            }
+            self.checked_name("input", i, r[4])?;
             frame_len = add(frame_len, kind.len(), "frame length")?;
         }
         Ok(frame_len)
