@@ -4,3 +4,5 @@
 //! workspace's integration tests and examples can reach both.
 pub use etl_compiler as compiler;
 pub use etl_runtime as runtime;
+
+pub mod fuzz;

@@ -221,3 +221,35 @@ fn until_with_a_positive_lower_bound_is_not_the_continuous_rewrite() {
     assert_eq!(rho[1], -1.0);
     assert_runtime_matches_reference(&program, &trace, &[]);
 }
+
+#[test]
+fn identical_distances_and_subformulas_are_computed_once() {
+    let near = || {
+        f(FormulaKind::Pred {
+            signal: Signal::Dist { metric: Metric::L2, input: InputId(2), target: TargetId(0) },
+            sense: Sense::Below,
+            threshold: 0.5,
+        })
+    };
+    let far = f(FormulaKind::Pred {
+        signal: Signal::Dist { metric: Metric::L2, input: InputId(2), target: TargetId(0) },
+        sense: Sense::Above,
+        threshold: 1.0,
+    });
+    let eventually_near = || {
+        f(FormulaKind::Temporal {
+            op: Unary::Eventually,
+            window: Some(Window { lo: 0, hi: 5 }),
+            body: Box::new(near()),
+        })
+    };
+    let program = program(vec![eventually_near(), f(FormulaKind::And(Box::new(eventually_near()), Box::new(far)))]);
+    let words = lower::lower(&program).unwrap();
+    let (table, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&words)).unwrap();
+    let ops: Vec<_> = (0..table.node_count()).map(|i| table.node(etl::runtime::table::NodeId(i as u32))).collect();
+    let count = |pred: fn(&etl::runtime::table::Op) -> bool| ops.iter().filter(|o| pred(o)).count();
+    use etl::runtime::table::Op;
+    assert_eq!(count(|o| matches!(o, Op::Dist { .. })), 1, "one l2(z, a) per frame: {ops:?}");
+    assert_eq!(count(|o| matches!(o, Op::Eventually { .. })), 1, "F[0,5] shared by both specs: {ops:?}");
+    assert_eq!(count(|o| matches!(o, Op::Cmp { .. })), 2, "two distinct predicates: {ops:?}");
+}

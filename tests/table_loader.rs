@@ -1,8 +1,8 @@
 //! `MonitorTable::from_bytes` never panics and rejects what it must; committed
 //! tables stay loadable (compatibility fixtures); saved fuzz inputs replay.
 
-use etl::compiler::{AlignedBytes, compile_source};
-use etl::runtime::{Monitor, MonitorTable, TableError};
+use etl::compiler::compile_source;
+use etl::runtime::{MonitorTable, TableError};
 use proptest::prelude::*;
 use std::path::Path;
 
@@ -15,22 +15,7 @@ fn table_words() -> Vec<u32> {
     compile_source(SPEC, ".".as_ref()).expect("spec compiles")
 }
 
-/// Loads `bytes`; if they validate, steps the monitor over a few frames. Must not panic.
-pub fn exercise(bytes: &[u8]) -> Result<(), TableError> {
-    let aligned = AlignedBytes::new(bytes);
-    let (table, _) = MonitorTable::from_bytes(aligned.bytes())?;
-    if table.state_words() > 1 << 20 || table.frame_len() > 1 << 16 {
-        return Ok(()); // valid but too large to exercise cheaply
-    }
-    let mut state = vec![0u32; table.state_words()];
-    let mut monitor = Monitor::new(table, &mut state).expect("exact storage");
-    let frame = vec![0.25f32; table.frame_len()];
-    for _ in 0..8 {
-        let _ = monitor.step(&frame).map(|v| v.count());
-    }
-    let _ = monitor.finish().take(10_000).count();
-    Ok(())
-}
+use etl::fuzz::table as exercise;
 
 #[test]
 fn every_truncation_is_an_error() {
@@ -99,18 +84,31 @@ proptest! {
     }
 }
 
-/// Inputs saved from fuzzing and from bugs: each must load or fail without panicking.
+/// Inputs saved from fuzzing (`fuzz/`) and from bugs: each must load or fail
+/// without panicking, and parse or fail without panicking.
 #[test]
 fn saved_fuzz_inputs_replay() {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fuzz-inputs/table");
-    let mut n = 0;
-    for entry in std::fs::read_dir(&dir).expect("fuzz input folder") {
-        let path = entry.unwrap().path();
-        let bytes = std::fs::read(&path).unwrap();
-        let _ = exercise(&bytes);
-        n += 1;
+    fn table(bytes: &[u8]) {
+        let _ = exercise(bytes);
     }
-    assert!(n > 0, "no saved inputs in {}", dir.display());
+    let runs: [(&str, fn(&[u8])); 2] = [("table", table), ("spec", etl::fuzz::spec)];
+    for (folder, run) in runs {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fuzz-inputs").join(folder);
+        let mut n = 0;
+        for entry in std::fs::read_dir(&dir).expect("fuzz input folder") {
+            run(&std::fs::read(entry.unwrap().path()).unwrap());
+            n += 1;
+        }
+        assert!(n > 0, "no saved inputs in {}", dir.display());
+    }
+}
+
+proptest! {
+    /// Arbitrary text never panics the parser, checker or lowering.
+    #[test]
+    fn arbitrary_specs_never_panic(src in "(input|spec|let|target|F|G|U|S|O|H|\\[|\\]|[0-9]|,|\\(|\\)|<=|>|&&|\\|\\||->|!|=|:|f32|z|p|dist|l2|cos|chamfer| |\\n|s|ms|rate|Hz|\\.|-){0,60}") {
+        etl::fuzz::spec(src.as_bytes());
+    }
 }
 
 /// Tables committed by earlier builds load, equal what the compiler writes

@@ -77,6 +77,9 @@ pub fn check(file: &ast::File, ctx: &Context) -> (Program, Vec<Diagnostic>) {
     c.finish()
 }
 
+/// The most floats a frame may hold: 64 MiB of embeddings per camera frame.
+pub const MAX_FRAME_FLOATS: usize = 1 << 24;
+
 const METRIC_NAMES: &str = "`l1`, `l2`, `cos`, `cos_sim`, `chamfer` or `dist`";
 
 fn metric_named(name: &str) -> Option<Metric> {
@@ -147,6 +150,16 @@ impl Checker<'_> {
                         return;
                     }
                 };
+                let frame_len: usize = self.inputs.iter().map(|i| i.kind.len()).sum::<usize>() + kind.len();
+                if frame_len > MAX_FRAME_FLOATS {
+                    self.error(
+                        Diagnostic::error(format!("frames would hold {frame_len} floats"), ty.span, "too large")
+                            .with_note(format!(
+                                "a frame holds at most {MAX_FRAME_FLOATS} floats (all inputs together)"
+                            )),
+                    );
+                    return;
+                }
                 let id = InputId(self.inputs.len() as u32);
                 if self.declare(name, Name::Input(id)) {
                     self.inputs.push(Input { name: name.name.clone(), kind, span: name.span });

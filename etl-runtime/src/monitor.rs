@@ -115,6 +115,17 @@ pub struct Monitor<'t, 's> {
     stats: Stats,
 }
 
+impl fmt::Debug for Monitor<'_, '_> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("Monitor")
+            .field("tick", &self.tick)
+            .field("end", &self.end)
+            .field("stats", &self.stats)
+            .field("state_words", &self.state.len())
+            .finish()
+    }
+}
+
 impl<'t, 's> Monitor<'t, 's> {
     /// A monitor at the start of a trace.
     ///
@@ -363,6 +374,7 @@ impl<'t, 's> Monitor<'t, 's> {
 }
 
 /// The verdicts a frame made final, from [`Monitor::step`].
+#[derive(Debug)]
 pub struct Verdicts<'m, 't, 's> {
     monitor: &'m Monitor<'t, 's>,
     next: usize,
@@ -383,6 +395,7 @@ impl Iterator for Verdicts<'_, '_, '_> {
 
 /// The remaining verdicts at the end of a trace, from [`Monitor::finish`]; the
 /// monitor runs its flush ticks as this iterator is advanced.
+#[derive(Debug)]
 pub struct Finish<'m, 't, 's> {
     monitor: &'m mut Monitor<'t, 's>,
     next: usize,
@@ -405,6 +418,101 @@ impl Iterator for Finish<'_, '_, '_> {
             }
             m.run_tick(false);
             self.next = 0;
+        }
+    }
+}
+
+#[cfg(all(test, feature = "alloc"))]
+mod tests {
+    //! Small end-to-end checks that also run under Miri
+    //! (`cargo +nightly miri test -p etl-runtime --features alloc --lib`).
+    use super::*;
+    use crate::table::{InputKind, Metric, Sense, TableBuilder, Window};
+    use alloc::vec;
+    use alloc::vec::Vec;
+
+    /// One node of every kind over a scalar and a 2-d input.
+    fn every_op_table() -> Vec<u32> {
+        let mut b = TableBuilder::new();
+        let s = b.input("s", InputKind::Scalar);
+        let z = b.input("z", InputKind::Vector { dims: 2 });
+        let t = b.target("t", 2, 1, 2, vec![1.0, 0.0, 0.0, 1.0]).unwrap();
+        let sig = b.node(Op::Input { input: s }).unwrap();
+        let d = b.node(Op::Dist { metric: Metric::Cos, input: z, target: t }).unwrap();
+        let p = b.node(Op::Cmp { signal: sig, sense: Sense::Above, threshold: 0.0 }).unwrap();
+        let q = b.node(Op::Cmp { signal: d, sense: Sense::Below, threshold: 0.5 }).unwrap();
+        let w = Window { lo: 1, hi: 4 };
+        let f = b.node(Op::Eventually { x: p, window: w }).unwrap();
+        let g = b.node(Op::Always { x: q, window: w }).unwrap();
+        let q1 = b.align(q, 1).unwrap();
+        let o = b.node(Op::Once { x: q1, window: w }).unwrap();
+        let h = b.node(Op::HistoricallyUnbounded { x: p }).unwrap();
+        let u = b.node(Op::Until { phi: p, psi: q, window: w }).unwrap();
+        let (p1, q1) = (b.align(p, 1).unwrap(), b.align(q, 1).unwrap());
+        let si = b.node(Op::Since { phi: p1, psi: q1, window: w }).unwrap();
+        let su = b.node(Op::SinceUnbounded { phi: p, psi: q }).unwrap();
+        let fg = b.node(Op::Or { x: f, y: g }).unwrap();
+        let fgu = b.node(Op::And { x: fg, y: u }).unwrap();
+        b.spec("future", fgu);
+        let past = b.node(Op::Or { x: o, y: h }).unwrap();
+        let past = b.node(Op::And { x: past, y: si }).unwrap();
+        let past = b.node(Op::Not { x: past }).unwrap();
+        b.spec("past", past);
+        b.spec("since", su);
+        b.finish().unwrap()
+    }
+
+    #[test]
+    fn every_op_steps_and_flushes_each_time_once() {
+        let words = every_op_table();
+        let (table, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&words)).unwrap();
+        let mut state = vec![0u32; table.state_words()];
+        let mut m = Monitor::new(table, &mut state).unwrap();
+        let mut seen = [0u64; 3];
+        for k in 0..20 {
+            let x = (k % 5) as f32 - 2.0;
+            for v in m.step(&[x, x, 1.0]).unwrap() {
+                assert_eq!(v.t, seen[v.spec.index()]);
+                seen[v.spec.index()] += 1;
+            }
+        }
+        assert_eq!(m.step(&[f32::NAN, 0.0, 0.0]).unwrap_err(), FrameError::NonFinite { index: 0 });
+        assert!(matches!(m.step(&[0.0]), Err(FrameError::WrongLength { expected: 3, found: 1 })));
+        for v in m.finish() {
+            assert_eq!(v.t, seen[v.spec.index()]);
+            seen[v.spec.index()] += 1;
+        }
+        assert_eq!(seen, [20; 3]);
+        assert_eq!(m.stats(), Stats { frames: 20, rejected: 2 });
+        assert_eq!(m.step(&[0.0, 0.0, 0.0]).unwrap_err(), FrameError::Finished);
+    }
+
+    #[test]
+    fn storage_must_have_the_stated_size() {
+        let words = every_op_table();
+        let (table, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&words)).unwrap();
+        let mut state = vec![0u32; table.state_words() + 1];
+        assert!(Monitor::new(table, &mut state).is_err());
+    }
+
+    #[test]
+    fn every_truncation_and_single_word_edit_is_handled() {
+        let words = every_op_table();
+        let bytes: &[u8] = bytemuck::cast_slice(&words);
+        for len in (0..bytes.len()).step_by(4) {
+            assert!(MonitorTable::from_bytes(&bytes[..len]).is_err());
+        }
+        for i in 0..words.len() {
+            let mut w = words.clone();
+            w[i] = w[i].wrapping_add(1);
+            if let Ok((table, _)) = MonitorTable::from_bytes(bytemuck::cast_slice(&w)) {
+                let mut state = vec![0u32; table.state_words()];
+                let mut m = Monitor::new(table, &mut state).unwrap();
+                for _ in 0..6 {
+                    let _ = m.step(&[0.5, 0.5, 0.5]).map(Iterator::count);
+                }
+                let _ = m.finish().count();
+            }
         }
     }
 }

@@ -84,7 +84,9 @@ impl InputKind {
         match self {
             InputKind::Scalar => 1,
             InputKind::Vector { dims } => dims as usize,
-            InputKind::Patches { patches, dims } => patches as usize * dims as usize,
+            // Saturating: on 32-bit targets the product can exceed usize; the
+            // loader rejects such inputs before anything indexes with it.
+            InputKind::Patches { patches, dims } => (patches as usize).saturating_mul(dims as usize),
         }
     }
     /// Whether the input occupies no floats (never true in a valid table).

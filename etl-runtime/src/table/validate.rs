@@ -215,6 +215,9 @@ impl<'a> MonitorTable<'a> {
         let words = &words[..at];
         let table = MonitorTable { words, layout };
         layout.frame_len = table.validate_inputs()?;
+        if layout.frame_len > u32::MAX as usize {
+            return Err(TableError::Overflow { what: "frame length" });
+        }
         check_header("frame length", h[9], layout.frame_len)?;
         table.validate_targets()?;
         let table = MonitorTable { words, layout };
@@ -243,7 +246,11 @@ impl<'a> MonitorTable<'a> {
                 return Err(invalid("input", i, "frame offset does not follow the previous input"));
             }
             self.checked_name("input", i, r[4])?;
-            frame_len = add(frame_len, kind.len(), "frame length")?;
+            let len = match kind {
+                InputKind::Patches { patches, dims } => mul(patches as usize, dims as usize, "patches × dims")?,
+                _ => kind.len(),
+            };
+            frame_len = add(frame_len, len, "frame length")?;
         }
         Ok(frame_len)
     }
