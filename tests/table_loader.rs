@@ -91,8 +91,8 @@ fn saved_fuzz_inputs_replay() {
     fn table(bytes: &[u8]) {
         let _ = exercise(bytes);
     }
-    let runs: [(&str, fn(&[u8])); 2] = [("table", table), ("spec", etl::fuzz::spec)];
-    for (folder, run) in runs {
+    type Target = fn(&[u8]);
+    for (folder, run) in [("table", table as Target), ("spec", etl::fuzz::spec)] {
         let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fuzz-inputs").join(folder);
         let mut n = 0;
         for entry in std::fs::read_dir(&dir).expect("fuzz input folder") {
