@@ -118,7 +118,6 @@ fn run_case(path: &Path) -> Result<(), String> {
         compare("runtime", &values)?;
     }
     std::fs::remove_dir_all(&dir).ok();
-    let _ = case.why;
     Ok(())
 }
 
@@ -131,7 +130,10 @@ fn conformance_cases() {
     assert!(paths.len() >= 10, "only {} cases", paths.len());
     let failures: Vec<String> = paths
         .iter()
-        .filter_map(|p| run_case(p).err().map(|e| format!("{}: {e}", p.file_name().unwrap().to_string_lossy())))
+        .filter_map(|p| {
+            let why = parse_case(&std::fs::read_to_string(p).unwrap()).why;
+            run_case(p).err().map(|e| format!("{}: {e}\n  (the case: {why})", p.file_name().unwrap().to_string_lossy()))
+        })
         .collect();
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }

@@ -2,16 +2,19 @@
 //! checked (and, if it checks, lowered for streaming); the rendered output must
 //! equal the `.stderr` file beside it. `ETL_BLESS=1 cargo test` rewrites them.
 
-use etl::compiler::{check_source, diagnostic::render, lower};
+use etl::compiler::{analyze, diagnostic::render, lower};
 use std::path::Path;
 
 fn diagnose(path: &Path) -> String {
     let src = std::fs::read_to_string(path).unwrap();
     let dir = path.parent().unwrap();
     let name = format!("{}", path.file_name().unwrap().to_string_lossy());
-    let diagnostics = match check_source(&src, dir) {
-        Err(d) => d,
-        Ok(program) => lower::lower(&program).err().unwrap_or_default(),
+    let diagnostics = match analyze(&src, dir) {
+        (None, d) => d,
+        (Some(program), mut d) => {
+            d.extend(lower::lower(&program).err().unwrap_or_default());
+            d
+        }
     };
     // Paths in messages are made relative so snapshots do not depend on the checkout.
     render(&name, &src, &diagnostics).replace(&format!("{}", dir.display()), "<dir>")

@@ -41,6 +41,8 @@ struct TargetSlot {
 
 struct Checker<'c> {
     ctx: &'c Context,
+    /// Names of lets and targets that some formula refers to.
+    used: std::collections::HashSet<String>,
     diagnostics: Vec<Diagnostic>,
     names: HashMap<String, (Name, Span)>,
     inputs: Vec<Input>,
@@ -56,6 +58,7 @@ struct Checker<'c> {
 pub fn check(file: &ast::File, ctx: &Context) -> (Program, Vec<Diagnostic>) {
     let mut c = Checker {
         ctx,
+        used: Default::default(),
         diagnostics: vec![],
         names: HashMap::new(),
         inputs: vec![],
@@ -74,6 +77,7 @@ pub fn check(file: &ast::File, ctx: &Context) -> (Program, Vec<Diagnostic>) {
                 .with_note("hint: add one, e.g. `spec reach = F[0, 30] (dist(z, goal) <= 0.3)`"),
         );
     }
+    c.warn_unused(file);
     c.finish()
 }
 
@@ -117,6 +121,27 @@ fn suggest<'a>(name: &str, candidates: impl Iterator<Item = &'a str>) -> Option<
 }
 
 impl Checker<'_> {
+    /// Warns of unused lets and targets — only when nothing failed, since an
+    /// error (a misspelt name, say) is often why something looks unused.
+    fn warn_unused(&mut self, file: &ast::File) {
+        if self.diagnostics.iter().any(Diagnostic::is_error) {
+            return;
+        }
+        for item in &file.items {
+            let (name, what) = match item {
+                Item::Let { name, .. } => (name, "let"),
+                Item::Target { name, .. } => (name, "target"),
+                _ => continue,
+            };
+            if !self.used.contains(&name.name) && self.names.get(&name.name).is_some_and(|(_, s)| *s == name.span) {
+                self.diagnostics.push(
+                    Diagnostic::warning(format!("{what} `{}` is never used", name.name), name.span, "unused")
+                        .with_note("hint: use it in a spec, or remove it"),
+                );
+            }
+        }
+    }
+
     fn error(&mut self, d: Diagnostic) {
         self.diagnostics.push(d);
     }
@@ -314,12 +339,13 @@ impl Checker<'_> {
                     BinaryTemporal::Since => FormulaKind::Since { window, phi, psi },
                 }
             }
-            ExprKind::Cmp { lhs, op, op_span, rhs } => self.comparison(lhs, *op, *op_span, rhs)?,
+            ExprKind::Cmp { lhs, op, rhs, .. } => self.comparison(lhs, *op, rhs)?,
         };
         Some(Formula { kind, span: e.span })
     }
 
     fn reference(&mut self, name: &Ident) -> Option<Formula> {
+        self.used.insert(name.name.clone());
         match self.names.get(&name.name) {
             Some((Name::Let(f), _)) => f.clone(),
             Some((Name::Input(id), _)) => {
@@ -418,7 +444,7 @@ impl Checker<'_> {
         Some(rounded as u32)
     }
 
-    fn comparison(&mut self, lhs: &Operand, op: CmpOp, op_span: Span, rhs: &Operand) -> Option<FormulaKind> {
+    fn comparison(&mut self, lhs: &Operand, op: CmpOp, rhs: &Operand) -> Option<FormulaKind> {
         let (signal_side, value, value_span, flipped) = match (lhs, rhs) {
             (Operand::Number { value, span }, other) => (other, *value, *span, true),
             (other, Operand::Number { value, span }) => (other, *value, *span, false),
@@ -453,7 +479,6 @@ impl Checker<'_> {
         }
         // `signal < c` and `c > signal` both mean "signal below c".
         let below = matches!(op, CmpOp::Lt | CmpOp::Le) != flipped;
-        let _ = op_span;
         let sense = if below { Sense::Below } else { Sense::Above };
         Some(FormulaKind::Pred { signal: signal?, sense, threshold })
     }
@@ -525,6 +550,7 @@ impl Checker<'_> {
                 None
             }
         };
+        self.used.insert(target.name.clone());
         let target_id = match self.names.get(&target.name) {
             Some((Name::Target { id }, _)) => Some(*id),
             _ => {

@@ -9,7 +9,7 @@
 //! ```
 
 use crate::diagnostic::{Diagnostic, render};
-use crate::{AlignedBytes, check_source, dump, hir, lower, reference, trace};
+use crate::{AlignedBytes, analyze, dump, hir, lower, reference, trace};
 use clap::{Parser, Subcommand};
 use etl_runtime::table::InputKind;
 use etl_runtime::{Monitor, MonitorTable};
@@ -142,10 +142,11 @@ impl Io<'_> {
     /// Parses and checks a spec; prints every diagnostic on failure.
     fn checked(&mut self, path: &Path) -> Result<(String, hir::Program), Reported> {
         let src = self.read_source(path)?;
-        match check_source(&src, spec_dir(path)) {
-            Ok(program) => Ok((src, program)),
-            Err(diagnostics) => {
-                self.report(path, &src, &diagnostics);
+        let (program, diagnostics) = analyze(&src, spec_dir(path));
+        self.report(path, &src, &diagnostics);
+        match program {
+            Some(program) => Ok((src, program)),
+            None => {
                 let n = diagnostics.iter().filter(|d| d.is_error()).count();
                 Err(self.fail(format_args!("`{}` has {n} error{}", path.display(), if n == 1 { "" } else { "s" })))
             }

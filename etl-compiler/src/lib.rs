@@ -42,17 +42,27 @@ pub mod trace;
 use diagnostic::Diagnostic;
 use std::path::Path;
 
-/// Parses and checks `src` (target paths relative to `dir`).
-///
-/// # Errors
-/// All diagnostics, if any is an error (warnings alone do not fail).
-pub fn check_source(src: &str, dir: &Path) -> Result<hir::Program, Vec<Diagnostic>> {
+/// Parses and checks `src` (target paths relative to `dir`): the program, if
+/// there was no error, and every diagnostic (warnings too), in source order.
+pub fn analyze(src: &str, dir: &Path) -> (Option<hir::Program>, Vec<Diagnostic>) {
     let (file, mut diagnostics) = parser::parse(src);
     let (program, more) = check::check(&file, &check::Context::new(dir));
     diagnostics.extend(more);
     // Report in source order, file-level problems last.
     diagnostics.sort_by_key(|d| d.labels.first().map_or(u32::MAX, |l| l.span.start));
-    if diagnostics.iter().any(Diagnostic::is_error) { Err(diagnostics) } else { Ok(program) }
+    let ok = !diagnostics.iter().any(Diagnostic::is_error);
+    (ok.then_some(program), diagnostics)
+}
+
+/// Parses and checks `src` (target paths relative to `dir`); warnings are dropped.
+///
+/// # Errors
+/// All diagnostics, if any is an error.
+pub fn check_source(src: &str, dir: &Path) -> Result<hir::Program, Vec<Diagnostic>> {
+    match analyze(src, dir) {
+        (Some(program), _) => Ok(program),
+        (None, diagnostics) => Err(diagnostics),
+    }
 }
 
 /// Parses, checks and lowers `src` into table words (see [`etl_runtime::MonitorTable`]).

@@ -112,6 +112,9 @@ pub struct Monitor<'t, 's> {
     tick: u64,
     /// The trace length, once `finish` has been called.
     end: Option<u64>,
+    /// During the flush: the next spec whose verdict for the last tick is still
+    /// to be returned (kept here so a dropped [`Finish`] loses nothing).
+    flush_next: usize,
     stats: Stats,
 }
 
@@ -135,7 +138,7 @@ impl<'t, 's> Monitor<'t, 's> {
         if state.len() != table.state_words() {
             return Err(StorageError { needed: table.state_words(), found: state.len() });
         }
-        let mut m = Monitor { table, state, tick: 0, end: None, stats: Stats::default() };
+        let mut m = Monitor { table, state, tick: 0, end: None, flush_next: 0, stats: Stats::default() };
         m.reset();
         Ok(m)
     }
@@ -156,6 +159,7 @@ impl<'t, 's> Monitor<'t, 's> {
         }
         self.tick = 0;
         self.end = None;
+        self.flush_next = 0;
         self.stats = Stats::default();
     }
 
@@ -193,15 +197,15 @@ impl<'t, 's> Monitor<'t, 's> {
 
     /// Ends the trace: returns the remaining verdicts, computed with windows
     /// clipped to the trace (`max ∅ = −inf`, `min ∅ = +inf`), in time order per
-    /// spec. After this, [`Monitor::step`] fails until [`Monitor::reset`].
+    /// spec. The monitor runs its flush lazily, as the iterator is advanced; if
+    /// the iterator is dropped early, calling `finish` again resumes where it
+    /// stopped. After this, [`Monitor::step`] fails until [`Monitor::reset`].
     pub fn finish(&mut self) -> Finish<'_, 't, 's> {
-        let next = if self.end.is_none() {
+        if self.end.is_none() {
             self.end = Some(self.tick);
-            self.table.spec_count() // nothing pending from the last frame's tick
-        } else {
-            usize::MAX
-        };
-        Finish { monitor: self, next }
+            self.flush_next = self.table.spec_count(); // the last frame's verdicts were returned by `step`
+        }
+        Finish { monitor: self }
     }
 
     fn check_frame(&self, frame: &[f32]) -> Result<(), FrameError> {
@@ -373,7 +377,8 @@ impl<'t, 's> Monitor<'t, 's> {
     }
 }
 
-/// The verdicts a frame made final, from [`Monitor::step`].
+/// The verdicts a frame made final, from [`Monitor::step`]. They are computed
+/// already; dropping the iterator discards the ones not yet taken.
 #[derive(Debug)]
 pub struct Verdicts<'m, 't, 's> {
     monitor: &'m Monitor<'t, 's>,
@@ -398,7 +403,6 @@ impl Iterator for Verdicts<'_, '_, '_> {
 #[derive(Debug)]
 pub struct Finish<'m, 't, 's> {
     monitor: &'m mut Monitor<'t, 's>,
-    next: usize,
 }
 
 impl Iterator for Finish<'_, '_, '_> {
@@ -407,9 +411,9 @@ impl Iterator for Finish<'_, '_, '_> {
         let m = &mut *self.monitor;
         let end = m.end? + m.table.max_delay() as u64;
         loop {
-            while self.next < m.table.spec_count() {
-                self.next += 1;
-                if let Some(v) = m.verdict(self.next - 1) {
+            while m.flush_next < m.table.spec_count() {
+                m.flush_next += 1;
+                if let Some(v) = m.verdict(m.flush_next - 1) {
                     return Some(v);
                 }
             }
@@ -417,7 +421,7 @@ impl Iterator for Finish<'_, '_, '_> {
                 return None;
             }
             m.run_tick(false);
-            self.next = 0;
+            m.flush_next = 0;
         }
     }
 }
@@ -485,6 +489,23 @@ mod tests {
         assert_eq!(seen, [20; 3]);
         assert_eq!(m.stats(), Stats { frames: 20, rejected: 2 });
         assert_eq!(m.step(&[0.0, 0.0, 0.0]).unwrap_err(), FrameError::Finished);
+    }
+
+    #[test]
+    fn a_dropped_flush_resumes_where_it_stopped() {
+        let words = every_op_table();
+        let (table, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&words)).unwrap();
+        let mut state = vec![0u32; table.state_words()];
+        let mut m = Monitor::new(table, &mut state).unwrap();
+        for _ in 0..3 {
+            m.step(&[1.0, 1.0, 0.0]).unwrap().for_each(drop);
+        }
+        let mut got: Vec<(u32, u64)> = m.finish().take(1).map(|v| (v.spec.0, v.t)).collect();
+        while let Some(v) = m.finish().next() {
+            got.push((v.spec.0, v.t));
+        }
+        // `past` and `since` (delay 0) were final with each frame; `future` (delay 4) flushes all 3.
+        assert_eq!(got, [(0, 0), (0, 1), (0, 2)]);
     }
 
     #[test]
