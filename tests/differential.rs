@@ -4,7 +4,7 @@
 use etl::compiler::hir::{Formula, FormulaKind, Input, Program, Signal, Spec, Target, Unary};
 use etl::compiler::trace::Trace;
 use etl::compiler::{AlignedBytes, diagnostic::Span, lower, reference};
-use etl::runtime::table::{InputId, InputKind, Metric, Sense, TargetId, Window};
+use etl::runtime::table::{InputId, InputKind, Metric, Range, Sense, TargetId, Window};
 use etl::runtime::{FrameError, Monitor, MonitorTable};
 use proptest::prelude::*;
 
@@ -12,7 +12,13 @@ const DIMS: usize = 3;
 
 /// Inputs `p`, `q` (scalars) and `z: f32[3]`; targets `a` (one vector) and `b` (a set of two).
 pub fn program(formulas: Vec<Formula>) -> Program {
-    let input = |name: &str, kind| Input { name: name.into(), kind, span: Span::default() };
+    let input = |name: &str, kind| Input {
+        name: name.into(),
+        kind,
+        normalized: false,
+        bounds: Range::ALL,
+        span: Span::default(),
+    };
     let target = |name: &str, members: u32, data: Vec<f32>| Target {
         name: name.into(),
         members,
@@ -128,11 +134,11 @@ pub fn run_monitor(table: MonitorTable<'_>, trace: &Trace, garbage: &[usize]) ->
             assert!(matches!(monitor.step(&frame[1..]), Err(FrameError::WrongLength { .. })));
         }
         for v in monitor.step(frame).expect("valid frame") {
-            out[v.spec.index()].push((v.t, v.rho));
+            out[v.spec.index()].push((v.t, v.rho().expect("final verdict")));
         }
     }
     for v in monitor.finish() {
-        out[v.spec.index()].push((v.t, v.rho));
+        out[v.spec.index()].push((v.t, v.rho().expect("final verdict")));
     }
     assert_eq!(monitor.stats().frames, trace.len() as u64);
     let bad_slots = (0..trace.len()).filter(|t| garbage.contains(t)).count() as u64;

@@ -25,8 +25,8 @@ pub struct File {
 /// One declaration.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Item {
-    /// `input z: f32[768]`
-    Input { name: Ident, ty: Type },
+    /// `input z: f32[768] normalized`, `input speed: f32 in [0, 5]`
+    Input { name: Ident, ty: Type, normalized: Option<Span>, bounds: Option<(f64, f64, Span)> },
     /// `target kitchen = "targets/kitchen.npy"`
     Target { name: Ident, path: String, path_span: Span },
     /// `metric l2`

@@ -8,7 +8,7 @@ use crate::diagnostic::{Diagnostic, Span};
 use crate::hir::{Formula, FormulaKind, Input, Program, Signal, Spec, Target, Unary};
 use crate::lexer::Unit;
 use crate::npy;
-use etl_runtime::table::{InputId, InputKind, MAX_FRAMES, Metric, Sense, TargetId, Window};
+use etl_runtime::table::{InputId, InputKind, MAX_FRAMES, Metric, Range, Sense, TargetId, Window};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
@@ -162,7 +162,7 @@ impl Checker<'_> {
 
     fn item(&mut self, item: &Item) {
         match item {
-            Item::Input { name, ty } => {
+            Item::Input { name, ty, normalized, bounds } => {
                 let kind = match ty.dims.as_slice() {
                     [] => InputKind::Scalar,
                     [(d, _)] => InputKind::Vector { dims: *d as u32 },
@@ -185,9 +185,40 @@ impl Checker<'_> {
                     );
                     return;
                 }
+                let scalar = kind == InputKind::Scalar;
+                if let (Some(span), true) = (normalized, scalar) {
+                    self.error(
+                        Diagnostic::error("a scalar cannot be normalized", *span, "only embeddings have a norm")
+                            .with_note("hint: bound a scalar instead: `in [0, 5]`"),
+                    );
+                }
+                let mut range = Range::ALL;
+                if let Some((lo, hi, span)) = *bounds {
+                    let (l, h) = (lo as f32, hi as f32);
+                    if !scalar {
+                        self.error(
+                            Diagnostic::error("only scalar inputs can be bounded", span, "bounds on an embedding")
+                                .with_note("hint: declare embeddings `normalized` instead"),
+                        );
+                    } else if !(l.is_finite() && h.is_finite()) || l > h {
+                        self.error(Diagnostic::error(
+                            format!("bounds [{lo}, {hi}] are not finite f32s with lo <= hi"),
+                            span,
+                            "bad bounds",
+                        ));
+                    } else {
+                        range = Range { lo: l, hi: h };
+                    }
+                }
                 let id = InputId(self.inputs.len() as u32);
                 if self.declare(name, Name::Input(id)) {
-                    self.inputs.push(Input { name: name.name.clone(), kind, span: name.span });
+                    self.inputs.push(Input {
+                        name: name.name.clone(),
+                        kind,
+                        normalized: normalized.is_some() && !scalar,
+                        bounds: range,
+                        span: name.span,
+                    });
                 }
             }
             Item::Target { name, path, path_span } => {

@@ -239,7 +239,11 @@ impl Io<'_> {
         let mut state = vec![0u32; table.state_words()];
         let mut monitor = Monitor::new(table, &mut state).map_err(|e| self.fail(e))?;
         let mut values = vec![vec![f32::NAN; trace.len()]; table.spec_count()];
-        let mut put = |v: etl_runtime::Verdict| values[v.spec.index()][v.t as usize] = v.rho;
+        let mut put = |v: etl_runtime::Verdict| {
+            if let Some(rho) = v.rho() {
+                values[v.spec.index()][v.t as usize] = rho;
+            }
+        };
         for (t, frame) in trace.frames().enumerate() {
             match monitor.step(frame) {
                 Ok(verdicts) => verdicts.for_each(&mut put),

@@ -3,7 +3,7 @@
 //! turns into a table.
 
 use crate::diagnostic::Span;
-use etl_runtime::table::{InputId, InputKind, Metric, Sense, TargetId, Window};
+use etl_runtime::table::{InputId, InputKind, Metric, Range, Sense, TargetId, Window};
 use std::fmt;
 
 /// A checked spec file.
@@ -37,6 +37,10 @@ pub struct Input {
     pub name: String,
     /// Its shape.
     pub kind: InputKind,
+    /// Declared `normalized` (unit norm per embedding or patch).
+    pub normalized: bool,
+    /// Declared bounds of a scalar (`in [lo, hi]`), else unbounded.
+    pub bounds: Range,
     /// Its declaration.
     pub span: Span,
 }

@@ -16,9 +16,9 @@
 //! let mut monitor = Monitor::new(table, &mut state)?;
 //! let mut rho = vec![];
 //! for speed in [0.1, 0.2, 0.3, 0.9] {
-//!     rho.extend(monitor.step(&[speed])?.map(|v| v.rho));
+//!     rho.extend(monitor.step(&[speed])?.filter_map(|v| v.rho()));
 //! }
-//! rho.extend(monitor.finish().map(|v| v.rho));
+//! rho.extend(monitor.finish().filter_map(|v| v.rho()));
 //! assert_eq!(rho.len(), 4);
 //! assert_eq!(rho[0], 0.5 - 0.3); // G[0,2] at t = 0 sees 0.1, 0.2, 0.3
 //! assert!(rho[1] < 0.0); // at t = 1 the window reaches 0.9

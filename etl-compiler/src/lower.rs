@@ -23,10 +23,12 @@ use std::collections::HashMap;
 /// the end of the trace), and for tables too large to build.
 pub fn lower(program: &Program) -> Result<Vec<u32>, Vec<Diagnostic>> {
     let mut b = TableBuilder::new();
-    for input in &program.inputs {
-        b.input(&input.name, input.kind);
-    }
     let mut diagnostics = Vec::new();
+    for input in &program.inputs {
+        if let Err(e) = b.constrained_input(&input.name, input.kind, input.normalized, input.bounds) {
+            diagnostics.push(internal(e, input.span));
+        }
+    }
     for t in &program.targets {
         if let Err(e) = b.target(&t.name, t.members, t.rows, t.cols, t.data.clone()) {
             diagnostics.push(internal(e, t.span));

@@ -159,7 +159,9 @@ impl Parser {
                 let name = self.name("an input name")?;
                 self.expect(Tok::Colon, "`:` and a type")?;
                 let ty = self.ty()?;
-                Ok(Item::Input { name, ty })
+                let normalized = if self.at_word("normalized") { Some(self.bump().span) } else { None };
+                let bounds = if self.at_word("in") { Some(self.bounds()?) } else { None };
+                Ok(Item::Input { name, ty, normalized, bounds })
             }
             "target" => {
                 let name = self.name("a target name")?;
@@ -218,6 +220,24 @@ impl Parser {
             self.expect(Tok::RBracket, "`]`")?;
         }
         Ok(Type { dims, span: start.to(self.prev_end()) })
+    }
+
+    /// `in [lo, hi]` after a scalar input's type.
+    fn bounds(&mut self) -> PResult<(f64, f64, Span)> {
+        let start = self.bump().span;
+        self.expect(Tok::LBracket, "`[` and the bounds, e.g. `in [0, 5]`")?;
+        let number = |p: &mut Parser| match p.peek().tok {
+            Tok::Number { value, unit: Unit::None } => {
+                p.bump();
+                Ok(value)
+            }
+            _ => Err(p.expected("a number")),
+        };
+        let lo = number(self)?;
+        self.expect(Tok::Comma, "`,` between the bounds")?;
+        let hi = number(self)?;
+        let end = self.expect(Tok::RBracket, "`]`")?.span;
+        Ok((lo, hi, start.to(end)))
     }
 
     fn formula(&mut self) -> PResult<Expr> {

@@ -29,7 +29,7 @@
 //!     let _ = frame;
 //! }
 //! for v in monitor.finish() {
-//!     if v.rho < 0.0 && violated.is_none() {
+//!     if v.is_violation() && violated.is_none() {
 //!         violated = Some(v.t);
 //!     }
 //! }
@@ -52,6 +52,7 @@ extern crate alloc;
 extern crate std;
 
 pub mod distance;
+mod early;
 mod monitor;
 pub mod robustness;
 pub mod table;
@@ -69,4 +70,4 @@ pub fn doc_example_table() -> [u32; DOC_TABLE.len()] {
 
 // Made by `TableBuilder` (checked by a unit test in `table::builder`'s tests).
 #[rustfmt::skip]
-const DOC_TABLE: [u32; 53] = [1414288453, 1162625601, 65279, 1, 0, 1, 0, 3, 1, 1, 25, 9, 0, 5, 0, 0, 0, 1, 1, 0, 0, 1, 0, 0, 0, 0, 3, 0, 0, 17, 0, 0, 1056964608, 0, 3, 0, 0, 65, 1, 0, 0, 9, 3, 9, 0, 2, 9, 12, 5, 1701146739, 100, 4, 2003790963];
+const DOC_TABLE: [u32; 68] = [1414288453, 1162625601, 65279, 2, 0, 1, 0, 3, 1, 1, 25, 9, 0, 5, 0, 54, 0, 1, 1, 0, 0, 0, 4286578688, 2139095040, 1, 0, 0, 0, 0, 3, 0, 0, 0, 4286578688, 2139095040, 0, 17, 0, 0, 1056964608, 0, 3, 0, 9, 0, 4286578688, 2139095040, 0, 65, 1, 0, 0, 9, 3, 9, 9, 27, 4286578688, 2139095040, 0, 2, 9, 12, 5, 1701146739, 100, 4, 2003790963];

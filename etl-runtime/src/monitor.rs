@@ -2,7 +2,7 @@
 
 use crate::distance;
 use crate::robustness::{self, and, not, or};
-use crate::table::{InputId, MonitorTable, NodeId, Op, Sense, SpecId};
+use crate::table::{InputId, InputKind, MonitorTable, NodeId, Op, Sense, SpecId};
 use crate::window::{Summary, Swag, Wedge};
 use core::fmt;
 
@@ -13,8 +13,31 @@ pub struct Verdict {
     pub spec: SpecId,
     /// The time (frame index) the value is about — not the frame it was emitted at.
     pub t: u64,
-    /// The robustness `ρ(spec, t)`.
-    pub rho: f32,
+    /// The newest frame when the verdict was emitted (during [`Monitor::finish`],
+    /// the last frame of the trace).
+    pub frame: u64,
+    /// `lo ≤ ρ(spec, t)`, whatever frames come next (none included).
+    pub lo: f32,
+    /// `ρ(spec, t) ≤ hi`, whatever frames come next.
+    pub hi: f32,
+    /// Whether the value is final (`lo == hi == ρ(spec, t)`); otherwise this is
+    /// an early verdict: the sign of `ρ(spec, t)` is already certain.
+    pub is_final: bool,
+}
+
+impl Verdict {
+    /// The robustness, for a final verdict.
+    pub fn rho(&self) -> Option<f32> {
+        self.is_final.then_some(self.lo)
+    }
+    /// Whether `ρ(spec, t) < 0` is certain.
+    pub fn is_violation(&self) -> bool {
+        self.hi < 0.0
+    }
+    /// Whether `ρ(spec, t) > 0` is certain.
+    pub fn is_satisfaction(&self) -> bool {
+        self.lo > 0.0
+    }
 }
 
 /// Why a frame was rejected. A rejected frame leaves the monitor's state as it was.
@@ -38,6 +61,17 @@ pub enum FrameError {
         /// The distance node.
         node: NodeId,
     },
+    /// A `normalized` input's embedding (or one of its patches) does not have
+    /// norm 1 within [`crate::table::NORM_TOLERANCE`].
+    NotNormalized {
+        /// The input.
+        input: InputId,
+    },
+    /// A bounded scalar input (`in [lo, hi]`) is outside its bounds.
+    OutOfBounds {
+        /// The input.
+        input: InputId,
+    },
     /// [`Monitor::finish`] was called; [`Monitor::reset`] starts a new trace.
     Finished,
 }
@@ -52,6 +86,10 @@ impl fmt::Display for FrameError {
             FrameError::BadDistance { node } => {
                 write!(f, "distance node {} is NaN for this frame (values too large)", node.0)
             }
+            FrameError::NotNormalized { input } => {
+                write!(f, "input {} is declared normalized but its norm is not 1", input.0)
+            }
+            FrameError::OutOfBounds { input } => write!(f, "input {} is outside its declared bounds", input.0),
             FrameError::Finished => f.write_str("the monitor has finished; reset it to start a new trace"),
         }
     }
@@ -96,25 +134,29 @@ pub struct Stats {
 /// let mut monitor = Monitor::new(table, &mut state)?;
 /// for speed in [0.1, 0.2, 0.3] {
 ///     for v in monitor.step(&[speed])? {
-///         println!("rho({}, {}) = {}", v.spec.0, v.t, v.rho);
+///         println!("rho({}, {}) = {}", v.spec.0, v.t, v.lo); // final: lo == hi == ρ
 ///     }
 /// }
 /// // The trace ends: windows are clipped to it.
 /// let last: Vec<_> = monitor.finish().collect();
 /// assert_eq!(last.len(), 3);
-/// assert_eq!(last[0].rho, 0.5 - 0.3);
+/// assert_eq!(last[0].rho(), Some(0.5 - 0.3));
 /// # Ok(()) }
 /// ```
 pub struct Monitor<'t, 's> {
-    table: MonitorTable<'t>,
-    state: &'s mut [u32],
+    pub(crate) table: MonitorTable<'t>,
+    pub(crate) state: &'s mut [u32],
     /// Ticks run so far: frames, then flush ticks after `finish`.
-    tick: u64,
+    pub(crate) tick: u64,
     /// The trace length, once `finish` has been called.
-    end: Option<u64>,
+    pub(crate) end: Option<u64>,
+    /// Whether the interval pass runs (the storage then includes the rings).
+    pub(crate) early: bool,
     /// During the flush: the next spec whose verdict for the last tick is still
     /// to be returned (kept here so a dropped [`Finish`] loses nothing).
     flush_next: usize,
+    /// Where [`Verdicts`] stands in the early verdicts: (spec, time offset).
+    pub(crate) early_next: (usize, u64),
     stats: Stats,
 }
 
@@ -135,10 +177,36 @@ impl<'t, 's> Monitor<'t, 's> {
     /// # Errors
     /// [`StorageError`] unless `state.len() == table.state_words()`.
     pub fn new(table: MonitorTable<'t>, state: &'s mut [u32]) -> Result<Monitor<'t, 's>, StorageError> {
-        if state.len() != table.state_words() {
-            return Err(StorageError { needed: table.state_words(), found: state.len() });
+        Monitor::build(table, state, false)
+    }
+
+    /// A monitor that also reports *early verdicts*: as soon as the sign of
+    /// `ρ(spec, t)` is certain, whatever frames come next, [`Monitor::step`]
+    /// returns a verdict with `is_final == false` and the bounds `[lo, hi]`,
+    /// once; [`Monitor::interval`] gives the bounds of any open time. Costs
+    /// `O(delay × window)` per frame and per node, on top of [`Monitor::new`]'s.
+    ///
+    /// # Errors
+    /// [`StorageError`] unless `state.len() == table.state_words_with_early()`.
+    pub fn with_early_verdicts(table: MonitorTable<'t>, state: &'s mut [u32]) -> Result<Monitor<'t, 's>, StorageError> {
+        Monitor::build(table, state, true)
+    }
+
+    fn build(table: MonitorTable<'t>, state: &'s mut [u32], early: bool) -> Result<Monitor<'t, 's>, StorageError> {
+        let needed = if early { table.state_words_with_early() } else { table.state_words() };
+        if state.len() != needed {
+            return Err(StorageError { needed, found: state.len() });
         }
-        let mut m = Monitor { table, state, tick: 0, end: None, flush_next: 0, stats: Stats::default() };
+        let mut m = Monitor {
+            table,
+            state,
+            tick: 0,
+            end: None,
+            early,
+            flush_next: 0,
+            early_next: (0, 0),
+            stats: Stats::default(),
+        };
         m.reset();
         Ok(m)
     }
@@ -191,7 +259,11 @@ impl<'t, 's> Monitor<'t, 's> {
             return Err(e);
         }
         self.run_tick(true);
+        if self.early {
+            self.interval_pass();
+        }
         self.stats.frames += 1;
+        self.early_next = (0, 0);
         Ok(Verdicts { monitor: self, next: 0 })
     }
 
@@ -215,10 +287,21 @@ impl<'t, 's> Monitor<'t, 's> {
         if frame.len() != self.table.frame_len() {
             return Err(FrameError::WrongLength { expected: self.table.frame_len(), found: frame.len() });
         }
-        match frame.iter().position(|v| !v.is_finite()) {
-            Some(index) => Err(FrameError::NonFinite { index }),
-            None => Ok(()),
+        if let Some(index) = frame.iter().position(|v| !v.is_finite()) {
+            return Err(FrameError::NonFinite { index });
         }
+        for i in 0..self.table.input_count() {
+            let id = InputId(i as u32);
+            let info = self.table.input_info(id);
+            let values = self.input(frame, id);
+            if info.normalized && !unit_rows(values, info.kind) {
+                return Err(FrameError::NotNormalized { input: id });
+            }
+            if info.kind == InputKind::Scalar && !info.bounds.contains(values[0]) {
+                return Err(FrameError::OutOfBounds { input: id });
+            }
+        }
+        Ok(())
     }
 
     fn input<'f>(&self, frame: &'f [f32], input: InputId) -> &'f [f32] {
@@ -373,15 +456,31 @@ impl<'t, 's> Monitor<'t, 's> {
         if self.end.is_some_and(|n| t >= n) {
             return None;
         }
-        Some(Verdict { spec: SpecId(s as u32), t, rho: self.value(spec.root) })
+        let rho = self.value(spec.root);
+        let frame = match self.end {
+            Some(n) => n.saturating_sub(1),
+            None => self.tick - 1,
+        };
+        Some(Verdict { spec: SpecId(s as u32), t, frame, lo: rho, hi: rho, is_final: true })
     }
 }
 
-/// The verdicts a frame made final, from [`Monitor::step`]. They are computed
+/// Whether every row (the embedding, or each patch) has norm 1 within tolerance.
+fn unit_rows(values: &[f32], kind: InputKind) -> bool {
+    let cols = match kind {
+        InputKind::Patches { dims, .. } => dims as usize,
+        _ => values.len().max(1),
+    };
+    let tol = crate::table::NORM_TOLERANCE;
+    values.chunks(cols).all(|row| (distance::norm(row) - 1.0).abs() <= tol)
+}
+
+/// The verdicts a frame made final (and, with early verdicts on, those whose
+/// sign became certain), from [`Monitor::step`]. They are computed
 /// already; dropping the iterator discards the ones not yet taken.
 #[derive(Debug)]
 pub struct Verdicts<'m, 't, 's> {
-    monitor: &'m Monitor<'t, 's>,
+    monitor: &'m mut Monitor<'t, 's>,
     next: usize,
 }
 
@@ -394,7 +493,7 @@ impl Iterator for Verdicts<'_, '_, '_> {
                 return Some(v);
             }
         }
-        None
+        if self.monitor.early { self.monitor.next_early_verdict() } else { None }
     }
 }
 

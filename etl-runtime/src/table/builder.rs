@@ -5,6 +5,7 @@
 //! validates its own output with [`MonitorTable::from_bytes`].
 
 use super::op::{self, Kind, Op};
+use super::range::{self, InputInfo, Range, SLOT_WORDS, TargetInfo};
 use super::{
     ENDIANNESS_CHECK, HEADER_WORDS, InputId, InputKind, LABEL, MonitorTable, NodeId, SpecId, TableError, TargetId,
     VERSION,
@@ -31,6 +32,11 @@ pub enum BuildError {
         /// The target's name.
         name: String,
     },
+    /// An input's constraints do not fit its kind.
+    BadInput {
+        /// The input's name.
+        name: String,
+    },
     /// The finished table failed validation (a builder bug).
     Invalid(TableError),
 }
@@ -40,6 +46,7 @@ impl fmt::Display for BuildError {
         match self {
             BuildError::BadNode { op, reason } => write!(f, "cannot add node {op:?}: {reason}"),
             BuildError::BadTarget { name } => write!(f, "target `{name}` has a bad shape"),
+            BuildError::BadInput { name } => write!(f, "input `{name}` has constraints that do not fit it"),
             BuildError::Invalid(e) => write!(f, "built table is invalid: {e}"),
         }
     }
@@ -73,9 +80,10 @@ struct TargetRecord {
 /// ```
 #[derive(Default)]
 pub struct TableBuilder {
-    inputs: Vec<(String, InputKind)>,
+    inputs: Vec<(String, InputInfo)>,
     targets: Vec<TargetRecord>,
-    nodes: Vec<(Op, u32)>,
+    /// (op, delay, range)
+    nodes: Vec<(Op, u32, Range)>,
     interned: BTreeMap<[u32; 5], NodeId>,
     specs: Vec<(String, NodeId)>,
     rate_millihz: u32,
@@ -89,8 +97,31 @@ impl TableBuilder {
 
     /// Declares the next input; frames hold inputs in declaration order.
     pub fn input(&mut self, name: &str, kind: InputKind) -> InputId {
-        self.inputs.push((name.into(), kind));
+        self.inputs.push((name.into(), InputInfo { kind, normalized: false, bounds: Range::ALL }));
         InputId(self.inputs.len() as u32 - 1)
+    }
+
+    /// Declares the next input with its constraints: `normalized` embeddings
+    /// (unit norm within [`super::NORM_TOLERANCE`]) or a bounded scalar. The
+    /// monitor rejects frames that break them, and early verdicts rely on them.
+    ///
+    /// # Errors
+    /// [`BuildError::BadInput`] for a normalized scalar, bounds on an embedding,
+    /// or bounds that are NaN or reversed.
+    pub fn constrained_input(
+        &mut self,
+        name: &str,
+        kind: InputKind,
+        normalized: bool,
+        bounds: Range,
+    ) -> Result<InputId, BuildError> {
+        let scalar = kind == InputKind::Scalar;
+        let unbounded = bounds.lo == f32::NEG_INFINITY && bounds.hi == f32::INFINITY;
+        if (normalized && scalar) || (!scalar && !unbounded) || bounds.lo.is_nan() || bounds.hi.is_nan() || bounds.lo > bounds.hi {
+            return Err(BuildError::BadInput { name: name.into() });
+        }
+        self.inputs.push((name.into(), InputInfo { kind, normalized, bounds }));
+        Ok(InputId(self.inputs.len() as u32 - 1))
     }
 
     /// Adds a target set of `members` members, each `rows × cols` floats
@@ -128,12 +159,39 @@ impl TableBuilder {
         if op.operands().any(|x| x.index() >= self.nodes.len()) {
             return Err(bad("operand id out of range"));
         }
-        if op.kind() == Kind::Signal && self.nodes.iter().any(|(o, _)| o.kind() == Kind::Robustness) {
+        if op.kind() == Kind::Signal && self.nodes.iter().any(|(o, _, _)| o.kind() == Kind::Robustness) {
             return Err(bad("signal nodes must all be added before formula nodes"));
         }
+        if let Op::Input { input } | Op::Dist { input, .. } = op
+            && input.index() >= self.inputs.len()
+        {
+            return Err(bad("input id out of range"));
+        }
+        if let Op::Dist { target, .. } = op
+            && target.index() >= self.targets.len()
+        {
+            return Err(bad("target id out of range"));
+        }
         let delay = op::delay_of(&op, |x| self.nodes[x.index()].1).ok_or_else(|| bad("operand delays do not fit"))?;
+        let norms: Vec<f32> = match op {
+            Op::Dist { target, .. } => {
+                let t = &self.targets[target.index()];
+                t.data.chunks_exact(t.cols as usize).map(crate::distance::norm).collect()
+            }
+            _ => Vec::new(),
+        };
+        let rows = match op {
+            Op::Dist { target, .. } => self.targets[target.index()].rows,
+            _ => 1,
+        };
+        let range = range::range_of(
+            &op,
+            |i| self.inputs[i.index()].1,
+            |_| TargetInfo { rows, norms: &norms },
+            |x| self.nodes[x.index()].2,
+        );
         let id = NodeId(self.nodes.len() as u32);
-        self.nodes.push((op, delay));
+        self.nodes.push((op, delay, range));
         self.interned.insert(key, id);
         Ok(id)
     }
@@ -144,6 +202,30 @@ impl TableBuilder {
     /// If `id` was not returned by this builder.
     pub fn delay(&self, id: NodeId) -> u32 {
         self.nodes[id.index()].1
+    }
+
+    /// Interval-ring capacity of every node: its own delay, and as far back as
+    /// any consumer reads it (through delay lines, which share their operand's ring).
+    fn ring_capacities(&self) -> Vec<u32> {
+        let base = |mut x: NodeId| {
+            while let Op::Delay { x: inner, .. } = self.nodes[x.index()].0 {
+                x = inner;
+            }
+            x
+        };
+        let mut cap: Vec<u32> =
+            self.nodes.iter().map(|(op, delay, _)| if range::has_ring(op) { *delay } else { 0 }).collect();
+        for (op, delay, _) in &self.nodes {
+            if !range::has_ring(op) || matches!(op, Op::Cmp { .. }) {
+                continue;
+            }
+            let need = range::lookback(op, *delay);
+            for x in op.operands() {
+                let b = base(x).index();
+                cap[b] = cap[b].max(need);
+            }
+        }
+        cap
     }
 
     /// Adds `x` delayed so that its delay becomes `delay` (no node if it already is).
@@ -189,13 +271,15 @@ impl TableBuilder {
         let mut w: Vec<u32> = Vec::new();
         w.extend(LABEL.chunks_exact(4).map(|c| u32::from_le_bytes([c[0], c[1], c[2], c[3]])));
         w.extend([ENDIANNESS_CHECK, VERSION, 0]);
-        let frame_len: usize = self.inputs.iter().map(|(_, k)| k.len()).sum();
+        let frame_len: usize = self.inputs.iter().map(|(_, i)| i.kind.len()).sum();
         let mut state = self.nodes.len() as u32;
+        let mut early = 0u32;
         let mut node_words = Vec::new();
-        for &(op, delay) in &self.nodes {
+        for (&(op, delay, range), cap) in self.nodes.iter().zip(self.ring_capacities()) {
             node_words.extend(op.encode());
-            node_words.extend([state, delay, 0]);
+            node_words.extend([state, delay, cap, early, range.lo.to_bits(), range.hi.to_bits(), 0]);
             state += op::state_words_of(&op).unwrap_or(0);
+            early += cap * SLOT_WORDS;
         }
         let max_delay =
             self.specs.iter().map(|&(_, r)| self.nodes.get(r.index()).map_or(0, |n| n.1)).max().unwrap_or(0);
@@ -210,13 +294,23 @@ impl TableBuilder {
         }
         let mut input_words = Vec::new();
         let mut offset = 0;
-        for (n, kind) in &self.inputs {
+        for (n, info) in &self.inputs {
+            let kind = &info.kind;
             let (k, rows, cols) = match *kind {
                 InputKind::Scalar => (0, 1, 1),
                 InputKind::Vector { dims } => (1, 1, dims),
                 InputKind::Patches { patches, dims } => (2, patches, dims),
             };
-            input_words.extend([k, rows, cols, offset, name(n)]);
+            input_words.extend([
+                k,
+                rows,
+                cols,
+                offset,
+                name(n),
+                u32::from(info.normalized),
+                info.bounds.lo.to_bits(),
+                info.bounds.hi.to_bits(),
+            ]);
             offset += kind.len() as u32;
         }
         let mut spec_words = Vec::new();
@@ -235,7 +329,7 @@ impl TableBuilder {
             data.len() as u32,
             names.len() as u32,
             self.rate_millihz,
-            0,
+            early,
         ]);
         debug_assert_eq!(w.len(), HEADER_WORDS);
         w.extend(input_words);

@@ -7,11 +7,14 @@
 #[cfg(feature = "alloc")]
 mod builder;
 mod op;
+mod range;
 mod validate;
 
 #[cfg(feature = "alloc")]
 pub use builder::{BuildError, TableBuilder};
 pub use op::{MAX_FRAMES, Metric, NODE_WORDS, Op, Sense, Window};
+pub(crate) use range::InputInfo;
+pub use range::{NORM_TOLERANCE, Range, SLOT_WORDS};
 pub use validate::TableError;
 
 /// The label at the start of every table.
@@ -19,11 +22,12 @@ pub const LABEL: [u8; 8] = *b"ETLTABLE";
 /// Written as a native `u32`; reads back as this value only in little-endian order.
 pub const ENDIANNESS_CHECK: u32 = 0x0000_FEFF;
 /// The format version this crate reads and writes. Bumped on every format change.
-pub const VERSION: u32 = 1;
+pub const VERSION: u32 = 2;
 /// Words in the fixed header.
 pub const HEADER_WORDS: usize = 16;
-/// Words per input record: kind, rows, cols, frame offset, name.
-pub const INPUT_WORDS: usize = 5;
+/// Words per input record: kind, rows, cols, frame offset, name, flags
+/// (bit 0: normalized), lower bound, upper bound.
+pub const INPUT_WORDS: usize = 8;
 /// Words per target record: members, rows, cols, data offset, norms offset, name.
 pub const TARGET_WORDS: usize = 6;
 /// Words per spec record: root node, delay, name.
@@ -104,6 +108,12 @@ pub struct Input<'a> {
     pub kind: InputKind,
     /// Offset of its first float in a frame.
     pub offset: usize,
+    /// Declared `normalized`: each embedding (each patch) has norm 1 within
+    /// [`NORM_TOLERANCE`]; frames that do not are rejected.
+    pub normalized: bool,
+    /// Declared bounds of a scalar (`in [lo, hi]`; unbounded otherwise);
+    /// frames outside them are rejected.
+    pub bounds: Range,
 }
 
 /// A target (or target set) of a loaded table.
@@ -192,6 +202,11 @@ impl<'a> MonitorTable<'a> {
     pub fn state_words(&self) -> usize {
         self.layout.state_words
     }
+    /// Words of caller-supplied state [`crate::Monitor::with_early_verdicts`]
+    /// needs: [`MonitorTable::state_words`] plus the interval rings.
+    pub fn state_words_with_early(&self) -> usize {
+        self.layout.state_words + self.layout.early_words
+    }
     /// Bytes of caller-supplied state, `4 × state_words()`.
     pub fn state_bytes(&self) -> usize {
         self.layout.state_words * 4
@@ -221,7 +236,18 @@ impl<'a> MonitorTable<'a> {
     pub fn input(&self, i: InputId) -> Input<'a> {
         let r = self.record(self.layout.inputs, i.index());
         let (kind, offset) = self.input_slot(i);
-        Input { name: self.name(r[4]), kind, offset }
+        let info = self.input_info(i);
+        Input { name: self.name(r[4]), kind, offset, normalized: info.normalized, bounds: info.bounds }
+    }
+
+    pub(crate) fn input_info(&self, i: InputId) -> InputInfo {
+        let r = self.record(self.layout.inputs, i.index());
+        let kind = validate::input_kind(r[0], r[1], r[2]).unwrap_or(InputKind::Scalar);
+        InputInfo {
+            kind,
+            normalized: r[5] & 1 != 0,
+            bounds: Range { lo: f32::from_bits(r[6]), hi: f32::from_bits(r[7]) },
+        }
     }
 
     /// Input `i`'s shape and frame offset, without decoding its name (the per-frame path).
@@ -290,6 +316,31 @@ impl<'a> MonitorTable<'a> {
     /// Words of node `i`'s state region (beyond its value slot).
     pub fn node_state_words(&self, i: NodeId) -> usize {
         op::state_words_of(&self.node(i)).unwrap_or(0) as usize
+    }
+
+    /// The values node `i` can take at a time none of whose frames has been seen.
+    pub fn node_range(&self, i: NodeId) -> Range {
+        let r = self.record(self.layout.nodes, i.index());
+        Range { lo: f32::from_bits(r[9]), hi: f32::from_bits(r[10]) }
+    }
+
+    /// Slots of node `i`'s interval ring (early verdicts): how many recent
+    /// times it keeps `[lo, hi]` for.
+    pub fn node_ring_capacity(&self, i: NodeId) -> usize {
+        self.record(self.layout.nodes, i.index())[7] as usize
+    }
+
+    /// Offset of node `i`'s interval ring within the early state, in words.
+    pub(crate) fn node_ring_offset(&self, i: NodeId) -> usize {
+        self.record(self.layout.nodes, i.index())[8] as usize
+    }
+
+    /// The node whose values node `i` has: `i` itself, or for a delay line, its operand's.
+    pub(crate) fn base(&self, mut i: NodeId) -> NodeId {
+        while let Op::Delay { x, .. } = self.node(i) {
+            i = x;
+        }
+        i
     }
 
     /// Spec `i`.

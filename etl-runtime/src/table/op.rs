@@ -155,8 +155,9 @@ pub enum Op {
     SinceUnbounded { phi: NodeId, psi: NodeId },
 }
 
-/// Words of one node record: opcode, four operands, state offset, delay, reserved.
-pub const NODE_WORDS: usize = 8;
+/// Words of one node record: opcode, four operands, state offset, delay,
+/// interval-ring capacity, early-state offset, range lo, range hi, reserved.
+pub const NODE_WORDS: usize = 12;
 
 /// Whether a node yields a raw signal or a robustness value.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

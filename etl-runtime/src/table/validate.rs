@@ -2,6 +2,7 @@
 //! checked here, and nothing here panics, whatever the bytes.
 
 use super::op::{self, Kind, Metric, Op};
+use super::range::{self, Range, SLOT_WORDS, TargetInfo};
 use super::{
     ENDIANNESS_CHECK, HEADER_WORDS, INPUT_WORDS, InputKind, LABEL, MonitorTable, NODE_WORDS, SPEC_WORDS, TARGET_WORDS,
     VERSION,
@@ -110,6 +111,7 @@ pub(crate) struct Layout {
     pub signals: usize,
     pub frame_len: usize,
     pub state_words: usize,
+    pub early_words: usize,
     pub max_delay: u32,
     pub rate_millihz: u32,
     pub total_words: usize,
@@ -187,7 +189,7 @@ impl<'a> MonitorTable<'a> {
         if h[3] != VERSION {
             return Err(TableError::UnsupportedVersion { found: h[3], supported: VERSION });
         }
-        if h[4] != 0 || h[15] != 0 {
+        if h[4] != 0 {
             return Err(invalid("header", 0, "reserved words must be zero"));
         }
         let count = |i: usize| h[i] as usize;
@@ -221,10 +223,12 @@ impl<'a> MonitorTable<'a> {
         check_header("frame length", h[9], layout.frame_len)?;
         table.validate_targets()?;
         let table = MonitorTable { words, layout };
-        let (signals, state_words) = table.validate_nodes()?;
+        let (signals, state_words, early_words) = table.validate_nodes()?;
         layout.signals = signals;
         layout.state_words = state_words;
+        layout.early_words = early_words;
         check_header("state words", h[10], state_words)?;
+        check_header("early state words", h[15], early_words)?;
         let table = MonitorTable { words, layout };
         layout.max_delay = table.validate_specs()?;
         check_header("max delay", h[11], layout.max_delay as usize)?;
@@ -244,6 +248,14 @@ impl<'a> MonitorTable<'a> {
             let kind = input_kind(r[0], r[1], r[2]).ok_or_else(|| invalid("input", i, "bad kind or shape"))?;
             if r[3] as usize != frame_len {
                 return Err(invalid("input", i, "frame offset does not follow the previous input"));
+            }
+            let (lo, hi) = (f32::from_bits(r[6]), f32::from_bits(r[7]));
+            let scalar = kind == InputKind::Scalar;
+            if r[5] > 1 || (r[5] == 1 && scalar) {
+                return Err(invalid("input", i, "bad flags (only embeddings can be normalized)"));
+            }
+            if lo.is_nan() || hi.is_nan() || lo > hi || (!scalar && (lo, hi) != (f32::NEG_INFINITY, f32::INFINITY)) {
+                return Err(invalid("input", i, "bad bounds (only scalars can be bounded, lo <= hi)"));
             }
             self.checked_name("input", i, r[4])?;
             let len = match kind {
@@ -287,10 +299,11 @@ impl<'a> MonitorTable<'a> {
         Ok(())
     }
 
-    /// Returns (signal node count, state words).
-    fn validate_nodes(&self) -> Result<(usize, usize), TableError> {
+    /// Returns (signal node count, state words, early state words).
+    fn validate_nodes(&self) -> Result<(usize, usize, usize), TableError> {
         let n = self.node_count();
         let mut state = n; // one value slot per node comes first
+        let mut early = 0usize;
         let mut signals = 0;
         let kind_of = |i: usize| -> Kind {
             // Only called for operands already validated.
@@ -302,7 +315,7 @@ impl<'a> MonitorTable<'a> {
             if op.encode() != r[..5] {
                 return Err(invalid("node", i, "unused operand words must be zero"));
             }
-            if r[7] != 0 {
+            if r[11] != 0 {
                 return Err(invalid("node", i, "reserved word must be zero"));
             }
             let mut operands = op.operands();
@@ -327,11 +340,50 @@ impl<'a> MonitorTable<'a> {
             }
             let words = op::state_words_of(&op).ok_or(TableError::Overflow { what: "node state words" })?;
             state = add(state, words as usize, "state words")?;
+            self.validate_early(i, &op, delay)?;
+            if r[8] as usize != early {
+                return Err(invalid("node", i, "early-state offset does not follow the previous node's ring"));
+            }
+            early =
+                add(early, mul(r[7] as usize, SLOT_WORDS as usize, "ring slots × slot size")?, "early state words")?;
         }
-        if state > u32::MAX as usize {
+        if state > u32::MAX as usize || early > u32::MAX as usize {
             return Err(TableError::Overflow { what: "state words" });
         }
-        Ok((signals, state))
+        Ok((signals, state, early))
+    }
+
+    /// A node's range is what its operands' ranges give, and its operands'
+    /// interval rings reach back as far as its interval pass reads.
+    fn validate_early(&self, i: usize, op: &Op, delay: u32) -> Result<(), TableError> {
+        let r = self.record(self.layout.nodes, i);
+        let stored = Range { lo: f32::from_bits(r[9]), hi: f32::from_bits(r[10]) };
+        let range_at = |x: super::NodeId| self.node_range(x);
+        let target = |t: super::TargetId| {
+            let e = self.embeddings(t);
+            TargetInfo { rows: e.rows, norms: e.norms }
+        };
+        let computed = range::range_of(op, |x| self.input_info(x), target, range_at);
+        if computed.lo.to_bits() != stored.lo.to_bits() || computed.hi.to_bits() != stored.hi.to_bits() {
+            return Err(invalid("node", i, "stored range differs from the one its operands give"));
+        }
+        let cap = r[7];
+        if !range::has_ring(op) {
+            if cap != 0 {
+                return Err(invalid("node", i, "signals and delay lines have no interval ring"));
+            }
+        } else if cap < delay {
+            return Err(invalid("node", i, "interval ring shorter than the node's delay"));
+        }
+        if range::has_ring(op) && !matches!(op, Op::Cmp { .. }) {
+            let need = range::lookback(op, delay);
+            for x in op.operands() {
+                if (self.node_ring_capacity(self.base(x)) as u32) < need {
+                    return Err(invalid("node", i, "an operand's interval ring is too short for this node"));
+                }
+            }
+        }
+        Ok(())
     }
 
     fn validate_op(&self, i: usize, op: &Op, kind_of: &dyn Fn(usize) -> Kind) -> Result<(), TableError> {

@@ -43,7 +43,7 @@ fn run() -> Option<()> {
     let mut k = 0u32;
     loop {
         if let Ok(verdicts) = monitor.step(&frame(k)) {
-            for v in verdicts.filter(|v| v.rho < 0.0) {
+            for v in verdicts.filter(|v| v.is_violation()) {
                 on_violation(v.spec.0, v.t);
             }
         }
