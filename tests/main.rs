@@ -4,4 +4,5 @@ mod cli;
 mod conformance;
 mod diagnostics;
 mod differential;
+mod early;
 mod table_loader;

@@ -61,6 +61,11 @@ enum Command {
     Run {
         /// A spec (.etl, compiled first) or a table (.etlm).
         file: PathBuf,
+        /// Also print early verdicts on stderr, as they happen: for each spec and
+        /// time t, the first frame at which the sign of ρ(t) is certain, with its
+        /// bounds (`frame,spec,t,lo,hi,verdict`). The CSV on stdout is unchanged.
+        #[arg(long)]
+        early: bool,
         #[command(flatten)]
         out: Output,
     },
@@ -218,12 +223,12 @@ impl Io<'_> {
                 let names: Vec<&str> = program.specs.iter().map(|s| s.name.as_str()).collect();
                 self.emit(&names, &values, &out)
             }
-            Command::Run { file, out } => {
+            Command::Run { file, early, out } => {
                 let bytes = self.table_bytes(&file)?;
                 let table = self.load_table(&file, &bytes)?;
                 let inputs: Vec<(String, InputKind)> = table.inputs().map(|i| (i.name.to_string(), i.kind)).collect();
                 let trace = self.trace(&out.trace, &inputs)?;
-                let values = self.stream(table, &trace)?;
+                let values = self.stream(table, &trace, early)?;
                 let names: Vec<&str> = table.specs().map(|s| s.name).collect();
                 self.emit(&names, &values, &out)
             }
@@ -235,19 +240,38 @@ impl Io<'_> {
     }
 
     /// Runs the monitor over the trace; `result[spec][t]`.
-    fn stream(&mut self, table: MonitorTable<'_>, trace: &trace::Trace) -> Result<Vec<Vec<f32>>, Reported> {
-        let mut state = vec![0u32; table.state_words()];
-        let mut monitor = Monitor::new(table, &mut state).map_err(|e| self.fail(e))?;
+    /// With `early`, early verdicts go to stderr as they happen.
+    fn stream(
+        &mut self,
+        table: MonitorTable<'_>,
+        trace: &trace::Trace,
+        early: bool,
+    ) -> Result<Vec<Vec<f32>>, Reported> {
+        let words = if early { table.state_words_with_early() } else { table.state_words() };
+        let mut state = vec![0u32; words];
+        let monitor =
+            if early { Monitor::with_early_verdicts(table, &mut state) } else { Monitor::new(table, &mut state) };
+        let mut monitor = monitor.map_err(|e| self.fail(e))?;
+        let names: Vec<&str> = table.specs().map(|s| s.name).collect();
         let mut values = vec![vec![f32::NAN; trace.len()]; table.spec_count()];
-        let mut put = |v: etl_runtime::Verdict| {
-            if let Some(rho) = v.rho() {
-                values[v.spec.index()][v.t as usize] = rho;
+        if early {
+            let _ = writeln!(self.err, "early verdicts (frame,spec,t,lo,hi,verdict):");
+        }
+        let err = &mut *self.err;
+        let mut put = |v: etl_runtime::Verdict| match v.rho() {
+            Some(rho) => values[v.spec.index()][v.t as usize] = rho,
+            None => {
+                let verdict = if v.is_violation() { "violated" } else { "satisfied" };
+                let _ = writeln!(err, "{},{},{},{},{},{verdict}", v.frame, names[v.spec.index()], v.t, v.lo, v.hi);
             }
         };
         for (t, frame) in trace.frames().enumerate() {
             match monitor.step(frame) {
                 Ok(verdicts) => verdicts.for_each(&mut put),
-                Err(e) => return Err(self.fail(format_args!("frame {t}: {e}"))),
+                Err(e) => {
+                    drop(put);
+                    return Err(self.fail(format_args!("frame {t}: {e}")));
+                }
             }
         }
         monitor.finish().for_each(&mut put);

@@ -29,6 +29,12 @@ pub fn memory_report(table: &MonitorTable<'_>) -> String {
         table.state_bytes(),
         table.state_words()
     );
+    let _ = writeln!(
+        s,
+        "early verdicts: {} bytes of state in all ({} words) — Monitor::with_early_verdicts",
+        table.state_words_with_early() * 4,
+        table.state_words_with_early()
+    );
     let _ = writeln!(s, "frame: {} floats ({} bytes)", table.frame_len(), table.frame_len() * 4);
     for spec in table.specs() {
         let _ = writeln!(

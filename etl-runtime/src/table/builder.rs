@@ -117,7 +117,12 @@ impl TableBuilder {
     ) -> Result<InputId, BuildError> {
         let scalar = kind == InputKind::Scalar;
         let unbounded = bounds.lo == f32::NEG_INFINITY && bounds.hi == f32::INFINITY;
-        if (normalized && scalar) || (!scalar && !unbounded) || bounds.lo.is_nan() || bounds.hi.is_nan() || bounds.lo > bounds.hi {
+        if (normalized && scalar)
+            || (!scalar && !unbounded)
+            || bounds.lo.is_nan()
+            || bounds.hi.is_nan()
+            || bounds.lo > bounds.hi
+        {
             return Err(BuildError::BadInput { name: name.into() });
         }
         self.inputs.push((name.into(), InputInfo { kind, normalized, bounds }));
@@ -223,6 +228,14 @@ impl TableBuilder {
             for x in op.operands() {
                 let b = base(x).index();
                 cap[b] = cap[b].max(need);
+            }
+        }
+        // A spec's root keeps one more slot, so the value that just became final
+        // can still be queried (`Monitor::interval`) at the frame that closed it.
+        for (_, root) in &self.specs {
+            let r = root.index();
+            if self.nodes[r].1 > 0 {
+                cap[r] = cap[r].max(self.nodes[r].1 + 1);
             }
         }
         cap
