@@ -265,14 +265,18 @@ impl Io<'_> {
                 let _ = writeln!(err, "{},{},{},{},{},{verdict}", v.frame, names[v.spec.index()], v.t, v.lo, v.hi);
             }
         };
+        let mut rejected = None;
         for (t, frame) in trace.frames().enumerate() {
             match monitor.step(frame) {
                 Ok(verdicts) => verdicts.for_each(&mut put),
                 Err(e) => {
-                    drop(put);
-                    return Err(self.fail(format_args!("frame {t}: {e}")));
+                    rejected = Some((t, e));
+                    break;
                 }
             }
+        }
+        if let Some((t, e)) = rejected {
+            return Err(self.fail(format_args!("frame {t}: {e}")));
         }
         monitor.finish().for_each(&mut put);
         Ok(values)
