@@ -33,11 +33,14 @@ fn trace() -> impl Strategy<Value = Trace> {
     })
 }
 
+/// `(frame, lo, hi)`: the bounds the monitor gave at a frame.
+type Bounds = (u64, f32, f32);
+
 /// What the monitor said: every interval it had for every open time, at each
 /// frame, and the early verdicts it emitted.
 struct Observed {
-    /// (spec, t) → [(frame, lo, hi)] in frame order
-    intervals: HashMap<(usize, u64), Vec<(u64, f32, f32)>>,
+    /// (spec, t) → bounds in frame order
+    intervals: HashMap<(usize, u64), Vec<Bounds>>,
     /// (spec, t, frame, lo, hi)
     early: Vec<(usize, u64, u64, f32, f32)>,
     finals: Vec<Vec<f32>>,
