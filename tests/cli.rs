@@ -138,3 +138,39 @@ fn npz_traces_feed_several_inputs() {
     assert_eq!(out, "t,ok\n0,0.5\n1,-1\n2,-1\n");
     std::fs::remove_dir_all(dir).ok();
 }
+
+#[test]
+fn early_verdicts_come_before_the_window_closes() {
+    let spec = example("spec.etl");
+    let trace = example("trace.npy");
+    let (code, early_csv, err) = etlc(&["run", &spec, "--trace", &trace, "--early", "--quiet"]);
+    assert_eq!(code, 0, "{err}");
+    let (_, plain_csv, _) = etlc(&["run", &spec, "--trace", &trace, "--quiet"]);
+    assert_eq!(early_csv, plain_csv, "--early leaves the CSV unchanged");
+    let mut lines = err.lines();
+    assert_eq!(lines.next(), Some("early verdicts (frame,spec,t,lo,hi,verdict):"));
+    // The stove glance at frame 36 breaks reach_avoid for t = 0: reported then,
+    // 54 frames before G[0, 3s] closes at frame 90.
+    let first = lines.find(|l| l.contains(",reach_avoid,0,")).expect("an early verdict for reach_avoid at t = 0");
+    let cells: Vec<&str> = first.split(',').collect();
+    assert_eq!(cells[0], "36", "{first}");
+    assert_eq!(cells[5], "violated");
+    assert!(cells[4].parse::<f32>().unwrap() < 0.0);
+}
+
+#[test]
+fn declared_constraints_are_enforced_by_run_and_eval() {
+    let dir = temp_dir("constraints");
+    let spec = dir.join("s.etl");
+    std::fs::write(&spec, "input speed: f32 in [0, 5]\nspec slow = G[0, 2] (speed < 1)\n").unwrap();
+    let csv = dir.join("t.csv");
+    std::fs::write(&csv, "speed\n0.5\n7\n0.5\n").unwrap();
+    let (spec, csv) = (spec.display().to_string(), csv.display().to_string());
+    let (code, _, err) = etlc(&["run", &spec, "--trace", &csv]);
+    assert_eq!(code, 2);
+    assert!(err.contains("frame 1: input `speed` is outside its declared bounds"), "{err}");
+    let (code, _, err) = etlc(&["eval", &spec, "--trace", &csv]);
+    assert_eq!(code, 2);
+    assert!(err.contains("frame 1: input `speed` = 7 is outside its declared bounds [0, 5]"), "{err}");
+    std::fs::remove_dir_all(dir).ok();
+}

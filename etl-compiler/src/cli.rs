@@ -12,7 +12,7 @@ use crate::diagnostic::{Diagnostic, render};
 use crate::{AlignedBytes, analyze, dump, hir, lower, reference, trace};
 use clap::{Parser, Subcommand};
 use etl_runtime::table::InputKind;
-use etl_runtime::{Monitor, MonitorTable};
+use etl_runtime::{FrameError, Monitor, MonitorTable};
 use std::ffi::OsString;
 use std::io::{self, Write};
 use std::path::{Path, PathBuf};
@@ -219,6 +219,8 @@ impl Io<'_> {
                 let inputs: Vec<(String, InputKind)> =
                     program.inputs.iter().map(|i| (i.name.clone(), i.kind)).collect();
                 let trace = self.trace(&out.trace, &inputs)?;
+                trace::check_declarations(&trace, &program.inputs)
+                    .map_err(|e| self.fail(format_args!("{}: {e}", out.trace.display())))?;
                 let values = reference::evaluate_all(&program, &trace);
                 let names: Vec<&str> = program.specs.iter().map(|s| s.name.as_str()).collect();
                 self.emit(&names, &values, &out)
@@ -276,7 +278,15 @@ impl Io<'_> {
             }
         }
         if let Some((t, e)) = rejected {
-            return Err(self.fail(format_args!("frame {t}: {e}")));
+            let name = |i: etl_runtime::table::InputId| table.input(i).name;
+            let why = match e {
+                FrameError::OutOfBounds { input } => format!("input `{}` is outside its declared bounds", name(input)),
+                FrameError::NotNormalized { input } => {
+                    format!("input `{}` is declared normalized but its norm is not 1", name(input))
+                }
+                other => other.to_string(),
+            };
+            return Err(self.fail(format_args!("frame {t}: {why}")));
         }
         monitor.finish().for_each(&mut put);
         Ok(values)

@@ -45,6 +45,36 @@ impl Trace {
     }
 }
 
+/// Checks that every frame honours the inputs' declarations (`normalized`,
+/// `in [lo, hi]`), as the streaming monitor does, so that `etlc eval` refuses
+/// what `etlc run` would reject.
+///
+/// # Errors
+/// The first frame and input that break their declaration.
+pub fn check_declarations(trace: &Trace, inputs: &[crate::hir::Input]) -> Result<(), String> {
+    for (t, frame) in trace.frames().enumerate() {
+        let mut at = 0;
+        for input in inputs {
+            let values = &frame[at..at + input.kind.len()];
+            at += input.kind.len();
+            let rows = match input.kind {
+                InputKind::Patches { dims, .. } => dims as usize,
+                _ => values.len().max(1),
+            };
+            if input.normalized && !values.chunks(rows).all(etl_runtime::distance::is_unit) {
+                return Err(format!("frame {t}: input `{}` is declared normalized but its norm is not 1", input.name));
+            }
+            if input.kind == InputKind::Scalar && !input.bounds.contains(values[0]) {
+                return Err(format!(
+                    "frame {t}: input `{}` = {} is outside its declared bounds [{}, {}]",
+                    input.name, values[0], input.bounds.lo, input.bounds.hi
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
 /// Shape expected of an input's array in a trace file.
 fn expected_shape(kind: InputKind) -> String {
     match kind {

@@ -41,6 +41,12 @@ pub fn norm(x: &[f32]) -> f32 {
     libm::sqrtf(x.iter().map(|a| a * a).sum())
 }
 
+/// Whether `x` has norm 1 within [`crate::table::NORM_TOLERANCE`]: the check
+/// for inputs declared `normalized`.
+pub fn is_unit(x: &[f32]) -> bool {
+    (norm(x) - 1.0).abs() <= crate::table::NORM_TOLERANCE
+}
+
 /// Cosine similarity `x·y / (‖x‖ ‖y‖)`, given `‖y‖` precomputed, clamped to
 /// `[−1, 1]`. A zero vector has similarity 0 with everything (it has no direction).
 ///

@@ -471,8 +471,7 @@ fn unit_rows(values: &[f32], kind: InputKind) -> bool {
         InputKind::Patches { dims, .. } => dims as usize,
         _ => values.len().max(1),
     };
-    let tol = crate::table::NORM_TOLERANCE;
-    values.chunks(cols).all(|row| (distance::norm(row) - 1.0).abs() <= tol)
+    values.chunks(cols).all(distance::is_unit)
 }
 
 /// The verdicts a frame made final (and, with early verdicts on, those whose
