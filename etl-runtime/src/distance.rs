@@ -6,24 +6,51 @@
 
 use crate::table::{Embeddings, Metric};
 
+/// Lanes of the accumulators: independent partial sums that the compiler keeps
+/// in SIMD registers. The lanes are added in a fixed order at the end, so a
+/// kernel gives the same bits on every call (and in the reference evaluator),
+/// though not the bits of a left-to-right sum.
+const LANES: usize = 16;
+
+/// `Σ term(xᵢ, yᵢ)` with [`LANES`] accumulators.
+#[inline(always)]
+fn sum_lanes(x: &[f32], y: &[f32], term: impl Fn(f32, f32) -> f32) -> f32 {
+    let n = x.len().min(y.len());
+    let (x, y) = (&x[..n], &y[..n]);
+    let mut acc = [0.0f32; LANES];
+    let mut xs = x.chunks_exact(LANES);
+    let mut ys = y.chunks_exact(LANES);
+    for (a, b) in (&mut xs).zip(&mut ys) {
+        for i in 0..LANES {
+            acc[i] += term(a[i], b[i]);
+        }
+    }
+    for (i, (a, b)) in xs.remainder().iter().zip(ys.remainder()).enumerate() {
+        acc[i] += term(*a, *b);
+    }
+    // Pairwise, in a fixed order.
+    let mut width = LANES;
+    while width > 1 {
+        width /= 2;
+        for i in 0..width {
+            acc[i] += acc[i + width];
+        }
+    }
+    acc[0]
+}
+
 /// Sum of absolute differences, `Σ |xᵢ − yᵢ|`.
 ///
 /// ```
 /// assert_eq!(etl_runtime::distance::l1(&[1.0, 2.0], &[0.0, 4.0]), 3.0);
 /// ```
 pub fn l1(x: &[f32], y: &[f32]) -> f32 {
-    x.iter().zip(y).map(|(a, b)| (a - b).abs()).sum()
+    sum_lanes(x, y, |a, b| (a - b).abs())
 }
 
 /// Squared Euclidean distance, `Σ (xᵢ − yᵢ)²`.
 pub fn l2_squared(x: &[f32], y: &[f32]) -> f32 {
-    x.iter()
-        .zip(y)
-        .map(|(a, b)| {
-            let d = a - b;
-            d * d
-        })
-        .sum()
+    sum_lanes(x, y, |a, b| (a - b) * (a - b))
 }
 
 /// Euclidean distance, `sqrt(Σ (xᵢ − yᵢ)²)`.
@@ -35,10 +62,15 @@ pub fn l2(x: &[f32], y: &[f32]) -> f32 {
     libm::sqrtf(l2_squared(x, y))
 }
 
+/// The dot product `Σ xᵢ yᵢ`.
+pub fn dot(x: &[f32], y: &[f32]) -> f32 {
+    sum_lanes(x, y, |a, b| a * b)
+}
+
 /// Euclidean norm of one vector. The compiler stores each target row's norm in
 /// the table with this function, and the loader checks it bit for bit.
 pub fn norm(x: &[f32]) -> f32 {
-    libm::sqrtf(x.iter().map(|a| a * a).sum())
+    libm::sqrtf(dot(x, x))
 }
 
 /// Whether `x` has norm 1 within [`crate::table::NORM_TOLERANCE`]: the check
@@ -57,12 +89,16 @@ pub fn is_unit(x: &[f32]) -> bool {
 /// assert_eq!(cos_sim(&[1.0, 0.0], &y, norm(&y)), 0.0);
 /// ```
 pub fn cos_sim(x: &[f32], y: &[f32], y_norm: f32) -> f32 {
-    let dot: f32 = x.iter().zip(y).map(|(a, b)| a * b).sum();
-    let denom = norm(x) * y_norm;
+    cos_sim_normed(x, norm(x), y, y_norm)
+}
+
+/// [`cos_sim`] with both norms given (the frame's computed once for all targets).
+pub fn cos_sim_normed(x: &[f32], x_norm: f32, y: &[f32], y_norm: f32) -> f32 {
+    let denom = x_norm * y_norm;
     if denom == 0.0 {
         return 0.0;
     }
-    (dot / denom).clamp(-1.0, 1.0)
+    (dot(x, y) / denom).clamp(-1.0, 1.0)
 }
 
 /// Cosine distance `1 − cos_sim(x, y)`, in `[0, 2]`.
@@ -73,7 +109,9 @@ pub fn cos(x: &[f32], y: &[f32], y_norm: f32) -> f32 {
 /// Chamfer distance between two patch sets (row-major, `cols` floats per patch):
 /// `Σ_{a∈A} min_{b∈B} ‖a−b‖² + Σ_{b∈B} min_{a∈A} ‖a−b‖²` (the paper's appendix).
 ///
-/// An empty set on either side gives 0 (there is nothing to match).
+/// Squared distances are computed as `‖a‖² + ‖b‖² − 2 a·b` (clamped at 0), with
+/// the vectorised dot product; they match the plain definition within a
+/// relative `1e-4` of the norms involved. An empty set on either side gives 0.
 ///
 /// ```
 /// use etl_runtime::distance::chamfer;
@@ -86,7 +124,10 @@ pub fn chamfer(a: &[f32], b: &[f32], cols: usize) -> f32 {
     }
     let nearest_sum = |from: &[f32], to: &[f32]| -> f32 {
         from.chunks_exact(cols)
-            .map(|p| to.chunks_exact(cols).map(|q| l2_squared(p, q)).fold(f32::INFINITY, f32::min))
+            .map(|p| {
+                let pp = dot(p, p);
+                to.chunks_exact(cols).map(|q| (pp + dot(q, q) - 2.0 * dot(p, q)).max(0.0)).fold(f32::INFINITY, f32::min)
+            })
             .sum()
     };
     nearest_sum(a, b) + nearest_sum(b, a)
@@ -100,16 +141,66 @@ pub fn to_target(metric: Metric, x: &[f32], target: &Embeddings<'_>) -> f32 {
     let cols = target.cols as usize;
     let similarity = metric == Metric::CosSim;
     let mut best = if similarity { f32::NEG_INFINITY } else { f32::INFINITY };
+    let x_norm = if matches!(metric, Metric::Cos | Metric::CosSim) { norm(x) } else { 0.0 };
     for m in 0..target.members as usize {
         let y = target.member(m);
         let d = match metric {
             Metric::L1 => l1(x, y),
             Metric::L2 => l2(x, y),
-            Metric::Cos => cos(x, y, target.norms[m]),
-            Metric::CosSim => cos_sim(x, y, target.norms[m]),
+            Metric::Cos => 1.0 - cos_sim_normed(x, x_norm, y, target.norms[m]),
+            Metric::CosSim => cos_sim_normed(x, x_norm, y, target.norms[m]),
             Metric::Chamfer => chamfer(x, y, cols),
         };
         best = if similarity { or(best, d) } else { and(best, d) };
     }
     best
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn naive_l2sq(x: &[f32], y: &[f32]) -> f64 {
+        x.iter().zip(y).map(|(a, b)| ((*a as f64) - (*b as f64)).powi(2)).sum()
+    }
+
+    fn data(n: usize, seed: u32) -> [f32; 97] {
+        let mut out = [0.0; 97];
+        let mut s = seed;
+        for v in out.iter_mut().take(n) {
+            s = s.wrapping_mul(1_103_515_245).wrapping_add(12345);
+            *v = ((s >> 8) as f32 / (1u32 << 24) as f32) * 2.0 - 1.0;
+        }
+        out
+    }
+
+    #[test]
+    fn kernels_match_the_plain_definitions() {
+        for n in [0, 1, 7, 16, 17, 33, 97] {
+            let (x, y) = (data(n, 1), data(n, 2));
+            let (x, y) = (&x[..n], &y[..n]);
+            let l1_naive: f64 = x.iter().zip(y).map(|(a, b)| ((*a as f64) - (*b as f64)).abs()).sum();
+            assert!((l1(x, y) as f64 - l1_naive).abs() <= 1e-5 * (1.0 + l1_naive), "n = {n}");
+            let l2_naive = naive_l2sq(x, y).sqrt();
+            assert!((l2(x, y) as f64 - l2_naive).abs() <= 1e-5 * (1.0 + l2_naive), "n = {n}");
+            let dot_naive: f64 = x.iter().zip(y).map(|(a, b)| (*a as f64) * (*b as f64)).sum();
+            assert!((dot(x, y) as f64 - dot_naive).abs() <= 1e-5 * (1.0 + norm(x) as f64 * norm(y) as f64));
+        }
+    }
+
+    #[test]
+    fn chamfer_matches_the_plain_definition() {
+        let cols = 8;
+        let (a, b) = (data(96, 3), data(56, 4));
+        let (a, b) = (&a[..96], &b[..56]);
+        let side = |from: &[f32], to: &[f32]| -> f64 {
+            from.chunks(cols).map(|p| to.chunks(cols).map(|q| naive_l2sq(p, q)).fold(f64::INFINITY, f64::min)).sum()
+        };
+        let naive = side(a, b) + side(b, a);
+        assert!(
+            (chamfer(a, b, cols) as f64 - naive).abs() <= 1e-4 * (1.0 + naive),
+            "{} vs {naive}",
+            chamfer(a, b, cols)
+        );
+    }
 }

@@ -1,0 +1,234 @@
+//! The benchmark suite: every figure is a ratio measured in this run, on this
+//! machine, against a baseline of the same run. It asserts nothing.
+//!
+//! ```text
+//! cargo bench --bench suite             # full
+//! cargo bench --bench suite -- --quick  # CI: a few thousand frames each
+//! ```
+
+use etl::compiler::{compile_source, npy};
+use etl::runtime::table::TargetId;
+use etl::runtime::{Monitor, MonitorTable, distance};
+use std::hint::black_box;
+use std::path::Path;
+use std::time::Instant;
+
+/// xorshift64*: deterministic inputs.
+struct Rng(u64);
+impl Rng {
+    fn f32(&mut self) -> f32 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        ((self.0.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 40) as f32 / (1u64 << 24) as f32) * 2.0 - 1.0
+    }
+    fn vec(&mut self, n: usize) -> Vec<f32> {
+        (0..n).map(|_| self.f32()).collect()
+    }
+}
+
+/// Median seconds of `reps` runs of `f`.
+fn time(reps: usize, mut f: impl FnMut()) -> f64 {
+    let mut runs: Vec<f64> = (0..reps)
+        .map(|_| {
+            let start = Instant::now();
+            f();
+            start.elapsed().as_secs_f64()
+        })
+        .collect();
+    runs.sort_by(f64::total_cmp);
+    runs[reps / 2]
+}
+
+fn table(src: &str, dir: &Path) -> Vec<u32> {
+    compile_source(src, dir).unwrap_or_else(|d| panic!("{}", d[0].message))
+}
+
+/// Nanoseconds per frame of a monitor over `frames`.
+fn per_frame(words: &[u32], frames: &[f32], reps: usize) -> f64 {
+    let (t, _) = MonitorTable::from_bytes(bytemuck::cast_slice(words)).unwrap();
+    let mut state = vec![0u32; t.state_words()];
+    let n = frames.len() / t.frame_len();
+    let secs = time(reps, || {
+        let mut m = Monitor::new(t, &mut state).unwrap();
+        for frame in frames.chunks_exact(t.frame_len()) {
+            for v in m.step(frame).unwrap() {
+                black_box(v);
+            }
+        }
+    });
+    secs * 1e9 / n as f64
+}
+
+fn window_flatness(quick: bool) {
+    println!("\n## Per-frame cost of one temporal node against its window (scalar inputs)");
+    println!(
+        "{:<12} {:>10} {:>10} {:>10} {:>10} {:>16}",
+        "operator", "w=10", "w=100", "w=1000", "w=10000", "w=10000 / w=10"
+    );
+    let n = if quick { 20_000 } else { 400_000 };
+    let mut rng = Rng(1);
+    let frames: Vec<f32> = rng.vec(2 * n);
+    for (name, shape) in [
+        ("F", "F[0, W] (p > 0)"),
+        ("G", "G[0, W] (p > 0)"),
+        ("O", "O[0, W] (p > 0)"),
+        ("H", "H[0, W] (p > 0)"),
+        ("U", "(p > -0.9) U[0, W] (q > 0.9)"),
+        ("S", "(p > -0.9) S[0, W] (q > 0.9)"),
+    ] {
+        let ns: Vec<f64> = [10, 100, 1000, 10_000]
+            .iter()
+            .map(|w| {
+                let src = format!("input p: f32\ninput q: f32\nspec s = {}", shape.replace('W', &w.to_string()));
+                per_frame(&table(&src, ".".as_ref()), &frames, 5)
+            })
+            .collect();
+        println!(
+            "{:<12} {:>8.1}ns {:>8.1}ns {:>8.1}ns {:>8.1}ns {:>15.2}×",
+            name,
+            ns[0],
+            ns[1],
+            ns[2],
+            ns[3],
+            ns[3] / ns[0]
+        );
+    }
+}
+
+fn whole_frame(quick: bool, dir: &Path) {
+    println!("\n## A whole frame (d = 768, 16 targets, 10 formula nodes) against its 16 distances alone");
+    let d = 768;
+    let mut rng = Rng(2);
+    let mut src = String::from("metric cos\ninput z: f32[768]\n");
+    for i in 0..16 {
+        let t = rng.vec(d);
+        npy::write_npy(&dir.join(format!("t{i}.npy")), &[d], &t).unwrap();
+        src.push_str(&format!("target t{i} = \"t{i}.npy\"\n"));
+    }
+    // 16 predicates, 10 temporal and boolean nodes above them.
+    let preds: Vec<String> = (0..16).map(|i| format!("(dist(z, t{i}) < {:.2})", 0.5 + 0.05 * i as f32)).collect();
+    src.push_str(&format!(
+        "spec s = F[0, 30] ({} && {}) && G[0, 60] ({} || {}) && O[0, 90] ({}) && H[0, 15] ({}) && ({} U[0, 20] {}) && ({} S[0, 40] {})\n",
+        preds[0..3].join(" || "),
+        preds[3..5].join(" && "),
+        preds[5..7].join(" && "),
+        preds[7],
+        preds[8..10].join(" || "),
+        preds[10..12].join(" && "),
+        preds[12],
+        preds[13],
+        preds[14],
+        preds[15],
+    ));
+    let words = table(&src, dir);
+    let (t, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&words)).unwrap();
+    let formula_nodes = t.node_count() - t.signal_count() - 16;
+    let n = if quick { 500 } else { 20_000 };
+    let frames = rng.vec(n * d);
+    let monitor_ns = per_frame(&words, &frames, 5);
+    let targets: Vec<_> = (0..16).map(|i| t.embeddings(TargetId(i))).collect();
+    let metric = etl::runtime::table::Metric::Cos;
+    let distances_ns = time(5, || {
+        for frame in frames.chunks_exact(d) {
+            for target in &targets {
+                black_box(distance::to_target(metric, frame, target));
+            }
+        }
+    }) * 1e9
+        / n as f64;
+    println!("formula nodes above the predicates: {formula_nodes} (plus 16 predicates, 16 distances)");
+    println!("monitor: {monitor_ns:.0} ns/frame; distances alone: {distances_ns:.0} ns/frame");
+    println!("ratio monitor / distances: {:.3}× (goal ≤ 1.2×)", monitor_ns / distances_ns);
+}
+
+fn chamfer_vs_sgemm(quick: bool) {
+    println!("\n## Chamfer 256 × 384 patches (both ways) against a bare sgemm of the same shape");
+    let (n, m, d) = (256, 256, 384);
+    let mut rng = Rng(3);
+    let a = rng.vec(n * d);
+    let b = rng.vec(m * d);
+    let reps = if quick { 3 } else { 15 };
+    let chamfer = time(reps, || {
+        black_box(distance::chamfer(&a, &b, d));
+    });
+    let mut c = vec![0f32; n * m];
+    let sgemm = time(reps, || unsafe {
+        // SAFETY: a is n×d, b is m×d (read as d×m through its strides), c is n×m;
+        // all row-major with the strides given, and no slice aliases another.
+        matrixmultiply::sgemm(
+            n,
+            d,
+            m,
+            1.0,
+            a.as_ptr(),
+            d as isize,
+            1,
+            b.as_ptr(),
+            1,
+            d as isize,
+            0.0,
+            c.as_mut_ptr(),
+            m as isize,
+            1,
+        );
+        black_box(&c);
+    });
+    let flops = 2.0 * (n * m * d) as f64;
+    println!("chamfer: {:.2} ms ({:.1} GFLOP/s counting one n·m·d product)", chamfer * 1e3, flops / chamfer / 1e9);
+    println!("sgemm:   {:.2} ms ({:.1} GFLOP/s)", sgemm * 1e3, flops / sgemm / 1e9);
+    println!("chamfer throughput / sgemm throughput: {:.1}% (goal ≥ 50%)", 100.0 * sgemm / chamfer);
+}
+
+fn offline_scoring(quick: bool, dir: &Path) {
+    println!("\n## Offline scoring of predicted traces (the planner's workload): 1024 traces × 15 frames, d = 768");
+    let d = 768;
+    let mut rng = Rng(4);
+    npy::write_npy(&dir.join("goal.npy"), &[d], &rng.vec(d)).unwrap();
+    npy::write_npy(&dir.join("avoid.npy"), &[8, d], &rng.vec(8 * d)).unwrap();
+    let src = "metric cos\ninput z: f32[768]\ntarget goal = \"goal.npy\"\ntarget avoid = \"avoid.npy\"\n\
+               spec reach_avoid = F[0, 14] (dist(z, goal) < 0.9) && G[0, 14] (dist(z, avoid) > 0.1)\n";
+    let words = table(src, dir);
+    let (t, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&words)).unwrap();
+    let traces = if quick { 64 } else { 1024 };
+    let data = rng.vec(traces * 15 * d);
+    let mut state = vec![0u32; t.state_words()];
+    let mut m = Monitor::new(t, &mut state).unwrap();
+    let monitor = time(5, || {
+        for trace in data.chunks_exact(15 * d) {
+            m.reset();
+            for frame in trace.chunks_exact(d) {
+                m.step(frame).unwrap().for_each(|v| {
+                    black_box(v);
+                });
+            }
+            let first = m.finish().next();
+            black_box(first);
+        }
+    });
+    let program = etl::compiler::check_source(src, dir).unwrap();
+    let reference = time(3, || {
+        for trace in data.chunks_exact(15 * d) {
+            let tr = etl::compiler::trace::Trace::from_frames(d, trace.to_vec());
+            black_box(etl::compiler::reference::evaluate(&program, &program.specs[0].formula, &tr)[0]);
+        }
+    });
+    println!(
+        "monitor: {:.0} traces/s; reference evaluator: {:.0} traces/s",
+        traces as f64 / monitor,
+        traces as f64 / reference
+    );
+    println!("ratio monitor / reference: {:.2}× faster", reference / monitor);
+}
+
+fn main() {
+    let quick = std::env::args().any(|a| a == "--quick");
+    let dir = std::env::temp_dir().join(format!("etl-bench-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    println!("# etl benchmark suite{}", if quick { " (quick mode: figures are noisy)" } else { "" });
+    window_flatness(quick);
+    whole_frame(quick, &dir);
+    chamfer_vs_sgemm(quick);
+    offline_scoring(quick, &dir);
+    std::fs::remove_dir_all(&dir).ok();
+}
