@@ -174,3 +174,37 @@ fn declared_constraints_are_enforced_by_run_and_eval() {
     assert!(err.contains("frame 1: input `speed` = 7 is outside its declared bounds [0, 5]"), "{err}");
     std::fs::remove_dir_all(dir).ok();
 }
+
+#[test]
+fn the_memory_report_is_what_the_monitor_takes() {
+    let spec = example("spec.etl");
+    let dir = temp_dir("memory");
+    let table_path = dir.join("t.etlm");
+    let (code, out, _) = etlc(&["compile", &spec, "-o", &table_path.display().to_string()]);
+    assert_eq!(code, 0);
+    let number_after = |prefix: &str| -> usize {
+        let line = out.lines().find(|l| l.starts_with(prefix)).unwrap_or_else(|| panic!("no `{prefix}` in {out}"));
+        line[prefix.len()..].split_whitespace().next().unwrap().parse().unwrap()
+    };
+    let (state, early) = (number_after("state: "), number_after("early verdicts: "));
+    let bytes = etl::compiler::AlignedBytes::new(&std::fs::read(&table_path).unwrap());
+    let (table, _) = etl::runtime::MonitorTable::from_bytes(bytes.bytes()).unwrap();
+    assert_eq!(state, table.state_bytes());
+    assert_eq!(early, 4 * table.state_words_with_early());
+    let mut words = vec![0u32; state / 4];
+    assert!(etl::runtime::Monitor::new(table, &mut words).is_ok(), "exactly the reported size works");
+    assert!(etl::runtime::Monitor::new(table, &mut words[1..]).is_err(), "one word less is refused");
+    let mut words = vec![0u32; early / 4];
+    assert!(etl::runtime::Monitor::with_early_verdicts(table, &mut words).is_ok());
+    // `etlc dump` lists each node's bytes; with the value slots they add up to the state.
+    let (_, dump, _) = etlc(&["dump", &table_path.display().to_string()]);
+    let per_node: usize = dump
+        .lines()
+        .skip_while(|l| !l.starts_with("nodes"))
+        .skip(2)
+        .take_while(|l| l.trim_start().starts_with('n'))
+        .map(|l| l.split_whitespace().last().unwrap().parse::<usize>().unwrap())
+        .sum();
+    assert_eq!(per_node, state, "{dump}");
+    std::fs::remove_dir_all(dir).ok();
+}
