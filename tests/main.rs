@@ -5,4 +5,6 @@ mod conformance;
 mod diagnostics;
 mod differential;
 mod early;
+#[cfg(feature = "iceoryx2")]
+mod ipc;
 mod table_loader;

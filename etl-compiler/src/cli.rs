@@ -69,6 +69,48 @@ enum Command {
         #[command(flatten)]
         out: Output,
     },
+    /// Monitor frames arriving over iceoryx2 shared memory (service `<prefix>/frames`);
+    /// print verdicts as CSV and publish them on `<prefix>/verdicts`. Ctrl-C stops it
+    /// with a summary.
+    #[cfg(feature = "iceoryx2")]
+    Monitor {
+        /// A spec (.etl, compiled first) or a table (.etlm).
+        file: PathBuf,
+        /// Service-name prefix.
+        #[arg(long, default_value = etl_runtime::transport::DEFAULT_PREFIX)]
+        service: String,
+        /// Also report early verdicts.
+        #[arg(long)]
+        early: bool,
+        /// Frames queued for the monitor; when it falls behind, the oldest are dropped
+        /// (and reported as a gap).
+        #[arg(long, default_value_t = 64)]
+        buffer: usize,
+        /// Exit after this many seconds without a frame.
+        #[arg(long, value_name = "SECONDS")]
+        exit_after_idle: Option<f64>,
+    },
+    /// Publish a recorded trace over iceoryx2 as the perception process would.
+    #[cfg(feature = "iceoryx2")]
+    Replay {
+        /// The trace (.npy, .npz or .csv).
+        trace: PathBuf,
+        /// The spec or table the frames are for (their layout; required for .npz and .csv).
+        #[arg(long)]
+        spec: Option<PathBuf>,
+        /// Frames per second (0: as fast as possible).
+        #[arg(long, default_value_t = 30.0)]
+        rate: f64,
+        /// Service-name prefix.
+        #[arg(long, default_value = etl_runtime::transport::DEFAULT_PREFIX)]
+        service: String,
+        /// The frames service's queue size (must match the monitor's).
+        #[arg(long, default_value_t = 64)]
+        buffer: usize,
+        /// Seconds to keep publishing resources alive after the last frame.
+        #[arg(long, default_value_t = 0.5)]
+        linger: f64,
+    },
 }
 
 #[derive(clap::Args)]
@@ -233,6 +275,66 @@ impl Io<'_> {
                 let values = self.stream(table, &trace, early)?;
                 let names: Vec<&str> = table.specs().map(|s| s.name).collect();
                 self.emit(&names, &values, &out)
+            }
+            #[cfg(feature = "iceoryx2")]
+            Command::Monitor { file, service, early, buffer, exit_after_idle } => {
+                let bytes = self.table_bytes(&file)?;
+                let table = self.load_table(&file, &bytes)?;
+                let opts = crate::ipc::MonitorOptions {
+                    prefix: service,
+                    early,
+                    buffer,
+                    exit_after_idle: exit_after_idle.map(std::time::Duration::from_secs_f64),
+                };
+                let summary = crate::ipc::monitor(table, &opts, &mut *self.out).map_err(|e| self.fail(e))?;
+                let s = &summary.sequence;
+                let joined =
+                    summary.joined_at.map_or("no frame received".to_string(), |q| format!("joined at frame {q}"));
+                let _ = writeln!(
+                    self.err,
+                    "monitor stopped ({}, {joined}): {} frames, {} verdicts, {} gaps ({} frames missing), {} publisher restarts, {} rejected, {} stale",
+                    if summary.stopped.is_empty() { "done" } else { summary.stopped },
+                    summary.frames,
+                    summary.verdicts,
+                    s.gaps,
+                    s.missing,
+                    s.publishers,
+                    summary.rejected,
+                    s.stale
+                );
+                Ok(EXIT_OK)
+            }
+            #[cfg(feature = "iceoryx2")]
+            Command::Replay { trace: path, spec, rate, service, buffer, linger } => {
+                let (inputs, layout) = match &spec {
+                    Some(file) => {
+                        let bytes = self.table_bytes(file)?;
+                        let table = self.load_table(file, &bytes)?;
+                        let inputs: Vec<(String, InputKind)> =
+                            table.inputs().map(|i| (i.name.to_string(), i.kind)).collect();
+                        (inputs, etl_runtime::transport::layout_fingerprint(&table))
+                    }
+                    None => (vec![], 0),
+                };
+                let trace = if inputs.is_empty() {
+                    let a =
+                        crate::npy::load_npy(&path).map_err(|e| self.fail(format_args!("{}: {e}", path.display())))?;
+                    let frame_len = a.shape.iter().skip(1).product::<usize>().max(1);
+                    trace::Trace::from_frames(frame_len, a.data)
+                } else {
+                    self.trace(&path, &inputs)?
+                };
+                let opts = crate::ipc::ReplayOptions {
+                    prefix: service,
+                    rate,
+                    layout,
+                    buffer,
+                    linger: std::time::Duration::from_secs_f64(linger.max(0.0)),
+                    show_progress: std::io::IsTerminal::is_terminal(&std::io::stderr()),
+                };
+                let n = crate::ipc::replay(&trace, &opts, &mut *self.err).map_err(|e| self.fail(e))?;
+                let _ = writeln!(self.err, "published {n} frames");
+                Ok(EXIT_OK)
             }
         }
     }

@@ -32,6 +32,8 @@ pub mod cli;
 pub mod diagnostic;
 pub mod dump;
 pub mod hir;
+#[cfg(feature = "iceoryx2")]
+pub mod ipc;
 pub mod lexer;
 pub mod lower;
 pub mod npy;

@@ -41,9 +41,12 @@
 //! frame `t + D` has been seen, and [`Monitor::step`] returns it then, tagged
 //! with `t` — the time it is about, not the frame it was emitted at.
 //!
-//! Features: `alloc` adds [`table::TableBuilder`] (for hosts); `std` implies it.
+//! Features: `alloc` adds [`table::TableBuilder`] (for hosts); `std` implies it;
+//! `iceoryx2` adds `transport`, the shared-memory frame and verdict payloads.
 #![no_std]
-#![forbid(unsafe_code)]
+// `unsafe` is denied, not forbidden, only so that iceoryx2's `ZeroCopySend` derive
+// (an unsafe marker trait) can be used in `transport`; nothing here writes unsafe code.
+#![deny(unsafe_code)]
 #![deny(missing_docs)]
 
 #[cfg(feature = "alloc")]
@@ -56,6 +59,8 @@ mod early;
 mod monitor;
 pub mod robustness;
 pub mod table;
+#[cfg(feature = "iceoryx2")]
+pub mod transport;
 mod window;
 
 pub use monitor::{Finish, FrameError, Monitor, Stats, StorageError, Verdict, Verdicts};

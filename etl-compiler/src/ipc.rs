@@ -1,0 +1,295 @@
+//! `etlc monitor` and `etlc replay` (feature `iceoryx2`): the monitor beside
+//! the perception process, and a recorded trace published as the perception
+//! process would.
+
+use crate::trace::Trace;
+use etl_runtime::transport::{
+    Continuity, FrameHeader, Sequence, VerdictRecord, flags, frames_service, layout_fingerprint, verdicts_service,
+};
+use etl_runtime::{Monitor, MonitorTable, Verdict};
+use iceoryx2::prelude::*;
+use std::io::Write;
+use std::time::{Duration, Instant};
+
+type Error = Box<dyn std::error::Error>;
+
+/// How `etlc monitor` runs.
+pub struct MonitorOptions {
+    /// Service-name prefix (`etl` → `etl/frames`, `etl/verdicts`).
+    pub prefix: String,
+    /// Report early verdicts too.
+    pub early: bool,
+    /// Frames the subscriber queues; when the monitor falls behind, the oldest are dropped.
+    pub buffer: usize,
+    /// Exit after this long without a frame (for tests and batch jobs).
+    pub exit_after_idle: Option<Duration>,
+}
+
+/// What `etlc monitor` saw, printed when it exits.
+#[derive(Debug, Default)]
+pub struct Summary {
+    /// Frames stepped.
+    pub frames: u64,
+    /// Verdicts emitted.
+    pub verdicts: u64,
+    /// Frames refused: wrong length or layout, NaN, broken declarations.
+    pub rejected: u64,
+    /// Sequence continuity counters.
+    pub sequence: Sequence,
+    /// Why it stopped.
+    pub stopped: &'static str,
+    /// The sequence number of the first frame received (frames before it were
+    /// published before the monitor joined, or dropped while it started).
+    pub joined_at: Option<u64>,
+}
+
+/// iceoryx2 logs a warning when it runs on its default configuration; that is
+/// the normal case here, so only errors are shown.
+fn quiet_logs() {
+    set_log_level(LogLevel::Error);
+}
+
+/// How far back each spec looks: `ρ(spec, t)` depends on frames from
+/// `t − horizon` on (`u64::MAX` for unbounded past operators). After a break in
+/// the stream, a value whose window reaches back past the restart is not the
+/// value over the whole window, and is flagged as such.
+pub fn past_horizons(table: &MonitorTable<'_>) -> Vec<u64> {
+    use etl_runtime::table::{NodeId, Op};
+    let mut p = vec![0u64; table.node_count()];
+    for i in 0..table.node_count() {
+        let at = |x: NodeId| p[x.index()];
+        p[i] = match table.node(NodeId(i as u32)) {
+            Op::Input { .. } | Op::Dist { .. } | Op::Const { .. } | Op::Cmp { .. } => 0,
+            Op::Not { x } | Op::Delay { x, .. } => at(x),
+            Op::And { x, y } | Op::Or { x, y } => at(x).max(at(y)),
+            Op::Eventually { x, window } | Op::Always { x, window } => at(x).saturating_sub(window.lo as u64),
+            Op::Until { phi, psi, window } => at(phi).max(at(psi).saturating_sub(window.lo as u64)),
+            Op::Once { x, window } | Op::Historically { x, window } => at(x).saturating_add(window.hi as u64),
+            Op::Since { phi, psi, window } => at(phi).max(at(psi)).saturating_add(window.hi as u64),
+            Op::OnceUnbounded { .. } | Op::HistoricallyUnbounded { .. } | Op::SinceUnbounded { .. } => u64::MAX,
+        };
+    }
+    table.specs().map(|s| p[s.root.index()]).collect()
+}
+
+fn frames_port(
+    node: &Node<ipc::Service>,
+    prefix: &str,
+    buffer: usize,
+) -> Result<iceoryx2::service::port_factory::publish_subscribe::PortFactory<ipc::Service, [f32], FrameHeader>, Error> {
+    Ok(node
+        .service_builder(&frames_service(prefix).as_str().try_into()?)
+        .publish_subscribe::<[f32]>()
+        .user_header::<FrameHeader>()
+        // A slow monitor loses the oldest frames, never blocks the publisher.
+        .enable_safe_overflow(true)
+        .subscriber_max_buffer_size(buffer)
+        .history_size(0)
+        .max_publishers(4)
+        .open_or_create()?)
+}
+
+/// Runs the monitor until interrupted (or idle for `exit_after_idle`); prints
+/// each verdict as a CSV row `kind,spec,t,frame,lo,hi` to `out` and publishes it.
+///
+/// A gap in the sequence numbers, or a new publisher, ends the current segment:
+/// the verdicts still pending are flushed with windows clipped at the break and
+/// flagged `truncated` (never passed off as values over whole windows), and the
+/// monitor restarts with fresh state at the new frame.
+///
+/// # Errors
+/// iceoryx2 failures (creating the node, services or ports).
+pub fn monitor(table: MonitorTable<'_>, opts: &MonitorOptions, out: &mut dyn Write) -> Result<Summary, Error> {
+    let words = if opts.early { table.state_words_with_early() } else { table.state_words() };
+    let mut state = vec![0u32; words];
+    quiet_logs();
+    let mut monitor =
+        if opts.early { Monitor::with_early_verdicts(table, &mut state)? } else { Monitor::new(table, &mut state)? };
+    let node = NodeBuilder::new().create::<ipc::Service>()?;
+    let frames = frames_port(&node, &opts.prefix, opts.buffer)?;
+    let subscriber = frames.subscriber_builder().create()?;
+    let wake = node.service_builder(&frames_service(&opts.prefix).as_str().try_into()?).event().open_or_create()?;
+    let listener = wake.listener_builder().create()?;
+    let verdicts = node
+        .service_builder(&verdicts_service(&opts.prefix).as_str().try_into()?)
+        .publish_subscribe::<VerdictRecord>()
+        .enable_safe_overflow(true)
+        .open_or_create()?;
+    let publisher = verdicts.publisher_builder().create()?;
+    let waitset = WaitSetBuilder::new().create::<ipc::Service>()?;
+    let guard = match opts.exit_after_idle {
+        Some(idle) => waitset.attach_deadline(&listener, idle)?,
+        None => waitset.attach_notification(&listener)?,
+    };
+    let names: Vec<String> = table.specs().map(|s| s.name.to_string()).collect();
+    let horizons = past_horizons(&table);
+    // Whether the current segment started with the stream (frame 0 of a publisher).
+    let mut whole_past = true;
+    let fingerprint = layout_fingerprint(&table);
+    let mut summary = Summary::default();
+    // Stream time of the monitor's frame 0; reported times are `base + t`.
+    let mut base = 0u64;
+    // Stream time minus the current publisher's sequence number.
+    let mut shift: i128 = 0;
+    let mut failure: Option<Error> = None;
+    let _ = writeln!(out, "kind,spec,t,frame,lo,hi");
+    let emit = |v: &Verdict, base: u64, whole_past: bool, extra: u32, summary: &mut Summary, out: &mut dyn Write| {
+        // A window reaching back before a restart misses frames too.
+        let reaches_before_start = !whole_past && v.t < horizons[v.spec.index()];
+        let extra = if reaches_before_start { extra | flags::TRUNCATED } else { extra };
+        let record = VerdictRecord::new(v, base, extra);
+        let kind = match (v.is_final, extra & flags::TRUNCATED != 0) {
+            (true, false) => "final",
+            (true, true) => "truncated",
+            (false, _) => "early",
+        };
+        let _ = writeln!(out, "{kind},{},{},{},{},{}", names[v.spec.index()], record.t, record.frame, v.lo, v.hi);
+        if let Ok(sample) = publisher.loan_uninit() {
+            let _ = sample.write_payload(record).send();
+        }
+        summary.verdicts += 1;
+    };
+    let result = {
+        let mut on_event = |id: WaitSetAttachmentId<ipc::Service>| {
+            if id.has_missed_deadline(&guard) {
+                summary.stopped = "idle";
+                return CallbackProgression::Stop;
+            }
+            if !id.has_event_from(&guard) {
+                return CallbackProgression::Continue;
+            }
+            let _ = listener.try_wait(|_| {});
+            loop {
+                let sample = match subscriber.receive() {
+                    Ok(Some(sample)) => sample,
+                    Ok(None) => break,
+                    Err(e) => {
+                        failure = Some(Box::new(e));
+                        return CallbackProgression::Stop;
+                    }
+                };
+                let header = *sample.user_header();
+                let frame = sample.payload();
+                if frame.len() != table.frame_len() || (header.layout != 0 && header.layout != fingerprint) {
+                    summary.rejected += 1;
+                    continue;
+                }
+                let continuity = summary.sequence.observe(&header);
+                match continuity {
+                    Continuity::Stale => continue,
+                    Continuity::First => {
+                        base = header.sequence;
+                        summary.joined_at = Some(header.sequence);
+                        whole_past = header.sequence == 0;
+                    }
+                    Continuity::Next => {}
+                    Continuity::Gap { .. } | Continuity::NewPublisher => {
+                        // End the segment: what is pending is clipped at the break.
+                        let seen = monitor.stats().frames;
+                        for v in monitor.finish() {
+                            emit(&v, base, whole_past, flags::TRUNCATED, &mut summary, out);
+                        }
+                        monitor.reset();
+                        // Stream time follows the publisher's sequence numbers across a
+                        // gap, and simply goes on after the last frame for a new publisher.
+                        if matches!(continuity, Continuity::NewPublisher) {
+                            base += seen;
+                            shift = base as i128 - header.sequence as i128;
+                        } else {
+                            base = (header.sequence as i128 + shift) as u64;
+                        }
+                        whole_past = false;
+                    }
+                }
+                match monitor.step(frame) {
+                    Ok(vs) => {
+                        summary.frames += 1;
+                        for v in vs {
+                            emit(&v, base, whole_past, 0, &mut summary, out);
+                        }
+                    }
+                    Err(_) => summary.rejected += 1,
+                }
+            }
+            let _ = out.flush();
+            CallbackProgression::Continue
+        };
+        waitset.wait_and_process(&mut on_event)?
+    };
+    match result {
+        iceoryx2::waitset::WaitSetRunResult::Interrupt => summary.stopped = "interrupted",
+        iceoryx2::waitset::WaitSetRunResult::TerminationRequest => summary.stopped = "terminated",
+        _ => {}
+    }
+    if let Some(e) = failure {
+        return Err(e);
+    }
+    for v in monitor.finish() {
+        emit(&v, base, whole_past, flags::TRUNCATED, &mut summary, out);
+    }
+    let _ = out.flush();
+    Ok(summary)
+}
+
+/// How `etlc replay` runs.
+pub struct ReplayOptions {
+    /// Service-name prefix.
+    pub prefix: String,
+    /// Frames per second; 0 publishes as fast as possible.
+    pub rate: f64,
+    /// The spec's layout fingerprint, or 0 when replaying without a spec.
+    pub layout: u32,
+    /// The queue size the frames service is opened with.
+    pub buffer: usize,
+    /// How long to keep the publisher alive after the last frame.
+    pub linger: Duration,
+    /// Show a progress bar on `progress`.
+    pub show_progress: bool,
+}
+
+/// Publishes `trace` frame by frame, waking subscribers after each.
+///
+/// # Errors
+/// iceoryx2 failures.
+pub fn replay(trace: &Trace, opts: &ReplayOptions, progress: &mut dyn Write) -> Result<u64, Error> {
+    quiet_logs();
+    let node = NodeBuilder::new().create::<ipc::Service>()?;
+    let frames = frames_port(&node, &opts.prefix, opts.buffer)?;
+    let publisher = frames.publisher_builder().initial_max_slice_len(trace.frame_len()).create()?;
+    let wake = node.service_builder(&frames_service(&opts.prefix).as_str().try_into()?).event().open_or_create()?;
+    let notifier = wake.notifier_builder().create()?;
+    // Distinct for every run of every process: pid and start time.
+    let now = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0, |d| d.as_nanos() as u64);
+    let id = (u64::from(std::process::id()) << 40) ^ now;
+    let start = Instant::now();
+    let clock = std::time::SystemTime::now();
+    for (k, values) in trace.frames().enumerate() {
+        if opts.rate > 0.0 {
+            let due = start + Duration::from_secs_f64(k as f64 / opts.rate);
+            if let Some(wait) = due.checked_duration_since(Instant::now()) {
+                std::thread::sleep(wait);
+            }
+        }
+        let mut sample = publisher.loan_slice_uninit(values.len())?;
+        *sample.user_header_mut() = FrameHeader {
+            sequence: k as u64,
+            timestamp_ns: clock.elapsed().map_or(0, |d| d.as_nanos() as u64),
+            publisher: id,
+            frame_len: values.len() as u32,
+            layout: opts.layout,
+        };
+        sample.write_from_slice(values).send()?;
+        notifier.notify()?;
+        if opts.show_progress && (k % 10 == 0 || k + 1 == trace.len()) {
+            let done = (k + 1) * 30 / trace.len().max(1);
+            let _ =
+                write!(progress, "\r[{}{}] {}/{} frames", "#".repeat(done), " ".repeat(30 - done), k + 1, trace.len());
+            let _ = progress.flush();
+        }
+    }
+    if opts.show_progress {
+        let _ = writeln!(progress);
+    }
+    std::thread::sleep(opts.linger);
+    Ok(trace.len() as u64)
+}

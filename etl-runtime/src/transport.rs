@@ -1,0 +1,194 @@
+//! Shared-memory payloads (feature `iceoryx2`): what the perception process
+//! publishes per camera frame, what the monitor publishes per verdict, and how
+//! the monitor tells a dropped frame from a restarted publisher.
+//!
+//! The byte layouts, for publishers written in other languages, are in
+//! `docs/TRANSPORT.md`.
+// The derive implements iceoryx2's unsafe marker trait `ZeroCopySend`; sound
+// here because both types are `repr(C)`, `Copy`, and hold no pointers.
+#![allow(unsafe_code)]
+
+use crate::Verdict;
+use crate::table::MonitorTable;
+use iceoryx2::prelude::ZeroCopySend;
+use std::format;
+use std::string::String;
+
+/// Default service-name prefix: services are `etl/frames` and `etl/verdicts`.
+pub const DEFAULT_PREFIX: &str = "etl";
+
+/// The frames service under `prefix` (publish-subscribe of `[f32]` with a
+/// [`FrameHeader`], and an event service of the same name to wake the monitor).
+pub fn frames_service(prefix: &str) -> String {
+    format!("{prefix}/frames")
+}
+
+/// The verdicts service under `prefix` (publish-subscribe of [`VerdictRecord`]).
+pub fn verdicts_service(prefix: &str) -> String {
+    format!("{prefix}/verdicts")
+}
+
+/// The user header of every frame sample. The payload is the frame: every
+/// input's floats in declaration order, `frame_len` of them.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, ZeroCopySend)]
+#[repr(C)]
+#[type_name("EtlFrameHeader")]
+pub struct FrameHeader {
+    /// Consecutive from 0 for each publisher; a jump is a dropped frame.
+    pub sequence: u64,
+    /// When the camera frame was taken (the publisher's clock).
+    pub timestamp_ns: u64,
+    /// A random number fixed for the life of a publisher: a new value means
+    /// the perception process restarted.
+    pub publisher: u64,
+    /// Floats in the payload.
+    pub frame_len: u32,
+    /// [`layout_fingerprint`] of the spec the publisher encodes for, or 0 to skip the check.
+    pub layout: u32,
+}
+
+/// One verdict, as published on the verdicts service.
+#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend)]
+#[repr(C)]
+#[type_name("EtlVerdict")]
+pub struct VerdictRecord {
+    /// Index of the spec in the table.
+    pub spec: u32,
+    /// [`flags`] bits.
+    pub flags: u32,
+    /// The time the value is about, as a frame sequence number.
+    pub t: u64,
+    /// The sequence number of the newest frame when it was emitted.
+    pub frame: u64,
+    /// `lo ≤ ρ(spec, t)`.
+    pub lo: f32,
+    /// `ρ(spec, t) ≤ hi`.
+    pub hi: f32,
+}
+
+/// Bits of [`VerdictRecord::flags`].
+pub mod flags {
+    /// The value is final (`lo == hi == ρ`).
+    pub const FINAL: u32 = 1;
+    /// An early verdict: the sign is certain before the value is final.
+    pub const EARLY: u32 = 2;
+    /// `hi < 0`.
+    pub const VIOLATED: u32 = 4;
+    /// `lo > 0`.
+    pub const SATISFIED: u32 = 8;
+    /// The stream broke (dropped frames, a new publisher, or the monitor
+    /// stopping) before this time's window was complete: the value was computed
+    /// with the window clipped at the break, as at the end of a trace, and is
+    /// not the value over the whole window.
+    pub const TRUNCATED: u32 = 16;
+}
+
+impl VerdictRecord {
+    /// The record of `v`, with times shifted by `base` (the sequence number of
+    /// the monitor's frame 0) and extra flag bits.
+    pub fn new(v: &Verdict, base: u64, extra: u32) -> VerdictRecord {
+        let mut f = extra;
+        f |= if v.is_final { flags::FINAL } else { flags::EARLY };
+        if v.is_violation() {
+            f |= flags::VIOLATED;
+        }
+        if v.is_satisfaction() {
+            f |= flags::SATISFIED;
+        }
+        VerdictRecord { spec: v.spec.0, flags: f, t: base + v.t, frame: base + v.frame, lo: v.lo, hi: v.hi }
+    }
+}
+
+/// FNV-1a over the inputs' names and shapes: a publisher and a monitor agree
+/// on it exactly when they agree on the frame layout. (Text hashed, per input
+/// in order: `name:kind:rows:cols;` with kind `scalar`, `vector` or `patches`.)
+pub fn layout_fingerprint(table: &MonitorTable<'_>) -> u32 {
+    use crate::table::InputKind;
+    let mut h: u32 = 0x811c_9dc5;
+    let mut eat = |bytes: &[u8]| {
+        for b in bytes {
+            h ^= u32::from(*b);
+            h = h.wrapping_mul(0x0100_0193);
+        }
+    };
+    for input in table.inputs() {
+        let (kind, rows, cols) = match input.kind {
+            InputKind::Scalar => ("scalar", 1, 1),
+            InputKind::Vector { dims } => ("vector", 1, dims),
+            InputKind::Patches { patches, dims } => ("patches", patches, dims),
+        };
+        eat(format!("{}:{kind}:{rows}:{cols};", input.name).as_bytes());
+    }
+    // Never 0, which means "unchecked".
+    h.max(1)
+}
+
+/// What a frame's header says about the stream.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Continuity {
+    /// The first frame seen.
+    First,
+    /// The next frame.
+    Next,
+    /// `missing` frames were dropped before this one.
+    Gap {
+        /// How many.
+        missing: u64,
+    },
+    /// A different publisher (the perception process restarted).
+    NewPublisher,
+    /// A sequence number already seen (or older): a stale or duplicated frame.
+    Stale,
+}
+
+/// Tracks sequence numbers; counts what it finds.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Sequence {
+    last: Option<(u64, u64)>,
+    /// Gaps seen.
+    pub gaps: u64,
+    /// Frames missing in all gaps.
+    pub missing: u64,
+    /// Publisher changes seen.
+    pub publishers: u64,
+    /// Stale frames seen.
+    pub stale: u64,
+}
+
+impl Sequence {
+    /// Classifies `header` against the previous frame and remembers it
+    /// (unless it is stale).
+    ///
+    /// ```
+    /// use etl_runtime::transport::{Continuity, FrameHeader, Sequence};
+    /// let mut s = Sequence::default();
+    /// let h = |sequence| FrameHeader { sequence, publisher: 7, ..Default::default() };
+    /// assert_eq!(s.observe(&h(0)), Continuity::First);
+    /// assert_eq!(s.observe(&h(1)), Continuity::Next);
+    /// assert_eq!(s.observe(&h(5)), Continuity::Gap { missing: 3 });
+    /// assert_eq!(s.observe(&h(5)), Continuity::Stale);
+    /// assert_eq!((s.gaps, s.missing), (1, 3));
+    /// ```
+    pub fn observe(&mut self, header: &FrameHeader) -> Continuity {
+        let c = match self.last {
+            None => Continuity::First,
+            Some((publisher, _)) if publisher != header.publisher => {
+                self.publishers += 1;
+                Continuity::NewPublisher
+            }
+            Some((_, seq)) if header.sequence == seq + 1 => Continuity::Next,
+            Some((_, seq)) if header.sequence > seq + 1 => {
+                let missing = header.sequence - seq - 1;
+                self.gaps += 1;
+                self.missing += missing;
+                Continuity::Gap { missing }
+            }
+            Some(_) => {
+                self.stale += 1;
+                return Continuity::Stale;
+            }
+        };
+        self.last = Some((header.publisher, header.sequence));
+        c
+    }
+}
