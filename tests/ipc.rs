@@ -7,6 +7,7 @@
 
 use std::path::Path;
 use std::process::{Child, Command, Stdio};
+
 use std::time::Duration;
 
 const ARGS_VAR: &str = "ETL_IPC_CHILD_ARGS";
@@ -21,23 +22,58 @@ fn child() {
     std::process::exit(i32::from(code));
 }
 
-fn spawn(args: &[&str]) -> Child {
-    Command::new(std::env::current_exe().unwrap())
+/// A child process whose output is read as it comes (so a full pipe never blocks it).
+struct Proc {
+    child: Child,
+    out: std::thread::JoinHandle<String>,
+    err: std::thread::JoinHandle<String>,
+}
+
+impl Proc {
+    fn id(&self) -> u32 {
+        self.child.id()
+    }
+    fn kill(&mut self) -> std::io::Result<()> {
+        self.child.kill()
+    }
+    fn wait(&mut self) -> std::io::Result<std::process::ExitStatus> {
+        self.child.wait()
+    }
+}
+
+fn spawn(args: &[&str]) -> Proc {
+    let mut child = Command::new(std::env::current_exe().unwrap())
         .args(["--ignored", "--exact", "ipc::child", "--nocapture", "--test-threads=1", "-q"])
         .env(ARGS_VAR, args.join(&SEP.to_string()))
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
         .spawn()
-        .expect("start a child process")
+        .expect("start a child process");
+    let read = |mut r: Box<dyn std::io::Read + Send>| {
+        std::thread::spawn(move || {
+            let mut s = String::new();
+            let _ = r.read_to_string(&mut s);
+            s
+        })
+    };
+    let out = read(Box::new(child.stdout.take().unwrap()));
+    let err = read(Box::new(child.stderr.take().unwrap()));
+    Proc { child, out, err }
 }
 
-fn finish(child: Child) -> (i32, String, String) {
-    let out = child.wait_with_output().unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into(),
-        String::from_utf8_lossy(&out.stderr).into(),
-    )
+/// Waits for a child (at most 30 s: a hung process fails the test, it does not hang it).
+fn finish(mut p: Proc) -> (i32, String, String) {
+    let deadline = std::time::Instant::now() + Duration::from_secs(30);
+    while p.child.try_wait().unwrap().is_none() {
+        if std::time::Instant::now() > deadline {
+            let _ = p.child.kill();
+            let _ = p.child.wait();
+            panic!("child hung; stderr: {}", p.err.join().unwrap());
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let code = p.child.wait().unwrap().code().unwrap_or(-1);
+    (code, p.out.join().unwrap(), p.err.join().unwrap())
 }
 
 fn example(file: &str) -> String {
@@ -150,4 +186,131 @@ fn a_slow_monitor_reports_gaps_and_never_passes_off_a_broken_window_as_whole() {
         err.split(" gaps").next().and_then(|s| s.rsplit(' ').next()).and_then(|n| n.parse().ok()).unwrap_or(0);
     let joined_late = !err.contains("joined at frame 0");
     assert!(gaps > 0 || joined_late, "frames were dropped, so the summary must say so: {err}");
+}
+
+fn temp_dir(name: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("etl-ipc-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+#[test]
+fn a_publisher_that_dies_is_a_gap_and_the_monitor_keeps_running() {
+    let service = prefix("publisher-dies");
+    let spec = example("spec.etl");
+    let monitor = spawn(&["monitor", &spec, "--service", &service, "--buffer", "512", "--exit-after-idle", "2"]);
+    std::thread::sleep(Duration::from_millis(700));
+    let args =
+        ["replay", &example("trace.npy"), "--spec", &spec, "--service", &service, "--rate", "200", "--buffer", "512"];
+    let mut first = spawn(&args);
+    std::thread::sleep(Duration::from_millis(300));
+    first.kill().unwrap(); // SIGKILL: no goodbye
+    let _ = first.wait();
+    let second = spawn(&args);
+    assert_eq!(finish(second).0, 0);
+    let (code, out, err) = finish(monitor);
+    assert_eq!(code, 0, "{err}");
+    assert!(err.contains("1 publisher restarts"), "{err}");
+    let frames: u64 = err.split(" frames,").next().unwrap().rsplit(' ').next().unwrap().parse().unwrap();
+    assert!(frames > 150, "frames of both publishers were monitored: {err}");
+    // Stream time goes on across the restart: no time is reported twice as final.
+    let mut seen = std::collections::HashSet::new();
+    for (kind, spec, t, _) in rows(&out) {
+        if kind != "early" {
+            assert!(seen.insert((spec.clone(), t)), "{spec} t={t} reported twice");
+        }
+    }
+}
+
+#[test]
+fn a_restarted_monitor_joins_late_with_fresh_state_and_the_publisher_never_blocks() {
+    let service = prefix("monitor-dies");
+    let spec = example("spec.etl");
+    let mut first = spawn(&["monitor", &spec, "--service", &service, "--buffer", "512"]);
+    std::thread::sleep(Duration::from_millis(700));
+    let replay = spawn(&[
+        "replay",
+        &example("trace.npy"),
+        "--spec",
+        &spec,
+        "--service",
+        &service,
+        "--rate",
+        "100",
+        "--buffer",
+        "512",
+    ]);
+    std::thread::sleep(Duration::from_millis(500));
+    first.kill().unwrap();
+    let _ = first.wait();
+    let second = spawn(&["monitor", &spec, "--service", &service, "--buffer", "512", "--exit-after-idle", "2"]);
+    let (code, _, err) = finish(replay);
+    assert_eq!(code, 0, "the publisher finished on its own: {err}");
+    let (code, out, err) = finish(second);
+    assert_eq!(code, 0, "{err}");
+    let joined: u64 = err
+        .split("joined at frame ")
+        .nth(1)
+        .and_then(|s| s.split(')').next())
+        .and_then(|n| n.parse().ok())
+        .expect(&err);
+    assert!(joined > 0, "{err}");
+    // Its first values' past windows reach before it joined: flagged, not passed off as whole.
+    let first_row = rows(&out).into_iter().find(|r| r.1 == "safe_arrival").expect("verdicts after joining");
+    assert_eq!(first_row.0, "truncated", "{out}");
+}
+
+#[test]
+fn frames_of_another_layout_or_with_nan_are_rejected_and_counted() {
+    let service = prefix("bad-frames");
+    let dir = temp_dir("bad-frames");
+    let spec = example("spec.etl");
+    // Same length (32 floats), another input name: the layout fingerprint differs.
+    let other = dir.join("other.etl");
+    std::fs::write(&other, "input camera: f32[32]\nspec s = true\n").unwrap();
+    let monitor = spawn(&["monitor", &spec, "--service", &service, "--buffer", "512", "--exit-after-idle", "2"]);
+    std::thread::sleep(Duration::from_millis(700));
+    let wrong = spawn(&[
+        "replay",
+        &example("trace.npy"),
+        "--spec",
+        &other.display().to_string(),
+        "--service",
+        &service,
+        "--rate",
+        "0",
+        "--buffer",
+        "512",
+    ]);
+    assert_eq!(finish(wrong).0, 0);
+    // And a trace with NaN in every other frame, replayed without a spec (layout unchecked).
+    let bad = dir.join("nan.npy");
+    let mut values = etl::compiler::npy::load_npy(Path::new(&example("trace.npy"))).unwrap();
+    for (k, frame) in values.data.chunks_mut(32).enumerate() {
+        if k % 2 == 1 {
+            frame[5] = f32::NAN;
+        }
+    }
+    etl::compiler::npy::write_npy(&bad, &values.shape, &values.data).unwrap();
+    let nan = spawn(&["replay", &bad.display().to_string(), "--service", &service, "--rate", "0", "--buffer", "512"]);
+    assert_eq!(finish(nan).0, 0);
+    let (code, _, err) = finish(monitor);
+    assert_eq!(code, 0, "{err}");
+    // 150 frames of the wrong layout + 75 NaN frames.
+    assert!(err.contains("225 rejected"), "{err}");
+    assert!(err.contains(" 75 frames,"), "the valid half of the NaN trace was monitored: {err}");
+    std::fs::remove_dir_all(dir).ok();
+}
+
+#[test]
+fn ctrl_c_stops_the_monitor_with_a_summary() {
+    let service = prefix("ctrl-c");
+    let monitor = spawn(&["monitor", &example("spec.etl"), "--service", &service]);
+    std::thread::sleep(Duration::from_millis(800));
+    let status = Command::new("kill").args(["-INT", &monitor.id().to_string()]).status().unwrap();
+    assert!(status.success());
+    let (code, _, err) = finish(monitor);
+    assert_eq!(code, 0, "{err}");
+    assert!(err.contains("monitor stopped (interrupted"), "{err}");
+    assert!(err.contains("no frame received"), "{err}");
 }

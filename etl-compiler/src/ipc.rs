@@ -121,6 +121,9 @@ pub fn monitor(table: MonitorTable<'_>, opts: &MonitorOptions, out: &mut dyn Wri
         Some(idle) => waitset.attach_deadline(&listener, idle)?,
         None => waitset.attach_notification(&listener)?,
     };
+    // A signal may land on another thread than the one blocked in the waitset;
+    // a slow tick makes the waitset look at the termination flag anyway.
+    let _tick = waitset.attach_interval(Duration::from_millis(250))?;
     let names: Vec<String> = table.specs().map(|s| s.name.to_string()).collect();
     let horizons = past_horizons(&table);
     // Whether the current segment started with the stream (frame 0 of a publisher).
@@ -218,7 +221,7 @@ pub fn monitor(table: MonitorTable<'_>, opts: &MonitorOptions, out: &mut dyn Wri
     };
     match result {
         iceoryx2::waitset::WaitSetRunResult::Interrupt => summary.stopped = "interrupted",
-        iceoryx2::waitset::WaitSetRunResult::TerminationRequest => summary.stopped = "terminated",
+        iceoryx2::waitset::WaitSetRunResult::TerminationRequest => summary.stopped = "interrupted by a signal",
         _ => {}
     }
     if let Some(e) = failure {
