@@ -314,3 +314,55 @@ fn ctrl_c_stops_the_monitor_with_a_summary() {
     assert!(err.contains("monitor stopped (interrupted"), "{err}");
     assert!(err.contains("no frame received"), "{err}");
 }
+
+/// The Python interpreter with `iceoryx2` and `numpy`: `ETL_PYTHON`, else `python3`.
+fn python() -> Result<String, String> {
+    let python = std::env::var("ETL_PYTHON").unwrap_or_else(|_| "python3".into());
+    let ok = Command::new(&python)
+        .args(["-c", "import iceoryx2, numpy"])
+        .stderr(Stdio::null())
+        .status()
+        .is_ok_and(|s| s.success());
+    if ok { Ok(python) } else { Err(format!("`{python}` cannot import iceoryx2 and numpy")) }
+}
+
+#[test]
+fn the_python_publisher_reaches_the_rust_monitor() {
+    let python = match python() {
+        Ok(p) => p,
+        Err(why) => {
+            // CI installs examples/python/requirements.txt and sets ETL_PYTHON; elsewhere
+            // this test cannot run, and says so rather than passing quietly.
+            eprintln!(
+                "SKIPPED the_python_publisher_reaches_the_rust_monitor: {why} (pip install -r examples/python/requirements.txt, or set ETL_PYTHON)"
+            );
+            return;
+        }
+    };
+    let service = prefix("python");
+    let spec = example("spec.etl");
+    let monitor = spawn(&["monitor", &spec, "--service", &service, "--buffer", "512", "--exit-after-idle", "3"]);
+    std::thread::sleep(Duration::from_millis(700));
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/python/publish_frames.py");
+    // The layout fingerprint of the spec, as `etlc dump` prints it.
+    let words =
+        etl::compiler::compile_source(&std::fs::read_to_string(&spec).unwrap(), Path::new(&spec).parent().unwrap())
+            .unwrap();
+    let (table, _) = etl::runtime::MonitorTable::from_bytes(bytemuck::cast_slice(&words)).unwrap();
+    let layout = format!("{:#x}", table.layout_fingerprint());
+    let out = Command::new(&python)
+        .arg(&script)
+        .args([&example("trace.npy"), "--service", &service, "--rate", "0", "--buffer", "512", "--layout", &layout])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "python publisher: {}", String::from_utf8_lossy(&out.stderr));
+    let (code, csv, err) = finish(monitor);
+    assert_eq!(code, 0, "{err}");
+    assert!(err.contains("150 frames") && err.contains("0 rejected") && err.contains("0 gaps"), "{err}");
+    let want = reference();
+    let finals: Vec<_> = rows(&csv).into_iter().filter(|r| r.0 != "early").collect();
+    assert_eq!(finals.len(), 450);
+    for (kind, spec, t, lo) in finals {
+        assert_eq!(lo.to_bits(), want[&spec][t as usize].to_bits(), "{kind} {spec} t={t}");
+    }
+}

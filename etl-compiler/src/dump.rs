@@ -55,7 +55,7 @@ pub fn dump(table: &MonitorTable<'_>) -> String {
         let _ = writeln!(s, "rate: {} Hz", r as f64 / 1000.0);
     }
     s.push_str(&memory_report(table));
-    let _ = writeln!(s, "\ninputs (frame order):");
+    let _ = writeln!(s, "\ninputs (frame order; layout fingerprint {:#010x}):", table.layout_fingerprint());
     for (i, input) in table.inputs().enumerate() {
         let _ = writeln!(s, "  i{i} {}: {} at frame offset {}", input.name, kind_text(input.kind), input.offset);
     }

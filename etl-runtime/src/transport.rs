@@ -99,28 +99,9 @@ impl VerdictRecord {
     }
 }
 
-/// FNV-1a over the inputs' names and shapes: a publisher and a monitor agree
-/// on it exactly when they agree on the frame layout. (Text hashed, per input
-/// in order: `name:kind:rows:cols;` with kind `scalar`, `vector` or `patches`.)
+/// The layout fingerprint of a table (see [`MonitorTable::layout_fingerprint`]).
 pub fn layout_fingerprint(table: &MonitorTable<'_>) -> u32 {
-    use crate::table::InputKind;
-    let mut h: u32 = 0x811c_9dc5;
-    let mut eat = |bytes: &[u8]| {
-        for b in bytes {
-            h ^= u32::from(*b);
-            h = h.wrapping_mul(0x0100_0193);
-        }
-    };
-    for input in table.inputs() {
-        let (kind, rows, cols) = match input.kind {
-            InputKind::Scalar => ("scalar", 1, 1),
-            InputKind::Vector { dims } => ("vector", 1, dims),
-            InputKind::Patches { patches, dims } => ("patches", patches, dims),
-        };
-        eat(format!("{}:{kind}:{rows}:{cols};", input.name).as_bytes());
-    }
-    // Never 0, which means "unchecked".
-    h.max(1)
+    table.layout_fingerprint()
 }
 
 /// What a frame's header says about the stream.

@@ -366,6 +366,48 @@ impl<'a> MonitorTable<'a> {
         validate::name_at(self.words, self.layout.names, offset).unwrap_or("")
     }
 
+    /// FNV-1a (32-bit) over the text `name:kind:rows:cols;` of every input in
+    /// order (kind `scalar`, `vector` or `patches`), 0 mapped to 1: a publisher
+    /// and a monitor agree on it exactly when they agree on the frame layout.
+    pub fn layout_fingerprint(&self) -> u32 {
+        let mut h: u32 = 0x811c_9dc5;
+        let mut eat = |bytes: &[u8]| {
+            for b in bytes {
+                h ^= u32::from(*b);
+                h = h.wrapping_mul(0x0100_0193);
+            }
+        };
+        let decimal = |mut n: u32, eat: &mut dyn FnMut(&[u8])| {
+            let mut digits = [0u8; 10];
+            let mut i = digits.len();
+            loop {
+                i -= 1;
+                digits[i] = b'0' + (n % 10) as u8;
+                n /= 10;
+                if n == 0 {
+                    break;
+                }
+            }
+            eat(&digits[i..]);
+        };
+        for input in self.inputs() {
+            let (kind, rows, cols): (&[u8], u32, u32) = match input.kind {
+                InputKind::Scalar => (b"scalar", 1, 1),
+                InputKind::Vector { dims } => (b"vector", 1, dims),
+                InputKind::Patches { patches, dims } => (b"patches", patches, dims),
+            };
+            eat(input.name.as_bytes());
+            eat(b":");
+            eat(kind);
+            eat(b":");
+            decimal(rows, &mut eat);
+            eat(b":");
+            decimal(cols, &mut eat);
+            eat(b";");
+        }
+        h.max(1)
+    }
+
     /// The words this table was loaded from (header through names section).
     pub fn as_words(&self) -> &'a [u32] {
         &self.words[..self.layout.total_words]
