@@ -292,7 +292,7 @@ impl Io<'_> {
                     summary.joined_at.map_or("no frame received".to_string(), |q| format!("joined at frame {q}"));
                 let _ = writeln!(
                     self.err,
-                    "monitor stopped ({}, {joined}): {} frames, {} verdicts, {} gaps ({} frames missing), {} publisher restarts, {} rejected, {} stale",
+                    "monitor stopped ({}, {joined}): {} frames, {} verdicts, {} gaps ({} frames missing), {} publisher restarts, {} rejected, {} stale; {} dead nodes cleaned at start",
                     if summary.stopped.is_empty() { "done" } else { summary.stopped },
                     summary.frames,
                     summary.verdicts,
@@ -300,7 +300,8 @@ impl Io<'_> {
                     s.missing,
                     s.publishers,
                     summary.rejected,
-                    s.stale
+                    s.stale,
+                    summary.dead_nodes_cleaned
                 );
                 Ok(EXIT_OK)
             }

@@ -38,6 +38,9 @@ pub struct Summary {
     pub sequence: Sequence,
     /// Why it stopped.
     pub stopped: &'static str,
+    /// Dead iceoryx2 nodes (of crashed monitors or publishers) whose shared
+    /// memory this monitor reclaimed when it started.
+    pub dead_nodes_cleaned: u64,
     /// The sequence number of the first frame received (frames before it were
     /// published before the monitor joined, or dropped while it started).
     pub joined_at: Option<u64>,
@@ -106,6 +109,8 @@ pub fn monitor(table: MonitorTable<'_>, opts: &MonitorOptions, out: &mut dyn Wri
     let mut monitor =
         if opts.early { Monitor::with_early_verdicts(table, &mut state)? } else { Monitor::new(table, &mut state)? };
     let node = NodeBuilder::new().create::<ipc::Service>()?;
+    // A monitor that was killed left its shared memory behind; reclaim it.
+    let cleaned = node.try_cleanup_dead_nodes().cleanups;
     let frames = frames_port(&node, &opts.prefix, opts.buffer)?;
     let subscriber = frames.subscriber_builder().create()?;
     let wake = node.service_builder(&frames_service(&opts.prefix).as_str().try_into()?).event().open_or_create()?;
@@ -129,7 +134,7 @@ pub fn monitor(table: MonitorTable<'_>, opts: &MonitorOptions, out: &mut dyn Wri
     // Whether the current segment started with the stream (frame 0 of a publisher).
     let mut whole_past = true;
     let fingerprint = layout_fingerprint(&table);
-    let mut summary = Summary::default();
+    let mut summary = Summary { dead_nodes_cleaned: cleaned, ..Summary::default() };
     // Stream time of the monitor's frame 0; reported times are `base + t`.
     let mut base = 0u64;
     // Stream time minus the current publisher's sequence number.
@@ -257,6 +262,7 @@ pub struct ReplayOptions {
 pub fn replay(trace: &Trace, opts: &ReplayOptions, progress: &mut dyn Write) -> Result<u64, Error> {
     quiet_logs();
     let node = NodeBuilder::new().create::<ipc::Service>()?;
+    node.try_cleanup_dead_nodes();
     let frames = frames_port(&node, &opts.prefix, opts.buffer)?;
     let publisher = frames.publisher_builder().initial_max_slice_len(trace.frame_len()).create()?;
     let wake = node.service_builder(&frames_service(&opts.prefix).as_str().try_into()?).event().open_or_create()?;
