@@ -42,14 +42,16 @@ fn ping(prefix: &str, n: usize, mut answer: impl FnMut(u64) -> bool) -> Vec<f64>
     let node = NodeBuilder::new().create::<ipc::Service>().unwrap();
     let frames = frames_port(&node, prefix);
     let publisher = frames.publisher_builder().initial_max_slice_len(DIMS).create().unwrap();
-    let wake = node.service_builder(&frames_service(prefix).as_str().try_into().unwrap()).event().open_or_create().unwrap();
+    let wake =
+        node.service_builder(&frames_service(prefix).as_str().try_into().unwrap()).event().open_or_create().unwrap();
     let notifier = wake.notifier_builder().create().unwrap();
     let frame: Vec<f32> = (0..DIMS).map(|i| (i as f32 * 0.37).sin()).collect();
     let mut out = Vec::with_capacity(n);
     for k in 0..n as u64 {
         let start = Instant::now();
         let mut sample = publisher.loan_slice_uninit(DIMS).unwrap();
-        *sample.user_header_mut() = FrameHeader { sequence: k, publisher: 1, frame_len: DIMS as u32, ..Default::default() };
+        *sample.user_header_mut() =
+            FrameHeader { sequence: k, publisher: 1, frame_len: DIMS as u32, ..Default::default() };
         sample.write_from_slice(&frame).send().unwrap();
         notifier.notify().unwrap();
         while !answer(k) {
@@ -83,7 +85,11 @@ fn main() {
         let node = NodeBuilder::new().create::<ipc::Service>().unwrap();
         let frames = frames_port(&node, &echo_prefix);
         let subscriber = frames.subscriber_builder().create().unwrap();
-        let wake = node.service_builder(&frames_service(&echo_prefix).as_str().try_into().unwrap()).event().open_or_create().unwrap();
+        let wake = node
+            .service_builder(&frames_service(&echo_prefix).as_str().try_into().unwrap())
+            .event()
+            .open_or_create()
+            .unwrap();
         let listener = wake.listener_builder().create().unwrap();
         let back = node
             .service_builder(&format!("{echo_prefix}/back").as_str().try_into().unwrap())
@@ -167,14 +173,16 @@ fn main() {
     let node2 = NodeBuilder::new().create::<ipc::Service>().unwrap();
     let frames = frames_port(&node2, &mon);
     let publisher = frames.publisher_builder().initial_max_slice_len(DIMS).create().unwrap();
-    let wake = node2.service_builder(&frames_service(&mon).as_str().try_into().unwrap()).event().open_or_create().unwrap();
+    let wake =
+        node2.service_builder(&frames_service(&mon).as_str().try_into().unwrap()).event().open_or_create().unwrap();
     let notifier = wake.notifier_builder().create().unwrap();
     let frame: Vec<f32> = (0..DIMS).map(|i| (i as f32 * 0.37).sin()).collect();
     let start = Instant::now();
     let before = got;
     for k in 0..burst as u64 {
         let mut sample = publisher.loan_slice_uninit(DIMS).unwrap();
-        *sample.user_header_mut() = FrameHeader { sequence: n as u64 + k, publisher: 1, frame_len: DIMS as u32, ..Default::default() };
+        *sample.user_header_mut() =
+            FrameHeader { sequence: n as u64 + k, publisher: 1, frame_len: DIMS as u32, ..Default::default() };
         sample.write_from_slice(&frame).send().unwrap();
         notifier.notify().unwrap();
         // Keep within the monitor's queue: wait when it is 2048 frames behind.

@@ -76,6 +76,23 @@ fn finish(mut p: Proc) -> (i32, String, String) {
     (code, p.out.join().unwrap(), p.err.join().unwrap())
 }
 
+/// Reclaims the shared memory of processes a test killed, and checks nothing is left.
+fn reclaim_dead_nodes() {
+    use iceoryx2::prelude::*;
+    let node = NodeBuilder::new().create::<ipc::Service>().unwrap();
+    let state = node.try_cleanup_dead_nodes();
+    assert_eq!(state.failed_cleanups, 0, "stale shared memory could not be removed");
+    let mut dead = 0;
+    Node::<ipc::Service>::list(Config::global_config(), |n| {
+        if matches!(n, NodeState::Dead(_)) {
+            dead += 1;
+        }
+        CallbackProgression::Continue
+    })
+    .unwrap();
+    assert_eq!(dead, 0, "dead nodes left in /dev/shm");
+}
+
 fn example(file: &str) -> String {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/reach_avoid").join(file).display().to_string()
 }
@@ -220,6 +237,7 @@ fn a_publisher_that_dies_is_a_gap_and_the_monitor_keeps_running() {
             assert!(seen.insert((spec.clone(), t)), "{spec} t={t} reported twice");
         }
     }
+    reclaim_dead_nodes();
 }
 
 #[test]
@@ -258,6 +276,8 @@ fn a_restarted_monitor_joins_late_with_fresh_state_and_the_publisher_never_block
     // Its first values' past windows reach before it joined: flagged, not passed off as whole.
     let first_row = rows(&out).into_iter().find(|r| r.1 == "safe_arrival").expect("verdicts after joining");
     assert_eq!(first_row.0, "truncated", "{out}");
+    assert!(err.contains("1 dead nodes cleaned at start") || err.contains("dead nodes cleaned"), "{err}");
+    reclaim_dead_nodes();
 }
 
 #[test]
@@ -294,10 +314,16 @@ fn frames_of_another_layout_or_with_nan_are_rejected_and_counted() {
     etl::compiler::npy::write_npy(&bad, &values.shape, &values.data).unwrap();
     let nan = spawn(&["replay", &bad.display().to_string(), "--service", &service, "--rate", "0", "--buffer", "512"]);
     assert_eq!(finish(nan).0, 0);
+    // And 10 frames of the wrong length (16 floats instead of 32).
+    let short = dir.join("short.npy");
+    etl::compiler::npy::write_npy(&short, &[10, 16], &[0.25; 160]).unwrap();
+    let short =
+        spawn(&["replay", &short.display().to_string(), "--service", &service, "--rate", "0", "--buffer", "512"]);
+    assert_eq!(finish(short).0, 0);
     let (code, _, err) = finish(monitor);
     assert_eq!(code, 0, "{err}");
-    // 150 frames of the wrong layout + 75 NaN frames.
-    assert!(err.contains("225 rejected"), "{err}");
+    // 150 frames of the wrong layout + 75 NaN frames + 10 short frames.
+    assert!(err.contains("235 rejected"), "{err}");
     assert!(err.contains(" 75 frames,"), "the valid half of the NaN trace was monitored: {err}");
     std::fs::remove_dir_all(dir).ok();
 }
