@@ -112,6 +112,25 @@ fn rows(csv: &str) -> Vec<(String, String, u64, f32)> {
         .collect()
 }
 
+/// Starts `etlc monitor` on the bundled example and gives it time to open its services.
+fn start_monitor(service: &str, buffer: &str, extra: &[&str]) -> Proc {
+    let spec = example("spec.etl");
+    let mut args = vec!["monitor", &spec, "--service", service, "--buffer", buffer];
+    args.extend_from_slice(extra);
+    let p = spawn(&args);
+    std::thread::sleep(Duration::from_millis(700));
+    p
+}
+
+/// Starts `etlc replay` of `trace` (for the bundled spec's layout unless `spec` is `None`).
+fn start_replay(trace: &str, spec: Option<&str>, service: &str, rate: &str, buffer: &str) -> Proc {
+    let mut args = vec!["replay", trace, "--service", service, "--rate", rate, "--buffer", buffer];
+    if let Some(spec) = spec {
+        args.extend_from_slice(&["--spec", spec]);
+    }
+    spawn(&args)
+}
+
 /// The reference values: `spec → ρ(t)` for every t.
 fn reference() -> std::collections::HashMap<String, Vec<f32>> {
     let mut out = Vec::new();
@@ -138,20 +157,8 @@ fn reference() -> std::collections::HashMap<String, Vec<f32>> {
 fn replay_to_monitor_equals_eval() {
     let service = prefix("equal");
     let spec = example("spec.etl");
-    let monitor = spawn(&["monitor", &spec, "--service", &service, "--buffer", "512", "--exit-after-idle", "2"]);
-    std::thread::sleep(Duration::from_millis(700));
-    let replay = spawn(&[
-        "replay",
-        &example("trace.npy"),
-        "--spec",
-        &spec,
-        "--service",
-        &service,
-        "--rate",
-        "0",
-        "--buffer",
-        "512",
-    ]);
+    let monitor = start_monitor(&service, "512", &["--exit-after-idle", "2"]);
+    let replay = start_replay(&example("trace.npy"), Some(&spec), &service, "0", "512");
     let (code, _, err) = finish(replay);
     assert_eq!(code, 0, "replay: {err}");
     let (code, out, err) = finish(monitor);
@@ -172,20 +179,8 @@ fn a_slow_monitor_reports_gaps_and_never_passes_off_a_broken_window_as_whole() {
     let service = prefix("gaps");
     let spec = example("spec.etl");
     // A queue of 4 frames and a publisher at full speed: the monitor will lose frames.
-    let monitor = spawn(&["monitor", &spec, "--service", &service, "--buffer", "4", "--exit-after-idle", "2"]);
-    std::thread::sleep(Duration::from_millis(700));
-    let replay = spawn(&[
-        "replay",
-        &example("trace.npy"),
-        "--spec",
-        &spec,
-        "--service",
-        &service,
-        "--rate",
-        "0",
-        "--buffer",
-        "4",
-    ]);
+    let monitor = start_monitor(&service, "4", &["--exit-after-idle", "2"]);
+    let replay = start_replay(&example("trace.npy"), Some(&spec), &service, "0", "4");
     assert_eq!(finish(replay).0, 0);
     let (code, out, err) = finish(monitor);
     assert_eq!(code, 0, "{err}");
@@ -215,8 +210,7 @@ fn temp_dir(name: &str) -> std::path::PathBuf {
 fn a_publisher_that_dies_is_a_gap_and_the_monitor_keeps_running() {
     let service = prefix("publisher-dies");
     let spec = example("spec.etl");
-    let monitor = spawn(&["monitor", &spec, "--service", &service, "--buffer", "512", "--exit-after-idle", "2"]);
-    std::thread::sleep(Duration::from_millis(700));
+    let monitor = start_monitor(&service, "512", &["--exit-after-idle", "2"]);
     let args =
         ["replay", &example("trace.npy"), "--spec", &spec, "--service", &service, "--rate", "200", "--buffer", "512"];
     let mut first = spawn(&args);
@@ -244,23 +238,12 @@ fn a_publisher_that_dies_is_a_gap_and_the_monitor_keeps_running() {
 fn a_restarted_monitor_joins_late_with_fresh_state_and_the_publisher_never_blocks() {
     let service = prefix("monitor-dies");
     let spec = example("spec.etl");
-    let mut first = spawn(&["monitor", &spec, "--service", &service, "--buffer", "512"]);
-    std::thread::sleep(Duration::from_millis(700));
-    let replay = spawn(&[
-        "replay",
-        &example("trace.npy"),
-        "--spec",
-        &spec,
-        "--service",
-        &service,
-        "--rate",
-        "100",
-        "--buffer",
-        "512",
-    ]);
+    let mut first = start_monitor(&service, "512", &[]);
+    let replay = start_replay(&example("trace.npy"), Some(&spec), &service, "100", "512");
     std::thread::sleep(Duration::from_millis(500));
     first.kill().unwrap();
     let _ = first.wait();
+    // No settling pause here: it must join while the replay is still running.
     let second = spawn(&["monitor", &spec, "--service", &service, "--buffer", "512", "--exit-after-idle", "2"]);
     let (code, _, err) = finish(replay);
     assert_eq!(code, 0, "the publisher finished on its own: {err}");
@@ -284,24 +267,11 @@ fn a_restarted_monitor_joins_late_with_fresh_state_and_the_publisher_never_block
 fn frames_of_another_layout_or_with_nan_are_rejected_and_counted() {
     let service = prefix("bad-frames");
     let dir = temp_dir("bad-frames");
-    let spec = example("spec.etl");
     // Same length (32 floats), another input name: the layout fingerprint differs.
     let other = dir.join("other.etl");
     std::fs::write(&other, "input camera: f32[32]\nspec s = true\n").unwrap();
-    let monitor = spawn(&["monitor", &spec, "--service", &service, "--buffer", "512", "--exit-after-idle", "2"]);
-    std::thread::sleep(Duration::from_millis(700));
-    let wrong = spawn(&[
-        "replay",
-        &example("trace.npy"),
-        "--spec",
-        &other.display().to_string(),
-        "--service",
-        &service,
-        "--rate",
-        "0",
-        "--buffer",
-        "512",
-    ]);
+    let monitor = start_monitor(&service, "512", &["--exit-after-idle", "2"]);
+    let wrong = start_replay(&example("trace.npy"), Some(&other.display().to_string()), &service, "0", "512");
     assert_eq!(finish(wrong).0, 0);
     // And a trace with NaN in every other frame, replayed without a spec (layout unchecked).
     let bad = dir.join("nan.npy");
@@ -312,13 +282,12 @@ fn frames_of_another_layout_or_with_nan_are_rejected_and_counted() {
         }
     }
     etl::compiler::npy::write_npy(&bad, &values.shape, &values.data).unwrap();
-    let nan = spawn(&["replay", &bad.display().to_string(), "--service", &service, "--rate", "0", "--buffer", "512"]);
+    let nan = start_replay(&bad.display().to_string(), None, &service, "0", "512");
     assert_eq!(finish(nan).0, 0);
     // And 10 frames of the wrong length (16 floats instead of 32).
     let short = dir.join("short.npy");
     etl::compiler::npy::write_npy(&short, &[10, 16], &[0.25; 160]).unwrap();
-    let short =
-        spawn(&["replay", &short.display().to_string(), "--service", &service, "--rate", "0", "--buffer", "512"]);
+    let short = start_replay(&short.display().to_string(), None, &service, "0", "512");
     assert_eq!(finish(short).0, 0);
     let (code, _, err) = finish(monitor);
     assert_eq!(code, 0, "{err}");
@@ -367,8 +336,7 @@ fn the_python_publisher_reaches_the_rust_monitor() {
     };
     let service = prefix("python");
     let spec = example("spec.etl");
-    let monitor = spawn(&["monitor", &spec, "--service", &service, "--buffer", "512", "--exit-after-idle", "3"]);
-    std::thread::sleep(Duration::from_millis(700));
+    let monitor = start_monitor(&service, "512", &["--exit-after-idle", "3"]);
     let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/python/publish_frames.py");
     // The layout fingerprint of the spec, as `etlc dump` prints it.
     let words =
