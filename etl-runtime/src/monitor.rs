@@ -382,27 +382,22 @@ impl<'t, 's> Monitor<'t, 's> {
                         None
                     }
                 }
-                Op::Eventually { x, window } | Op::Always { x, window } => {
+                Op::Eventually { x, window }
+                | Op::Always { x, window }
+                | Op::Once { x, window }
+                | Op::Historically { x, window } => {
                     let input = operand(self, x);
-                    let max = matches!(op, Op::Eventually { .. });
+                    let max = matches!(op, Op::Eventually { .. } | Op::Once { .. });
+                    let past = matches!(op, Op::Once { .. } | Op::Historically { .. });
                     let mut w = Wedge::new(&mut self.state[at..at + len], window.width(), max);
                     if let Some((k, v)) = input {
                         w.push(k as u32, v, (k as u32).wrapping_sub(window.hi - window.lo));
                     }
                     own.map(|t| {
-                        w.evict((t as u32).wrapping_add(window.lo));
-                        w.get()
-                    })
-                }
-                Op::Once { x, window } | Op::Historically { x, window } => {
-                    let input = operand(self, x);
-                    let max = matches!(op, Op::Once { .. });
-                    let mut w = Wedge::new(&mut self.state[at..at + len], window.width(), max);
-                    if let Some((k, v)) = input {
-                        w.push(k as u32, v, (k as u32).wrapping_sub(window.hi - window.lo));
-                    }
-                    own.map(|t| {
-                        w.evict((t as u32).wrapping_sub(window.hi));
+                        // The window of time t: [t + lo, t + hi] ahead, [t − hi, t − lo] behind.
+                        let oldest =
+                            if past { (t as u32).wrapping_sub(window.hi) } else { (t as u32).wrapping_add(window.lo) };
+                        w.evict(oldest);
                         w.get()
                     })
                 }
