@@ -172,8 +172,8 @@ impl Monitor<'_, '_> {
         let f = self.tick.checked_sub(1)?;
         while self.early_next.0 < self.table.spec_count() {
             let (s, offset) = self.early_next;
-            let spec = self.table.spec(SpecId(s as u32));
-            let d = spec.delay as u64;
+            let (root, delay) = self.table.spec_slot(SpecId(s as u32));
+            let d = delay as u64;
             let first = (f + 1).saturating_sub(d);
             let t = first + offset;
             if d == 0 || t > f {
@@ -181,9 +181,9 @@ impl Monitor<'_, '_> {
                 continue;
             }
             self.early_next.1 += 1;
-            let at = self.slot(spec.root, t);
+            let at = self.slot(root, t);
             if self.state[at + 2] & NEW != 0 {
-                let (lo, hi) = self.bounds(spec.root, t);
+                let (lo, hi) = self.bounds(root, t);
                 return Some(Verdict { spec: SpecId(s as u32), t, frame: f, lo, hi, is_final: false });
             }
         }
@@ -198,7 +198,7 @@ impl Monitor<'_, '_> {
             return None;
         }
         let f = self.tick.checked_sub(1)?;
-        let root = self.table.spec(spec).root;
+        let (root, _) = self.table.spec_slot(spec);
         let cap = self.table.node_ring_capacity(root) as u64;
         if t > f || t + cap <= f || cap == 0 {
             // Delay-0 specs keep no ring unless something reads them.

@@ -290,6 +290,9 @@ impl<'t, 's> Monitor<'t, 's> {
         if let Some(index) = frame.iter().position(|v| !v.is_finite()) {
             return Err(FrameError::NonFinite { index });
         }
+        if !self.table.has_declarations() {
+            return Ok(());
+        }
         for i in 0..self.table.input_count() {
             let id = InputId(i as u32);
             let info = self.table.input_info(id);
@@ -348,10 +351,8 @@ impl<'t, 's> Monitor<'t, 's> {
         let table = self.table;
         for i in table.signal_count()..table.node_count() {
             let id = NodeId(i as u32);
-            let op = table.node(id);
-            let own = self.emits(table.node_delay(id));
-            let at = table.node_state_offset(id);
-            let len = table.node_state_words(id);
+            let (op, delay, at, len) = table.step_info(id);
+            let own = self.emits(delay);
             // The value of operand `x` for time `k`, if `x` emits one at this tick.
             let operand = |m: &Self, x: NodeId| m.emits(table.node_delay(x)).map(|k| (k, m.value(x)));
             let out = match op {
@@ -446,12 +447,12 @@ impl<'t, 's> Monitor<'t, 's> {
 
     /// The verdict of spec `s` at the tick just run, if it emitted one.
     fn verdict(&self, s: usize) -> Option<Verdict> {
-        let spec = self.table.spec(SpecId(s as u32));
-        let t = (self.tick - 1).checked_sub(spec.delay as u64)?;
+        let (root, delay) = self.table.spec_slot(SpecId(s as u32));
+        let t = (self.tick - 1).checked_sub(delay as u64)?;
         if self.end.is_some_and(|n| t >= n) {
             return None;
         }
-        let rho = self.value(spec.root);
+        let rho = self.value(root);
         let frame = match self.end {
             Some(n) => n.saturating_sub(1),
             None => self.tick - 1,

@@ -219,6 +219,11 @@ impl<'a> MonitorTable<'a> {
     pub fn rate_millihz(&self) -> Option<u32> {
         (self.layout.rate_millihz != 0).then_some(self.layout.rate_millihz)
     }
+    /// Whether any input is declared `normalized` or bounded.
+    pub fn has_declarations(&self) -> bool {
+        self.layout.declarations
+    }
+
     /// Number of signal nodes (they come first in evaluation order).
     pub fn signal_count(&self) -> usize {
         self.layout.signals
@@ -303,6 +308,14 @@ impl<'a> MonitorTable<'a> {
         Op::decode(self.record(self.layout.nodes, i.index())).unwrap_or(Op::Const { value: 0.0 })
     }
 
+    /// Everything the stepping loop needs of node `i`, decoded once: its
+    /// operation, delay, state offset and state words.
+    pub(crate) fn step_info(&self, i: NodeId) -> (Op, u32, usize, usize) {
+        let r = self.record(self.layout.nodes, i.index());
+        let op = Op::decode(r).unwrap_or(Op::Const { value: 0.0 });
+        (op, r[6], r[5] as usize, op::state_words_of(&op).unwrap_or(0) as usize)
+    }
+
     /// Node `i`'s delay in frames.
     pub fn node_delay(&self, i: NodeId) -> u32 {
         self.record(self.layout.nodes, i.index())[6]
@@ -350,6 +363,12 @@ impl<'a> MonitorTable<'a> {
     pub fn spec(&self, i: SpecId) -> Spec<'a> {
         let r = self.record(self.layout.specs, i.index());
         Spec { name: self.name(r[2]), root: NodeId(r[0]), delay: r[1] }
+    }
+
+    /// Spec `i`'s root node and delay, without decoding its name (the per-frame path).
+    pub(crate) fn spec_slot(&self, i: SpecId) -> (NodeId, u32) {
+        let r = self.record(self.layout.specs, i.index());
+        (NodeId(r[0]), r[1])
     }
 
     /// All specs.

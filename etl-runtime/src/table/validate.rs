@@ -115,6 +115,8 @@ pub(crate) struct Layout {
     pub max_delay: u32,
     pub rate_millihz: u32,
     pub total_words: usize,
+    /// Whether any input is declared normalized or bounded (frames then need checking).
+    pub declarations: bool,
 }
 
 pub(crate) fn input_kind(kind: u32, rows: u32, cols: u32) -> Option<InputKind> {
@@ -217,6 +219,10 @@ impl<'a> MonitorTable<'a> {
         let words = &words[..at];
         let table = MonitorTable { words, layout };
         layout.frame_len = table.validate_inputs()?;
+        layout.declarations = (0..table.input_count()).any(|i| {
+            let info = table.input_info(super::InputId(i as u32));
+            info.normalized || info.bounds != Range::ALL
+        });
         if layout.frame_len > u32::MAX as usize {
             return Err(TableError::Overflow { what: "frame length" });
         }
