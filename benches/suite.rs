@@ -221,6 +221,30 @@ fn offline_scoring(quick: bool, dir: &Path) {
     println!("ratio monitor / reference: {:.2}× faster", reference / monitor);
 }
 
+/// Samples/s on the scalar formulas the peers are measured on (benches/peers.py).
+fn peer_formulas(quick: bool) {
+    println!("\n## Scalar formulas the peers run too (samples/s; benches/run_all.sh adds RTAMT and Reelay)");
+    let n = if quick { 20_000 } else { 1_000_000 };
+    // The same sample values as benches/peers.py.
+    let frames: Vec<f32> = (0..n as u64)
+        .flat_map(|i| [((i * 7919) % 1000) as f32 / 500.0 - 1.0, ((i * 104_729) % 1000) as f32 / 500.0 - 1.0])
+        .collect();
+    for (id, formula) in [
+        ("G50", "G[0, 50] (p > 0)"),
+        ("F20&G50", "F[0, 20] (p > 0) && G[0, 50] (q > 0)"),
+        ("G30(p->F10q)", "G[0, 30] ((p > 0) -> F[0, 10] (q > 0))"),
+        ("pU20q", "(p > 0) U[0, 20] (q > 0)"),
+        ("H50", "H[0, 50] (p > 0)"),
+        ("O20&H50", "O[0, 20] (p > 0) && H[0, 50] (q > 0)"),
+        ("H30(p->O10q)", "H[0, 30] ((p > 0) -> O[0, 10] (q > 0))"),
+        ("pS20q", "(p > 0) S[0, 20] (q > 0)"),
+    ] {
+        let src = format!("input p: f32\ninput q: f32\nspec s = {formula}");
+        let ns = per_frame(&table(&src, ".".as_ref()), &frames, 5);
+        println!("etl {id} {:.0} samples/s  ({formula})", 1e9 / ns);
+    }
+}
+
 fn main() {
     let quick = std::env::args().any(|a| a == "--quick");
     let dir = std::env::temp_dir().join(format!("etl-bench-{}", std::process::id()));
@@ -230,5 +254,6 @@ fn main() {
     whole_frame(quick, &dir);
     chamfer_vs_sgemm(quick);
     offline_scoring(quick, &dir);
+    peer_formulas(quick);
     std::fs::remove_dir_all(&dir).ok();
 }
