@@ -317,6 +317,12 @@ impl Io<'_> {
                     }
                     None => (vec![], 0),
                 };
+                let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
+                if spec.is_none() && ext != "npy" {
+                    return Err(self.fail(format_args!(
+                        "replaying a .{ext} trace needs --spec (the spec or table whose inputs give the frame layout)"
+                    )));
+                }
                 let trace = if inputs.is_empty() {
                     let a =
                         crate::npy::load_npy(&path).map_err(|e| self.fail(format_args!("{}: {e}", path.display())))?;
