@@ -289,10 +289,15 @@ fn frames_of_another_layout_or_with_nan_are_rejected_and_counted() {
     etl::compiler::npy::write_npy(&short, &[10, 16], &[0.25; 160]).unwrap();
     let short = start_replay(&short.display().to_string(), None, &service, "0", "512");
     assert_eq!(finish(short).0, 0);
-    let (code, _, err) = finish(monitor);
+    let (code, out, err) = finish(monitor);
     assert_eq!(code, 0, "{err}");
     // 150 frames of the wrong layout + 75 NaN frames + 10 short frames.
     assert!(err.contains("235 rejected"), "{err}");
+    // A rejected frame counts as missing: times stay those of the publisher's
+    // sequence numbers (the valid frames are the even ones) and each is a gap.
+    assert!(err.contains("74 gaps (74 frames missing)"), "{err}");
+    let times: Vec<u64> = rows(&out).into_iter().filter(|r| r.1 == "safe_arrival").map(|r| r.2).collect();
+    assert_eq!(times, (0..150).step_by(2).collect::<Vec<u64>>(), "{out}");
     assert!(err.contains(" 75 frames,"), "the valid half of the NaN trace was monitored: {err}");
     std::fs::remove_dir_all(dir).ok();
 }

@@ -6,7 +6,7 @@ use crate::trace::Trace;
 use etl_runtime::transport::{
     Continuity, FrameHeader, Sequence, VerdictRecord, flags, frames_service, layout_fingerprint, verdicts_service,
 };
-use etl_runtime::{Monitor, MonitorTable, Verdict};
+use etl_runtime::{Monitor, MonitorTable, Verdict, check_frame};
 use iceoryx2::prelude::*;
 use std::io::Write;
 use std::time::{Duration, Instant};
@@ -140,6 +140,7 @@ pub fn monitor(table: MonitorTable<'_>, opts: &MonitorOptions, out: &mut dyn Wri
     // Stream time minus the current publisher's sequence number.
     let mut shift: i128 = 0;
     let mut failure: Option<Error> = None;
+    let mut force_break = false;
     let _ = writeln!(out, "kind,spec,t,frame,lo,hi");
     let emit = |v: &Verdict, base: u64, whole_past: bool, extra: u32, summary: &mut Summary, out: &mut dyn Write| {
         // A window reaching back before a restart misses frames too.
@@ -178,11 +179,18 @@ pub fn monitor(table: MonitorTable<'_>, opts: &MonitorOptions, out: &mut dyn Wri
                 };
                 let header = *sample.user_header();
                 let frame = sample.payload();
-                if frame.len() != table.frame_len() || (header.layout != 0 && header.layout != fingerprint) {
+                // A rejected frame is a missing frame: it is not observed, so the next
+                // accepted one shows the gap and times stay aligned with sequence numbers.
+                if (header.layout != 0 && header.layout != fingerprint) || check_frame(&table, frame).is_err() {
                     summary.rejected += 1;
                     continue;
                 }
-                let continuity = summary.sequence.observe(&header);
+                let continuity = if force_break {
+                    force_break = false;
+                    Continuity::Gap { missing: 1 }
+                } else {
+                    summary.sequence.observe(&header)
+                };
                 match continuity {
                     Continuity::Stale => continue,
                     Continuity::First => {
@@ -216,7 +224,12 @@ pub fn monitor(table: MonitorTable<'_>, opts: &MonitorOptions, out: &mut dyn Wri
                             emit(&v, base, whole_past, 0, &mut summary, out);
                         }
                     }
-                    Err(_) => summary.rejected += 1,
+                    Err(_) => {
+                        // Passed the checks but its distances overflowed: also a missing
+                        // frame, so the next one starts a new segment.
+                        summary.rejected += 1;
+                        force_break = true;
+                    }
                 }
             }
             let _ = out.flush();

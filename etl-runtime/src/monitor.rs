@@ -284,27 +284,7 @@ impl<'t, 's> Monitor<'t, 's> {
         if self.end.is_some() {
             return Err(FrameError::Finished);
         }
-        if frame.len() != self.table.frame_len() {
-            return Err(FrameError::WrongLength { expected: self.table.frame_len(), found: frame.len() });
-        }
-        if let Some(index) = frame.iter().position(|v| !v.is_finite()) {
-            return Err(FrameError::NonFinite { index });
-        }
-        if !self.table.has_declarations() {
-            return Ok(());
-        }
-        for i in 0..self.table.input_count() {
-            let id = InputId(i as u32);
-            let info = self.table.input_info(id);
-            let values = self.input(frame, id);
-            if info.normalized && !unit_rows(values, info.kind) {
-                return Err(FrameError::NotNormalized { input: id });
-            }
-            if info.kind == InputKind::Scalar && !info.bounds.contains(values[0]) {
-                return Err(FrameError::OutOfBounds { input: id });
-            }
-        }
-        Ok(())
+        check_frame(&self.table, frame)
     }
 
     fn input<'f>(&self, frame: &'f [f32], input: InputId) -> &'f [f32] {
@@ -459,6 +439,39 @@ impl<'t, 's> Monitor<'t, 's> {
         };
         Some(Verdict { spec: SpecId(s as u32), t, frame, lo: rho, hi: rho, is_final: true })
     }
+}
+
+/// Checks a frame against a table without stepping anything: its length,
+/// finite values, and the inputs' declarations (`normalized`, `in [lo, hi]`).
+/// [`Monitor::step`] runs the same checks; a transport calls this first to
+/// tell a rejected frame from an accepted one before it touches any state.
+///
+/// # Errors
+/// The [`FrameError`] that [`Monitor::step`] would return (never `BadDistance`
+/// or `Finished`, which depend on the monitor).
+pub fn check_frame(table: &MonitorTable<'_>, frame: &[f32]) -> Result<(), FrameError> {
+    if frame.len() != table.frame_len() {
+        return Err(FrameError::WrongLength { expected: table.frame_len(), found: frame.len() });
+    }
+    if let Some(index) = frame.iter().position(|v| !v.is_finite()) {
+        return Err(FrameError::NonFinite { index });
+    }
+    if !table.has_declarations() {
+        return Ok(());
+    }
+    for i in 0..table.input_count() {
+        let id = InputId(i as u32);
+        let info = table.input_info(id);
+        let (kind, offset) = table.input_slot(id);
+        let values = &frame[offset..offset + kind.len()];
+        if info.normalized && !unit_rows(values, info.kind) {
+            return Err(FrameError::NotNormalized { input: id });
+        }
+        if info.kind == InputKind::Scalar && !info.bounds.contains(values[0]) {
+            return Err(FrameError::OutOfBounds { input: id });
+        }
+    }
+    Ok(())
 }
 
 /// Whether every row (the embedding, or each patch) has norm 1 within tolerance.
