@@ -4,8 +4,8 @@
 use crate::compiler::{AlignedBytes, check_source, lower};
 use crate::runtime::{Monitor, MonitorTable, TableError};
 
-/// Loads `bytes` as a table; if valid, steps a monitor over a few frames and
-/// finishes it. Must never panic, whatever the bytes.
+/// Loads `bytes` as a table; if valid, steps a monitor over a few frames (with
+/// and without early verdicts) and finishes it. Must never panic, whatever the bytes.
 ///
 /// # Errors
 /// The loader's error for invalid tables.
@@ -20,13 +20,26 @@ fn step_some_frames(table: MonitorTable<'_>) {
     if table.state_words() > 1 << 20 || table.frame_len() > 1 << 16 {
         return; // valid, but too large to exercise cheaply
     }
-    let mut state = vec![0u32; table.state_words()];
-    let Ok(mut monitor) = Monitor::new(table, &mut state) else { return };
-    for k in 0..8 {
-        let frame = vec![0.25 * k as f32 - 1.0; table.frame_len()];
-        let _ = monitor.step(&frame).map(Iterator::count);
+    for early in [false, true] {
+        let words = if early { table.state_words_with_early() } else { table.state_words() };
+        if words > 1 << 21 {
+            continue;
+        }
+        let mut state = vec![0u32; words];
+        let monitor =
+            if early { Monitor::with_early_verdicts(table, &mut state) } else { Monitor::new(table, &mut state) };
+        let Ok(mut monitor) = monitor else { return };
+        for k in 0..8 {
+            let frame = vec![0.25 * k as f32 - 1.0; table.frame_len()];
+            let _ = monitor.step(&frame).map(Iterator::count);
+            let _ = monitor.interval(etl_runtime_spec(0), k);
+        }
+        let _ = monitor.finish().take(100_000).count();
     }
-    let _ = monitor.finish().take(100_000).count();
+}
+
+fn etl_runtime_spec(i: u32) -> crate::runtime::table::SpecId {
+    crate::runtime::table::SpecId(i)
 }
 
 /// Parses, checks and lowers `bytes` as a spec (targets resolved against a

@@ -22,7 +22,9 @@ const NEW: u32 = 2;
 impl Monitor<'_, '_> {
     /// Index of the slot of node `n` (its base's ring) for time `k`.
     fn slot(&self, n: NodeId, k: u64) -> usize {
-        let cap = self.table.node_ring_capacity(n) as u64;
+        // Validated tables give every ring read here a capacity ≥ 1; `max`
+        // keeps even a broken invariant from dividing by zero.
+        let cap = (self.table.node_ring_capacity(n) as u64).max(1);
         self.table.state_words() + self.table.node_ring_offset(n) + (k % cap) as usize * SLOT_WORDS as usize
     }
 

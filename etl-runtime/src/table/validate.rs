@@ -462,6 +462,13 @@ impl<'a> MonitorTable<'a> {
             if self.node_delay(super::NodeId(r[0])) != r[1] {
                 return Err(invalid("spec", i, "stored delay differs from its root node's"));
             }
+            // Early verdicts read the root's own interval ring, one slot past its delay.
+            if !range::has_ring(&op) {
+                return Err(invalid("spec", i, "root node is a delay line"));
+            }
+            if r[1] > 0 && (self.node_ring_capacity(super::NodeId(r[0])) as u32) <= r[1] {
+                return Err(invalid("spec", i, "root node's interval ring is shorter than its delay + 1"));
+            }
             self.checked_name("spec", i, r[2])?;
             max_delay = max_delay.max(r[1]);
         }
