@@ -634,10 +634,17 @@ mod tests {
             let mut w = words.clone();
             w[i] = w[i].wrapping_add(1);
             if let Ok((table, _)) = MonitorTable::from_bytes(bytemuck::cast_slice(&w)) {
-                let mut state = vec![0u32; table.state_words()];
-                let mut m = Monitor::new(table, &mut state).unwrap();
+                // Both modes: final verdicts only, and with the interval pass.
+                let mut state = vec![0u32; table.state_words_with_early()];
+                let mut m = Monitor::new(table, &mut state[..table.state_words()]).unwrap();
                 for _ in 0..6 {
                     let _ = m.step(&[0.5, 0.5, 0.5]).map(Iterator::count);
+                }
+                let _ = m.finish().count();
+                let mut m = Monitor::with_early_verdicts(table, &mut state).unwrap();
+                for k in 0..6 {
+                    let _ = m.step(&[0.5, 0.5, 0.5]).map(Iterator::count);
+                    let _ = m.interval(SpecId(0), k);
                 }
                 let _ = m.finish().count();
             }
