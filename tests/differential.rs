@@ -29,6 +29,7 @@ pub fn program(formulas: Vec<Formula>) -> Program {
         span: Span::default(),
     };
     Program {
+        lets: Vec::new(),
         inputs: vec![
             input("p", InputKind::Scalar),
             input("q", InputKind::Scalar),

@@ -201,9 +201,7 @@ fn a_slow_monitor_reports_gaps_and_never_passes_off_a_broken_window_as_whole() {
 }
 
 fn temp_dir(name: &str) -> std::path::PathBuf {
-    let dir = std::env::temp_dir().join(format!("etl-ipc-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+    crate::scratch_dir("ipc", name)
 }
 
 #[test]
@@ -315,29 +313,14 @@ fn ctrl_c_stops_the_monitor_with_a_summary() {
     assert!(err.contains("no frame received"), "{err}");
 }
 
-/// The Python interpreter with `iceoryx2` and `numpy`: `ETL_PYTHON`, else `python3`.
-fn python() -> Result<String, String> {
-    let python = std::env::var("ETL_PYTHON").unwrap_or_else(|_| "python3".into());
-    let ok = Command::new(&python)
-        .args(["-c", "import iceoryx2, numpy"])
-        .stderr(Stdio::null())
-        .status()
-        .is_ok_and(|s| s.success());
-    if ok { Ok(python) } else { Err(format!("`{python}` cannot import iceoryx2 and numpy")) }
-}
-
 #[test]
 fn the_python_publisher_reaches_the_rust_monitor() {
-    let python = match python() {
-        Ok(p) => p,
-        Err(why) => {
-            // CI installs examples/python/requirements.txt and sets ETL_PYTHON; elsewhere
-            // this test cannot run, and says so rather than passing quietly.
-            eprintln!(
-                "SKIPPED the_python_publisher_reaches_the_rust_monitor: {why} (pip install -r examples/python/requirements.txt, or set ETL_PYTHON)"
-            );
-            return;
-        }
+    let Some(python) = crate::python::or_skip(
+        "the_python_publisher_reaches_the_rust_monitor",
+        &["iceoryx2", "numpy"],
+        "examples/python/requirements.txt",
+    ) else {
+        return;
     };
     let service = prefix("python");
     let spec = example("spec.etl");
@@ -363,5 +346,53 @@ fn the_python_publisher_reaches_the_rust_monitor() {
     assert_eq!(finals.len(), 450);
     for (kind, spec, t, lo) in finals {
         assert_eq!(lo.to_bits(), want[&spec][t as usize].to_bits(), "{kind} {spec} t={t}");
+    }
+}
+
+/// The live demo (examples/bikes/live.py): the video decoded at its frame rate,
+/// each frame encoded by EfficientNet-Lite0 and published; the monitor reports
+/// as the video plays. Three seconds of video.
+#[test]
+fn the_live_bikes_demo_reports_verdicts_as_the_video_plays() {
+    let mut modules = crate::python::ENCODER.to_vec();
+    modules.push("iceoryx2");
+    let Some(python) = crate::python::or_skip(
+        "the_live_bikes_demo_reports_verdicts_as_the_video_plays",
+        &modules,
+        "tools/encoder/requirements.txt",
+    ) else {
+        return;
+    };
+    let bikes = |f: &str| Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/bikes").join(f).display().to_string();
+    let service = prefix("live");
+    let spec = bikes("visit.etl");
+    let monitor = spawn(&["monitor", &spec, "--service", &service, "--early", "--exit-after-idle", "3"]);
+    std::thread::sleep(Duration::from_millis(700));
+    let started = std::time::Instant::now();
+    let out =
+        Command::new(&python).arg(bikes("live.py")).args(["--frames", "75", "--service", &service]).output().unwrap();
+    let played = started.elapsed();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success() && stderr.contains("published 75 frames"), "live.py: {stderr}");
+    assert!(played >= Duration::from_millis(2900), "75 frames at 25 fps take 3 s, not {played:?}");
+    let (code, csv, err) = finish(monitor);
+    assert_eq!(code, 0, "{err}");
+    assert!(err.contains(" 75 frames,") && err.contains(" 0 rejected") && err.contains(" 0 gaps"), "{err}");
+
+    // The man in the suit, 1.2 s in: no_pedestrian is violated for t = 0 early.
+    let rows = rows(&csv);
+    let early = csv.lines().find(|l| l.starts_with("early,no_pedestrian,0,")).expect("an early verdict");
+    let frame: u64 = early.split(',').nth(3).unwrap().parse().unwrap();
+    assert!(frame.abs_diff(30) <= 1, "{early}");
+    // Final values whose windows closed within the 75 frames equal the committed trace's
+    // reference within 1e-3 (the live encoder may run on another CPU than the one that made it).
+    let (code, eval, _) = crate::cli::etlc(&["eval", &spec, "--trace", &bikes("trace.npy"), "-q"]);
+    assert_eq!(code, 0);
+    let column = eval.lines().next().unwrap().split(',').position(|c| c == "taxi_soon").unwrap();
+    let want: Vec<f32> = eval.lines().skip(1).map(|l| l.split(',').nth(column).unwrap().parse().unwrap()).collect();
+    let finals: Vec<_> = rows.iter().filter(|r| r.0 == "final" && r.1 == "taxi_soon").collect();
+    assert_eq!(finals.len(), 25, "taxi_soon (delay 50) is final for t = 0..24 after 75 frames");
+    for (_, _, t, rho) in finals {
+        assert!((rho - want[*t as usize]).abs() < 1e-3, "taxi_soon t={t}: {rho} live, {} recorded", want[*t as usize]);
     }
 }

@@ -5,7 +5,7 @@
 
 use crate::ast::{self, BinaryTemporal, CmpOp, Expr, ExprKind, Ident, Item, Operand, UnaryTemporal};
 use crate::diagnostic::{Diagnostic, Span};
-use crate::hir::{Formula, FormulaKind, Input, Program, Signal, Spec, Target, Unary};
+use crate::hir::{Formula, FormulaKind, Input, Let, Program, Signal, Spec, Target, Unary};
 use crate::lexer::Unit;
 use crate::npy;
 use etl_runtime::table::{InputId, InputKind, MAX_FRAMES, Metric, Range, Sense, TargetId, Window};
@@ -48,6 +48,7 @@ struct Checker<'c> {
     inputs: Vec<Input>,
     targets: Vec<TargetSlot>,
     specs: Vec<Spec>,
+    lets: Vec<Let>,
     spec_names: HashMap<String, Span>,
     metric: Option<(Metric, Span)>,
     rate: Option<(f64, Span)>,
@@ -64,6 +65,7 @@ pub fn check(file: &ast::File, ctx: &Context) -> (Program, Vec<Diagnostic>) {
         inputs: vec![],
         targets: vec![],
         specs: vec![],
+        lets: Vec::new(),
         spec_names: HashMap::new(),
         metric: None,
         rate: None,
@@ -275,6 +277,9 @@ impl Checker<'_> {
             }
             Item::Let { name, body } => {
                 let formula = self.formula(body);
+                if let Some(f) = &formula {
+                    self.lets.push(Let { name: name.name.clone(), formula: f.clone() });
+                }
                 self.declare(name, Name::Let(formula));
             }
             Item::Spec { name, body } => {
@@ -332,7 +337,13 @@ impl Checker<'_> {
                 Target { name: t.name, members, rows, cols, data: t.array.data, norms, span: t.span }
             })
             .collect();
-        let program = Program { inputs: self.inputs, targets, specs: self.specs, rate_hz: self.rate.map(|r| r.0) };
+        let program = Program {
+            inputs: self.inputs,
+            targets,
+            specs: self.specs,
+            lets: self.lets,
+            rate_hz: self.rate.map(|r| r.0),
+        };
         (program, self.diagnostics)
     }
 

@@ -20,7 +20,7 @@ use std::path::{Path, PathBuf};
 #[derive(Parser)]
 #[command(name = "etlc", version, about = "Embedding Temporal Logic: check, compile and monitor specs", long_about = None)]
 #[command(
-    after_help = "Examples:\n  etlc check examples/reach_avoid/spec.etl\n  etlc compile examples/reach_avoid/spec.etl -o spec.etlm\n  etlc run spec.etlm --trace examples/reach_avoid/trace.npy\n  etlc eval examples/reach_avoid/spec.etl --trace examples/reach_avoid/trace.npy"
+    after_help = "Examples:\n  etlc check examples/reach_avoid/spec.etl\n  etlc compile examples/reach_avoid/spec.etl -o spec.etlm\n  etlc run spec.etlm --trace examples/reach_avoid/trace.npy\n  etlc eval examples/reach_avoid/spec.etl --trace examples/reach_avoid/trace.npy\n  etlc plot examples/bikes/visit.etl --trace examples/bikes/trace.npy -o bikes.png"
 )]
 struct Cli {
     #[command(subcommand)]
@@ -68,6 +68,28 @@ enum Command {
         early: bool,
         #[command(flatten)]
         out: Output,
+    },
+    /// Plot ρ(t) of each spec and of its predicates over a recorded trace (PNG or SVG),
+    /// and print each spec's score with the frames where its goals are first reached.
+    #[cfg(feature = "plot")]
+    Plot {
+        /// The spec file (.etl).
+        spec: PathBuf,
+        /// The trace (.npy, .npz or .csv, as for `eval`).
+        #[arg(long, value_name = "FILE")]
+        trace: PathBuf,
+        /// The picture: `.png` or `.svg`.
+        #[arg(short, long, value_name = "FILE")]
+        output: PathBuf,
+        /// Plot only these specs (repeatable; default: all).
+        #[arg(long = "only", value_name = "SPEC")]
+        only: Vec<String>,
+        /// Width in pixels.
+        #[arg(long, default_value_t = 1000)]
+        width: u32,
+        /// Height of each spec's panel in pixels.
+        #[arg(long, default_value_t = 260)]
+        panel_height: u32,
     },
     /// Monitor frames arriving over iceoryx2 shared memory (service `<prefix>/frames`);
     /// print verdicts as CSV and publish them on `<prefix>/verdicts`. Ctrl-C stops it
@@ -258,11 +280,7 @@ impl Io<'_> {
             }
             Command::Eval { spec, out } => {
                 let (_, program) = self.checked(&spec)?;
-                let inputs: Vec<(String, InputKind)> =
-                    program.inputs.iter().map(|i| (i.name.clone(), i.kind)).collect();
-                let trace = self.trace(&out.trace, &inputs)?;
-                trace::check_declarations(&trace, &program.inputs)
-                    .map_err(|e| self.fail(format_args!("{}: {e}", out.trace.display())))?;
+                let trace = self.checked_trace(&program, &out.trace)?;
                 let values = reference::evaluate_all(&program, &trace);
                 let names: Vec<&str> = program.specs.iter().map(|s| s.name.as_str()).collect();
                 self.emit(&names, &values, &out)
@@ -275,6 +293,35 @@ impl Io<'_> {
                 let values = self.stream(table, &trace, early)?;
                 let names: Vec<&str> = table.specs().map(|s| s.name).collect();
                 self.emit(&names, &values, &out)
+            }
+            #[cfg(feature = "plot")]
+            Command::Plot { spec, trace: trace_path, output, only, width, panel_height } => {
+                crate::plot::check_path(&output).map_err(|e| self.fail(e))?;
+                let (_, program) = self.checked(&spec)?;
+                let trace = self.checked_trace(&program, &trace_path)?;
+                if let Some(missing) = only.iter().find(|name| !program.specs.iter().any(|s| &s.name == *name)) {
+                    let names: Vec<&str> = program.specs.iter().map(|s| s.name.as_str()).collect();
+                    return Err(self.fail(format_args!(
+                        "there is no spec `{missing}` in `{}` (its specs: {})",
+                        spec.display(),
+                        names.join(", ")
+                    )));
+                }
+                let mut specs = crate::report::report(&program, &trace);
+                if !only.is_empty() {
+                    specs.retain(|s| only.contains(&s.name));
+                }
+                let title = format!(
+                    "{} on {} ({} frames)",
+                    spec.file_name().map_or(String::new(), |f| f.to_string_lossy().into_owned()),
+                    trace_path.file_name().map_or(String::new(), |f| f.to_string_lossy().into_owned()),
+                    trace.len()
+                );
+                let options = crate::plot::PlotOptions { width, panel_height, rate_hz: program.rate_hz, title };
+                crate::plot::plot(&specs, &output, &options).map_err(|e| self.fail(e))?;
+                let _ = write!(self.out, "{}", crate::report::table(&specs));
+                let _ = writeln!(self.err, "wrote {}", output.display());
+                Ok(EXIT_OK)
             }
             #[cfg(feature = "iceoryx2")]
             Command::Monitor { file, service, early, buffer, exit_after_idle } => {
@@ -348,6 +395,15 @@ impl Io<'_> {
 
     fn trace(&mut self, path: &Path, inputs: &[(String, InputKind)]) -> Result<trace::Trace, Reported> {
         trace::load(path, inputs).map_err(|e| self.fail(format_args!("{}: {e}", path.display())))
+    }
+
+    /// A trace for `program`'s inputs that honours their declarations.
+    fn checked_trace(&mut self, program: &hir::Program, path: &Path) -> Result<trace::Trace, Reported> {
+        let inputs: Vec<(String, InputKind)> = program.inputs.iter().map(|i| (i.name.clone(), i.kind)).collect();
+        let trace = self.trace(path, &inputs)?;
+        trace::check_declarations(&trace, &program.inputs)
+            .map_err(|e| self.fail(format_args!("{}: {e}", path.display())))?;
+        Ok(trace)
     }
 
     /// Runs the monitor over the trace; `result[spec][t]`.

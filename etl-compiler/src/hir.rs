@@ -15,6 +15,9 @@ pub struct Program {
     pub targets: Vec<Target>,
     /// Specs in declaration order.
     pub specs: Vec<Spec>,
+    /// Lets that checked, in declaration order (already inlined into the specs;
+    /// kept to name sub-formulas in reports and plots).
+    pub lets: Vec<Let>,
     /// The declared frame rate, if any.
     pub rate_hz: Option<f64>,
 }
@@ -86,6 +89,15 @@ pub struct Spec {
     pub formula: Formula,
     /// Its name's span.
     pub span: Span,
+}
+
+/// A named sub-formula (`let name = formula`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Let {
+    /// Its name.
+    pub name: String,
+    /// Its formula: inlined where it is used, with the same spans.
+    pub formula: Formula,
 }
 
 /// What a predicate compares.

@@ -38,7 +38,10 @@ pub mod lexer;
 pub mod lower;
 pub mod npy;
 pub mod parser;
+#[cfg(feature = "plot")]
+pub mod plot;
 pub mod reference;
+pub mod report;
 pub mod trace;
 
 use diagnostic::Diagnostic;

@@ -40,6 +40,17 @@ class FrameHeader(ctypes.Structure):
         return "EtlFrameHeader"
 
 
+def layout_fingerprint(inputs) -> int:
+    """The spec's layout fingerprint (docs/TRANSPORT.md) from its inputs in order:
+    `(name, kind, rows, cols)` with kind `scalar` (1, 1), `vector` (1, d) or `patches` (n, d).
+    Equal to `MonitorTable::layout_fingerprint()` and to what `etlc dump` prints."""
+    h = 0x811C9DC5
+    for name, kind, rows, cols in inputs:
+        for byte in f"{name}:{kind}:{rows}:{cols};".encode():
+            h = ((h ^ byte) * 0x01000193) & 0xFFFFFFFF
+    return h or 1
+
+
 class Frames:
     """Publishes frames of `frame_len` floats on `<prefix>/frames`."""
 

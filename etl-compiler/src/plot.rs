@@ -1,0 +1,231 @@
+//! `etlc plot`: ρ(t) of each spec and of its predicates over the frames of a
+//! trace, one panel per spec, as PNG or SVG.
+//!
+//! Each panel draws the spec's robustness (black), its predicates' (colours),
+//! the zero line, the frames where the spec is violated (shaded red), and a
+//! marker where each predicate first holds (a goal first reached). The font is
+//! bundled (DejaVu Sans, subset; `assets/`), so a PNG looks the same on every
+//! machine and nothing is looked up on the system.
+
+use crate::report::SpecReport;
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use plotters::style::FontStyle;
+use std::path::Path;
+use std::sync::Once;
+
+/// DejaVu Sans, reduced to Latin-1, Greek and a few symbols (see `assets/`).
+static FONT: &[u8] = include_bytes!("../assets/DejaVuSans-subset.ttf");
+const FAMILY: &str = "sans-serif";
+
+/// What the picture looks like.
+#[derive(Clone, Debug)]
+pub struct PlotOptions {
+    /// Width in pixels.
+    pub width: u32,
+    /// Height of one spec's panel in pixels.
+    pub panel_height: u32,
+    /// Frames per second, to label the time axis in seconds too.
+    pub rate_hz: Option<f64>,
+    /// A title over the panels.
+    pub title: String,
+}
+
+impl Default for PlotOptions {
+    fn default() -> PlotOptions {
+        PlotOptions { width: 1000, panel_height: 260, rate_hz: None, title: String::new() }
+    }
+}
+
+/// Draws `specs` into `path`: `.png` or `.svg`, chosen by the extension.
+///
+/// # Errors
+/// A message for an unknown extension or a drawing/writing failure.
+pub fn plot(specs: &[SpecReport], path: &Path, options: &PlotOptions) -> Result<(), String> {
+    let svg = is_svg(path)?;
+    register_font()?;
+    if specs.is_empty() {
+        return Err("the spec file has no spec to plot".into());
+    }
+    let title_h = if options.title.is_empty() { 0 } else { 36 };
+    let size = (options.width, title_h + options.panel_height * specs.len() as u32);
+    let written = |e: DrawingAreaErrorKind<_>| format!("cannot write `{}`: {e}", path.display());
+    if svg {
+        let root = SVGBackend::new(path, size).into_drawing_area();
+        draw(&root, specs, options, title_h)?;
+        root.present().map_err(written)
+    } else {
+        let root = BitMapBackend::new(path, size).into_drawing_area();
+        draw(&root, specs, options, title_h)?;
+        root.present().map_err(|e| format!("cannot write `{}`: {e}", path.display()))
+    }
+}
+
+/// Refuses a picture path `plot` cannot write, before any work is done.
+///
+/// # Errors
+/// A message for an extension other than `.png` or `.svg`.
+pub fn check_path(path: &Path) -> Result<(), String> {
+    is_svg(path).map(|_| ())
+}
+
+fn is_svg(path: &Path) -> Result<bool, String> {
+    match path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref() {
+        Some("svg") => Ok(true),
+        Some("png") => Ok(false),
+        _ => Err(format!("`{}`: the picture must be a .png or an .svg", path.display())),
+    }
+}
+
+fn register_font() -> Result<(), String> {
+    static REGISTER: Once = Once::new();
+    let mut result = Ok(());
+    REGISTER.call_once(|| {
+        result = plotters::style::register_font(FAMILY, FontStyle::Normal, FONT)
+            .map_err(|_| "the bundled font is not a valid TrueType font".to_string());
+    });
+    result
+}
+
+fn draw<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    specs: &[SpecReport],
+    options: &PlotOptions,
+    title_h: u32,
+) -> Result<(), String> {
+    let err = |e: DrawingAreaErrorKind<DB::ErrorType>| format!("cannot draw: {e}");
+    root.fill(&WHITE).map_err(err)?;
+    let body = if title_h > 0 {
+        let (top, body) = root.split_vertically(title_h);
+        top.titled(&options.title, (FAMILY, 22)).map_err(err)?;
+        body
+    } else {
+        root.clone()
+    };
+    let legend_w = (options.width / 4).clamp(160, 320);
+    for (panel, spec) in body.split_evenly((specs.len(), 1)).iter().zip(specs) {
+        let (chart, legend) = panel.split_horizontally(options.width.saturating_sub(legend_w));
+        draw_panel(&chart, spec, options).map_err(err)?;
+        draw_legend(&legend, spec).map_err(err)?;
+    }
+    Ok(())
+}
+
+/// The y range: every finite value of the spec and its predicates, and zero.
+fn y_range(spec: &SpecReport) -> (f32, f32) {
+    let all = spec.values.iter().chain(spec.predicates.iter().flat_map(|p| p.values.iter()));
+    let (lo, hi) = all.filter(|v| v.is_finite()).fold((0f32, 0f32), |(lo, hi), &v| (lo.min(v), hi.max(v)));
+    let pad = ((hi - lo) * 0.08).max(1e-3);
+    (lo - pad, hi + pad)
+}
+
+fn draw_panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    spec: &SpecReport,
+    options: &PlotOptions,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    let n = spec.values.len().max(1);
+    let (lo, hi) = y_range(spec);
+    let rho0 = spec.values.first().copied().unwrap_or(f32::NAN);
+    let verdict = if rho0 >= 0.0 { "satisfied" } else { "violated" };
+    let caption = format!("{}: ρ(0) = {rho0:.4} ({verdict})", spec.name);
+    let mut chart = ChartBuilder::on(area)
+        .caption(caption, (FAMILY, 17))
+        .margin(8)
+        .x_label_area_size(32)
+        .y_label_area_size(56)
+        .build_cartesian_2d(0f32..(n - 1).max(1) as f32, lo..hi)?;
+    let x_desc = match options.rate_hz {
+        Some(r) => format!("frame t ({r} Hz: {:.1} s in all)", n as f64 / r),
+        None => "frame t".to_string(),
+    };
+    chart
+        .configure_mesh()
+        .x_desc(x_desc)
+        .y_desc("robustness ρ")
+        .label_style((FAMILY, 12))
+        .axis_desc_style((FAMILY, 13))
+        .light_line_style(TRANSPARENT)
+        .bold_line_style(RGBColor(225, 225, 225))
+        .x_label_formatter(&|x| format!("{x:.0}"))
+        .y_label_formatter(&|y| format!("{:.2}", if y.abs() < 1e-6 { 0.0 } else { *y }))
+        .draw()?;
+
+    // Violated frames of the spec, shaded.
+    let shade = RGBColor(220, 40, 40).mix(0.12).filled();
+    chart.draw_series(
+        spec.violations().into_iter().map(|(s, e)| Rectangle::new([(s as f32 - 0.5, lo), (e as f32 - 0.5, hi)], shade)),
+    )?;
+    chart.draw_series(LineSeries::new([(0.0, 0.0), ((n - 1) as f32, 0.0)], BLACK.mix(0.6).stroke_width(1)))?;
+
+    for (i, p) in spec.predicates.iter().enumerate() {
+        let color = predicate_color(i);
+        chart.draw_series(LineSeries::new(finite_points(&p.values), color.stroke_width(1)))?;
+        if let Some(k) = p.first_holds {
+            let at = (k as f32, p.values[k]);
+            chart.draw_series([Circle::new(at, 5, color.filled())])?;
+            chart.draw_series([PathElement::new(
+                vec![(k as f32, lo), (k as f32, hi)],
+                color.mix(0.5).stroke_width(1),
+            )])?;
+        }
+    }
+    chart.draw_series(LineSeries::new(finite_points(&spec.values), BLACK.stroke_width(2)))?;
+    if let Some(t) = spec.first_violation() {
+        chart.draw_series([Cross::new((t as f32, spec.values[t]), 6, VIOLATION.stroke_width(2))])?;
+    }
+    Ok(())
+}
+
+const VIOLATION: RGBColor = RGBColor(200, 0, 0);
+
+/// Distinct on white and for the common colour blindnesses (Okabe–Ito).
+fn predicate_color(i: usize) -> RGBColor {
+    const COLORS: [RGBColor; 7] = [
+        RGBColor(0, 114, 178),
+        RGBColor(230, 159, 0),
+        RGBColor(0, 158, 115),
+        RGBColor(204, 121, 167),
+        RGBColor(86, 180, 233),
+        RGBColor(213, 94, 0),
+        RGBColor(120, 120, 120),
+    ];
+    COLORS[i % COLORS.len()]
+}
+
+/// The legend beside the chart: what each line is, and when each goal is first reached.
+fn draw_legend<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    spec: &SpecReport,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    let text = (FAMILY, 12).into_font();
+    let small = (FAMILY, 11).into_font().color(&BLACK.mix(0.6));
+    let mut y = 40;
+    let mut entry = |line: ShapeStyle, label: String, note: Option<String>| {
+        let r = area.draw(&PathElement::new(vec![(4, y), (26, y)], line));
+        let r = r.and_then(|_| area.draw(&Text::new(label, (32, y - 7), text.clone())));
+        let r = match note {
+            Some(note) => r.and_then(|_| area.draw(&Text::new(note, (32, y + 7), small.clone()))),
+            None => r,
+        };
+        y += 34;
+        r
+    };
+    entry(
+        BLACK.stroke_width(2),
+        format!("{} (spec)", spec.name),
+        spec.first_violation().map(|t| format!("first violated at t = {t} (×)")),
+    )?;
+    for (i, p) in spec.predicates.iter().enumerate() {
+        let note = p.first_holds.map_or("never holds".to_string(), |k| format!("first holds at frame {k} (●)"));
+        entry(predicate_color(i).stroke_width(2), p.label.clone(), Some(note))?;
+    }
+    area.draw(&Rectangle::new([(4, y - 8), (26, y + 4)], RGBColor(220, 40, 40).mix(0.12).filled()))?;
+    area.draw(&Text::new("spec violated (ρ(t) < 0)", (32, y - 8), text))?;
+    Ok(())
+}
+
+/// `(t, ρ)` for the finite values (`±inf` of `true`/`false` are left out).
+fn finite_points(values: &[f32]) -> Vec<(f32, f32)> {
+    values.iter().enumerate().filter(|(_, v)| v.is_finite()).map(|(t, &v)| (t as f32, v)).collect()
+}
