@@ -91,6 +91,34 @@ enum Command {
         #[arg(long, default_value_t = 260)]
         panel_height: u32,
     },
+    /// Learn a world model (a small MLP, and a ridge model to compare) from random
+    /// rollouts in a world like examples/world; print its one- and k-step prediction error.
+    TrainWorld {
+        /// The world (world.npz).
+        #[arg(long, value_name = "FILE")]
+        world: PathBuf,
+        /// Where to write the model (.npz).
+        #[arg(short, long, value_name = "FILE")]
+        output: PathBuf,
+        /// Random rollouts to learn from.
+        #[arg(long, default_value_t = 1600)]
+        rollouts: usize,
+        /// Steps per rollout.
+        #[arg(long, default_value_t = 25)]
+        steps: usize,
+        /// Hidden units.
+        #[arg(long, default_value_t = 256)]
+        hidden: usize,
+        /// Passes over the data.
+        #[arg(long, default_value_t = 40)]
+        epochs: usize,
+        /// Seeds the rollouts, the weights and the sample order.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+    },
+    /// Plan an episode in a world with a learned model (receding horizon): print each
+    /// step's action, the predicted and the actual robustness.
+    Plan(crate::plan_cli::PlanArgs),
     /// Monitor frames arriving over iceoryx2 shared memory (service `<prefix>/frames`);
     /// print verdicts as CSV and publish them on `<prefix>/verdicts`. Ctrl-C stops it
     /// with a summary.
@@ -321,6 +349,16 @@ impl Io<'_> {
                 crate::plot::plot(&specs, &output, &options).map_err(|e| self.fail(e))?;
                 let _ = write!(self.out, "{}", crate::report::table(&specs));
                 let _ = writeln!(self.err, "wrote {}", output.display());
+                Ok(EXIT_OK)
+            }
+            Command::TrainWorld { world, output, rollouts, steps, hidden, epochs, seed } => {
+                crate::plan_cli::train(&mut *self.out, &world, &output, rollouts, steps, hidden, epochs, seed)
+                    .map_err(|e| self.fail(e))?;
+                Ok(EXIT_OK)
+            }
+            Command::Plan(args) => {
+                let words = self.compiled(&args.spec)?;
+                crate::plan_cli::plan(&mut *self.out, &mut *self.err, &words, &args).map_err(|e| self.fail(e))?;
                 Ok(EXIT_OK)
             }
             #[cfg(feature = "iceoryx2")]

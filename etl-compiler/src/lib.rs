@@ -38,6 +38,8 @@ pub mod lexer;
 pub mod lower;
 pub mod npy;
 pub mod parser;
+pub mod plan;
+pub mod plan_cli;
 #[cfg(feature = "plot")]
 pub mod plot;
 pub mod reference;

@@ -229,3 +229,66 @@ fn draw_legend<DB: DrawingBackend>(
 fn finite_points(values: &[f32]) -> Vec<(f32, f32)> {
     values.iter().enumerate().filter(|(_, v)| v.is_finite()).map(|(t, &v)| (t as f32, v)).collect()
 }
+
+/// Draws a planned path over the world's picture (`.png` only): the places and
+/// hazards of [`crate::plan::tasks`], the path from its start (○) to its end (●).
+///
+/// # Errors
+/// A message for an unreadable picture or an unwritable output.
+pub fn plot_path(
+    world: &crate::plan::world::GridWorld,
+    path: &[crate::plan::world::Position],
+    picture: &Path,
+    out: &Path,
+    title: &str,
+) -> Result<(), String> {
+    use crate::plan::tasks::{HAZARDS, PLACES, RADIUS};
+    if is_svg(out)? {
+        return Err("the path plot is a .png (it draws the world's picture pixel by pixel)".into());
+    }
+    register_font()?;
+    let img = image::open(picture).map_err(|e| format!("cannot read `{}`: {e}", picture.display()))?.to_rgb8();
+    let (w, h) = (world.size.0 as u32, world.size.1 as u32);
+    let top = 34u32;
+    let root = BitMapBackend::new(out, (w, h + top)).into_drawing_area();
+    let err = |e: DrawingAreaErrorKind<_>| format!("cannot draw: {e}");
+    root.fill(&WHITE).map_err(err)?;
+    root.draw(&Text::new(title.to_string(), (10, 8), (FAMILY, 18).into_font())).map_err(err)?;
+    let area = root.margin(top, 0, 0, 0);
+    let (sx, sy) = (img.width() as f32 / w as f32, img.height() as f32 / h as f32);
+    for y in 0..h {
+        for x in 0..w {
+            let p = img.get_pixel(
+                ((x as f32 * sx) as u32).min(img.width() - 1),
+                ((y as f32 * sy) as u32).min(img.height() - 1),
+            );
+            // Faded, so the path stands out.
+            let c = |v: u8| (v as f32 * 0.55 + 255.0 * 0.45) as u8;
+            area.draw_pixel((x as i32, y as i32), &RGBColor(c(p[0]), c(p[1]), c(p[2]))).map_err(err)?;
+        }
+    }
+    let at = |p: (f32, f32)| (p.0 as i32, p.1 as i32);
+    for (name, p) in PLACES {
+        area.draw(&Circle::new(at(p), RADIUS as i32, RGBColor(0, 114, 178).stroke_width(2))).map_err(err)?;
+        area.draw(&Text::new(
+            name.to_string(),
+            (p.0 as i32 - 24, p.1 as i32 - RADIUS as i32 - 16),
+            (FAMILY, 15).into_font(),
+        ))
+        .map_err(err)?;
+    }
+    for p in HAZARDS {
+        area.draw(&Circle::new(at(p), RADIUS as i32, VIOLATION.mix(0.25).filled())).map_err(err)?;
+        area.draw(&Cross::new(at(p), 6, VIOLATION.stroke_width(2))).map_err(err)?;
+    }
+    let points: Vec<(i32, i32)> = path.iter().map(|&p| at(p)).collect();
+    area.draw(&PathElement::new(points.clone(), BLACK.stroke_width(3))).map_err(err)?;
+    for &p in &points {
+        area.draw(&Circle::new(p, 3, BLACK.filled())).map_err(err)?;
+    }
+    if let (Some(&first), Some(&last)) = (points.first(), points.last()) {
+        area.draw(&Circle::new(first, 8, BLACK.stroke_width(3))).map_err(err)?;
+        area.draw(&Circle::new(last, 8, BLACK.filled())).map_err(err)?;
+    }
+    root.present().map_err(|e| format!("cannot write `{}`: {e}", out.display()))
+}

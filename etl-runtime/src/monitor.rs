@@ -211,6 +211,48 @@ impl<'t, 's> Monitor<'t, 's> {
         Ok(m)
     }
 
+    /// A copy of this monitor in other storage: the same trace so far, to be
+    /// continued separately — a *what-if*. A planner keeps one monitor over the
+    /// frames that happened and forks it for each predicted continuation, so
+    /// scoring a candidate costs its own frames, never the history's again.
+    ///
+    /// ```
+    /// # fn main() -> Result<(), Box<dyn std::error::Error>> {
+    /// # let words = etl_runtime::doc_example_table(); // spec `slow = G[0,9] (speed < 0.5)`
+    /// use etl_runtime::{Monitor, MonitorTable};
+    /// let (table, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&words))?;
+    /// let mut state = vec![0u32; table.state_words()];
+    /// let mut history = Monitor::new(table, &mut state)?;
+    /// history.step(&[0.1])?.for_each(drop);
+    /// let mut scratch = vec![0u32; table.state_words()];
+    /// for future in [0.2, 0.9] {
+    ///     let mut what_if = history.fork_into(&mut scratch)?;
+    ///     what_if.step(&[future])?.for_each(drop);
+    ///     let rho0 = what_if.finish().next().and_then(|v| v.rho()).unwrap();
+    ///     assert_eq!(rho0, 0.5 - future); // the history itself is untouched
+    /// }
+    /// # Ok(()) }
+    /// ```
+    ///
+    /// # Errors
+    /// [`StorageError`] unless `state` has this monitor's storage size.
+    pub fn fork_into<'s2>(&self, state: &'s2 mut [u32]) -> Result<Monitor<'t, 's2>, StorageError> {
+        if state.len() != self.state.len() {
+            return Err(StorageError { needed: self.state.len(), found: state.len() });
+        }
+        state.copy_from_slice(self.state);
+        Ok(Monitor {
+            table: self.table,
+            state,
+            tick: self.tick,
+            end: self.end,
+            early: self.early,
+            flush_next: self.flush_next,
+            early_next: self.early_next,
+            stats: self.stats,
+        })
+    }
+
     /// Forgets everything and starts a new trace at time 0 (the statistics too).
     pub fn reset(&mut self) {
         self.state.fill(0);

@@ -1,0 +1,204 @@
+//! The planning evaluation of docs/PLANNING.md: every task in every metric,
+//! from the same start positions, for the planners and the baselines.
+
+use super::episode::{Episode, Policy, run_episode};
+use super::planner::{Planner, PlannerConfig, Sampler};
+use super::rng::Rng;
+use super::tasks::{self, TASKS};
+use super::world::{GridWorld, Position, WorldModel};
+use etl_runtime::MonitorTable;
+use etl_runtime::table::{Metric, SpecId};
+use std::path::Path;
+
+/// The policies compared.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PolicyKind {
+    /// The cross-entropy method over the learned model.
+    Cem,
+    /// Random shooting over the learned model (the paper's planner).
+    Shooting,
+    /// One step ahead over the learned model, best of the samples.
+    Greedy,
+    /// Uniformly random actions.
+    Random,
+}
+
+impl PolicyKind {
+    /// All four, in table order.
+    pub const ALL: [PolicyKind; 4] = [PolicyKind::Cem, PolicyKind::Shooting, PolicyKind::Greedy, PolicyKind::Random];
+
+    /// The column name.
+    pub fn name(self) -> &'static str {
+        match self {
+            PolicyKind::Cem => "CEM",
+            PolicyKind::Shooting => "random shooting",
+            PolicyKind::Greedy => "greedy one-step",
+            PolicyKind::Random => "random actions",
+        }
+    }
+
+    /// The policy for one episode (seeded by `seed`).
+    pub fn policy(self, horizon: usize, dims: usize, seed: u64) -> Policy {
+        let plan = |config| Policy::Plan(Box::new(Planner::new(config, dims)));
+        match self {
+            PolicyKind::Cem => plan(PlannerConfig {
+                horizon,
+                samples: 64,
+                sampler: Sampler::Cem { iterations: 4, elites: 8, init_std: 0.7 },
+                seed,
+            }),
+            PolicyKind::Shooting => {
+                plan(PlannerConfig { horizon, samples: 256, sampler: Sampler::RandomShooting, seed })
+            }
+            PolicyKind::Greedy => {
+                plan(PlannerConfig { horizon: 1, samples: 64, sampler: Sampler::RandomShooting, seed })
+            }
+            PolicyKind::Random => Policy::Random(Rng::new(seed)),
+        }
+    }
+}
+
+/// The evaluation's settings.
+#[derive(Clone, Debug)]
+pub struct EvalConfig {
+    /// Start positions (one per seed).
+    pub seeds: usize,
+    /// Steps per episode (also the specs' window).
+    pub steps: usize,
+    /// The planners' horizon K.
+    pub horizon: usize,
+    /// Metrics to run.
+    pub metrics: Vec<Metric>,
+    /// Tasks to run (indices into [`TASKS`]).
+    pub tasks: Vec<usize>,
+    /// Policies to run.
+    pub policies: Vec<PolicyKind>,
+    /// Threads.
+    pub threads: usize,
+}
+
+/// The start position of seed `s`: the left column of the world.
+pub fn start(world: &GridWorld, seed: u64) -> Position {
+    let mut rng = Rng::new(1000 + seed);
+    let ((xl, yl), (_, yh)) = world.bounds();
+    (rng.range(f64::from(xl), f64::from(xl) + 220.0) as f32, rng.range(f64::from(yl), f64::from(yh)) as f32)
+}
+
+/// One cell of the results: a task, a metric, a policy, all seeds.
+#[derive(Clone, Debug)]
+pub struct Cell {
+    /// Index into [`TASKS`].
+    pub task: usize,
+    /// The metric.
+    pub metric: Metric,
+    /// The policy.
+    pub policy: PolicyKind,
+    /// One episode per seed.
+    pub episodes: Vec<Episode>,
+}
+
+impl Cell {
+    /// Mean final ρ.
+    pub fn mean_rho(&self) -> f64 {
+        self.episodes.iter().map(|e| f64::from(e.final_rho)).sum::<f64>() / self.episodes.len() as f64
+    }
+    /// Episodes with final ρ > 0, as a fraction.
+    pub fn success(&self) -> f64 {
+        self.episodes.iter().filter(|e| e.final_rho > 0.0).count() as f64 / self.episodes.len() as f64
+    }
+}
+
+/// Runs every (task, metric, policy) over all seeds. Spec files are compiled
+/// from [`tasks::spec_source`] with targets from `targets_dir`.
+///
+/// # Errors
+/// A message if a spec does not compile or an episode fails.
+pub fn evaluate<M: WorldModel + Sync>(
+    world: &GridWorld,
+    model: &M,
+    targets_dir: &Path,
+    config: &EvalConfig,
+) -> Result<Vec<Cell>, String> {
+    let mut tables = Vec::new();
+    for &metric in &config.metrics {
+        let src = tasks::spec_source(world, metric, config.steps);
+        let words = crate::compile_source(&src, targets_dir)
+            .map_err(|d| format!("the {} task specs do not compile: {}", metric.name(), d[0].message))?;
+        tables.push((metric, words));
+    }
+    let mut jobs = Vec::new();
+    for (mi, &(metric, _)) in tables.iter().enumerate() {
+        for &task in &config.tasks {
+            for &policy in &config.policies {
+                jobs.push((mi, metric, task, policy));
+            }
+        }
+    }
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let results = std::sync::Mutex::new(Vec::new());
+    std::thread::scope(|scope| {
+        for _ in 0..config.threads.max(1) {
+            scope.spawn(|| {
+                loop {
+                    let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                    let Some(&(mi, metric, task, policy)) = jobs.get(i) else { break };
+                    let cell = run_cell(world, model, &tables[mi].1, metric, task, policy, config);
+                    results.lock().unwrap().push((i, cell));
+                }
+            });
+        }
+    });
+    let mut results = results.into_inner().unwrap();
+    results.sort_by_key(|(i, _)| *i);
+    results.into_iter().map(|(_, c)| c).collect()
+}
+
+fn run_cell<M: WorldModel>(
+    world: &GridWorld,
+    model: &M,
+    words: &[u32],
+    metric: Metric,
+    task: usize,
+    policy: PolicyKind,
+    config: &EvalConfig,
+) -> Result<Cell, String> {
+    let (table, _) = MonitorTable::from_bytes(bytemuck::cast_slice(words)).map_err(|e| e.to_string())?;
+    let spec = table.specs().position(|s| s.name == TASKS[task].name).ok_or("missing task spec")?;
+    let mut episodes = Vec::new();
+    for seed in 0..config.seeds as u64 {
+        let mut p = policy.policy(config.horizon, world.dims(), seed);
+        episodes.push(run_episode(world, table, SpecId(spec as u32), model, &mut p, start(world, seed), config.steps)?);
+    }
+    Ok(Cell { task, metric, policy, episodes })
+}
+
+/// The results as a Markdown table: one row per task and metric, one column
+/// per policy, each `mean ρ (success %)`.
+pub fn table(cells: &[Cell], policies: &[PolicyKind]) -> String {
+    let mut out = String::from("| task | metric |");
+    for p in policies {
+        out.push_str(&format!(" {} |", p.name()));
+    }
+    out.push_str("\n|---|---|");
+    out.push_str(&"---|".repeat(policies.len()));
+    out.push('\n');
+    let mut rows: Vec<(usize, Metric)> = cells.iter().map(|c| (c.task, c.metric)).collect();
+    rows.dedup();
+    let mut seen = Vec::new();
+    for row in rows {
+        if seen.contains(&row) {
+            continue;
+        }
+        seen.push(row);
+        let t = &TASKS[row.0];
+        out.push_str(&format!("| {} {} | {} |", t.name, t.description, row.1.name()));
+        for &p in policies {
+            match cells.iter().find(|c| (c.task, c.metric, c.policy) == (row.0, row.1, p)) {
+                Some(c) => out.push_str(&format!(" {:+.3} ({:.0} %) |", c.mean_rho(), 100.0 * c.success())),
+                None => out.push_str(" – |"),
+            }
+        }
+        out.push('\n');
+    }
+    out
+}

@@ -1,0 +1,266 @@
+//! A small neural world model: one hidden layer, `(z_t, a_t) → z_{t+1}`,
+//! learned from random rollouts with Adam — the model the planning evaluation
+//! uses (the bilinear ridge model of [`super::model`] cannot follow how the view
+//! changes from place to place; this one can).
+//!
+//! `h = relu(W₁ [z, a] + b₁)`, `ẑ_{t+1} = normalise(z_t + W₂ h + b₂)`, trained on
+//! the squared error of `z_t + W₂ h + b₂` against `z_{t+1}`. Deterministic: the
+//! initial weights and the sample order come from the seed.
+
+use super::model::Transition;
+use super::rng::Rng;
+use super::world::{ACTION_DIMS, Action, WorldModel};
+use crate::npy;
+use std::path::Path;
+
+/// The model's weights.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MlpModel {
+    dims: usize,
+    hidden: usize,
+    /// `hidden × (dims + 2)`, row-major.
+    w1: Vec<f32>,
+    b1: Vec<f32>,
+    /// `dims × hidden`, row-major.
+    w2: Vec<f32>,
+    b2: Vec<f32>,
+}
+
+/// How to train it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MlpTraining {
+    /// Hidden units.
+    pub hidden: usize,
+    /// Passes over the data.
+    pub epochs: usize,
+    /// Samples per Adam step.
+    pub batch: usize,
+    /// Adam's step size (halved for the last third of the epochs).
+    pub learning_rate: f32,
+    /// Seeds the initial weights and the sample order.
+    pub seed: u64,
+}
+
+impl Default for MlpTraining {
+    fn default() -> MlpTraining {
+        MlpTraining { hidden: 128, epochs: 30, batch: 32, learning_rate: 1e-3, seed: 1 }
+    }
+}
+
+struct Adam {
+    m: Vec<f32>,
+    v: Vec<f32>,
+}
+
+impl Adam {
+    fn new(n: usize) -> Adam {
+        Adam { m: vec![0.0; n], v: vec![0.0; n] }
+    }
+    fn step(&mut self, w: &mut [f32], g: &[f32], lr: f32, t: i32) {
+        let (b1, b2) = (0.9f32, 0.999f32);
+        let (c1, c2) = (1.0 - b1.powi(t), 1.0 - b2.powi(t));
+        for i in 0..w.len() {
+            self.m[i] = b1 * self.m[i] + (1.0 - b1) * g[i];
+            self.v[i] = b2 * self.v[i] + (1.0 - b2) * g[i] * g[i];
+            w[i] -= lr * (self.m[i] / c1) / ((self.v[i] / c2).sqrt() + 1e-8);
+        }
+    }
+}
+
+impl MlpModel {
+    /// Trains a model on `data`; `report` is called after each epoch with the mean training loss.
+    ///
+    /// # Errors
+    /// A message if there is no data or the embeddings differ in size.
+    pub fn train(
+        data: &[Transition],
+        cfg: MlpTraining,
+        mut report: impl FnMut(usize, f64),
+    ) -> Result<MlpModel, String> {
+        let dims = data.first().map(|t| t.z.len()).ok_or("no transitions to learn from")?;
+        if data.iter().any(|t| t.z.len() != dims || t.next.len() != dims) {
+            return Err("transitions of different embedding sizes".into());
+        }
+        let (h, inputs) = (cfg.hidden, dims + ACTION_DIMS);
+        let mut rng = Rng::new(cfg.seed);
+        let mut uniform = |n: usize, fan_in: usize| -> Vec<f32> {
+            let limit = (6.0 / fan_in as f64).sqrt();
+            (0..n).map(|_| rng.range(-limit, limit) as f32).collect()
+        };
+        let mut m = MlpModel {
+            dims,
+            hidden: h,
+            w1: uniform(h * inputs, inputs),
+            b1: vec![0.0; h],
+            w2: uniform(dims * h, h).into_iter().map(|w| w * 0.1).collect(),
+            b2: vec![0.0; dims],
+        };
+        let (mut g1, mut gb1, mut g2, mut gb2) =
+            (vec![0.0; h * inputs], vec![0.0; h], vec![0.0; dims * h], vec![0.0; dims]);
+        let (mut a1, mut ab1, mut a2, mut ab2) =
+            (Adam::new(h * inputs), Adam::new(h), Adam::new(dims * h), Adam::new(dims));
+        let (mut x, mut hid, mut out, mut dout, mut dh) =
+            (vec![0.0; inputs], vec![0.0; h], vec![0.0; dims], vec![0.0; dims], vec![0.0; h]);
+        let mut order: Vec<usize> = (0..data.len()).collect();
+        let mut shuffle = Rng::new(cfg.seed ^ 0x5eed);
+        let mut t = 0;
+        for epoch in 0..cfg.epochs {
+            for i in (1..order.len()).rev() {
+                order.swap(i, (shuffle.next_u64() % (i as u64 + 1)) as usize);
+            }
+            let lr = if epoch * 3 >= cfg.epochs * 2 { cfg.learning_rate * 0.5 } else { cfg.learning_rate };
+            let mut loss = 0.0f64;
+            for batch in order.chunks(cfg.batch.max(1)) {
+                g1.fill(0.0);
+                gb1.fill(0.0);
+                g2.fill(0.0);
+                gb2.fill(0.0);
+                for &s in batch {
+                    let tr = &data[s];
+                    m.forward(&tr.z, tr.a, &mut x, &mut hid, &mut out);
+                    let scale = 2.0 / (batch.len() * dims) as f32;
+                    for j in 0..dims {
+                        let err = tr.z[j] + out[j] - tr.next[j];
+                        loss += f64::from(err * err);
+                        dout[j] = err * scale;
+                    }
+                    // Output layer gradients, and the error sent back to the hidden layer.
+                    dh.fill(0.0);
+                    for j in 0..dims {
+                        let row = &m.w2[j * h..(j + 1) * h];
+                        let grow = &mut g2[j * h..(j + 1) * h];
+                        let dj = dout[j];
+                        gb2[j] += dj;
+                        for k in 0..h {
+                            grow[k] += dj * hid[k];
+                            dh[k] += dj * row[k];
+                        }
+                    }
+                    for k in 0..h {
+                        if hid[k] <= 0.0 {
+                            continue;
+                        }
+                        let dk = dh[k];
+                        gb1[k] += dk;
+                        let grow = &mut g1[k * inputs..(k + 1) * inputs];
+                        grow.iter_mut().zip(&x).for_each(|(g, xi)| *g += dk * xi);
+                    }
+                }
+                t += 1;
+                a1.step(&mut m.w1, &g1, lr, t);
+                ab1.step(&mut m.b1, &gb1, lr, t);
+                a2.step(&mut m.w2, &g2, lr, t);
+                ab2.step(&mut m.b2, &gb2, lr, t);
+            }
+            report(epoch, loss / (data.len() * dims) as f64);
+        }
+        Ok(m)
+    }
+
+    /// The change `W₂ h + b₂` for `(z, a)`, with the activations left in the buffers.
+    fn forward(&self, z: &[f32], a: Action, x: &mut [f32], hid: &mut [f32], out: &mut [f32]) {
+        let (d, h, inputs) = (self.dims, self.hidden, self.dims + ACTION_DIMS);
+        x[..d].copy_from_slice(z);
+        x[d..].copy_from_slice(&a);
+        for ((hk, row), b) in hid[..h].iter_mut().zip(self.w1.chunks_exact(inputs)).zip(&self.b1) {
+            *hk = (row.iter().zip(&*x).map(|(w, v)| w * v).sum::<f32>() + b).max(0.0);
+        }
+        for ((oj, row), b) in out[..d].iter_mut().zip(self.w2.chunks_exact(h)).zip(&self.b2) {
+            *oj = row.iter().zip(&*hid).map(|(w, v)| w * v).sum::<f32>() + b;
+        }
+    }
+
+    /// One prediction into `out`, using `scratch` (`dims + 2 + hidden` floats) for activations.
+    pub fn predict_with(&self, z: &[f32], a: Action, scratch: &mut [f32], out: &mut [f32]) {
+        let (x, hid) = scratch.split_at_mut(self.dims + ACTION_DIMS);
+        self.forward(z, a, x, &mut hid[..self.hidden], out);
+        out.iter_mut().zip(z).for_each(|(o, zi)| *o += zi);
+        let norm = out.iter().map(|v| v * v).sum::<f32>().sqrt();
+        if norm > 0.0 {
+            out.iter_mut().for_each(|v| *v /= norm);
+        }
+    }
+
+    /// One prediction (allocates its scratch; the planner uses [`WorldModel::rollout`]).
+    pub fn predict(&self, z: &[f32], a: Action) -> Vec<f32> {
+        let mut scratch = vec![0.0; self.scratch_len()];
+        let mut out = vec![0.0; self.dims];
+        self.predict_with(z, a, &mut scratch, &mut out);
+        out
+    }
+
+    /// Floats of scratch [`MlpModel::predict_with`] needs.
+    pub fn scratch_len(&self) -> usize {
+        self.dims + ACTION_DIMS + self.hidden
+    }
+
+    /// Saves the weights as `.npz` (`w1`, `b1`, `w2`, `b2`).
+    ///
+    /// # Errors
+    /// An I/O failure.
+    pub fn save(&self, path: &Path) -> std::io::Result<()> {
+        let (d, h) = (self.dims, self.hidden);
+        npy::write_npz(
+            path,
+            &[
+                ("w1", &[h, d + ACTION_DIMS], &self.w1),
+                ("b1", &[h], &self.b1),
+                ("w2", &[d, h], &self.w2),
+                ("b2", &[d], &self.b2),
+            ],
+        )
+    }
+
+    /// Loads weights saved by [`MlpModel::save`].
+    ///
+    /// # Errors
+    /// A message for a missing or malformed file.
+    pub fn load(path: &Path) -> Result<MlpModel, String> {
+        let arrays = npy::load_npz(path)?;
+        let get = |name: &str| {
+            arrays.iter().find(|(n, _)| n == name).map(|(_, a)| a).ok_or_else(|| format!("no array `{name}`"))
+        };
+        let (w1, b1, w2, b2) = (get("w1")?, get("b1")?, get("w2")?, get("b2")?);
+        let [h, inputs] = w1.shape[..] else { return Err("`w1` must be hidden × (dims + 2)".into()) };
+        let dims = inputs.checked_sub(ACTION_DIMS).ok_or("`w1` is too narrow")?;
+        if b1.shape != [h] || w2.shape != [dims, h] || b2.shape != [dims] {
+            return Err("the layers' shapes do not fit together".into());
+        }
+        Ok(MlpModel {
+            dims,
+            hidden: h,
+            w1: w1.data.clone(),
+            b1: b1.data.clone(),
+            w2: w2.data.clone(),
+            b2: b2.data.clone(),
+        })
+    }
+}
+
+impl WorldModel for MlpModel {
+    fn dims(&self) -> usize {
+        self.dims
+    }
+
+    fn rollout(&self, history: &[f32], actions: &[Action], horizon: usize, out: &mut [f32]) {
+        let d = self.dims;
+        // Activations on the stack for the usual sizes; no allocation per call.
+        let mut stack = [0f32; 1024];
+        let mut heap = Vec::new();
+        let scratch: &mut [f32] = if self.scratch_len() <= stack.len() {
+            &mut stack[..self.scratch_len()]
+        } else {
+            heap.resize(self.scratch_len(), 0.0);
+            &mut heap
+        };
+        let last = &history[history.len() - d..];
+        for (c, seq) in actions.chunks_exact(horizon).enumerate() {
+            let block = &mut out[c * horizon * d..(c + 1) * horizon * d];
+            self.predict_with(last, seq[0], scratch, &mut block[..d]);
+            for k in 1..horizon {
+                let (done, todo) = block.split_at_mut(k * d);
+                self.predict_with(&done[(k - 1) * d..], seq[k], scratch, &mut todo[..d]);
+            }
+        }
+    }
+}

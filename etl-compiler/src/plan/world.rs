@@ -1,0 +1,212 @@
+//! The world the planner acts in, and what it may know of it.
+//!
+//! [`WorldModel`] is the planner's only view of the dynamics: it predicts
+//! embeddings from embeddings and actions, many candidate action sequences at
+//! once. [`GridWorld`] is the real thing the episodes run in: a camera over a
+//! large image, whose observations are real encoder embeddings precomputed on a
+//! grid of camera positions (examples/world) and interpolated between them.
+
+use crate::npy;
+use std::path::Path;
+
+/// Components of an action: the camera's velocity `(dx, dy)`, each in `[-1, 1]`.
+pub const ACTION_DIMS: usize = 2;
+/// One action.
+pub type Action = [f32; ACTION_DIMS];
+
+/// Predicts the embeddings that follow a history under candidate action sequences.
+pub trait WorldModel {
+    /// Floats per embedding.
+    fn dims(&self) -> usize;
+
+    /// Rolls out `candidates` action sequences of `horizon` actions each from the
+    /// last embedding of `history` (frames × dims, oldest first): `actions` is
+    /// `candidates × horizon` and `out` receives `candidates × horizon × dims`
+    /// predicted embeddings (the one after each action). Must not allocate: the
+    /// planner calls it every step.
+    fn rollout(&self, history: &[f32], actions: &[Action], horizon: usize, out: &mut [f32]);
+}
+
+/// A camera over a large image: position `(x, y)` in pixels, the view a crop
+/// centred there. Observations come from a grid of encoded views, bilinearly
+/// interpolated and unit-normalised.
+#[derive(Clone, Debug)]
+pub struct GridWorld {
+    grid: Vec<f32>,
+    cols: usize,
+    rows: usize,
+    dims: usize,
+    x0: f32,
+    y0: f32,
+    step: f32,
+    /// Pixels per unit of action, per step (loaded worlds: three grid steps).
+    pub speed: f32,
+    /// The image's size in pixels (for plots).
+    pub size: (f32, f32),
+    /// Side of the camera's square crop, in pixels.
+    pub crop: f32,
+}
+
+/// A camera position in pixels.
+pub type Position = (f32, f32);
+
+impl GridWorld {
+    /// A world from its grid of views: `rows × cols` views of `dims` floats
+    /// (row-major, unit norm), the first at `origin`, `step` px apart; the
+    /// camera moves `speed` px per unit of action.
+    ///
+    /// # Errors
+    /// A message if the grid's size does not match or is smaller than 2 × 2.
+    pub fn new(
+        grid: Vec<f32>,
+        rows: usize,
+        cols: usize,
+        origin: Position,
+        step: f32,
+        speed: f32,
+    ) -> Result<GridWorld, String> {
+        if rows < 2 || cols < 2 || grid.is_empty() || !grid.len().is_multiple_of(rows * cols) {
+            return Err(format!("a grid of {} floats is not {rows} × {cols} views (2 × 2 at least)", grid.len()));
+        }
+        let dims = grid.len() / (rows * cols);
+        let size = (origin.0 * 2.0 + step * (cols - 1) as f32, origin.1 * 2.0 + step * (rows - 1) as f32);
+        Ok(GridWorld { grid, rows, cols, dims, x0: origin.0, y0: origin.1, step, speed, size, crop: origin.0 * 2.0 })
+    }
+
+    /// Loads `world.npz` (arrays `grid`: rows × cols × dims, `meta`: x0, y0, step, crop, width, height, …).
+    ///
+    /// # Errors
+    /// A message for a missing or malformed file.
+    pub fn load(path: &Path) -> Result<GridWorld, String> {
+        let arrays = npy::load_npz(path)?;
+        let get = |name: &str| {
+            arrays.iter().find(|(n, _)| n == name).map(|(_, a)| a).ok_or_else(|| format!("no array `{name}`"))
+        };
+        let grid = get("grid")?;
+        let meta = get("meta")?;
+        let [rows, cols, dims] = grid.shape[..] else {
+            return Err(format!("`grid` must be rows × cols × dims, not {}", grid.shape_text()));
+        };
+        if meta.data.len() < 6 || rows < 2 || cols < 2 || dims == 0 {
+            return Err("`meta` needs x0, y0, step, crop, width, height, and the grid 2 × 2 views at least".into());
+        }
+        let m = &meta.data;
+        Ok(GridWorld {
+            grid: grid.data.clone(),
+            rows,
+            cols,
+            dims,
+            x0: m[0],
+            y0: m[1],
+            step: m[2],
+            crop: m[3],
+            size: (m[4], m[5]),
+            speed: m[2] * 3.0,
+        })
+    }
+
+    /// The same world seen through its first `dims` components (renormalised).
+    /// With the bundled world these are the leading principal components, so
+    /// this is the world in a smaller embedding space.
+    pub fn truncated(&self, dims: usize) -> GridWorld {
+        let dims = dims.clamp(1, self.dims);
+        let mut grid = Vec::with_capacity(self.rows * self.cols * dims);
+        for view in self.grid.chunks_exact(self.dims) {
+            let norm = view[..dims].iter().map(|v| v * v).sum::<f32>().sqrt();
+            grid.extend(view[..dims].iter().map(|v| v / norm));
+        }
+        GridWorld { grid, dims, ..self.clone() }
+    }
+
+    /// Floats per observation.
+    pub fn dims(&self) -> usize {
+        self.dims
+    }
+
+    /// The positions the camera can take: `[x_min, x_max] × [y_min, y_max]`.
+    pub fn bounds(&self) -> (Position, Position) {
+        let x1 = self.x0 + self.step * (self.cols - 1) as f32;
+        let y1 = self.y0 + self.step * (self.rows - 1) as f32;
+        ((self.x0, self.y0), (x1, y1))
+    }
+
+    /// Where the camera is after `action` from `p` (actions are clipped to `[-1, 1]`,
+    /// positions to the bounds).
+    pub fn step(&self, p: Position, action: Action) -> Position {
+        let ((xl, yl), (xh, yh)) = self.bounds();
+        let a = |v: f32| v.clamp(-1.0, 1.0) * self.speed;
+        ((p.0 + a(action[0])).clamp(xl, xh), (p.1 + a(action[1])).clamp(yl, yh))
+    }
+
+    /// The embedding the camera sees at `p`, written into `out` (`dims` floats).
+    pub fn observe_into(&self, p: Position, out: &mut [f32]) {
+        let ((xl, yl), (xh, yh)) = self.bounds();
+        let gx = (p.0.clamp(xl, xh) - self.x0) / self.step;
+        let gy = (p.1.clamp(yl, yh) - self.y0) / self.step;
+        let (c0, r0) = ((gx as usize).min(self.cols - 2), (gy as usize).min(self.rows - 2));
+        let (fx, fy) = (gx - c0 as f32, gy - r0 as f32);
+        let at = |r: usize, c: usize| &self.grid[(r * self.cols + c) * self.dims..][..self.dims];
+        let (a, b, c, d) = (at(r0, c0), at(r0, c0 + 1), at(r0 + 1, c0), at(r0 + 1, c0 + 1));
+        for i in 0..self.dims {
+            let top = a[i] + (b[i] - a[i]) * fx;
+            let bottom = c[i] + (d[i] - c[i]) * fx;
+            out[i] = top + (bottom - top) * fy;
+        }
+        let norm = out.iter().map(|v| v * v).sum::<f32>().sqrt();
+        out.iter_mut().for_each(|v| *v /= norm);
+    }
+
+    /// The embedding the camera sees at `p`.
+    pub fn observe(&self, p: Position) -> Vec<f32> {
+        let mut z = vec![0.0; self.dims];
+        self.observe_into(p, &mut z);
+        z
+    }
+}
+
+#[cfg(test)]
+pub(crate) mod tests {
+    use super::*;
+
+    /// A 3 × 3 grid of 2-d views on 10-px steps, rotating with x.
+    pub fn tiny() -> GridWorld {
+        let mut grid = Vec::new();
+        for _r in 0..3 {
+            for c in 0..3 {
+                let angle = c as f32 * 0.6;
+                grid.extend([angle.cos(), angle.sin()]);
+            }
+        }
+        GridWorld {
+            grid,
+            rows: 3,
+            cols: 3,
+            dims: 2,
+            x0: 0.0,
+            y0: 0.0,
+            step: 10.0,
+            speed: 5.0,
+            size: (20.0, 20.0),
+            crop: 10.0,
+        }
+    }
+
+    #[test]
+    fn views_interpolate_between_grid_points_and_stay_unit_norm() {
+        let w = tiny();
+        assert_eq!(w.observe((0.0, 0.0)), vec![1.0, 0.0]);
+        let mid = w.observe((5.0, 3.0));
+        let want = 0.3f32;
+        assert!((mid[1].atan2(mid[0]) - want).abs() < 1e-2, "{mid:?}");
+        assert!((mid.iter().map(|v| v * v).sum::<f32>() - 1.0).abs() < 1e-6);
+        assert_eq!(w.observe((99.0, -5.0)), w.observe((20.0, 0.0)), "positions are clamped");
+    }
+
+    #[test]
+    fn steps_are_clipped_to_the_speed_and_the_bounds() {
+        let w = tiny();
+        assert_eq!(w.step((10.0, 10.0), [1.0, -0.5]), (15.0, 7.5));
+        assert_eq!(w.step((10.0, 10.0), [9.0, 0.0]), (15.0, 10.0));
+        assert_eq!(w.step((19.0, 1.0), [1.0, -1.0]), (20.0, 0.0));
+    }
+}

@@ -1,0 +1,167 @@
+//! `etlc train-world` and `etlc plan`: the planner from the command line.
+
+use crate::plan::episode::{Policy, run_episode};
+use crate::plan::eval::PolicyKind;
+use crate::plan::mlp::{MlpModel, MlpTraining};
+use crate::plan::model::{RidgeModel, prediction_error, random_rollouts, transitions};
+use crate::plan::world::GridWorld;
+use etl_runtime::MonitorTable;
+use etl_runtime::table::SpecId;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// `etlc train-world`: learns the MLP (and a ridge model to compare), reports both.
+///
+/// # Errors
+/// A message for an unreadable world or an unwritable model.
+#[allow(clippy::too_many_arguments)]
+pub fn train(
+    out: &mut dyn Write,
+    world: &Path,
+    output: &Path,
+    rollouts: usize,
+    steps: usize,
+    hidden: usize,
+    epochs: usize,
+    seed: u64,
+) -> Result<(), String> {
+    let world = GridWorld::load(world).map_err(|e| format!("{}: {e}", world.display()))?;
+    let runs = random_rollouts(&world, rollouts, steps, seed);
+    let held_out = random_rollouts(&world, (rollouts / 20).max(4), steps, seed ^ 0xdead_beef);
+    let data = transitions(&world, &runs);
+    let _ = writeln!(out, "{} transitions from {rollouts} random rollouts of {steps} steps", data.len());
+    let started = std::time::Instant::now();
+    let cfg = MlpTraining { hidden, epochs, seed, ..MlpTraining::default() };
+    let model = MlpModel::train(&data, cfg, |epoch, loss| {
+        if epoch % 5 == 4 || epoch + 1 == epochs {
+            let _ = writeln!(out, "epoch {:>3}: training loss {loss:.6}", epoch + 1);
+        }
+    })?;
+    let _ = writeln!(out, "trained in {:.1} s", started.elapsed().as_secs_f64());
+    model.save(output).map_err(|e| format!("cannot write `{}`: {e}", output.display()))?;
+    let ridge = RidgeModel::train(&data, 1e-5)?;
+    let k = 10;
+    let _ =
+        writeln!(out, "\nprediction error on {} held-out rollouts (mean L2 between unit embeddings):", held_out.len());
+    let _ = writeln!(out, "| model | 1 step | {k} steps (open loop) |\n|---|---|---|");
+    let e = prediction_error(&model, &world, &held_out, k);
+    let _ = writeln!(out, "| MLP, {hidden} hidden (written) | {:.3} | {:.3} |", e.one_step, e.k_step);
+    let r = prediction_error(&ridge, &world, &held_out, k);
+    let _ = writeln!(out, "| ridge, bilinear features | {:.3} | {:.3} |", r.one_step, r.k_step);
+    let _ =
+        writeln!(out, "| nothing changes (ẑ = z_t) | {:.3} | {:.3} |", e.one_step_persistence, e.k_step_persistence);
+    let _ = writeln!(out, "wrote {}", output.display());
+    Ok(())
+}
+
+/// What `etlc plan` is asked.
+#[derive(clap::Args, Debug)]
+pub struct PlanArgs {
+    /// The spec file (.etl) whose input is the world's embedding.
+    pub spec: PathBuf,
+    /// The spec to satisfy (default: the first).
+    #[arg(long = "for", value_name = "SPEC")]
+    pub target_spec: Option<String>,
+    /// The world (world.npz).
+    #[arg(long, value_name = "FILE")]
+    pub world: PathBuf,
+    /// The learned model (from `etlc train-world`).
+    #[arg(long, value_name = "FILE")]
+    pub model: PathBuf,
+    /// Start position in pixels, `x,y`.
+    #[arg(long, default_value = "160,320")]
+    pub start: String,
+    /// Steps in the episode (keep the spec's windows at least this long).
+    #[arg(long, default_value_t = 40)]
+    pub steps: usize,
+    /// `cem`, `shooting`, `greedy` (one step ahead) or `random` (actions).
+    #[arg(long, default_value = "cem")]
+    pub planner: String,
+    /// Prediction horizon K.
+    #[arg(long, default_value_t = 15)]
+    pub horizon: usize,
+    /// Seed.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Also draw the path over the world's picture (world.jpg beside world.npz) as a .png.
+    #[arg(long, value_name = "FILE")]
+    pub plot: Option<PathBuf>,
+}
+
+/// `etlc plan`: one episode, printed step by step as CSV.
+///
+/// # Errors
+/// A message for bad arguments or files.
+pub fn plan(out: &mut dyn Write, err: &mut dyn Write, words: &[u32], args: &PlanArgs) -> Result<(), String> {
+    let (table, _) = MonitorTable::from_bytes(bytemuck::cast_slice(words)).map_err(|e| e.to_string())?;
+    let world = GridWorld::load(&args.world).map_err(|e| format!("{}: {e}", args.world.display()))?;
+    let model = MlpModel::load(&args.model).map_err(|e| format!("{}: {e}", args.model.display()))?;
+    if crate::plan::world::WorldModel::dims(&model) != world.dims() {
+        return Err("the model was trained on another world (embedding sizes differ)".into());
+    }
+    let spec = match &args.target_spec {
+        None => 0,
+        Some(name) => table.specs().position(|s| s.name == name).ok_or_else(|| {
+            let names: Vec<&str> = table.specs().map(|s| s.name).collect();
+            format!("no spec `{name}` (the file has {})", names.join(", "))
+        })?,
+    };
+    let start = parse_position(&args.start)?;
+    let kind = match args.planner.as_str() {
+        "cem" => PolicyKind::Cem,
+        "shooting" => PolicyKind::Shooting,
+        "greedy" => PolicyKind::Greedy,
+        "random" => PolicyKind::Random,
+        other => return Err(format!("unknown planner `{other}` (cem, shooting, greedy or random)")),
+    };
+    if args.steps == 0 || args.horizon == 0 {
+        return Err("--steps and --horizon must be at least 1".into());
+    }
+    let mut policy: Policy = kind.policy(args.horizon, world.dims(), args.seed);
+    let episode = run_episode(&world, table, SpecId(spec as u32), &model, &mut policy, start, args.steps)?;
+    let name = table.spec(SpecId(spec as u32)).name;
+    let _ = writeln!(out, "step,x,y,ax,ay,predicted_rho,actual_rho");
+    for (i, s) in episode.steps.iter().enumerate() {
+        let predicted = s.predicted_rho.map_or(String::new(), |r| r.to_string());
+        let _ = writeln!(
+            out,
+            "{i},{:.1},{:.1},{:.3},{:.3},{predicted},{}",
+            s.position.0, s.position.1, s.action[0], s.action[1], s.actual_rho
+        );
+    }
+    let verdict = if episode.final_rho > 0.0 { "satisfied" } else { "violated" };
+    let _ = writeln!(
+        err,
+        "spec `{name}` with {}: ρ(0) = {} after {} steps ({verdict})",
+        kind.name(),
+        episode.final_rho,
+        args.steps
+    );
+    if let Some(path) = &args.plot {
+        draw(
+            &world,
+            &episode.path(&world),
+            args,
+            path,
+            &format!("{name}, {}: ρ = {:+.3}", kind.name(), episode.final_rho),
+        )?;
+        let _ = writeln!(err, "wrote {}", path.display());
+    }
+    Ok(())
+}
+
+#[cfg(feature = "plot")]
+fn draw(world: &GridWorld, path: &[(f32, f32)], args: &PlanArgs, out: &Path, title: &str) -> Result<(), String> {
+    crate::plot::plot_path(world, path, &args.world.with_file_name("world.jpg"), out, title)
+}
+
+#[cfg(not(feature = "plot"))]
+fn draw(_: &GridWorld, _: &[(f32, f32)], _: &PlanArgs, _: &Path, _: &str) -> Result<(), String> {
+    Err("this etlc was built without the `plot` feature".into())
+}
+
+fn parse_position(text: &str) -> Result<(f32, f32), String> {
+    let bad = || format!("--start `{text}`: expected `x,y` in pixels, e.g. 160,320");
+    let (x, y) = text.split_once(',').ok_or_else(bad)?;
+    Ok((x.trim().parse().map_err(|_| bad())?, y.trim().parse().map_err(|_| bad())?))
+}
