@@ -118,6 +118,18 @@ pub fn plan(out: &mut dyn Write, err: &mut dyn Write, words: &[u32], args: &Plan
         return Err("--steps and --horizon must be at least 1".into());
     }
     let mut policy: Policy = kind.policy(args.horizon, world.dims(), args.seed);
+    if let Policy::Plan(planner) = &policy {
+        let c = planner.config();
+        let scorer = crate::plan::scorer::BatchScorer::new(&table, SpecId(spec as u32)).buffer_bytes();
+        let _ = writeln!(
+            err,
+            "{}: {} candidates of {} actions per step; buffers {} bytes + the scorer's monitor state {scorer} bytes, made once",
+            kind.name(),
+            c.budget(),
+            c.horizon,
+            planner.buffer_bytes()
+        );
+    }
     let episode = run_episode(&world, table, SpecId(spec as u32), &model, &mut policy, start, args.steps)?;
     let name = table.spec(SpecId(spec as u32)).name;
     let _ = writeln!(out, "step,x,y,ax,ay,predicted_rho,actual_rho");

@@ -106,12 +106,20 @@ pub fn cos(x: &[f32], y: &[f32], y_norm: f32) -> f32 {
     1.0 - cos_sim(x, y, y_norm)
 }
 
+/// Patches of the smaller set that [`chamfer`] keeps on the stack (their norms
+/// and nearest distances: 2 KB) to compute every pair's distance once.
+pub const CHAMFER_SINGLE_PASS: usize = 256;
+
 /// Chamfer distance between two patch sets (row-major, `cols` floats per patch):
 /// `Σ_{a∈A} min_{b∈B} ‖a−b‖² + Σ_{b∈B} min_{a∈A} ‖a−b‖²` (the paper's appendix).
 ///
-/// Squared distances are computed as `‖a‖² + ‖b‖² − 2 a·b` (clamped at 0), with
-/// the vectorised dot product; they match the plain definition within a
-/// relative `1e-4` of the norms involved. An empty set on either side gives 0.
+/// Squared distances are computed as `‖a‖² + ‖b‖² − 2 a·b` (clamped at 0), the
+/// GEMM formulation: every norm once, every pair's dot product once, four rows
+/// of the larger set against each patch of the smaller one (so each patch is
+/// loaded once per four rows). When the smaller set has more than
+/// [`CHAMFER_SINGLE_PASS`] patches, the two directions are computed
+/// separately. They match the plain definition within a relative `1e-4` of the
+/// norms involved. An empty set on either side gives 0.
 ///
 /// ```
 /// use etl_runtime::distance::chamfer;
@@ -122,15 +130,78 @@ pub fn chamfer(a: &[f32], b: &[f32], cols: usize) -> f32 {
     if cols == 0 || a.is_empty() || b.is_empty() {
         return 0.0;
     }
-    let nearest_sum = |from: &[f32], to: &[f32]| -> f32 {
-        from.chunks_exact(cols)
-            .map(|p| {
-                let pp = dot(p, p);
-                to.chunks_exact(cols).map(|q| (pp + dot(q, q) - 2.0 * dot(p, q)).max(0.0)).fold(f32::INFINITY, f32::min)
-            })
-            .sum()
-    };
-    nearest_sum(a, b) + nearest_sum(b, a)
+    // The formula is symmetric: let `small` be the set whose minima fit the stack.
+    let (large, small) = if b.len() <= a.len() { (a, b) } else { (b, a) };
+    let s = small.len() / cols;
+    if s > CHAMFER_SINGLE_PASS {
+        return nearest_sum(a, b, cols) + nearest_sum(b, a, cols);
+    }
+    let mut norms = [0.0f32; CHAMFER_SINGLE_PASS];
+    let mut mins = [f32::INFINITY; CHAMFER_SINGLE_PASS];
+    for (n, q) in norms.iter_mut().zip(small.chunks_exact(cols)) {
+        *n = dot(q, q);
+    }
+    let mut total = 0.0f32;
+    let mut rows = large.chunks_exact(4 * cols);
+    for block in &mut rows {
+        let p: [&[f32]; 4] = core::array::from_fn(|r| &block[r * cols..(r + 1) * cols]);
+        let pp = p.map(|row| dot(row, row));
+        let mut row_min = [f32::INFINITY; 4];
+        for (k, q) in small.chunks_exact(cols).enumerate() {
+            let d = dot4(p, q);
+            for r in 0..4 {
+                let sq = (pp[r] + norms[k] - 2.0 * d[r]).max(0.0);
+                row_min[r] = row_min[r].min(sq);
+                mins[k] = mins[k].min(sq);
+            }
+        }
+        total += (row_min[0] + row_min[1]) + (row_min[2] + row_min[3]);
+    }
+    for p in rows.remainder().chunks_exact(cols) {
+        let pp = dot(p, p);
+        let mut row_min = f32::INFINITY;
+        for (k, q) in small.chunks_exact(cols).enumerate() {
+            let sq = (pp + norms[k] - 2.0 * dot(p, q)).max(0.0);
+            row_min = row_min.min(sq);
+            mins[k] = mins[k].min(sq);
+        }
+        total += row_min;
+    }
+    total + mins[..s].iter().sum::<f32>()
+}
+
+/// `Σ_{p∈from} min_{q∈to} ‖p−q‖²`, the norms of `to` recomputed per row (no scratch).
+fn nearest_sum(from: &[f32], to: &[f32], cols: usize) -> f32 {
+    from.chunks_exact(cols)
+        .map(|p| {
+            let pp = dot(p, p);
+            to.chunks_exact(cols).map(|q| (pp + dot(q, q) - 2.0 * dot(p, q)).max(0.0)).fold(f32::INFINITY, f32::min)
+        })
+        .sum()
+}
+
+/// Four dot products `p[r]·q` in one pass over `q`, 8 lanes each.
+#[inline(always)]
+fn dot4(p: [&[f32]; 4], q: &[f32]) -> [f32; 4] {
+    const W: usize = 8;
+    let mut acc = [[0.0f32; W]; 4];
+    let chunks = q.len() / W;
+    for c in 0..chunks {
+        let qs = &q[c * W..(c + 1) * W];
+        for r in 0..4 {
+            let ps = &p[r][c * W..(c + 1) * W];
+            for i in 0..W {
+                acc[r][i] += ps[i] * qs[i];
+            }
+        }
+    }
+    let tail = chunks * W;
+    for (i, qv) in q[tail..].iter().enumerate() {
+        for r in 0..4 {
+            acc[r][i] += p[r][tail + i] * qv;
+        }
+    }
+    acc.map(|lanes| ((lanes[0] + lanes[4]) + (lanes[1] + lanes[5])) + ((lanes[2] + lanes[6]) + (lanes[3] + lanes[7])))
 }
 
 /// `metric(x, target)` for a target or target set: the distance to the nearest
@@ -190,17 +261,33 @@ mod tests {
 
     #[test]
     fn chamfer_matches_the_plain_definition() {
-        let cols = 8;
-        let (a, b) = (data(96, 3), data(56, 4));
-        let (a, b) = (&a[..96], &b[..56]);
+        let side = |from: &[f32], to: &[f32], cols: usize| -> f64 {
+            from.chunks(cols).map(|p| to.chunks(cols).map(|q| naive_l2sq(p, q)).fold(f64::INFINITY, f64::min)).sum()
+        };
+        // Both shapes of the single pass (rows in blocks of four and a remainder),
+        // each side the larger, odd widths for the dot-product tails.
+        for (cols, na, nb) in [(8, 96, 56), (8, 56, 96), (3, 21, 96), (11, 88, 11), (1, 7, 5)] {
+            let (a, b) = (data(na, 3), data(nb, 4));
+            let (a, b) = (&a[..na], &b[..nb]);
+            let naive = side(a, b, cols) + side(b, a, cols);
+            let got = chamfer(a, b, cols);
+            assert!((got as f64 - naive).abs() <= 1e-4 * (1.0 + naive), "{cols} {na} {nb}: {got} vs {naive}");
+            assert_eq!(got, chamfer(b, a, cols), "symmetric, bit for bit");
+        }
+    }
+
+    #[cfg(feature = "alloc")]
+    #[test]
+    fn chamfer_of_large_sets_takes_the_two_pass_path_and_agrees() {
+        extern crate alloc;
+        let cols = 2;
+        let n = CHAMFER_SINGLE_PASS + 3;
+        let a: alloc::vec::Vec<f32> = (0..n * cols).map(|i| ((i * 37) % 101) as f32 / 101.0).collect();
+        let b: alloc::vec::Vec<f32> = (0..n * cols).map(|i| ((i * 53) % 97) as f32 / 97.0).collect();
         let side = |from: &[f32], to: &[f32]| -> f64 {
             from.chunks(cols).map(|p| to.chunks(cols).map(|q| naive_l2sq(p, q)).fold(f64::INFINITY, f64::min)).sum()
         };
-        let naive = side(a, b) + side(b, a);
-        assert!(
-            (chamfer(a, b, cols) as f64 - naive).abs() <= 1e-4 * (1.0 + naive),
-            "{} vs {naive}",
-            chamfer(a, b, cols)
-        );
+        let naive = side(&a, &b) + side(&b, &a);
+        assert!((chamfer(&a, &b, cols) as f64 - naive).abs() <= 1e-4 * (1.0 + naive));
     }
 }

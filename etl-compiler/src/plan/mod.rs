@@ -31,12 +31,12 @@
 //!         }
 //!     }
 //! }
-//! let words = etl_compiler::compile_source("input x: f32\nspec reach = F[0, 10] (x >= 3)", ".".as_ref()).unwrap();
+//! let words = etl_compiler::compile_source("input x: f32\nspec reach = F[0, 10] (x >= 2)", ".".as_ref()).unwrap();
 //! let (table, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&words)).unwrap();
 //! let mut state = vec![0; table.state_words()];
 //! let mut history = Monitor::new(table, &mut state).unwrap();
 //! history.step(&[0.0]).unwrap().for_each(drop);
-//! let config = PlannerConfig { horizon: 5, samples: 64, sampler: Sampler::RandomShooting, seed: 1 };
+//! let config = PlannerConfig { horizon: 8, samples: 64, sampler: Sampler::RandomShooting, seed: 1 };
 //! let mut planner = Planner::new(config, 1);
 //! let mut scorer = BatchScorer::new(&table, SpecId(0));
 //! let decision = planner.plan(&Line, &[0.0], &history, &mut scorer);

@@ -230,6 +230,15 @@ impl Planner {
         }
     }
 
+    /// Bytes of the buffers made at setup (actions, predictions, scores, the
+    /// sampling distribution): all a planning step uses besides the model's own
+    /// weights and the scorer's one monitor state.
+    pub fn buffer_bytes(&self) -> usize {
+        use std::mem::size_of;
+        let actions = (self.actions.len() + self.mean.len() + self.std.len() + self.best.len()) * size_of::<Action>();
+        actions + (self.predictions.len() + self.scores.len()) * 4 + self.order.len() * size_of::<usize>()
+    }
+
     /// Floats per embedding this planner was made for.
     pub fn dims(&self) -> usize {
         self.dims

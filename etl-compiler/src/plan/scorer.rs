@@ -24,6 +24,11 @@ impl BatchScorer {
         BatchScorer { spec, frame_len: table.frame_len(), scratch: vec![0; table.state_words()] }
     }
 
+    /// Bytes of its scratch monitor state.
+    pub fn buffer_bytes(&self) -> usize {
+        self.scratch.len() * 4
+    }
+
     /// The spec scored.
     pub fn spec(&self) -> SpecId {
         self.spec
