@@ -1,4 +1,4 @@
-//! numpy `.npy` / `.npz` files of `f32` or `f64`, read into `f32` in C order.
+//! numpy `.npy` / `.npz` files of `f16`, `f32` or `f64`, read into `f32` in C order.
 
 use npyz::{DType, NpyFile, Order, TypeChar, WriterBuilder};
 use std::fs;
@@ -42,24 +42,20 @@ pub fn read_npy<R: Read>(reader: R) -> Result<Array, String> {
 fn read_npy_file<R: Read>(npy: NpyFile<R>) -> Result<Array, String> {
     let shape: Vec<usize> = npy.shape().iter().map(|&d| d as usize).collect();
     let order = npy.order();
-    let wide = match npy.dtype() {
-        DType::Plain(t) if t.type_char() == TypeChar::Float && t.size_field() == 4 => false,
-        DType::Plain(t) if t.type_char() == TypeChar::Float && t.size_field() == 8 => true,
+    let width = match npy.dtype() {
+        DType::Plain(t) if t.type_char() == TypeChar::Float && matches!(t.size_field(), 2 | 4 | 8) => t.size_field(),
         other => {
             return Err(format!(
-                "array has dtype `{}`, expected float32 or float64 (hint: save it with `.astype(np.float32)`)",
+                "array has dtype `{}`, expected float16, float32 or float64 (hint: save it with `.astype(np.float32)`)",
                 other.descr()
             ));
         }
     };
-    let data: Vec<f32> = if wide {
-        npy.into_vec::<f64>()
-            .map_err(|e| format!("cannot read the array data: {e}"))?
-            .into_iter()
-            .map(|v| v as f32)
-            .collect()
-    } else {
-        npy.into_vec::<f32>().map_err(|e| format!("cannot read the array data: {e}"))?
+    let bad = |e: io::Error| format!("cannot read the array data: {e}");
+    let data: Vec<f32> = match width {
+        2 => npy.into_vec::<half::f16>().map_err(bad)?.into_iter().map(f32::from).collect(),
+        8 => npy.into_vec::<f64>().map_err(bad)?.into_iter().map(|v| v as f32).collect(),
+        _ => npy.into_vec::<f32>().map_err(bad)?,
     };
     let data = match order {
         Order::C => data,
@@ -168,6 +164,26 @@ mod tests {
         assert_eq!(all[0].0, "x");
         assert_eq!(all[1].1.data, vec![3.0]);
         fs::remove_dir_all(&dir).ok();
+    }
+
+    #[test]
+    fn float16_arrays_are_read_as_f32() {
+        // np.save of np.array([1.0, -0.5, 0.333], dtype=np.float16): header, then 3 × u16.
+        let header = b"{'descr': '<f2', 'fortran_order': False, 'shape': (3,), }";
+        let mut bytes = b"\x93NUMPY\x01\x00".to_vec();
+        let pad = 64 - (10 + header.len() + 1) % 64;
+        let len = (header.len() + pad + 1) as u16;
+        bytes.extend(len.to_le_bytes());
+        bytes.extend(header);
+        bytes.extend(std::iter::repeat_n(b' ', pad));
+        bytes.push(b'\n');
+        for v in [1.0f32, -0.5, 0.333] {
+            bytes.extend(half::f16::from_f32(v).to_le_bytes());
+        }
+        let a = read_npy(io::Cursor::new(bytes)).unwrap();
+        assert_eq!(a.shape, vec![3]);
+        assert_eq!(a.data[..2], [1.0, -0.5]);
+        assert!((a.data[2] - 0.333).abs() < 1e-3);
     }
 
     #[test]
