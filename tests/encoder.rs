@@ -105,3 +105,61 @@ fn targets_come_from_frames_images_and_text_with_the_shapes_the_compiler_expects
     assert!(!ok && err.contains("outside the trace"), "{err}");
     std::fs::remove_dir_all(dir).ok();
 }
+
+#[test]
+fn any_onnx_image_model_plugs_in_through_the_model_options() {
+    let Some(python) = or_skip("any_onnx_image_model_plugs_in_through_the_model_options", ENCODER, REQUIREMENTS) else {
+        return;
+    };
+    let dir = temp_dir("onnx");
+    let path = |name: &str| dir.join(name).display().to_string();
+    let (ok, _, err) = encode(&python, &["export-onnx", "-o", &path("lite0.onnx")]);
+    assert!(ok, "{err}");
+    let (ok, _, err) = encode(&python, &["images", "skimage:chelsea", "-o", &path("builtin.npy")]);
+    assert!(ok, "{err}");
+    let (ok, _, err) = encode(
+        &python,
+        &[
+            "images",
+            "skimage:chelsea",
+            "--model",
+            &path("lite0.onnx"),
+            "--mean",
+            "127",
+            "127",
+            "127",
+            "--std",
+            "128",
+            "-o",
+            &path("file.npy"),
+        ],
+    );
+    assert!(ok, "{err}");
+    assert_eq!(load(Path::new(&path("builtin.npy"))).data, load(Path::new(&path("file.npy"))).data);
+    // The model's other output, its 1000 logits, unnormalised: the options reach the model.
+    let (ok, _, err) = encode(
+        &python,
+        &[
+            "images",
+            "skimage:chelsea",
+            "--model",
+            &path("lite0.onnx"),
+            "--output",
+            "logits",
+            "--raw",
+            "-o",
+            &path("logits.npy"),
+        ],
+    );
+    assert!(ok, "{err}");
+    let logits = load(Path::new(&path("logits.npy")));
+    assert_eq!(logits.shape, [1000]);
+    let top = logits.data.iter().enumerate().max_by(|a, b| a.1.total_cmp(b.1)).unwrap().0;
+    assert!((281..=285).contains(&top), "chelsea is a cat, class {top}");
+    let (ok, _, err) = encode(
+        &python,
+        &["images", "skimage:chelsea", "--model", &path("lite0.onnx"), "--output", "nope", "-o", &path("x.npy")],
+    );
+    assert!(!ok && err.contains("has no output 'nope'"), "{err}");
+    std::fs::remove_dir_all(dir).ok();
+}
