@@ -6,7 +6,9 @@
 //!     cargo run --release --example planning_eval            # the whole table (≈ 15 min on 2 cores)
 //!     cargo run --release --example planning_eval -- --quick  # 2 seeds, L2 only (CI)
 //!     cargo run --release --example planning_eval -- --write-specs   # examples/world/tasks_*.etl
+//!     cargo run --release --example planning_eval -- --plot-only     # docs/planning-path.png alone
 
+use etl::compiler::plan::episode::Episode;
 use etl::compiler::plan::eval::{EvalConfig, PolicyKind, evaluate, start, table};
 use etl::compiler::plan::mlp::MlpModel;
 use etl::compiler::plan::tasks::{self, METRICS, TASKS};
@@ -16,6 +18,15 @@ use std::path::Path;
 
 fn main() -> Result<(), String> {
     let args: Vec<String> = std::env::args().skip(1).collect();
+    const FLAGS: [&str; 3] = ["--quick", "--write-specs", "--plot-only"];
+    if let Some(bad) = args.iter().find(|a| !FLAGS.contains(&a.as_str())) {
+        let usage = "usage: planning_eval [--quick | --write-specs | --plot-only] (see docs/PLANNING.md)";
+        if bad == "--help" || bad == "-h" {
+            println!("{usage}");
+            return Ok(());
+        }
+        return Err(format!("unknown argument `{bad}`; {usage}"));
+    }
     let quick = args.iter().any(|a| a == "--quick");
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let dir = root.join("examples/world");
@@ -39,6 +50,17 @@ fn main() -> Result<(), String> {
         policies: PolicyKind::ALL.to_vec(),
         threads: std::thread::available_parallelism().map_or(1, |n| n.get()),
     };
+    if args.iter().any(|a| a == "--plot-only") {
+        let config = EvalConfig {
+            seeds: 1,
+            metrics: vec![Metric::L2],
+            tasks: vec![5],
+            policies: vec![PolicyKind::Cem],
+            ..config
+        };
+        let cells = evaluate(&world, &model, &dir, &config)?;
+        return draw_path(&world, &cells[0].episodes[0], root, &dir);
+    }
     let started = std::time::Instant::now();
     let cells = evaluate(&world, &model, &dir, &config)?;
     println!(
@@ -53,12 +75,16 @@ fn main() -> Result<(), String> {
     // One planned path: reach-avoid (psi3) in L2 with CEM, seed 0.
     let cell =
         cells.iter().find(|c| TASKS[c.task].name == "psi3" && c.metric == Metric::L2 && c.policy == PolicyKind::Cem);
-    if let (Some(cell), false) = (cell, quick) {
-        let episode = &cell.episodes[0];
-        let out = root.join("docs/planning-path.png");
-        let title = format!("psi3 (reach the galaxies, avoid the hazards), L2, CEM: ρ = {:+.3}", episode.final_rho);
-        etl::compiler::plot::plot_path(&world, &episode.path(&world), &dir.join("world.jpg"), &out, &title)?;
-        println!("start {:?}; wrote {}", start(&world, 0), out.display());
+    match (cell, quick) {
+        (Some(cell), false) => draw_path(&world, &cell.episodes[0], root, &dir),
+        _ => Ok(()),
     }
+}
+
+fn draw_path(world: &GridWorld, episode: &Episode, root: &Path, dir: &Path) -> Result<(), String> {
+    let out = root.join("docs/planning-path.png");
+    let title = format!("psi3 (reach the galaxies, avoid the hazards), L2, CEM, seed 0: ρ = {:+.3}", episode.final_rho);
+    etl::compiler::plot::plot_path(world, &episode.path(world), &dir.join("world.jpg"), &out, &title)?;
+    println!("start {:?}; wrote {}", start(world, 0), out.display());
     Ok(())
 }

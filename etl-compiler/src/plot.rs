@@ -282,7 +282,10 @@ pub fn plot_path(
         area.draw(&Cross::new(at(p), 6, VIOLATION.stroke_width(2))).map_err(err)?;
     }
     let points: Vec<(i32, i32)> = path.iter().map(|&p| at(p)).collect();
-    area.draw(&PathElement::new(points.clone(), BLACK.stroke_width(3))).map_err(err)?;
+    // Segment by segment: a thick polyline's miter joins spike at sharp turns.
+    for pair in points.windows(2) {
+        area.draw(&PathElement::new(pair.to_vec(), BLACK.stroke_width(3))).map_err(err)?;
+    }
     for &p in &points {
         area.draw(&Circle::new(p, 3, BLACK.filled())).map_err(err)?;
     }
