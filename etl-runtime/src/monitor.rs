@@ -356,6 +356,7 @@ impl<'t, 's> Monitor<'t, 's> {
     }
 
     /// The time node `delay` is about at this tick, if it emits a value now.
+    #[inline]
     fn emits(&self, delay: u32) -> Option<u64> {
         let t = self.tick.checked_sub(delay as u64)?;
         match self.end {
@@ -364,6 +365,7 @@ impl<'t, 's> Monitor<'t, 's> {
         }
     }
 
+    #[inline]
     fn value(&self, x: NodeId) -> f32 {
         f32::from_bits(self.state[x.index()])
     }
@@ -468,6 +470,7 @@ impl<'t, 's> Monitor<'t, 's> {
     }
 
     /// The verdict of spec `s` at the tick just run, if it emitted one.
+    #[inline]
     fn verdict(&self, s: usize) -> Option<Verdict> {
         let (root, delay) = self.table.spec_slot(SpecId(s as u32));
         let t = (self.tick - 1).checked_sub(delay as u64)?;
@@ -536,6 +539,7 @@ pub struct Verdicts<'m, 't, 's> {
 
 impl Iterator for Verdicts<'_, '_, '_> {
     type Item = Verdict;
+    #[inline]
     fn next(&mut self) -> Option<Verdict> {
         while self.next < self.monitor.table.spec_count() {
             self.next += 1;

@@ -37,6 +37,7 @@ impl<'a> Wedge<'a> {
 
     /// Pushes `value` at frame `index`, after evicting what lies before `lo`.
     /// `index − lo < cap` must hold.
+    #[inline]
     pub fn push(&mut self, index: u32, value: f32, lo: u32) {
         self.evict(lo);
         // Drop values the new one dominates: they can never be the answer again.
@@ -60,6 +61,7 @@ impl<'a> Wedge<'a> {
     }
 
     /// Removes entries with indices before `lo`.
+    #[inline]
     pub fn evict(&mut self, lo: u32) {
         while self.words[1] > 0 && before(self.words[self.slot(0)], lo) {
             let head = self.words[0] + 1;
@@ -69,6 +71,7 @@ impl<'a> Wedge<'a> {
     }
 
     /// The aggregate of the entries, or the identity (`-inf` for max, `+inf` for min).
+    #[inline]
     pub fn get(&self) -> f32 {
         if self.words[1] == 0 {
             return if self.max { f32::NEG_INFINITY } else { f32::INFINITY };

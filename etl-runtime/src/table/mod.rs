@@ -229,6 +229,7 @@ impl<'a> MonitorTable<'a> {
         self.layout.signals
     }
 
+    #[inline]
     fn record(&self, section: validate::Section, i: usize) -> &'a [u32] {
         let start = section.start + i * section.stride;
         &self.words[start..start + section.stride]
@@ -310,6 +311,7 @@ impl<'a> MonitorTable<'a> {
 
     /// Everything the stepping loop needs of node `i`, decoded once: its
     /// operation, delay, state offset and state words.
+    #[inline]
     pub(crate) fn step_info(&self, i: NodeId) -> (Op, u32, usize, usize) {
         let r = self.record(self.layout.nodes, i.index());
         let op = Op::decode(r).unwrap_or(Op::Const { value: 0.0 });
@@ -317,6 +319,7 @@ impl<'a> MonitorTable<'a> {
     }
 
     /// Node `i`'s delay in frames.
+    #[inline]
     pub fn node_delay(&self, i: NodeId) -> u32 {
         self.record(self.layout.nodes, i.index())[6]
     }

@@ -187,6 +187,7 @@ pub(crate) fn delay_of(op: &Op, d: impl Fn(NodeId) -> u32) -> Option<u32> {
 }
 
 /// State words a node needs beyond its value slot; `None` if that overflows.
+#[inline]
 pub(crate) fn state_words_of(op: &Op) -> Option<u32> {
     match *op {
         Op::Input { .. }
@@ -284,6 +285,7 @@ impl Op {
     /// Decodes words 0..5 of a node record; `None` for an unknown opcode, an
     /// unknown metric or sense, or a window with `lo > hi` or wider than
     /// [`MAX_FRAMES`]. Operand ids are not checked here.
+    #[inline]
     pub(crate) fn decode(w: &[u32]) -> Option<Op> {
         let [opcode, p0, p1, p2, p3] = *w.first_chunk::<5>()?;
         let window = || (p2 <= p3 && p3 < MAX_FRAMES).then_some(Window { lo: p2, hi: p3 });
