@@ -40,6 +40,22 @@ fn time(reps: usize, mut f: impl FnMut()) -> f64 {
     runs[reps / 2]
 }
 
+/// Nanoseconds per frame of a monitor fed through `step_batch`, 256 frames per pass.
+fn per_frame_batched(words: &[u32], frames: &[f32], reps: usize) -> f64 {
+    let (t, _) = MonitorTable::from_bytes(bytemuck::cast_slice(words)).unwrap();
+    let mut state = vec![0u32; t.state_words()];
+    let mut scratch = vec![0u32; 256 * t.node_count()];
+    let n = frames.len() / t.frame_len();
+    let secs = time(reps, || {
+        let mut m = Monitor::new(t, &mut state).unwrap();
+        m.step_batch(frames, &mut scratch, |v| {
+            black_box(v);
+        })
+        .unwrap();
+    });
+    secs * 1e9 / n as f64
+}
+
 fn table(src: &str, dir: &Path) -> Vec<u32> {
     compile_source(src, dir).unwrap_or_else(|d| panic!("{}", d[0].message))
 }
@@ -240,8 +256,15 @@ fn peer_formulas(quick: bool) {
         ("pS20q", "(p > 0) S[0, 20] (q > 0)"),
     ] {
         let src = format!("input p: f32\ninput q: f32\nspec s = {formula}");
-        let ns = per_frame(&table(&src, ".".as_ref()), &frames, 5);
+        let words = table(&src, ".".as_ref());
+        let ns = per_frame(&words, &frames, 5);
+        let batched = per_frame_batched(&words, &frames, 5);
         println!("etl {id} {:.0} samples/s  ({formula})", 1e9 / ns);
+        println!(
+            "etl-batch {id} {:.0} samples/s  (step_batch, 256 frames per pass: {:.2}× step)",
+            1e9 / batched,
+            ns / batched
+        );
     }
 }
 

@@ -260,3 +260,93 @@ fn identical_distances_and_subformulas_are_computed_once() {
     assert_eq!(count(|o| matches!(o, Op::Eventually { .. })), 1, "F[0,5] shared by both specs: {ops:?}");
     assert_eq!(count(|o| matches!(o, Op::Cmp { .. })), 2, "two distinct predicates: {ops:?}");
 }
+
+/// Every verdict of a run, in delivery order: `(spec, t, frame, ρ bits)`.
+type Delivered = Vec<(u32, u64, u64, u32)>;
+
+fn record(out: &mut Delivered, v: etl::runtime::Verdict) {
+    out.push((v.spec.0, v.t, v.frame, v.lo.to_bits()));
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 1000, ..ProptestConfig::default() })]
+
+    /// `step_batch` delivers exactly what `step` does, in the same order, for
+    /// any batch and scratch sizes, with rejected frames in the middle of a
+    /// batch (the frames before them monitored, the rest resubmitted), and
+    /// single steps, batches and the final flush mixed.
+    #[test]
+    fn a_batch_of_frames_is_bitwise_the_frames_one_by_one(
+        formulas in proptest::collection::vec(formula(true), 1..4),
+        trace in trace(),
+        batch in 1usize..80,
+        per_pass in 1usize..40,
+        bad in proptest::collection::vec(0usize..300, 0..3),
+    ) {
+        let program = program(formulas);
+        let words = lower::lower(&program).unwrap_or_else(|d| panic!("lowering failed: {d:?}"));
+        let (table, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&words)).unwrap();
+        let frames: Vec<&[f32]> = trace.frames().collect();
+
+        let mut state = vec![0u32; table.state_words()];
+        let mut one = Monitor::new(table, &mut state).unwrap();
+        let mut want = Delivered::new();
+        for frame in &frames {
+            one.step(frame).unwrap().for_each(|v| record(&mut want, v));
+        }
+        one.finish().for_each(|v| record(&mut want, v));
+
+        let mut state = vec![0u32; table.state_words()];
+        let mut many = Monitor::new(table, &mut state).unwrap();
+        let mut scratch = vec![0xdead_beefu32; per_pass * many.batch_words_per_frame()];
+        let mut got = Delivered::new();
+        let mut rejected = 0;
+        for (b, group) in frames.chunks(batch).enumerate() {
+            if b % 3 == 2 {
+                // Every third group frame by frame: the two paths interleave.
+                for frame in group {
+                    many.step(frame).unwrap().for_each(|v| record(&mut got, v));
+                }
+                continue;
+            }
+            let mut flat: Vec<f32> = group.concat();
+            let poisoned = bad.iter().map(|&k| k % group.len()).next().filter(|_| !bad.is_empty() && b % 2 == 0);
+            if let Some(k) = poisoned {
+                flat[k * (2 + 3)] = f32::NAN;
+            }
+            match many.step_batch(&flat, &mut scratch, |v| record(&mut got, v)) {
+                Ok(()) => prop_assert!(poisoned.is_none()),
+                Err(etl::runtime::BatchError::Frame { index, error }) => {
+                    prop_assert_eq!(Some(index), poisoned);
+                    let non_finite = matches!(error, FrameError::NonFinite { .. });
+                    prop_assert!(non_finite, "{:?}", error);
+                    rejected += 1;
+                    // Resubmit the rest with the frame repaired.
+                    let rest: Vec<f32> = group[index..].concat();
+                    many.step_batch(&rest, &mut scratch, |v| record(&mut got, v)).unwrap();
+                }
+                Err(other) => prop_assert!(false, "{other:?}"),
+            }
+        }
+        many.finish().for_each(|v| record(&mut got, v));
+        prop_assert_eq!(&got, &want);
+        prop_assert_eq!(many.stats().frames, frames.len() as u64);
+        prop_assert_eq!(many.stats().rejected, rejected);
+    }
+}
+
+#[test]
+fn a_batch_needs_scratch_for_one_frame_and_whole_frames() {
+    let src = "input p: f32\nspec s = G[0, 3] (p > 0)";
+    let words = etl::compiler::compile_source(src, ".".as_ref()).unwrap();
+    let (table, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&words)).unwrap();
+    let mut state = vec![0u32; table.state_words()];
+    let mut m = Monitor::new(table, &mut state).unwrap();
+    let mut none: [u32; 0] = [];
+    assert!(matches!(m.step_batch(&[1.0], &mut none, |_| {}), Err(etl::runtime::BatchError::Scratch { .. })));
+    let mut scratch = vec![0u32; 4 * m.batch_words_per_frame()];
+    let mut finals = vec![];
+    m.step_batch(&[1.0, 2.0, 3.0, 4.0, 5.0], &mut scratch, |v| finals.push(v.t)).unwrap();
+    assert_eq!(finals, [0, 1]);
+    assert_eq!(m.stats().frames, 5);
+}

@@ -63,7 +63,7 @@ pub mod table;
 pub mod transport;
 mod window;
 
-pub use monitor::{Finish, FrameError, Monitor, Stats, StorageError, Verdict, Verdicts, check_frame};
+pub use monitor::{BatchError, Finish, FrameError, Monitor, Stats, StorageError, Verdict, Verdicts, check_frame};
 pub use table::{MonitorTable, TableError};
 
 /// A small table for documentation examples: one scalar input `speed` and the

@@ -114,6 +114,39 @@ impl fmt::Display for StorageError {
 
 impl core::error::Error for StorageError {}
 
+/// Why [`Monitor::step_batch`] stopped.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
+pub enum BatchError {
+    /// Frame `index` of the batch was rejected; the frames before it were monitored.
+    Frame {
+        /// Its position in the batch.
+        index: usize,
+        /// Why.
+        error: FrameError,
+    },
+    /// The scratch cannot hold one frame's node values.
+    Scratch {
+        /// Words one frame needs ([`Monitor::batch_words_per_frame`]).
+        needed: usize,
+        /// Words given.
+        found: usize,
+    },
+}
+
+impl fmt::Display for BatchError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match *self {
+            BatchError::Frame { index, error } => write!(f, "frame {index} of the batch: {error}"),
+            BatchError::Scratch { needed, found } => {
+                write!(f, "batch scratch has {found} words but one frame needs {needed}")
+            }
+        }
+    }
+}
+
+impl core::error::Error for BatchError {}
+
 /// Counters a deployment reports.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Stats {
@@ -309,6 +342,138 @@ impl<'t, 's> Monitor<'t, 's> {
         Ok(Verdicts { monitor: self, next: 0 })
     }
 
+    /// Words of scratch [`Monitor::step_batch`] uses per frame of a batch: one
+    /// value per node. Give it `frames × batch_words_per_frame()` words to take
+    /// `frames` frames in one pass.
+    pub fn batch_words_per_frame(&self) -> usize {
+        self.table.node_count()
+    }
+
+    /// Feeds many frames at once (`frames` holds them back to back) and calls
+    /// `verdict` with every value that becomes final, in the order
+    /// [`Monitor::step`] would return them. The result is bit for bit that of
+    /// stepping the frames one by one; the work differs: each node's record is
+    /// decoded once per batch and runs over all its frames, with node values
+    /// kept in `scratch` — as many frames per pass as `scratch` has room for
+    /// (`scratch.len() / batch_words_per_frame()`, at least one). A monitor with
+    /// early verdicts steps frame by frame (its interval pass needs every tick).
+    ///
+    /// ```
+    /// # fn main() -> Result<(), Box<dyn std::error::Error>> {
+    /// # let words = etl_runtime::doc_example_table(); // spec `slow = G[0,9] (speed < 0.5)`
+    /// use etl_runtime::{Monitor, MonitorTable};
+    /// let (table, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&words))?;
+    /// let mut state = vec![0u32; table.state_words()];
+    /// let mut monitor = Monitor::new(table, &mut state)?;
+    /// let speeds: Vec<f32> = (0..100).map(|i| (i % 7) as f32 / 10.0).collect();
+    /// let mut scratch = vec![0u32; 32 * monitor.batch_words_per_frame()]; // 32 frames per pass
+    /// let mut finals = 0;
+    /// monitor.step_batch(&speeds, &mut scratch, |v| finals += usize::from(v.is_final))?;
+    /// assert_eq!(finals, 100 - 9); // ρ(t) for t = 0..90 is final; the rest waits for frames
+    /// # Ok(()) }
+    /// ```
+    ///
+    /// # Errors
+    /// The first frame the monitor rejects, with its position in the batch: the
+    /// frames before it are monitored (their verdicts delivered), it and those
+    /// after it are not (step or batch them again after fixing or dropping it).
+    /// A `scratch` shorter than one frame's words is [`BatchError::Scratch`].
+    pub fn step_batch(
+        &mut self,
+        frames: &[f32],
+        scratch: &mut [u32],
+        mut verdict: impl FnMut(Verdict),
+    ) -> Result<(), BatchError> {
+        let frame_len = self.table.frame_len().max(1);
+        let nodes = self.table.node_count();
+        let per_pass = scratch.len() / nodes.max(1);
+        let partial = frames.len() % frame_len;
+        if per_pass == 0 {
+            return Err(BatchError::Scratch { needed: nodes, found: scratch.len() });
+        }
+        let total = frames.len() / frame_len;
+        let frames = &frames[..total * frame_len];
+        if self.early {
+            for (index, frame) in frames.chunks_exact(frame_len).enumerate() {
+                self.step(frame).map_err(|error| BatchError::Frame { index, error })?.for_each(&mut verdict);
+            }
+        } else {
+            let mut done = 0;
+            while done < total {
+                let count = per_pass.min(total - done);
+                let chunk = &frames[done * frame_len..(done + count) * frame_len];
+                let (accepted, rejected) = self.batch_pass(chunk, count, &mut scratch[..count * nodes], &mut verdict);
+                if let Some(error) = rejected {
+                    self.stats.rejected += 1;
+                    return Err(BatchError::Frame { index: done + accepted, error });
+                }
+                done += count;
+            }
+        }
+        if partial != 0 {
+            // A trailing partial frame: everything before it was monitored.
+            self.stats.rejected += 1;
+            let expected = self.table.frame_len();
+            return Err(BatchError::Frame {
+                index: total,
+                error: FrameError::WrongLength { expected, found: partial },
+            });
+        }
+        Ok(())
+    }
+
+    /// One pass over up to `count` frames: checks and signals frame by frame
+    /// (stopping at a rejected one), then every formula node over the
+    /// accepted frames, then the verdicts in tick order.
+    fn batch_pass(
+        &mut self,
+        chunk: &[f32],
+        count: usize,
+        vals: &mut [u32],
+        verdict: &mut impl FnMut(Verdict),
+    ) -> (usize, Option<FrameError>) {
+        let frame_len = self.table.frame_len().max(1);
+        let mut accepted = 0;
+        let mut rejected = None;
+        for (j, frame) in chunk.chunks_exact(frame_len).enumerate() {
+            if let Err(e) = self.check_frame(frame).and_then(|()| signals(self.table, frame, vals, count, j)) {
+                rejected = Some(e);
+                break;
+            }
+            accepted += 1;
+        }
+        if accepted > 0 {
+            let nodes = self.table.node_count();
+            let (slots, regions) = self.state.split_at_mut(nodes);
+            // Signals of the last accepted frame go to their slots as `step` leaves them.
+            for i in 0..self.table.signal_count() {
+                slots[i] = vals[i * count + accepted - 1];
+            }
+            let pass = Pass {
+                table: self.table,
+                tick0: self.tick,
+                end: None,
+                count: accepted,
+                has_frame: true,
+                stride: count,
+            };
+            pass.run(vals, regions, Some(slots));
+            for j in 0..accepted {
+                let tick = self.tick + j as u64;
+                for s in 0..self.table.spec_count() {
+                    let (root, delay) = self.table.spec_slot(SpecId(s as u32));
+                    if let Some(t) = tick.checked_sub(delay as u64) {
+                        let rho = f32::from_bits(vals[root.index() * count + j]);
+                        verdict(Verdict { spec: SpecId(s as u32), t, frame: tick, lo: rho, hi: rho, is_final: true });
+                    }
+                }
+            }
+            self.tick += accepted as u64;
+            self.stats.frames += accepted as u64;
+        }
+        (accepted, rejected)
+    }
+
     /// Ends the trace: returns the remaining verdicts, computed with windows
     /// clipped to the trace (`max ∅ = −inf`, `min ∅ = +inf`), in time order per
     /// spec. The monitor runs its flush lazily, as the iterator is advanced; if
@@ -329,40 +494,11 @@ impl<'t, 's> Monitor<'t, 's> {
         check_frame(&self.table, frame)
     }
 
-    fn input<'f>(&self, frame: &'f [f32], input: InputId) -> &'f [f32] {
-        let (kind, offset) = self.table.input_slot(input);
-        &frame[offset..offset + kind.len()]
-    }
-
     /// Computes every signal node's value into its slot. Only value slots are
     /// written, and they are rewritten every frame, so a rejection here leaves
     /// the monitor's state as it was.
     fn compute_signals(&mut self, frame: &[f32]) -> Result<(), FrameError> {
-        for i in 0..self.table.signal_count() {
-            let id = NodeId(i as u32);
-            let value = match self.table.node(id) {
-                Op::Input { input } => self.input(frame, input)[0],
-                Op::Dist { metric, input, target } => {
-                    distance::to_target(metric, self.input(frame, input), &self.table.embeddings(target))
-                }
-                _ => 0.0,
-            };
-            if value.is_nan() {
-                return Err(FrameError::BadDistance { node: id });
-            }
-            self.state[i] = value.to_bits();
-        }
-        Ok(())
-    }
-
-    /// The time node `delay` is about at this tick, if it emits a value now.
-    #[inline]
-    fn emits(&self, delay: u32) -> Option<u64> {
-        let t = self.tick.checked_sub(delay as u64)?;
-        match self.end {
-            Some(n) if t >= n => None,
-            _ => Some(t),
-        }
+        signals(self.table, frame, self.state, 1, 0)
     }
 
     #[inline]
@@ -372,100 +508,10 @@ impl<'t, 's> Monitor<'t, 's> {
 
     /// One forward pass over the formula nodes, then the tick advances.
     fn run_tick(&mut self, has_frame: bool) {
-        let table = self.table;
-        for i in table.signal_count()..table.node_count() {
-            let id = NodeId(i as u32);
-            let (op, delay, at, len) = table.step_info(id);
-            let own = self.emits(delay);
-            // The value of operand `x` for time `k`, if `x` emits one at this tick.
-            let operand = |m: &Self, x: NodeId| m.emits(table.node_delay(x)).map(|k| (k, m.value(x)));
-            let out = match op {
-                Op::Input { .. } | Op::Dist { .. } => None,
-                Op::Const { value } => own.map(|_| value),
-                Op::Cmp { signal, sense, threshold } => has_frame.then(|| {
-                    let s = self.value(signal);
-                    match sense {
-                        Sense::Below => robustness::pred(threshold, s),
-                        Sense::Above => robustness::pred(s, threshold),
-                    }
-                }),
-                Op::Not { x } => own.map(|_| not(self.value(x))),
-                Op::And { x, y } => own.map(|_| and(self.value(x), self.value(y))),
-                Op::Or { x, y } => own.map(|_| or(self.value(x), self.value(y))),
-                Op::Delay { x, ticks } => {
-                    let input = operand(self, x);
-                    let region = &mut self.state[at..at + len];
-                    if self.tick >= table.node_delay(x) as u64 {
-                        // The ring advances every tick once the operand has started,
-                        // so the slot read now was written exactly `ticks` ticks ago.
-                        let head = region[0] as usize;
-                        let out = f32::from_bits(region[1 + head]);
-                        region[1 + head] = input.map_or(0, |(_, v)| v.to_bits());
-                        region[0] = if head + 1 == ticks as usize { 0 } else { head as u32 + 1 };
-                        own.map(|_| out)
-                    } else {
-                        None
-                    }
-                }
-                Op::Eventually { x, window }
-                | Op::Always { x, window }
-                | Op::Once { x, window }
-                | Op::Historically { x, window } => {
-                    let input = operand(self, x);
-                    let max = matches!(op, Op::Eventually { .. } | Op::Once { .. });
-                    let past = matches!(op, Op::Once { .. } | Op::Historically { .. });
-                    let mut w = Wedge::new(&mut self.state[at..at + len], window.width(), max);
-                    if let Some((k, v)) = input {
-                        w.push(k as u32, v, (k as u32).wrapping_sub(window.hi - window.lo));
-                    }
-                    own.map(|t| {
-                        // The window of time t: [t + lo, t + hi] ahead, [t − hi, t − lo] behind.
-                        let oldest =
-                            if past { (t as u32).wrapping_sub(window.hi) } else { (t as u32).wrapping_add(window.lo) };
-                        w.evict(oldest);
-                        w.get()
-                    })
-                }
-                Op::OnceUnbounded { x } | Op::HistoricallyUnbounded { x } => {
-                    let input = operand(self, x);
-                    let once = matches!(op, Op::OnceUnbounded { .. });
-                    let r = f32::from_bits(self.state[at]);
-                    let r = match input {
-                        Some((_, v)) if once => or(r, v),
-                        Some((_, v)) => and(r, v),
-                        None => r,
-                    };
-                    self.state[at] = r.to_bits();
-                    own.map(|_| r)
-                }
-                Op::SinceUnbounded { phi, psi } => {
-                    let input = operand(self, psi).map(|(_, v)| (self.value(phi), v));
-                    let mut r = f32::from_bits(self.state[at]);
-                    if let Some((p, q)) = input {
-                        r = or(q, and(p, r));
-                    }
-                    self.state[at] = r.to_bits();
-                    own.map(|_| r)
-                }
-                Op::Until { phi, psi, window } | Op::Since { phi, psi, window } => {
-                    let input = operand(self, psi).map(|(k, v)| (k, Summary { u: v, m: self.value(phi) }));
-                    let past = matches!(op, Op::Since { .. });
-                    let mut w = Swag::new(&mut self.state[at..at + len], window.width(), past);
-                    if let Some((k, e)) = input {
-                        w.push(k as u32, e, (k as u32).wrapping_sub(window.hi - window.lo));
-                    }
-                    own.map(|t| {
-                        let lo =
-                            if past { (t as u32).wrapping_sub(window.hi) } else { (t as u32).wrapping_add(window.lo) };
-                        w.evict(lo);
-                        w.get().u
-                    })
-                }
-            };
-            if let Some(v) = out {
-                self.state[i] = v.to_bits();
-            }
-        }
+        let nodes = self.table.node_count();
+        let (vals, regions) = self.state.split_at_mut(nodes);
+        let pass = Pass { table: self.table, tick0: self.tick, end: self.end, count: 1, has_frame, stride: 1 };
+        pass.run(vals, regions, None);
         self.tick += 1;
     }
 
@@ -483,6 +529,172 @@ impl<'t, 's> Monitor<'t, 's> {
             None => self.tick - 1,
         };
         Some(Verdict { spec: SpecId(s as u32), t, frame, lo: rho, hi: rho, is_final: true })
+    }
+}
+
+/// Every signal node's value for `frame` into `out[i * stride + j]`.
+fn signals(table: MonitorTable<'_>, frame: &[f32], out: &mut [u32], stride: usize, j: usize) -> Result<(), FrameError> {
+    let input = |input: InputId| {
+        let (kind, offset) = table.input_slot(input);
+        &frame[offset..offset + kind.len()]
+    };
+    for i in 0..table.signal_count() {
+        let id = NodeId(i as u32);
+        let value = match table.node(id) {
+            Op::Input { input: x } => input(x)[0],
+            Op::Dist { metric, input: x, target } => distance::to_target(metric, input(x), &table.embeddings(target)),
+            _ => 0.0,
+        };
+        if value.is_nan() {
+            return Err(FrameError::BadDistance { node: id });
+        }
+        out[i * stride + j] = value.to_bits();
+    }
+    Ok(())
+}
+
+/// The oldest frame index in time `t`'s window: `[t + lo, t + hi]` ahead,
+/// `[t − hi, t − lo]` behind (indices wrap, as the aggregators store them).
+#[inline]
+fn oldest_in_window(t: u64, window: crate::table::Window, past: bool) -> u32 {
+    if past { (t as u32).wrapping_sub(window.hi) } else { (t as u32).wrapping_add(window.lo) }
+}
+
+/// One forward pass over the formula nodes for `count` consecutive ticks,
+/// node by node: each node's record is decoded once, then run over the ticks.
+/// Node `i`'s value at tick `tick0 + j` lives in `vals[i * stride + j]` (for a
+/// single tick, `vals` are the state's value slots themselves); node state
+/// regions are `regions`, which start right after the value slots.
+struct Pass<'t> {
+    table: MonitorTable<'t>,
+    tick0: u64,
+    end: Option<u64>,
+    count: usize,
+    has_frame: bool,
+    stride: usize,
+}
+
+impl Pass<'_> {
+    /// The time a node of `delay` is about at `tick`, if it emits a value then.
+    #[inline]
+    fn emits(&self, delay: u32, tick: u64) -> Option<u64> {
+        let t = tick.checked_sub(delay as u64)?;
+        match self.end {
+            Some(n) if t >= n => None,
+            _ => Some(t),
+        }
+    }
+
+    /// Runs every formula node; with `slots`, also leaves each node's last
+    /// value in its state value slot (batches: so single steps can follow).
+    fn run(&self, vals: &mut [u32], regions: &mut [u32], mut slots: Option<&mut [u32]>) {
+        let table = self.table;
+        let base = table.node_count();
+        let stride = self.stride;
+        for i in table.signal_count()..table.node_count() {
+            let id = NodeId(i as u32);
+            let (op, delay, at, len) = table.step_info(id);
+            let region = &mut regions[at - base..at - base + len];
+            // Operands' delays, looked up once per node.
+            let mut delays = [0u32; 2];
+            for (d, x) in delays.iter_mut().zip(op.operands()) {
+                *d = table.node_delay(x);
+            }
+            let first = op.operands().next();
+            let delay_of = |x: NodeId| if Some(x) == first { delays[0] } else { delays[1] };
+            let mut last = None;
+            for j in 0..self.count {
+                let tick = self.tick0 + j as u64;
+                let own = self.emits(delay, tick);
+                let value = |x: NodeId| f32::from_bits(vals[x.index() * stride + j]);
+                // The value of operand `x` for time `k`, if `x` emits one at this tick.
+                let operand = |x: NodeId| self.emits(delay_of(x), tick).map(|k| (k, value(x)));
+                let out = match op {
+                    Op::Input { .. } | Op::Dist { .. } => None,
+                    Op::Const { value } => own.map(|_| value),
+                    Op::Cmp { signal, sense, threshold } => self.has_frame.then(|| {
+                        let s = value(signal);
+                        match sense {
+                            Sense::Below => robustness::pred(threshold, s),
+                            Sense::Above => robustness::pred(s, threshold),
+                        }
+                    }),
+                    Op::Not { x } => own.map(|_| not(value(x))),
+                    Op::And { x, y } => own.map(|_| and(value(x), value(y))),
+                    Op::Or { x, y } => own.map(|_| or(value(x), value(y))),
+                    Op::Delay { x, ticks } => {
+                        let input = operand(x);
+                        if tick >= delay_of(x) as u64 {
+                            // The ring advances every tick once the operand has started,
+                            // so the slot read now was written exactly `ticks` ticks ago.
+                            let head = region[0] as usize;
+                            let out = f32::from_bits(region[1 + head]);
+                            region[1 + head] = input.map_or(0, |(_, v)| v.to_bits());
+                            region[0] = if head + 1 == ticks as usize { 0 } else { head as u32 + 1 };
+                            own.map(|_| out)
+                        } else {
+                            None
+                        }
+                    }
+                    Op::Eventually { x, window }
+                    | Op::Always { x, window }
+                    | Op::Once { x, window }
+                    | Op::Historically { x, window } => {
+                        let input = operand(x);
+                        let max = matches!(op, Op::Eventually { .. } | Op::Once { .. });
+                        let past = matches!(op, Op::Once { .. } | Op::Historically { .. });
+                        let mut w = Wedge::new(region, window.width(), max);
+                        if let Some((k, v)) = input {
+                            w.push(k as u32, v, (k as u32).wrapping_sub(window.hi - window.lo));
+                        }
+                        own.map(|t| {
+                            w.evict(oldest_in_window(t, window, past));
+                            w.get()
+                        })
+                    }
+                    Op::OnceUnbounded { x } | Op::HistoricallyUnbounded { x } => {
+                        let input = operand(x);
+                        let once = matches!(op, Op::OnceUnbounded { .. });
+                        let r = f32::from_bits(region[0]);
+                        let r = match input {
+                            Some((_, v)) if once => or(r, v),
+                            Some((_, v)) => and(r, v),
+                            None => r,
+                        };
+                        region[0] = r.to_bits();
+                        own.map(|_| r)
+                    }
+                    Op::SinceUnbounded { phi, psi } => {
+                        let input = operand(psi).map(|(_, v)| (value(phi), v));
+                        let mut r = f32::from_bits(region[0]);
+                        if let Some((p, q)) = input {
+                            r = or(q, and(p, r));
+                        }
+                        region[0] = r.to_bits();
+                        own.map(|_| r)
+                    }
+                    Op::Until { phi, psi, window } | Op::Since { phi, psi, window } => {
+                        let input = operand(psi).map(|(k, v)| (k, Summary { u: v, m: value(phi) }));
+                        let past = matches!(op, Op::Since { .. });
+                        let mut w = Swag::new(region, window.width(), past);
+                        if let Some((k, e)) = input {
+                            w.push(k as u32, e, (k as u32).wrapping_sub(window.hi - window.lo));
+                        }
+                        own.map(|t| {
+                            w.evict(oldest_in_window(t, window, past));
+                            w.get().u
+                        })
+                    }
+                };
+                if let Some(v) = out {
+                    vals[i * stride + j] = v.to_bits();
+                    last = Some(v.to_bits());
+                }
+            }
+            if let (Some(slots), Some(v)) = (slots.as_deref_mut(), last) {
+                slots[i] = v;
+            }
+        }
     }
 }
 
@@ -642,6 +854,41 @@ mod tests {
         assert_eq!(seen, [20; 3]);
         assert_eq!(m.stats(), Stats { frames: 20, rejected: 2 });
         assert_eq!(m.step(&[0.0, 0.0, 0.0]).unwrap_err(), FrameError::Finished);
+    }
+
+    #[test]
+    fn a_batch_is_the_same_as_single_steps_for_every_op() {
+        let words = every_op_table();
+        let (table, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&words)).unwrap();
+        let frames: Vec<f32> = (0..23).flat_map(|k| [(k % 5) as f32 - 2.0, (k % 3) as f32 - 1.0, 1.0]).collect();
+        let run = |batch: Option<usize>| {
+            let mut state = vec![0u32; table.state_words()];
+            let mut m = Monitor::new(table, &mut state).unwrap();
+            let mut out = Vec::new();
+            match batch {
+                None => frames.chunks(3).for_each(|f| out.extend(m.step(f).unwrap())),
+                Some(per_pass) => {
+                    let mut scratch = vec![0u32; per_pass * m.batch_words_per_frame()];
+                    m.step_batch(&frames, &mut scratch, |v| out.push(v)).unwrap();
+                }
+            }
+            out.extend(m.finish());
+            out
+        };
+        let want = run(None);
+        assert_eq!(want.len(), 3 * 23);
+        for per_pass in [1, 4, 23, 50] {
+            assert_eq!(run(Some(per_pass)), want, "{per_pass} frames per pass");
+        }
+        let mut state = vec![0u32; table.state_words()];
+        let mut m = Monitor::new(table, &mut state).unwrap();
+        let mut scratch = vec![0u32; 8 * m.batch_words_per_frame()];
+        let partial = m.step_batch(&frames[..7], &mut scratch, |_| {});
+        assert_eq!(
+            partial,
+            Err(BatchError::Frame { index: 2, error: FrameError::WrongLength { expected: 3, found: 1 } })
+        );
+        assert_eq!(m.stats(), Stats { frames: 2, rejected: 1 });
     }
 
     #[test]
