@@ -278,6 +278,7 @@ mod tests {
 
     #[cfg(feature = "alloc")]
     #[test]
+    #[cfg_attr(miri, ignore = "260 × 260 pairs twice: minutes under the interpreter, and no unsafe code to check")]
     fn chamfer_of_large_sets_takes_the_two_pass_path_and_agrees() {
         extern crate alloc;
         let cols = 2;
