@@ -457,7 +457,7 @@ impl<'t, 's> Monitor<'t, 's> {
                 has_frame: true,
                 stride: count,
             };
-            pass.run(vals, regions, Some(slots));
+            pass.run::<false>(vals, regions, Some(slots));
             for j in 0..accepted {
                 let tick = self.tick + j as u64;
                 for s in 0..self.table.spec_count() {
@@ -511,7 +511,7 @@ impl<'t, 's> Monitor<'t, 's> {
         let nodes = self.table.node_count();
         let (vals, regions) = self.state.split_at_mut(nodes);
         let pass = Pass { table: self.table, tick0: self.tick, end: self.end, count: 1, has_frame, stride: 1 };
-        pass.run(vals, regions, None);
+        pass.run::<true>(vals, regions, None);
         self.tick += 1;
     }
 
@@ -587,28 +587,25 @@ impl Pass<'_> {
 
     /// Runs every formula node; with `slots`, also leaves each node's last
     /// value in its state value slot (batches: so single steps can follow).
-    fn run(&self, vals: &mut [u32], regions: &mut [u32], mut slots: Option<&mut [u32]>) {
+    ///
+    /// `ONE` is the single-tick case of [`Monitor::step`], compiled separately so
+    /// the tick loop and the column arithmetic fold away there.
+    #[inline]
+    fn run<const ONE: bool>(&self, vals: &mut [u32], regions: &mut [u32], mut slots: Option<&mut [u32]>) {
         let table = self.table;
         let base = table.node_count();
-        let stride = self.stride;
+        let (count, stride) = if ONE { (1, 1) } else { (self.count, self.stride) };
         for i in table.signal_count()..table.node_count() {
             let id = NodeId(i as u32);
             let (op, delay, at, len) = table.step_info(id);
             let region = &mut regions[at - base..at - base + len];
-            // Operands' delays, looked up once per node.
-            let mut delays = [0u32; 2];
-            for (d, x) in delays.iter_mut().zip(op.operands()) {
-                *d = table.node_delay(x);
-            }
-            let first = op.operands().next();
-            let delay_of = |x: NodeId| if Some(x) == first { delays[0] } else { delays[1] };
             let mut last = None;
-            for j in 0..self.count {
+            for j in 0..count {
                 let tick = self.tick0 + j as u64;
                 let own = self.emits(delay, tick);
                 let value = |x: NodeId| f32::from_bits(vals[x.index() * stride + j]);
                 // The value of operand `x` for time `k`, if `x` emits one at this tick.
-                let operand = |x: NodeId| self.emits(delay_of(x), tick).map(|k| (k, value(x)));
+                let operand = |x: NodeId| self.emits(table.node_delay(x), tick).map(|k| (k, value(x)));
                 let out = match op {
                     Op::Input { .. } | Op::Dist { .. } => None,
                     Op::Const { value } => own.map(|_| value),
@@ -624,7 +621,7 @@ impl Pass<'_> {
                     Op::Or { x, y } => own.map(|_| or(value(x), value(y))),
                     Op::Delay { x, ticks } => {
                         let input = operand(x);
-                        if tick >= delay_of(x) as u64 {
+                        if tick >= table.node_delay(x) as u64 {
                             // The ring advances every tick once the operand has started,
                             // so the slot read now was written exactly `ticks` ticks ago.
                             let head = region[0] as usize;
@@ -688,7 +685,9 @@ impl Pass<'_> {
                 };
                 if let Some(v) = out {
                     vals[i * stride + j] = v.to_bits();
-                    last = Some(v.to_bits());
+                    if !ONE {
+                        last = Some(v.to_bits());
+                    }
                 }
             }
             if let (Some(slots), Some(v)) = (slots.as_deref_mut(), last) {
