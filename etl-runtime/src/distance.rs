@@ -147,13 +147,23 @@ pub fn chamfer(a: &[f32], b: &[f32], cols: usize) -> f32 {
         let p: [&[f32]; 4] = core::array::from_fn(|r| &block[r * cols..(r + 1) * cols]);
         let pp = p.map(|row| dot(row, row));
         let mut row_min = [f32::INFINITY; 4];
-        for (k, q) in small.chunks_exact(cols).enumerate() {
-            let d = dot4(p, q);
+        let mut update = |k: usize, d: [f32; 4]| {
             for r in 0..4 {
                 let sq = (pp[r] + norms[k] - 2.0 * d[r]).max(0.0);
                 row_min[r] = row_min[r].min(sq);
                 mins[k] = mins[k].min(sq);
             }
+        };
+        // Two patches of the smaller set at a time against the four rows: each
+        // loaded value feeds four or two multiply-adds (a 4 × 2 register tile).
+        let mut pairs = small.chunks_exact(2 * cols);
+        for (b, q) in (&mut pairs).enumerate() {
+            let [d0, d1] = dot_tile(p, [&q[..cols], &q[cols..]]);
+            update(2 * b, d0);
+            update(2 * b + 1, d1);
+        }
+        if !pairs.remainder().is_empty() {
+            update(s - 1, dot4(p, pairs.remainder()));
         }
         total += (row_min[0] + row_min[1]) + (row_min[2] + row_min[3]);
     }
@@ -178,6 +188,35 @@ fn nearest_sum(from: &[f32], to: &[f32], cols: usize) -> f32 {
             to.chunks_exact(cols).map(|q| (pp + dot(q, q) - 2.0 * dot(p, q)).max(0.0)).fold(f32::INFINITY, f32::min)
         })
         .sum()
+}
+
+/// The eight dot products `p[r]·q[c]` in one pass, 4 lanes each: 8
+/// accumulators and 6 loaded vectors fit the 16 SIMD registers of baseline x86-64.
+#[inline(always)]
+fn dot_tile(p: [&[f32]; 4], q: [&[f32]; 2]) -> [[f32; 4]; 2] {
+    const W: usize = 4;
+    let n = q[0].len();
+    let mut acc = [[[0.0f32; W]; 4]; 2];
+    let chunks = n / W;
+    for c in 0..chunks {
+        let qs = [&q[0][c * W..(c + 1) * W], &q[1][c * W..(c + 1) * W]];
+        for r in 0..4 {
+            let ps = &p[r][c * W..(c + 1) * W];
+            for (a, qc) in acc.iter_mut().zip(qs) {
+                for i in 0..W {
+                    a[r][i] += ps[i] * qc[i];
+                }
+            }
+        }
+    }
+    for i in chunks * W..n {
+        for r in 0..4 {
+            for (a, qc) in acc.iter_mut().zip(q) {
+                a[r][i - chunks * W] += p[r][i] * qc[i];
+            }
+        }
+    }
+    acc.map(|rows| rows.map(|l| (l[0] + l[2]) + (l[1] + l[3])))
 }
 
 /// Four dot products `p[r]·q` in one pass over `q`, 8 lanes each.
