@@ -5,7 +5,8 @@ use crate::compiler::{AlignedBytes, check_source, lower};
 use crate::runtime::{Monitor, MonitorTable, TableError};
 
 /// Loads `bytes` as a table; if valid, steps a monitor over a few frames (with
-/// and without early verdicts) and finishes it. Must never panic, whatever the bytes.
+/// and without early verdicts, one by one and in a batch) and finishes it.
+/// Must never panic, whatever the bytes.
 ///
 /// # Errors
 /// The loader's error for invalid tables.
@@ -33,6 +34,14 @@ fn step_some_frames(table: MonitorTable<'_>) {
             let frame = vec![0.25 * k as f32 - 1.0; table.frame_len()];
             let _ = monitor.step(&frame).map(Iterator::count);
             let _ = monitor.interval(etl_runtime_spec(0), k);
+        }
+        // The same frames again, batched three per pass, after a fork.
+        let mut fork_state = vec![0u32; words];
+        if let Ok(mut fork) = monitor.fork_into(&mut fork_state) {
+            let frames: Vec<f32> = (0..8).flat_map(|k| vec![0.5 - 0.25 * k as f32; table.frame_len()]).collect();
+            let mut scratch = vec![0u32; 3 * fork.batch_words_per_frame()];
+            let _ = fork.step_batch(&frames, &mut scratch, |_| {});
+            let _ = fork.finish().take(100_000).count();
         }
         let _ = monitor.finish().take(100_000).count();
     }
