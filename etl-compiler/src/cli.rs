@@ -93,29 +93,7 @@ enum Command {
     },
     /// Learn a world model (a small MLP, and a ridge model to compare) from random
     /// rollouts in a world like examples/world; print its one- and k-step prediction error.
-    TrainWorld {
-        /// The world (world.npz).
-        #[arg(long, value_name = "FILE")]
-        world: PathBuf,
-        /// Where to write the model (.npz).
-        #[arg(short, long, value_name = "FILE")]
-        output: PathBuf,
-        /// Random rollouts to learn from.
-        #[arg(long, default_value_t = 1600)]
-        rollouts: usize,
-        /// Steps per rollout.
-        #[arg(long, default_value_t = 25)]
-        steps: usize,
-        /// Hidden units.
-        #[arg(long, default_value_t = 256)]
-        hidden: usize,
-        /// Passes over the data.
-        #[arg(long, default_value_t = 40)]
-        epochs: usize,
-        /// Seeds the rollouts, the weights and the sample order.
-        #[arg(long, default_value_t = 1)]
-        seed: u64,
-    },
+    TrainWorld(crate::plan_cli::TrainArgs),
     /// Plan an episode in a world with a learned model (receding horizon): print each
     /// step's action, the predicted and the actual robustness.
     Plan(crate::plan_cli::PlanArgs),
@@ -351,9 +329,8 @@ impl Io<'_> {
                 let _ = writeln!(self.err, "wrote {}", output.display());
                 Ok(EXIT_OK)
             }
-            Command::TrainWorld { world, output, rollouts, steps, hidden, epochs, seed } => {
-                crate::plan_cli::train(&mut *self.out, &world, &output, rollouts, steps, hidden, epochs, seed)
-                    .map_err(|e| self.fail(e))?;
+            Command::TrainWorld(args) => {
+                crate::plan_cli::train(&mut *self.out, &args).map_err(|e| self.fail(e))?;
                 Ok(EXIT_OK)
             }
             Command::Plan(args) => {

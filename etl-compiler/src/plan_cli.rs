@@ -10,21 +10,39 @@ use etl_runtime::table::SpecId;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
+/// What `etlc train-world` is asked.
+#[derive(clap::Args, Debug)]
+pub struct TrainArgs {
+    /// The world (world.npz).
+    #[arg(long, value_name = "FILE")]
+    pub world: PathBuf,
+    /// Where to write the model (.npz).
+    #[arg(short, long, value_name = "FILE")]
+    pub output: PathBuf,
+    /// Random rollouts to learn from.
+    #[arg(long, default_value_t = 1600)]
+    pub rollouts: usize,
+    /// Steps per rollout.
+    #[arg(long, default_value_t = 25)]
+    pub steps: usize,
+    /// Hidden units.
+    #[arg(long, default_value_t = 256)]
+    pub hidden: usize,
+    /// Passes over the data.
+    #[arg(long, default_value_t = 40)]
+    pub epochs: usize,
+    /// Seeds the rollouts, the weights and the sample order.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+}
+
 /// `etlc train-world`: learns the MLP (and a ridge model to compare), reports both.
 ///
 /// # Errors
 /// A message for an unreadable world or an unwritable model.
-#[allow(clippy::too_many_arguments)]
-pub fn train(
-    out: &mut dyn Write,
-    world: &Path,
-    output: &Path,
-    rollouts: usize,
-    steps: usize,
-    hidden: usize,
-    epochs: usize,
-    seed: u64,
-) -> Result<(), String> {
+pub fn train(out: &mut dyn Write, args: &TrainArgs) -> Result<(), String> {
+    let TrainArgs { world, output, rollouts, steps, hidden, epochs, seed } = args;
+    let (rollouts, steps, hidden, epochs, seed) = (*rollouts, *steps, *hidden, *epochs, *seed);
     let world = GridWorld::load(world).map_err(|e| format!("{}: {e}", world.display()))?;
     let runs = random_rollouts(&world, rollouts, steps, seed);
     let held_out = random_rollouts(&world, (rollouts / 20).max(4), steps, seed ^ 0xdead_beef);
