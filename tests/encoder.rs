@@ -10,6 +10,11 @@ fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).to_path_buf()
 }
 
+/// The encoder's interpreter, or None after printing why the test is skipped.
+fn encoder_python(test: &str) -> Option<String> {
+    or_skip(test, ENCODER, REQUIREMENTS)
+}
+
 fn encode(python: &str, args: &[&str]) -> (bool, String, String) {
     let out = Command::new(python).arg(root().join("tools/encoder/encode.py")).args(args).output().unwrap();
     (
@@ -29,9 +34,7 @@ fn temp_dir(name: &str) -> std::path::PathBuf {
 
 #[test]
 fn the_converted_network_still_sees_a_cat_as_a_cat() {
-    let Some(python) = or_skip("the_converted_network_still_sees_a_cat_as_a_cat", ENCODER, REQUIREMENTS) else {
-        return;
-    };
+    let Some(python) = encoder_python("the_converted_network_still_sees_a_cat_as_a_cat") else { return };
     let (ok, out, err) = encode(&python, &["--check", "--text"]);
     assert!(ok, "{out}{err}");
     assert!(out.contains("ok   skimage:chelsea is a tabby cat") && out.contains("ok   skimage:coffee"), "{out}");
@@ -40,9 +43,7 @@ fn the_converted_network_still_sees_a_cat_as_a_cat() {
 
 #[test]
 fn the_encoder_reproduces_the_committed_bikes_trace() {
-    let Some(python) = or_skip("the_encoder_reproduces_the_committed_bikes_trace", ENCODER, REQUIREMENTS) else {
-        return;
-    };
+    let Some(python) = encoder_python("the_encoder_reproduces_the_committed_bikes_trace") else { return };
     let dir = temp_dir("reproduce");
     let out = dir.join("head.npy");
     let (ok, _, err) =
@@ -62,9 +63,7 @@ fn the_encoder_reproduces_the_committed_bikes_trace() {
 
 #[test]
 fn targets_come_from_frames_images_and_text_with_the_shapes_the_compiler_expects() {
-    let Some(python) = or_skip("targets_come_from_frames_images_and_text", ENCODER, REQUIREMENTS) else {
-        return;
-    };
+    let Some(python) = encoder_python("targets_come_from_frames_images_and_text") else { return };
     let dir = temp_dir("targets");
     let path = |name: &str| dir.join(name).display().to_string();
     let trace = root().join("examples/bikes/trace.npy").display().to_string();
@@ -108,9 +107,7 @@ fn targets_come_from_frames_images_and_text_with_the_shapes_the_compiler_expects
 
 #[test]
 fn any_onnx_image_model_plugs_in_through_the_model_options() {
-    let Some(python) = or_skip("any_onnx_image_model_plugs_in_through_the_model_options", ENCODER, REQUIREMENTS) else {
-        return;
-    };
+    let Some(python) = encoder_python("any_onnx_image_model_plugs_in_through_the_model_options") else { return };
     let dir = temp_dir("onnx");
     let path = |name: &str| dir.join(name).display().to_string();
     let (ok, _, err) = encode(&python, &["export-onnx", "-o", &path("lite0.onnx")]);
