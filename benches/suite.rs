@@ -145,7 +145,17 @@ fn whole_frame(quick: bool, dir: &Path) {
     let monitor_ns = per_frame(&words, &frames, 5);
     let targets: Vec<_> = (0..16).map(|i| t.embeddings(TargetId(i))).collect();
     let metric = etl::runtime::table::Metric::Cos;
+    // The baseline is the fastest way to get the 16 distances: all targets in
+    // one call, as the monitor computes them (one-by-one `to_target` is slower).
+    let mut out = [0f32; 16];
     let distances_ns = time(5, || {
+        for frame in frames.chunks_exact(d) {
+            distance::to_targets(metric, frame, &targets, &mut out);
+            black_box(&out);
+        }
+    }) * 1e9
+        / n as f64;
+    let one_by_one_ns = time(5, || {
         for frame in frames.chunks_exact(d) {
             for target in &targets {
                 black_box(distance::to_target(metric, frame, target));
@@ -154,7 +164,9 @@ fn whole_frame(quick: bool, dir: &Path) {
     }) * 1e9
         / n as f64;
     println!("formula nodes above the predicates: {formula_nodes} (plus 16 predicates, 16 distances)");
-    println!("monitor: {monitor_ns:.0} ns/frame; distances alone: {distances_ns:.0} ns/frame");
+    println!(
+        "monitor: {monitor_ns:.0} ns/frame; distances alone: {distances_ns:.0} ns/frame (to_targets; one to_target call each: {one_by_one_ns:.0} ns)"
+    );
     println!("ratio monitor / distances: {:.3}× (goal ≤ 1.2×)", monitor_ns / distances_ns);
 }
 
@@ -270,13 +282,26 @@ fn peer_formulas(quick: bool) {
 
 fn main() {
     let quick = std::env::args().any(|a| a == "--quick");
+    // Other arguments name sections to run (`cargo bench --bench suite -- chamfer`); none runs all.
+    let only: Vec<String> = std::env::args().skip(1).filter(|a| !a.starts_with("--")).collect();
+    let run = |name: &str| only.is_empty() || only.iter().any(|o| name.contains(o.as_str()));
     let dir = std::env::temp_dir().join(format!("etl-bench-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     println!("# etl benchmark suite{}", if quick { " (quick mode: figures are noisy)" } else { "" });
-    window_flatness(quick);
-    whole_frame(quick, &dir);
-    chamfer_vs_sgemm(quick);
-    offline_scoring(quick, &dir);
-    peer_formulas(quick);
+    if run("window") {
+        window_flatness(quick);
+    }
+    if run("frame") {
+        whole_frame(quick, &dir);
+    }
+    if run("chamfer") {
+        chamfer_vs_sgemm(quick);
+    }
+    if run("offline") {
+        offline_scoring(quick, &dir);
+    }
+    if run("peers") {
+        peer_formulas(quick);
+    }
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -6,37 +6,91 @@
 
 use crate::table::{Embeddings, Metric};
 
+#[cfg(all(target_arch = "x86_64", not(miri)))]
+mod avx512;
+#[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
+mod sse2;
+
 /// Lanes of the accumulators: independent partial sums that the compiler keeps
 /// in SIMD registers. The lanes are added in a fixed order at the end, so a
 /// kernel gives the same bits on every call (and in the reference evaluator),
 /// though not the bits of a left-to-right sum.
-const LANES: usize = 16;
+///
+/// Lane `j` accumulates the terms of elements `j, j + 16, j + 32, …` in order;
+/// then lanes `j` and `j + 8` are added, then `j` and `j + 4`, then `j` and
+/// `j + 2`, then lanes 0 and 1. Every implementation of a kernel (portable, SSE2,
+/// AVX-512F over several targets) follows exactly this order, so all of them
+/// give the same bits — which the table's stored target norms rely on.
+pub(crate) const LANES: usize = 16;
 
-/// `Σ term(xᵢ, yᵢ)` with [`LANES`] accumulators.
+/// The term a kernel sums: `|x − y|`, `(x − y)²` or `x·y`.
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+pub(crate) enum Term {
+    AbsDiff,
+    SqDiff,
+    Product,
+}
+
+impl Term {
+    #[inline(always)]
+    fn of(self, a: f32, b: f32) -> f32 {
+        match self {
+            Term::AbsDiff => (a - b).abs(),
+            Term::SqDiff => (a - b) * (a - b),
+            Term::Product => a * b,
+        }
+    }
+}
+
+/// `Σ term(xᵢ, yᵢ)` in [`LANES`] lanes, in the order [`LANES`] describes.
 #[inline(always)]
-fn sum_lanes(x: &[f32], y: &[f32], term: impl Fn(f32, f32) -> f32) -> f32 {
+fn sum_lanes(x: &[f32], y: &[f32], term: Term) -> f32 {
+    #[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
+    {
+        sse2::sum_lanes(x, y, term)
+    }
+    #[cfg(not(all(target_arch = "x86_64", target_feature = "sse2")))]
+    {
+        portable_sum_lanes(x, y, term)
+    }
+}
+
+/// [`sum_lanes`] in plain Rust, four lanes per array so the compiler maps each
+/// to a SIMD register.
+#[cfg_attr(all(target_arch = "x86_64", target_feature = "sse2"), allow(dead_code))]
+#[inline(always)]
+fn portable_sum_lanes(x: &[f32], y: &[f32], term: Term) -> f32 {
     let n = x.len().min(y.len());
-    let (x, y) = (&x[..n], &y[..n]);
-    let mut acc = [0.0f32; LANES];
-    let mut xs = x.chunks_exact(LANES);
-    let mut ys = y.chunks_exact(LANES);
-    for (a, b) in (&mut xs).zip(&mut ys) {
-        for i in 0..LANES {
-            acc[i] += term(a[i], b[i]);
+    let (xc, xr) = x[..n].as_chunks::<LANES>();
+    let (yc, yr) = y[..n].as_chunks::<LANES>();
+    let mut acc = [[0.0f32; 4]; 4];
+    for (a, b) in xc.iter().zip(yc) {
+        for (k, lanes) in acc.iter_mut().enumerate() {
+            for (i, lane) in lanes.iter_mut().enumerate() {
+                *lane += term.of(a[4 * k + i], b[4 * k + i]);
+            }
         }
     }
-    for (i, (a, b)) in xs.remainder().iter().zip(ys.remainder()).enumerate() {
-        acc[i] += term(*a, *b);
+    let mut tail = [[0.0f32; 4]; 4];
+    for (j, (a, b)) in xr.iter().zip(yr).enumerate() {
+        tail[j / 4][j % 4] = term.of(*a, *b);
     }
-    // Pairwise, in a fixed order.
-    let mut width = LANES;
-    while width > 1 {
-        width /= 2;
-        for i in 0..width {
-            acc[i] += acc[i + width];
+    for (lanes, extra) in acc.iter_mut().zip(tail) {
+        for (lane, e) in lanes.iter_mut().zip(extra) {
+            *lane += e; // + 0.0 for lanes past the tail: exact, as a lane is never −0.
         }
     }
-    acc[0]
+    reduce_lanes(acc)
+}
+
+/// Adds the 16 lanes (as four groups of four) in the order of [`LANES`].
+/// Kept out of line: inlined, it leads the vectoriser to shuffle the loop's
+/// lanes into the order of the additions here (2.5× slower, measured).
+#[inline(never)]
+pub(crate) fn reduce_lanes(v: [[f32; 4]; 4]) -> f32 {
+    let add = |a: [f32; 4], b: [f32; 4]| [a[0] + b[0], a[1] + b[1], a[2] + b[2], a[3] + b[3]];
+    let s = add(add(v[0], v[2]), add(v[1], v[3]));
+    (s[0] + s[2]) + (s[1] + s[3])
 }
 
 /// Sum of absolute differences, `Σ |xᵢ − yᵢ|`.
@@ -45,12 +99,12 @@ fn sum_lanes(x: &[f32], y: &[f32], term: impl Fn(f32, f32) -> f32) -> f32 {
 /// assert_eq!(etl_runtime::distance::l1(&[1.0, 2.0], &[0.0, 4.0]), 3.0);
 /// ```
 pub fn l1(x: &[f32], y: &[f32]) -> f32 {
-    sum_lanes(x, y, |a, b| (a - b).abs())
+    sum_lanes(x, y, Term::AbsDiff)
 }
 
 /// Squared Euclidean distance, `Σ (xᵢ − yᵢ)²`.
 pub fn l2_squared(x: &[f32], y: &[f32]) -> f32 {
-    sum_lanes(x, y, |a, b| (a - b) * (a - b))
+    sum_lanes(x, y, Term::SqDiff)
 }
 
 /// Euclidean distance, `sqrt(Σ (xᵢ − yᵢ)²)`.
@@ -64,7 +118,7 @@ pub fn l2(x: &[f32], y: &[f32]) -> f32 {
 
 /// The dot product `Σ xᵢ yᵢ`.
 pub fn dot(x: &[f32], y: &[f32]) -> f32 {
-    sum_lanes(x, y, |a, b| a * b)
+    sum_lanes(x, y, Term::Product)
 }
 
 /// Euclidean norm of one vector. The compiler stores each target row's norm in
@@ -94,11 +148,17 @@ pub fn cos_sim(x: &[f32], y: &[f32], y_norm: f32) -> f32 {
 
 /// [`cos_sim`] with both norms given (the frame's computed once for all targets).
 pub fn cos_sim_normed(x: &[f32], x_norm: f32, y: &[f32], y_norm: f32) -> f32 {
+    cos_from_dot(dot(x, y), x_norm, y_norm)
+}
+
+/// `x·y / (‖x‖ ‖y‖)` from the three, clamped; 0 when a norm is 0.
+#[inline]
+fn cos_from_dot(dot: f32, x_norm: f32, y_norm: f32) -> f32 {
     let denom = x_norm * y_norm;
     if denom == 0.0 {
         return 0.0;
     }
-    (dot(x, y) / denom).clamp(-1.0, 1.0)
+    (dot / denom).clamp(-1.0, 1.0)
 }
 
 /// Cosine distance `1 − cos_sim(x, y)`, in `[0, 2]`.
@@ -121,6 +181,13 @@ pub const CHAMFER_SINGLE_PASS: usize = 256;
 /// separately. They match the plain definition within a relative `1e-4` of the
 /// norms involved. An empty set on either side gives 0.
 ///
+/// On x86-64 CPUs with AVX-512F (detected at run time, once) the single pass
+/// runs in 16-lane registers with fused multiply-adds, 4 rows × 4 patches at a
+/// time: about 7× the portable kernel (docs/PERFORMANCE.md). Its sums round
+/// differently, so the last bits of a chamfer distance depend on the CPU; on
+/// one machine the runtime and the reference evaluator still agree bit for bit,
+/// since both call this function.
+///
 /// ```
 /// use etl_runtime::distance::chamfer;
 /// // A = {(0,0), (1,0)}, B = {(0,0)}: 0 + 1 from A's side, 0 from B's side.
@@ -138,6 +205,17 @@ pub fn chamfer(a: &[f32], b: &[f32], cols: usize) -> f32 {
     }
     let mut norms = [0.0f32; CHAMFER_SINGLE_PASS];
     let mut mins = [f32::INFINITY; CHAMFER_SINGLE_PASS];
+    #[cfg(all(target_arch = "x86_64", not(miri)))]
+    if let Some(sum) = avx512::chamfer(large, small, cols, &mut norms, &mut mins) {
+        return sum;
+    }
+    single_pass(large, small, cols, &mut norms, &mut mins)
+}
+
+/// The portable single pass of [`chamfer`]: `small` has at most `norms.len()`
+/// patches, `large` at least as many as `small`.
+fn single_pass(large: &[f32], small: &[f32], cols: usize, norms: &mut [f32], mins: &mut [f32]) -> f32 {
+    let s = small.len() / cols;
     for (n, q) in norms.iter_mut().zip(small.chunks_exact(cols)) {
         *n = dot(q, q);
     }
@@ -247,11 +325,16 @@ fn dot4(p: [&[f32]; 4], q: &[f32]) -> [f32; 4] {
 /// member (for [`Metric::CosSim`], the largest similarity). The runtime and the
 /// reference evaluator both call this, member by member in the same order.
 pub fn to_target(metric: Metric, x: &[f32], target: &Embeddings<'_>) -> f32 {
+    let x_norm = if matches!(metric, Metric::Cos | Metric::CosSim) { norm(x) } else { 0.0 };
+    to_target_normed(metric, x, x_norm, target)
+}
+
+/// [`to_target`] given `x_norm = norm(x)` (used by the cosine metrics only).
+fn to_target_normed(metric: Metric, x: &[f32], x_norm: f32, target: &Embeddings<'_>) -> f32 {
     use crate::robustness::{and, or};
     let cols = target.cols as usize;
     let similarity = metric == Metric::CosSim;
     let mut best = if similarity { f32::NEG_INFINITY } else { f32::INFINITY };
-    let x_norm = if matches!(metric, Metric::Cos | Metric::CosSim) { norm(x) } else { 0.0 };
     for m in 0..target.members as usize {
         let y = target.member(m);
         let d = match metric {
@@ -264,6 +347,73 @@ pub fn to_target(metric: Metric, x: &[f32], target: &Embeddings<'_>) -> f32 {
         best = if similarity { or(best, d) } else { and(best, d) };
     }
     best
+}
+
+/// [`to_target`] for every target of `targets` into `out` (the shorter of the
+/// two decides how many), bit for bit, but with the work shared: `x`'s norm is
+/// computed once, and on CPUs with AVX-512F single-embedding targets go four at
+/// a time through one pass over `x`. The monitor computes each input's
+/// distances with it; the reference evaluator calls [`to_target`].
+///
+/// ```
+/// use etl_runtime::distance::{to_target, to_targets};
+/// use etl_runtime::table::{Embeddings, Metric};
+/// let rows = [[1.0f32, 0.0], [0.0, 1.0], [0.6, 0.8]];
+/// let norms = [1.0f32];
+/// let targets = rows.each_ref().map(|r| Embeddings { members: 1, rows: 1, cols: 2, data: r, norms: &norms });
+/// let mut out = [0.0; 3];
+/// to_targets(Metric::Cos, &[0.0, 2.0], &targets, &mut out);
+/// assert_eq!(out, targets.map(|t| to_target(Metric::Cos, &[0.0, 2.0], &t)));
+/// ```
+pub fn to_targets(metric: Metric, x: &[f32], targets: &[Embeddings<'_>], out: &mut [f32]) {
+    let x_norm = if matches!(metric, Metric::Cos | Metric::CosSim) { norm(x) } else { 0.0 };
+    to_targets_normed(metric, x, x_norm, targets, out);
+}
+
+/// The sums behind `metric(x, t)` for four single-embedding targets in one
+/// pass (`l1`, `l2_squared` or `dot`), where this CPU has a kernel for it.
+#[cfg_attr(not(all(target_arch = "x86_64", not(miri))), allow(unused_variables))]
+#[inline]
+fn sums4(metric: Metric, x: &[f32], four: Option<&[Embeddings<'_>]>) -> Option<[f32; 4]> {
+    #[cfg(all(target_arch = "x86_64", not(miri)))]
+    {
+        let term = match metric {
+            Metric::L1 => Term::AbsDiff,
+            Metric::L2 => Term::SqDiff,
+            Metric::Cos | Metric::CosSim => Term::Product,
+            Metric::Chamfer => return None,
+        };
+        let four = four?;
+        if four.len() != 4 || four.iter().any(|t| t.members != 1) {
+            return None;
+        }
+        avx512::sums4(x, [four[0].data, four[1].data, four[2].data, four[3].data], term)
+    }
+    #[cfg(not(all(target_arch = "x86_64", not(miri))))]
+    None
+}
+
+/// [`to_targets`] given `x_norm = norm(x)` (used by the cosine metrics only).
+pub(crate) fn to_targets_normed(metric: Metric, x: &[f32], x_norm: f32, targets: &[Embeddings<'_>], out: &mut [f32]) {
+    let n = targets.len().min(out.len());
+    let (targets, out) = (&targets[..n], &mut out[..n]);
+    let mut done = 0;
+    while done < n {
+        if let Some(sums) = sums4(metric, x, targets.get(done..done + 4)) {
+            for (k, (t, sum)) in targets[done..done + 4].iter().zip(sums).enumerate() {
+                out[done + k] = match metric {
+                    Metric::L1 => sum,
+                    Metric::L2 => libm::sqrtf(sum),
+                    Metric::Cos => 1.0 - cos_from_dot(sum, x_norm, t.norms[0]),
+                    _ => cos_from_dot(sum, x_norm, t.norms[0]),
+                };
+            }
+            done += 4;
+        } else {
+            out[done] = to_target_normed(metric, x, x_norm, &targets[done]);
+            done += 1;
+        }
+    }
 }
 
 #[cfg(test)]
@@ -298,6 +448,70 @@ mod tests {
         }
     }
 
+    /// The order [`LANES`] states, written the plainest way: the bits every
+    /// implementation must give (the table's stored norms depend on them).
+    fn lanes_in_stated_order(x: &[f32], y: &[f32], term: Term) -> f32 {
+        let mut acc = [0.0f32; LANES];
+        for (j, (a, b)) in x.iter().zip(y).enumerate() {
+            acc[j % LANES] += term.of(*a, *b);
+        }
+        let mut width = LANES;
+        while width > 1 {
+            width /= 2;
+            for i in 0..width {
+                acc[i] += acc[i + width];
+            }
+        }
+        acc[0]
+    }
+
+    #[test]
+    fn every_kernel_sums_in_the_stated_order_bit_for_bit() {
+        for n in [0, 1, 3, 4, 15, 16, 17, 31, 32, 33, 64, 97] {
+            let (x, y) = (data(n, 5), data(n, 6));
+            let (x, y) = (&x[..n], &y[..n]);
+            for term in [Term::AbsDiff, Term::SqDiff, Term::Product] {
+                let want = lanes_in_stated_order(x, y, term).to_bits();
+                assert_eq!(sum_lanes(x, y, term).to_bits(), want, "n = {n}, {term:?}");
+                assert_eq!(portable_sum_lanes(x, y, term).to_bits(), want, "portable, n = {n}, {term:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn to_targets_gives_the_bits_of_to_target_for_every_metric() {
+        // 11 targets of width 37 (a tail past the 16-lane chunks), one of them a
+        // set of two members (it breaks a group of four), one all zeros.
+        let cols = 37;
+        let mut values = [0.0f32; 12 * 37];
+        for (k, row) in values.chunks_mut(cols).enumerate() {
+            row.copy_from_slice(&data(cols, 20 + k as u32)[..cols]);
+        }
+        values[5 * cols..6 * cols].fill(0.0);
+        let norms: [f32; 12] = core::array::from_fn(|k| norm(&values[k * cols..(k + 1) * cols]));
+        let target = |k: usize, members: usize| Embeddings {
+            members: members as u32,
+            rows: 1,
+            cols: cols as u32,
+            data: &values[k * cols..(k + members) * cols],
+            norms: &norms[k..k + members],
+        };
+        let targets: [Embeddings<'_>; 11] =
+            core::array::from_fn(|k| if k == 6 { target(6, 2) } else { target(k + (k > 6) as usize, 1) });
+        let x = data(cols, 99);
+        for metric in [Metric::L1, Metric::L2, Metric::Cos, Metric::CosSim, Metric::Chamfer] {
+            for n in [0, 3, 4, 5, 6, 8, 11] {
+                let mut out = [f32::NAN; 11];
+                to_targets(metric, &x[..cols], &targets[..n], &mut out);
+                for k in 0..n {
+                    let want = to_target(metric, &x[..cols], &targets[k]);
+                    assert_eq!(out[k].to_bits(), want.to_bits(), "{metric:?}, {n} targets, target {k}");
+                }
+                assert!(out[n..].iter().all(|v| v.is_nan()), "nothing written past the targets");
+            }
+        }
+    }
+
     #[test]
     fn chamfer_matches_the_plain_definition() {
         let side = |from: &[f32], to: &[f32], cols: usize| -> f64 {
@@ -312,6 +526,44 @@ mod tests {
             let got = chamfer(a, b, cols);
             assert!((got as f64 - naive).abs() <= 1e-4 * (1.0 + naive), "{cols} {na} {nb}: {got} vs {naive}");
             assert_eq!(got, chamfer(b, a, cols), "symmetric, bit for bit");
+        }
+    }
+
+    /// The AVX-512F kernel, where this CPU has it, against the portable one and
+    /// the plain definition, on shapes that exercise every remainder: widths
+    /// around multiples of 16, row counts around multiples of 4 and 16, a
+    /// single patch on either side.
+    #[cfg(all(target_arch = "x86_64", not(miri)))]
+    #[test]
+    fn avx512_chamfer_agrees_with_the_portable_kernel() {
+        if !avx512::available() {
+            return; // Nothing to compare on this CPU; the portable kernel is tested above.
+        }
+        let side = |from: &[f32], to: &[f32], cols: usize| -> f64 {
+            from.chunks(cols).map(|p| to.chunks(cols).map(|q| naive_l2sq(p, q)).fold(f64::INFINITY, f64::min)).sum()
+        };
+        let mut seed = 10;
+        for cols in [1, 3, 15, 16, 17, 31, 33] {
+            for (l, s) in [(1, 1), (2, 1), (5, 3), (16, 4), (17, 5), (33, 16), (21, 20)] {
+                let (mut a, mut b) = ([0.0f32; 33 * 33], [0.0f32; 33 * 33]);
+                for (dst, n) in [(&mut a, l), (&mut b, s)] {
+                    for chunk in dst[..n * cols].chunks_mut(97) {
+                        seed += 1;
+                        chunk.copy_from_slice(&data(chunk.len(), seed)[..chunk.len()]);
+                    }
+                }
+                let (large, small) = (&a[..l * cols], &b[..s * cols]);
+                let mut norms = [0.0f32; 33];
+                let mut mins = [f32::INFINITY; 33];
+                let fast = avx512::chamfer(large, small, cols, &mut norms, &mut mins).unwrap();
+                let (mut norms, mut mins) = ([0.0f32; 33], [f32::INFINITY; 33]);
+                let portable = single_pass(large, small, cols, &mut norms, &mut mins);
+                let naive = side(large, small, cols) + side(small, large, cols);
+                let what = format_args!("cols {cols}, {l} × {s}: {fast} vs portable {portable}, plain {naive}");
+                assert!((fast as f64 - naive).abs() <= 1e-4 * (1.0 + naive), "{what}");
+                assert!((fast - portable).abs() <= 1e-4 * (1.0 + portable), "{what}");
+                assert_eq!(fast, chamfer(large, small, cols), "chamfer takes the AVX-512F path");
+            }
         }
     }
 

@@ -2,7 +2,7 @@
 
 use crate::distance;
 use crate::robustness::{self, and, not, or};
-use crate::table::{InputId, InputKind, MonitorTable, NodeId, Op, Sense, SpecId};
+use crate::table::{InputId, InputKind, Metric, MonitorTable, NodeId, Op, Sense, SpecId};
 use crate::window::{Summary, Swag, Wedge};
 use core::fmt;
 
@@ -436,7 +436,7 @@ impl<'t, 's> Monitor<'t, 's> {
         let mut accepted = 0;
         let mut rejected = None;
         for (j, frame) in chunk.chunks_exact(frame_len).enumerate() {
-            if let Err(e) = self.check_frame(frame).and_then(|()| signals(self.table, frame, vals, count, j)) {
+            if let Err(e) = self.check_frame(frame).and_then(|()| signals(&self.table, frame, vals, count, j)) {
                 rejected = Some(e);
                 break;
             }
@@ -450,7 +450,7 @@ impl<'t, 's> Monitor<'t, 's> {
                 slots[i] = vals[i * count + accepted - 1];
             }
             let pass = Pass {
-                table: self.table,
+                table: &self.table,
                 tick0: self.tick,
                 end: None,
                 count: accepted,
@@ -498,7 +498,7 @@ impl<'t, 's> Monitor<'t, 's> {
     /// written, and they are rewritten every frame, so a rejection here leaves
     /// the monitor's state as it was.
     fn compute_signals(&mut self, frame: &[f32]) -> Result<(), FrameError> {
-        signals(self.table, frame, self.state, 1, 0)
+        signals(&self.table, frame, self.state, 1, 0)
     }
 
     #[inline]
@@ -510,7 +510,7 @@ impl<'t, 's> Monitor<'t, 's> {
     fn run_tick(&mut self, has_frame: bool) {
         let nodes = self.table.node_count();
         let (vals, regions) = self.state.split_at_mut(nodes);
-        let pass = Pass { table: self.table, tick0: self.tick, end: self.end, count: 1, has_frame, stride: 1 };
+        let pass = Pass { table: &self.table, tick0: self.tick, end: self.end, count: 1, has_frame, stride: 1 };
         pass.run::<true>(vals, regions, None);
         self.tick += 1;
     }
@@ -533,22 +533,74 @@ impl<'t, 's> Monitor<'t, 's> {
 }
 
 /// Every signal node's value for `frame` into `out[i * stride + j]`.
-fn signals(table: MonitorTable<'_>, frame: &[f32], out: &mut [u32], stride: usize, j: usize) -> Result<(), FrameError> {
+///
+/// Consecutive distance nodes of one input and metric (the compiler emits an
+/// input's distances together) go through [`distance::to_targets`] in groups:
+/// the input's norm once, several targets per pass over the embedding — the
+/// same bits as one [`distance::to_target`] each, which the reference
+/// evaluator calls.
+fn signals(
+    table: &MonitorTable<'_>,
+    frame: &[f32],
+    out: &mut [u32],
+    stride: usize,
+    j: usize,
+) -> Result<(), FrameError> {
+    /// Distance nodes computed together (a multiple of the AVX-512 kernel's four).
+    const GROUP: usize = 8;
     let input = |input: InputId| {
         let (kind, offset) = table.input_slot(input);
         &frame[offset..offset + kind.len()]
     };
-    for i in 0..table.signal_count() {
-        let id = NodeId(i as u32);
-        let value = match table.node(id) {
-            Op::Input { input: x } => input(x)[0],
-            Op::Dist { metric, input: x, target } => distance::to_target(metric, input(x), &table.embeddings(target)),
+    let signals = table.signal_count();
+    // The last input whose norm was computed, and that norm (cosine metrics).
+    let mut norm_of: Option<(InputId, f32)> = None;
+    let mut i = 0;
+    while i < signals {
+        let (metric, x, first) = match table.node(NodeId(i as u32)) {
+            Op::Dist { metric, input, target } => (metric, input, target),
+            op => {
+                // A scalar input's value is the frame's float at its offset
+                // (signal nodes are inputs or distances; anything else is 0).
+                let value = match op {
+                    Op::Input { input: x } => frame.get(table.input_offset(x)).copied().unwrap_or(0.0),
+                    _ => 0.0,
+                };
+                out[i * stride + j] = value.to_bits();
+                i += 1;
+                continue;
+            }
+        };
+        let mut targets = [table.embeddings(first); GROUP];
+        let mut n = 1;
+        while n < GROUP && i + n < signals {
+            match table.node(NodeId((i + n) as u32)) {
+                Op::Dist { metric: m, input: y, target } if m == metric && y == x => {
+                    targets[n] = table.embeddings(target)
+                }
+                _ => break,
+            }
+            n += 1;
+        }
+        let xs = input(x);
+        let x_norm = match (metric, norm_of) {
+            (Metric::Cos | Metric::CosSim, Some((y, norm))) if y == x => norm,
+            (Metric::Cos | Metric::CosSim, _) => {
+                let norm = distance::norm(xs);
+                norm_of = Some((x, norm));
+                norm
+            }
             _ => 0.0,
         };
-        if value.is_nan() {
-            return Err(FrameError::BadDistance { node: id });
+        let mut values = [0.0f32; GROUP];
+        distance::to_targets_normed(metric, xs, x_norm, &targets[..n], &mut values[..n]);
+        for (k, value) in values[..n].iter().enumerate() {
+            if value.is_nan() {
+                return Err(FrameError::BadDistance { node: NodeId((i + k) as u32) });
+            }
+            out[(i + k) * stride + j] = value.to_bits();
         }
-        out[i * stride + j] = value.to_bits();
+        i += n;
     }
     Ok(())
 }
@@ -565,8 +617,9 @@ fn oldest_in_window(t: u64, window: crate::table::Window, past: bool) -> u32 {
 /// Node `i`'s value at tick `tick0 + j` lives in `vals[i * stride + j]` (for a
 /// single tick, `vals` are the state's value slots themselves); node state
 /// regions are `regions`, which start right after the value slots.
-struct Pass<'t> {
-    table: MonitorTable<'t>,
+struct Pass<'p, 't> {
+    // By reference: the table is some 200 bytes, and a copy per tick showed.
+    table: &'p MonitorTable<'t>,
     tick0: u64,
     end: Option<u64>,
     count: usize,
@@ -574,7 +627,7 @@ struct Pass<'t> {
     stride: usize,
 }
 
-impl Pass<'_> {
+impl Pass<'_, '_> {
     /// The time a node of `delay` is about at `tick`, if it emits a value then.
     #[inline]
     fn emits(&self, delay: u32, tick: u64) -> Option<u64> {
@@ -597,8 +650,10 @@ impl Pass<'_> {
         let (count, stride) = if ONE { (1, 1) } else { (self.count, self.stride) };
         for i in table.signal_count()..table.node_count() {
             let id = NodeId(i as u32);
-            let (op, delay, at, len) = table.step_info(id);
-            let region = &mut regions[at - base..at - base + len];
+            let (op, delay, at) = table.step_info(id);
+            // The node's state starts here; each operation's state keeps to its
+            // own words (the loader checked that they fit).
+            let region = &mut regions[at - base..];
             let mut last = None;
             for j in 0..count {
                 let tick = self.tick0 + j as u64;
@@ -709,7 +764,8 @@ pub fn check_frame(table: &MonitorTable<'_>, frame: &[f32]) -> Result<(), FrameE
     if frame.len() != table.frame_len() {
         return Err(FrameError::WrongLength { expected: table.frame_len(), found: frame.len() });
     }
-    if let Some(index) = frame.iter().position(|v| !v.is_finite()) {
+    if !all_finite(frame) {
+        let index = frame.iter().position(|v| !v.is_finite()).unwrap_or(0);
         return Err(FrameError::NonFinite { index });
     }
     if !table.has_declarations() {
@@ -728,6 +784,16 @@ pub fn check_frame(table: &MonitorTable<'_>, frame: &[f32]) -> Result<(), FrameE
         }
     }
     Ok(())
+}
+
+/// Whether no value is NaN or infinite. Chunks of 16 without an early exit
+/// inside, so the compiler vectorises the test: 4× faster than `position` on a
+/// 768-float frame (60 against 245 ns, measured), which only runs to find the
+/// index once a frame is known to be bad.
+#[inline]
+fn all_finite(frame: &[f32]) -> bool {
+    let (chunks, rest) = frame.as_chunks::<16>();
+    !chunks.iter().any(|c| c.iter().fold(false, |bad, v| bad | !v.is_finite())) && rest.iter().all(|v| v.is_finite())
 }
 
 /// Whether every row (the embedding, or each patch) has norm 1 within tolerance.

@@ -262,6 +262,14 @@ impl<'a> MonitorTable<'a> {
         (validate::input_kind(r[0], r[1], r[2]).unwrap_or(InputKind::Scalar), r[3] as usize)
     }
 
+    /// Where input `i` starts in a frame (its first float), without decoding
+    /// its kind: the per-frame path for scalar inputs.
+    #[inline]
+    pub(crate) fn input_offset(&self, i: InputId) -> usize {
+        let start = self.layout.inputs.start + i.index() * self.layout.inputs.stride;
+        self.words.get(start + 3).map_or(0, |&w| w as usize)
+    }
+
     /// All inputs, in declaration order (frame order).
     pub fn inputs(&self) -> impl Iterator<Item = Input<'a>> + '_ {
         (0..self.input_count()).map(|i| self.input(InputId(i as u32)))
@@ -310,18 +318,27 @@ impl<'a> MonitorTable<'a> {
     }
 
     /// Everything the stepping loop needs of node `i`, decoded once: its
-    /// operation, delay, state offset and state words.
+    /// operation, delay and state offset (its state words follow from the
+    /// operation: [`MonitorTable::node_state_words`]).
     #[inline]
-    pub(crate) fn step_info(&self, i: NodeId) -> (Op, u32, usize, usize) {
-        let r = self.record(self.layout.nodes, i.index());
-        let op = Op::decode(r).unwrap_or(Op::Const { value: 0.0 });
-        (op, r[6], r[5] as usize, op::state_words_of(&op).unwrap_or(0) as usize)
+    pub(crate) fn step_info(&self, i: NodeId) -> (Op, u32, usize) {
+        match self.node_record(i) {
+            Some(r) => (Op::decode_loaded(r), r[6], r[5] as usize),
+            None => (Op::Const { value: 0.0 }, 0, 0),
+        }
+    }
+
+    /// Node `i`'s record as an array: one bounds check for all its words.
+    #[inline]
+    fn node_record(&self, i: NodeId) -> Option<&'a [u32; op::NODE_WORDS]> {
+        let start = self.layout.nodes.start + i.index() * op::NODE_WORDS;
+        self.words.get(start..)?.first_chunk::<{ op::NODE_WORDS }>()
     }
 
     /// Node `i`'s delay in frames.
     #[inline]
     pub fn node_delay(&self, i: NodeId) -> u32 {
-        self.record(self.layout.nodes, i.index())[6]
+        self.node_record(i).map_or(0, |r| r[6])
     }
 
     /// Offset of node `i`'s state region (beyond the value slots), in words.

@@ -282,6 +282,43 @@ impl Op {
         }
     }
 
+    /// Decodes a record the loader has validated, without checking it again:
+    /// the stepping loop's decoder (the checks cost a quarter of a scalar
+    /// step, measured with `perf`). A record that would not validate still
+    /// decodes to some operation — never a panic — but the loader rejects those.
+    #[inline(always)]
+    pub(crate) fn decode_loaded(w: &[u32; NODE_WORDS]) -> Op {
+        let [opcode, p0, p1, p2, p3, ..] = *w;
+        let window = Window { lo: p2, hi: p3 };
+        match opcode {
+            code::INPUT => Op::Input { input: InputId(p0) },
+            code::DIST => Op::Dist {
+                metric: Metric::from_code(p0).unwrap_or(Metric::L2),
+                input: InputId(p1),
+                target: TargetId(p2),
+            },
+            code::CMP => Op::Cmp {
+                signal: NodeId(p0),
+                sense: if p1 == 0 { Sense::Below } else { Sense::Above },
+                threshold: f32::from_bits(p2),
+            },
+            code::NOT => Op::Not { x: NodeId(p0) },
+            code::AND => Op::And { x: NodeId(p0), y: NodeId(p1) },
+            code::OR => Op::Or { x: NodeId(p0), y: NodeId(p1) },
+            code::DELAY => Op::Delay { x: NodeId(p0), ticks: p1 },
+            code::EVENTUALLY => Op::Eventually { x: NodeId(p0), window },
+            code::ALWAYS => Op::Always { x: NodeId(p0), window },
+            code::ONCE => Op::Once { x: NodeId(p0), window },
+            code::HISTORICALLY => Op::Historically { x: NodeId(p0), window },
+            code::ONCE_UNBOUNDED => Op::OnceUnbounded { x: NodeId(p0) },
+            code::HISTORICALLY_UNBOUNDED => Op::HistoricallyUnbounded { x: NodeId(p0) },
+            code::UNTIL => Op::Until { phi: NodeId(p0), psi: NodeId(p1), window },
+            code::SINCE => Op::Since { phi: NodeId(p0), psi: NodeId(p1), window },
+            code::SINCE_UNBOUNDED => Op::SinceUnbounded { phi: NodeId(p0), psi: NodeId(p1) },
+            _ => Op::Const { value: f32::from_bits(p0) },
+        }
+    }
+
     /// Decodes words 0..5 of a node record; `None` for an unknown opcode, an
     /// unknown metric or sense, or a window with `lo > hi` or wider than
     /// [`MAX_FRAMES`]. Operand ids are not checked here.
