@@ -93,6 +93,21 @@ pub(crate) fn reduce_lanes(v: [[f32; 4]; 4]) -> f32 {
     (s[0] + s[2]) + (s[1] + s[3])
 }
 
+/// The correctly rounded square root: one `sqrtss` on x86-64 (libm's portable
+/// version took 5 % of a 16-target frame, measured with `perf`), libm's
+/// elsewhere — the same bits, as IEEE 754 fixes the square root exactly.
+#[inline]
+fn sqrt(x: f32) -> f32 {
+    #[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
+    {
+        sse2::sqrt(x)
+    }
+    #[cfg(not(all(target_arch = "x86_64", target_feature = "sse2")))]
+    {
+        libm::sqrtf(x)
+    }
+}
+
 /// Sum of absolute differences, `Σ |xᵢ − yᵢ|`.
 ///
 /// ```
@@ -113,7 +128,7 @@ pub fn l2_squared(x: &[f32], y: &[f32]) -> f32 {
 /// assert_eq!(etl_runtime::distance::l2(&[0.0, 0.0], &[3.0, 4.0]), 5.0);
 /// ```
 pub fn l2(x: &[f32], y: &[f32]) -> f32 {
-    libm::sqrtf(l2_squared(x, y))
+    sqrt(l2_squared(x, y))
 }
 
 /// The dot product `Σ xᵢ yᵢ`.
@@ -124,7 +139,7 @@ pub fn dot(x: &[f32], y: &[f32]) -> f32 {
 /// Euclidean norm of one vector. The compiler stores each target row's norm in
 /// the table with this function, and the loader checks it bit for bit.
 pub fn norm(x: &[f32]) -> f32 {
-    libm::sqrtf(dot(x, x))
+    sqrt(dot(x, x))
 }
 
 /// Whether `x` has norm 1 within [`crate::table::NORM_TOLERANCE`]: the check
@@ -403,7 +418,7 @@ pub(crate) fn to_targets_normed(metric: Metric, x: &[f32], x_norm: f32, targets:
             for (k, (t, sum)) in targets[done..done + 4].iter().zip(sums).enumerate() {
                 out[done + k] = match metric {
                     Metric::L1 => sum,
-                    Metric::L2 => libm::sqrtf(sum),
+                    Metric::L2 => sqrt(sum),
                     Metric::Cos => 1.0 - cos_from_dot(sum, x_norm, t.norms[0]),
                     _ => cos_from_dot(sum, x_norm, t.norms[0]),
                 };
@@ -463,6 +478,19 @@ mod tests {
             }
         }
         acc[0]
+    }
+
+    #[test]
+    fn the_square_root_is_libms_bit_for_bit() {
+        let step = if cfg!(miri) { 16_777_259 } else { 65_537 }; // a few hundred values under the interpreter
+        for bits in (0..u32::MAX).step_by(step).chain([0, 0x8000_0000, 0x7f80_0000, 0xff80_0000, 0x7fc0_0000, 1]) {
+            let x = f32::from_bits(bits);
+            let (got, want) = (sqrt(x), libm::sqrtf(x));
+            assert!(
+                got.to_bits() == want.to_bits() || (got.is_nan() && want.is_nan()),
+                "sqrt({x:e}): {got:e} vs {want:e}"
+            );
+        }
     }
 
     #[test]

@@ -13,7 +13,10 @@
 #![allow(unsafe_code)]
 
 use super::Term;
-use core::arch::x86_64::{__m128, _mm_add_ps, _mm_andnot_ps, _mm_mul_ps, _mm_set1_ps, _mm_setzero_ps, _mm_sub_ps};
+use core::arch::x86_64::{
+    __m128, _mm_add_ps, _mm_andnot_ps, _mm_cvtss_f32, _mm_mul_ps, _mm_set_ss, _mm_set1_ps, _mm_setzero_ps, _mm_sqrt_ss,
+    _mm_sub_ps,
+};
 
 /// [`super::sum_lanes`] in four SSE2 registers.
 #[inline(always)]
@@ -58,4 +61,17 @@ fn of(term: Term, a: __m128, b: __m128) -> __m128 {
         }
         Term::Product => _mm_mul_ps(a, b),
     }
+}
+
+/// `sqrtss`: the correctly rounded square root (what `f32::sqrt` compiles to).
+#[inline(always)]
+pub(super) fn sqrt(x: f32) -> f32 {
+    // SAFETY: as in `sum_lanes`: SSE2 is statically enabled for this target.
+    unsafe { sqrt_sse2(x) }
+}
+
+#[target_feature(enable = "sse2")]
+#[inline]
+fn sqrt_sse2(x: f32) -> f32 {
+    _mm_cvtss_f32(_mm_sqrt_ss(_mm_set_ss(x)))
 }
