@@ -191,6 +191,9 @@ pub struct Monitor<'t, 's> {
     /// Where [`Verdicts`] stands in the early verdicts: (spec, time offset).
     pub(crate) early_next: (usize, u64),
     stats: Stats,
+    /// The largest delay of any node: from this tick on, while frames come,
+    /// every node and operand emits at every tick ([`Pass::run_steady`]).
+    steady_from: u64,
 }
 
 impl fmt::Debug for Monitor<'_, '_> {
@@ -239,6 +242,7 @@ impl<'t, 's> Monitor<'t, 's> {
             flush_next: 0,
             early_next: (0, 0),
             stats: Stats::default(),
+            steady_from: (0..table.node_count()).map(|i| table.node_delay(NodeId(i as u32)) as u64).max().unwrap_or(0),
         };
         m.reset();
         Ok(m)
@@ -283,6 +287,7 @@ impl<'t, 's> Monitor<'t, 's> {
             flush_next: self.flush_next,
             early_next: self.early_next,
             stats: self.stats,
+            steady_from: self.steady_from,
         })
     }
 
@@ -511,7 +516,11 @@ impl<'t, 's> Monitor<'t, 's> {
         let nodes = self.table.node_count();
         let (vals, regions) = self.state.split_at_mut(nodes);
         let pass = Pass { table: &self.table, tick0: self.tick, end: self.end, count: 1, has_frame, stride: 1 };
-        pass.run::<true>(vals, regions, None);
+        if has_frame && self.end.is_none() && self.tick >= self.steady_from {
+            pass.run_steady(vals, regions);
+        } else {
+            pass.run::<true>(vals, regions, None);
+        }
         self.tick += 1;
     }
 
@@ -557,7 +566,12 @@ fn signals(
     let mut norm_of: Option<(InputId, f32)> = None;
     let mut i = 0;
     while i < signals {
-        let (metric, x, first) = match table.node(NodeId(i as u32)) {
+        if let Some(offset) = table.scalar_input_offset(NodeId(i as u32)) {
+            out[i * stride + j] = frame.get(offset).copied().unwrap_or(0.0).to_bits();
+            i += 1;
+            continue;
+        }
+        let (metric, x, first) = match table.node_loaded(NodeId(i as u32)) {
             Op::Dist { metric, input, target } => (metric, input, target),
             op => {
                 // A scalar input's value is the frame's float at its offset
@@ -574,7 +588,7 @@ fn signals(
         let mut targets = [table.embeddings(first); GROUP];
         let mut n = 1;
         while n < GROUP && i + n < signals {
-            match table.node(NodeId((i + n) as u32)) {
+            match table.node_loaded(NodeId((i + n) as u32)) {
                 Op::Dist { metric: m, input: y, target } if m == metric && y == x => {
                     targets[n] = table.embeddings(target)
                 }
@@ -635,6 +649,84 @@ impl Pass<'_, '_> {
         match self.end {
             Some(n) if t >= n => None,
             _ => Some(t),
+        }
+    }
+
+    /// [`Pass::run`] for one tick in the steady state — a frame came, the trace
+    /// has not ended and the tick is past every node's delay — where every node
+    /// and every operand emits. The per-node questions of the general pass
+    /// (does it emit? for which time? which operand time?) have fixed answers
+    /// then, and each operand's time follows from the node's own delay and
+    /// window (`delay_of`), so no operand record is read. Same values, bit for
+    /// bit: the proptests compare it with the reference evaluator and with
+    /// `step_batch`, which takes the general pass.
+    #[inline]
+    fn run_steady(&self, vals: &mut [u32], regions: &mut [u32]) {
+        let table = self.table;
+        let base = table.node_count();
+        let tick = self.tick0;
+        for i in table.signal_count()..table.node_count() {
+            let (op, delay, at) = table.step_info(NodeId(i as u32));
+            let region = &mut regions[at - base..];
+            let value = |x: NodeId| f32::from_bits(vals[x.index()]);
+            // The time this node's value is about.
+            let t = tick - delay as u64;
+            let out = match op {
+                Op::Input { .. } | Op::Dist { .. } => continue,
+                Op::Const { value } => value,
+                Op::Cmp { signal, sense, threshold } => match sense {
+                    Sense::Below => robustness::pred(threshold, value(signal)),
+                    Sense::Above => robustness::pred(value(signal), threshold),
+                },
+                Op::Not { x } => not(value(x)),
+                Op::And { x, y } => and(value(x), value(y)),
+                Op::Or { x, y } => or(value(x), value(y)),
+                Op::Delay { x, ticks } => {
+                    let head = region[0] as usize;
+                    let out = f32::from_bits(region[1 + head]);
+                    region[1 + head] = value(x).to_bits();
+                    region[0] = if head + 1 == ticks as usize { 0 } else { head as u32 + 1 };
+                    out
+                }
+                Op::Eventually { x, window }
+                | Op::Always { x, window }
+                | Op::Once { x, window }
+                | Op::Historically { x, window } => {
+                    let max = matches!(op, Op::Eventually { .. } | Op::Once { .. });
+                    let past = matches!(op, Op::Once { .. } | Op::Historically { .. });
+                    // The operand's time: `t + hi` ahead (delay = d(x) + hi),
+                    // `t − lo` behind (delay = d(x) − lo).
+                    let k = if past { (t as u32).wrapping_sub(window.lo) } else { (t as u32).wrapping_add(window.hi) };
+                    let mut w = Wedge::new(region, window.width(), max);
+                    w.push(k, value(x), k.wrapping_sub(window.hi - window.lo));
+                    w.evict(oldest_in_window(t, window, past));
+                    w.get()
+                }
+                Op::OnceUnbounded { x } => {
+                    let r = or(f32::from_bits(region[0]), value(x));
+                    region[0] = r.to_bits();
+                    r
+                }
+                Op::HistoricallyUnbounded { x } => {
+                    let r = and(f32::from_bits(region[0]), value(x));
+                    region[0] = r.to_bits();
+                    r
+                }
+                Op::SinceUnbounded { phi, psi } => {
+                    let r = or(value(psi), and(value(phi), f32::from_bits(region[0])));
+                    region[0] = r.to_bits();
+                    r
+                }
+                Op::Until { phi, psi, window } | Op::Since { phi, psi, window } => {
+                    let past = matches!(op, Op::Since { .. });
+                    let k = if past { (t as u32).wrapping_sub(window.lo) } else { (t as u32).wrapping_add(window.hi) };
+                    let mut w = Swag::new(region, window.width(), past);
+                    w.push(k, Summary { u: value(psi), m: value(phi) }, k.wrapping_sub(window.hi - window.lo));
+                    w.evict(oldest_in_window(t, window, past));
+                    w.get().u
+                }
+            };
+            vals[i] = out.to_bits();
         }
     }
 

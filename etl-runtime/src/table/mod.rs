@@ -317,6 +317,21 @@ impl<'a> MonitorTable<'a> {
         Op::decode(self.record(self.layout.nodes, i.index())).unwrap_or(Op::Const { value: 0.0 })
     }
 
+    /// Node `i`'s operation, for the per-frame path: decoded without the checks
+    /// the loader made (a fifth of a scalar frame's instructions, callgrind).
+    #[inline]
+    pub(crate) fn node_loaded(&self, i: NodeId) -> Op {
+        self.node_record(i).map_or(Op::Const { value: 0.0 }, Op::decode_loaded)
+    }
+
+    /// Where in a frame signal node `i` reads its float, if it is a scalar
+    /// input: the per-frame path's shortcut past decoding the record.
+    #[inline]
+    pub(crate) fn scalar_input_offset(&self, i: NodeId) -> Option<usize> {
+        let r = self.node_record(i)?;
+        (r[0] == op::code::INPUT).then(|| self.input_offset(InputId(r[1])))
+    }
+
     /// Everything the stepping loop needs of node `i`, decoded once: its
     /// operation, delay and state offset (its state words follow from the
     /// operation: [`MonitorTable::node_state_words`]).
