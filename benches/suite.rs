@@ -206,6 +206,17 @@ fn chamfer_vs_sgemm(quick: bool) {
     println!("chamfer: {:.2} ms ({:.1} GFLOP/s counting one n·m·d product)", chamfer * 1e3, flops / chamfer / 1e9);
     println!("sgemm:   {:.2} ms ({:.1} GFLOP/s)", sgemm * 1e3, flops / sgemm / 1e9);
     println!("chamfer throughput / sgemm throughput: {:.1}% (goal ≥ 50%)", 100.0 * sgemm / chamfer);
+    // Each kernel this CPU runs, the one `chamfer` picks among them.
+    for kernel in ["avx512", "avx2", "portable"] {
+        if distance::chamfer_kernel(kernel, &a, &b, d).is_none() {
+            println!("  kernel {kernel:<8}: not available on this CPU");
+            continue;
+        }
+        let secs = time(reps, || {
+            black_box(distance::chamfer_kernel(kernel, &a, &b, d));
+        });
+        println!("  kernel {kernel:<8}: {:.2} ms, {:.1}% of sgemm", secs * 1e3, 100.0 * sgemm / secs);
+    }
 }
 
 fn offline_scoring(quick: bool, dir: &Path) {

@@ -7,6 +7,8 @@
 use crate::table::{Embeddings, Metric};
 
 #[cfg(all(target_arch = "x86_64", not(miri)))]
+mod avx2;
+#[cfg(all(target_arch = "x86_64", not(miri)))]
 mod avx512;
 #[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
 mod sse2;
@@ -105,6 +107,21 @@ fn sqrt(x: f32) -> f32 {
     #[cfg(not(all(target_arch = "x86_64", target_feature = "sse2")))]
     {
         libm::sqrtf(x)
+    }
+}
+
+/// The first `N` floats of `x`, zero-padded when it is shorter: how the SIMD
+/// kernels load a register's worth (a whole chunk, or the tail).
+#[cfg_attr(not(all(target_arch = "x86_64", not(miri))), allow(dead_code))]
+#[inline(always)]
+fn first_padded<const N: usize>(x: &[f32]) -> [f32; N] {
+    match x.first_chunk::<N>() {
+        Some(chunk) => *chunk,
+        None => {
+            let mut padded = [0.0f32; N];
+            padded[..x.len()].copy_from_slice(x);
+            padded
+        }
     }
 }
 
@@ -224,7 +241,33 @@ pub fn chamfer(a: &[f32], b: &[f32], cols: usize) -> f32 {
     if let Some(sum) = avx512::chamfer(large, small, cols, &mut norms, &mut mins) {
         return sum;
     }
+    #[cfg(all(target_arch = "x86_64", not(miri)))]
+    if let Some(sum) = avx2::chamfer(large, small, cols, &mut norms, &mut mins) {
+        return sum;
+    }
     single_pass(large, small, cols, &mut norms, &mut mins)
+}
+
+/// [`chamfer`] through one named kernel — `"avx512"`, `"avx2"` or
+/// `"portable"` — instead of the best this CPU has; `None` when this CPU cannot
+/// run it or the sets take the two-pass path. For the benchmark suite, which
+/// times each kernel the machine runs.
+#[doc(hidden)]
+pub fn chamfer_kernel(kernel: &str, a: &[f32], b: &[f32], cols: usize) -> Option<f32> {
+    let (large, small) = if b.len() <= a.len() { (a, b) } else { (b, a) };
+    if cols == 0 || small.is_empty() || small.len() / cols > CHAMFER_SINGLE_PASS {
+        return None;
+    }
+    let mut norms = [0.0f32; CHAMFER_SINGLE_PASS];
+    let mut mins = [f32::INFINITY; CHAMFER_SINGLE_PASS];
+    match kernel {
+        #[cfg(all(target_arch = "x86_64", not(miri)))]
+        "avx512" => avx512::chamfer(large, small, cols, &mut norms, &mut mins),
+        #[cfg(all(target_arch = "x86_64", not(miri)))]
+        "avx2" => avx2::chamfer(large, small, cols, &mut norms, &mut mins),
+        "portable" => Some(single_pass(large, small, cols, &mut norms, &mut mins)),
+        _ => None,
+    }
 }
 
 /// The portable single pass of [`chamfer`]: `small` has at most `norms.len()`
@@ -557,22 +600,22 @@ mod tests {
         }
     }
 
-    /// The AVX-512F kernel, where this CPU has it, against the portable one and
-    /// the plain definition, on shapes that exercise every remainder: widths
-    /// around multiples of 16, row counts around multiples of 4 and 16, a
-    /// single patch on either side.
+    /// The SIMD kernels (AVX-512F, AVX2 + FMA), where this CPU has them,
+    /// against the portable one and the plain definition, on shapes that
+    /// exercise every remainder: widths around multiples of 8 and 16, row counts
+    /// around multiples of 2, 4 and 16, a single patch on either side.
     #[cfg(all(target_arch = "x86_64", not(miri)))]
     #[test]
-    fn avx512_chamfer_agrees_with_the_portable_kernel() {
-        if !avx512::available() {
-            return; // Nothing to compare on this CPU; the portable kernel is tested above.
-        }
+    fn simd_chamfer_kernels_agree_with_the_portable_kernel() {
+        type Kernel = fn(&[f32], &[f32], usize, &mut [f32], &mut [f32]) -> Option<f32>;
+        let kernels: [(&str, bool, Kernel); 2] =
+            [("AVX-512F", avx512::available(), avx512::chamfer), ("AVX2", avx2::available(), avx2::chamfer)];
         let side = |from: &[f32], to: &[f32], cols: usize| -> f64 {
             from.chunks(cols).map(|p| to.chunks(cols).map(|q| naive_l2sq(p, q)).fold(f64::INFINITY, f64::min)).sum()
         };
         let mut seed = 10;
-        for cols in [1, 3, 15, 16, 17, 31, 33] {
-            for (l, s) in [(1, 1), (2, 1), (5, 3), (16, 4), (17, 5), (33, 16), (21, 20)] {
+        for cols in [1, 3, 7, 8, 9, 15, 16, 17, 31, 33] {
+            for (l, s) in [(1, 1), (2, 1), (5, 3), (16, 4), (17, 5), (33, 16), (21, 20), (7, 7)] {
                 let (mut a, mut b) = ([0.0f32; 33 * 33], [0.0f32; 33 * 33]);
                 for (dst, n) in [(&mut a, l), (&mut b, s)] {
                     for chunk in dst[..n * cols].chunks_mut(97) {
@@ -581,16 +624,25 @@ mod tests {
                     }
                 }
                 let (large, small) = (&a[..l * cols], &b[..s * cols]);
-                let mut norms = [0.0f32; 33];
-                let mut mins = [f32::INFINITY; 33];
-                let fast = avx512::chamfer(large, small, cols, &mut norms, &mut mins).unwrap();
                 let (mut norms, mut mins) = ([0.0f32; 33], [f32::INFINITY; 33]);
                 let portable = single_pass(large, small, cols, &mut norms, &mut mins);
                 let naive = side(large, small, cols) + side(small, large, cols);
-                let what = format_args!("cols {cols}, {l} × {s}: {fast} vs portable {portable}, plain {naive}");
-                assert!((fast as f64 - naive).abs() <= 1e-4 * (1.0 + naive), "{what}");
-                assert!((fast - portable).abs() <= 1e-4 * (1.0 + portable), "{what}");
-                assert_eq!(fast, chamfer(large, small, cols), "chamfer takes the AVX-512F path");
+                for (name, available, kernel) in kernels {
+                    if !available {
+                        continue; // this CPU cannot run it; the others are still compared
+                    }
+                    let (mut norms, mut mins) = ([0.0f32; 33], [f32::INFINITY; 33]);
+                    let fast = kernel(large, small, cols, &mut norms, &mut mins).unwrap();
+                    let what =
+                        format_args!("{name}, cols {cols}, {l} × {s}: {fast} vs portable {portable}, plain {naive}");
+                    assert!((fast as f64 - naive).abs() <= 1e-4 * (1.0 + naive), "{what}");
+                    assert!((fast - portable).abs() <= 1e-4 * (1.0 + portable), "{what}");
+                }
+                if avx512::available() {
+                    let (mut norms, mut mins) = ([0.0f32; 33], [f32::INFINITY; 33]);
+                    let fast = avx512::chamfer(large, small, cols, &mut norms, &mut mins);
+                    assert_eq!(fast, Some(chamfer(large, small, cols)), "chamfer takes the AVX-512F path first");
+                }
             }
         }
     }

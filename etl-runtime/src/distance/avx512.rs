@@ -262,14 +262,7 @@ fn sum_each(v: [__m512; 16]) -> __m512 {
 #[target_feature(enable = "avx512f")]
 #[inline]
 fn load(x: &[f32]) -> __m512 {
-    match x.first_chunk::<16>() {
-        Some(chunk) => bytemuck::cast(*chunk),
-        None => {
-            let mut padded = [0.0f32; 16];
-            padded[..x.len()].copy_from_slice(x);
-            bytemuck::cast(padded)
-        }
-    }
+    bytemuck::cast(super::first_padded::<16>(x))
 }
 
 fn lanes_i32(lanes: [i32; 16]) -> __m512i {
