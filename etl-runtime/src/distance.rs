@@ -425,14 +425,15 @@ fn to_target_normed(metric: Metric, x: &[f32], x_norm: f32, target: &Embeddings<
 /// ```
 pub fn to_targets(metric: Metric, x: &[f32], targets: &[Embeddings<'_>], out: &mut [f32]) {
     let x_norm = if matches!(metric, Metric::Cos | Metric::CosSim) { norm(x) } else { 0.0 };
-    to_targets_normed(metric, x, x_norm, targets, out);
+    let n = targets.len().min(out.len());
+    to_targets_with(metric, x, x_norm, |k| targets[k], &mut out[..n]);
 }
 
 /// The sums behind `metric(x, t)` for four single-embedding targets in one
 /// pass (`l1`, `l2_squared` or `dot`), where this CPU has a kernel for it.
 #[cfg_attr(not(all(target_arch = "x86_64", not(miri))), allow(unused_variables))]
 #[inline]
-fn sums4(metric: Metric, x: &[f32], four: Option<&[Embeddings<'_>]>) -> Option<[f32; 4]> {
+fn sums4(metric: Metric, x: &[f32], four: &[Embeddings<'_>; 4]) -> Option<[f32; 4]> {
     #[cfg(all(target_arch = "x86_64", not(miri)))]
     {
         let term = match metric {
@@ -441,8 +442,7 @@ fn sums4(metric: Metric, x: &[f32], four: Option<&[Embeddings<'_>]>) -> Option<[
             Metric::Cos | Metric::CosSim => Term::Product,
             Metric::Chamfer => return None,
         };
-        let four = four?;
-        if four.len() != 4 || four.iter().any(|t| t.members != 1) {
+        if four.iter().any(|t| t.members != 1) {
             return None;
         }
         avx512::sums4(x, [four[0].data, four[1].data, four[2].data, four[3].data], term)
@@ -451,14 +451,22 @@ fn sums4(metric: Metric, x: &[f32], four: Option<&[Embeddings<'_>]>) -> Option<[
     None
 }
 
-/// [`to_targets`] given `x_norm = norm(x)` (used by the cosine metrics only).
-pub(crate) fn to_targets_normed(metric: Metric, x: &[f32], x_norm: f32, targets: &[Embeddings<'_>], out: &mut [f32]) {
-    let n = targets.len().min(out.len());
-    let (targets, out) = (&targets[..n], &mut out[..n]);
+/// [`to_targets`] given `x_norm = norm(x)` (used by the cosine metrics only),
+/// for `out.len()` targets that `target(k)` gives (the monitor looks them up
+/// in its table as it goes, rather than copying them into an array first).
+pub(crate) fn to_targets_with<'a>(
+    metric: Metric,
+    x: &[f32],
+    x_norm: f32,
+    target: impl Fn(usize) -> Embeddings<'a>,
+    out: &mut [f32],
+) {
+    let n = out.len();
     let mut done = 0;
     while done < n {
-        if let Some(sums) = sums4(metric, x, targets.get(done..done + 4)) {
-            for (k, (t, sum)) in targets[done..done + 4].iter().zip(sums).enumerate() {
+        let four = (done + 4 <= n).then(|| [target(done), target(done + 1), target(done + 2), target(done + 3)]);
+        if let Some((four, sums)) = four.and_then(|four| Some((four, sums4(metric, x, &four)?))) {
+            for (k, (t, sum)) in four.iter().zip(sums).enumerate() {
                 out[done + k] = match metric {
                     Metric::L1 => sum,
                     Metric::L2 => sqrt(sum),
@@ -468,7 +476,7 @@ pub(crate) fn to_targets_normed(metric: Metric, x: &[f32], x_norm: f32, targets:
             }
             done += 4;
         } else {
-            out[done] = to_target_normed(metric, x, x_norm, &targets[done]);
+            out[done] = to_target_normed(metric, x, x_norm, &target(done));
             done += 1;
         }
     }

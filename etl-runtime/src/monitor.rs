@@ -585,13 +585,11 @@ fn signals(
                 continue;
             }
         };
-        let mut targets = [table.embeddings(first); GROUP];
+        let mut targets = [first; GROUP];
         let mut n = 1;
         while n < GROUP && i + n < signals {
             match table.node_loaded(NodeId((i + n) as u32)) {
-                Op::Dist { metric: m, input: y, target } if m == metric && y == x => {
-                    targets[n] = table.embeddings(target)
-                }
+                Op::Dist { metric: m, input: y, target } if m == metric && y == x => targets[n] = target,
                 _ => break,
             }
             n += 1;
@@ -607,7 +605,7 @@ fn signals(
             _ => 0.0,
         };
         let mut values = [0.0f32; GROUP];
-        distance::to_targets_normed(metric, xs, x_norm, &targets[..n], &mut values[..n]);
+        distance::to_targets_with(metric, xs, x_norm, |k| table.embeddings(targets[k]), &mut values[..n]);
         for (k, value) in values[..n].iter().enumerate() {
             if value.is_nan() {
                 return Err(FrameError::BadDistance { node: NodeId((i + k) as u32) });
