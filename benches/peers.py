@@ -60,9 +60,12 @@ def main():
     from importlib.metadata import version
 
     versions = {"rtamt": version("rtamt"), "reelay": version("reelay")}
+    # Best of three runs, as the etl suite takes the best of its runs: noise
+    # on a shared machine only ever adds time.
+    best = lambda rate, *args: max(rate(*args) for _ in range(3))
     for fid, (rt, rl) in FORMULAS.items():
-        print(f"peer rtamt {fid} {rtamt_rate(rt, N // 4):.0f} {versions['rtamt']}", flush=True)
-        rate = f"{reelay_rate(rl, N):.0f}" if rl else "n/a"
+        print(f"peer rtamt {fid} {best(rtamt_rate, rt, N // 4):.0f} {versions['rtamt']}", flush=True)
+        rate = f"{best(reelay_rate, rl, N):.0f}" if rl else "n/a"
         print(f"peer reelay {fid} {rate} {versions['reelay']}", flush=True)
 
 

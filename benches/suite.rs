@@ -27,7 +27,7 @@ impl Rng {
     }
 }
 
-/// Median seconds of `reps` runs of `f`.
+/// Seconds of the fastest of `reps` runs of `f`.
 fn time(reps: usize, mut f: impl FnMut()) -> f64 {
     let mut runs: Vec<f64> = (0..reps)
         .map(|_| {
@@ -36,8 +36,10 @@ fn time(reps: usize, mut f: impl FnMut()) -> f64 {
             start.elapsed().as_secs_f64()
         })
         .collect();
+    // The best run: on a shared machine noise only ever adds time, and a
+    // burst of it can cover half the runs (medians moved by 40 % here).
     runs.sort_by(f64::total_cmp);
-    runs[reps / 2]
+    runs[0]
 }
 
 /// Nanoseconds per frame of a monitor fed through `step_batch`, 256 frames per pass.
