@@ -170,6 +170,39 @@ fn whole_frame(quick: bool, dir: &Path) {
         "monitor: {monitor_ns:.0} ns/frame; distances alone: {distances_ns:.0} ns/frame (to_targets; one to_target call each: {one_by_one_ns:.0} ns)"
     );
     println!("ratio monitor / distances: {:.3}× (goal ≤ 1.2×)", monitor_ns / distances_ns);
+
+    // The same with the frame already in cache, as after a transport copies it
+    // in: 64 frames (192 KB) cycled through one monitor, which stays in its
+    // steady state. Above, every frame comes from memory, which the distances
+    // loop overlaps with arithmetic and the monitor's frame check does not.
+    let hot = &frames[..64 * d];
+    let cycles = if quick { 8 } else { 300 };
+    let (table, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&words)).unwrap();
+    let mut state = vec![0u32; table.state_words()];
+    let mut monitor = Monitor::new(table, &mut state).unwrap();
+    let hot_monitor_ns = time(5, || {
+        for _ in 0..cycles {
+            for frame in hot.chunks_exact(d) {
+                for v in monitor.step(frame).unwrap() {
+                    black_box(v);
+                }
+            }
+        }
+    }) * 1e9
+        / (cycles * 64) as f64;
+    let hot_distances_ns = time(5, || {
+        for _ in 0..cycles {
+            for frame in hot.chunks_exact(d) {
+                distance::to_targets(metric, frame, &targets, &mut out);
+                black_box(&out);
+            }
+        }
+    }) * 1e9
+        / (cycles * 64) as f64;
+    println!(
+        "frames in cache: monitor {hot_monitor_ns:.0} ns/frame; distances alone {hot_distances_ns:.0} ns/frame; ratio {:.3}×",
+        hot_monitor_ns / hot_distances_ns
+    );
 }
 
 fn chamfer_vs_sgemm(quick: bool) {
