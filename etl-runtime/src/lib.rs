@@ -44,9 +44,13 @@
 //! Features: `alloc` adds [`table::TableBuilder`] (for hosts); `std` implies it;
 //! `iceoryx2` adds `transport`, the shared-memory frame and verdict payloads.
 #![no_std]
-// `unsafe` is denied, not forbidden, only so that iceoryx2's `ZeroCopySend` derive
-// (an unsafe marker trait) can be used in `transport`; nothing here writes unsafe code.
+// `unsafe` is denied, not forbidden, so that two kinds of code can allow it where
+// they are: iceoryx2's `ZeroCopySend` derive (an unsafe marker trait) in
+// `transport`, and the calls into the SIMD distance kernels (`distance::sse2`,
+// `avx2`, `avx512`: `#[target_feature]` functions, each called right after the
+// check that makes it sound, which a comment there states). Nothing else does.
 #![deny(unsafe_code)]
+#![warn(clippy::undocumented_unsafe_blocks)]
 #![deny(missing_docs)]
 
 #[cfg(feature = "alloc")]
