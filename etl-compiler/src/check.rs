@@ -1,4 +1,4 @@
-//! Name resolution and checking: [`ast::File`] → [`hir::Program`].
+//! Name resolution and checking: [`crate::ast::File`] → [`crate::hir::Program`].
 //!
 //! Every problem is collected; a declaration that fails is left out and the
 //! rest are still checked, so one run reports everything.

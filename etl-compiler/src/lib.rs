@@ -3,7 +3,7 @@
 //! semantics), and lowers them into monitor tables for [`etl_runtime`].
 //!
 //! The passes, one module each: [`lexer`] → [`parser`] ([`ast`]) → [`check`]
-//! ([`hir`]) → [`lower`] (table words) — plus [`reference`], the evaluator
+//! ([`hir`]) → [`lower`] (table words) — plus [`reference`](mod@reference), the evaluator
 //! written straight from the definitions.
 //!
 //! ```

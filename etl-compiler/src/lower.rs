@@ -1,4 +1,4 @@
-//! Lowering: [`hir::Program`] → monitor table.
+//! Lowering: [`crate::hir::Program`] → monitor table.
 //!
 //! Each distinct signal is one node computed once per frame, however often it
 //! appears; identical sub-formulas are shared (the builder interns nodes).

@@ -1,4 +1,4 @@
-//! Recursive-descent parser: tokens → [`ast::File`]. Errors are collected; after
+//! Recursive-descent parser: tokens → [`crate::ast::File`]. Errors are collected; after
 //! one, the parser skips to the next declaration and goes on.
 //!
 //! Precedence, loosest first: `->` (right-assoc), `||`, `&&`, `U`/`S`

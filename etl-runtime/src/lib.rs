@@ -41,7 +41,7 @@
 //! frame `t + D` has been seen, and [`Monitor::step`] returns it then, tagged
 //! with `t` — the time it is about, not the frame it was emitted at.
 //!
-//! Features: `alloc` adds [`table::TableBuilder`] (for hosts); `std` implies it;
+//! Features: `alloc` adds `table::TableBuilder` (for hosts); `std` implies it;
 //! `iceoryx2` adds `transport`, the shared-memory frame and verdict payloads.
 #![no_std]
 // `unsafe` is denied, not forbidden, so that two kinds of code can allow it where
