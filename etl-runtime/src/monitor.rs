@@ -850,17 +850,30 @@ impl Pass<'_, '_> {
 /// # Errors
 /// The [`FrameError`] that [`Monitor::step`] would return (never `BadDistance`
 /// or `Finished`, which depend on the monitor).
+#[inline]
 pub fn check_frame(table: &MonitorTable<'_>, frame: &[f32]) -> Result<(), FrameError> {
-    if frame.len() != table.frame_len() {
-        return Err(FrameError::WrongLength { expected: table.frame_len(), found: frame.len() });
-    }
-    if !all_finite(frame) {
-        let index = frame.iter().position(|v| !v.is_finite()).unwrap_or(0);
-        return Err(FrameError::NonFinite { index });
+    if frame.len() != table.frame_len() || !all_finite(frame) {
+        return Err(frame_error(table, frame));
     }
     if !table.has_declarations() {
         return Ok(());
     }
+    check_declarations(table, frame)
+}
+
+/// Why a frame of the wrong length or with a non-finite value is rejected
+/// (kept out of the accepting path).
+#[cold]
+fn frame_error(table: &MonitorTable<'_>, frame: &[f32]) -> FrameError {
+    if frame.len() != table.frame_len() {
+        return FrameError::WrongLength { expected: table.frame_len(), found: frame.len() };
+    }
+    FrameError::NonFinite { index: frame.iter().position(|v| !v.is_finite()).unwrap_or(0) }
+}
+
+/// The inputs' declarations (`normalized`, `in [lo, hi]`) for a frame of the
+/// right length and finite values.
+fn check_declarations(table: &MonitorTable<'_>, frame: &[f32]) -> Result<(), FrameError> {
     for i in 0..table.input_count() {
         let id = InputId(i as u32);
         let info = table.input_info(id);

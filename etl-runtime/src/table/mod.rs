@@ -401,9 +401,13 @@ impl<'a> MonitorTable<'a> {
     }
 
     /// Spec `i`'s root node and delay, without decoding its name (the per-frame path).
+    #[inline]
     pub(crate) fn spec_slot(&self, i: SpecId) -> (NodeId, u32) {
-        let r = self.record(self.layout.specs, i.index());
-        (NodeId(r[0]), r[1])
+        let start = self.layout.specs.start + i.index() * self.layout.specs.stride;
+        match self.words.get(start..start + 2) {
+            Some(&[root, delay]) => (NodeId(root), delay),
+            _ => (NodeId(0), 0),
+        }
     }
 
     /// All specs.
