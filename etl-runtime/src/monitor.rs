@@ -194,6 +194,9 @@ pub struct Monitor<'t, 's> {
     /// The largest delay of any node: from this tick on, while frames come,
     /// every node and operand emits at every tick ([`Pass::run_steady`]).
     steady_from: u64,
+    /// Whether every signal node is a scalar input (no distances): signals are
+    /// then copied from the frame without looking at what each node is.
+    scalar_signals: bool,
 }
 
 impl fmt::Debug for Monitor<'_, '_> {
@@ -243,6 +246,11 @@ impl<'t, 's> Monitor<'t, 's> {
             early_next: (0, 0),
             stats: Stats::default(),
             steady_from: (0..table.node_count()).map(|i| table.node_delay(NodeId(i as u32)) as u64).max().unwrap_or(0),
+            scalar_signals: table
+                .node_records()
+                .iter()
+                .take(table.signal_count())
+                .all(|r| r[0] == crate::table::code::INPUT),
         };
         m.reset();
         Ok(m)
@@ -288,6 +296,7 @@ impl<'t, 's> Monitor<'t, 's> {
             early_next: self.early_next,
             stats: self.stats,
             steady_from: self.steady_from,
+            scalar_signals: self.scalar_signals,
         })
     }
 
@@ -492,6 +501,7 @@ impl<'t, 's> Monitor<'t, 's> {
         Finish { monitor: self }
     }
 
+    #[inline]
     fn check_frame(&self, frame: &[f32]) -> Result<(), FrameError> {
         if self.end.is_some() {
             return Err(FrameError::Finished);
@@ -502,7 +512,16 @@ impl<'t, 's> Monitor<'t, 's> {
     /// Computes every signal node's value into its slot. Only value slots are
     /// written, and they are rewritten every frame, so a rejection here leaves
     /// the monitor's state as it was.
+    #[inline]
     fn compute_signals(&mut self, frame: &[f32]) -> Result<(), FrameError> {
+        if self.scalar_signals {
+            // Every signal is a scalar input: its float, straight from the frame.
+            let records = self.table.node_records();
+            for (slot, r) in self.state.iter_mut().zip(records.iter().take(self.table.signal_count())) {
+                *slot = frame.get(self.table.input_offset(InputId(r[1]))).copied().unwrap_or(0.0).to_bits();
+            }
+            return Ok(());
+        }
         signals(&self.table, frame, self.state, 1, 0)
     }
 
@@ -512,6 +531,7 @@ impl<'t, 's> Monitor<'t, 's> {
     }
 
     /// One forward pass over the formula nodes, then the tick advances.
+    #[inline]
     fn run_tick(&mut self, has_frame: bool) {
         let nodes = self.table.node_count();
         let (vals, regions) = self.state.split_at_mut(nodes);

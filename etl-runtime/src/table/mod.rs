@@ -12,6 +12,7 @@ mod validate;
 
 #[cfg(feature = "alloc")]
 pub use builder::{BuildError, TableBuilder};
+pub(crate) use op::code;
 pub use op::{MAX_FRAMES, Metric, NODE_WORDS, Op, Sense, Window};
 pub(crate) use range::InputInfo;
 pub use range::{NORM_TOLERANCE, Range, SLOT_WORDS};
@@ -341,6 +342,14 @@ impl<'a> MonitorTable<'a> {
             Some(r) => (Op::decode_loaded(r), r[6], r[5] as usize),
             None => (Op::Const { value: 0.0 }, 0, 0),
         }
+    }
+
+    /// Every node record, in evaluation order.
+    #[inline]
+    pub(crate) fn node_records(&self) -> &'a [[u32; op::NODE_WORDS]] {
+        let nodes = self.layout.nodes;
+        let words = self.words.get(nodes.start..nodes.start + nodes.len * op::NODE_WORDS).unwrap_or(&[]);
+        words.as_chunks::<{ op::NODE_WORDS }>().0
     }
 
     /// Node `i`'s record as an array: one bounds check for all its words.
