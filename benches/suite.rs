@@ -170,6 +170,23 @@ fn whole_frame(quick: bool, dir: &Path) {
         "monitor: {monitor_ns:.0} ns/frame; distances alone: {distances_ns:.0} ns/frame (to_targets; one to_target call each: {one_by_one_ns:.0} ns)"
     );
     println!("ratio monitor / distances: {:.3}× (goal ≤ 1.2×)", monitor_ns / distances_ns);
+    // The 16 dot products of a frame through each kernel this CPU runs.
+    let rows: Vec<&[f32]> = targets.iter().map(|t| t.data).collect();
+    for kernel in ["avx512", "avx2", "single"] {
+        if distance::dots4_kernel(kernel, &frames[..d], [rows[0], rows[1], rows[2], rows[3]]).is_none() {
+            println!("  16 dot products, kernel {kernel:<6}: not available on this CPU");
+            continue;
+        }
+        let ns = time(5, || {
+            for frame in frames.chunks_exact(d) {
+                for four in rows.chunks_exact(4) {
+                    black_box(distance::dots4_kernel(kernel, frame, [four[0], four[1], four[2], four[3]]));
+                }
+            }
+        }) * 1e9
+            / n as f64;
+        println!("  16 dot products, kernel {kernel:<6}: {ns:.0} ns/frame");
+    }
 
     // The same with the frame already in cache, as after a transport copies it
     // in: 64 frames (192 KB) cycled through one monitor, which stays in its

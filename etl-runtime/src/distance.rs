@@ -248,6 +248,22 @@ pub fn chamfer(a: &[f32], b: &[f32], cols: usize) -> f32 {
     single_pass(large, small, cols, &mut norms, &mut mins)
 }
 
+/// Four dot products `x·ys[t]` through one named kernel — `"avx512"` or
+/// `"avx2"` (four targets per pass), `"single"` (one at a time, as the
+/// reference evaluator) — for the benchmark suite; `None` when this CPU cannot
+/// run it. All give the same bits.
+#[doc(hidden)]
+pub fn dots4_kernel(kernel: &str, x: &[f32], ys: [&[f32]; 4]) -> Option<[f32; 4]> {
+    match kernel {
+        #[cfg(all(target_arch = "x86_64", not(miri)))]
+        "avx512" => avx512::sums4(x, ys, Term::Product),
+        #[cfg(all(target_arch = "x86_64", not(miri)))]
+        "avx2" => avx2::sums4(x, ys, Term::Product),
+        "single" => Some(ys.map(|y| dot(x, y))),
+        _ => None,
+    }
+}
+
 /// [`chamfer`] through one named kernel — `"avx512"`, `"avx2"` or
 /// `"portable"` — instead of the best this CPU has; `None` when this CPU cannot
 /// run it or the sets take the two-pass path. For the benchmark suite, which
@@ -445,7 +461,8 @@ fn sums4(metric: Metric, x: &[f32], four: &[Embeddings<'_>; 4]) -> Option<[f32; 
         if four.iter().any(|t| t.members != 1) {
             return None;
         }
-        avx512::sums4(x, [four[0].data, four[1].data, four[2].data, four[3].data], term)
+        let ys = [four[0].data, four[1].data, four[2].data, four[3].data];
+        avx512::sums4(x, ys, term).or_else(|| avx2::sums4(x, ys, term))
     }
     #[cfg(not(all(target_arch = "x86_64", not(miri))))]
     None
@@ -587,6 +604,31 @@ mod tests {
                     assert_eq!(out[k].to_bits(), want.to_bits(), "{metric:?}, {n} targets, target {k}");
                 }
                 assert!(out[n..].iter().all(|v| v.is_nan()), "nothing written past the targets");
+            }
+        }
+    }
+
+    /// Both four-target kernels, where this CPU runs them, give each target's
+    /// bits of the one-target kernel (the table's norms and the reference
+    /// evaluator's values depend on it).
+    #[cfg(all(target_arch = "x86_64", not(miri)))]
+    #[test]
+    fn four_target_kernels_give_the_one_target_bits() {
+        type Kernel = fn(&[f32], [&[f32]; 4], Term) -> Option<[f32; 4]>;
+        let kernels: [(&str, bool, Kernel); 2] =
+            [("AVX-512F", avx512::available(), avx512::sums4), ("AVX2", avx2::available(), avx2::sums4)];
+        for n in [0, 1, 7, 8, 9, 15, 16, 17, 33, 64, 97] {
+            let x = data(n, 40);
+            let ys: [[f32; 97]; 4] = core::array::from_fn(|t| data(n, 41 + t as u32));
+            let ys4 = [&ys[0][..n], &ys[1][..n], &ys[2][..n], &ys[3][..n]];
+            for term in [Term::AbsDiff, Term::SqDiff, Term::Product] {
+                let want = ys4.map(|y| sum_lanes(&x[..n], y, term).to_bits());
+                for (name, available, kernel) in kernels {
+                    if available {
+                        let got = kernel(&x[..n], ys4, term).unwrap().map(f32::to_bits);
+                        assert_eq!(got, want, "{name}, n = {n}, {term:?}");
+                    }
+                }
             }
         }
     }

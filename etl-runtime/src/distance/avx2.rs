@@ -11,8 +11,10 @@
 // the single call of the AVX2 function, explained where it is.
 #![allow(unsafe_code)]
 
+use super::Term;
 use core::arch::x86_64::{
-    __m256, _mm256_add_ps, _mm256_fmadd_ps, _mm256_hadd_ps, _mm256_permute2f128_ps, _mm256_setzero_ps,
+    __m256, _mm256_add_ps, _mm256_andnot_ps, _mm256_fmadd_ps, _mm256_hadd_ps, _mm256_mul_ps, _mm256_permute2f128_ps,
+    _mm256_set1_ps, _mm256_setzero_ps, _mm256_sub_ps,
 };
 
 cpufeatures::new!(cpu_avx2_fma, "avx2", "fma");
@@ -33,6 +35,65 @@ pub(super) fn chamfer(large: &[f32], small: &[f32], cols: usize, norms: &mut [f3
     // OS preserves the ymm registers, which `available()` has just established
     // (CPUID leaf 1 ECX bit 12, leaf 7 EBX bit 5, and XGETBV), via `cpufeatures`.
     Some(unsafe { chamfer_avx2(large, small, cols, norms, mins) })
+}
+
+/// `sum_lanes(x, ys[t], term)` for four vectors in one pass over `x`, bit for
+/// bit as `avx512::sums4`: each target's 16 lanes of [`super::LANES`] live in
+/// two registers, updated with separate multiplies and adds in the same order.
+/// `None` when this CPU lacks AVX2.
+pub(super) fn sums4(x: &[f32], ys: [&[f32]; 4], term: Term) -> Option<[f32; 4]> {
+    if !available() {
+        return None;
+    }
+    // SAFETY: as in `chamfer`: `available()` has just checked the CPU and OS.
+    Some(unsafe { sums4_avx2(x, ys, term) })
+}
+
+#[target_feature(enable = "avx2,fma")]
+fn sums4_avx2(x: &[f32], ys: [&[f32]; 4], term: Term) -> [f32; 4] {
+    let n = ys.iter().fold(x.len(), |n, y| n.min(y.len()));
+    let xc = x[..n].as_chunks::<16>().0;
+    let yc = ys.map(|y| y[..n].as_chunks::<16>().0);
+    let chunks = yc.iter().fold(xc.len(), |m, c| m.min(c.len()));
+    // acc[t][h]: target t's lanes 8h..8h + 8.
+    let mut acc = [[_mm256_setzero_ps(); 2]; 4];
+    for i in 0..chunks {
+        let a: [__m256; 2] = bytemuck::cast(xc[i]);
+        for t in 0..4 {
+            let b: [__m256; 2] = bytemuck::cast(yc[t][i]);
+            for h in 0..2 {
+                acc[t][h] = _mm256_add_ps(acc[t][h], of(term, a[h], b[h]));
+            }
+        }
+    }
+    // The tail, zero-padded: lanes past it add term(0, 0) = +0, which leaves
+    // them unchanged (a lane that starts at +0 never becomes −0).
+    let k = 16 * chunks;
+    if k < n {
+        let a: [__m256; 2] = bytemuck::cast(super::first_padded::<16>(&x[k..n]));
+        for t in 0..4 {
+            let b: [__m256; 2] = bytemuck::cast(super::first_padded::<16>(&ys[t][k..n]));
+            for h in 0..2 {
+                acc[t][h] = _mm256_add_ps(acc[t][h], of(term, a[h], b[h]));
+            }
+        }
+    }
+    acc.map(|v| super::reduce_lanes(bytemuck::cast(v)))
+}
+
+/// The term on 8 lanes, with the scalar operations of [`Term::of`].
+#[target_feature(enable = "avx2,fma")]
+#[inline]
+fn of(term: Term, a: __m256, b: __m256) -> __m256 {
+    match term {
+        // Clearing the sign bit is `f32::abs`.
+        Term::AbsDiff => _mm256_andnot_ps(_mm256_set1_ps(-0.0), _mm256_sub_ps(a, b)),
+        Term::SqDiff => {
+            let d = _mm256_sub_ps(a, b);
+            _mm256_mul_ps(d, d)
+        }
+        Term::Product => _mm256_mul_ps(a, b),
+    }
 }
 
 #[target_feature(enable = "avx2,fma")]
