@@ -516,9 +516,9 @@ impl<'t, 's> Monitor<'t, 's> {
     fn compute_signals(&mut self, frame: &[f32]) -> Result<(), FrameError> {
         if self.scalar_signals {
             // Every signal is a scalar input: its float, straight from the frame.
-            let records = self.table.node_records();
-            for (slot, r) in self.state.iter_mut().zip(records.iter().take(self.table.signal_count())) {
-                *slot = frame.get(self.table.input_offset(InputId(r[1]))).copied().unwrap_or(0.0).to_bits();
+            for (i, slot) in self.state.iter_mut().take(self.table.signal_count()).enumerate() {
+                let offset = self.table.scalar_input_offset(NodeId(i as u32));
+                *slot = offset.and_then(|o| frame.get(o)).copied().unwrap_or(0.0).to_bits();
             }
             return Ok(());
         }
@@ -591,19 +591,12 @@ fn signals(
             i += 1;
             continue;
         }
-        let (metric, x, first) = match table.node_loaded(NodeId(i as u32)) {
-            Op::Dist { metric, input, target } => (metric, input, target),
-            op => {
-                // A scalar input's value is the frame's float at its offset
-                // (signal nodes are inputs or distances; anything else is 0).
-                let value = match op {
-                    Op::Input { input: x } => frame.get(table.input_offset(x)).copied().unwrap_or(0.0),
-                    _ => 0.0,
-                };
-                out[i * stride + j] = value.to_bits();
-                i += 1;
-                continue;
-            }
+        let Op::Dist { metric, input: x, target: first } = table.node_loaded(NodeId(i as u32)) else {
+            // Signal nodes are scalar inputs (above) or distances; a validated
+            // table has nothing else here.
+            out[i * stride + j] = 0;
+            i += 1;
+            continue;
         };
         let mut targets = [first; GROUP];
         let mut n = 1;
