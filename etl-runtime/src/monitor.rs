@@ -2,8 +2,8 @@
 
 use crate::distance;
 use crate::robustness::{self, and, not, or};
-use crate::table::{InputId, InputKind, Metric, MonitorTable, NodeId, Op, Sense, SpecId};
-use crate::window::{Summary, Swag, Wedge};
+use crate::table::{InputId, InputKind, Metric, MonitorTable, NodeId, Op, Sense, SpecId, code};
+use crate::window::{Blocks, Max, Min, Monoid, Since, Summary, Until};
 use core::fmt;
 
 /// A robustness value that has become final: `ρ(spec, t) = rho`.
@@ -310,7 +310,10 @@ impl<'t, 's> Monitor<'t, 's> {
             match self.table.node(id) {
                 Op::OnceUnbounded { .. } | Op::SinceUnbounded { .. } => region[0] = robustness::BOTTOM.to_bits(),
                 Op::HistoricallyUnbounded { .. } => region[0] = robustness::TOP.to_bits(),
-                Op::Until { .. } | Op::Since { .. } => Swag::reset(region),
+                Op::Eventually { .. } | Op::Once { .. } => Blocks::<Max>::reset(region),
+                Op::Always { .. } | Op::Historically { .. } => Blocks::<Min>::reset(region),
+                Op::Until { .. } => Blocks::<Until>::reset(region),
+                Op::Since { .. } => Blocks::<Since>::reset(region),
                 _ => {}
             }
         }
@@ -630,11 +633,43 @@ fn signals(
     Ok(())
 }
 
-/// The oldest frame index in time `t`'s window: `[t + lo, t + hi]` ahead,
-/// `[t − hi, t − lo]` behind (indices wrap, as the aggregators store them).
+/// A bounded temporal node's step in the steady state: its operand's value
+/// comes in, and the window is the last `width` of them.
 #[inline]
-fn oldest_in_window(t: u64, window: crate::table::Window, past: bool) -> u32 {
-    if past { (t as u32).wrapping_sub(window.hi) } else { (t as u32).wrapping_add(window.lo) }
+fn steady<M: Monoid>(region: &mut [u32], width: u32, e: M::E) -> M::E {
+    let mut w = Blocks::<M>::new(region, width);
+    w.push(e);
+    w.full()
+}
+
+/// A delay line of `ticks`: returns the value written `ticks` ticks ago.
+#[inline]
+fn delay_line(region: &mut [u32], ticks: u32, v: f32) -> f32 {
+    let head = region[0] as usize;
+    let out = f32::from_bits(region[1 + head]);
+    region[1 + head] = v.to_bits();
+    region[0] = if head + 1 == ticks as usize { 0 } else { head as u32 + 1 };
+    out
+}
+
+/// An unbounded operator's running aggregate, updated by `f`.
+#[inline]
+fn running(region: &mut [u32], f: impl FnOnce(f32) -> f32) -> f32 {
+    let r = f(f32::from_bits(region[0]));
+    region[0] = r.to_bits();
+    r
+}
+
+/// A bounded temporal node's step in any tick: its operand's value, if it
+/// emits one, comes in; if the node emits, it is the aggregate of the last
+/// `count` values — its window clipped to the frames that exist.
+#[inline]
+fn general<M: Monoid>(region: &mut [u32], width: u32, input: Option<M::E>, count: Option<u32>) -> Option<M::E> {
+    let mut w = Blocks::<M>::new(region, width);
+    if let Some(e) = input {
+        w.push(e);
+    }
+    count.map(|c| w.last(c))
 }
 
 /// One forward pass over the formula nodes for `count` consecutive ticks,
@@ -667,77 +702,42 @@ impl Pass<'_, '_> {
     /// has not ended and the tick is past every node's delay — where every node
     /// and every operand emits. The per-node questions of the general pass
     /// (does it emit? for which time? which operand time?) have fixed answers
-    /// then, and each operand's time follows from the node's own delay and
-    /// window (`delay_of`), so no operand record is read. Same values, bit for
-    /// bit: the proptests compare it with the reference evaluator and with
+    /// then: a window is its operand's last `width` values. So this loop reads
+    /// each record's raw words and does nothing else — no decoding into
+    /// [`Op`], no operand record, no time arithmetic. Same values, bit for bit:
+    /// the proptests compare it with the reference evaluator and with
     /// `step_batch`, which takes the general pass.
     #[inline]
     fn run_steady(&self, vals: &mut [u32], regions: &mut [u32]) {
         let table = self.table;
         let base = table.node_count();
-        let tick = self.tick0;
-        for i in table.signal_count()..table.node_count() {
-            let (op, delay, at) = table.step_info(NodeId(i as u32));
-            let region = &mut regions[at - base..];
-            let value = |x: NodeId| f32::from_bits(vals[x.index()]);
-            // The time this node's value is about.
-            let t = tick - delay as u64;
-            let out = match op {
-                Op::Input { .. } | Op::Dist { .. } => continue,
-                Op::Const { value } => value,
-                Op::Cmp { signal, sense, threshold } => match sense {
-                    Sense::Below => robustness::pred(threshold, value(signal)),
-                    Sense::Above => robustness::pred(value(signal), threshold),
-                },
-                Op::Not { x } => not(value(x)),
-                Op::And { x, y } => and(value(x), value(y)),
-                Op::Or { x, y } => or(value(x), value(y)),
-                Op::Delay { x, ticks } => {
-                    let head = region[0] as usize;
-                    let out = f32::from_bits(region[1 + head]);
-                    region[1 + head] = value(x).to_bits();
-                    region[0] = if head + 1 == ticks as usize { 0 } else { head as u32 + 1 };
-                    out
-                }
-                Op::Eventually { x, window }
-                | Op::Always { x, window }
-                | Op::Once { x, window }
-                | Op::Historically { x, window } => {
-                    let max = matches!(op, Op::Eventually { .. } | Op::Once { .. });
-                    let past = matches!(op, Op::Once { .. } | Op::Historically { .. });
-                    // The operand's time: `t + hi` ahead (delay = d(x) + hi),
-                    // `t − lo` behind (delay = d(x) − lo).
-                    let k = if past { (t as u32).wrapping_sub(window.lo) } else { (t as u32).wrapping_add(window.hi) };
-                    let mut w = Wedge::new(region, window.width(), max);
-                    w.push(k, value(x), k.wrapping_sub(window.hi - window.lo));
-                    w.evict(oldest_in_window(t, window, past));
-                    w.get()
-                }
-                Op::OnceUnbounded { x } => {
-                    let r = or(f32::from_bits(region[0]), value(x));
-                    region[0] = r.to_bits();
-                    r
-                }
-                Op::HistoricallyUnbounded { x } => {
-                    let r = and(f32::from_bits(region[0]), value(x));
-                    region[0] = r.to_bits();
-                    r
-                }
-                Op::SinceUnbounded { phi, psi } => {
-                    let r = or(value(psi), and(value(phi), f32::from_bits(region[0])));
-                    region[0] = r.to_bits();
-                    r
-                }
-                Op::Until { phi, psi, window } | Op::Since { phi, psi, window } => {
-                    let past = matches!(op, Op::Since { .. });
-                    let k = if past { (t as u32).wrapping_sub(window.lo) } else { (t as u32).wrapping_add(window.hi) };
-                    let mut w = Swag::new(region, window.width(), past);
-                    w.push(k, Summary { u: value(psi), m: value(phi) }, k.wrapping_sub(window.hi - window.lo));
-                    w.evict(oldest_in_window(t, window, past));
-                    w.get().u
-                }
+        let records = table.node_records();
+        for (i, &[opcode, p0, p1, p2, p3, at, ..]) in records.iter().enumerate().skip(table.signal_count()) {
+            let value = |x: u32| f32::from_bits(vals.get(x as usize).copied().unwrap_or(0));
+            // The loader checked that each region fits; `get_mut` keeps a
+            // corrupted one from panicking all the same.
+            let Some(region) = regions.get_mut(at as usize - base..) else { continue };
+            let width = p3.wrapping_sub(p2).wrapping_add(1);
+            let out = match opcode {
+                code::CONST => f32::from_bits(p0),
+                code::CMP if p1 == 0 => robustness::pred(f32::from_bits(p2), value(p0)),
+                code::CMP => robustness::pred(value(p0), f32::from_bits(p2)),
+                code::NOT => not(value(p0)),
+                code::AND => and(value(p0), value(p1)),
+                code::OR => or(value(p0), value(p1)),
+                code::DELAY => delay_line(region, p1, value(p0)),
+                code::EVENTUALLY | code::ONCE => steady::<Max>(region, width, value(p0)),
+                code::ALWAYS | code::HISTORICALLY => steady::<Min>(region, width, value(p0)),
+                code::ONCE_UNBOUNDED => running(region, |r| or(r, value(p0))),
+                code::HISTORICALLY_UNBOUNDED => running(region, |r| and(r, value(p0))),
+                code::SINCE_UNBOUNDED => running(region, |r| or(value(p1), and(value(p0), r))),
+                code::UNTIL => steady::<Until>(region, width, Summary { u: value(p1), m: value(p0) }).u,
+                code::SINCE => steady::<Since>(region, width, Summary { u: value(p1), m: value(p0) }).u,
+                _ => continue, // signals (before this loop) have no formula work
             };
-            vals[i] = out.to_bits();
+            if let Some(slot) = vals.get_mut(i) {
+                *slot = out.to_bits();
+            }
         }
     }
 
@@ -764,6 +764,13 @@ impl Pass<'_, '_> {
                 let value = |x: NodeId| f32::from_bits(vals[x.index() * stride + j]);
                 // The value of operand `x` for time `k`, if `x` emits one at this tick.
                 let operand = |x: NodeId| self.emits(table.node_delay(x), tick).map(|k| (k, value(x)));
+                // How many of the last `width` operand values a window ahead
+                // holds at time `t`: all, unless the trace ended inside it (a
+                // window behind always holds all; those before 0 are identities).
+                let ahead = |t: u64, w: crate::table::Window| match self.end {
+                    Some(n) if t + w.hi as u64 >= n => n.saturating_sub(t + w.lo as u64) as u32,
+                    _ => w.width(),
+                };
                 let out = match op {
                     Op::Input { .. } | Op::Dist { .. } => None,
                     Op::Const { value } => own.map(|_| value),
@@ -791,21 +798,23 @@ impl Pass<'_, '_> {
                             None
                         }
                     }
-                    Op::Eventually { x, window }
-                    | Op::Always { x, window }
-                    | Op::Once { x, window }
-                    | Op::Historically { x, window } => {
-                        let input = operand(x);
-                        let max = matches!(op, Op::Eventually { .. } | Op::Once { .. });
-                        let past = matches!(op, Op::Once { .. } | Op::Historically { .. });
-                        let mut w = Wedge::new(region, window.width(), max);
-                        if let Some((k, v)) = input {
-                            w.push(k as u32, v, (k as u32).wrapping_sub(window.hi - window.lo));
-                        }
-                        own.map(|t| {
-                            w.evict(oldest_in_window(t, window, past));
-                            w.get()
-                        })
+                    Op::Eventually { x, window } => general::<Max>(
+                        region,
+                        window.width(),
+                        operand(x).map(|(_, v)| v),
+                        own.map(|t| ahead(t, window)),
+                    ),
+                    Op::Always { x, window } => general::<Min>(
+                        region,
+                        window.width(),
+                        operand(x).map(|(_, v)| v),
+                        own.map(|t| ahead(t, window)),
+                    ),
+                    Op::Once { x, window } => {
+                        general::<Max>(region, window.width(), operand(x).map(|(_, v)| v), own.map(|_| window.width()))
+                    }
+                    Op::Historically { x, window } => {
+                        general::<Min>(region, window.width(), operand(x).map(|(_, v)| v), own.map(|_| window.width()))
                     }
                     Op::OnceUnbounded { x } | Op::HistoricallyUnbounded { x } => {
                         let input = operand(x);
@@ -828,17 +837,13 @@ impl Pass<'_, '_> {
                         region[0] = r.to_bits();
                         own.map(|_| r)
                     }
-                    Op::Until { phi, psi, window } | Op::Since { phi, psi, window } => {
-                        let input = operand(psi).map(|(k, v)| (k, Summary { u: v, m: value(phi) }));
-                        let past = matches!(op, Op::Since { .. });
-                        let mut w = Swag::new(region, window.width(), past);
-                        if let Some((k, e)) = input {
-                            w.push(k as u32, e, (k as u32).wrapping_sub(window.hi - window.lo));
-                        }
-                        own.map(|t| {
-                            w.evict(oldest_in_window(t, window, past));
-                            w.get().u
-                        })
+                    Op::Until { phi, psi, window } => {
+                        let input = operand(psi).map(|(_, v)| Summary { u: v, m: value(phi) });
+                        general::<Until>(region, window.width(), input, own.map(|t| ahead(t, window))).map(|s| s.u)
+                    }
+                    Op::Since { phi, psi, window } => {
+                        let input = operand(psi).map(|(_, v)| Summary { u: v, m: value(phi) });
+                        general::<Since>(region, window.width(), input, own.map(|_| window.width())).map(|s| s.u)
                     }
                 };
                 if let Some(v) = out {

@@ -1,199 +1,308 @@
-//! Sliding-window aggregators over caller-supplied words, constant amortized
-//! time per frame whatever the window length.
+//! Sliding-window aggregation over caller-supplied words: constant memory and
+//! constant amortized time per frame, whatever the window length.
 //!
-//! Frame indices are stored as wrapping `u32`s and compared by signed distance:
-//! windows are far shorter than 2³¹ frames ([`crate::table::MAX_FRAMES`]), so a
-//! monitor can run for ever without its indices overflowing.
+//! One algorithm serves every bounded temporal operator: van Herk and
+//! Gil-Werman's *blocks* (van Herk 1992; Gil & Werman 1993; the streaming form
+//! is the two-stacks idea with the stacks cut at fixed points). The pushed
+//! values are cut into blocks of `width` consecutive frames. The block being
+//! filled keeps its raw values and their running aggregate (the *prefix*); the
+//! block before it is kept as *suffix* aggregates, `S[j] = a[j] ⊗ … ⊗ a[width−1]`.
+//! A full window is one suffix of the old block and the prefix of the new one,
+//! so a frame costs one store and two combines, without data-dependent
+//! branches; when a block is full its `width` suffix aggregates are computed
+//! in place, one combine per frame amortized. The monoid needs associativity
+//! only, not commutativity: the same code runs `max`/`min` (F, G, O, H) and
+//! the until/since monoid (U, S).
+//!
+//! Every value is exact: the monoids are built from `min` and `max` over values
+//! without NaN or `−0.0` ([`crate::robustness`]), so any bracketing gives the
+//! same bits as the reference evaluator's left-to-right folds.
 
-/// `true` if index `i` comes before `bound` (both wrapping).
-#[inline]
-fn before(i: u32, bound: u32) -> bool {
-    (i.wrapping_sub(bound) as i32) < 0
+use crate::robustness::{and, or};
+use core::marker::PhantomData;
+
+/// An associative operation with an identity, over values of `WORDS` words.
+pub(crate) trait Monoid {
+    /// A value.
+    type E: Copy;
+    /// Words per value in the state.
+    const WORDS: usize;
+    /// `e` with `combine(e, x) == combine(x, e) == x`, bit for bit.
+    const IDENTITY: Self::E;
+    /// `older ⊗ newer`.
+    fn combine(older: Self::E, newer: Self::E) -> Self::E;
+    fn load(words: &[u32]) -> Self::E;
+    fn store(words: &mut [u32], e: Self::E);
 }
 
-/// Lemire's monotonic wedge: the maximum (or minimum) of the values pushed with
-/// indices at or after a moving lower bound.
-///
-/// Layout: `[head, len]`, then `cap` slots of `(index, value bits)`. The values
-/// in the deque strictly decrease (for a maximum) from front to back, so the
-/// front is the answer; each value is pushed and popped at most once.
-pub(crate) struct Wedge<'a> {
-    words: &'a mut [u32],
-    cap: u32,
-    max: bool,
-}
+/// `max` (F, O): the identity is `−inf`, `max ∅`.
+pub(crate) struct Max;
+/// `min` (G, H): the identity is `+inf`, `min ∅`.
+pub(crate) struct Min;
 
-impl<'a> Wedge<'a> {
-    /// `words` must hold `2 + 2 × cap` words.
-    pub fn new(words: &'a mut [u32], cap: u32, max: bool) -> Wedge<'a> {
-        Wedge { words, cap, max }
-    }
-
-    fn slot(&self, k: u32) -> usize {
-        let head = self.words[0];
-        let i = head + k;
-        2 + 2 * (if i >= self.cap { i - self.cap } else { i }) as usize
-    }
-
-    /// Pushes `value` at frame `index`, after evicting what lies before `lo`.
-    /// `index − lo < cap` must hold.
+impl Monoid for Max {
+    type E = f32;
+    const WORDS: usize = 1;
+    const IDENTITY: f32 = f32::NEG_INFINITY;
     #[inline]
-    pub fn push(&mut self, index: u32, value: f32, lo: u32) {
-        self.evict(lo);
-        // Drop values the new one dominates: they can never be the answer again.
-        while self.words[1] > 0 {
-            let back = self.slot(self.words[1] - 1);
-            let old = f32::from_bits(self.words[back + 1]);
-            let dominated = if self.max { old <= value } else { old >= value };
-            if !dominated {
-                break;
-            }
-            self.words[1] -= 1;
-        }
-        let len = self.words[1];
-        if len >= self.cap {
-            return; // unreachable for a validated table: the window holds at most `cap` indices
-        }
-        let s = self.slot(len);
-        self.words[s] = index;
-        self.words[s + 1] = value.to_bits();
-        self.words[1] = len + 1;
+    fn combine(older: f32, newer: f32) -> f32 {
+        or(older, newer)
     }
-
-    /// Removes entries with indices before `lo`.
     #[inline]
-    pub fn evict(&mut self, lo: u32) {
-        while self.words[1] > 0 && before(self.words[self.slot(0)], lo) {
-            let head = self.words[0] + 1;
-            self.words[0] = if head == self.cap { 0 } else { head };
-            self.words[1] -= 1;
-        }
+    fn load(words: &[u32]) -> f32 {
+        f32::from_bits(words[0])
     }
-
-    /// The aggregate of the entries, or the identity (`-inf` for max, `+inf` for min).
     #[inline]
-    pub fn get(&self) -> f32 {
-        if self.words[1] == 0 {
-            return if self.max { f32::NEG_INFINITY } else { f32::INFINITY };
-        }
-        f32::from_bits(self.words[self.slot(0) + 1])
+    fn store(words: &mut [u32], e: f32) {
+        words[0] = e.to_bits();
     }
 }
 
-/// Segment summary `(u, m)` of the until/since monoid.
-#[derive(Clone, Copy)]
+impl Monoid for Min {
+    type E = f32;
+    const WORDS: usize = 1;
+    const IDENTITY: f32 = f32::INFINITY;
+    #[inline]
+    fn combine(older: f32, newer: f32) -> f32 {
+        and(older, newer)
+    }
+    #[inline]
+    fn load(words: &[u32]) -> f32 {
+        f32::from_bits(words[0])
+    }
+    #[inline]
+    fn store(words: &mut [u32], e: f32) {
+        words[0] = e.to_bits();
+    }
+}
+
+/// Segment summary `(u, m)` of the until/since monoid: `u` the best witness
+/// found so far, `m` the minimum of φ over the segment.
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) struct Summary {
     pub u: f32,
     pub m: f32,
 }
 
-/// The monoid's identity, `(−inf, +inf)`.
-pub(crate) const IDENTITY: Summary = Summary { u: f32::NEG_INFINITY, m: f32::INFINITY };
+/// Until: a witness in the newer segment needs φ over the whole older one,
+/// `(u₁,m₁)·(u₂,m₂) = (max(u₁, min(m₁,u₂)), min(m₁,m₂))`.
+pub(crate) struct Until;
+/// Since: a witness in the older segment needs φ over the whole newer one,
+/// `(u₁,m₁)·(u₂,m₂) = (max(min(u₁,m₂), u₂), min(m₁,m₂))`.
+pub(crate) struct Since;
 
-/// Combines an older segment with a newer one.
-///
-/// Until (`past == false`): `(u₁,m₁)·(u₂,m₂) = (max(u₁, min(m₁,u₂)), min(m₁,m₂))` —
-/// a witness in the newer segment needs φ over the whole older one.
-/// Since (`past == true`): `(max(min(u₁,m₂), u₂), min(m₁,m₂))` — a witness in
-/// the older segment needs φ over the whole newer one.
-#[inline]
-pub(crate) fn combine(older: Summary, newer: Summary, past: bool) -> Summary {
-    use crate::robustness::{and, or};
-    let u = if past { or(and(older.u, newer.m), newer.u) } else { or(older.u, and(older.m, newer.u)) };
-    Summary { u, m: and(older.m, newer.m) }
-}
-
-/// Two-stacks sliding-window aggregation over a non-commutative monoid
-/// (Tangwongsan et al., "two-stacks lite"): amortized O(1) push, evict, query.
-///
-/// Layout: `[head slot, len, front len, head index, back u, back m]`, then `cap`
-/// slots of `(raw u, raw m, agg u, agg m)`. Slots `[0, front len)` from the head
-/// form the front stack, each holding the aggregate from itself to the end of
-/// the front; the rest form the back, whose aggregate is kept in the header.
-/// Entries have consecutive frame indices starting at `head index`.
-pub(crate) struct Swag<'a> {
-    words: &'a mut [u32],
-    cap: u32,
-    past: bool,
-}
-
-impl<'a> Swag<'a> {
-    /// `words` must hold `6 + 4 × cap` words; a fresh one must be [`Swag::reset`].
-    pub fn new(words: &'a mut [u32], cap: u32, past: bool) -> Swag<'a> {
-        Swag { words, cap, past }
-    }
-
-    /// Empties the aggregator.
-    pub fn reset(words: &mut [u32]) {
-        words[..4].fill(0);
-        words[4] = IDENTITY.u.to_bits();
-        words[5] = IDENTITY.m.to_bits();
-    }
-
-    fn slot(&self, k: u32) -> usize {
-        let i = self.words[0] + k;
-        6 + 4 * (if i >= self.cap { i - self.cap } else { i }) as usize
-    }
-
-    fn read(&self, at: usize) -> Summary {
-        Summary { u: f32::from_bits(self.words[at]), m: f32::from_bits(self.words[at + 1]) }
-    }
-
-    fn write(&mut self, at: usize, s: Summary) {
-        self.words[at] = s.u.to_bits();
-        self.words[at + 1] = s.m.to_bits();
-    }
-
-    /// Appends the frame at `index` (one after the newest entry).
-    pub fn push(&mut self, index: u32, e: Summary, lo: u32) {
-        self.evict(lo);
-        let len = self.words[1];
-        if len == 0 {
-            self.words[3] = index;
-        }
-        if len >= self.cap {
-            return; // unreachable for a validated table
-        }
-        let s = self.slot(len);
-        self.write(s, e);
-        self.words[1] = len + 1;
-        let back = combine(self.read(4), e, self.past);
-        self.write(4, back);
-    }
-
-    /// Removes entries with indices before `lo`.
-    pub fn evict(&mut self, lo: u32) {
-        while self.words[1] > 0 && before(self.words[3], lo) {
-            if self.words[2] == 0 {
-                self.flip();
+macro_rules! summary_monoid {
+    ($name:ident, |$o:ident, $n:ident| $u:expr) => {
+        impl Monoid for $name {
+            type E = Summary;
+            const WORDS: usize = 2;
+            const IDENTITY: Summary = Summary { u: f32::NEG_INFINITY, m: f32::INFINITY };
+            #[inline]
+            fn combine($o: Summary, $n: Summary) -> Summary {
+                Summary { u: $u, m: and($o.m, $n.m) }
             }
-            let head = self.words[0] + 1;
-            self.words[0] = if head == self.cap { 0 } else { head };
-            self.words[1] -= 1;
-            self.words[2] -= 1;
-            self.words[3] = self.words[3].wrapping_add(1);
+            #[inline]
+            fn load(words: &[u32]) -> Summary {
+                Summary { u: f32::from_bits(words[0]), m: f32::from_bits(words[1]) }
+            }
+            #[inline]
+            fn store(words: &mut [u32], e: Summary) {
+                words[0] = e.u.to_bits();
+                words[1] = e.m.to_bits();
+            }
+        }
+    };
+}
+summary_monoid!(Until, |o, n| or(o.u, and(o.m, n.u)));
+summary_monoid!(Since, |o, n| or(and(o.u, n.m), n.u));
+
+/// Header words: `[pos, sealed]`, then the prefix (`WORDS`).
+const HEADER: usize = 2;
+
+/// State words of a [`Blocks`] over `width` frames: the header, the prefix,
+/// and `width + 1` slots — the last holds the identity for ever, so a full
+/// window needs no branch at the block's end.
+pub(crate) const fn blocks_words(width: u32, value_words: u32) -> Option<u32> {
+    match (width.checked_add(2), value_words) {
+        (Some(slots), w) => match slots.checked_mul(w) {
+            Some(v) => v.checked_add(HEADER as u32),
+            None => None,
+        },
+        (None, _) => None,
+    }
+}
+
+/// A sliding window over the last `width` pushed values (see the module docs).
+///
+/// Layout: `[pos, sealed, prefix]`, then slots `0..=width`. Slots
+/// `0..pos` hold the new block's values, slots `pos..width` the old block's
+/// suffix aggregates (the identity for frames before the first). The new
+/// block's first `sealed` slots hold its suffix aggregates up to `sealed`,
+/// the rest raw values: `sealed` is 0 until a window shrinks into the new
+/// block (after the trace ends).
+pub(crate) struct Blocks<'a, M> {
+    words: &'a mut [u32],
+    width: usize,
+    monoid: PhantomData<M>,
+}
+
+impl<'a, M: Monoid> Blocks<'a, M> {
+    /// `words` must hold [`blocks_words`]`(width, M::WORDS)` words, set up
+    /// once by [`Blocks::reset`].
+    #[inline]
+    pub fn new(words: &'a mut [u32], width: u32) -> Blocks<'a, M> {
+        Blocks { words, width: width as usize, monoid: PhantomData }
+    }
+
+    /// An empty window: every slot and the prefix the identity.
+    pub fn reset(words: &mut [u32]) {
+        words[..HEADER].fill(0);
+        for e in words[HEADER..].chunks_exact_mut(M::WORDS) {
+            M::store(e, M::IDENTITY);
         }
     }
 
-    /// Turns every entry into the front stack, computing suffix aggregates.
-    fn flip(&mut self) {
-        let len = self.words[1];
-        let mut agg = IDENTITY;
-        for k in (0..len).rev() {
-            let s = self.slot(k);
-            agg = combine(self.read(s), agg, self.past);
-            self.write(s + 2, agg);
-        }
-        self.words[2] = len;
-        self.write(4, IDENTITY);
+    #[inline]
+    fn at(&self, slot: usize) -> M::E {
+        let i = HEADER + M::WORDS * (1 + slot);
+        M::load(&self.words[i..i + M::WORDS])
     }
 
-    /// The product of all entries, oldest first.
-    pub fn get(&self) -> Summary {
-        let back = self.read(4);
-        if self.words[2] == 0 {
-            return back;
+    #[inline]
+    fn set(&mut self, slot: usize, e: M::E) {
+        let i = HEADER + M::WORDS * (1 + slot);
+        M::store(&mut self.words[i..i + M::WORDS], e);
+    }
+
+    #[inline]
+    fn prefix(&self) -> M::E {
+        M::load(&self.words[HEADER..HEADER + M::WORDS])
+    }
+
+    /// Turns the new block's slots `0..len` into suffix aggregates, in place:
+    /// slot `j` becomes `a[j] ⊗ … ⊗ a[len − 1]`. Slots `0..sealed` already
+    /// hold suffixes up to `sealed`; they take the rest on their right.
+    fn seal(&mut self, len: usize) {
+        let sealed = self.words[1] as usize;
+        if len > sealed {
+            let mut acc = self.at(len - 1);
+            for j in (sealed..len - 1).rev() {
+                acc = M::combine(self.at(j), acc);
+                self.set(j, acc);
+            }
+            for j in 0..sealed {
+                let e = M::combine(self.at(j), acc);
+                self.set(j, e);
+            }
         }
-        combine(self.read(self.slot(0) + 2), back, self.past)
+        self.words[1] = len as u32;
+    }
+
+    /// Appends `e`, the newest value.
+    #[inline]
+    pub fn push(&mut self, e: M::E) {
+        let mut pos = self.words[0] as usize;
+        if pos >= self.width {
+            // The new block is full: it becomes the old one.
+            self.seal(self.width);
+            self.words[1] = 0;
+            M::store(&mut self.words[HEADER..HEADER + M::WORDS], M::IDENTITY);
+            pos = 0;
+        }
+        self.set(pos, e);
+        let prefix = M::combine(self.prefix(), e);
+        M::store(&mut self.words[HEADER..HEADER + M::WORDS], prefix);
+        self.words[0] = pos as u32 + 1;
+    }
+
+    /// The aggregate of the last `width` values, oldest first.
+    #[inline]
+    pub fn full(&self) -> M::E {
+        M::combine(self.at(self.words[0] as usize), self.prefix())
+    }
+
+    /// The aggregate of the last `count` values (at most `width`), or the
+    /// identity for none.
+    #[inline]
+    pub fn last(&mut self, count: u32) -> M::E {
+        let count = count as usize;
+        if count == 0 {
+            return M::IDENTITY;
+        }
+        if count >= self.width {
+            return self.full();
+        }
+        let pos = self.words[0] as usize;
+        if count > pos {
+            // Some of the old block: one of its suffixes, then the new block.
+            return M::combine(self.at(self.width - (count - pos)), self.prefix());
+        }
+        // Inside the new block: the monitor asks this only once the trace has
+        // ended, with windows shrinking towards its last frame, so the block's
+        // suffixes are computed once (again only if values came since).
+        if self.words[1] as usize != pos {
+            self.seal(pos);
+        }
+        self.at(pos - count)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn check<M: Monoid>(width: u32, values: &[M::E], plain: impl Fn(&[M::E]) -> M::E)
+    where
+        M::E: PartialEq + core::fmt::Debug,
+    {
+        let mut words = [0u32; 64];
+        let n = blocks_words(width, M::WORDS as u32).unwrap() as usize;
+        Blocks::<M>::reset(&mut words[..n]);
+        let mut b = Blocks::<M>::new(&mut words[..n], width);
+        for (i, &e) in values.iter().enumerate() {
+            b.push(e);
+            let lo = (i + 1).saturating_sub(width as usize);
+            assert_eq!(b.full(), plain(&values[lo..=i]), "full window at {i}, width {width}");
+            assert_eq!(b.last(width), plain(&values[lo..=i]));
+            // Any shorter window too, even between pushes (the monitor shrinks
+            // windows only after the last push).
+            let count = ((i * 7 + width as usize) % (width as usize + 1)) as u32;
+            let from = (i + 1).saturating_sub(count as usize);
+            assert_eq!(b.last(count), plain(&values[from..=i]), "last {count} at {i}, width {width}");
+            assert_eq!(b.full(), plain(&values[lo..=i]), "full window at {i} after a shorter one");
+        }
+        // The trace ends: windows shrink towards the last value.
+        for count in (0..=width).rev() {
+            let from = values.len().saturating_sub(count as usize);
+            assert_eq!(b.last(count), plain(&values[from..]), "last {count}, width {width}");
+        }
+    }
+
+    fn values(seed: u32) -> [f32; 30] {
+        core::array::from_fn(|i| (((i as u32).wrapping_mul(2_654_435_761) ^ seed) % 97) as f32 - 48.0)
+    }
+
+    #[test]
+    fn max_and_min_match_the_plain_fold() {
+        for width in 1..12 {
+            for n in [1, 2, 5, 11, 12, 13, 30] {
+                let v = &values(width)[..n];
+                check::<Max>(width, v, |s| s.iter().copied().fold(f32::NEG_INFINITY, or));
+                check::<Min>(width, v, |s| s.iter().copied().fold(f32::INFINITY, and));
+            }
+        }
+    }
+
+    #[test]
+    fn until_and_since_match_the_plain_fold() {
+        for width in 1..9 {
+            for n in [1, 3, 8, 9, 10, 25] {
+                let (us, ms) = (values(7), values(3 * width));
+                let v: [Summary; 30] = core::array::from_fn(|i| Summary { u: us[i], m: ms[i] });
+                let v = &v[..n];
+                check::<Until>(width, v, |s| s.iter().copied().fold(Until::IDENTITY, Until::combine));
+                check::<Since>(width, v, |s| s.iter().copied().fold(Since::IDENTITY, Since::combine));
+            }
+        }
     }
 }

@@ -23,7 +23,7 @@ pub const LABEL: [u8; 8] = *b"ETLTABLE";
 /// Written as a native `u32`; reads back as this value only in little-endian order.
 pub const ENDIANNESS_CHECK: u32 = 0x0000_FEFF;
 /// The format version this crate reads and writes. Bumped on every format change.
-pub const VERSION: u32 = 2;
+pub const VERSION: u32 = 3;
 /// Words in the fixed header.
 pub const HEADER_WORDS: usize = 16;
 /// Words per input record: kind, rows, cols, frame offset, name, flags

@@ -199,15 +199,15 @@ pub(crate) fn state_words_of(op: &Op) -> Option<u32> {
         | Op::Or { .. } => Some(0),
         // [head] + ring of `ticks` values.
         Op::Delay { ticks, .. } => ticks.checked_add(1),
-        // Monotonic wedge: [head, len] + (index, value) per slot.
+        // Sliding-window blocks of one-word values (`max` or `min`).
         Op::Eventually { window, .. }
         | Op::Always { window, .. }
         | Op::Once { window, .. }
-        | Op::Historically { window, .. } => window.width().checked_mul(2)?.checked_add(2),
+        | Op::Historically { window, .. } => crate::window::blocks_words(window.width(), 1),
         // The running aggregate.
         Op::OnceUnbounded { .. } | Op::HistoricallyUnbounded { .. } | Op::SinceUnbounded { .. } => Some(1),
-        // Two-stacks aggregator: 6 header words + (raw u, raw m, agg u, agg m) per slot.
-        Op::Until { window, .. } | Op::Since { window, .. } => window.width().checked_mul(4)?.checked_add(6),
+        // Sliding-window blocks of two-word until/since summaries `(u, m)`.
+        Op::Until { window, .. } | Op::Since { window, .. } => crate::window::blocks_words(window.width(), 2),
     }
 }
 
