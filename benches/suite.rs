@@ -42,6 +42,18 @@ fn time(reps: usize, mut f: impl FnMut()) -> f64 {
     runs[0]
 }
 
+/// Seconds of the fastest of `reps` runs of each of `f` and `g`, run in
+/// turns: a burst of noise then slows both, not one of the two a ratio
+/// compares.
+fn time_pair(reps: usize, mut f: impl FnMut(), mut g: impl FnMut()) -> (f64, f64) {
+    let (mut best_f, mut best_g) = (f64::INFINITY, f64::INFINITY);
+    for _ in 0..reps {
+        best_f = best_f.min(time(1, &mut f));
+        best_g = best_g.min(time(1, &mut g));
+    }
+    (best_f, best_g)
+}
+
 /// Nanoseconds per frame of a monitor fed through `step_batch`, 256 frames per pass.
 fn per_frame_batched(words: &[u32], frames: &[f32], reps: usize) -> f64 {
     let (t, _) = MonitorTable::from_bytes(bytemuck::cast_slice(words)).unwrap();
@@ -144,19 +156,30 @@ fn whole_frame(quick: bool, dir: &Path) {
     let formula_nodes = t.node_count() - t.signal_count() - 16;
     let n = if quick { 500 } else { 20_000 };
     let frames = rng.vec(n * d);
-    let monitor_ns = per_frame(&words, &frames, 5);
     let targets: Vec<_> = (0..16).map(|i| t.embeddings(TargetId(i))).collect();
     let metric = etl::runtime::table::Metric::Cos;
     // The baseline is the fastest way to get the 16 distances: all targets in
     // one call, as the monitor computes them (one-by-one `to_target` is slower).
     let mut out = [0f32; 16];
-    let distances_ns = time(5, || {
-        for frame in frames.chunks_exact(d) {
-            distance::to_targets(metric, frame, &targets, &mut out);
-            black_box(&out);
-        }
-    }) * 1e9
-        / n as f64;
+    let mut state = vec![0u32; t.state_words()];
+    let (monitor_s, distances_s) = time_pair(
+        7,
+        || {
+            let mut m = Monitor::new(t, &mut state).unwrap();
+            for frame in frames.chunks_exact(d) {
+                for v in m.step(frame).unwrap() {
+                    black_box(v);
+                }
+            }
+        },
+        || {
+            for frame in frames.chunks_exact(d) {
+                distance::to_targets(metric, frame, &targets, &mut out);
+                black_box(&out);
+            }
+        },
+    );
+    let (monitor_ns, distances_ns) = (monitor_s * 1e9 / n as f64, distances_s * 1e9 / n as f64);
     let one_by_one_ns = time(5, || {
         for frame in frames.chunks_exact(d) {
             for target in &targets {
@@ -197,25 +220,28 @@ fn whole_frame(quick: bool, dir: &Path) {
     let (table, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&words)).unwrap();
     let mut state = vec![0u32; table.state_words()];
     let mut monitor = Monitor::new(table, &mut state).unwrap();
-    let hot_monitor_ns = time(5, || {
-        for _ in 0..cycles {
-            for frame in hot.chunks_exact(d) {
-                for v in monitor.step(frame).unwrap() {
-                    black_box(v);
+    let (hot_monitor_s, hot_distances_s) = time_pair(
+        7,
+        || {
+            for _ in 0..cycles {
+                for frame in hot.chunks_exact(d) {
+                    for v in monitor.step(frame).unwrap() {
+                        black_box(v);
+                    }
                 }
             }
-        }
-    }) * 1e9
-        / (cycles * 64) as f64;
-    let hot_distances_ns = time(5, || {
-        for _ in 0..cycles {
-            for frame in hot.chunks_exact(d) {
-                distance::to_targets(metric, frame, &targets, &mut out);
-                black_box(&out);
+        },
+        || {
+            for _ in 0..cycles {
+                for frame in hot.chunks_exact(d) {
+                    distance::to_targets(metric, frame, &targets, &mut out);
+                    black_box(&out);
+                }
             }
-        }
-    }) * 1e9
-        / (cycles * 64) as f64;
+        },
+    );
+    let frames_run = (cycles * 64) as f64;
+    let (hot_monitor_ns, hot_distances_ns) = (hot_monitor_s * 1e9 / frames_run, hot_distances_s * 1e9 / frames_run);
     println!(
         "frames in cache: monitor {hot_monitor_ns:.0} ns/frame; distances alone {hot_distances_ns:.0} ns/frame; ratio {:.3}×",
         hot_monitor_ns / hot_distances_ns
@@ -229,31 +255,34 @@ fn chamfer_vs_sgemm(quick: bool) {
     let a = rng.vec(n * d);
     let b = rng.vec(m * d);
     let reps = if quick { 3 } else { 15 };
-    let chamfer = time(reps, || {
-        black_box(distance::chamfer(&a, &b, d));
-    });
     let mut c = vec![0f32; n * m];
-    let sgemm = time(reps, || unsafe {
-        // SAFETY: a is n×d, b is m×d (read as d×m through its strides), c is n×m;
-        // all row-major with the strides given, and no slice aliases another.
-        matrixmultiply::sgemm(
-            n,
-            d,
-            m,
-            1.0,
-            a.as_ptr(),
-            d as isize,
-            1,
-            b.as_ptr(),
-            1,
-            d as isize,
-            0.0,
-            c.as_mut_ptr(),
-            m as isize,
-            1,
-        );
-        black_box(&c);
-    });
+    let (chamfer, sgemm) = time_pair(
+        reps,
+        || {
+            black_box(distance::chamfer(&a, &b, d));
+        },
+        || unsafe {
+            // SAFETY: a is n×d, b is m×d (read as d×m through its strides), c is n×m;
+            // all row-major with the strides given, and no slice aliases another.
+            matrixmultiply::sgemm(
+                n,
+                d,
+                m,
+                1.0,
+                a.as_ptr(),
+                d as isize,
+                1,
+                b.as_ptr(),
+                1,
+                d as isize,
+                0.0,
+                c.as_mut_ptr(),
+                m as isize,
+                1,
+            );
+            black_box(&c);
+        },
+    );
     let flops = 2.0 * (n * m * d) as f64;
     println!("chamfer: {:.2} ms ({:.1} GFLOP/s counting one n·m·d product)", chamfer * 1e3, flops / chamfer / 1e9);
     println!("sgemm:   {:.2} ms ({:.1} GFLOP/s)", sgemm * 1e3, flops / sgemm / 1e9);

@@ -197,6 +197,25 @@ pub struct Monitor<'t, 's> {
     /// Whether every signal node is a scalar input (no distances): signals are
     /// then copied from the frame without looking at what each node is.
     scalar_signals: bool,
+    /// Whether the distances check the embeddings' values ([`FiniteCheck`]).
+    finite: FiniteCheck,
+}
+
+/// Who finds a NaN or an infinity in a frame's embeddings.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum FiniteCheck {
+    /// The frame check reads every value.
+    Frame,
+    /// Every embedding input is read whole by an L1, L2 or cosine distance,
+    /// and those turn any NaN or infinity in it into a non-finite distance
+    /// (a sum with a NaN term is NaN; with an infinite non-negative term,
+    /// infinite; a cosine with an infinite norm, NaN; and the minimum or
+    /// maximum over a target set keeps a non-finite value non-finite, starting
+    /// from ±inf). So the frame check reads only the scalars, and a
+    /// non-finite distance sends the frame through the full check — which
+    /// tells a bad frame (`NonFinite`) from distances that overflow. This
+    /// saves a pass over every embedding, which is the first to touch it.
+    Distances,
 }
 
 impl fmt::Debug for Monitor<'_, '_> {
@@ -251,6 +270,7 @@ impl<'t, 's> Monitor<'t, 's> {
                 .iter()
                 .take(table.signal_count())
                 .all(|r| r[0] == crate::table::code::INPUT),
+            finite: finite_check(&table),
         };
         m.reset();
         Ok(m)
@@ -297,6 +317,7 @@ impl<'t, 's> Monitor<'t, 's> {
             stats: self.stats,
             steady_from: self.steady_from,
             scalar_signals: self.scalar_signals,
+            finite: self.finite,
         })
     }
 
@@ -342,11 +363,7 @@ impl<'t, 's> Monitor<'t, 's> {
     /// or whose distances are NaN; the frame is counted as rejected and the
     /// state is left as it was.
     pub fn step(&mut self, frame: &[f32]) -> Result<Verdicts<'_, 't, 's>, FrameError> {
-        if let Err(e) = self.check_frame(frame) {
-            self.stats.rejected += 1;
-            return Err(e);
-        }
-        if let Err(e) = self.compute_signals(frame) {
+        if let Err(e) = self.accept(frame) {
             self.stats.rejected += 1;
             return Err(e);
         }
@@ -453,7 +470,7 @@ impl<'t, 's> Monitor<'t, 's> {
         let mut accepted = 0;
         let mut rejected = None;
         for (j, frame) in chunk.chunks_exact(frame_len).enumerate() {
-            if let Err(e) = self.check_frame(frame).and_then(|()| signals(&self.table, frame, vals, count, j)) {
+            if let Err(e) = self.not_finished().and_then(|()| accept(&self.table, self.finite, frame, vals, count, j)) {
                 rejected = Some(e);
                 break;
             }
@@ -505,19 +522,18 @@ impl<'t, 's> Monitor<'t, 's> {
     }
 
     #[inline]
-    fn check_frame(&self, frame: &[f32]) -> Result<(), FrameError> {
-        if self.end.is_some() {
-            return Err(FrameError::Finished);
-        }
-        check_frame(&self.table, frame)
+    fn not_finished(&self) -> Result<(), FrameError> {
+        if self.end.is_some() { Err(FrameError::Finished) } else { Ok(()) }
     }
 
-    /// Computes every signal node's value into its slot. Only value slots are
-    /// written, and they are rewritten every frame, so a rejection here leaves
-    /// the monitor's state as it was.
+    /// Checks `frame` and computes every signal node's value into its slot.
+    /// Only value slots are written, and they are rewritten every frame, so a
+    /// rejection leaves the monitor's state as it was.
     #[inline]
-    fn compute_signals(&mut self, frame: &[f32]) -> Result<(), FrameError> {
+    fn accept(&mut self, frame: &[f32]) -> Result<(), FrameError> {
+        self.not_finished()?;
         if self.scalar_signals {
+            check_frame(&self.table, frame)?;
             // Every signal is a scalar input: its float, straight from the frame.
             for (i, slot) in self.state.iter_mut().take(self.table.signal_count()).enumerate() {
                 let offset = self.table.scalar_input_offset(NodeId(i as u32));
@@ -525,7 +541,7 @@ impl<'t, 's> Monitor<'t, 's> {
             }
             return Ok(());
         }
-        signals(&self.table, frame, self.state, 1, 0)
+        accept(&self.table, self.finite, frame, self.state, 1, 0)
     }
 
     #[inline]
@@ -564,7 +580,78 @@ impl<'t, 's> Monitor<'t, 's> {
     }
 }
 
-/// Every signal node's value for `frame` into `out[i * stride + j]`.
+/// [`FiniteCheck::Distances`] if every embedding input is read whole by an
+/// L1, L2 or cosine distance node (and there is one), else `Frame`.
+fn finite_check(table: &MonitorTable<'_>) -> FiniteCheck {
+    let signals = &table.node_records()[..table.signal_count().min(table.node_records().len())];
+    let read_whole = |input: u32| {
+        signals.iter().any(|r| {
+            r[0] == code::DIST
+                && r[2] == input
+                && matches!(Metric::from_code(r[1]), Some(Metric::L1 | Metric::L2 | Metric::Cos | Metric::CosSim))
+        })
+    };
+    let inputs = (0..table.input_count()).map(|i| (i as u32, table.input_slot(InputId(i as u32)).0));
+    let mut embeddings = inputs.filter(|&(_, kind)| kind != InputKind::Scalar).peekable();
+    if embeddings.peek().is_some() && embeddings.all(|(i, _)| read_whole(i)) {
+        FiniteCheck::Distances
+    } else {
+        FiniteCheck::Frame
+    }
+}
+
+/// Checks `frame` and computes every signal node's value into
+/// `out[i * stride + j]`: [`check_frame`] and [`signals`], with the embeddings'
+/// finite check left to the distances when `finite` says they do it.
+#[inline]
+fn accept(
+    table: &MonitorTable<'_>,
+    finite: FiniteCheck,
+    frame: &[f32],
+    out: &mut [u32],
+    stride: usize,
+    j: usize,
+) -> Result<(), FrameError> {
+    if finite == FiniteCheck::Frame {
+        check_frame(table, frame)?;
+        return signals(table, frame, out, stride, j, false);
+    }
+    let scalars_ok = frame.len() == table.frame_len()
+        && (0..table.input_count()).all(|i| {
+            let (kind, offset) = table.input_slot(InputId(i as u32));
+            kind != InputKind::Scalar || frame.get(offset).is_some_and(|v| v.is_finite())
+        });
+    if !scalars_ok || (table.has_declarations() && check_declarations(table, frame).is_err()) {
+        // A declaration fails on a NaN too: the full check names the right
+        // error (and it fails, as these checks are a part of it).
+        check_frame(table, frame)?;
+        return signals(table, frame, out, stride, j, false);
+    }
+    match signals(table, frame, out, stride, j, true) {
+        Err(FrameError::BadDistance { .. }) => recheck(table, frame, out, stride, j),
+        other => other,
+    }
+}
+
+/// A distance came out non-finite: either the frame has a NaN or an infinity
+/// (rejected as `NonFinite`), or finite values overflowed, which the monitor
+/// takes as it always has (an infinite distance is a value, a NaN is not).
+#[cold]
+#[inline(never)]
+fn recheck(
+    table: &MonitorTable<'_>,
+    frame: &[f32],
+    out: &mut [u32],
+    stride: usize,
+    j: usize,
+) -> Result<(), FrameError> {
+    check_frame(table, frame)?;
+    signals(table, frame, out, stride, j, false)
+}
+
+/// Every signal node's value for `frame` into `out[i * stride + j]`; with
+/// `finite_only`, an infinite distance is refused too (as `BadDistance`),
+/// not only a NaN.
 ///
 /// Consecutive distance nodes of one input and metric (the compiler emits an
 /// input's distances together) go through [`distance::to_targets`] in groups:
@@ -577,6 +664,7 @@ fn signals(
     out: &mut [u32],
     stride: usize,
     j: usize,
+    finite_only: bool,
 ) -> Result<(), FrameError> {
     /// Distance nodes computed together (a multiple of the AVX-512 kernel's four).
     const GROUP: usize = 8;
@@ -623,7 +711,7 @@ fn signals(
         let mut values = [0.0f32; GROUP];
         distance::to_targets_with(metric, xs, x_norm, |k| table.embeddings(targets[k]), &mut values[..n]);
         for (k, value) in values[..n].iter().enumerate() {
-            if value.is_nan() {
+            if value.is_nan() || (finite_only && value.is_infinite()) {
                 return Err(FrameError::BadDistance { node: NodeId((i + k) as u32) });
             }
             out[(i + k) * stride + j] = value.to_bits();
@@ -712,11 +800,19 @@ impl Pass<'_, '_> {
         let table = self.table;
         let base = table.node_count();
         let records = table.node_records();
-        for (i, &[opcode, p0, p1, p2, p3, at, ..]) in records.iter().enumerate().skip(table.signal_count()) {
+        let signals = table.signal_count();
+        for (k, &[opcode, p0, p1, p2, p3, at, ..]) in records.get(signals..).unwrap_or(&[]).iter().enumerate() {
             let value = |x: u32| f32::from_bits(vals.get(x as usize).copied().unwrap_or(0));
-            // The loader checked that each region fits; `get_mut` keeps a
-            // corrupted one from panicking all the same.
-            let Some(region) = regions.get_mut(at as usize - base..) else { continue };
+            // The node's state words. The loader checked that each region
+            // fits; `get_mut` keeps a corrupted one from panicking all the same.
+            macro_rules! region {
+                () => {
+                    match regions.get_mut((at as usize).wrapping_sub(base)..) {
+                        Some(region) => region,
+                        None => continue,
+                    }
+                };
+            }
             let width = p3.wrapping_sub(p2).wrapping_add(1);
             let out = match opcode {
                 code::CONST => f32::from_bits(p0),
@@ -725,17 +821,17 @@ impl Pass<'_, '_> {
                 code::NOT => not(value(p0)),
                 code::AND => and(value(p0), value(p1)),
                 code::OR => or(value(p0), value(p1)),
-                code::DELAY => delay_line(region, p1, value(p0)),
-                code::EVENTUALLY | code::ONCE => steady::<Max>(region, width, value(p0)),
-                code::ALWAYS | code::HISTORICALLY => steady::<Min>(region, width, value(p0)),
-                code::ONCE_UNBOUNDED => running(region, |r| or(r, value(p0))),
-                code::HISTORICALLY_UNBOUNDED => running(region, |r| and(r, value(p0))),
-                code::SINCE_UNBOUNDED => running(region, |r| or(value(p1), and(value(p0), r))),
-                code::UNTIL => steady::<Until>(region, width, Summary { u: value(p1), m: value(p0) }).u,
-                code::SINCE => steady::<Since>(region, width, Summary { u: value(p1), m: value(p0) }).u,
+                code::DELAY => delay_line(region!(), p1, value(p0)),
+                code::EVENTUALLY | code::ONCE => steady::<Max>(region!(), width, value(p0)),
+                code::ALWAYS | code::HISTORICALLY => steady::<Min>(region!(), width, value(p0)),
+                code::ONCE_UNBOUNDED => running(region!(), |r| or(r, value(p0))),
+                code::HISTORICALLY_UNBOUNDED => running(region!(), |r| and(r, value(p0))),
+                code::SINCE_UNBOUNDED => running(region!(), |r| or(value(p1), and(value(p0), r))),
+                code::UNTIL => steady::<Until>(region!(), width, Summary { u: value(p1), m: value(p0) }).u,
+                code::SINCE => steady::<Since>(region!(), width, Summary { u: value(p1), m: value(p0) }).u,
                 _ => continue, // signals (before this loop) have no formula work
             };
-            if let Some(slot) = vals.get_mut(i) {
+            if let Some(slot) = vals.get_mut(signals + k) {
                 *slot = out.to_bits();
             }
         }
@@ -1015,6 +1111,69 @@ mod tests {
         b.spec("past", past);
         b.spec("since", su);
         b.finish().unwrap()
+    }
+
+    /// A scalar and a 3-d embedding, read by one distance of `metric` to each
+    /// of a single target, a zero target and a set of two.
+    fn distance_table(metric: Metric, normalized: bool) -> Vec<u32> {
+        let mut b = TableBuilder::new();
+        let s =
+            b.constrained_input("s", InputKind::Scalar, false, crate::table::Range { lo: -10.0, hi: 10.0 }).unwrap();
+        let z = b.constrained_input("z", InputKind::Vector { dims: 3 }, normalized, crate::table::Range::ALL).unwrap();
+        let one = b.target("one", 1, 1, 3, vec![0.6, 0.0, 0.8]).unwrap();
+        let zero = b.target("zero", 1, 1, 3, vec![0.0; 3]).unwrap();
+        let set = b.target("set", 2, 1, 3, vec![1.0, 0.0, 0.0, 0.0, 0.0, 1.0]).unwrap();
+        let sig = b.node(Op::Input { input: s }).unwrap();
+        let ds = [one, zero, set].map(|t| b.node(Op::Dist { metric, input: z, target: t }).unwrap());
+        let mut f = b.node(Op::Cmp { signal: sig, sense: Sense::Above, threshold: 0.0 }).unwrap();
+        for d in ds {
+            let p = b.node(Op::Cmp { signal: d, sense: Sense::Below, threshold: 0.5 }).unwrap();
+            f = b.node(Op::Or { x: f, y: p }).unwrap();
+        }
+        let g = b.node(Op::Always { x: f, window: Window { lo: 0, hi: 2 } }).unwrap();
+        b.spec("g", g);
+        b.finish().unwrap()
+    }
+
+    /// Where the distances check the embedding's values, a NaN or an infinity
+    /// anywhere is rejected exactly as the frame check rejects it, and changes
+    /// nothing; finite values that overflow are taken as before.
+    #[test]
+    fn distances_find_every_non_finite_value_the_frame_check_finds() {
+        let finite = [0.6, 0.0, 0.8];
+        for metric in [Metric::L1, Metric::L2, Metric::Cos, Metric::CosSim] {
+            for normalized in [false, true] {
+                let words = distance_table(metric, normalized);
+                let (table, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&words)).unwrap();
+                assert_eq!(finite_check(&table), FiniteCheck::Distances);
+                let mut state = vec![0u32; table.state_words()];
+                let mut fused = Monitor::new(table, &mut state).unwrap();
+                let mut plain_state = vec![0u32; table.state_words()];
+                let mut plain = Monitor::new(table, &mut plain_state).unwrap();
+                plain.finite = FiniteCheck::Frame;
+                let mut frames: Vec<[f32; 4]> = vec![];
+                for i in 0..4 {
+                    for bad in [f32::NAN, f32::INFINITY, f32::NEG_INFINITY, 3e38, -3e38, 1e20] {
+                        let mut frame = [1.0, finite[0], finite[1], finite[2]];
+                        frame[i] = bad;
+                        frames.push(frame);
+                    }
+                    frames.push([0.5, finite[0], finite[1], finite[2]]);
+                }
+                for frame in &frames {
+                    let expected = check_frame(&table, frame);
+                    let a: Result<Vec<Verdict>, _> = fused.step(frame).map(Iterator::collect);
+                    let b: Result<Vec<Verdict>, _> = plain.step(frame).map(Iterator::collect);
+                    assert_eq!(a, b, "{metric:?}, frame {frame:?}");
+                    if let Err(e) = expected {
+                        assert_eq!(a, Err(e), "{metric:?}, frame {frame:?}");
+                    }
+                }
+                assert_eq!(fused.stats(), plain.stats());
+                assert!(fused.stats().rejected >= 4 * 3, "every NaN and infinity is rejected");
+                assert_eq!(fused.finish().collect::<Vec<_>>(), plain.finish().collect::<Vec<_>>());
+            }
+        }
     }
 
     #[test]
