@@ -2,7 +2,7 @@
 
 use crate::distance;
 use crate::robustness::{self, and, not, or};
-use crate::table::{InputId, InputKind, Metric, MonitorTable, NodeId, Op, Sense, SpecId, code};
+use crate::table::{InputId, InputKind, Metric, MonitorTable, NodeId, Op, Sense, SpecId, TargetId, code};
 use crate::window::{Blocks, Max, Min, Monoid, Since, Summary, Until};
 use core::fmt;
 
@@ -467,15 +467,22 @@ impl<'t, 's> Monitor<'t, 's> {
         verdict: &mut impl FnMut(Verdict),
     ) -> (usize, Option<FrameError>) {
         let frame_len = self.table.frame_len().max(1);
-        let mut accepted = 0;
-        let mut rejected = None;
-        for (j, frame) in chunk.chunks_exact(frame_len).enumerate() {
-            if let Err(e) = self.not_finished().and_then(|()| accept(&self.table, self.finite, frame, vals, count, j)) {
-                rejected = Some(e);
-                break;
+        let (accepted, rejected) = if self.scalar_signals && !self.table.has_declarations() {
+            self.accept_scalar_chunk(chunk, count, vals)
+        } else {
+            let mut accepted = 0;
+            let mut rejected = None;
+            for (j, frame) in chunk.chunks_exact(frame_len).enumerate() {
+                if let Err(e) =
+                    self.not_finished().and_then(|()| accept(&self.table, self.finite, frame, vals, count, j))
+                {
+                    rejected = Some(e);
+                    break;
+                }
+                accepted += 1;
             }
-            accepted += 1;
-        }
+            (accepted, rejected)
+        };
         if accepted > 0 {
             let nodes = self.table.node_count();
             let (slots, regions) = self.state.split_at_mut(nodes);
@@ -491,7 +498,11 @@ impl<'t, 's> Monitor<'t, 's> {
                 has_frame: true,
                 stride: count,
             };
-            pass.run::<false>(vals, regions, Some(slots));
+            if self.end.is_none() && self.tick >= self.steady_from {
+                pass.run_steady_batch(vals, regions, slots);
+            } else {
+                pass.run::<false>(vals, regions, Some(slots));
+            }
             for j in 0..accepted {
                 let tick = self.tick + j as u64;
                 for s in 0..self.table.spec_count() {
@@ -504,6 +515,35 @@ impl<'t, 's> Monitor<'t, 's> {
             }
             self.tick += accepted as u64;
             self.stats.frames += accepted as u64;
+        }
+        (accepted, rejected)
+    }
+
+    /// [`Monitor::batch_pass`]'s checks and signals when every signal is an
+    /// undeclared scalar input: one finite check over the whole chunk, then
+    /// each signal's column copied from the frames. Returns the frames
+    /// accepted (those before the first bad one) and why that one was not.
+    fn accept_scalar_chunk(&self, chunk: &[f32], count: usize, vals: &mut [u32]) -> (usize, Option<FrameError>) {
+        let frame_len = self.table.frame_len();
+        if let Err(e) = self.not_finished() {
+            return (0, Some(e));
+        }
+        let (accepted, rejected) = if frame_len == 0 || !all_finite(chunk) {
+            // Rare: find the first bad frame the slow way.
+            let mut frames = chunk.chunks_exact(frame_len.max(1));
+            match frames.position(|f| check_frame(&self.table, f).is_err()) {
+                Some(j) => (j, Some(frame_error(&self.table, &chunk[j * frame_len.max(1)..][..frame_len.max(1)]))),
+                None => (count, None),
+            }
+        } else {
+            (count, None)
+        };
+        for i in 0..self.table.signal_count() {
+            let offset = self.table.scalar_input_offset(NodeId(i as u32)).unwrap_or(0);
+            let column = &mut vals[i * count..i * count + accepted];
+            for (v, frame) in column.iter_mut().zip(chunk.chunks_exact(frame_len.max(1))) {
+                *v = frame.get(offset).copied().unwrap_or(0.0).to_bits();
+            }
         }
         (accepted, rejected)
     }
@@ -668,37 +708,27 @@ fn signals(
 ) -> Result<(), FrameError> {
     /// Distance nodes computed together (a multiple of the AVX-512 kernel's four).
     const GROUP: usize = 8;
-    let input = |input: InputId| {
-        let (kind, offset) = table.input_slot(input);
-        &frame[offset..offset + kind.len()]
-    };
-    let signals = table.signal_count();
+    let records = table.node_records();
+    let signals = records.get(..table.signal_count()).unwrap_or(&[]);
     // The last input whose norm was computed, and that norm (cosine metrics).
-    let mut norm_of: Option<(InputId, f32)> = None;
+    let mut norm_of: Option<(u32, f32)> = None;
     let mut i = 0;
-    while i < signals {
-        if let Some(offset) = table.scalar_input_offset(NodeId(i as u32)) {
-            out[i * stride + j] = frame.get(offset).copied().unwrap_or(0.0).to_bits();
+    // Raw record words: `[opcode, p0, p1, p2, ..]`, an input `[INPUT, input]`,
+    // a distance `[DIST, metric, input, target]` (docs/FORMAT.md).
+    while let Some(r) = signals.get(i) {
+        if r[0] != code::DIST {
+            // A scalar input (a validated table has nothing else here).
+            let value = if r[0] == code::INPUT { frame.get(table.input_offset(InputId(r[1]))) } else { None };
+            out[i * stride + j] = value.copied().unwrap_or(0.0).to_bits();
             i += 1;
             continue;
         }
-        let Op::Dist { metric, input: x, target: first } = table.node_loaded(NodeId(i as u32)) else {
-            // Signal nodes are scalar inputs (above) or distances; a validated
-            // table has nothing else here.
-            out[i * stride + j] = 0;
-            i += 1;
-            continue;
-        };
-        let mut targets = [first; GROUP];
-        let mut n = 1;
-        while n < GROUP && i + n < signals {
-            match table.node_loaded(NodeId((i + n) as u32)) {
-                Op::Dist { metric: m, input: y, target } if m == metric && y == x => targets[n] = target,
-                _ => break,
-            }
-            n += 1;
-        }
-        let xs = input(x);
+        let (metric, x) = (Metric::from_code(r[1]).unwrap_or(Metric::L2), r[2]);
+        // The run of distances of the same input and metric that starts here.
+        let n = signals[i..].iter().take(GROUP).take_while(|s| s[..3] == r[..3]).count();
+        let targets: [_; GROUP] = core::array::from_fn(|k| signals.get(i + k).map_or(0, |s| s[3]));
+        let (kind, offset) = table.input_slot(InputId(x));
+        let xs = frame.get(offset..offset + kind.len()).unwrap_or(&[]);
         let x_norm = match (metric, norm_of) {
             (Metric::Cos | Metric::CosSim, Some((y, norm))) if y == x => norm,
             (Metric::Cos | Metric::CosSim, _) => {
@@ -709,7 +739,7 @@ fn signals(
             _ => 0.0,
         };
         let mut values = [0.0f32; GROUP];
-        distance::to_targets_with(metric, xs, x_norm, |k| table.embeddings(targets[k]), &mut values[..n]);
+        distance::to_targets_with(metric, xs, x_norm, |k| table.embeddings(TargetId(targets[k])), &mut values[..n]);
         for (k, value) in values[..n].iter().enumerate() {
             if value.is_nan() || (finite_only && value.is_infinite()) {
                 return Err(FrameError::BadDistance { node: NodeId((i + k) as u32) });
@@ -833,6 +863,106 @@ impl Pass<'_, '_> {
             };
             if let Some(slot) = vals.get_mut(signals + k) {
                 *slot = out.to_bits();
+            }
+        }
+    }
+
+    /// [`Pass::run_steady`] over `count` ticks, node by node: each node's
+    /// operands are columns of `count` values, so the boolean nodes are loops
+    /// the compiler vectorises and a window keeps its position and prefix in
+    /// registers ([`Blocks::run`]). Each node's last value also goes to its
+    /// slot in `slots`. Same values, bit for bit (the proptests compare
+    /// `step_batch` with `step` and with the reference evaluator).
+    fn run_steady_batch(&self, vals: &mut [u32], regions: &mut [u32], slots: &mut [u32]) {
+        let table = self.table;
+        let base = table.node_count();
+        let (count, stride) = (self.count, self.stride);
+        let signals = table.signal_count();
+        let f = f32::from_bits;
+        for (k, &[opcode, p0, p1, p2, p3, at, ..]) in
+            table.node_records().get(signals..).unwrap_or(&[]).iter().enumerate()
+        {
+            let i = signals + k;
+            // Operands come before the node: their columns lie in `before`.
+            let Some((before, rest)) = vals.split_at_mut_checked(i * stride) else { continue };
+            let Some(out) = rest.get_mut(..count) else { continue };
+            let column = |x: u32| before.get(x as usize * stride..).and_then(|c| c.get(..count));
+            // The loader checked all of these; a corrupted table skips the node
+            // rather than panic.
+            macro_rules! get {
+                ($e:expr) => {
+                    match $e {
+                        Some(v) => v,
+                        None => continue,
+                    }
+                };
+            }
+            macro_rules! region {
+                () => {
+                    get!(regions.get_mut((at as usize).wrapping_sub(base)..))
+                };
+            }
+            let width = p3.wrapping_sub(p2).wrapping_add(1);
+            let mut map1 = |x: u32, op: &dyn Fn(f32) -> f32| -> Option<()> {
+                for (o, &a) in out.iter_mut().zip(column(x)?) {
+                    *o = op(f(a)).to_bits();
+                }
+                Some(())
+            };
+            match opcode {
+                code::CONST => {
+                    out.fill(p0);
+                }
+                code::CMP if p1 == 0 => get!(map1(p0, &|s| robustness::pred(f(p2), s))),
+                code::CMP => get!(map1(p0, &|s| robustness::pred(s, f(p2)))),
+                code::NOT => get!(map1(p0, &not)),
+                code::AND | code::OR => {
+                    let (x, y) = (get!(column(p0)), get!(column(p1)));
+                    let op = if opcode == code::AND { and } else { or };
+                    for ((o, &a), &b) in out.iter_mut().zip(x).zip(y) {
+                        *o = op(f(a), f(b)).to_bits();
+                    }
+                }
+                code::DELAY => {
+                    let (x, region) = (get!(column(p0)), region!());
+                    for (o, &a) in out.iter_mut().zip(x) {
+                        *o = delay_line(region, p1, f(a)).to_bits();
+                    }
+                }
+                code::EVENTUALLY | code::ONCE | code::ALWAYS | code::HISTORICALLY => {
+                    let (x, region) = (get!(column(p0)), region!());
+                    if matches!(opcode, code::EVENTUALLY | code::ONCE) {
+                        Blocks::<Max>::new(region, width).run(count, |j| f(x[j]), |j, e| out[j] = e.to_bits());
+                    } else {
+                        Blocks::<Min>::new(region, width).run(count, |j| f(x[j]), |j, e| out[j] = e.to_bits());
+                    }
+                }
+                code::UNTIL | code::SINCE => {
+                    let (phi, psi, region) = (get!(column(p0)), get!(column(p1)), region!());
+                    let e = |j: usize| Summary { u: f(psi[j]), m: f(phi[j]) };
+                    if opcode == code::UNTIL {
+                        Blocks::<Until>::new(region, width).run(count, e, |j, s| out[j] = s.u.to_bits());
+                    } else {
+                        Blocks::<Since>::new(region, width).run(count, e, |j, s| out[j] = s.u.to_bits());
+                    }
+                }
+                code::ONCE_UNBOUNDED | code::HISTORICALLY_UNBOUNDED => {
+                    let (x, region) = (get!(column(p0)), region!());
+                    let op = if opcode == code::ONCE_UNBOUNDED { or } else { and };
+                    for (o, &a) in out.iter_mut().zip(x) {
+                        *o = running(region, |r| op(r, f(a))).to_bits();
+                    }
+                }
+                code::SINCE_UNBOUNDED => {
+                    let (phi, psi, region) = (get!(column(p0)), get!(column(p1)), region!());
+                    for ((o, &p), &q) in out.iter_mut().zip(phi).zip(psi) {
+                        *o = running(region, |r| or(f(q), and(f(p), r))).to_bits();
+                    }
+                }
+                _ => continue,
+            }
+            if let (Some(slot), Some(&last)) = (slots.get_mut(i), out.last()) {
+                *slot = last;
             }
         }
     }
@@ -1234,6 +1364,48 @@ mod tests {
             Err(BatchError::Frame { index: 2, error: FrameError::WrongLength { expected: 3, found: 1 } })
         );
         assert_eq!(m.stats(), Stats { frames: 2, rejected: 1 });
+    }
+
+    /// A scalar-only table takes the batch's column path: a bad frame stops
+    /// the batch exactly where single steps reject it, and the frames before
+    /// it are monitored the same.
+    #[test]
+    fn a_scalar_batch_stops_at_the_first_bad_frame() {
+        let words = crate::doc_example_table();
+        let (table, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&words)).unwrap();
+        for bad_at in [0, 1, 13, 39] {
+            for bad in [f32::NAN, f32::INFINITY] {
+                let mut frames: Vec<f32> = (0..40).map(|k| (k % 7) as f32 / 10.0).collect();
+                frames[bad_at] = bad;
+                let mut state = vec![0u32; table.state_words()];
+                let mut stepped = Monitor::new(table, &mut state).unwrap();
+                let mut want = Vec::new();
+                let mut first_error = None;
+                for (k, f) in frames.chunks(1).enumerate() {
+                    match stepped.step(f) {
+                        Ok(v) => want.extend(v),
+                        Err(e) => {
+                            first_error = Some(BatchError::Frame { index: k, error: e });
+                            break;
+                        }
+                    }
+                }
+                for per_pass in [1, 8, 64] {
+                    let mut state = vec![0u32; table.state_words()];
+                    let mut batched = Monitor::new(table, &mut state).unwrap();
+                    let mut scratch = vec![0u32; per_pass * batched.batch_words_per_frame()];
+                    let mut got = Vec::new();
+                    let result = batched.step_batch(&frames, &mut scratch, |v| got.push(v));
+                    assert_eq!(result.err(), first_error, "bad frame {bad_at}, {per_pass} per pass");
+                    assert_eq!(got, want);
+                    assert_eq!(batched.stats(), stepped.stats());
+                    // The rest goes on from the bad frame on, as after single steps.
+                    let rest: Vec<f32> = frames[bad_at + 1..].to_vec();
+                    batched.step_batch(&rest, &mut scratch, |v| got.push(v)).unwrap();
+                    assert_eq!(batched.stats().frames, 39);
+                }
+            }
+        }
     }
 
     #[test]

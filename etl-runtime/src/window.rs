@@ -215,6 +215,31 @@ impl<'a, M: Monoid> Blocks<'a, M> {
         self.words[0] = pos as u32 + 1;
     }
 
+    /// Pushes `n` values, `input(j)` for `j` in `0..n`, and gives the full
+    /// window after each to `output(j, ·)`: [`Blocks::push`] and
+    /// [`Blocks::full`] in turn, with the position and the prefix kept in
+    /// registers (a batch of steady frames).
+    #[inline]
+    pub fn run(&mut self, n: usize, input: impl Fn(usize) -> M::E, mut output: impl FnMut(usize, M::E)) {
+        let mut pos = self.words[0] as usize;
+        let mut prefix = self.prefix();
+        for j in 0..n {
+            if pos >= self.width {
+                self.seal(self.width);
+                self.words[1] = 0;
+                prefix = M::IDENTITY;
+                pos = 0;
+            }
+            let e = input(j);
+            self.set(pos, e);
+            prefix = M::combine(prefix, e);
+            pos += 1;
+            output(j, M::combine(self.at(pos), prefix));
+        }
+        self.words[0] = pos as u32;
+        M::store(&mut self.words[HEADER..HEADER + M::WORDS], prefix);
+    }
+
     /// The aggregate of the last `width` values, oldest first.
     #[inline]
     pub fn full(&self) -> M::E {
@@ -270,6 +295,23 @@ mod tests {
             let from = (i + 1).saturating_sub(count as usize);
             assert_eq!(b.last(count), plain(&values[from..=i]), "last {count} at {i}, width {width}");
             assert_eq!(b.full(), plain(&values[lo..=i]), "full window at {i} after a shorter one");
+        }
+        // The same pushes in runs of a few at a time give the same windows.
+        let mut run_words = [0u32; 64];
+        Blocks::<M>::reset(&mut run_words[..n]);
+        let mut r = Blocks::<M>::new(&mut run_words[..n], width);
+        let mut start = 0;
+        while start < values.len() {
+            let len = (start % 4 + 1).min(values.len() - start);
+            r.run(
+                len,
+                |j| values[start + j],
+                |j, got| {
+                    let i = start + j;
+                    assert_eq!(got, plain(&values[(i + 1).saturating_sub(width as usize)..=i]), "run at {i}");
+                },
+            );
+            start += len;
         }
         // The trace ends: windows shrink towards the last value.
         for count in (0..=width).rev() {

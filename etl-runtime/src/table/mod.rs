@@ -258,6 +258,7 @@ impl<'a> MonitorTable<'a> {
     }
 
     /// Input `i`'s shape and frame offset, without decoding its name (the per-frame path).
+    #[inline]
     pub(crate) fn input_slot(&self, i: InputId) -> (InputKind, usize) {
         let r = self.record(self.layout.inputs, i.index());
         (validate::input_kind(r[0], r[1], r[2]).unwrap_or(InputKind::Scalar), r[3] as usize)
@@ -289,6 +290,7 @@ impl<'a> MonitorTable<'a> {
     ///
     /// # Panics
     /// If `i >= self.target_count()`.
+    #[inline]
     pub fn embeddings(&self, i: TargetId) -> Embeddings<'a> {
         let r = self.record(self.layout.targets, i.index());
         let data_start = self.layout.target_data.start + r[3] as usize;
@@ -316,13 +318,6 @@ impl<'a> MonitorTable<'a> {
     pub fn node(&self, i: NodeId) -> Op {
         // Validated at load time: every record decodes.
         Op::decode(self.record(self.layout.nodes, i.index())).unwrap_or(Op::Const { value: 0.0 })
-    }
-
-    /// Node `i`'s operation, for the per-frame path: decoded without the checks
-    /// the loader made (a fifth of a scalar frame's instructions, callgrind).
-    #[inline]
-    pub(crate) fn node_loaded(&self, i: NodeId) -> Op {
-        self.node_record(i).map_or(Op::Const { value: 0.0 }, Op::decode_loaded)
     }
 
     /// Where in a frame signal node `i` reads its float, if it is a scalar
