@@ -192,13 +192,18 @@ pub struct Monitor<'t, 's> {
     pub(crate) early_next: (usize, u64),
     stats: Stats,
     /// The largest delay of any node: from this tick on, while frames come,
-    /// every node and operand emits at every tick ([`Pass::run_steady`]).
+    /// every node and operand emits at every tick ([`run_steady`]).
     steady_from: u64,
     /// Whether every signal node is a scalar input (no distances): signals are
     /// then copied from the frame without looking at what each node is.
     scalar_signals: bool,
     /// Whether the distances check the embeddings' values ([`FiniteCheck`]).
     finite: FiniteCheck,
+    /// The formula nodes' records (after the signals) and the spec records,
+    /// sliced once out of the table for the per-frame path.
+    signals: &'t [[u32; crate::table::NODE_WORDS]],
+    formula: &'t [[u32; crate::table::NODE_WORDS]],
+    specs: &'t [[u32; crate::table::SPEC_WORDS]],
 }
 
 /// Who finds a NaN or an infinity in a frame's embeddings.
@@ -271,6 +276,9 @@ impl<'t, 's> Monitor<'t, 's> {
                 .take(table.signal_count())
                 .all(|r| r[0] == crate::table::code::INPUT),
             finite: finite_check(&table),
+            signals: table.node_records().get(..table.signal_count()).unwrap_or(&[]),
+            formula: table.node_records().get(table.signal_count()..).unwrap_or(&[]),
+            specs: table.spec_records(),
         };
         m.reset();
         Ok(m)
@@ -318,6 +326,9 @@ impl<'t, 's> Monitor<'t, 's> {
             steady_from: self.steady_from,
             scalar_signals: self.scalar_signals,
             finite: self.finite,
+            signals: self.signals,
+            formula: self.formula,
+            specs: self.specs,
         })
     }
 
@@ -367,9 +378,17 @@ impl<'t, 's> Monitor<'t, 's> {
             self.stats.rejected += 1;
             return Err(e);
         }
-        self.run_tick(true);
         if self.early {
+            self.run_tick(true);
             self.interval_pass();
+        } else if self.tick >= self.steady_from {
+            // The common case, with nothing between the frame and the nodes
+            // (`accept` made sure the trace has not ended).
+            let (vals, regions) = self.state.split_at_mut(self.table.node_count());
+            run_steady(self.formula, self.signals.len(), vals, regions);
+            self.tick += 1;
+        } else {
+            self.run_tick(true);
         }
         self.stats.frames += 1;
         self.early_next = (0, 0);
@@ -575,9 +594,9 @@ impl<'t, 's> Monitor<'t, 's> {
         if self.scalar_signals {
             check_frame(&self.table, frame)?;
             // Every signal is a scalar input: its float, straight from the frame.
-            for (i, slot) in self.state.iter_mut().take(self.table.signal_count()).enumerate() {
-                let offset = self.table.scalar_input_offset(NodeId(i as u32));
-                *slot = offset.and_then(|o| frame.get(o)).copied().unwrap_or(0.0).to_bits();
+            for (slot, r) in self.state.iter_mut().zip(self.signals) {
+                let offset = self.table.input_offset(InputId(r[1]));
+                *slot = frame.get(offset).copied().unwrap_or(0.0).to_bits();
             }
             return Ok(());
         }
@@ -596,7 +615,7 @@ impl<'t, 's> Monitor<'t, 's> {
         let (vals, regions) = self.state.split_at_mut(nodes);
         let pass = Pass { table: &self.table, tick0: self.tick, end: self.end, count: 1, has_frame, stride: 1 };
         if has_frame && self.end.is_none() && self.tick >= self.steady_from {
-            pass.run_steady(vals, regions);
+            run_steady(self.formula, self.signals.len(), vals, regions);
         } else {
             pass.run::<true>(vals, regions, None);
         }
@@ -606,7 +625,8 @@ impl<'t, 's> Monitor<'t, 's> {
     /// The verdict of spec `s` at the tick just run, if it emitted one.
     #[inline]
     fn verdict(&self, s: usize) -> Option<Verdict> {
-        let (root, delay) = self.table.spec_slot(SpecId(s as u32));
+        let &[root, delay, _] = self.specs.get(s)?;
+        let root = NodeId(root);
         let t = (self.tick - 1).checked_sub(delay as u64)?;
         if self.end.is_some_and(|n| t >= n) {
             return None;
@@ -751,6 +771,55 @@ fn signals(
     Ok(())
 }
 
+/// [`Pass::run`] for one tick in the steady state — a frame came, the trace
+/// has not ended and the tick is past every node's delay — where every node
+/// and every operand emits. The per-node questions of the general pass
+/// (does it emit? for which time? which operand time?) have fixed answers
+/// then: a window is its operand's last `width` values. So this loop reads
+/// each record's raw words and does nothing else — no decoding into
+/// [`Op`], no operand record, no time arithmetic. Same values, bit for bit:
+/// the proptests compare it with the reference evaluator and with
+/// `step_batch`, which takes the general pass.
+#[inline]
+fn run_steady(formula: &[[u32; crate::table::NODE_WORDS]], signals: usize, vals: &mut [u32], regions: &mut [u32]) {
+    // The state's value slots, one per node: its regions start after them.
+    let base = vals.len();
+    for (k, &[opcode, p0, p1, p2, p3, at, ..]) in formula.iter().enumerate() {
+        let value = |x: u32| f32::from_bits(vals.get(x as usize).copied().unwrap_or(0));
+        // The node's state words. The loader checked that each region
+        // fits; `get_mut` keeps a corrupted one from panicking all the same.
+        macro_rules! region {
+            () => {
+                match regions.get_mut((at as usize).wrapping_sub(base)..) {
+                    Some(region) => region,
+                    None => continue,
+                }
+            };
+        }
+        let width = p3.wrapping_sub(p2).wrapping_add(1);
+        let out = match opcode {
+            code::CONST => f32::from_bits(p0),
+            code::CMP if p1 == 0 => robustness::pred(f32::from_bits(p2), value(p0)),
+            code::CMP => robustness::pred(value(p0), f32::from_bits(p2)),
+            code::NOT => not(value(p0)),
+            code::AND => and(value(p0), value(p1)),
+            code::OR => or(value(p0), value(p1)),
+            code::DELAY => delay_line(region!(), p1, value(p0)),
+            code::EVENTUALLY | code::ONCE => steady::<Max>(region!(), width, value(p0)),
+            code::ALWAYS | code::HISTORICALLY => steady::<Min>(region!(), width, value(p0)),
+            code::ONCE_UNBOUNDED => running(region!(), |r| or(r, value(p0))),
+            code::HISTORICALLY_UNBOUNDED => running(region!(), |r| and(r, value(p0))),
+            code::SINCE_UNBOUNDED => running(region!(), |r| or(value(p1), and(value(p0), r))),
+            code::UNTIL => steady::<Until>(region!(), width, Summary { u: value(p1), m: value(p0) }).u,
+            code::SINCE => steady::<Since>(region!(), width, Summary { u: value(p1), m: value(p0) }).u,
+            _ => continue, // signals (before this loop) have no formula work
+        };
+        if let Some(slot) = vals.get_mut(signals + k) {
+            *slot = out.to_bits();
+        }
+    }
+}
+
 /// A bounded temporal node's step in the steady state: its operand's value
 /// comes in, and the window is the last `width` of them.
 #[inline]
@@ -816,58 +885,7 @@ impl Pass<'_, '_> {
         }
     }
 
-    /// [`Pass::run`] for one tick in the steady state — a frame came, the trace
-    /// has not ended and the tick is past every node's delay — where every node
-    /// and every operand emits. The per-node questions of the general pass
-    /// (does it emit? for which time? which operand time?) have fixed answers
-    /// then: a window is its operand's last `width` values. So this loop reads
-    /// each record's raw words and does nothing else — no decoding into
-    /// [`Op`], no operand record, no time arithmetic. Same values, bit for bit:
-    /// the proptests compare it with the reference evaluator and with
-    /// `step_batch`, which takes the general pass.
-    #[inline]
-    fn run_steady(&self, vals: &mut [u32], regions: &mut [u32]) {
-        let table = self.table;
-        let base = table.node_count();
-        let records = table.node_records();
-        let signals = table.signal_count();
-        for (k, &[opcode, p0, p1, p2, p3, at, ..]) in records.get(signals..).unwrap_or(&[]).iter().enumerate() {
-            let value = |x: u32| f32::from_bits(vals.get(x as usize).copied().unwrap_or(0));
-            // The node's state words. The loader checked that each region
-            // fits; `get_mut` keeps a corrupted one from panicking all the same.
-            macro_rules! region {
-                () => {
-                    match regions.get_mut((at as usize).wrapping_sub(base)..) {
-                        Some(region) => region,
-                        None => continue,
-                    }
-                };
-            }
-            let width = p3.wrapping_sub(p2).wrapping_add(1);
-            let out = match opcode {
-                code::CONST => f32::from_bits(p0),
-                code::CMP if p1 == 0 => robustness::pred(f32::from_bits(p2), value(p0)),
-                code::CMP => robustness::pred(value(p0), f32::from_bits(p2)),
-                code::NOT => not(value(p0)),
-                code::AND => and(value(p0), value(p1)),
-                code::OR => or(value(p0), value(p1)),
-                code::DELAY => delay_line(region!(), p1, value(p0)),
-                code::EVENTUALLY | code::ONCE => steady::<Max>(region!(), width, value(p0)),
-                code::ALWAYS | code::HISTORICALLY => steady::<Min>(region!(), width, value(p0)),
-                code::ONCE_UNBOUNDED => running(region!(), |r| or(r, value(p0))),
-                code::HISTORICALLY_UNBOUNDED => running(region!(), |r| and(r, value(p0))),
-                code::SINCE_UNBOUNDED => running(region!(), |r| or(value(p1), and(value(p0), r))),
-                code::UNTIL => steady::<Until>(region!(), width, Summary { u: value(p1), m: value(p0) }).u,
-                code::SINCE => steady::<Since>(region!(), width, Summary { u: value(p1), m: value(p0) }).u,
-                _ => continue, // signals (before this loop) have no formula work
-            };
-            if let Some(slot) = vals.get_mut(signals + k) {
-                *slot = out.to_bits();
-            }
-        }
-    }
-
-    /// [`Pass::run_steady`] over `count` ticks, node by node: each node's
+    /// [`run_steady`] over `count` ticks, node by node: each node's
     /// operands are columns of `count` values, so the boolean nodes are loops
     /// the compiler vectorises and a window keeps its position and prefix in
     /// registers ([`Blocks::run`]). Each node's last value also goes to its
@@ -1139,6 +1157,10 @@ fn check_declarations(table: &MonitorTable<'_>, frame: &[f32]) -> Result<(), Fra
 /// index once a frame is known to be bad.
 #[inline]
 fn all_finite(frame: &[f32]) -> bool {
+    if frame.len() < 16 {
+        // A few scalars: the plain loop, without the chunking's set-up.
+        return frame.iter().all(|v| v.is_finite());
+    }
     let (chunks, rest) = frame.as_chunks::<16>();
     !chunks.iter().any(|c| c.iter().fold(false, |bad, v| bad | !v.is_finite())) && rest.iter().all(|v| v.is_finite())
 }
@@ -1165,7 +1187,7 @@ impl Iterator for Verdicts<'_, '_, '_> {
     type Item = Verdict;
     #[inline]
     fn next(&mut self) -> Option<Verdict> {
-        while self.next < self.monitor.table.spec_count() {
+        while self.next < self.monitor.specs.len() {
             self.next += 1;
             if let Some(v) = self.monitor.verdict(self.next - 1) {
                 return Some(v);

@@ -347,6 +347,14 @@ impl<'a> MonitorTable<'a> {
         words.as_chunks::<{ op::NODE_WORDS }>().0
     }
 
+    /// Every spec record (`[root, delay, name]`), in spec order.
+    #[inline]
+    pub(crate) fn spec_records(&self) -> &'a [[u32; SPEC_WORDS]] {
+        let specs = self.layout.specs;
+        let words = self.words.get(specs.start..specs.start + specs.len * SPEC_WORDS).unwrap_or(&[]);
+        words.as_chunks::<SPEC_WORDS>().0
+    }
+
     /// Node `i`'s record as an array: one bounds check for all its words.
     #[inline]
     fn node_record(&self, i: NodeId) -> Option<&'a [u32; op::NODE_WORDS]> {
