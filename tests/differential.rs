@@ -350,3 +350,35 @@ fn a_batch_needs_scratch_for_one_frame_and_whole_frames() {
     assert_eq!(finals, [0, 1]);
     assert_eq!(m.stats().frames, 5);
 }
+
+/// `¬(s > c)` lowers to `s < c`, `¬¬φ` to `φ`, `¬true` to `false` (and the
+/// `¬` of an implication's premise the same way): no `Not` node is left, and
+/// the values are those of the reference evaluator, which negates literally,
+/// bit for bit — on a trace full of zeros and ties.
+#[test]
+fn negations_fold_into_predicates_with_the_same_bits() {
+    let pred = |input: u32, sense, threshold| {
+        f(FormulaKind::Pred { signal: Signal::Scalar(InputId(input)), sense, threshold })
+    };
+    let not = |x: Formula| f(FormulaKind::Not(Box::new(x)));
+    let formulas = vec![
+        not(pred(0, Sense::Above, 0.0)),
+        not(not(pred(1, Sense::Below, 0.5))),
+        f(FormulaKind::Implies(Box::new(pred(0, Sense::Below, -0.5)), Box::new(pred(1, Sense::Above, 0.0)))),
+        f(FormulaKind::Or(Box::new(not(f(FormulaKind::Const(true)))), Box::new(not(pred(1, Sense::Above, 1.0))))),
+    ];
+    let program = program(formulas);
+    let words = lower::lower(&program).unwrap();
+    let (table, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&words)).unwrap();
+    let ops: Vec<_> = (0..table.node_count()).map(|i| table.node(etl::runtime::table::NodeId(i as u32))).collect();
+    assert!(!ops.iter().any(|o| matches!(o, etl::runtime::table::Op::Not { .. })), "{ops:?}");
+    let values = [0.0f32, -0.0, 0.5, -0.5, 1.0, -1.0, 0.25];
+    let frames: Vec<f32> = (0..49)
+        .flat_map(|i| {
+            let mut frame = vec![values[i % 7], values[i / 7]];
+            frame.extend([0.0; DIMS]);
+            frame
+        })
+        .collect();
+    assert_runtime_matches_reference(&program, &Trace::from_frames(2 + DIMS, frames), &[]);
+}

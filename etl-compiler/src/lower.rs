@@ -13,7 +13,7 @@
 use crate::diagnostic::{Diagnostic, Span};
 use crate::hir::{Formula, FormulaKind, Program, Signal, Unary};
 use etl_runtime::robustness::{BOTTOM, TOP};
-use etl_runtime::table::{BuildError, NodeId, Op, TableBuilder, Window};
+use etl_runtime::table::{BuildError, NodeId, Op, Sense, TableBuilder, Window};
 use std::collections::HashMap;
 
 /// Lowers a checked program into table words.
@@ -120,10 +120,7 @@ impl Lowering {
             FormulaKind::Pred { signal, sense, threshold } => {
                 self.b.node(Op::Cmp { signal: self.signals[signal], sense: *sense, threshold: *threshold })?
             }
-            FormulaKind::Not(x) => {
-                let x = self.formula(x)?;
-                self.b.node(Op::Not { x })?
-            }
+            FormulaKind::Not(x) => self.negated(x)?,
             FormulaKind::And(a, b) => {
                 let (a, b) = (self.formula(a)?, self.formula(b)?);
                 self.and(a, b)?
@@ -134,8 +131,7 @@ impl Lowering {
                 self.b.node(Op::Or { x, y })?
             }
             FormulaKind::Implies(a, b) => {
-                let a = self.formula(a)?;
-                let not_a = self.b.node(Op::Not { x: a })?;
+                let not_a = self.negated(a)?;
                 let b = self.formula(b)?;
                 let (x, y) = self.aligned(not_a, b, 0)?;
                 self.b.node(Op::Or { x, y })?
@@ -180,6 +176,28 @@ impl Lowering {
                 return Err(BuildError::BadNode { op: Op::Const { value: 0.0 }, reason: "unbounded until" });
             }
         })
+    }
+
+    /// `¬f`, with the negation folded where that gives the same bits and one
+    /// node fewer per frame: `¬(s > c)` is `s < c` (`0 − (s − c)` and
+    /// `c − s` round alike, and neither is `−0`), `¬¬f` is `f`, `¬true` is
+    /// `false`. Elsewhere a `Not` node.
+    fn negated(&mut self, f: &Formula) -> Result<NodeId, BuildError> {
+        match &f.kind {
+            FormulaKind::Pred { signal, sense, threshold } => {
+                let sense = match sense {
+                    Sense::Below => Sense::Above,
+                    Sense::Above => Sense::Below,
+                };
+                self.b.node(Op::Cmp { signal: self.signals[signal], sense, threshold: *threshold })
+            }
+            FormulaKind::Not(x) => self.formula(x),
+            FormulaKind::Const(v) => self.b.node(Op::Const { value: if *v { BOTTOM } else { TOP } }),
+            _ => {
+                let x = self.formula(f)?;
+                self.b.node(Op::Not { x })
+            }
+        }
     }
 
     fn temporal(&mut self, op: Unary, window: Option<Window>, x: NodeId) -> Result<NodeId, BuildError> {
