@@ -603,11 +603,6 @@ impl<'t, 's> Monitor<'t, 's> {
         accept(&self.table, self.finite, frame, self.state, 1, 0)
     }
 
-    #[inline]
-    fn value(&self, x: NodeId) -> f32 {
-        f32::from_bits(self.state[x.index()])
-    }
-
     /// One forward pass over the formula nodes, then the tick advances.
     #[inline]
     fn run_tick(&mut self, has_frame: bool) {
@@ -626,16 +621,14 @@ impl<'t, 's> Monitor<'t, 's> {
     #[inline]
     fn verdict(&self, s: usize) -> Option<Verdict> {
         let &[root, delay, _] = self.specs.get(s)?;
-        let root = NodeId(root);
-        let t = (self.tick - 1).checked_sub(delay as u64)?;
-        if self.end.is_some_and(|n| t >= n) {
-            return None;
-        }
-        let rho = self.value(root);
+        let last = self.tick.wrapping_sub(1);
+        let t = last.checked_sub(delay as u64)?;
         let frame = match self.end {
-            Some(n) => n.saturating_sub(1),
-            None => self.tick - 1,
+            None => last,
+            Some(n) if t < n => n.saturating_sub(1),
+            Some(_) => return None,
         };
+        let rho = f32::from_bits(*self.state.get(root as usize)?);
         Some(Verdict { spec: SpecId(s as u32), t, frame, lo: rho, hi: rho, is_final: true })
     }
 }
@@ -1155,12 +1148,16 @@ fn check_declarations(table: &MonitorTable<'_>, frame: &[f32]) -> Result<(), Fra
 /// inside, so the compiler vectorises the test: 4× faster than `position` on a
 /// 768-float frame (60 against 245 ns, measured), which only runs to find the
 /// index once a frame is known to be bad.
-#[inline]
+#[inline(always)]
 fn all_finite(frame: &[f32]) -> bool {
     if frame.len() < 16 {
         // A few scalars: the plain loop, without the chunking's set-up.
         return frame.iter().all(|v| v.is_finite());
     }
+    all_finite_chunked(frame)
+}
+
+fn all_finite_chunked(frame: &[f32]) -> bool {
     let (chunks, rest) = frame.as_chunks::<16>();
     !chunks.iter().any(|c| c.iter().fold(false, |bad, v| bad | !v.is_finite())) && rest.iter().all(|v| v.is_finite())
 }

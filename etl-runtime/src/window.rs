@@ -182,24 +182,34 @@ impl<'a, M: Monoid> Blocks<'a, M> {
     /// Turns the new block's slots `0..len` into suffix aggregates, in place:
     /// slot `j` becomes `a[j] ⊗ … ⊗ a[len − 1]`. Slots `0..sealed` already
     /// hold suffixes up to `sealed`; they take the rest on their right.
+    // Out of line: it runs once per `width` frames, and inlined it would keep
+    // `push` from being inlined into the node loop.
+    #[inline(never)]
     fn seal(&mut self, len: usize) {
         let sealed = self.words[1] as usize;
         if len > sealed {
-            let mut acc = self.at(len - 1);
-            for j in (sealed..len - 1).rev() {
-                acc = M::combine(self.at(j), acc);
-                self.set(j, acc);
+            let start = HEADER + M::WORDS;
+            let Some(slots) = self.words.get_mut(start..start + len * M::WORDS) else { return };
+            // From the newest raw value back to the sealed part: running suffixes.
+            let (done, raw) = slots.split_at_mut(sealed * M::WORDS);
+            let mut newest_first = raw.rchunks_exact_mut(M::WORDS);
+            let Some(last) = newest_first.next() else { return };
+            let mut acc = M::load(last);
+            for e in newest_first {
+                acc = M::combine(M::load(e), acc);
+                M::store(e, acc);
             }
-            for j in 0..sealed {
-                let e = M::combine(self.at(j), acc);
-                self.set(j, e);
+            // The sealed part held suffixes up to `sealed`: each takes the rest.
+            for e in done.chunks_exact_mut(M::WORDS) {
+                let v = M::combine(M::load(e), acc);
+                M::store(e, v);
             }
         }
         self.words[1] = len as u32;
     }
 
     /// Appends `e`, the newest value.
-    #[inline]
+    #[inline(always)]
     pub fn push(&mut self, e: M::E) {
         let mut pos = self.words[0] as usize;
         if pos >= self.width {
