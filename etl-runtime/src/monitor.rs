@@ -817,9 +817,7 @@ fn run_steady(formula: &[[u32; crate::table::NODE_WORDS]], signals: usize, vals:
 /// comes in, and the window is the last `width` of them.
 #[inline]
 fn steady<M: Monoid>(region: &mut [u32], width: u32, e: M::E) -> M::E {
-    let mut w = Blocks::<M>::new(region, width);
-    w.push(e);
-    w.full()
+    Blocks::<M>::push_full(region, width, e)
 }
 
 /// A delay line of `ticks`: returns the value written `ticks` ticks ago.

@@ -132,6 +132,33 @@ pub(crate) const fn blocks_words(width: u32, value_words: u32) -> Option<u32> {
     }
 }
 
+/// Turns slots `0..len` (of `M::WORDS` words each) into suffix aggregates, in
+/// place: slot `j` becomes `a[j] ⊗ … ⊗ a[len − 1]`. Slots `0..sealed` already
+/// hold suffixes up to `sealed`; they take the rest on their right. Out of
+/// line: it runs once per `width` frames, and inlined it would keep the
+/// per-frame code from being inlined into the node loop.
+#[inline(never)]
+fn seal<M: Monoid>(slots: &mut [u32], sealed: usize, len: usize) {
+    if len <= sealed {
+        return;
+    }
+    let Some(slots) = slots.get_mut(..len * M::WORDS) else { return };
+    // From the newest raw value back to the sealed part: running suffixes.
+    let (done, raw) = slots.split_at_mut(sealed * M::WORDS);
+    let mut newest_first = raw.rchunks_exact_mut(M::WORDS);
+    let Some(last) = newest_first.next() else { return };
+    let mut acc = M::load(last);
+    for e in newest_first {
+        acc = M::combine(M::load(e), acc);
+        M::store(e, acc);
+    }
+    // The sealed part held suffixes up to `sealed`: each takes the rest.
+    for e in done.chunks_exact_mut(M::WORDS) {
+        let v = M::combine(M::load(e), acc);
+        M::store(e, v);
+    }
+}
+
 /// A sliding window over the last `width` pushed values (see the module docs).
 ///
 /// Layout: `[pos, sealed, prefix]`, then slots `0..=width`. Slots
@@ -182,28 +209,10 @@ impl<'a, M: Monoid> Blocks<'a, M> {
     /// Turns the new block's slots `0..len` into suffix aggregates, in place:
     /// slot `j` becomes `a[j] ⊗ … ⊗ a[len − 1]`. Slots `0..sealed` already
     /// hold suffixes up to `sealed`; they take the rest on their right.
-    // Out of line: it runs once per `width` frames, and inlined it would keep
-    // `push` from being inlined into the node loop.
-    #[inline(never)]
     fn seal(&mut self, len: usize) {
         let sealed = self.words[1] as usize;
-        if len > sealed {
-            let start = HEADER + M::WORDS;
-            let Some(slots) = self.words.get_mut(start..start + len * M::WORDS) else { return };
-            // From the newest raw value back to the sealed part: running suffixes.
-            let (done, raw) = slots.split_at_mut(sealed * M::WORDS);
-            let mut newest_first = raw.rchunks_exact_mut(M::WORDS);
-            let Some(last) = newest_first.next() else { return };
-            let mut acc = M::load(last);
-            for e in newest_first {
-                acc = M::combine(M::load(e), acc);
-                M::store(e, acc);
-            }
-            // The sealed part held suffixes up to `sealed`: each takes the rest.
-            for e in done.chunks_exact_mut(M::WORDS) {
-                let v = M::combine(M::load(e), acc);
-                M::store(e, v);
-            }
+        if let Some(slots) = self.words.get_mut(HEADER + M::WORDS..) {
+            seal::<M>(slots, sealed, len);
         }
         self.words[1] = len as u32;
     }
@@ -223,6 +232,34 @@ impl<'a, M: Monoid> Blocks<'a, M> {
         let prefix = M::combine(self.prefix(), e);
         M::store(&mut self.words[HEADER..HEADER + M::WORDS], prefix);
         self.words[0] = pos as u32 + 1;
+    }
+
+    /// [`Blocks::push`] then [`Blocks::full`], on the words directly: the
+    /// per-frame path of the steady state. The header, prefix and slots are
+    /// split apart once, so each access is one bounds check at most and
+    /// nothing round-trips through a `Blocks` kept in memory.
+    #[inline(always)]
+    pub fn push_full(words: &'a mut [u32], width: u32, e: M::E) -> M::E {
+        // No overflow: widths are below 2²⁸ (`MAX_FRAMES`).
+        let width = width as usize;
+        let Some(words) = words.get_mut(..HEADER + M::WORDS * (width + 2)) else { return M::IDENTITY };
+        let (header, rest) = words.split_at_mut(HEADER);
+        let (prefix, slots) = rest.split_at_mut(M::WORDS);
+        let mut pos = header[0] as usize;
+        let mut p = M::load(prefix);
+        if pos >= width {
+            // The new block is full: it becomes the old one.
+            seal::<M>(slots, header[1] as usize, width);
+            header[1] = 0;
+            p = M::IDENTITY;
+            pos = 0;
+        }
+        let at = |pos: usize| M::WORDS * pos..M::WORDS * (pos + 1);
+        M::store(&mut slots[at(pos)], e);
+        p = M::combine(p, e);
+        M::store(prefix, p);
+        header[0] = pos as u32 + 1;
+        M::combine(M::load(&slots[at(pos + 1)]), p)
     }
 
     /// Pushes `n` values, `input(j)` for `j` in `0..n`, and gives the full
