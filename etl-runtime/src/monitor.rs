@@ -720,7 +720,7 @@ fn signals(
     finite_only: bool,
 ) -> Result<(), FrameError> {
     /// Distance nodes computed together (a multiple of the AVX-512 kernel's four).
-    const GROUP: usize = 8;
+    const GROUP: usize = 16;
     let records = table.node_records();
     let signals = records.get(..table.signal_count()).unwrap_or(&[]);
     // The last input whose norm was computed, and that norm (cosine metrics).
@@ -752,7 +752,14 @@ fn signals(
             _ => 0.0,
         };
         let mut values = [0.0f32; GROUP];
-        distance::to_targets_with(metric, xs, x_norm, |k| table.embeddings(TargetId(targets[k])), &mut values[..n]);
+        let floats = table.target_floats();
+        distance::to_targets_with(
+            metric,
+            xs,
+            x_norm,
+            |k| table.embeddings_in(floats, TargetId(targets[k])),
+            &mut values[..n],
+        );
         for (k, value) in values[..n].iter().enumerate() {
             if value.is_nan() || (finite_only && value.is_infinite()) {
                 return Err(FrameError::BadDistance { node: NodeId((i + k) as u32) });

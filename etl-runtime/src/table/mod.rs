@@ -292,17 +292,29 @@ impl<'a> MonitorTable<'a> {
     /// If `i >= self.target_count()`.
     #[inline]
     pub fn embeddings(&self, i: TargetId) -> Embeddings<'a> {
+        self.embeddings_in(self.target_floats(), i)
+    }
+
+    /// The target data section as floats, for [`MonitorTable::embeddings_in`].
+    #[inline]
+    pub(crate) fn target_floats(&self) -> &'a [f32] {
+        let data = self.layout.target_data;
+        bytemuck::cast_slice(self.words.get(data.start..data.start + data.len).unwrap_or(&[]))
+    }
+
+    /// [`MonitorTable::embeddings`] given [`MonitorTable::target_floats`]:
+    /// the per-frame path looks up each of its targets with one cast.
+    #[inline]
+    pub(crate) fn embeddings_in(&self, floats: &'a [f32], i: TargetId) -> Embeddings<'a> {
         let r = self.record(self.layout.targets, i.index());
-        let data_start = self.layout.target_data.start + r[3] as usize;
-        let norms_start = self.layout.target_data.start + r[4] as usize;
+        let (data, norms) = (r[3] as usize, r[4] as usize);
         let n = r[0] as usize * r[1] as usize;
-        let all: &'a [f32] = bytemuck::cast_slice(self.words);
         Embeddings {
             members: r[0],
             rows: r[1],
             cols: r[2],
-            data: &all[data_start..data_start + n * r[2] as usize],
-            norms: &all[norms_start..norms_start + n],
+            data: &floats[data..data + n * r[2] as usize],
+            norms: &floats[norms..norms + n],
         }
     }
 
