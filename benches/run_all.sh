@@ -17,18 +17,28 @@ out=target/bench-report.txt
 cargo bench --bench suite -- $quick | tee "$out"
 if [ -n "$(command -v python3)" ]; then
   n=200000
-  [ "$quick" = "--quick" ] && n=8000
+  rounds=3
+  [ "$quick" = "--quick" ] && n=8000 && rounds=1
   echo
   echo "## Peers (same formulas, same samples, this run)"
-  "$venv/bin/python" benches/peers.py "$n" | tee -a "$out"
+  # etl's scalar formulas and the peers in turns, the best of each kept: this
+  # VM's speed drifts by up to 1.5x over minutes, and a ratio of two figures
+  # taken minutes apart in different phases would measure the drift.
+  for round in $(seq "$rounds"); do
+    echo "(round $round of $rounds)"
+    cargo bench -q --bench suite -- peers $quick | grep '^etl' >> "$out"
+    "$venv/bin/python" benches/peers.py "$n" | tee -a "$out"
+  done
   echo
   echo "## etl / peer, samples/s"
   printf '%-14s %14s %14s %10s %14s %10s %14s %10s\n' formula etl rtamt ratio reelay ratio etl-batch ratio
   for id in G50 'F20&G50' 'G30(p->F10q)' pU20q H50 'O20&H50' 'H30(p->O10q)' pS20q; do
-    etl=$(awk -v id="$id" '$1=="etl" && $2==id {print $3}' "$out")
-    batch=$(awk -v id="$id" '$1=="etl-batch" && $2==id {print $3}' "$out")
-    rt=$(awk -v id="$id" '$1=="peer" && $2=="rtamt" && $3==id {print $4}' "$out")
-    rl=$(awk -v id="$id" '$1=="peer" && $2=="reelay" && $3==id {print $4}' "$out")
+    # The best of all runs of each (samples/s: the largest).
+    best() { awk -v k1="$1" -v k2="$2" -v k3="$3" -v col="$4" '$1==k1 && $2==k2 && (k3=="" || $3==k3) && $col!="n/a" {if ($col+0 > m) m=$col+0; seen=1} END {if (seen) printf "%.0f", m; else print "n/a"}' "$out"; }
+    etl=$(best etl "$id" "" 3)
+    batch=$(best etl-batch "$id" "" 3)
+    rt=$(best peer rtamt "$id" 4)
+    rl=$(best peer reelay "$id" 4)
     ratio() { if [ "$2" = "n/a" ] || [ -z "$2" ]; then echo n/a; else awk -v a="$1" -v b="$2" 'BEGIN {printf "%.0fx", a / b}'; fi; }
     printf '%-14s %14s %14s %10s %14s %10s %14s %10s\n' "$id" "$etl" "$rt" "$(ratio "$etl" "$rt")" "$rl" "$(ratio "$etl" "$rl")" "$batch" "$(ratio "$batch" "$rt")"
   done

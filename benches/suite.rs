@@ -54,6 +54,16 @@ fn time_pair(reps: usize, mut f: impl FnMut(), mut g: impl FnMut()) -> (f64, f64
     (best_f, best_g)
 }
 
+/// Uses every field of a verdict, as a consumer does. (`black_box(verdict)`
+/// instead forces the whole struct through a stack copy that reloads fields
+/// stored a moment before in wider pieces — a store-forwarding stall that no
+/// consumer pays, 3 ns of a 15 ns `G[0,50] p` step here.)
+#[inline(always)]
+fn consume(sink: &mut u32, v: etl::runtime::Verdict) {
+    *sink = sink.wrapping_add(v.spec.0 ^ v.t as u32 ^ v.frame as u32 ^ v.lo.to_bits() ^ v.hi.to_bits())
+        ^ u32::from(v.is_final);
+}
+
 /// Nanoseconds per frame of a monitor fed through `step_batch`, 256 frames per pass.
 fn per_frame_batched(words: &[u32], frames: &[f32], reps: usize) -> f64 {
     let (t, _) = MonitorTable::from_bytes(bytemuck::cast_slice(words)).unwrap();
@@ -62,10 +72,9 @@ fn per_frame_batched(words: &[u32], frames: &[f32], reps: usize) -> f64 {
     let n = frames.len() / t.frame_len();
     let secs = time(reps, || {
         let mut m = Monitor::new(t, &mut state).unwrap();
-        m.step_batch(frames, &mut scratch, |v| {
-            black_box(v);
-        })
-        .unwrap();
+        let mut sink = 0;
+        m.step_batch(frames, &mut scratch, |v| consume(&mut sink, v)).unwrap();
+        black_box(sink);
     });
     secs * 1e9 / n as f64
 }
@@ -81,11 +90,13 @@ fn per_frame(words: &[u32], frames: &[f32], reps: usize) -> f64 {
     let n = frames.len() / t.frame_len();
     let secs = time(reps, || {
         let mut m = Monitor::new(t, &mut state).unwrap();
+        let mut sink = 0;
         for frame in frames.chunks_exact(t.frame_len()) {
             for v in m.step(frame).unwrap() {
-                black_box(v);
+                consume(&mut sink, v);
             }
         }
+        black_box(sink);
     });
     secs * 1e9 / n as f64
 }
@@ -127,6 +138,7 @@ fn window_flatness(quick: bool) {
 }
 
 fn whole_frame(quick: bool, dir: &Path) {
+    let mut sink = 0;
     println!("\n## A whole frame (d = 768, 16 targets, 10 formula nodes) against its 16 distances alone");
     let d = 768;
     let mut rng = Rng(2);
@@ -168,7 +180,7 @@ fn whole_frame(quick: bool, dir: &Path) {
             let mut m = Monitor::new(t, &mut state).unwrap();
             for frame in frames.chunks_exact(d) {
                 for v in m.step(frame).unwrap() {
-                    black_box(v);
+                    consume(&mut sink, v);
                 }
             }
         },
@@ -226,7 +238,7 @@ fn whole_frame(quick: bool, dir: &Path) {
             for _ in 0..cycles {
                 for frame in hot.chunks_exact(d) {
                     for v in monitor.step(frame).unwrap() {
-                        black_box(v);
+                        consume(&mut sink, v);
                     }
                 }
             }
@@ -246,6 +258,7 @@ fn whole_frame(quick: bool, dir: &Path) {
         "frames in cache: monitor {hot_monitor_ns:.0} ns/frame; distances alone {hot_distances_ns:.0} ns/frame; ratio {:.3}×",
         hot_monitor_ns / hot_distances_ns
     );
+    black_box(sink);
 }
 
 fn chamfer_vs_sgemm(quick: bool) {
@@ -301,6 +314,7 @@ fn chamfer_vs_sgemm(quick: bool) {
 }
 
 fn offline_scoring(quick: bool, dir: &Path) {
+    let mut sink = 0;
     println!("\n## Offline scoring of predicted traces (the planner's workload): 1024 traces × 15 frames, d = 768");
     let d = 768;
     let mut rng = Rng(4);
@@ -318,9 +332,7 @@ fn offline_scoring(quick: bool, dir: &Path) {
         for trace in data.chunks_exact(15 * d) {
             m.reset();
             for frame in trace.chunks_exact(d) {
-                m.step(frame).unwrap().for_each(|v| {
-                    black_box(v);
-                });
+                m.step(frame).unwrap().for_each(|v| consume(&mut sink, v));
             }
             let first = m.finish().next();
             black_box(first);
@@ -339,6 +351,7 @@ fn offline_scoring(quick: bool, dir: &Path) {
         traces as f64 / reference
     );
     println!("ratio monitor / reference: {:.2}× faster", reference / monitor);
+    black_box(sink);
 }
 
 /// Samples/s on the scalar formulas the peers are measured on (benches/peers.py).

@@ -780,7 +780,7 @@ fn signals(
 /// [`Op`], no operand record, no time arithmetic. Same values, bit for bit:
 /// the proptests compare it with the reference evaluator and with
 /// `step_batch`, which takes the general pass.
-#[inline]
+#[inline(always)]
 fn run_steady(formula: &[[u32; crate::table::NODE_WORDS]], signals: usize, vals: &mut [u32], regions: &mut [u32]) {
     // The state's value slots, one per node: its regions start after them.
     let base = vals.len();
