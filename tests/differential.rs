@@ -158,6 +158,17 @@ pub fn assert_runtime_matches_reference(program: &Program, trace: &Trace, garbag
     let copy = AlignedBytes::new(bytemuck::cast_slice(&words));
     let (table, used) = MonitorTable::from_bytes(copy.bytes()).expect("compiled table loads");
     assert_eq!(used, copy.bytes().len());
+    // Every comparison comes right after the signals, so the monitor runs
+    // them as one run of their own.
+    let ops: Vec<_> =
+        (table.signal_count()..table.node_count()).map(|i| table.node(etl::runtime::table::NodeId(i as u32))).collect();
+    let first_other = ops.iter().position(|o| !matches!(o, etl::runtime::table::Op::Cmp { .. }));
+    if let Some(first_other) = first_other {
+        assert!(
+            ops[first_other..].iter().all(|o| !matches!(o, etl::runtime::table::Op::Cmp { .. })),
+            "a comparison after the first other formula node: {ops:?}"
+        );
+    }
     let streamed = run_monitor(table, trace, garbage);
     for (spec, emitted) in program.specs.iter().zip(&streamed) {
         let expected = reference::evaluate(program, &spec.formula, trace);

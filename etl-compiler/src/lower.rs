@@ -44,6 +44,13 @@ pub fn lower(program: &Program) -> Result<Vec<u32>, Vec<Diagnostic>> {
             diagnostics.push(internal(e, spec.span));
         }
     }
+    // Then the predicates: the monitor runs a leading run of comparisons in a
+    // tight loop of its own, without the per-node dispatch.
+    for spec in &program.specs {
+        if let Err(e) = l.predicates(&spec.formula, false) {
+            diagnostics.push(internal(e, spec.span));
+        }
+    }
     for spec in &program.specs {
         if let Some(f) = spec.formula.unbounded_future() {
             diagnostics.push(unbounded(f, &spec.name));
@@ -99,6 +106,39 @@ impl Lowering {
         f.children().into_iter().try_for_each(|c| self.signals(c))
     }
 
+    /// Adds the comparison node of every predicate of `f` (`negated`: of `¬f`),
+    /// with the polarity [`Lowering::formula`] will give it, so that they all
+    /// come right after the signals; `formula` then finds them interned.
+    fn predicates(&mut self, f: &Formula, negated: bool) -> Result<(), BuildError> {
+        match &f.kind {
+            FormulaKind::Pred { signal, sense, threshold } => {
+                self.cmp(*signal, *sense, *threshold, negated)?;
+            }
+            FormulaKind::Not(x) => self.predicates(x, !negated)?,
+            FormulaKind::Implies(a, b) => {
+                self.predicates(a, true)?;
+                self.predicates(b, false)?;
+            }
+            _ => {
+                for c in f.children() {
+                    self.predicates(c, false)?;
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// The comparison node of a predicate, or of its negation (the sense
+    /// flipped: the same bits, see [`Lowering::negated`]).
+    fn cmp(&mut self, signal: Signal, sense: Sense, threshold: f32, negated: bool) -> Result<NodeId, BuildError> {
+        let sense = match (sense, negated) {
+            (s, false) => s,
+            (Sense::Below, true) => Sense::Above,
+            (Sense::Above, true) => Sense::Below,
+        };
+        self.b.node(Op::Cmp { signal: self.signals[&signal], sense, threshold })
+    }
+
     fn delay(&self, x: NodeId) -> u32 {
         self.b.delay(x)
     }
@@ -117,9 +157,7 @@ impl Lowering {
     fn formula(&mut self, f: &Formula) -> Result<NodeId, BuildError> {
         Ok(match &f.kind {
             FormulaKind::Const(v) => self.b.node(Op::Const { value: if *v { TOP } else { BOTTOM } })?,
-            FormulaKind::Pred { signal, sense, threshold } => {
-                self.b.node(Op::Cmp { signal: self.signals[signal], sense: *sense, threshold: *threshold })?
-            }
+            FormulaKind::Pred { signal, sense, threshold } => self.cmp(*signal, *sense, *threshold, false)?,
             FormulaKind::Not(x) => self.negated(x)?,
             FormulaKind::And(a, b) => {
                 let (a, b) = (self.formula(a)?, self.formula(b)?);
@@ -184,13 +222,7 @@ impl Lowering {
     /// `false`. Elsewhere a `Not` node.
     fn negated(&mut self, f: &Formula) -> Result<NodeId, BuildError> {
         match &f.kind {
-            FormulaKind::Pred { signal, sense, threshold } => {
-                let sense = match sense {
-                    Sense::Below => Sense::Above,
-                    Sense::Above => Sense::Below,
-                };
-                self.b.node(Op::Cmp { signal: self.signals[signal], sense, threshold: *threshold })
-            }
+            FormulaKind::Pred { signal, sense, threshold } => self.cmp(*signal, *sense, *threshold, true),
             FormulaKind::Not(x) => self.formula(x),
             FormulaKind::Const(v) => self.b.node(Op::Const { value: if *v { BOTTOM } else { TOP } }),
             _ => {

@@ -204,6 +204,8 @@ pub struct Monitor<'t, 's> {
     signals: &'t [[u32; crate::table::NODE_WORDS]],
     formula: &'t [[u32; crate::table::NODE_WORDS]],
     specs: &'t [[u32; crate::table::SPEC_WORDS]],
+    /// How many formula nodes, from the first, are comparisons ([`run_steady`]).
+    comparisons: usize,
 }
 
 /// Who finds a NaN or an infinity in a frame's embeddings.
@@ -279,6 +281,12 @@ impl<'t, 's> Monitor<'t, 's> {
             signals: table.node_records().get(..table.signal_count()).unwrap_or(&[]),
             formula: table.node_records().get(table.signal_count()..).unwrap_or(&[]),
             specs: table.spec_records(),
+            comparisons: table
+                .node_records()
+                .iter()
+                .skip(table.signal_count())
+                .take_while(|r| r[0] == code::CMP)
+                .count(),
         };
         m.reset();
         Ok(m)
@@ -329,6 +337,7 @@ impl<'t, 's> Monitor<'t, 's> {
             signals: self.signals,
             formula: self.formula,
             specs: self.specs,
+            comparisons: self.comparisons,
         })
     }
 
@@ -385,7 +394,7 @@ impl<'t, 's> Monitor<'t, 's> {
             // The common case, with nothing between the frame and the nodes
             // (`accept` made sure the trace has not ended).
             let (vals, regions) = self.state.split_at_mut(self.table.node_count());
-            run_steady(self.formula, self.signals.len(), vals, regions);
+            run_steady(self.formula, self.comparisons, self.signals.len(), vals, regions);
             self.tick += 1;
         } else {
             self.run_tick(true);
@@ -610,7 +619,7 @@ impl<'t, 's> Monitor<'t, 's> {
         let (vals, regions) = self.state.split_at_mut(nodes);
         let pass = Pass { table: &self.table, tick0: self.tick, end: self.end, count: 1, has_frame, stride: 1 };
         if has_frame && self.end.is_none() && self.tick >= self.steady_from {
-            run_steady(self.formula, self.signals.len(), vals, regions);
+            run_steady(self.formula, self.comparisons, self.signals.len(), vals, regions);
         } else {
             pass.run::<true>(vals, regions, None);
         }
@@ -781,10 +790,28 @@ fn signals(
 /// the proptests compare it with the reference evaluator and with
 /// `step_batch`, which takes the general pass.
 #[inline(always)]
-fn run_steady(formula: &[[u32; crate::table::NODE_WORDS]], signals: usize, vals: &mut [u32], regions: &mut [u32]) {
+fn run_steady(
+    formula: &[[u32; crate::table::NODE_WORDS]],
+    comparisons: usize,
+    signals: usize,
+    vals: &mut [u32],
+    regions: &mut [u32],
+) {
     // The state's value slots, one per node: its regions start after them.
     let base = vals.len();
-    for (k, &[opcode, p0, p1, p2, p3, at, ..]) in formula.iter().enumerate() {
+    // The leading run of comparisons (the compiler puts every predicate
+    // there): a loop of their own, without the dispatch below.
+    let (cmps, rest) = formula.split_at(comparisons.min(formula.len()));
+    for (k, &[_, signal, below, threshold, ..]) in cmps.iter().enumerate() {
+        let s = f32::from_bits(vals.get(signal as usize).copied().unwrap_or(0));
+        let c = f32::from_bits(threshold);
+        let out = if below == 0 { robustness::pred(c, s) } else { robustness::pred(s, c) };
+        if let Some(slot) = vals.get_mut(signals + k) {
+            *slot = out.to_bits();
+        }
+    }
+    let signals = signals + cmps.len();
+    for (k, &[opcode, p0, p1, p2, p3, at, ..]) in rest.iter().enumerate() {
         let value = |x: u32| f32::from_bits(vals.get(x as usize).copied().unwrap_or(0));
         // The node's state words. The loader checked that each region
         // fits; `get_mut` keeps a corrupted one from panicking all the same.
