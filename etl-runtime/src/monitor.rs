@@ -2,7 +2,7 @@
 
 use crate::distance;
 use crate::robustness::{self, and, not, or};
-use crate::table::{InputId, InputKind, Metric, MonitorTable, NodeId, Op, Sense, SpecId, TargetId, code};
+use crate::table::{InputId, InputKind, Metric, MonitorTable, NodeId, Op, Sense, SpecId, code};
 use crate::window::{Blocks, Max, Min, Monoid, Since, Summary, Until};
 use core::fmt;
 
@@ -732,6 +732,7 @@ fn signals(
     const GROUP: usize = 16;
     let records = table.node_records();
     let signals = records.get(..table.signal_count()).unwrap_or(&[]);
+    let (target_records, floats) = (table.target_records(), table.target_floats());
     // The last input whose norm was computed, and that norm (cosine metrics).
     let mut norm_of: Option<(u32, f32)> = None;
     let mut i = 0;
@@ -761,12 +762,13 @@ fn signals(
             _ => 0.0,
         };
         let mut values = [0.0f32; GROUP];
-        let floats = table.target_floats();
+        let none = [0; crate::table::TARGET_WORDS];
+        let target = |k: usize| target_records.get(targets[k] as usize).unwrap_or(&none);
         distance::to_targets_with(
             metric,
             xs,
             x_norm,
-            |k| table.embeddings_in(floats, TargetId(targets[k])),
+            |k| crate::table::Embeddings::from_record(target(k), floats),
             &mut values[..n],
         );
         for (k, value) in values[..n].iter().enumerate() {

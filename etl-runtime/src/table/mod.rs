@@ -142,6 +142,22 @@ pub struct Embeddings<'a> {
 }
 
 impl<'a> Embeddings<'a> {
+    /// The target of record `r` over the target data section `floats` (the
+    /// loader checked that its data and norms lie inside; if not, empty).
+    #[inline]
+    pub(crate) fn from_record(r: &[u32; TARGET_WORDS], floats: &'a [f32]) -> Embeddings<'a> {
+        let &[members, rows, cols, data, norms, _] = r;
+        let n = members as usize * rows as usize;
+        let (data, norms) = (data as usize, norms as usize);
+        Embeddings {
+            members,
+            rows,
+            cols,
+            data: floats.get(data..data + n * cols as usize).unwrap_or(&[]),
+            norms: floats.get(norms..norms + n).unwrap_or(&[]),
+        }
+    }
+
     /// The floats of member `m` (`rows × cols`).
     pub fn member(&self, m: usize) -> &'a [f32] {
         let n = self.rows as usize * self.cols as usize;
@@ -292,30 +308,23 @@ impl<'a> MonitorTable<'a> {
     /// If `i >= self.target_count()`.
     #[inline]
     pub fn embeddings(&self, i: TargetId) -> Embeddings<'a> {
-        self.embeddings_in(self.target_floats(), i)
+        let r = self.record(self.layout.targets, i.index());
+        Embeddings::from_record(r.first_chunk().unwrap_or(&[0; TARGET_WORDS]), self.target_floats())
     }
 
-    /// The target data section as floats, for [`MonitorTable::embeddings_in`].
+    /// The target data section as floats ([`Embeddings::from_record`]).
     #[inline]
     pub(crate) fn target_floats(&self) -> &'a [f32] {
         let data = self.layout.target_data;
         bytemuck::cast_slice(self.words.get(data.start..data.start + data.len).unwrap_or(&[]))
     }
 
-    /// [`MonitorTable::embeddings`] given [`MonitorTable::target_floats`]:
-    /// the per-frame path looks up each of its targets with one cast.
+    /// Every target record (`[members, rows, cols, data, norms, name]`).
     #[inline]
-    pub(crate) fn embeddings_in(&self, floats: &'a [f32], i: TargetId) -> Embeddings<'a> {
-        let r = self.record(self.layout.targets, i.index());
-        let (data, norms) = (r[3] as usize, r[4] as usize);
-        let n = r[0] as usize * r[1] as usize;
-        Embeddings {
-            members: r[0],
-            rows: r[1],
-            cols: r[2],
-            data: &floats[data..data + n * r[2] as usize],
-            norms: &floats[norms..norms + n],
-        }
+    pub(crate) fn target_records(&self) -> &'a [[u32; TARGET_WORDS]] {
+        let targets = self.layout.targets;
+        let words = self.words.get(targets.start..targets.start + targets.len * TARGET_WORDS).unwrap_or(&[]);
+        words.as_chunks::<TARGET_WORDS>().0
     }
 
     /// All targets.
