@@ -175,7 +175,7 @@ fn whole_frame(quick: bool, dir: &Path) {
     let mut out = [0f32; 16];
     let mut state = vec![0u32; t.state_words()];
     let (monitor_s, distances_s) = time_pair(
-        7,
+        if quick { 3 } else { 15 },
         || {
             let mut m = Monitor::new(t, &mut state).unwrap();
             for frame in frames.chunks_exact(d) {
@@ -233,7 +233,7 @@ fn whole_frame(quick: bool, dir: &Path) {
     let mut state = vec![0u32; table.state_words()];
     let mut monitor = Monitor::new(table, &mut state).unwrap();
     let (hot_monitor_s, hot_distances_s) = time_pair(
-        7,
+        if quick { 3 } else { 15 },
         || {
             for _ in 0..cycles {
                 for frame in hot.chunks_exact(d) {
