@@ -405,22 +405,38 @@ pub fn to_target(metric: Metric, x: &[f32], target: &Embeddings<'_>) -> f32 {
 
 /// [`to_target`] given `x_norm = norm(x)` (used by the cosine metrics only).
 fn to_target_normed(metric: Metric, x: &[f32], x_norm: f32, target: &Embeddings<'_>) -> f32 {
-    use crate::robustness::{and, or};
-    let cols = target.cols as usize;
-    let similarity = metric == Metric::CosSim;
-    let mut best = if similarity { f32::NEG_INFINITY } else { f32::INFINITY };
+    let mut best = nearest_of_none(metric);
     for m in 0..target.members as usize {
-        let y = target.member(m);
-        let d = match metric {
-            Metric::L1 => l1(x, y),
-            Metric::L2 => l2(x, y),
-            Metric::Cos => 1.0 - cos_sim_normed(x, x_norm, y, target.norms[m]),
-            Metric::CosSim => cos_sim_normed(x, x_norm, y, target.norms[m]),
-            Metric::Chamfer => chamfer(x, y, cols),
-        };
-        best = if similarity { or(best, d) } else { and(best, d) };
+        // A patch set's member has `rows` norms; only the cosines read one.
+        let y_norm = target.norms.get(m).copied().unwrap_or(0.0);
+        best = nearer(metric, best, member_distance(metric, x, x_norm, target.member(m), y_norm, target.cols));
     }
     best
+}
+
+/// The distance to one member `y` of a target (its norm `y_norm`).
+#[inline]
+fn member_distance(metric: Metric, x: &[f32], x_norm: f32, y: &[f32], y_norm: f32, cols: u32) -> f32 {
+    match metric {
+        Metric::L1 => l1(x, y),
+        Metric::L2 => l2(x, y),
+        Metric::Cos => 1.0 - cos_sim_normed(x, x_norm, y, y_norm),
+        Metric::CosSim => cos_sim_normed(x, x_norm, y, y_norm),
+        Metric::Chamfer => chamfer(x, y, cols as usize),
+    }
+}
+
+/// A target set's value is its nearest member's: the minimum distance, or
+/// the maximum similarity; of no member, the identity.
+#[inline]
+fn nearest_of_none(metric: Metric) -> f32 {
+    if metric == Metric::CosSim { f32::NEG_INFINITY } else { f32::INFINITY }
+}
+
+#[inline]
+fn nearer(metric: Metric, best: f32, d: f32) -> f32 {
+    use crate::robustness::{and, or};
+    if metric == Metric::CosSim { or(best, d) } else { and(best, d) }
 }
 
 /// [`to_target`] for every target of `targets` into `out` (the shorter of the
@@ -450,6 +466,15 @@ pub fn to_targets(metric: Metric, x: &[f32], targets: &[Embeddings<'_>], out: &m
 #[cfg_attr(not(all(target_arch = "x86_64", not(miri))), allow(unused_variables))]
 #[inline]
 fn sums4(metric: Metric, x: &[f32], four: &[Embeddings<'_>; 4]) -> Option<[f32; 4]> {
+    if four.iter().any(|t| t.members != 1) {
+        return None;
+    }
+    sums4_rows(metric, x, [four[0].data, four[1].data, four[2].data, four[3].data])
+}
+
+/// The sums of [`sums4`] over four rows of `x`'s length.
+#[inline]
+fn sums4_rows(metric: Metric, x: &[f32], ys: [&[f32]; 4]) -> Option<[f32; 4]> {
     #[cfg(all(target_arch = "x86_64", not(miri)))]
     {
         let term = match metric {
@@ -458,14 +483,50 @@ fn sums4(metric: Metric, x: &[f32], four: &[Embeddings<'_>; 4]) -> Option<[f32; 
             Metric::Cos | Metric::CosSim => Term::Product,
             Metric::Chamfer => return None,
         };
-        if four.iter().any(|t| t.members != 1) {
-            return None;
-        }
-        let ys = [four[0].data, four[1].data, four[2].data, four[3].data];
         avx512::sums4(x, ys, term).or_else(|| avx2::sums4(x, ys, term))
     }
     #[cfg(not(all(target_arch = "x86_64", not(miri))))]
-    None
+    {
+        let _ = (metric, x, ys);
+        None
+    }
+}
+
+/// A distance from a row's sum (the kernels' output) and its norm: what
+/// [`to_target`] computes for one member of a vector target, bit for bit.
+#[inline]
+fn from_sum(metric: Metric, sum: f32, x_norm: f32, y_norm: f32) -> f32 {
+    match metric {
+        Metric::L1 => sum,
+        Metric::L2 => sqrt(sum),
+        Metric::Cos => 1.0 - cos_from_dot(sum, x_norm, y_norm),
+        _ => cos_from_dot(sum, x_norm, y_norm),
+    }
+}
+
+/// [`to_target_normed`] for a set of vector targets, four members per pass
+/// over `x` where the CPU allows; members folded in order, so the same bits.
+fn to_set_normed(metric: Metric, x: &[f32], x_norm: f32, target: &Embeddings<'_>) -> f32 {
+    let members = target.members as usize;
+    if target.rows != 1 || members < 4 || metric == Metric::Chamfer || target.cols as usize != x.len() {
+        return to_target_normed(metric, x, x_norm, target);
+    }
+    let mut best = nearest_of_none(metric);
+    let mut m = 0;
+    while m < members {
+        let four = (m + 4 <= members).then(|| core::array::from_fn(|k| target.member(m + k)));
+        if let Some(sums) = four.and_then(|ys| sums4_rows(metric, x, ys)) {
+            for (k, sum) in sums.into_iter().enumerate() {
+                best = nearer(metric, best, from_sum(metric, sum, x_norm, target.norms[m + k]));
+            }
+            m += 4;
+        } else {
+            let d = member_distance(metric, x, x_norm, target.member(m), target.norms[m], target.cols);
+            best = nearer(metric, best, d);
+            m += 1;
+        }
+    }
+    best
 }
 
 /// [`to_targets`] given `x_norm = norm(x)` (used by the cosine metrics only),
@@ -484,16 +545,11 @@ pub(crate) fn to_targets_with<'a>(
         let four = (done + 4 <= n).then(|| [target(done), target(done + 1), target(done + 2), target(done + 3)]);
         if let Some((four, sums)) = four.and_then(|four| Some((four, sums4(metric, x, &four)?))) {
             for (k, (t, sum)) in four.iter().zip(sums).enumerate() {
-                out[done + k] = match metric {
-                    Metric::L1 => sum,
-                    Metric::L2 => sqrt(sum),
-                    Metric::Cos => 1.0 - cos_from_dot(sum, x_norm, t.norms[0]),
-                    _ => cos_from_dot(sum, x_norm, t.norms[0]),
-                };
+                out[done + k] = from_sum(metric, sum, x_norm, t.norms[0]);
             }
             done += 4;
         } else {
-            out[done] = to_target_normed(metric, x, x_norm, &target(done));
+            out[done] = to_set_normed(metric, x, x_norm, &target(done));
             done += 1;
         }
     }
@@ -604,6 +660,36 @@ mod tests {
                     assert_eq!(out[k].to_bits(), want.to_bits(), "{metric:?}, {n} targets, target {k}");
                 }
                 assert!(out[n..].iter().all(|v| v.is_nan()), "nothing written past the targets");
+            }
+        }
+    }
+
+    /// A set of vector targets takes its members four at a time, folded in
+    /// order: the bits of one member at a time, for every set size.
+    #[test]
+    fn target_sets_give_the_bits_of_one_member_at_a_time() {
+        let cols = 21;
+        let mut values = [0.0f32; 10 * 21];
+        for (k, row) in values.chunks_mut(cols).enumerate() {
+            row.copy_from_slice(&data(cols, 60 + k as u32)[..cols]);
+        }
+        values[3 * cols..4 * cols].fill(0.0);
+        let norms: [f32; 10] = core::array::from_fn(|k| norm(&values[k * cols..(k + 1) * cols]));
+        let x = data(cols, 98);
+        for members in 1..=10 {
+            let set = Embeddings {
+                members: members as u32,
+                rows: 1,
+                cols: cols as u32,
+                data: &values[..members * cols],
+                norms: &norms[..members],
+            };
+            for metric in [Metric::L1, Metric::L2, Metric::Cos, Metric::CosSim] {
+                let mut out = [f32::NAN; 1];
+                to_targets(metric, &x[..cols], &[set], &mut out);
+                let one_by_one = to_target_normed(metric, &x[..cols], norm(&x[..cols]), &set);
+                assert_eq!(out[0].to_bits(), one_by_one.to_bits(), "{metric:?}, {members} members");
+                assert_eq!(out[0].to_bits(), to_target(metric, &x[..cols], &set).to_bits());
             }
         }
     }
