@@ -118,13 +118,23 @@ fn window_flatness(quick: bool) {
         ("U", "(p > -0.9) U[0, W] (q > 0.9)"),
         ("S", "(p > -0.9) S[0, W] (q > 0.9)"),
     ] {
-        let ns: Vec<f64> = [10, 100, 1000, 10_000]
+        let tables: Vec<Vec<u32>> = [10, 100, 1000, 10_000]
             .iter()
             .map(|w| {
-                let src = format!("input p: f32\ninput q: f32\nspec s = {}", shape.replace('W', &w.to_string()));
-                per_frame(&table(&src, ".".as_ref()), &frames, 5)
+                table(
+                    &format!("input p: f32\ninput q: f32\nspec s = {}", shape.replace('W', &w.to_string())),
+                    ".".as_ref(),
+                )
             })
             .collect();
+        // The four windows in turns, the best of each: a burst of noise then
+        // slows all four, not the one a ratio compares.
+        let mut ns = [f64::INFINITY; 4];
+        for _ in 0..5 {
+            for (best, words) in ns.iter_mut().zip(&tables) {
+                *best = best.min(per_frame(words, &frames, 1));
+            }
+        }
         println!(
             "{:<12} {:>8.1}ns {:>8.1}ns {:>8.1}ns {:>8.1}ns {:>15.2}×",
             name,
