@@ -1,0 +1,237 @@
+//! A frame's checks (length, finite values, the inputs' declarations) and its
+//! signals (scalar inputs and distances), computed into the value slots.
+
+use super::FrameError;
+use crate::distance;
+use crate::table::{InputId, InputKind, Metric, MonitorTable, NodeId, code};
+
+/// Who finds a NaN or an infinity in a frame's embeddings.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum FiniteCheck {
+    /// The frame check reads every value.
+    Frame,
+    /// Every embedding input is read whole by an L1, L2 or cosine distance,
+    /// and those turn any NaN or infinity in it into a non-finite distance
+    /// (a sum with a NaN term is NaN; with an infinite non-negative term,
+    /// infinite; a cosine with an infinite norm, NaN; and the minimum or
+    /// maximum over a target set keeps a non-finite value non-finite, starting
+    /// from ±inf). So the frame check reads only the scalars, and a
+    /// non-finite distance sends the frame through the full check — which
+    /// tells a bad frame (`NonFinite`) from distances that overflow. This
+    /// saves a pass over every embedding, which is the first to touch it.
+    Distances,
+}
+
+/// [`FiniteCheck::Distances`] if every embedding input is read whole by an
+/// L1, L2 or cosine distance node (and there is one), else `Frame`.
+pub(super) fn finite_check(table: &MonitorTable<'_>) -> FiniteCheck {
+    let signals = &table.node_records()[..table.signal_count().min(table.node_records().len())];
+    let read_whole = |input: u32| {
+        signals.iter().any(|r| {
+            r[0] == code::DIST
+                && r[2] == input
+                && matches!(Metric::from_code(r[1]), Some(Metric::L1 | Metric::L2 | Metric::Cos | Metric::CosSim))
+        })
+    };
+    let inputs = (0..table.input_count()).map(|i| (i as u32, table.input_slot(InputId(i as u32)).0));
+    let mut embeddings = inputs.filter(|&(_, kind)| kind != InputKind::Scalar).peekable();
+    if embeddings.peek().is_some() && embeddings.all(|(i, _)| read_whole(i)) {
+        FiniteCheck::Distances
+    } else {
+        FiniteCheck::Frame
+    }
+}
+
+/// Checks `frame` and computes every signal node's value into
+/// `out[i * stride + j]`: [`check_frame`] and [`signals`], with the embeddings'
+/// finite check left to the distances when `finite` says they do it.
+#[inline]
+pub(super) fn accept(
+    table: &MonitorTable<'_>,
+    finite: FiniteCheck,
+    frame: &[f32],
+    out: &mut [u32],
+    stride: usize,
+    j: usize,
+) -> Result<(), FrameError> {
+    if finite == FiniteCheck::Frame {
+        check_frame(table, frame)?;
+        return signals(table, frame, out, stride, j, false);
+    }
+    let scalars_ok = frame.len() == table.frame_len()
+        && (0..table.input_count()).all(|i| {
+            let (kind, offset) = table.input_slot(InputId(i as u32));
+            kind != InputKind::Scalar || frame.get(offset).is_some_and(|v| v.is_finite())
+        });
+    if !scalars_ok || (table.has_declarations() && check_declarations(table, frame).is_err()) {
+        // A declaration fails on a NaN too: the full check names the right
+        // error (and it fails, as these checks are a part of it).
+        check_frame(table, frame)?;
+        return signals(table, frame, out, stride, j, false);
+    }
+    match signals(table, frame, out, stride, j, true) {
+        Err(FrameError::BadDistance { .. }) => recheck(table, frame, out, stride, j),
+        other => other,
+    }
+}
+
+/// A distance came out non-finite: either the frame has a NaN or an infinity
+/// (rejected as `NonFinite`), or finite values overflowed, which the monitor
+/// takes as it always has (an infinite distance is a value, a NaN is not).
+#[cold]
+#[inline(never)]
+fn recheck(
+    table: &MonitorTable<'_>,
+    frame: &[f32],
+    out: &mut [u32],
+    stride: usize,
+    j: usize,
+) -> Result<(), FrameError> {
+    check_frame(table, frame)?;
+    signals(table, frame, out, stride, j, false)
+}
+
+/// Every signal node's value for `frame` into `out[i * stride + j]`; with
+/// `finite_only`, an infinite distance is refused too (as `BadDistance`),
+/// not only a NaN.
+///
+/// Consecutive distance nodes of one input and metric (the compiler emits an
+/// input's distances together) go through [`distance::to_targets`] in groups:
+/// the input's norm once, several targets per pass over the embedding — the
+/// same bits as one [`distance::to_target`] each, which the reference
+/// evaluator calls.
+fn signals(
+    table: &MonitorTable<'_>,
+    frame: &[f32],
+    out: &mut [u32],
+    stride: usize,
+    j: usize,
+    finite_only: bool,
+) -> Result<(), FrameError> {
+    /// Distance nodes computed together (a multiple of the AVX-512 kernel's four).
+    const GROUP: usize = 16;
+    let records = table.node_records();
+    let signals = records.get(..table.signal_count()).unwrap_or(&[]);
+    let (target_records, floats) = (table.target_records(), table.target_floats());
+    // The last input whose norm was computed, and that norm (cosine metrics).
+    let mut norm_of: Option<(u32, f32)> = None;
+    let mut i = 0;
+    // Raw record words: `[opcode, p0, p1, p2, ..]`, an input `[INPUT, input]`,
+    // a distance `[DIST, metric, input, target]` (docs/FORMAT.md).
+    while let Some(r) = signals.get(i) {
+        if r[0] != code::DIST {
+            // A scalar input (a validated table has nothing else here).
+            let value = if r[0] == code::INPUT { frame.get(table.input_offset(InputId(r[1]))) } else { None };
+            out[i * stride + j] = value.copied().unwrap_or(0.0).to_bits();
+            i += 1;
+            continue;
+        }
+        let (metric, x) = (Metric::from_code(r[1]).unwrap_or(Metric::L2), r[2]);
+        // The run of distances of the same input and metric that starts here.
+        let n = signals[i..].iter().take(GROUP).take_while(|s| s[..3] == r[..3]).count();
+        let targets: [_; GROUP] = core::array::from_fn(|k| signals.get(i + k).map_or(0, |s| s[3]));
+        let (kind, offset) = table.input_slot(InputId(x));
+        let xs = frame.get(offset..offset + kind.len()).unwrap_or(&[]);
+        let x_norm = match (metric, norm_of) {
+            (Metric::Cos | Metric::CosSim, Some((y, norm))) if y == x => norm,
+            (Metric::Cos | Metric::CosSim, _) => {
+                let norm = distance::norm(xs);
+                norm_of = Some((x, norm));
+                norm
+            }
+            _ => 0.0,
+        };
+        let mut values = [0.0f32; GROUP];
+        let none = [0; crate::table::TARGET_WORDS];
+        let target = |k: usize| target_records.get(targets[k] as usize).unwrap_or(&none);
+        distance::to_targets_with(
+            metric,
+            xs,
+            x_norm,
+            |k| crate::table::Embeddings::from_record(target(k), floats),
+            &mut values[..n],
+        );
+        for (k, value) in values[..n].iter().enumerate() {
+            if value.is_nan() || (finite_only && value.is_infinite()) {
+                return Err(FrameError::BadDistance { node: NodeId((i + k) as u32) });
+            }
+            out[(i + k) * stride + j] = value.to_bits();
+        }
+        i += n;
+    }
+    Ok(())
+}
+
+/// Checks a frame against a table without stepping anything: its length,
+/// finite values, and the inputs' declarations (`normalized`, `in [lo, hi]`).
+/// [`Monitor::step`](super::Monitor::step) runs the same checks; a transport calls this first to
+/// tell a rejected frame from an accepted one before it touches any state.
+///
+/// # Errors
+/// The [`FrameError`] that [`Monitor::step`](super::Monitor::step) would return (never `BadDistance`
+/// or `Finished`, which depend on the monitor).
+#[inline]
+pub fn check_frame(table: &MonitorTable<'_>, frame: &[f32]) -> Result<(), FrameError> {
+    if frame.len() != table.frame_len() || !all_finite(frame) {
+        return Err(frame_error(table, frame));
+    }
+    if !table.has_declarations() {
+        return Ok(());
+    }
+    check_declarations(table, frame)
+}
+
+/// Why a frame of the wrong length or with a non-finite value is rejected
+/// (kept out of the accepting path).
+#[cold]
+pub(super) fn frame_error(table: &MonitorTable<'_>, frame: &[f32]) -> FrameError {
+    if frame.len() != table.frame_len() {
+        return FrameError::WrongLength { expected: table.frame_len(), found: frame.len() };
+    }
+    FrameError::NonFinite { index: frame.iter().position(|v| !v.is_finite()).unwrap_or(0) }
+}
+
+/// The inputs' declarations (`normalized`, `in [lo, hi]`) for a frame of the
+/// right length and finite values.
+fn check_declarations(table: &MonitorTable<'_>, frame: &[f32]) -> Result<(), FrameError> {
+    for i in 0..table.input_count() {
+        let id = InputId(i as u32);
+        let info = table.input_info(id);
+        let (kind, offset) = table.input_slot(id);
+        let values = &frame[offset..offset + kind.len()];
+        if info.normalized && !unit_rows(values, info.kind) {
+            return Err(FrameError::NotNormalized { input: id });
+        }
+        if info.kind == InputKind::Scalar && !info.bounds.contains(values[0]) {
+            return Err(FrameError::OutOfBounds { input: id });
+        }
+    }
+    Ok(())
+}
+
+/// Whether no value is NaN or infinite. Chunks of 16 without an early exit
+/// inside, so the compiler vectorises the test: 4× faster than `position` on a
+/// 768-float frame (60 against 245 ns, measured), which only runs to find the
+/// index once a frame is known to be bad.
+#[inline(always)]
+pub(super) fn all_finite(frame: &[f32]) -> bool {
+    if frame.len() < 16 {
+        // A few scalars: the plain loop, without the chunking's set-up.
+        return frame.iter().all(|v| v.is_finite());
+    }
+    all_finite_chunked(frame)
+}
+
+fn all_finite_chunked(frame: &[f32]) -> bool {
+    let (chunks, rest) = frame.as_chunks::<16>();
+    !chunks.iter().any(|c| c.iter().fold(false, |bad, v| bad | !v.is_finite())) && rest.iter().all(|v| v.is_finite())
+}
+
+/// Whether every row (the embedding, or each patch) has norm 1 within tolerance.
+fn unit_rows(values: &[f32], kind: InputKind) -> bool {
+    let cols = match kind {
+        InputKind::Patches { dims, .. } => dims as usize,
+        _ => values.len().max(1),
+    };
+    values.chunks(cols).all(distance::is_unit)
+}

@@ -1,0 +1,357 @@
+//! The formula nodes' passes: the steady one (every node emits at every
+//! tick: [`run_steady`], and over columns of frames: [`Pass::run_steady_batch`])
+//! and the general one ([`Pass::run`]: the first ticks, the flush, batches
+//! that start before the steady state).
+
+use crate::robustness::{self, and, not, or};
+use crate::table::{MonitorTable, NodeId, Op, Sense, code};
+use crate::window::{Blocks, Max, Min, Monoid, Since, Summary, Until};
+
+/// [`Pass::run`] for one tick in the steady state — a frame came, the trace
+/// has not ended and the tick is past every node's delay — where every node
+/// and every operand emits. The per-node questions of the general pass
+/// (does it emit? for which time? which operand time?) have fixed answers
+/// then: a window is its operand's last `width` values. So this loop reads
+/// each record's raw words and does nothing else — no decoding into
+/// [`Op`], no operand record, no time arithmetic. Same values, bit for bit:
+/// the proptests compare it with the reference evaluator and with
+/// `step_batch`, which takes the general pass.
+#[inline(always)]
+pub(super) fn run_steady(
+    formula: &[[u32; crate::table::NODE_WORDS]],
+    comparisons: usize,
+    signals: usize,
+    vals: &mut [u32],
+    regions: &mut [u32],
+) {
+    // The state's value slots, one per node: its regions start after them.
+    let base = vals.len();
+    // The leading run of comparisons (the compiler puts every predicate
+    // there): a loop of their own, without the dispatch below.
+    let (cmps, rest) = formula.split_at(comparisons.min(formula.len()));
+    for (k, &[_, signal, below, threshold, ..]) in cmps.iter().enumerate() {
+        let s = f32::from_bits(vals.get(signal as usize).copied().unwrap_or(0));
+        let c = f32::from_bits(threshold);
+        let out = if below == 0 { robustness::pred(c, s) } else { robustness::pred(s, c) };
+        if let Some(slot) = vals.get_mut(signals + k) {
+            *slot = out.to_bits();
+        }
+    }
+    let signals = signals + cmps.len();
+    for (k, &[opcode, p0, p1, p2, p3, at, ..]) in rest.iter().enumerate() {
+        let value = |x: u32| f32::from_bits(vals.get(x as usize).copied().unwrap_or(0));
+        // The node's state words. The loader checked that each region
+        // fits; `get_mut` keeps a corrupted one from panicking all the same.
+        macro_rules! region {
+            () => {
+                match regions.get_mut((at as usize).wrapping_sub(base)..) {
+                    Some(region) => region,
+                    None => continue,
+                }
+            };
+        }
+        let width = p3.wrapping_sub(p2).wrapping_add(1);
+        let out = match opcode {
+            code::CONST => f32::from_bits(p0),
+            code::CMP if p1 == 0 => robustness::pred(f32::from_bits(p2), value(p0)),
+            code::CMP => robustness::pred(value(p0), f32::from_bits(p2)),
+            code::NOT => not(value(p0)),
+            code::AND => and(value(p0), value(p1)),
+            code::OR => or(value(p0), value(p1)),
+            code::DELAY => delay_line(region!(), p1, value(p0)),
+            code::EVENTUALLY | code::ONCE => steady::<Max>(region!(), width, value(p0)),
+            code::ALWAYS | code::HISTORICALLY => steady::<Min>(region!(), width, value(p0)),
+            code::ONCE_UNBOUNDED => running(region!(), |r| or(r, value(p0))),
+            code::HISTORICALLY_UNBOUNDED => running(region!(), |r| and(r, value(p0))),
+            code::SINCE_UNBOUNDED => running(region!(), |r| or(value(p1), and(value(p0), r))),
+            code::UNTIL => steady::<Until>(region!(), width, Summary { u: value(p1), m: value(p0) }).u,
+            code::SINCE => steady::<Since>(region!(), width, Summary { u: value(p1), m: value(p0) }).u,
+            _ => continue, // signals (before this loop) have no formula work
+        };
+        if let Some(slot) = vals.get_mut(signals + k) {
+            *slot = out.to_bits();
+        }
+    }
+}
+
+/// A bounded temporal node's step in the steady state: its operand's value
+/// comes in, and the window is the last `width` of them.
+#[inline]
+fn steady<M: Monoid>(region: &mut [u32], width: u32, e: M::E) -> M::E {
+    Blocks::<M>::push_full(region, width, e)
+}
+
+/// A delay line of `ticks`: returns the value written `ticks` ticks ago.
+#[inline]
+fn delay_line(region: &mut [u32], ticks: u32, v: f32) -> f32 {
+    let head = region[0] as usize;
+    let out = f32::from_bits(region[1 + head]);
+    region[1 + head] = v.to_bits();
+    region[0] = if head + 1 == ticks as usize { 0 } else { head as u32 + 1 };
+    out
+}
+
+/// An unbounded operator's running aggregate, updated by `f`.
+#[inline]
+fn running(region: &mut [u32], f: impl FnOnce(f32) -> f32) -> f32 {
+    let r = f(f32::from_bits(region[0]));
+    region[0] = r.to_bits();
+    r
+}
+
+/// A bounded temporal node's step in any tick: its operand's value, if it
+/// emits one, comes in; if the node emits, it is the aggregate of the last
+/// `count` values — its window clipped to the frames that exist.
+#[inline]
+fn general<M: Monoid>(region: &mut [u32], width: u32, input: Option<M::E>, count: Option<u32>) -> Option<M::E> {
+    let mut w = Blocks::<M>::new(region, width);
+    if let Some(e) = input {
+        w.push(e);
+    }
+    count.map(|c| w.last(c))
+}
+
+/// One forward pass over the formula nodes for `count` consecutive ticks,
+/// node by node: each node's record is decoded once, then run over the ticks.
+/// Node `i`'s value at tick `tick0 + j` lives in `vals[i * stride + j]` (for a
+/// single tick, `vals` are the state's value slots themselves); node state
+/// regions are `regions`, which start right after the value slots.
+pub(super) struct Pass<'p, 't> {
+    // By reference: the table is some 200 bytes, and a copy per tick showed.
+    pub(super) table: &'p MonitorTable<'t>,
+    pub(super) tick0: u64,
+    pub(super) end: Option<u64>,
+    pub(super) count: usize,
+    pub(super) has_frame: bool,
+    pub(super) stride: usize,
+}
+
+impl Pass<'_, '_> {
+    /// The time a node of `delay` is about at `tick`, if it emits a value then.
+    #[inline]
+    fn emits(&self, delay: u32, tick: u64) -> Option<u64> {
+        let t = tick.checked_sub(delay as u64)?;
+        match self.end {
+            Some(n) if t >= n => None,
+            _ => Some(t),
+        }
+    }
+
+    /// [`run_steady`] over `count` ticks, node by node: each node's
+    /// operands are columns of `count` values, so the boolean nodes are loops
+    /// the compiler vectorises and a window keeps its position and prefix in
+    /// registers ([`Blocks::run`]). Each node's last value also goes to its
+    /// slot in `slots`. Same values, bit for bit (the proptests compare
+    /// `step_batch` with `step` and with the reference evaluator).
+    pub(super) fn run_steady_batch(&self, vals: &mut [u32], regions: &mut [u32], slots: &mut [u32]) {
+        let table = self.table;
+        let base = table.node_count();
+        let (count, stride) = (self.count, self.stride);
+        let signals = table.signal_count();
+        let f = f32::from_bits;
+        for (k, &[opcode, p0, p1, p2, p3, at, ..]) in
+            table.node_records().get(signals..).unwrap_or(&[]).iter().enumerate()
+        {
+            let i = signals + k;
+            // Operands come before the node: their columns lie in `before`.
+            let Some((before, rest)) = vals.split_at_mut_checked(i * stride) else { continue };
+            let Some(out) = rest.get_mut(..count) else { continue };
+            let column = |x: u32| before.get(x as usize * stride..).and_then(|c| c.get(..count));
+            // The loader checked all of these; a corrupted table skips the node
+            // rather than panic.
+            macro_rules! get {
+                ($e:expr) => {
+                    match $e {
+                        Some(v) => v,
+                        None => continue,
+                    }
+                };
+            }
+            macro_rules! region {
+                () => {
+                    get!(regions.get_mut((at as usize).wrapping_sub(base)..))
+                };
+            }
+            let width = p3.wrapping_sub(p2).wrapping_add(1);
+            let mut map1 = |x: u32, op: &dyn Fn(f32) -> f32| -> Option<()> {
+                for (o, &a) in out.iter_mut().zip(column(x)?) {
+                    *o = op(f(a)).to_bits();
+                }
+                Some(())
+            };
+            match opcode {
+                code::CONST => {
+                    out.fill(p0);
+                }
+                code::CMP if p1 == 0 => get!(map1(p0, &|s| robustness::pred(f(p2), s))),
+                code::CMP => get!(map1(p0, &|s| robustness::pred(s, f(p2)))),
+                code::NOT => get!(map1(p0, &not)),
+                code::AND | code::OR => {
+                    let (x, y) = (get!(column(p0)), get!(column(p1)));
+                    let op = if opcode == code::AND { and } else { or };
+                    for ((o, &a), &b) in out.iter_mut().zip(x).zip(y) {
+                        *o = op(f(a), f(b)).to_bits();
+                    }
+                }
+                code::DELAY => {
+                    let (x, region) = (get!(column(p0)), region!());
+                    for (o, &a) in out.iter_mut().zip(x) {
+                        *o = delay_line(region, p1, f(a)).to_bits();
+                    }
+                }
+                code::EVENTUALLY | code::ONCE | code::ALWAYS | code::HISTORICALLY => {
+                    let (x, region) = (get!(column(p0)), region!());
+                    if matches!(opcode, code::EVENTUALLY | code::ONCE) {
+                        Blocks::<Max>::new(region, width).run(count, |j| f(x[j]), |j, e| out[j] = e.to_bits());
+                    } else {
+                        Blocks::<Min>::new(region, width).run(count, |j| f(x[j]), |j, e| out[j] = e.to_bits());
+                    }
+                }
+                code::UNTIL | code::SINCE => {
+                    let (phi, psi, region) = (get!(column(p0)), get!(column(p1)), region!());
+                    let e = |j: usize| Summary { u: f(psi[j]), m: f(phi[j]) };
+                    if opcode == code::UNTIL {
+                        Blocks::<Until>::new(region, width).run(count, e, |j, s| out[j] = s.u.to_bits());
+                    } else {
+                        Blocks::<Since>::new(region, width).run(count, e, |j, s| out[j] = s.u.to_bits());
+                    }
+                }
+                code::ONCE_UNBOUNDED | code::HISTORICALLY_UNBOUNDED => {
+                    let (x, region) = (get!(column(p0)), region!());
+                    let op = if opcode == code::ONCE_UNBOUNDED { or } else { and };
+                    for (o, &a) in out.iter_mut().zip(x) {
+                        *o = running(region, |r| op(r, f(a))).to_bits();
+                    }
+                }
+                code::SINCE_UNBOUNDED => {
+                    let (phi, psi, region) = (get!(column(p0)), get!(column(p1)), region!());
+                    for ((o, &p), &q) in out.iter_mut().zip(phi).zip(psi) {
+                        *o = running(region, |r| or(f(q), and(f(p), r))).to_bits();
+                    }
+                }
+                _ => continue,
+            }
+            if let (Some(slot), Some(&last)) = (slots.get_mut(i), out.last()) {
+                *slot = last;
+            }
+        }
+    }
+
+    /// Runs every formula node; with `slots`, also leaves each node's last
+    /// value in its state value slot (batches: so single steps can follow).
+    ///
+    /// `ONE` is the single-tick case of [`Monitor::step`](super::Monitor::step), compiled separately so
+    /// the tick loop and the column arithmetic fold away there.
+    #[inline]
+    pub(super) fn run<const ONE: bool>(&self, vals: &mut [u32], regions: &mut [u32], mut slots: Option<&mut [u32]>) {
+        let table = self.table;
+        let base = table.node_count();
+        let (count, stride) = if ONE { (1, 1) } else { (self.count, self.stride) };
+        for i in table.signal_count()..table.node_count() {
+            let id = NodeId(i as u32);
+            let (op, delay, at) = table.step_info(id);
+            // The node's state starts here; each operation's state keeps to its
+            // own words (the loader checked that they fit).
+            let region = &mut regions[at - base..];
+            let mut last = None;
+            for j in 0..count {
+                let tick = self.tick0 + j as u64;
+                let own = self.emits(delay, tick);
+                let value = |x: NodeId| f32::from_bits(vals[x.index() * stride + j]);
+                // The value of operand `x` for time `k`, if `x` emits one at this tick.
+                let operand = |x: NodeId| self.emits(table.node_delay(x), tick).map(|k| (k, value(x)));
+                // How many of the last `width` operand values a window ahead
+                // holds at time `t`: all, unless the trace ended inside it (a
+                // window behind always holds all; those before 0 are identities).
+                let ahead = |t: u64, w: crate::table::Window| match self.end {
+                    Some(n) if t + w.hi as u64 >= n => n.saturating_sub(t + w.lo as u64) as u32,
+                    _ => w.width(),
+                };
+                let out = match op {
+                    Op::Input { .. } | Op::Dist { .. } => None,
+                    Op::Const { value } => own.map(|_| value),
+                    Op::Cmp { signal, sense, threshold } => self.has_frame.then(|| {
+                        let s = value(signal);
+                        match sense {
+                            Sense::Below => robustness::pred(threshold, s),
+                            Sense::Above => robustness::pred(s, threshold),
+                        }
+                    }),
+                    Op::Not { x } => own.map(|_| not(value(x))),
+                    Op::And { x, y } => own.map(|_| and(value(x), value(y))),
+                    Op::Or { x, y } => own.map(|_| or(value(x), value(y))),
+                    Op::Delay { x, ticks } => {
+                        let input = operand(x);
+                        if tick >= table.node_delay(x) as u64 {
+                            // The ring advances every tick once the operand has started,
+                            // so the slot read now was written exactly `ticks` ticks ago.
+                            let head = region[0] as usize;
+                            let out = f32::from_bits(region[1 + head]);
+                            region[1 + head] = input.map_or(0, |(_, v)| v.to_bits());
+                            region[0] = if head + 1 == ticks as usize { 0 } else { head as u32 + 1 };
+                            own.map(|_| out)
+                        } else {
+                            None
+                        }
+                    }
+                    Op::Eventually { x, window } => general::<Max>(
+                        region,
+                        window.width(),
+                        operand(x).map(|(_, v)| v),
+                        own.map(|t| ahead(t, window)),
+                    ),
+                    Op::Always { x, window } => general::<Min>(
+                        region,
+                        window.width(),
+                        operand(x).map(|(_, v)| v),
+                        own.map(|t| ahead(t, window)),
+                    ),
+                    Op::Once { x, window } => {
+                        general::<Max>(region, window.width(), operand(x).map(|(_, v)| v), own.map(|_| window.width()))
+                    }
+                    Op::Historically { x, window } => {
+                        general::<Min>(region, window.width(), operand(x).map(|(_, v)| v), own.map(|_| window.width()))
+                    }
+                    Op::OnceUnbounded { x } | Op::HistoricallyUnbounded { x } => {
+                        let input = operand(x);
+                        let once = matches!(op, Op::OnceUnbounded { .. });
+                        let r = f32::from_bits(region[0]);
+                        let r = match input {
+                            Some((_, v)) if once => or(r, v),
+                            Some((_, v)) => and(r, v),
+                            None => r,
+                        };
+                        region[0] = r.to_bits();
+                        own.map(|_| r)
+                    }
+                    Op::SinceUnbounded { phi, psi } => {
+                        let input = operand(psi).map(|(_, v)| (value(phi), v));
+                        let mut r = f32::from_bits(region[0]);
+                        if let Some((p, q)) = input {
+                            r = or(q, and(p, r));
+                        }
+                        region[0] = r.to_bits();
+                        own.map(|_| r)
+                    }
+                    Op::Until { phi, psi, window } => {
+                        let input = operand(psi).map(|(_, v)| Summary { u: v, m: value(phi) });
+                        general::<Until>(region, window.width(), input, own.map(|t| ahead(t, window))).map(|s| s.u)
+                    }
+                    Op::Since { phi, psi, window } => {
+                        let input = operand(psi).map(|(_, v)| Summary { u: v, m: value(phi) });
+                        general::<Since>(region, window.width(), input, own.map(|_| window.width())).map(|s| s.u)
+                    }
+                };
+                if let Some(v) = out {
+                    vals[i * stride + j] = v.to_bits();
+                    if !ONE {
+                        last = Some(v.to_bits());
+                    }
+                }
+            }
+            if let (Some(slots), Some(v)) = (slots.as_deref_mut(), last) {
+                slots[i] = v;
+            }
+        }
+    }
+}
