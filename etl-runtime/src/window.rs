@@ -40,41 +40,29 @@ pub(crate) struct Max;
 /// `min` (G, H): the identity is `+inf`, `min ∅`.
 pub(crate) struct Min;
 
-impl Monoid for Max {
-    type E = f32;
-    const WORDS: usize = 1;
-    const IDENTITY: f32 = f32::NEG_INFINITY;
-    #[inline]
-    fn combine(older: f32, newer: f32) -> f32 {
-        or(older, newer)
-    }
-    #[inline]
-    fn load(words: &[u32]) -> f32 {
-        f32::from_bits(words[0])
-    }
-    #[inline]
-    fn store(words: &mut [u32], e: f32) {
-        words[0] = e.to_bits();
-    }
+macro_rules! lattice_monoid {
+    ($name:ident, $identity:expr, $combine:path) => {
+        impl Monoid for $name {
+            type E = f32;
+            const WORDS: usize = 1;
+            const IDENTITY: f32 = $identity;
+            #[inline]
+            fn combine(older: f32, newer: f32) -> f32 {
+                $combine(older, newer)
+            }
+            #[inline]
+            fn load(words: &[u32]) -> f32 {
+                f32::from_bits(words[0])
+            }
+            #[inline]
+            fn store(words: &mut [u32], e: f32) {
+                words[0] = e.to_bits();
+            }
+        }
+    };
 }
-
-impl Monoid for Min {
-    type E = f32;
-    const WORDS: usize = 1;
-    const IDENTITY: f32 = f32::INFINITY;
-    #[inline]
-    fn combine(older: f32, newer: f32) -> f32 {
-        and(older, newer)
-    }
-    #[inline]
-    fn load(words: &[u32]) -> f32 {
-        f32::from_bits(words[0])
-    }
-    #[inline]
-    fn store(words: &mut [u32], e: f32) {
-        words[0] = e.to_bits();
-    }
-}
+lattice_monoid!(Max, f32::NEG_INFINITY, or);
+lattice_monoid!(Min, f32::INFINITY, and);
 
 /// Segment summary `(u, m)` of the until/since monoid: `u` the best witness
 /// found so far, `m` the minimum of φ over the segment.
@@ -220,18 +208,7 @@ impl<'a, M: Monoid> Blocks<'a, M> {
     /// Appends `e`, the newest value.
     #[inline(always)]
     pub fn push(&mut self, e: M::E) {
-        let mut pos = self.words[0] as usize;
-        if pos >= self.width {
-            // The new block is full: it becomes the old one.
-            self.seal(self.width);
-            self.words[1] = 0;
-            M::store(&mut self.words[HEADER..HEADER + M::WORDS], M::IDENTITY);
-            pos = 0;
-        }
-        self.set(pos, e);
-        let prefix = M::combine(self.prefix(), e);
-        M::store(&mut self.words[HEADER..HEADER + M::WORDS], prefix);
-        self.words[0] = pos as u32 + 1;
+        Self::push_full(&mut *self.words, self.width as u32, e);
     }
 
     /// [`Blocks::push`] then [`Blocks::full`], on the words directly: the
@@ -239,7 +216,7 @@ impl<'a, M: Monoid> Blocks<'a, M> {
     /// split apart once, so each access is one bounds check at most and
     /// nothing round-trips through a `Blocks` kept in memory.
     #[inline(always)]
-    pub fn push_full(words: &'a mut [u32], width: u32, e: M::E) -> M::E {
+    pub fn push_full(words: &mut [u32], width: u32, e: M::E) -> M::E {
         // No overflow: widths are below 2²⁸ (`MAX_FRAMES`).
         let width = width as usize;
         let Some(words) = words.get_mut(..HEADER + M::WORDS * (width + 2)) else { return M::IDENTITY };
