@@ -13,6 +13,12 @@ use std::hint::black_box;
 use std::path::Path;
 use std::time::Instant;
 
+mod specs;
+// The specs' steady passes compiled to Rust (kept current by the integration tests).
+#[allow(dead_code)]
+mod compiled;
+use etl::runtime::compiled::CompiledPass;
+
 /// xorshift64*: deterministic inputs.
 struct Rng(u64);
 impl Rng {
@@ -42,16 +48,22 @@ fn time(reps: usize, mut f: impl FnMut()) -> f64 {
     runs[0]
 }
 
-/// Seconds of the fastest of `reps` runs of each of `f` and `g`, run in
-/// turns: a burst of noise then slows both, not one of the two a ratio
-/// compares.
-fn time_pair(reps: usize, mut f: impl FnMut(), mut g: impl FnMut()) -> (f64, f64) {
-    let (mut best_f, mut best_g) = (f64::INFINITY, f64::INFINITY);
+/// Seconds of the fastest of `reps` runs of each of `fs`, run in turns: a
+/// burst of noise then slows all of them, not one of those a ratio compares.
+fn time_turns<const N: usize>(reps: usize, mut fs: [&mut dyn FnMut(); N]) -> [f64; N] {
+    let mut best = [f64::INFINITY; N];
     for _ in 0..reps {
-        best_f = best_f.min(time(1, &mut f));
-        best_g = best_g.min(time(1, &mut g));
+        for (b, f) in best.iter_mut().zip(fs.iter_mut()) {
+            *b = b.min(time(1, f));
+        }
     }
-    (best_f, best_g)
+    best
+}
+
+/// [`time_turns`] of two.
+fn time_pair(reps: usize, mut f: impl FnMut(), mut g: impl FnMut()) -> (f64, f64) {
+    let [a, b] = time_turns(reps, [&mut f, &mut g]);
+    (a, b)
 }
 
 /// Uses every field of a verdict, as a consumer does. (`black_box(verdict)`
@@ -83,22 +95,42 @@ fn table(src: &str, dir: &Path) -> Vec<u32> {
     compile_source(src, dir).unwrap_or_else(|d| panic!("{}", d[0].message))
 }
 
-/// Nanoseconds per frame of a monitor over `frames`.
+/// One run of a monitor over `frames`, `step` by `step`: with `pass`, its
+/// steady pass compiled to Rust (benches/compiled.rs).
+fn monitor_run(table: MonitorTable<'_>, pass: Option<&CompiledPass>, state: &mut [u32], frames: &[f32]) {
+    let mut m = Monitor::new(table, state).unwrap();
+    if let Some(pass) = pass {
+        m.use_compiled(pass).unwrap();
+    }
+    let mut sink = 0;
+    for frame in frames.chunks_exact(table.frame_len()) {
+        for v in m.step(frame).unwrap() {
+            consume(&mut sink, v);
+        }
+    }
+    black_box(sink);
+}
+
+/// Nanoseconds per frame of a monitor over `frames` (the best of `reps` runs).
 fn per_frame(words: &[u32], frames: &[f32], reps: usize) -> f64 {
     let (t, _) = MonitorTable::from_bytes(bytemuck::cast_slice(words)).unwrap();
     let mut state = vec![0u32; t.state_words()];
+    time(reps, || monitor_run(t, None, &mut state, frames)) * 1e9 / (frames.len() / t.frame_len()) as f64
+}
+
+/// Nanoseconds per frame of a monitor over `frames`, interpreted and with
+/// `pass`, measured in turns.
+fn per_frame_compiled(words: &[u32], pass: &CompiledPass, frames: &[f32], reps: usize) -> (f64, f64) {
+    let (t, _) = MonitorTable::from_bytes(bytemuck::cast_slice(words)).unwrap();
+    let mut state = vec![0u32; t.state_words()];
     let n = frames.len() / t.frame_len();
-    let secs = time(reps, || {
-        let mut m = Monitor::new(t, &mut state).unwrap();
-        let mut sink = 0;
-        for frame in frames.chunks_exact(t.frame_len()) {
-            for v in m.step(frame).unwrap() {
-                consume(&mut sink, v);
-            }
-        }
-        black_box(sink);
-    });
-    secs * 1e9 / n as f64
+    let mut state2 = state.clone();
+    let (interpreted, compiled) = time_pair(
+        reps,
+        || monitor_run(t, None, &mut state, frames),
+        || monitor_run(t, Some(pass), &mut state2, frames),
+    );
+    (interpreted * 1e9 / n as f64, compiled * 1e9 / n as f64)
 }
 
 fn window_flatness(quick: bool) {
@@ -150,29 +182,12 @@ fn window_flatness(quick: bool) {
 fn whole_frame(quick: bool, dir: &Path) {
     let mut sink = 0;
     println!("\n## A whole frame (d = 768, 16 targets, 10 formula nodes) against its 16 distances alone");
-    let d = 768;
+    let d = specs::FRAME_DIMS;
     let mut rng = Rng(2);
-    let mut src = String::from("metric cos\ninput z: f32[768]\n");
-    for i in 0..16 {
-        let t = rng.vec(d);
-        npy::write_npy(&dir.join(format!("t{i}.npy")), &[d], &t).unwrap();
-        src.push_str(&format!("target t{i} = \"t{i}.npy\"\n"));
+    for i in 0..specs::FRAME_TARGETS {
+        npy::write_npy(&dir.join(format!("t{i}.npy")), &[d], &rng.vec(d)).unwrap();
     }
-    // 16 predicates, 10 temporal and boolean nodes above them.
-    let preds: Vec<String> = (0..16).map(|i| format!("(dist(z, t{i}) < {:.2})", 0.5 + 0.05 * i as f32)).collect();
-    src.push_str(&format!(
-        "spec s = F[0, 30] ({} && {}) && G[0, 60] ({} || {}) && O[0, 90] ({}) && H[0, 15] ({}) && ({} U[0, 20] {}) && ({} S[0, 40] {})\n",
-        preds[0..3].join(" || "),
-        preds[3..5].join(" && "),
-        preds[5..7].join(" && "),
-        preds[7],
-        preds[8..10].join(" || "),
-        preds[10..12].join(" && "),
-        preds[12],
-        preds[13],
-        preds[14],
-        preds[15],
-    ));
+    let src = specs::frame_spec();
     let words = table(&src, dir);
     let (t, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&words)).unwrap();
     let formula_nodes = t.node_count() - t.signal_count() - 16;
@@ -184,24 +199,22 @@ fn whole_frame(quick: bool, dir: &Path) {
     // one call, as the monitor computes them (one-by-one `to_target` is slower).
     let mut out = [0f32; 16];
     let mut state = vec![0u32; t.state_words()];
-    let (monitor_s, distances_s) = time_pair(
+    let mut state2 = state.clone();
+    let [monitor_s, compiled_s, distances_s] = time_turns(
         if quick { 3 } else { 15 },
-        || {
-            let mut m = Monitor::new(t, &mut state).unwrap();
-            for frame in frames.chunks_exact(d) {
-                for v in m.step(frame).unwrap() {
-                    consume(&mut sink, v);
+        [
+            &mut || monitor_run(t, None, &mut state, &frames),
+            &mut || monitor_run(t, Some(&compiled::frame::PASS), &mut state2, &frames),
+            &mut || {
+                for frame in frames.chunks_exact(d) {
+                    distance::to_targets(metric, frame, &targets, &mut out);
+                    black_box(&out);
                 }
-            }
-        },
-        || {
-            for frame in frames.chunks_exact(d) {
-                distance::to_targets(metric, frame, &targets, &mut out);
-                black_box(&out);
-            }
-        },
+            },
+        ],
     );
-    let (monitor_ns, distances_ns) = (monitor_s * 1e9 / n as f64, distances_s * 1e9 / n as f64);
+    let per = |s: f64| s * 1e9 / n as f64;
+    let (monitor_ns, compiled_ns, distances_ns) = (per(monitor_s), per(compiled_s), per(distances_s));
     let one_by_one_ns = time(5, || {
         for frame in frames.chunks_exact(d) {
             for target in &targets {
@@ -215,6 +228,10 @@ fn whole_frame(quick: bool, dir: &Path) {
         "monitor: {monitor_ns:.0} ns/frame; distances alone: {distances_ns:.0} ns/frame (to_targets; one to_target call each: {one_by_one_ns:.0} ns)"
     );
     println!("ratio monitor / distances: {:.3}× (goal ≤ 1.2×)", monitor_ns / distances_ns);
+    println!(
+        "ratio monitor with its steady pass compiled to Rust / distances: {:.3}× ({compiled_ns:.0} ns/frame)",
+        compiled_ns / distances_ns
+    );
     // The 16 dot products of a frame through each kernel this CPU runs.
     let rows: Vec<&[f32]> = targets.iter().map(|t| t.data).collect();
     for kernel in ["avx512", "avx2", "single"] {
@@ -242,33 +259,39 @@ fn whole_frame(quick: bool, dir: &Path) {
     let (table, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&words)).unwrap();
     let mut state = vec![0u32; table.state_words()];
     let mut monitor = Monitor::new(table, &mut state).unwrap();
-    let (hot_monitor_s, hot_distances_s) = time_pair(
-        if quick { 3 } else { 15 },
-        || {
-            for _ in 0..cycles {
-                for frame in hot.chunks_exact(d) {
-                    for v in monitor.step(frame).unwrap() {
-                        consume(&mut sink, v);
-                    }
+    let mut state2 = vec![0u32; table.state_words()];
+    let mut compiled_monitor = Monitor::new(table, &mut state2).unwrap();
+    compiled_monitor.use_compiled(&compiled::frame::PASS).unwrap();
+    let cycle = |m: &mut Monitor, sink: &mut u32| {
+        for _ in 0..cycles {
+            for frame in hot.chunks_exact(d) {
+                for v in m.step(frame).unwrap() {
+                    consume(sink, v);
                 }
             }
-        },
-        || {
+        }
+    };
+    let mut sink2 = 0;
+    let [hot_monitor_s, hot_compiled_s, hot_distances_s] = time_turns(
+        if quick { 3 } else { 15 },
+        [&mut || cycle(&mut monitor, &mut sink), &mut || cycle(&mut compiled_monitor, &mut sink2), &mut || {
             for _ in 0..cycles {
                 for frame in hot.chunks_exact(d) {
                     distance::to_targets(metric, frame, &targets, &mut out);
                     black_box(&out);
                 }
             }
-        },
+        }],
     );
-    let frames_run = (cycles * 64) as f64;
-    let (hot_monitor_ns, hot_distances_ns) = (hot_monitor_s * 1e9 / frames_run, hot_distances_s * 1e9 / frames_run);
+    let per = |s: f64| s * 1e9 / (cycles * 64) as f64;
+    let (hot_monitor_ns, hot_compiled_ns, hot_distances_ns) =
+        (per(hot_monitor_s), per(hot_compiled_s), per(hot_distances_s));
     println!(
-        "frames in cache: monitor {hot_monitor_ns:.0} ns/frame; distances alone {hot_distances_ns:.0} ns/frame; ratio {:.3}×",
-        hot_monitor_ns / hot_distances_ns
+        "frames in cache: monitor {hot_monitor_ns:.0} ns/frame; distances alone {hot_distances_ns:.0} ns/frame; ratio {:.3}×; compiled pass {hot_compiled_ns:.0} ns/frame, ratio {:.3}×",
+        hot_monitor_ns / hot_distances_ns,
+        hot_compiled_ns / hot_distances_ns
     );
-    black_box(sink);
+    black_box(sink ^ sink2);
 }
 
 fn chamfer_vs_sgemm(quick: bool) {
@@ -372,21 +395,17 @@ fn peer_formulas(quick: bool) {
     let frames: Vec<f32> = (0..n as u64)
         .flat_map(|i| [((i * 7919) % 1000) as f32 / 500.0 - 1.0, ((i * 104_729) % 1000) as f32 / 500.0 - 1.0])
         .collect();
-    for (id, formula) in [
-        ("G50", "G[0, 50] (p > 0)"),
-        ("F20&G50", "F[0, 20] (p > 0) && G[0, 50] (q > 0)"),
-        ("G30(p->F10q)", "G[0, 30] ((p > 0) -> F[0, 10] (q > 0))"),
-        ("pU20q", "(p > 0) U[0, 20] (q > 0)"),
-        ("H50", "H[0, 50] (p > 0)"),
-        ("O20&H50", "O[0, 20] (p > 0) && H[0, 50] (q > 0)"),
-        ("H30(p->O10q)", "H[0, 30] ((p > 0) -> O[0, 10] (q > 0))"),
-        ("pS20q", "(p > 0) S[0, 20] (q > 0)"),
-    ] {
-        let src = format!("input p: f32\ninput q: f32\nspec s = {formula}");
+    for ((id, formula), pass) in specs::PEER_FORMULAS.into_iter().zip(&compiled::PEERS) {
+        let src = specs::peer_spec(formula);
         let words = table(&src, ".".as_ref());
-        let ns = per_frame(&words, &frames, 5);
+        let (ns, compiled_ns) = per_frame_compiled(&words, pass, &frames, 5);
         let batched = per_frame_batched(&words, &frames, 5);
         println!("etl {id} {:.0} samples/s  ({formula})", 1e9 / ns);
+        println!(
+            "etl-compiled {id} {:.0} samples/s  (its steady pass compiled to Rust, `etlc rust`: {:.2}× the interpreter)",
+            1e9 / compiled_ns,
+            ns / compiled_ns
+        );
         println!(
             "etl-batch {id} {:.0} samples/s  (step_batch, 256 frames per pass: {:.2}× step)",
             1e9 / batched,

@@ -2,6 +2,7 @@
 
 mod bikes;
 mod cli;
+mod compiled;
 mod conformance;
 mod diagnostics;
 mod differential;

@@ -9,7 +9,7 @@
 //! ```
 
 use crate::diagnostic::{Diagnostic, render};
-use crate::{AlignedBytes, analyze, dump, hir, lower, reference, trace};
+use crate::{AlignedBytes, analyze, codegen, dump, hir, lower, reference, trace};
 use clap::{Parser, Subcommand};
 use etl_runtime::table::InputKind;
 use etl_runtime::{FrameError, Monitor, MonitorTable};
@@ -20,7 +20,7 @@ use std::path::{Path, PathBuf};
 #[derive(Parser)]
 #[command(name = "etlc", version, about = "Embedding Temporal Logic: check, compile and monitor specs", long_about = None)]
 #[command(
-    after_help = "Examples:\n  etlc check examples/reach_avoid/spec.etl\n  etlc compile examples/reach_avoid/spec.etl -o spec.etlm\n  etlc run spec.etlm --trace examples/reach_avoid/trace.npy\n  etlc eval examples/reach_avoid/spec.etl --trace examples/reach_avoid/trace.npy\n  etlc plot examples/bikes/visit.etl --trace examples/bikes/trace.npy -o bikes.png"
+    after_help = "Examples:\n  etlc check examples/reach_avoid/spec.etl\n  etlc compile examples/reach_avoid/spec.etl -o spec.etlm\n  etlc rust examples/reach_avoid/spec.etl -o spec_monitor.rs\n  etlc run spec.etlm --trace examples/reach_avoid/trace.npy\n  etlc eval examples/reach_avoid/spec.etl --trace examples/reach_avoid/trace.npy\n  etlc plot examples/bikes/visit.etl --trace examples/bikes/trace.npy -o bikes.png"
 )]
 struct Cli {
     #[command(subcommand)]
@@ -44,6 +44,19 @@ enum Command {
         /// Where to write the table.
         #[arg(short, long, value_name = "FILE")]
         output: PathBuf,
+    },
+    /// Write a spec's table and its steady pass as a Rust module (for firmware: no
+    /// table file, no per-node dispatch; see etl_runtime::compiled).
+    Rust {
+        /// A spec (.etl, compiled first) or a table (.etlm).
+        file: PathBuf,
+        /// Where to write the module (.rs).
+        #[arg(short, long, value_name = "FILE")]
+        output: PathBuf,
+        /// Leave the table out (`PASS` only): the firmware loads the .etlm file, whose
+        /// targets may then change without generating code again.
+        #[arg(long)]
+        pass_only: bool,
     },
     /// List a table's inputs, targets, nodes (with delays and state) and specs.
     Dump {
@@ -276,6 +289,20 @@ impl Io<'_> {
                 let table = self.load_table(&output, &aligned)?;
                 let _ = writeln!(self.out, "wrote {}", output.display());
                 let _ = write!(self.out, "{}", dump::memory_report(&table));
+                Ok(EXIT_OK)
+            }
+            Command::Rust { file, output, pass_only } => {
+                let bytes = self.table_bytes(&file)?;
+                let table = self.load_table(&file, &bytes)?;
+                let origin =
+                    file.file_name().map_or_else(|| file.display().to_string(), |n| n.to_string_lossy().into());
+                std::fs::write(&output, codegen::rust_module(&table, &origin, !pass_only))
+                    .map_err(|e| self.fail(format_args!("cannot write `{}`: {e}", output.display())))?;
+                let _ = writeln!(self.out, "wrote {}", output.display());
+                let _ = writeln!(
+                    self.out,
+                    "use it: `mod spec_monitor;` ... `monitor.use_compiled(&spec_monitor::PASS)?` (etl_runtime::compiled)"
+                );
                 Ok(EXIT_OK)
             }
             Command::Dump { file } => {

@@ -29,6 +29,7 @@
 pub mod ast;
 pub mod check;
 pub mod cli;
+pub mod codegen;
 pub mod diagnostic;
 pub mod dump;
 pub mod hir;

@@ -58,6 +58,7 @@ extern crate alloc;
 #[cfg(feature = "std")]
 extern crate std;
 
+pub mod compiled;
 pub mod distance;
 mod early;
 mod monitor;

@@ -11,6 +11,7 @@ pub use frame::check_frame;
 use frame::{FiniteCheck, accept, all_finite, finite_check, frame_error};
 use pass::{Pass, run_steady};
 
+use crate::compiled::{self, CompiledMismatch, CompiledPass};
 use crate::robustness;
 use crate::table::{InputId, MonitorTable, NodeId, Op, SpecId, code};
 use crate::window::{Blocks, Max, Min, Since, Until};
@@ -216,6 +217,9 @@ pub struct Monitor<'t, 's> {
     specs: &'t [[u32; crate::table::SPEC_WORDS]],
     /// How many formula nodes, from the first, are comparisons ([`run_steady`]).
     comparisons: usize,
+    /// The steady pass compiled to Rust, if one was given
+    /// ([`Monitor::use_compiled`]); else the interpreter's [`run_steady`].
+    compiled: Option<compiled::SteadyFn>,
 }
 
 impl fmt::Debug for Monitor<'_, '_> {
@@ -280,6 +284,7 @@ impl<'t, 's> Monitor<'t, 's> {
                 .skip(table.signal_count())
                 .take_while(|r| r[0] == code::CMP)
                 .count(),
+            compiled: None,
         };
         m.reset();
         Ok(m)
@@ -331,7 +336,26 @@ impl<'t, 's> Monitor<'t, 's> {
             formula: self.formula,
             specs: self.specs,
             comparisons: self.comparisons,
+            compiled: self.compiled,
         })
+    }
+
+    /// Runs `pass` — this table's steady pass compiled to Rust by `etlc rust`
+    /// ([`crate::compiled`]) — instead of the interpreter's node loop, from now
+    /// on. The verdicts are the same, bit for bit; the frames' checks and
+    /// signals, the first frames, the flush, early verdicts and
+    /// [`Monitor::step_batch`] stay the interpreter's.
+    ///
+    /// # Errors
+    /// [`CompiledMismatch`] (and the monitor unchanged) if `pass` was generated
+    /// from a table whose nodes differ from this one's.
+    pub fn use_compiled(&mut self, pass: &CompiledPass) -> Result<(), CompiledMismatch> {
+        let table = compiled::fingerprint(&self.table);
+        if pass.fingerprint != table {
+            return Err(CompiledMismatch { table, pass: pass.fingerprint });
+        }
+        self.compiled = Some(pass.run);
+        Ok(())
     }
 
     /// Forgets everything and starts a new trace at time 0 (the statistics too).
@@ -386,9 +410,7 @@ impl<'t, 's> Monitor<'t, 's> {
         } else if self.tick >= self.steady_from {
             // The common case, with nothing between the frame and the nodes
             // (`accept` made sure the trace has not ended).
-            let (vals, regions) = self.state.split_at_mut(self.table.node_count());
-            run_steady(self.formula, self.comparisons, self.signals.len(), vals, regions);
-            self.tick += 1;
+            self.steady_tick();
         } else {
             self.run_tick(true);
         }
@@ -608,13 +630,23 @@ impl<'t, 's> Monitor<'t, 's> {
     /// One forward pass over the formula nodes, then the tick advances.
     #[inline]
     fn run_tick(&mut self, has_frame: bool) {
-        let nodes = self.table.node_count();
-        let (vals, regions) = self.state.split_at_mut(nodes);
-        let pass = Pass { table: &self.table, tick0: self.tick, end: self.end, count: 1, has_frame, stride: 1 };
         if has_frame && self.end.is_none() && self.tick >= self.steady_from {
-            run_steady(self.formula, self.comparisons, self.signals.len(), vals, regions);
-        } else {
-            pass.run::<true>(vals, regions, None);
+            return self.steady_tick();
+        }
+        let (vals, regions) = self.state.split_at_mut(self.table.node_count());
+        let pass = Pass { table: &self.table, tick0: self.tick, end: self.end, count: 1, has_frame, stride: 1 };
+        pass.run::<true>(vals, regions, None);
+        self.tick += 1;
+    }
+
+    /// A tick in the steady state (a frame came, the trace goes on, every
+    /// node emits): the compiled pass if there is one, else the interpreter's.
+    #[inline(always)]
+    fn steady_tick(&mut self) {
+        let (vals, regions) = self.state.split_at_mut(self.table.node_count());
+        match self.compiled {
+            Some(run) => run(vals, regions),
+            None => run_steady(self.formula, self.comparisons, self.signals.len(), vals, regions),
         }
         self.tick += 1;
     }

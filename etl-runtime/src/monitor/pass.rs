@@ -3,6 +3,7 @@
 //! and the general one ([`Pass::run`]: the first ticks, the flush, batches
 //! that start before the steady state).
 
+use crate::compiled;
 use crate::robustness::{self, and, not, or};
 use crate::table::{MonitorTable, NodeId, Op, Sense, code};
 use crate::window::{Blocks, Max, Min, Monoid, Since, Summary, Until};
@@ -58,45 +59,20 @@ pub(super) fn run_steady(
             code::NOT => not(value(p0)),
             code::AND => and(value(p0), value(p1)),
             code::OR => or(value(p0), value(p1)),
-            code::DELAY => delay_line(region!(), p1, value(p0)),
-            code::EVENTUALLY | code::ONCE => steady::<Max>(region!(), width, value(p0)),
-            code::ALWAYS | code::HISTORICALLY => steady::<Min>(region!(), width, value(p0)),
-            code::ONCE_UNBOUNDED => running(region!(), |r| or(r, value(p0))),
-            code::HISTORICALLY_UNBOUNDED => running(region!(), |r| and(r, value(p0))),
-            code::SINCE_UNBOUNDED => running(region!(), |r| or(value(p1), and(value(p0), r))),
-            code::UNTIL => steady::<Until>(region!(), width, Summary { u: value(p1), m: value(p0) }).u,
-            code::SINCE => steady::<Since>(region!(), width, Summary { u: value(p1), m: value(p0) }).u,
+            code::DELAY => compiled::delay(region!(), p1, value(p0)),
+            code::EVENTUALLY | code::ONCE => compiled::max_window(region!(), width, value(p0)),
+            code::ALWAYS | code::HISTORICALLY => compiled::min_window(region!(), width, value(p0)),
+            code::ONCE_UNBOUNDED => compiled::once(region!(), value(p0)),
+            code::HISTORICALLY_UNBOUNDED => compiled::historically(region!(), value(p0)),
+            code::SINCE_UNBOUNDED => compiled::since(region!(), value(p0), value(p1)),
+            code::UNTIL => compiled::until_window(region!(), width, value(p0), value(p1)),
+            code::SINCE => compiled::since_window(region!(), width, value(p0), value(p1)),
             _ => continue, // signals (before this loop) have no formula work
         };
         if let Some(slot) = vals.get_mut(signals + k) {
             *slot = out.to_bits();
         }
     }
-}
-
-/// A bounded temporal node's step in the steady state: its operand's value
-/// comes in, and the window is the last `width` of them.
-#[inline]
-fn steady<M: Monoid>(region: &mut [u32], width: u32, e: M::E) -> M::E {
-    Blocks::<M>::push_full(region, width, e)
-}
-
-/// A delay line of `ticks`: returns the value written `ticks` ticks ago.
-#[inline]
-fn delay_line(region: &mut [u32], ticks: u32, v: f32) -> f32 {
-    let head = region[0] as usize;
-    let out = f32::from_bits(region[1 + head]);
-    region[1 + head] = v.to_bits();
-    region[0] = if head + 1 == ticks as usize { 0 } else { head as u32 + 1 };
-    out
-}
-
-/// An unbounded operator's running aggregate, updated by `f`.
-#[inline]
-fn running(region: &mut [u32], f: impl FnOnce(f32) -> f32) -> f32 {
-    let r = f(f32::from_bits(region[0]));
-    region[0] = r.to_bits();
-    r
 }
 
 /// A bounded temporal node's step in any tick: its operand's value, if it
@@ -196,7 +172,7 @@ impl Pass<'_, '_> {
                 code::DELAY => {
                     let (x, region) = (get!(column(p0)), region!());
                     for (o, &a) in out.iter_mut().zip(x) {
-                        *o = delay_line(region, p1, f(a)).to_bits();
+                        *o = compiled::delay(region, p1, f(a)).to_bits();
                     }
                 }
                 code::EVENTUALLY | code::ONCE | code::ALWAYS | code::HISTORICALLY => {
@@ -218,15 +194,15 @@ impl Pass<'_, '_> {
                 }
                 code::ONCE_UNBOUNDED | code::HISTORICALLY_UNBOUNDED => {
                     let (x, region) = (get!(column(p0)), region!());
-                    let op = if opcode == code::ONCE_UNBOUNDED { or } else { and };
+                    let op = if opcode == code::ONCE_UNBOUNDED { compiled::once } else { compiled::historically };
                     for (o, &a) in out.iter_mut().zip(x) {
-                        *o = running(region, |r| op(r, f(a))).to_bits();
+                        *o = op(region, f(a)).to_bits();
                     }
                 }
                 code::SINCE_UNBOUNDED => {
                     let (phi, psi, region) = (get!(column(p0)), get!(column(p1)), region!());
                     for ((o, &p), &q) in out.iter_mut().zip(phi).zip(psi) {
-                        *o = running(region, |r| or(f(q), and(f(p), r))).to_bits();
+                        *o = compiled::since(region, f(p), f(q)).to_bits();
                     }
                 }
                 _ => continue,
