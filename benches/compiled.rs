@@ -536,5 +536,13 @@ pub mod frame {
 }
 
 /// The passes of `specs::PEER_FORMULAS`, in order.
-pub static PEERS: [etl_runtime::compiled::CompiledPass; 8] =
-    [peer0::PASS, peer1::PASS, peer2::PASS, peer3::PASS, peer4::PASS, peer5::PASS, peer6::PASS, peer7::PASS];
+pub static PEERS: [etl_runtime::compiled::CompiledPass; 8] = [
+    peer0::PASS,
+    peer1::PASS,
+    peer2::PASS,
+    peer3::PASS,
+    peer4::PASS,
+    peer5::PASS,
+    peer6::PASS,
+    peer7::PASS,
+];

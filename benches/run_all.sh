@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Runs the whole benchmark suite and the peers (RTAMT 0.4.10, Reelay 25.0.0) in
 # one go, and prints etl's samples/s against theirs as ratios: `etl` is
-# Monitor::step per sample (the online comparison), `etl-batch` is
-# Monitor::step_batch over 256 samples per pass (its ratio is against RTAMT).
+# Monitor::step per sample (the online comparison), `etl-compiled` the same
+# with the spec's steady pass compiled to Rust (`etlc rust`, benches/compiled.rs),
+# `etl-batch` Monitor::step_batch over 256 samples per pass (ratios against RTAMT).
 #   bash benches/run_all.sh           # full
 #   bash benches/run_all.sh --quick   # short, noisy
 set -euo pipefail
@@ -31,16 +32,17 @@ if [ -n "$(command -v python3)" ]; then
   done
   echo
   echo "## etl / peer, samples/s"
-  printf '%-14s %14s %14s %10s %14s %10s %14s %10s\n' formula etl rtamt ratio reelay ratio etl-batch ratio
+  printf '%-14s %14s %14s %10s %14s %10s %14s %10s %14s %10s\n' formula etl rtamt ratio reelay ratio etl-compiled ratio etl-batch ratio
   for id in G50 'F20&G50' 'G30(p->F10q)' pU20q H50 'O20&H50' 'H30(p->O10q)' pS20q; do
     # The best of all runs of each (samples/s: the largest).
     best() { awk -v k1="$1" -v k2="$2" -v k3="$3" -v col="$4" '$1==k1 && $2==k2 && (k3=="" || $3==k3) && $col!="n/a" {if ($col+0 > m) m=$col+0; seen=1} END {if (seen) printf "%.0f", m; else print "n/a"}' "$out"; }
     etl=$(best etl "$id" "" 3)
     batch=$(best etl-batch "$id" "" 3)
+    compiled=$(best etl-compiled "$id" "" 3)
     rt=$(best peer rtamt "$id" 4)
     rl=$(best peer reelay "$id" 4)
     ratio() { if [ "$2" = "n/a" ] || [ -z "$2" ]; then echo n/a; else awk -v a="$1" -v b="$2" 'BEGIN {printf "%.0fx", a / b}'; fi; }
-    printf '%-14s %14s %14s %10s %14s %10s %14s %10s\n' "$id" "$etl" "$rt" "$(ratio "$etl" "$rt")" "$rl" "$(ratio "$etl" "$rl")" "$batch" "$(ratio "$batch" "$rt")"
+    printf '%-14s %14s %14s %10s %14s %10s %14s %10s %14s %10s\n' "$id" "$etl" "$rt" "$(ratio "$etl" "$rt")" "$rl" "$(ratio "$etl" "$rl")" "$compiled" "$(ratio "$compiled" "$rt")" "$batch" "$(ratio "$batch" "$rt")"
   done
   grep '^peer' "$out" | awk '{print $2 " " $5}' | sort -u | sed 's/^/version: /'
 fi

@@ -16,6 +16,7 @@ use std::time::Instant;
 mod specs;
 // The specs' steady passes compiled to Rust (kept current by the integration tests).
 #[allow(dead_code)]
+#[rustfmt::skip]
 mod compiled;
 use etl::runtime::compiled::CompiledPass;
 

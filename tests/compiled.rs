@@ -16,6 +16,8 @@ use proptest::prelude::*;
 use std::fmt::Write;
 use std::path::Path;
 
+// Generated: rustfmt leaves them as the generator wrote them.
+#[rustfmt::skip]
 #[path = "compiled/passes.rs"]
 mod passes;
 
@@ -289,6 +291,7 @@ fn the_frame_pass_serves_the_suites_table_whatever_its_targets() {
     assert_eq!(bits(&compiled), bits(&interpreted));
 }
 
+#[rustfmt::skip]
 #[path = "../benches/compiled.rs"]
 #[allow(dead_code)]
 mod bench;

@@ -208,6 +208,10 @@ pub struct Monitor<'t, 's> {
     /// Whether every signal node is a scalar input (no distances): signals are
     /// then copied from the frame without looking at what each node is.
     scalar_signals: bool,
+    /// Whether, moreover, signal `i` is the frame's float `i` (scalar inputs,
+    /// each read once, in order; unread ones at the end): the signals are
+    /// then a copy of the frame's first floats.
+    frame_is_signals: bool,
     /// Whether the distances check the embeddings' values ([`FiniteCheck`]).
     finite: FiniteCheck,
     /// The formula nodes' records (after the signals) and the spec records,
@@ -274,6 +278,7 @@ impl<'t, 's> Monitor<'t, 's> {
                 .iter()
                 .take(table.signal_count())
                 .all(|r| r[0] == crate::table::code::INPUT),
+            frame_is_signals: (0..table.signal_count()).all(|i| table.scalar_input_offset(NodeId(i as u32)) == Some(i)),
             finite: finite_check(&table),
             signals: table.node_records().get(..table.signal_count()).unwrap_or(&[]),
             formula: table.node_records().get(table.signal_count()..).unwrap_or(&[]),
@@ -331,6 +336,7 @@ impl<'t, 's> Monitor<'t, 's> {
             stats: self.stats,
             steady_from: self.steady_from,
             scalar_signals: self.scalar_signals,
+            frame_is_signals: self.frame_is_signals,
             finite: self.finite,
             signals: self.signals,
             formula: self.formula,
@@ -404,15 +410,12 @@ impl<'t, 's> Monitor<'t, 's> {
             self.stats.rejected += 1;
             return Err(e);
         }
-        if self.early {
-            self.run_tick(true);
-            self.interval_pass();
-        } else if self.tick >= self.steady_from {
+        if !self.early && self.tick >= self.steady_from {
             // The common case, with nothing between the frame and the nodes
             // (`accept` made sure the trace has not ended).
             self.steady_tick();
         } else {
-            self.run_tick(true);
+            self.first_or_early_tick();
         }
         self.stats.frames += 1;
         self.early_next = (0, 0);
@@ -615,6 +618,15 @@ impl<'t, 's> Monitor<'t, 's> {
     #[inline]
     fn accept(&mut self, frame: &[f32]) -> Result<(), FrameError> {
         self.not_finished()?;
+        if self.frame_is_signals {
+            check_frame(&self.table, frame)?;
+            // `check_frame` made sure the frame has every input.
+            let n = self.signals.len();
+            if let (Some(slots), Some(values)) = (self.state.get_mut(..n), frame.get(..n)) {
+                slots.copy_from_slice(bytemuck::cast_slice(values));
+            }
+            return Ok(());
+        }
         if self.scalar_signals {
             check_frame(&self.table, frame)?;
             // Every signal is a scalar input: its float, straight from the frame.
@@ -625,6 +637,16 @@ impl<'t, 's> Monitor<'t, 's> {
             return Ok(());
         }
         accept(&self.table, self.finite, frame, self.state, 1, 0)
+    }
+
+    /// [`Monitor::step`]'s tick before the steady state or with early
+    /// verdicts: out of line, so that the steady path keeps its registers.
+    #[inline(never)]
+    fn first_or_early_tick(&mut self) {
+        self.run_tick(true);
+        if self.early {
+            self.interval_pass();
+        }
     }
 
     /// One forward pass over the formula nodes, then the tick advances.
