@@ -76,21 +76,23 @@ pub fn rust_module(table: &MonitorTable<'_>, origin: &str, with_table: bool) -> 
         }
         let _ = writeln!(w, "\n];\n");
     }
-    let _ = writeln!(w, "/// The steady pass of `TABLE`, for `Monitor::use_compiled`.");
+    let of = if with_table { "`TABLE`" } else { "the table this was generated from" };
+    let _ = writeln!(w, "/// The steady pass of {of}, for `Monitor::use_compiled`.");
     let _ = writeln!(
         w,
         "pub const PASS: CompiledPass = CompiledPass {{ fingerprint: {:#018x}, run: steady }};\n",
         etl_runtime::compiled::fingerprint(table)
     );
     let _ = writeln!(w, "/// Every formula node's value for one frame in the steady state: `vals` are the");
-    let _ = writeln!(w, "/// {nodes} value slots (signals filled in), `regions` the {regions} words of node state.");
+    let _ = writeln!(w, "/// {nodes} value slots (signals filled in), `regions` the {regions} words of node state;");
+    let _ = writeln!(w, "/// `false` (nothing changed) if they are not that long.");
     let _ = writeln!(w, "#[allow(unused_variables, clippy::all)]");
-    let _ = writeln!(w, "fn steady(vals: &mut [u32], regions: &mut [u32]) {{");
+    let _ = writeln!(w, "fn steady(vals: &mut [u32], regions: &mut [u32]) -> bool {{");
     let _ = writeln!(
         w,
         "    let (Ok(v), Ok(r)) = (<&mut [u32; {nodes}]>::try_from(vals), <&mut [u32; {regions}]>::try_from(regions)) else {{"
     );
-    let _ = writeln!(w, "        return; // not this table's state (`use_compiled` checks the fingerprint)");
+    let _ = writeln!(w, "        return false; // not this table's state: the monitor interprets the frame");
     let _ = writeln!(w, "    }};");
     for i in 0..table.signal_count() {
         let _ = writeln!(w, "    let n{i} = f32::from_bits(v[{i}]);");
@@ -132,6 +134,7 @@ pub fn rust_module(table: &MonitorTable<'_>, origin: &str, with_table: bool) -> 
         let _ = writeln!(w, "    let n{i} = {expr};");
         let _ = writeln!(w, "    v[{i}] = n{i}.to_bits();");
     }
+    let _ = writeln!(w, "    true");
     let _ = writeln!(w, "}}");
     out
 }

@@ -20,15 +20,16 @@
 //! use etl_runtime::{Monitor, MonitorTable};
 //! // What `etlc rust --pass-only` writes for `slow = G[0,9] (speed < 0.5)`:
 //! // node 0 is the input, node 1 the comparison, node 2 the window.
-//! fn steady(vals: &mut [u32], regions: &mut [u32]) {
+//! fn steady(vals: &mut [u32], regions: &mut [u32]) -> bool {
 //!     let (Ok(v), Ok(r)) = (<&mut [u32; 3]>::try_from(vals), <&mut [u32; 14]>::try_from(regions)) else {
-//!         return; // not this table's state (`use_compiled` checks the fingerprint)
+//!         return false; // not this table's state: the monitor interprets the frame
 //!     };
 //!     let n0 = f32::from_bits(v[0]);
 //!     let n1 = etl_runtime::robustness::pred(f32::from_bits(0x3f000000), n0);
 //!     v[1] = n1.to_bits();
 //!     let n2 = compiled::min_window(&mut r[0..14], 10, n1);
 //!     v[2] = n2.to_bits();
+//!     true
 //! }
 //! const PASS: CompiledPass = CompiledPass { fingerprint: 0x03f8_1e5f_9a38_2e80, run: steady };
 //!
@@ -54,15 +55,17 @@ use crate::table::MonitorTable;
 use crate::window::{Blocks, Max, Min, Since, Summary, Until};
 use core::fmt;
 
-/// A steady pass: `(vals, regions)`, as [`CompiledPass::run`] describes.
-pub type SteadyFn = fn(&mut [u32], &mut [u32]);
+/// A steady pass: `(vals, regions) -> done`, as [`CompiledPass::run`] describes.
+pub type SteadyFn = fn(&mut [u32], &mut [u32]) -> bool;
 
 /// A table's steady pass as a function, and the fingerprint of the table it
 /// was generated from ([`fingerprint`]).
 ///
 /// `run(vals, regions)` gets the state's value slots (one per node) and the
-/// node state after them, exactly as long as the table says; it computes every
-/// formula node's value for the frame whose signals are in `vals`.
+/// node state after them; it computes every formula node's value for the
+/// frame whose signals are in `vals` and returns `true`, or returns `false`
+/// having changed nothing if the two are not as long as its table says (the
+/// monitor then interprets the frame).
 #[derive(Clone, Copy)]
 pub struct CompiledPass {
     /// [`fingerprint`] of the table the pass was generated from.

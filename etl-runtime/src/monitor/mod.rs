@@ -667,7 +667,16 @@ impl<'t, 's> Monitor<'t, 's> {
     fn steady_tick(&mut self) {
         let (vals, regions) = self.state.split_at_mut(self.table.node_count());
         match self.compiled {
-            Some(run) => run(vals, regions),
+            // Without the interval rings of early verdicts, which follow: the
+            // pass takes exactly the node state.
+            Some(run) => {
+                let node_state = self.table.state_words().saturating_sub(vals.len());
+                if !run(vals, regions.get_mut(..node_state).unwrap_or(&mut [])) {
+                    // Not this table's state sizes (`use_compiled` checked the
+                    // fingerprint, so this does not happen): interpret.
+                    run_steady(self.formula, self.comparisons, self.signals.len(), vals, regions);
+                }
+            }
             None => run_steady(self.formula, self.comparisons, self.signals.len(), vals, regions),
         }
         self.tick += 1;

@@ -7,11 +7,16 @@
 //!
 //! The table is compiled on the host (`etlc compile spec.etl -o spec.etlm`) and
 //! embedded; the monitor's state is a stack array whose size `etlc compile` printed.
+//! Its steady pass is compiled to Rust too (`etlc rust spec.etl -o
+//! src/spec_monitor.rs --pass-only`): the monitor then runs straight-line code
+//! instead of interpreting the table's nodes every frame (the same verdicts).
 #![no_std]
 #![no_main]
 
 use core::panic::PanicInfo;
 use etl_runtime::{Monitor, MonitorTable};
+
+mod spec_monitor;
 
 /// Tables are loaded from 4-byte-aligned memory.
 #[repr(C, align(4))]
@@ -40,6 +45,8 @@ fn run() -> Option<()> {
     let (table, _) = MonitorTable::from_bytes(&TABLE.0).ok()?;
     let mut state = [0u32; STATE_WORDS];
     let mut monitor = Monitor::new(table, state.get_mut(..table.state_words())?).ok()?;
+    // Refused (and the table interpreted) if spec.etlm and spec_monitor.rs disagree.
+    let _ = monitor.use_compiled(&spec_monitor::PASS);
     let mut k = 0u32;
     loop {
         if let Ok(verdicts) = monitor.step(&frame(k)) {
