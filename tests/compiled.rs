@@ -215,3 +215,39 @@ fn etlc_rust_writes_the_module_the_tests_use() {
     let pass_only = std::fs::read_to_string(&out_path).unwrap();
     assert!(!pass_only.contains("TABLE:") && pass_only.contains("pub const PASS"), "{pass_only}");
 }
+
+#[test]
+fn forks_and_resets_keep_the_pass_and_the_verdicts() {
+    let (_, words, pass) = &passes::ALL[2];
+    let (table, _) = MonitorTable::from_bytes(bytemuck::cast_slice(words)).unwrap();
+    let frames: Vec<f32> = (0..600).map(|i| ((i * 5) % 11) as f32 * 0.5 - 2.5).collect();
+    let expected = run(table, None, &frames, &[]);
+    let mut state = vec![0u32; table.state_words()];
+    let mut monitor = Monitor::new(table, &mut state).unwrap();
+    assert!(!monitor.uses_compiled());
+    monitor.use_compiled(pass).unwrap();
+    assert!(monitor.uses_compiled());
+    // Half the trace, a fork, the rest on the fork.
+    let half = frames.len() / 6 * 3;
+    let mut got = Vec::new();
+    for frame in frames[..half].chunks_exact(3) {
+        got.extend(monitor.step(frame).unwrap());
+    }
+    let mut other = vec![0u32; table.state_words()];
+    let mut fork = monitor.fork_into(&mut other).unwrap();
+    assert!(fork.uses_compiled());
+    for frame in frames[half..].chunks_exact(3) {
+        got.extend(fork.step(frame).unwrap());
+    }
+    got.extend(fork.finish());
+    assert_eq!(bits(&got), bits(&expected));
+    // A reset monitor starts again, with its pass.
+    monitor.reset();
+    assert!(monitor.uses_compiled());
+    let mut again = Vec::new();
+    for frame in frames.chunks_exact(3) {
+        again.extend(monitor.step(frame).unwrap());
+    }
+    again.extend(monitor.finish());
+    assert_eq!(bits(&again), bits(&expected));
+}

@@ -185,3 +185,50 @@ fn running(region: &mut [u32], f: impl FnOnce(f32) -> f32) -> f32 {
     *slot = r.to_bits();
     r
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_steps_never_panic_on_a_region_too_short() {
+        // Generated code slices constant ranges of a fixed-size array, so this
+        // cannot happen there; the interpreter passes what the loader checked.
+        // Either way a short region gives a value, not a panic.
+        assert_eq!(delay(&mut [], 3, 1.0), 0.0);
+        assert_eq!(delay(&mut [7], 3, 1.0), 0.0);
+        assert_eq!(once(&mut [], 1.0), 0.0);
+        assert_eq!(historically(&mut [], 1.0), 0.0);
+        assert_eq!(since(&mut [], 1.0, 2.0), 0.0);
+        assert_eq!(max_window(&mut [0; 3], 10, 1.0), f32::NEG_INFINITY);
+        assert_eq!(until_window(&mut [0; 3], 10, 1.0, 2.0), f32::NEG_INFINITY);
+    }
+
+    #[test]
+    fn a_delay_line_gives_back_what_it_took_ticks_ago() {
+        let mut ring = [0u32; 4]; // head, then 3 slots
+        let out: [f32; 7] = core::array::from_fn(|k| delay(&mut ring, 3, k as f32 + 1.0));
+        assert_eq!(out, [0.0, 0.0, 0.0, 1.0, 2.0, 3.0, 4.0]);
+    }
+
+    #[test]
+    fn the_fingerprint_covers_the_nodes_and_not_the_names() {
+        let words = crate::doc_example_table();
+        let bytes: &[u8] = bytemuck::cast_slice(&words);
+        let (table, _) = MonitorTable::from_bytes(bytes).unwrap();
+        let base = fingerprint(&table);
+        // The comparison's threshold is a node word: 0.5 (0x3f000000) in the
+        // table's node records, and nowhere else.
+        let threshold = words.iter().position(|&w| w == 0x3f00_0000).unwrap();
+        let mut other = words;
+        other[threshold] = 0.25f32.to_bits();
+        let (changed, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&other)).unwrap();
+        assert_ne!(fingerprint(&changed), base);
+        // A spec renamed (`slow` -> `slew`, in the names section) keeps it.
+        let name = words.iter().position(|&w| w == u32::from_le_bytes(*b"slow")).unwrap();
+        let mut renamed = words;
+        renamed[name] = u32::from_le_bytes(*b"slew");
+        let (renamed, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&renamed)).unwrap();
+        assert_eq!(fingerprint(&renamed), base);
+    }
+}

@@ -364,6 +364,12 @@ impl<'t, 's> Monitor<'t, 's> {
         Ok(())
     }
 
+    /// Whether [`Monitor::use_compiled`] gave this monitor a compiled pass
+    /// (kept by [`Monitor::reset`] and [`Monitor::fork_into`]).
+    pub fn uses_compiled(&self) -> bool {
+        self.compiled.is_some()
+    }
+
     /// Forgets everything and starts a new trace at time 0 (the statistics too).
     pub fn reset(&mut self) {
         self.state.fill(0);
