@@ -64,7 +64,11 @@ pub fn dump(table: &MonitorTable<'_>) -> String {
         let e = t.embeddings;
         let _ = writeln!(s, "  t{i} {}: {} member(s) × {} row(s) × {} floats", t.name, e.members, e.rows, e.cols);
     }
-    let _ = writeln!(s, "\nnodes (evaluation order):");
+    let _ = writeln!(
+        s,
+        "\nnodes (evaluation order; fingerprint {:#018x}, which a pass from `etlc rust` must match):",
+        etl_runtime::compiled::fingerprint(table)
+    );
     let _ = writeln!(s, "  {:>5}  {:<40} {:>6} {:>12}", "id", "op", "delay", "state bytes");
     for i in 0..table.node_count() {
         let id = NodeId(i as u32);
