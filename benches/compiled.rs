@@ -37,9 +37,11 @@ pub mod peer0 {
         let (Ok(v), Ok(r)) = (<&mut [u32; 3]>::try_from(vals), <&mut [u32; 55]>::try_from(regions)) else {
             return false; // not this table's state: the monitor interprets the frame
         };
-        let n0 = f32::from_bits(v[0]);
+        let n0 = f32::from_bits(v[0]); // input p
+        // n1 = n0 - 0
         let n1 = pred(n0, f32::from_bits(0x0));
         v[1] = n1.to_bits();
+        // n2 = G[0,50] n1
         let n2 = compiled::min_window(&mut r[0..55], 51, n1);
         v[2] = n2.to_bits();
         true
@@ -88,18 +90,24 @@ pub mod peer1 {
         let (Ok(v), Ok(r)) = (<&mut [u32; 8]>::try_from(vals), <&mut [u32; 111]>::try_from(regions)) else {
             return false; // not this table's state: the monitor interprets the frame
         };
-        let n0 = f32::from_bits(v[0]);
-        let n1 = f32::from_bits(v[1]);
+        let n0 = f32::from_bits(v[0]); // input p
+        let n1 = f32::from_bits(v[1]); // input q
+        // n2 = n0 - 0
         let n2 = pred(n0, f32::from_bits(0x0));
         v[2] = n2.to_bits();
+        // n3 = n1 - 0
         let n3 = pred(n1, f32::from_bits(0x0));
         v[3] = n3.to_bits();
+        // n4 = F[0,20] n2
         let n4 = compiled::max_window(&mut r[0..25], 21, n2);
         v[4] = n4.to_bits();
+        // n5 = G[0,50] n3
         let n5 = compiled::min_window(&mut r[25..80], 51, n3);
         v[5] = n5.to_bits();
+        // n6 = delay n4 by 30
         let n6 = compiled::delay(&mut r[80..111], 30, n4);
         v[6] = n6.to_bits();
+        // n7 = n6 && n5
         let n7 = and(n6, n5);
         v[7] = n7.to_bits();
         true
@@ -148,18 +156,24 @@ pub mod peer2 {
         let (Ok(v), Ok(r)) = (<&mut [u32; 8]>::try_from(vals), <&mut [u32; 61]>::try_from(regions)) else {
             return false; // not this table's state: the monitor interprets the frame
         };
-        let n0 = f32::from_bits(v[0]);
-        let n1 = f32::from_bits(v[1]);
+        let n0 = f32::from_bits(v[0]); // input p
+        let n1 = f32::from_bits(v[1]); // input q
+        // n2 = 0 - n0
         let n2 = pred(f32::from_bits(0x0), n0);
         v[2] = n2.to_bits();
+        // n3 = n1 - 0
         let n3 = pred(n1, f32::from_bits(0x0));
         v[3] = n3.to_bits();
+        // n4 = F[0,10] n3
         let n4 = compiled::max_window(&mut r[0..15], 11, n3);
         v[4] = n4.to_bits();
+        // n5 = delay n2 by 10
         let n5 = compiled::delay(&mut r[15..26], 10, n2);
         v[5] = n5.to_bits();
+        // n6 = n5 || n4
         let n6 = or(n5, n4);
         v[6] = n6.to_bits();
+        // n7 = G[0,30] n6
         let n7 = compiled::min_window(&mut r[26..61], 31, n6);
         v[7] = n7.to_bits();
         true
@@ -205,12 +219,15 @@ pub mod peer3 {
         let (Ok(v), Ok(r)) = (<&mut [u32; 5]>::try_from(vals), <&mut [u32; 48]>::try_from(regions)) else {
             return false; // not this table's state: the monitor interprets the frame
         };
-        let n0 = f32::from_bits(v[0]);
-        let n1 = f32::from_bits(v[1]);
+        let n0 = f32::from_bits(v[0]); // input p
+        let n1 = f32::from_bits(v[1]); // input q
+        // n2 = n0 - 0
         let n2 = pred(n0, f32::from_bits(0x0));
         v[2] = n2.to_bits();
+        // n3 = n1 - 0
         let n3 = pred(n1, f32::from_bits(0x0));
         v[3] = n3.to_bits();
+        // n4 = n2 U[0,20] n3 (witness part)
         let n4 = compiled::until_window(&mut r[0..48], 21, n2, n3);
         v[4] = n4.to_bits();
         true
@@ -254,9 +271,11 @@ pub mod peer4 {
         let (Ok(v), Ok(r)) = (<&mut [u32; 3]>::try_from(vals), <&mut [u32; 55]>::try_from(regions)) else {
             return false; // not this table's state: the monitor interprets the frame
         };
-        let n0 = f32::from_bits(v[0]);
+        let n0 = f32::from_bits(v[0]); // input p
+        // n1 = n0 - 0
         let n1 = pred(n0, f32::from_bits(0x0));
         v[1] = n1.to_bits();
+        // n2 = H[0,50] n1
         let n2 = compiled::min_window(&mut r[0..55], 51, n1);
         v[2] = n2.to_bits();
         true
@@ -304,16 +323,21 @@ pub mod peer5 {
         let (Ok(v), Ok(r)) = (<&mut [u32; 7]>::try_from(vals), <&mut [u32; 80]>::try_from(regions)) else {
             return false; // not this table's state: the monitor interprets the frame
         };
-        let n0 = f32::from_bits(v[0]);
-        let n1 = f32::from_bits(v[1]);
+        let n0 = f32::from_bits(v[0]); // input p
+        let n1 = f32::from_bits(v[1]); // input q
+        // n2 = n0 - 0
         let n2 = pred(n0, f32::from_bits(0x0));
         v[2] = n2.to_bits();
+        // n3 = n1 - 0
         let n3 = pred(n1, f32::from_bits(0x0));
         v[3] = n3.to_bits();
+        // n4 = O[0,20] n2
         let n4 = compiled::max_window(&mut r[0..25], 21, n2);
         v[4] = n4.to_bits();
+        // n5 = H[0,50] n3
         let n5 = compiled::min_window(&mut r[25..80], 51, n3);
         v[5] = n5.to_bits();
+        // n6 = n4 && n5
         let n6 = and(n4, n5);
         v[6] = n6.to_bits();
         true
@@ -361,16 +385,21 @@ pub mod peer6 {
         let (Ok(v), Ok(r)) = (<&mut [u32; 7]>::try_from(vals), <&mut [u32; 50]>::try_from(regions)) else {
             return false; // not this table's state: the monitor interprets the frame
         };
-        let n0 = f32::from_bits(v[0]);
-        let n1 = f32::from_bits(v[1]);
+        let n0 = f32::from_bits(v[0]); // input p
+        let n1 = f32::from_bits(v[1]); // input q
+        // n2 = 0 - n0
         let n2 = pred(f32::from_bits(0x0), n0);
         v[2] = n2.to_bits();
+        // n3 = n1 - 0
         let n3 = pred(n1, f32::from_bits(0x0));
         v[3] = n3.to_bits();
+        // n4 = O[0,10] n3
         let n4 = compiled::max_window(&mut r[0..15], 11, n3);
         v[4] = n4.to_bits();
+        // n5 = n2 || n4
         let n5 = or(n2, n4);
         v[5] = n5.to_bits();
+        // n6 = H[0,30] n5
         let n6 = compiled::min_window(&mut r[15..50], 31, n5);
         v[6] = n6.to_bits();
         true
@@ -416,12 +445,15 @@ pub mod peer7 {
         let (Ok(v), Ok(r)) = (<&mut [u32; 5]>::try_from(vals), <&mut [u32; 48]>::try_from(regions)) else {
             return false; // not this table's state: the monitor interprets the frame
         };
-        let n0 = f32::from_bits(v[0]);
-        let n1 = f32::from_bits(v[1]);
+        let n0 = f32::from_bits(v[0]); // input p
+        let n1 = f32::from_bits(v[1]); // input q
+        // n2 = n0 - 0
         let n2 = pred(n0, f32::from_bits(0x0));
         v[2] = n2.to_bits();
+        // n3 = n1 - 0
         let n3 = pred(n1, f32::from_bits(0x0));
         v[3] = n3.to_bits();
+        // n4 = n2 S[0,20] n3 (witness part)
         let n4 = compiled::since_window(&mut r[0..48], 21, n2, n3);
         v[4] = n4.to_bits();
         true
@@ -453,100 +485,140 @@ pub mod frame {
         let (Ok(v), Ok(r)) = (<&mut [u32; 56]>::try_from(vals), <&mut [u32; 606]>::try_from(regions)) else {
             return false; // not this table's state: the monitor interprets the frame
         };
-        let n0 = f32::from_bits(v[0]);
-        let n1 = f32::from_bits(v[1]);
-        let n2 = f32::from_bits(v[2]);
-        let n3 = f32::from_bits(v[3]);
-        let n4 = f32::from_bits(v[4]);
-        let n5 = f32::from_bits(v[5]);
-        let n6 = f32::from_bits(v[6]);
-        let n7 = f32::from_bits(v[7]);
-        let n8 = f32::from_bits(v[8]);
-        let n9 = f32::from_bits(v[9]);
-        let n10 = f32::from_bits(v[10]);
-        let n11 = f32::from_bits(v[11]);
-        let n12 = f32::from_bits(v[12]);
-        let n13 = f32::from_bits(v[13]);
-        let n14 = f32::from_bits(v[14]);
-        let n15 = f32::from_bits(v[15]);
+        let n0 = f32::from_bits(v[0]); // cos(z, t0)
+        let n1 = f32::from_bits(v[1]); // cos(z, t1)
+        let n2 = f32::from_bits(v[2]); // cos(z, t2)
+        let n3 = f32::from_bits(v[3]); // cos(z, t3)
+        let n4 = f32::from_bits(v[4]); // cos(z, t4)
+        let n5 = f32::from_bits(v[5]); // cos(z, t5)
+        let n6 = f32::from_bits(v[6]); // cos(z, t6)
+        let n7 = f32::from_bits(v[7]); // cos(z, t7)
+        let n8 = f32::from_bits(v[8]); // cos(z, t8)
+        let n9 = f32::from_bits(v[9]); // cos(z, t9)
+        let n10 = f32::from_bits(v[10]); // cos(z, t10)
+        let n11 = f32::from_bits(v[11]); // cos(z, t11)
+        let n12 = f32::from_bits(v[12]); // cos(z, t12)
+        let n13 = f32::from_bits(v[13]); // cos(z, t13)
+        let n14 = f32::from_bits(v[14]); // cos(z, t14)
+        let n15 = f32::from_bits(v[15]); // cos(z, t15)
+        // n16 = 0.5 - n0
         let n16 = pred(f32::from_bits(0x3f000000), n0);
         v[16] = n16.to_bits();
+        // n17 = 0.55 - n1
         let n17 = pred(f32::from_bits(0x3f0ccccd), n1);
         v[17] = n17.to_bits();
+        // n18 = 0.6 - n2
         let n18 = pred(f32::from_bits(0x3f19999a), n2);
         v[18] = n18.to_bits();
+        // n19 = 0.65 - n3
         let n19 = pred(f32::from_bits(0x3f266666), n3);
         v[19] = n19.to_bits();
+        // n20 = 0.7 - n4
         let n20 = pred(f32::from_bits(0x3f333333), n4);
         v[20] = n20.to_bits();
+        // n21 = 0.75 - n5
         let n21 = pred(f32::from_bits(0x3f400000), n5);
         v[21] = n21.to_bits();
+        // n22 = 0.8 - n6
         let n22 = pred(f32::from_bits(0x3f4ccccd), n6);
         v[22] = n22.to_bits();
+        // n23 = 0.85 - n7
         let n23 = pred(f32::from_bits(0x3f59999a), n7);
         v[23] = n23.to_bits();
+        // n24 = 0.9 - n8
         let n24 = pred(f32::from_bits(0x3f666666), n8);
         v[24] = n24.to_bits();
+        // n25 = 0.95 - n9
         let n25 = pred(f32::from_bits(0x3f733333), n9);
         v[25] = n25.to_bits();
+        // n26 = 1 - n10
         let n26 = pred(f32::from_bits(0x3f800000), n10);
         v[26] = n26.to_bits();
+        // n27 = 1.05 - n11
         let n27 = pred(f32::from_bits(0x3f866666), n11);
         v[27] = n27.to_bits();
+        // n28 = 1.1 - n12
         let n28 = pred(f32::from_bits(0x3f8ccccd), n12);
         v[28] = n28.to_bits();
+        // n29 = 1.15 - n13
         let n29 = pred(f32::from_bits(0x3f933333), n13);
         v[29] = n29.to_bits();
+        // n30 = 1.2 - n14
         let n30 = pred(f32::from_bits(0x3f99999a), n14);
         v[30] = n30.to_bits();
+        // n31 = 1.25 - n15
         let n31 = pred(f32::from_bits(0x3fa00000), n15);
         v[31] = n31.to_bits();
+        // n32 = n16 || n17
         let n32 = or(n16, n17);
         v[32] = n32.to_bits();
+        // n33 = n18 && n19
         let n33 = and(n18, n19);
         v[33] = n33.to_bits();
+        // n34 = n33 && n20
         let n34 = and(n33, n20);
         v[34] = n34.to_bits();
+        // n35 = n32 || n34
         let n35 = or(n32, n34);
         v[35] = n35.to_bits();
+        // n36 = F[0,30] n35
         let n36 = compiled::max_window(&mut r[0..35], 31, n35);
         v[36] = n36.to_bits();
+        // n37 = n21 && n22
         let n37 = and(n21, n22);
         v[37] = n37.to_bits();
+        // n38 = n37 || n23
         let n38 = or(n37, n23);
         v[38] = n38.to_bits();
+        // n39 = G[0,60] n38
         let n39 = compiled::min_window(&mut r[35..100], 61, n38);
         v[39] = n39.to_bits();
+        // n40 = delay n36 by 30
         let n40 = compiled::delay(&mut r[100..131], 30, n36);
         v[40] = n40.to_bits();
+        // n41 = n40 && n39
         let n41 = and(n40, n39);
         v[41] = n41.to_bits();
+        // n42 = n24 || n25
         let n42 = or(n24, n25);
         v[42] = n42.to_bits();
+        // n43 = O[0,90] n42
         let n43 = compiled::max_window(&mut r[131..226], 91, n42);
         v[43] = n43.to_bits();
+        // n44 = delay n43 by 60
         let n44 = compiled::delay(&mut r[226..287], 60, n43);
         v[44] = n44.to_bits();
+        // n45 = n41 && n44
         let n45 = and(n41, n44);
         v[45] = n45.to_bits();
+        // n46 = n26 && n27
         let n46 = and(n26, n27);
         v[46] = n46.to_bits();
+        // n47 = H[0,15] n46
         let n47 = compiled::min_window(&mut r[287..307], 16, n46);
         v[47] = n47.to_bits();
+        // n48 = delay n47 by 60
         let n48 = compiled::delay(&mut r[307..368], 60, n47);
         v[48] = n48.to_bits();
+        // n49 = n45 && n48
         let n49 = and(n45, n48);
         v[49] = n49.to_bits();
+        // n50 = n28 U[0,20] n29 (witness part)
         let n50 = compiled::until_window(&mut r[368..416], 21, n28, n29);
         v[50] = n50.to_bits();
+        // n51 = delay n50 by 40
         let n51 = compiled::delay(&mut r[416..457], 40, n50);
         v[51] = n51.to_bits();
+        // n52 = n49 && n51
         let n52 = and(n49, n51);
         v[52] = n52.to_bits();
+        // n53 = n30 S[0,40] n31 (witness part)
         let n53 = compiled::since_window(&mut r[457..545], 41, n30, n31);
         v[53] = n53.to_bits();
+        // n54 = delay n53 by 60
         let n54 = compiled::delay(&mut r[545..606], 60, n53);
         v[54] = n54.to_bits();
+        // n55 = n52 && n54
         let n55 = and(n52, n54);
         v[55] = n55.to_bits();
         true

@@ -95,7 +95,8 @@ pub fn rust_module(table: &MonitorTable<'_>, origin: &str, with_table: bool) -> 
     let _ = writeln!(w, "        return false; // not this table's state: the monitor interprets the frame");
     let _ = writeln!(w, "    }};");
     for i in 0..table.signal_count() {
-        let _ = writeln!(w, "    let n{i} = f32::from_bits(v[{i}]);");
+        let text = crate::dump::op_text(table, &table.node(NodeId(i as u32)));
+        let _ = writeln!(w, "    let n{i} = f32::from_bits(v[{i}]); // {text}");
     }
     for i in table.signal_count()..nodes {
         let id = NodeId(i as u32);
@@ -131,6 +132,7 @@ pub fn rust_module(table: &MonitorTable<'_>, origin: &str, with_table: bool) -> 
                 format!("compiled::since_window({region}, {}, {}, {})", window.width(), n(phi), n(psi))
             }
         };
+        let _ = writeln!(w, "    // n{i} = {}", crate::dump::op_text(table, &table.node(id)));
         let _ = writeln!(w, "    let n{i} = {expr};");
         let _ = writeln!(w, "    v[{i}] = n{i}.to_bits();");
     }

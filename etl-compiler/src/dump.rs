@@ -90,7 +90,8 @@ pub fn dump(table: &MonitorTable<'_>) -> String {
     s
 }
 
-fn op_text(table: &MonitorTable<'_>, op: &Op) -> String {
+/// A node's operation as `etlc dump` lists it (`O[0,10] n3`, `0.5 - n0`).
+pub(crate) fn op_text(table: &MonitorTable<'_>, op: &Op) -> String {
     let w = |w: etl_runtime::table::Window| format!("[{},{}]", w.lo, w.hi);
     match *op {
         Op::Input { input } => format!("input {}", table.input(input).name),

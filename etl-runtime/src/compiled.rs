@@ -19,14 +19,16 @@
 //! use etl_runtime::compiled::{self, CompiledPass};
 //! use etl_runtime::{Monitor, MonitorTable};
 //! // What `etlc rust --pass-only` writes for `slow = G[0,9] (speed < 0.5)`:
-//! // node 0 is the input, node 1 the comparison, node 2 the window.
+//! use etl_runtime::robustness::pred;
 //! fn steady(vals: &mut [u32], regions: &mut [u32]) -> bool {
 //!     let (Ok(v), Ok(r)) = (<&mut [u32; 3]>::try_from(vals), <&mut [u32; 14]>::try_from(regions)) else {
 //!         return false; // not this table's state: the monitor interprets the frame
 //!     };
-//!     let n0 = f32::from_bits(v[0]);
-//!     let n1 = etl_runtime::robustness::pred(f32::from_bits(0x3f000000), n0);
+//!     let n0 = f32::from_bits(v[0]); // input speed
+//!     // n1 = 0.5 - n0
+//!     let n1 = pred(f32::from_bits(0x3f000000), n0);
 //!     v[1] = n1.to_bits();
+//!     // n2 = G[0,9] n1
 //!     let n2 = compiled::min_window(&mut r[0..14], 10, n1);
 //!     v[2] = n2.to_bits();
 //!     true
@@ -123,7 +125,7 @@ pub fn fingerprint(table: &MonitorTable<'_>) -> u64 {
 }
 
 /// `F` or `O` over the last `width` values, `x` the newest (state: the node's
-/// region, [`Blocks`] layout).
+/// region, laid out as docs/FORMAT.md says for bounded windows).
 #[inline(always)]
 pub fn max_window(region: &mut [u32], width: u32, x: f32) -> f32 {
     Blocks::<Max>::push_full(region, width, x)

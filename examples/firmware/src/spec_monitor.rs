@@ -23,18 +23,24 @@ fn steady(vals: &mut [u32], regions: &mut [u32]) -> bool {
     let (Ok(v), Ok(r)) = (<&mut [u32; 8]>::try_from(vals), <&mut [u32; 70]>::try_from(regions)) else {
         return false; // not this table's state: the monitor interprets the frame
     };
-    let n0 = f32::from_bits(v[0]);
-    let n1 = f32::from_bits(v[1]);
+    let n0 = f32::from_bits(v[0]); // input clearance
+    let n1 = f32::from_bits(v[1]); // input speed
+    // n2 = n0 - 0.3
     let n2 = pred(n0, f32::from_bits(0x3e99999a));
     v[2] = n2.to_bits();
+    // n3 = n0 - 1
     let n3 = pred(n0, f32::from_bits(0x3f800000));
     v[3] = n3.to_bits();
+    // n4 = 0.5 - n1
     let n4 = pred(f32::from_bits(0x3f000000), n1);
     v[4] = n4.to_bits();
+    // n5 = G[0,50] n2
     let n5 = compiled::min_window(&mut r[0..55], 51, n2);
     v[5] = n5.to_bits();
+    // n6 = H[0,10] n4
     let n6 = compiled::min_window(&mut r[55..70], 11, n4);
     v[6] = n6.to_bits();
+    // n7 = n3 || n6
     let n7 = or(n3, n6);
     v[7] = n7.to_bits();
     true
