@@ -9,7 +9,7 @@
 //! waitset); the measuring thread polls for the answer. Asserts nothing.
 
 use etl::compiler::compile_source;
-use etl::compiler::ipc::{MonitorOptions, monitor};
+use etl::etlc::ipc::{MonitorOptions, monitor};
 use etl::runtime::MonitorTable;
 use etl::runtime::transport::{FrameHeader, VerdictRecord, frames_service, verdicts_service};
 use iceoryx2::prelude::*;

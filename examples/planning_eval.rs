@@ -8,11 +8,11 @@
 //!     cargo run --release --example planning_eval -- --write-specs   # examples/world/tasks_*.etl
 //!     cargo run --release --example planning_eval -- --plot-only     # docs/planning-path.png alone
 
-use etl::compiler::plan::episode::Episode;
-use etl::compiler::plan::eval::{EvalConfig, PolicyKind, evaluate, start, table};
-use etl::compiler::plan::mlp::MlpModel;
-use etl::compiler::plan::tasks::{self, METRICS, TASKS};
-use etl::compiler::plan::world::GridWorld;
+use etl::plan::episode::Episode;
+use etl::plan::eval::{EvalConfig, PolicyKind, evaluate, start, table};
+use etl::plan::mlp::MlpModel;
+use etl::plan::tasks::{self, METRICS, TASKS};
+use etl::plan::world::GridWorld;
 use etl::runtime::table::Metric;
 use std::path::Path;
 
@@ -84,7 +84,7 @@ fn main() -> Result<(), String> {
 fn draw_path(world: &GridWorld, episode: &Episode, root: &Path, dir: &Path) -> Result<(), String> {
     let out = root.join("docs/planning-path.png");
     let title = format!("psi3 (reach the galaxies, avoid the hazards), L2, CEM, seed 0: ρ = {:+.3}", episode.final_rho);
-    etl::compiler::plot::plot_path(world, &episode.path(world), &dir.join("world.jpg"), &out, &title)?;
+    etl::etlc::plot::plot_path(world, &episode.path(world), &dir.join("world.jpg"), &out, &title)?;
     println!("start {:?}; wrote {}", start(world, 0), out.display());
     Ok(())
 }

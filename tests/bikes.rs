@@ -3,7 +3,8 @@
 //! re-encoding on another CPU: signs, scores within 1e-3, first-reach frames ±1.
 
 use crate::cli::etlc;
-use etl::compiler::{report, trace};
+use etl::compiler::trace;
+use etl::etlc::report;
 use std::path::Path;
 
 fn bikes(file: &str) -> String {

@@ -15,7 +15,7 @@ pub fn etlc(args: &[&str]) -> (u8, String, String) {
     let mut out = Vec::new();
     let mut err = Vec::new();
     let all: Vec<&str> = std::iter::once("etlc").chain(args.iter().copied()).collect();
-    let code = etl::compiler::cli::run(all, &mut out, &mut err);
+    let code = etl::etlc::cli::run(all, &mut out, &mut err);
     (code, String::from_utf8(out).unwrap(), String::from_utf8(err).unwrap())
 }
 

@@ -198,7 +198,7 @@ fn etlc_rust_writes_the_module_the_tests_use() {
         a.extend(extra.iter().map(|&e| e.into()));
         a
     };
-    let code = etl::compiler::cli::run(args(&[]), &mut out, &mut err);
+    let code = etl::etlc::cli::run(args(&[]), &mut out, &mut err);
     assert_eq!(code, 0, "{}", String::from_utf8_lossy(&err));
     assert!(String::from_utf8_lossy(&out).contains("use_compiled"));
     let written = std::fs::read_to_string(&out_path).unwrap();
@@ -210,7 +210,7 @@ fn etlc_rust_writes_the_module_the_tests_use() {
         bench[start..end].lines().skip(1).map(|l| format!("{}\n", l.strip_prefix("    ").unwrap_or(l))).collect();
     assert_eq!(written.replace("from s.etl:", "from peer6:"), indented);
     // --pass-only leaves the table out.
-    let code = etl::compiler::cli::run(args(&["--pass-only"]), &mut out, &mut err);
+    let code = etl::etlc::cli::run(args(&["--pass-only"]), &mut out, &mut err);
     assert_eq!(code, 0);
     let pass_only = std::fs::read_to_string(&out_path).unwrap();
     assert!(!pass_only.contains("TABLE:") && pass_only.contains("pub const PASS"), "{pass_only}");

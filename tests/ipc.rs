@@ -18,7 +18,7 @@ const SEP: char = '\u{1f}';
 fn child() {
     let Ok(args) = std::env::var(ARGS_VAR) else { return };
     let args = std::iter::once("etlc".to_string()).chain(args.split(SEP).map(String::from));
-    let code = etl::compiler::cli::run(args, &mut std::io::stdout(), &mut std::io::stderr());
+    let code = etl::etlc::cli::run(args, &mut std::io::stdout(), &mut std::io::stderr());
     std::process::exit(i32::from(code));
 }
 
@@ -135,7 +135,7 @@ fn start_replay(trace: &str, spec: Option<&str>, service: &str, rate: &str, buff
 fn reference() -> std::collections::HashMap<String, Vec<f32>> {
     let mut out = Vec::new();
     let mut err = Vec::new();
-    let code = etl::compiler::cli::run(
+    let code = etl::etlc::cli::run(
         ["etlc", "eval", &example("spec.etl"), "--trace", &example("trace.npy"), "--quiet"],
         &mut out,
         &mut err,

@@ -1,19 +1,19 @@
-//! The planner (etl_compiler::plan): it reaches what it can reach and keeps out
+//! The planner (etl_plan): it reaches what it can reach and keeps out
 //! of what it must avoid on a small world, its batch scorer is the reference
 //! evaluator, a seed gives the same plan twice, and a planning step allocates
 //! nothing.
 
 use crate::cli::etlc;
 use crate::differential;
-use etl::compiler::plan::episode::run_episode;
-use etl::compiler::plan::eval::PolicyKind;
-use etl::compiler::plan::mlp::{MlpModel, MlpTraining};
-use etl::compiler::plan::model::{RidgeModel, prediction_error, random_rollouts, transitions};
-use etl::compiler::plan::planner::{Planner, PlannerConfig, Sampler};
-use etl::compiler::plan::scorer::BatchScorer;
-use etl::compiler::plan::tasks;
-use etl::compiler::plan::world::GridWorld;
 use etl::compiler::reference;
+use etl::plan::episode::run_episode;
+use etl::plan::eval::PolicyKind;
+use etl::plan::mlp::{MlpModel, MlpTraining};
+use etl::plan::model::{RidgeModel, prediction_error, random_rollouts, transitions};
+use etl::plan::planner::{Planner, PlannerConfig, Sampler};
+use etl::plan::scorer::BatchScorer;
+use etl::plan::tasks;
+use etl::plan::world::GridWorld;
 use etl::runtime::table::{Metric, SpecId};
 use etl::runtime::{Monitor, MonitorTable};
 use proptest::prelude::*;

@@ -28,23 +28,15 @@
 
 pub mod ast;
 pub mod check;
-pub mod cli;
 pub mod codegen;
 pub mod diagnostic;
 pub mod dump;
 pub mod hir;
-#[cfg(feature = "iceoryx2")]
-pub mod ipc;
 pub mod lexer;
 pub mod lower;
 pub mod npy;
 pub mod parser;
-pub mod plan;
-pub mod plan_cli;
-#[cfg(feature = "plot")]
-pub mod plot;
 pub mod reference;
-pub mod report;
 pub mod trace;
 
 use diagnostic::Diagnostic;

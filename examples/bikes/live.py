@@ -4,7 +4,7 @@ each frame with EfficientNet-Lite0, publish the embedding over iceoryx2.
 
 Start the monitor first (it waits for frames), then this:
 
-    cargo run -q --release -p etl-compiler --features iceoryx2 -- monitor examples/bikes/visit.etl --early
+    cargo run -q --release -p etlc --features iceoryx2 -- monitor examples/bikes/visit.etl --early
     python examples/bikes/live.py
 
 The monitor prints early verdicts as soon as a spec's sign is certain (the man in

@@ -58,7 +58,7 @@ class Frames:
         iox2.set_log_level_from_env_or(iox2.LogLevel.Error)
         self.node = iox2.NodeBuilder.new().create(iox2.ServiceType.Ipc)
         name = iox2.ServiceName.new(f"{prefix}/frames")
-        # Must match the monitor's settings (etl-compiler/src/ipc.rs).
+        # Must match the monitor's settings (etlc/src/ipc.rs).
         service = (
             self.node.service_builder(name)
             .publish_subscribe(iox2.Slice[ctypes.c_float])

@@ -11,8 +11,8 @@ positions 20 px apart are encoded by EfficientNet-Lite0 (tools/encoder), and the
 1280-d features are projected on their 64 leading principal components over the
 world and unit-normalised: the world's embedding space. A fixed linear map
 after the encoder, as a world model's latent space is in the paper. Between
-grid points the planner's world interpolates bilinearly (etl-compiler's
-`plan::world`).
+grid points the planner's world interpolates bilinearly (etl-plan's
+`world`).
 
 Writes targets/*.npy (one view per place, and the eight hazard views as one
 target set), world.npz (grid: gy × gx × 64; meta: x0, y0, step, crop, width, height,

@@ -9,7 +9,7 @@
 
 use super::rng::Rng;
 use super::world::{Action, GridWorld, Position, WorldModel};
-use crate::npy;
+use etl_compiler::npy;
 use std::path::Path;
 
 /// Features that do not involve `z`: 1, a₀, a₁, a₀², a₁², a₀a₁.

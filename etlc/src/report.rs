@@ -3,9 +3,9 @@
 //! (a goal first reached) and the spans where the spec is violated. `etlc plot`
 //! draws it; `etlc eval` prints its summary.
 
-use crate::hir::{Formula, FormulaKind, Program};
-use crate::reference;
-use crate::trace::Trace;
+use etl_compiler::hir::{Formula, FormulaKind, Program};
+use etl_compiler::reference;
+use etl_compiler::trace::Trace;
 
 /// One spec over a trace.
 #[derive(Clone, Debug, PartialEq)]
@@ -69,7 +69,8 @@ pub fn table(specs: &[SpecReport]) -> String {
 /// Evaluates every spec and its predicates on `trace` with the reference evaluator.
 ///
 /// ```
-/// use etl_compiler::{report, trace::Trace};
+/// use etl_compiler::trace::Trace;
+/// use etlc::report;
 /// let src = "input u: f32\nlet high = u >= 1\nspec reach = F[0, 3] high";
 /// let program = etl_compiler::check_source(src, ".".as_ref()).unwrap();
 /// let trace = Trace::from_frames(1, vec![0.0, 0.5, 1.5, 0.2]);
@@ -152,7 +153,7 @@ mod tests {
     #[test]
     fn predicates_are_named_by_their_let_or_their_text_and_listed_once() {
         let src = "input u: f32\nlet high = u >= 1\nspec s = F[0, 2] high && G[0, 2] (u <= 5) && O high";
-        let program = crate::check_source(src, ".".as_ref()).unwrap();
+        let program = etl_compiler::check_source(src, ".".as_ref()).unwrap();
         let trace = Trace::from_frames(1, vec![0.0, 2.0, 6.0]);
         let r = report(&program, &trace);
         let labels: Vec<&str> = r[0].predicates.iter().map(|p| p.label.as_str()).collect();

@@ -231,18 +231,18 @@ fn finite_points(values: &[f32]) -> Vec<(f32, f32)> {
 }
 
 /// Draws a planned path over the world's picture (`.png` only): the places and
-/// hazards of [`crate::plan::tasks`], the path from its start (○) to its end (●).
+/// hazards of [`etl_plan::tasks`], the path from its start (○) to its end (●).
 ///
 /// # Errors
 /// A message for an unreadable picture or an unwritable output.
 pub fn plot_path(
-    world: &crate::plan::world::GridWorld,
-    path: &[crate::plan::world::Position],
+    world: &etl_plan::world::GridWorld,
+    path: &[etl_plan::world::Position],
     picture: &Path,
     out: &Path,
     title: &str,
 ) -> Result<(), String> {
-    use crate::plan::tasks::{HAZARDS, PLACES, RADIUS};
+    use etl_plan::tasks::{HAZARDS, PLACES, RADIUS};
     if is_svg(out)? {
         return Err("the path plot is a .png (it draws the world's picture pixel by pixel)".into());
     }

@@ -3,14 +3,14 @@
 //! ```
 //! let mut out = Vec::new();
 //! let mut err = Vec::new();
-//! let code = etl_compiler::cli::run(["etlc", "--version"], &mut out, &mut err);
+//! let code = etlc::cli::run(["etlc", "--version"], &mut out, &mut err);
 //! assert_eq!(code, 0);
 //! assert!(String::from_utf8(out).unwrap().starts_with("etlc "));
 //! ```
 
-use crate::diagnostic::{Diagnostic, render};
-use crate::{AlignedBytes, analyze, codegen, dump, hir, lower, reference, trace};
 use clap::{Parser, Subcommand};
+use etl_compiler::diagnostic::{Diagnostic, render};
+use etl_compiler::{AlignedBytes, analyze, codegen, dump, hir, lower, reference, trace};
 use etl_runtime::table::InputKind;
 use etl_runtime::{FrameError, Monitor, MonitorTable};
 use std::ffi::OsString;
@@ -413,8 +413,8 @@ impl Io<'_> {
                     )));
                 }
                 let trace = if inputs.is_empty() {
-                    let a =
-                        crate::npy::load_npy(&path).map_err(|e| self.fail(format_args!("{}: {e}", path.display())))?;
+                    let a = etl_compiler::npy::load_npy(&path)
+                        .map_err(|e| self.fail(format_args!("{}: {e}", path.display())))?;
                     let frame_len = a.shape.iter().skip(1).product::<usize>().max(1);
                     trace::Trace::from_frames(frame_len, a.data)
                 } else {

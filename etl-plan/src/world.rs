@@ -6,7 +6,7 @@
 //! large image, whose observations are real encoder embeddings precomputed on a
 //! grid of camera positions (examples/world) and interpolated between them.
 
-use crate::npy;
+use etl_compiler::npy;
 use std::path::Path;
 
 /// Components of an action: the camera's velocity `(dx, dy)`, each in `[-1, 1]`.

@@ -4,6 +4,6 @@
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
-    let code = etl_compiler::cli::run(std::env::args_os(), &mut std::io::stdout(), &mut std::io::stderr());
+    let code = etlc::cli::run(std::env::args_os(), &mut std::io::stdout(), &mut std::io::stderr());
     ExitCode::from(code)
 }

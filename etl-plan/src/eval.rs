@@ -122,7 +122,7 @@ pub fn evaluate<M: WorldModel + Sync>(
     let mut tables = Vec::new();
     for &metric in &config.metrics {
         let src = tasks::spec_source(world, metric, config.steps);
-        let words = crate::compile_source(&src, targets_dir)
+        let words = etl_compiler::compile_source(&src, targets_dir)
             .map_err(|d| format!("the {} task specs do not compile: {}", metric.name(), d[0].message))?;
         tables.push((metric, words));
     }

@@ -1,10 +1,10 @@
 //! `etlc train-world` and `etlc plan`: the planner from the command line.
 
-use crate::plan::episode::{Policy, run_episode};
-use crate::plan::eval::PolicyKind;
-use crate::plan::mlp::{MlpModel, MlpTraining};
-use crate::plan::model::{RidgeModel, prediction_error, random_rollouts, transitions};
-use crate::plan::world::GridWorld;
+use etl_plan::episode::{Policy, run_episode};
+use etl_plan::eval::PolicyKind;
+use etl_plan::mlp::{MlpModel, MlpTraining};
+use etl_plan::model::{RidgeModel, prediction_error, random_rollouts, transitions};
+use etl_plan::world::GridWorld;
 use etl_runtime::MonitorTable;
 use etl_runtime::table::SpecId;
 use std::io::Write;
@@ -114,7 +114,7 @@ pub fn plan(out: &mut dyn Write, err: &mut dyn Write, words: &[u32], args: &Plan
     let (table, _) = MonitorTable::from_bytes(bytemuck::cast_slice(words)).map_err(|e| e.to_string())?;
     let world = GridWorld::load(&args.world).map_err(|e| format!("{}: {e}", args.world.display()))?;
     let model = MlpModel::load(&args.model).map_err(|e| format!("{}: {e}", args.model.display()))?;
-    if crate::plan::world::WorldModel::dims(&model) != world.dims() {
+    if etl_plan::world::WorldModel::dims(&model) != world.dims() {
         return Err("the model was trained on another world (embedding sizes differ)".into());
     }
     let spec = match &args.target_spec {
@@ -138,7 +138,7 @@ pub fn plan(out: &mut dyn Write, err: &mut dyn Write, words: &[u32], args: &Plan
     let mut policy: Policy = kind.policy(args.horizon, world.dims(), args.seed);
     if let Policy::Plan(planner) = &policy {
         let c = planner.config();
-        let scorer = crate::plan::scorer::BatchScorer::new(&table, SpecId(spec as u32)).buffer_bytes();
+        let scorer = etl_plan::scorer::BatchScorer::new(&table, SpecId(spec as u32)).buffer_bytes();
         let _ = writeln!(
             err,
             "{}: {} candidates of {} actions per step; buffers {} bytes + the scorer's monitor state {scorer} bytes, made once",

@@ -10,7 +10,7 @@
 use super::model::Transition;
 use super::rng::Rng;
 use super::world::{ACTION_DIMS, Action, WorldModel};
-use crate::npy;
+use etl_compiler::npy;
 use std::path::Path;
 
 /// The model's weights.

@@ -14,7 +14,7 @@
 //! - [`rng`]: the seeded generator everything draws from.
 //!
 //! ```
-//! use etl_compiler::plan::{planner::*, scorer::BatchScorer, world::{Action, WorldModel}};
+//! use etl_plan::{planner::*, scorer::BatchScorer, world::{Action, WorldModel}};
 //! use etl_runtime::{Monitor, MonitorTable, table::SpecId};
 //!
 //! /// A 1-d world: the action moves the value.

@@ -2,7 +2,7 @@
 //! the perception process, and a recorded trace published as the perception
 //! process would.
 
-use crate::trace::Trace;
+use etl_compiler::trace::Trace;
 use etl_runtime::transport::{
     Continuity, FrameHeader, Sequence, VerdictRecord, flags, frames_service, layout_fingerprint, verdicts_service,
 };

@@ -95,7 +95,7 @@ pub fn threshold(world: &GridWorld, metric: Metric, p: Position) -> f32 {
 /// targets are read from `targets/` beside it (examples/world/targets).
 pub fn spec_source(world: &GridWorld, metric: Metric, steps: usize) -> String {
     let mut s = format!(
-        "// The planning tasks on examples/world, metric {m}: \"at a place\" is within\n// about {RADIUS} px of it. Made by etl_compiler::plan::tasks::spec_source.\nmetric {m}\ninput z: f32[{d}]\n\n",
+        "// The planning tasks on examples/world, metric {m}: \"at a place\" is within\n// about {RADIUS} px of it. Made by etl_plan::tasks::spec_source.\nmetric {m}\ninput z: f32[{d}]\n\n",
         m = metric.name(),
         d = world.dims()
     );
