@@ -4,7 +4,8 @@
 //! All kernels take finite inputs; they may overflow to `inf` for huge values,
 //! and the monitor rejects a frame whose distance comes out NaN.
 
-use crate::table::{Embeddings, Metric};
+mod metric;
+pub use metric::Metric;
 
 #[cfg(all(target_arch = "x86_64", not(miri)))]
 mod avx2;
@@ -12,6 +13,29 @@ mod avx2;
 mod avx512;
 #[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
 mod sse2;
+
+/// A target's values: `members` embeddings (or patch sets) of `rows × cols` floats.
+#[derive(Clone, Copy, Debug)]
+pub struct Embeddings<'a> {
+    /// Members of the set (1 for a single target).
+    pub members: u32,
+    /// Rows per member: 1 for a vector target, the patch count for a patch set.
+    pub rows: u32,
+    /// Floats per row.
+    pub cols: u32,
+    /// `members × rows × cols` floats, row-major.
+    pub data: &'a [f32],
+    /// The Euclidean norm of each row (`members × rows`).
+    pub norms: &'a [f32],
+}
+
+impl<'a> Embeddings<'a> {
+    /// The floats of member `m` (`rows × cols`).
+    pub fn member(&self, m: usize) -> &'a [f32] {
+        let n = self.rows as usize * self.cols as usize;
+        &self.data[m * n..(m + 1) * n]
+    }
+}
 
 /// Lanes of the accumulators: independent partial sums that the compiler keeps
 /// in SIMD registers. The lanes are added in a fixed order at the end, so a
@@ -159,10 +183,13 @@ pub fn norm(x: &[f32]) -> f32 {
     sqrt(dot(x, x))
 }
 
-/// Whether `x` has norm 1 within [`crate::table::NORM_TOLERANCE`]: the check
+/// How far the norm of a frame's `normalized` input may be from 1.
+pub const NORM_TOLERANCE: f32 = 1e-3;
+
+/// Whether `x` has norm 1 within [`NORM_TOLERANCE`]: the check
 /// for inputs declared `normalized`.
 pub fn is_unit(x: &[f32]) -> bool {
-    (norm(x) - 1.0).abs() <= crate::table::NORM_TOLERANCE
+    (norm(x) - 1.0).abs() <= NORM_TOLERANCE
 }
 
 /// Cosine similarity `x·y / (‖x‖ ‖y‖)`, given `‖y‖` precomputed, clamped to
@@ -399,7 +426,7 @@ fn dot4(p: [&[f32]; 4], q: &[f32]) -> [f32; 4] {
 /// member (for [`Metric::CosSim`], the largest similarity). The runtime and the
 /// reference evaluator both call this, member by member in the same order.
 pub fn to_target(metric: Metric, x: &[f32], target: &Embeddings<'_>) -> f32 {
-    let x_norm = if matches!(metric, Metric::Cos | Metric::CosSim) { norm(x) } else { 0.0 };
+    let x_norm = if metric.needs_norm() { norm(x) } else { 0.0 };
     to_target_normed(metric, x, x_norm, target)
 }
 
@@ -430,13 +457,13 @@ fn member_distance(metric: Metric, x: &[f32], x_norm: f32, y: &[f32], y_norm: f3
 /// the maximum similarity; of no member, the identity.
 #[inline]
 fn nearest_of_none(metric: Metric) -> f32 {
-    if metric == Metric::CosSim { f32::NEG_INFINITY } else { f32::INFINITY }
+    if metric.is_similarity() { f32::NEG_INFINITY } else { f32::INFINITY }
 }
 
 #[inline]
 fn nearer(metric: Metric, best: f32, d: f32) -> f32 {
     use crate::robustness::{and, or};
-    if metric == Metric::CosSim { or(best, d) } else { and(best, d) }
+    if metric.is_similarity() { or(best, d) } else { and(best, d) }
 }
 
 /// [`to_target`] for every target of `targets` into `out` (the shorter of the
@@ -456,7 +483,7 @@ fn nearer(metric: Metric, best: f32, d: f32) -> f32 {
 /// assert_eq!(out, targets.map(|t| to_target(Metric::Cos, &[0.0, 2.0], &t)));
 /// ```
 pub fn to_targets(metric: Metric, x: &[f32], targets: &[Embeddings<'_>], out: &mut [f32]) {
-    let x_norm = if matches!(metric, Metric::Cos | Metric::CosSim) { norm(x) } else { 0.0 };
+    let x_norm = if metric.needs_norm() { norm(x) } else { 0.0 };
     let n = targets.len().min(out.len());
     to_targets_with(metric, x, x_norm, |k| targets[k], &mut out[..n]);
 }
@@ -500,7 +527,9 @@ fn from_sum(metric: Metric, sum: f32, x_norm: f32, y_norm: f32) -> f32 {
         Metric::L1 => sum,
         Metric::L2 => sqrt(sum),
         Metric::Cos => 1.0 - cos_from_dot(sum, x_norm, y_norm),
-        _ => cos_from_dot(sum, x_norm, y_norm),
+        Metric::CosSim => cos_from_dot(sum, x_norm, y_norm),
+        // Patch sets never take the four-row kernels (`sums4_rows` refuses them).
+        Metric::Chamfer => f32::NAN,
     }
 }
 
@@ -508,7 +537,7 @@ fn from_sum(metric: Metric, sum: f32, x_norm: f32, y_norm: f32) -> f32 {
 /// over `x` where the CPU allows; members folded in order, so the same bits.
 fn to_set_normed(metric: Metric, x: &[f32], x_norm: f32, target: &Embeddings<'_>) -> f32 {
     let members = target.members as usize;
-    if target.rows != 1 || members < 4 || metric == Metric::Chamfer || target.cols as usize != x.len() {
+    if target.rows != 1 || members < 4 || metric.reads_patch_sets() || target.cols as usize != x.len() {
         return to_target_normed(metric, x, x_norm, target);
     }
     let mut best = nearest_of_none(metric);

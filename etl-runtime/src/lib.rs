@@ -60,7 +60,6 @@ extern crate std;
 
 pub mod compiled;
 pub mod distance;
-mod early;
 mod monitor;
 pub mod robustness;
 pub mod table;

@@ -57,20 +57,10 @@ fn quiet_logs() {
 /// the stream, a value whose window reaches back past the restart is not the
 /// value over the whole window, and is flagged as such.
 pub fn past_horizons(table: &MonitorTable<'_>) -> Vec<u64> {
-    use etl_runtime::table::{NodeId, Op};
+    use etl_runtime::table::NodeId;
     let mut p = vec![0u64; table.node_count()];
     for i in 0..table.node_count() {
-        let at = |x: NodeId| p[x.index()];
-        p[i] = match table.node(NodeId(i as u32)) {
-            Op::Input { .. } | Op::Dist { .. } | Op::Const { .. } | Op::Cmp { .. } => 0,
-            Op::Not { x } | Op::Delay { x, .. } => at(x),
-            Op::And { x, y } | Op::Or { x, y } => at(x).max(at(y)),
-            Op::Eventually { x, window } | Op::Always { x, window } => at(x).saturating_sub(window.lo as u64),
-            Op::Until { phi, psi, window } => at(phi).max(at(psi).saturating_sub(window.lo as u64)),
-            Op::Once { x, window } | Op::Historically { x, window } => at(x).saturating_add(window.hi as u64),
-            Op::Since { phi, psi, window } => at(phi).max(at(psi)).saturating_add(window.hi as u64),
-            Op::OnceUnbounded { .. } | Op::HistoricallyUnbounded { .. } | Op::SinceUnbounded { .. } => u64::MAX,
-        };
+        p[i] = table.node(NodeId(i as u32)).past_horizon(|x| p[x.index()]);
     }
     table.specs().map(|s| p[s.root.index()]).collect()
 }

@@ -3,7 +3,7 @@
 
 use super::FrameError;
 use crate::distance;
-use crate::table::{InputId, InputKind, Metric, MonitorTable, NodeId, code};
+use crate::table::{InputId, InputKind, MonitorTable, NodeId, NodeRecord};
 
 /// Who finds a NaN or an infinity in a frame's embeddings.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -26,14 +26,13 @@ pub(super) enum FiniteCheck {
 /// L1, L2 or cosine distance node (and there is one), else `Frame`.
 pub(super) fn finite_check(table: &MonitorTable<'_>) -> FiniteCheck {
     let signals = &table.node_records()[..table.signal_count().min(table.node_records().len())];
-    let read_whole = |input: u32| {
-        signals.iter().any(|r| {
-            r[0] == code::DIST
-                && r[2] == input
-                && matches!(Metric::from_code(r[1]), Some(Metric::L1 | Metric::L2 | Metric::Cos | Metric::CosSim))
-        })
+    let read_whole = |input: InputId| {
+        signals
+            .iter()
+            .map(NodeRecord::new)
+            .any(|r| r.is_dist() && r.dist_input() == input && r.metric().is_some_and(|m| m.propagates_non_finite()))
     };
-    let inputs = (0..table.input_count()).map(|i| (i as u32, table.input_slot(InputId(i as u32)).0));
+    let inputs = (0..table.input_count()).map(|i| (InputId(i as u32), table.input_slot(InputId(i as u32)).0));
     let mut embeddings = inputs.filter(|&(_, kind)| kind != InputKind::Scalar).peekable();
     if embeddings.peek().is_some() && embeddings.all(|(i, _)| read_whole(i)) {
         FiniteCheck::Distances
@@ -114,41 +113,45 @@ fn signals(
     let signals = records.get(..table.signal_count()).unwrap_or(&[]);
     let (target_records, floats) = (table.target_records(), table.target_floats());
     // The last input whose norm was computed, and that norm (cosine metrics).
-    let mut norm_of: Option<(u32, f32)> = None;
+    let mut norm_of: Option<(InputId, f32)> = None;
     let mut i = 0;
-    // Raw record words: `[opcode, p0, p1, p2, ..]`, an input `[INPUT, input]`,
-    // a distance `[DIST, metric, input, target]` (docs/FORMAT.md).
-    while let Some(r) = signals.get(i) {
-        if r[0] != code::DIST {
+    while let Some(r) = signals.get(i).map(NodeRecord::new) {
+        if !r.is_dist() {
             // A scalar input (a validated table has nothing else here).
-            let value = if r[0] == code::INPUT { frame.get(table.input_offset(InputId(r[1]))) } else { None };
+            let value = if r.is_input() { frame.get(table.input_offset(r.scalar_input())) } else { None };
             out[i * stride + j] = value.copied().unwrap_or(0.0).to_bits();
             i += 1;
             continue;
         }
-        let (metric, x) = (Metric::from_code(r[1]).unwrap_or(Metric::L2), r[2]);
+        let Some(metric) = r.metric() else {
+            // The loader rejects unknown metrics.
+            i += 1;
+            continue;
+        };
+        let x = r.dist_input();
         // The run of distances of the same input and metric that starts here.
-        let n = signals[i..].iter().take(GROUP).take_while(|s| s[..3] == r[..3]).count();
-        let targets: [_; GROUP] = core::array::from_fn(|k| signals.get(i + k).map_or(0, |s| s[3]));
-        let (kind, offset) = table.input_slot(InputId(x));
+        let n = signals[i..].iter().take(GROUP).take_while(|s| r.same_distance(NodeRecord::new(s))).count();
+        let targets: [_; GROUP] =
+            core::array::from_fn(|k| signals.get(i + k).map_or(0, |s| NodeRecord::new(s).target().index()));
+        let (kind, offset) = table.input_slot(x);
         let xs = frame.get(offset..offset + kind.len()).unwrap_or(&[]);
-        let x_norm = match (metric, norm_of) {
-            (Metric::Cos | Metric::CosSim, Some((y, norm))) if y == x => norm,
-            (Metric::Cos | Metric::CosSim, _) => {
+        let x_norm = match norm_of {
+            _ if !metric.needs_norm() => 0.0,
+            Some((y, norm)) if y == x => norm,
+            _ => {
                 let norm = distance::norm(xs);
                 norm_of = Some((x, norm));
                 norm
             }
-            _ => 0.0,
         };
         let mut values = [0.0f32; GROUP];
         let none = [0; crate::table::TARGET_WORDS];
-        let target = |k: usize| target_records.get(targets[k] as usize).unwrap_or(&none);
+        let target = |k: usize| target_records.get(targets[k]).unwrap_or(&none);
         distance::to_targets_with(
             metric,
             xs,
             x_norm,
-            |k| crate::table::Embeddings::from_record(target(k), floats),
+            |k| crate::table::target_embeddings(target(k), floats),
             &mut values[..n],
         );
         for (k, value) in values[..n].iter().enumerate() {
@@ -231,7 +234,7 @@ fn all_finite_chunked(frame: &[f32]) -> bool {
 fn unit_rows(values: &[f32], kind: InputKind) -> bool {
     let cols = match kind {
         InputKind::Patches { dims, .. } => dims as usize,
-        _ => values.len().max(1),
+        InputKind::Scalar | InputKind::Vector { .. } => values.len().max(1),
     };
     values.chunks(cols).all(distance::is_unit)
 }

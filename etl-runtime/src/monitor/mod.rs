@@ -4,168 +4,27 @@
 //! the flush); [`frame`] checks a frame and computes its signals, [`pass`]
 //! runs the formula nodes.
 
+mod early;
+mod error;
 mod frame;
+pub(crate) mod node;
 mod pass;
+mod plan;
+mod verdict;
 
+pub use error::{BatchError, FrameError, StorageError};
 pub use frame::check_frame;
-use frame::{FiniteCheck, accept, all_finite, finite_check, frame_error};
+pub use verdict::{Finish, Stats, Verdict, Verdicts};
+
+use frame::{accept, all_finite, frame_error};
 use pass::{Pass, run_steady};
+use plan::Plan;
 
 use crate::compiled::{self, CompiledMismatch, CompiledPass};
 use crate::robustness;
-use crate::table::{InputId, MonitorTable, NodeId, Op, SpecId, code};
+use crate::table::{MonitorTable, NodeId, NodeRecord, Op, SpecId, SpecRecord};
 use crate::window::{Blocks, Max, Min, Since, Until};
 use core::fmt;
-
-/// A robustness value that has become final: `ρ(spec, t) = rho`.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Verdict {
-    /// The spec.
-    pub spec: SpecId,
-    /// The time (frame index) the value is about — not the frame it was emitted at.
-    pub t: u64,
-    /// The newest frame when the verdict was emitted (during [`Monitor::finish`],
-    /// the last frame of the trace).
-    pub frame: u64,
-    /// `lo ≤ ρ(spec, t)`, whatever frames come next (none included).
-    pub lo: f32,
-    /// `ρ(spec, t) ≤ hi`, whatever frames come next.
-    pub hi: f32,
-    /// Whether the value is final (`lo == hi == ρ(spec, t)`); otherwise this is
-    /// an early verdict: the sign of `ρ(spec, t)` is already certain.
-    pub is_final: bool,
-}
-
-impl Verdict {
-    /// The robustness, for a final verdict.
-    pub fn rho(&self) -> Option<f32> {
-        self.is_final.then_some(self.lo)
-    }
-    /// Whether `ρ(spec, t) < 0` is certain.
-    pub fn is_violation(&self) -> bool {
-        self.hi < 0.0
-    }
-    /// Whether `ρ(spec, t) > 0` is certain.
-    pub fn is_satisfaction(&self) -> bool {
-        self.lo > 0.0
-    }
-}
-
-/// Why a frame was rejected. A rejected frame leaves the monitor's state as it was.
-#[derive(Clone, Copy, Debug, PartialEq)]
-#[non_exhaustive]
-pub enum FrameError {
-    /// The frame does not have the table's frame length.
-    WrongLength {
-        /// Floats the table expects (all inputs in declaration order).
-        expected: usize,
-        /// Floats given.
-        found: usize,
-    },
-    /// A value is NaN or infinite.
-    NonFinite {
-        /// Its position in the frame.
-        index: usize,
-    },
-    /// A distance came out NaN (the embedding's values overflow `f32` arithmetic).
-    BadDistance {
-        /// The distance node.
-        node: NodeId,
-    },
-    /// A `normalized` input's embedding (or one of its patches) does not have
-    /// norm 1 within [`crate::table::NORM_TOLERANCE`].
-    NotNormalized {
-        /// The input.
-        input: InputId,
-    },
-    /// A bounded scalar input (`in [lo, hi]`) is outside its bounds.
-    OutOfBounds {
-        /// The input.
-        input: InputId,
-    },
-    /// [`Monitor::finish`] was called; [`Monitor::reset`] starts a new trace.
-    Finished,
-}
-
-impl fmt::Display for FrameError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match *self {
-            FrameError::WrongLength { expected, found } => {
-                write!(f, "frame has {found} floats but the table expects {expected}")
-            }
-            FrameError::NonFinite { index } => write!(f, "frame value {index} is NaN or infinite"),
-            FrameError::BadDistance { node } => {
-                write!(f, "distance node {} is NaN for this frame (values too large)", node.0)
-            }
-            FrameError::NotNormalized { input } => {
-                write!(f, "input {} is declared normalized but its norm is not 1", input.0)
-            }
-            FrameError::OutOfBounds { input } => write!(f, "input {} is outside its declared bounds", input.0),
-            FrameError::Finished => f.write_str("the monitor has finished; reset it to start a new trace"),
-        }
-    }
-}
-
-impl core::error::Error for FrameError {}
-
-/// Caller-supplied storage of the wrong size.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct StorageError {
-    /// Words the table needs ([`MonitorTable::state_words`]).
-    pub needed: usize,
-    /// Words given.
-    pub found: usize,
-}
-
-impl fmt::Display for StorageError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "monitor storage has {} words but the table needs exactly {}", self.found, self.needed)
-    }
-}
-
-impl core::error::Error for StorageError {}
-
-/// Why [`Monitor::step_batch`] stopped.
-#[derive(Clone, Copy, Debug, PartialEq)]
-#[non_exhaustive]
-pub enum BatchError {
-    /// Frame `index` of the batch was rejected; the frames before it were monitored.
-    Frame {
-        /// Its position in the batch.
-        index: usize,
-        /// Why.
-        error: FrameError,
-    },
-    /// The scratch cannot hold one frame's node values.
-    Scratch {
-        /// Words one frame needs ([`Monitor::batch_words_per_frame`]).
-        needed: usize,
-        /// Words given.
-        found: usize,
-    },
-}
-
-impl fmt::Display for BatchError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match *self {
-            BatchError::Frame { index, error } => write!(f, "frame {index} of the batch: {error}"),
-            BatchError::Scratch { needed, found } => {
-                write!(f, "batch scratch has {found} words but one frame needs {needed}")
-            }
-        }
-    }
-}
-
-impl core::error::Error for BatchError {}
-
-/// Counters a deployment reports.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct Stats {
-    /// Frames accepted.
-    pub frames: u64,
-    /// Frames rejected by [`Monitor::step`].
-    pub rejected: u64,
-}
 
 /// A streaming monitor over a loaded table and caller-supplied state.
 ///
@@ -188,42 +47,23 @@ pub struct Stats {
 /// # Ok(()) }
 /// ```
 pub struct Monitor<'t, 's> {
-    pub(crate) table: MonitorTable<'t>,
-    pub(crate) state: &'s mut [u32],
+    /// What the table says, derived once ([`Plan`]; shared by forks).
+    plan: Plan<'t>,
+    /// The caller's storage: value slots, node state, then (early verdicts)
+    /// the interval rings.
+    state: &'s mut [u32],
     /// Ticks run so far: frames, then flush ticks after `finish`.
-    pub(crate) tick: u64,
+    tick: u64,
     /// The trace length, once `finish` has been called.
-    pub(crate) end: Option<u64>,
+    end: Option<u64>,
     /// Whether the interval pass runs (the storage then includes the rings).
-    pub(crate) early: bool,
+    early: bool,
     /// During the flush: the next spec whose verdict for the last tick is still
     /// to be returned (kept here so a dropped [`Finish`] loses nothing).
     flush_next: usize,
     /// Where [`Verdicts`] stands in the early verdicts: (spec, time offset).
-    pub(crate) early_next: (usize, u64),
+    early_next: (usize, u64),
     stats: Stats,
-    /// The largest delay of any node: from this tick on, while frames come,
-    /// every node and operand emits at every tick ([`run_steady`]).
-    steady_from: u64,
-    /// Whether every signal node is a scalar input (no distances): signals are
-    /// then copied from the frame without looking at what each node is.
-    scalar_signals: bool,
-    /// Whether, moreover, signal `i` is the frame's float `i` (scalar inputs,
-    /// each read once, in order; unread ones at the end): the signals are
-    /// then a copy of the frame's first floats.
-    frame_is_signals: bool,
-    /// Whether the distances check the embeddings' values ([`FiniteCheck`]).
-    finite: FiniteCheck,
-    /// The formula nodes' records (after the signals) and the spec records,
-    /// sliced once out of the table for the per-frame path.
-    signals: &'t [[u32; crate::table::NODE_WORDS]],
-    formula: &'t [[u32; crate::table::NODE_WORDS]],
-    specs: &'t [[u32; crate::table::SPEC_WORDS]],
-    /// How many formula nodes, from the first, are comparisons ([`run_steady`]).
-    comparisons: usize,
-    /// The steady pass compiled to Rust, if one was given
-    /// ([`Monitor::use_compiled`]); else the interpreter's [`run_steady`].
-    compiled: Option<compiled::SteadyFn>,
 }
 
 impl fmt::Debug for Monitor<'_, '_> {
@@ -264,7 +104,7 @@ impl<'t, 's> Monitor<'t, 's> {
             return Err(StorageError { needed, found: state.len() });
         }
         let mut m = Monitor {
-            table,
+            plan: Plan::new(table),
             state,
             tick: 0,
             end: None,
@@ -272,24 +112,6 @@ impl<'t, 's> Monitor<'t, 's> {
             flush_next: 0,
             early_next: (0, 0),
             stats: Stats::default(),
-            steady_from: (0..table.node_count()).map(|i| table.node_delay(NodeId(i as u32)) as u64).max().unwrap_or(0),
-            scalar_signals: table
-                .node_records()
-                .iter()
-                .take(table.signal_count())
-                .all(|r| r[0] == crate::table::code::INPUT),
-            frame_is_signals: (0..table.signal_count()).all(|i| table.scalar_input_offset(NodeId(i as u32)) == Some(i)),
-            finite: finite_check(&table),
-            signals: table.node_records().get(..table.signal_count()).unwrap_or(&[]),
-            formula: table.node_records().get(table.signal_count()..).unwrap_or(&[]),
-            specs: table.spec_records(),
-            comparisons: table
-                .node_records()
-                .iter()
-                .skip(table.signal_count())
-                .take_while(|r| r[0] == code::CMP)
-                .count(),
-            compiled: None,
         };
         m.reset();
         Ok(m)
@@ -326,7 +148,7 @@ impl<'t, 's> Monitor<'t, 's> {
         }
         state.copy_from_slice(self.state);
         Ok(Monitor {
-            table: self.table,
+            plan: self.plan,
             state,
             tick: self.tick,
             end: self.end,
@@ -334,15 +156,6 @@ impl<'t, 's> Monitor<'t, 's> {
             flush_next: self.flush_next,
             early_next: self.early_next,
             stats: self.stats,
-            steady_from: self.steady_from,
-            scalar_signals: self.scalar_signals,
-            frame_is_signals: self.frame_is_signals,
-            finite: self.finite,
-            signals: self.signals,
-            formula: self.formula,
-            specs: self.specs,
-            comparisons: self.comparisons,
-            compiled: self.compiled,
         })
     }
 
@@ -356,35 +169,44 @@ impl<'t, 's> Monitor<'t, 's> {
     /// [`CompiledMismatch`] (and the monitor unchanged) if `pass` was generated
     /// from a table whose nodes differ from this one's.
     pub fn use_compiled(&mut self, pass: &CompiledPass) -> Result<(), CompiledMismatch> {
-        let table = compiled::fingerprint(&self.table);
+        let table = compiled::fingerprint(&self.plan.table);
         if pass.fingerprint != table {
             return Err(CompiledMismatch { table, pass: pass.fingerprint });
         }
-        self.compiled = Some(pass.run);
+        self.plan.compiled = Some(pass.run);
         Ok(())
     }
 
     /// Whether [`Monitor::use_compiled`] gave this monitor a compiled pass
     /// (kept by [`Monitor::reset`] and [`Monitor::fork_into`]).
     pub fn uses_compiled(&self) -> bool {
-        self.compiled.is_some()
+        self.plan.compiled.is_some()
     }
 
     /// Forgets everything and starts a new trace at time 0 (the statistics too).
     pub fn reset(&mut self) {
         self.state.fill(0);
-        for i in 0..self.table.node_count() {
+        for i in 0..self.plan.table.node_count() {
             let id = NodeId(i as u32);
-            let at = self.table.node_state_offset(id);
-            let region = &mut self.state[at..at + self.table.node_state_words(id)];
-            match self.table.node(id) {
+            let at = self.plan.table.node_state_offset(id);
+            let region = &mut self.state[at..at + self.plan.table.node_state_words(id)];
+            match self.plan.table.node(id) {
                 Op::OnceUnbounded { .. } | Op::SinceUnbounded { .. } => region[0] = robustness::BOTTOM.to_bits(),
                 Op::HistoricallyUnbounded { .. } => region[0] = robustness::TOP.to_bits(),
                 Op::Eventually { .. } | Op::Once { .. } => Blocks::<Max>::reset(region),
                 Op::Always { .. } | Op::Historically { .. } => Blocks::<Min>::reset(region),
                 Op::Until { .. } => Blocks::<Until>::reset(region),
                 Op::Since { .. } => Blocks::<Since>::reset(region),
-                _ => {}
+                // Delay lines start at zero (their first `ticks` values are
+                // never read); the rest keep no state.
+                Op::Input { .. }
+                | Op::Dist { .. }
+                | Op::Const { .. }
+                | Op::Cmp { .. }
+                | Op::Not { .. }
+                | Op::And { .. }
+                | Op::Or { .. }
+                | Op::Delay { .. } => {}
             }
         }
         self.tick = 0;
@@ -395,7 +217,7 @@ impl<'t, 's> Monitor<'t, 's> {
 
     /// The table this monitor runs.
     pub fn table(&self) -> &MonitorTable<'t> {
-        &self.table
+        &self.plan.table
     }
 
     /// Frames accepted and rejected so far.
@@ -416,7 +238,7 @@ impl<'t, 's> Monitor<'t, 's> {
             self.stats.rejected += 1;
             return Err(e);
         }
-        if !self.early && self.tick >= self.steady_from {
+        if !self.early && self.tick >= self.plan.steady_from {
             // The common case, with nothing between the frame and the nodes
             // (`accept` made sure the trace has not ended).
             self.steady_tick();
@@ -432,7 +254,7 @@ impl<'t, 's> Monitor<'t, 's> {
     /// value per node. Give it `frames × batch_words_per_frame()` words to take
     /// `frames` frames in one pass.
     pub fn batch_words_per_frame(&self) -> usize {
-        self.table.node_count()
+        self.plan.table.node_count()
     }
 
     /// Feeds many frames at once (`frames` holds them back to back) and calls
@@ -470,8 +292,8 @@ impl<'t, 's> Monitor<'t, 's> {
         scratch: &mut [u32],
         mut verdict: impl FnMut(Verdict),
     ) -> Result<(), BatchError> {
-        let frame_len = self.table.frame_len().max(1);
-        let nodes = self.table.node_count();
+        let frame_len = self.plan.table.frame_len().max(1);
+        let nodes = self.plan.table.node_count();
         let per_pass = scratch.len() / nodes.max(1);
         let partial = frames.len() % frame_len;
         if per_pass == 0 {
@@ -499,7 +321,7 @@ impl<'t, 's> Monitor<'t, 's> {
         if partial != 0 {
             // A trailing partial frame: everything before it was monitored.
             self.stats.rejected += 1;
-            let expected = self.table.frame_len();
+            let expected = self.plan.table.frame_len();
             return Err(BatchError::Frame {
                 index: total,
                 error: FrameError::WrongLength { expected, found: partial },
@@ -518,15 +340,15 @@ impl<'t, 's> Monitor<'t, 's> {
         vals: &mut [u32],
         verdict: &mut impl FnMut(Verdict),
     ) -> (usize, Option<FrameError>) {
-        let frame_len = self.table.frame_len().max(1);
-        let (accepted, rejected) = if self.scalar_signals && !self.table.has_declarations() {
+        let frame_len = self.plan.table.frame_len().max(1);
+        let (accepted, rejected) = if self.plan.scalar_signals && !self.plan.table.has_declarations() {
             self.accept_scalar_chunk(chunk, count, vals)
         } else {
             let mut accepted = 0;
             let mut rejected = None;
             for (j, frame) in chunk.chunks_exact(frame_len).enumerate() {
                 if let Err(e) =
-                    self.not_finished().and_then(|()| accept(&self.table, self.finite, frame, vals, count, j))
+                    self.not_finished().and_then(|()| accept(&self.plan.table, self.plan.finite, frame, vals, count, j))
                 {
                     rejected = Some(e);
                     break;
@@ -536,29 +358,29 @@ impl<'t, 's> Monitor<'t, 's> {
             (accepted, rejected)
         };
         if accepted > 0 {
-            let nodes = self.table.node_count();
+            let nodes = self.plan.table.node_count();
             let (slots, regions) = self.state.split_at_mut(nodes);
             // Signals of the last accepted frame go to their slots as `step` leaves them.
-            for i in 0..self.table.signal_count() {
+            for i in 0..self.plan.table.signal_count() {
                 slots[i] = vals[i * count + accepted - 1];
             }
             let pass = Pass {
-                table: &self.table,
+                table: &self.plan.table,
                 tick0: self.tick,
                 end: None,
                 count: accepted,
                 has_frame: true,
                 stride: count,
             };
-            if self.end.is_none() && self.tick >= self.steady_from {
+            if self.end.is_none() && self.tick >= self.plan.steady_from {
                 pass.run_steady_batch(vals, regions, slots);
             } else {
                 pass.run::<false>(vals, regions, Some(slots));
             }
             for j in 0..accepted {
                 let tick = self.tick + j as u64;
-                for s in 0..self.table.spec_count() {
-                    let (root, delay) = self.table.spec_slot(SpecId(s as u32));
+                for s in 0..self.plan.table.spec_count() {
+                    let (root, delay) = self.plan.table.spec_slot(SpecId(s as u32));
                     if let Some(t) = tick.checked_sub(delay as u64) {
                         let rho = f32::from_bits(vals[root.index() * count + j]);
                         verdict(Verdict { spec: SpecId(s as u32), t, frame: tick, lo: rho, hi: rho, is_final: true });
@@ -576,22 +398,22 @@ impl<'t, 's> Monitor<'t, 's> {
     /// each signal's column copied from the frames. Returns the frames
     /// accepted (those before the first bad one) and why that one was not.
     fn accept_scalar_chunk(&self, chunk: &[f32], count: usize, vals: &mut [u32]) -> (usize, Option<FrameError>) {
-        let frame_len = self.table.frame_len();
+        let frame_len = self.plan.table.frame_len();
         if let Err(e) = self.not_finished() {
             return (0, Some(e));
         }
         let (accepted, rejected) = if frame_len == 0 || !all_finite(chunk) {
             // Rare: find the first bad frame the slow way.
             let mut frames = chunk.chunks_exact(frame_len.max(1));
-            match frames.position(|f| check_frame(&self.table, f).is_err()) {
-                Some(j) => (j, Some(frame_error(&self.table, &chunk[j * frame_len.max(1)..][..frame_len.max(1)]))),
+            match frames.position(|f| check_frame(&self.plan.table, f).is_err()) {
+                Some(j) => (j, Some(frame_error(&self.plan.table, &chunk[j * frame_len.max(1)..][..frame_len.max(1)]))),
                 None => (count, None),
             }
         } else {
             (count, None)
         };
-        for i in 0..self.table.signal_count() {
-            let offset = self.table.scalar_input_offset(NodeId(i as u32)).unwrap_or(0);
+        for i in 0..self.plan.table.signal_count() {
+            let offset = self.plan.table.scalar_input_offset(NodeId(i as u32)).unwrap_or(0);
             let column = &mut vals[i * count..i * count + accepted];
             for (v, frame) in column.iter_mut().zip(chunk.chunks_exact(frame_len.max(1))) {
                 *v = frame.get(offset).copied().unwrap_or(0.0).to_bits();
@@ -608,7 +430,7 @@ impl<'t, 's> Monitor<'t, 's> {
     pub fn finish(&mut self) -> Finish<'_, 't, 's> {
         if self.end.is_none() {
             self.end = Some(self.tick);
-            self.flush_next = self.table.spec_count(); // the last frame's verdicts were returned by `step`
+            self.flush_next = self.plan.table.spec_count(); // the last frame's verdicts were returned by `step`
         }
         Finish { monitor: self }
     }
@@ -624,25 +446,25 @@ impl<'t, 's> Monitor<'t, 's> {
     #[inline]
     fn accept(&mut self, frame: &[f32]) -> Result<(), FrameError> {
         self.not_finished()?;
-        if self.frame_is_signals {
-            check_frame(&self.table, frame)?;
+        if self.plan.frame_is_signals {
+            check_frame(&self.plan.table, frame)?;
             // `check_frame` made sure the frame has every input.
-            let n = self.signals.len();
+            let n = self.plan.signals.len();
             if let (Some(slots), Some(values)) = (self.state.get_mut(..n), frame.get(..n)) {
                 slots.copy_from_slice(bytemuck::cast_slice(values));
             }
             return Ok(());
         }
-        if self.scalar_signals {
-            check_frame(&self.table, frame)?;
+        if self.plan.scalar_signals {
+            check_frame(&self.plan.table, frame)?;
             // Every signal is a scalar input: its float, straight from the frame.
-            for (slot, r) in self.state.iter_mut().zip(self.signals) {
-                let offset = self.table.input_offset(InputId(r[1]));
+            for (slot, r) in self.state.iter_mut().zip(self.plan.signals.iter().map(NodeRecord::new)) {
+                let offset = self.plan.table.input_offset(r.scalar_input());
                 *slot = frame.get(offset).copied().unwrap_or(0.0).to_bits();
             }
             return Ok(());
         }
-        accept(&self.table, self.finite, frame, self.state, 1, 0)
+        accept(&self.plan.table, self.plan.finite, frame, self.state, 1, 0)
     }
 
     /// [`Monitor::step`]'s tick before the steady state or with early
@@ -658,11 +480,11 @@ impl<'t, 's> Monitor<'t, 's> {
     /// One forward pass over the formula nodes, then the tick advances.
     #[inline]
     fn run_tick(&mut self, has_frame: bool) {
-        if has_frame && self.end.is_none() && self.tick >= self.steady_from {
+        if has_frame && self.end.is_none() && self.tick >= self.plan.steady_from {
             return self.steady_tick();
         }
-        let (vals, regions) = self.state.split_at_mut(self.table.node_count());
-        let pass = Pass { table: &self.table, tick0: self.tick, end: self.end, count: 1, has_frame, stride: 1 };
+        let (vals, regions) = self.state.split_at_mut(self.plan.table.node_count());
+        let pass = Pass { table: &self.plan.table, tick0: self.tick, end: self.end, count: 1, has_frame, stride: 1 };
         pass.run::<true>(vals, regions, None);
         self.tick += 1;
     }
@@ -671,19 +493,19 @@ impl<'t, 's> Monitor<'t, 's> {
     /// node emits): the compiled pass if there is one, else the interpreter's.
     #[inline(always)]
     fn steady_tick(&mut self) {
-        let (vals, regions) = self.state.split_at_mut(self.table.node_count());
-        match self.compiled {
+        let (vals, regions) = self.state.split_at_mut(self.plan.table.node_count());
+        match self.plan.compiled {
             // Without the interval rings of early verdicts, which follow: the
             // pass takes exactly the node state.
             Some(run) => {
-                let node_state = self.table.state_words().saturating_sub(vals.len());
+                let node_state = self.plan.table.state_words().saturating_sub(vals.len());
                 if !run(vals, regions.get_mut(..node_state).unwrap_or(&mut [])) {
                     // Not this table's state sizes (`use_compiled` checked the
                     // fingerprint, so this does not happen): interpret.
-                    run_steady(self.formula, self.comparisons, self.signals.len(), vals, regions);
+                    run_steady(self.plan.formula, self.plan.comparisons, self.plan.signals.len(), vals, regions);
                 }
             }
-            None => run_steady(self.formula, self.comparisons, self.signals.len(), vals, regions),
+            None => run_steady(self.plan.formula, self.plan.comparisons, self.plan.signals.len(), vals, regions),
         }
         self.tick += 1;
     }
@@ -691,7 +513,8 @@ impl<'t, 's> Monitor<'t, 's> {
     /// The verdict of spec `s` at the tick just run, if it emitted one.
     #[inline]
     fn verdict(&self, s: usize) -> Option<Verdict> {
-        let &[root, delay, _] = self.specs.get(s)?;
+        let spec = SpecRecord::new(self.plan.specs.get(s)?);
+        let (root, delay) = (spec.root(), spec.delay());
         let last = self.tick.wrapping_sub(1);
         let t = last.checked_sub(delay as u64)?;
         let frame = match self.end {
@@ -699,59 +522,8 @@ impl<'t, 's> Monitor<'t, 's> {
             Some(n) if t < n => n.saturating_sub(1),
             Some(_) => return None,
         };
-        let rho = f32::from_bits(*self.state.get(root as usize)?);
+        let rho = f32::from_bits(*self.state.get(root.index())?);
         Some(Verdict { spec: SpecId(s as u32), t, frame, lo: rho, hi: rho, is_final: true })
-    }
-}
-
-/// The verdicts a frame made final (and, with early verdicts on, those whose
-/// sign became certain), from [`Monitor::step`]. They are computed
-/// already; dropping the iterator discards the ones not yet taken.
-#[derive(Debug)]
-pub struct Verdicts<'m, 't, 's> {
-    monitor: &'m mut Monitor<'t, 's>,
-    next: usize,
-}
-
-impl Iterator for Verdicts<'_, '_, '_> {
-    type Item = Verdict;
-    #[inline]
-    fn next(&mut self) -> Option<Verdict> {
-        while self.next < self.monitor.specs.len() {
-            self.next += 1;
-            if let Some(v) = self.monitor.verdict(self.next - 1) {
-                return Some(v);
-            }
-        }
-        if self.monitor.early { self.monitor.next_early_verdict() } else { None }
-    }
-}
-
-/// The remaining verdicts at the end of a trace, from [`Monitor::finish`]; the
-/// monitor runs its flush ticks as this iterator is advanced.
-#[derive(Debug)]
-pub struct Finish<'m, 't, 's> {
-    monitor: &'m mut Monitor<'t, 's>,
-}
-
-impl Iterator for Finish<'_, '_, '_> {
-    type Item = Verdict;
-    fn next(&mut self) -> Option<Verdict> {
-        let m = &mut *self.monitor;
-        let end = m.end? + m.table.max_delay() as u64;
-        loop {
-            while m.flush_next < m.table.spec_count() {
-                m.flush_next += 1;
-                if let Some(v) = m.verdict(m.flush_next - 1) {
-                    return Some(v);
-                }
-            }
-            if m.tick >= end {
-                return None;
-            }
-            m.run_tick(false);
-            m.flush_next = 0;
-        }
     }
 }
 
@@ -760,6 +532,7 @@ mod tests {
     //! Small end-to-end checks that also run under Miri
     //! (`cargo +nightly miri test -p etl-runtime --features alloc --lib`).
     use super::*;
+    use crate::monitor::frame::{FiniteCheck, finite_check};
     use crate::table::{InputKind, Metric, Sense, TableBuilder, Window};
     use alloc::vec;
     use alloc::vec::Vec;
@@ -832,7 +605,7 @@ mod tests {
                 let mut fused = Monitor::new(table, &mut state).unwrap();
                 let mut plain_state = vec![0u32; table.state_words()];
                 let mut plain = Monitor::new(table, &mut plain_state).unwrap();
-                plain.finite = FiniteCheck::Frame;
+                plain.plan.finite = FiniteCheck::Frame;
                 let mut frames: Vec<[f32; 4]> = vec![];
                 for i in 0..4 {
                     for bad in [f32::NAN, f32::INFINITY, f32::NEG_INFINITY, 3e38, -3e38, 1e20] {

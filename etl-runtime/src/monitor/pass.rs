@@ -3,9 +3,9 @@
 //! and the general one ([`Pass::run`]: the first ticks, the flush, batches
 //! that start before the steady state).
 
-use crate::compiled;
+use super::node;
 use crate::robustness::{self, and, not, or};
-use crate::table::{MonitorTable, NodeId, Op, Sense, code};
+use crate::table::{MonitorTable, NODE_WORDS, NodeId, NodeRecord, Op, Opcode, Sense};
 use crate::window::{Blocks, Max, Min, Monoid, Since, Summary, Until};
 
 /// [`Pass::run`] for one tick in the steady state — a frame came, the trace
@@ -19,7 +19,7 @@ use crate::window::{Blocks, Max, Min, Monoid, Since, Summary, Until};
 /// `step_batch`, which takes the general pass.
 #[inline(always)]
 pub(super) fn run_steady(
-    formula: &[[u32; crate::table::NODE_WORDS]],
+    formula: &[[u32; NODE_WORDS]],
     comparisons: usize,
     signals: usize,
     vals: &mut [u32],
@@ -30,44 +30,46 @@ pub(super) fn run_steady(
     // The leading run of comparisons (the compiler puts every predicate
     // there): a loop of their own, without the dispatch below.
     let (cmps, rest) = formula.split_at(comparisons.min(formula.len()));
-    for (k, &[_, signal, below, threshold, ..]) in cmps.iter().enumerate() {
-        let s = f32::from_bits(vals.get(signal as usize).copied().unwrap_or(0));
-        let c = f32::from_bits(threshold);
-        let out = if below == 0 { robustness::pred(c, s) } else { robustness::pred(s, c) };
+    for (k, r) in cmps.iter().map(NodeRecord::new).enumerate() {
+        let s = f32::from_bits(vals.get(r.signal().index()).copied().unwrap_or(0));
+        let c = r.threshold();
+        let out = if r.is_below() { robustness::pred(c, s) } else { robustness::pred(s, c) };
         if let Some(slot) = vals.get_mut(signals + k) {
             *slot = out.to_bits();
         }
     }
     let signals = signals + cmps.len();
-    for (k, &[opcode, p0, p1, p2, p3, at, ..]) in rest.iter().enumerate() {
-        let value = |x: u32| f32::from_bits(vals.get(x as usize).copied().unwrap_or(0));
+    for (k, r) in rest.iter().map(NodeRecord::new).enumerate() {
+        let value = |x: NodeId| f32::from_bits(vals.get(x.index()).copied().unwrap_or(0));
         // The node's state words. The loader checked that each region
         // fits; `get_mut` keeps a corrupted one from panicking all the same.
         macro_rules! region {
             () => {
-                match regions.get_mut((at as usize).wrapping_sub(base)..) {
+                match regions.get_mut(r.state_offset().wrapping_sub(base)..) {
                     Some(region) => region,
                     None => continue,
                 }
             };
         }
-        let width = p3.wrapping_sub(p2).wrapping_add(1);
-        let out = match opcode {
-            code::CONST => f32::from_bits(p0),
-            code::CMP if p1 == 0 => robustness::pred(f32::from_bits(p2), value(p0)),
-            code::CMP => robustness::pred(value(p0), f32::from_bits(p2)),
-            code::NOT => not(value(p0)),
-            code::AND => and(value(p0), value(p1)),
-            code::OR => or(value(p0), value(p1)),
-            code::DELAY => compiled::delay(region!(), p1, value(p0)),
-            code::EVENTUALLY | code::ONCE => compiled::max_window(region!(), width, value(p0)),
-            code::ALWAYS | code::HISTORICALLY => compiled::min_window(region!(), width, value(p0)),
-            code::ONCE_UNBOUNDED => compiled::once(region!(), value(p0)),
-            code::HISTORICALLY_UNBOUNDED => compiled::historically(region!(), value(p0)),
-            code::SINCE_UNBOUNDED => compiled::since(region!(), value(p0), value(p1)),
-            code::UNTIL => compiled::until_window(region!(), width, value(p0), value(p1)),
-            code::SINCE => compiled::since_window(region!(), width, value(p0), value(p1)),
-            _ => continue, // signals (before this loop) have no formula work
+        // One match on the decoded word: `None` (a record the loader rejects)
+        // shares the signals' arm, and the whole is one jump table.
+        let out = match r.opcode() {
+            Some(Opcode::Const) => f32::from_bits(r.const_bits()),
+            Some(Opcode::Cmp) if r.is_below() => robustness::pred(r.threshold(), value(r.signal())),
+            Some(Opcode::Cmp) => robustness::pred(value(r.signal()), r.threshold()),
+            Some(Opcode::Not) => not(value(r.x())),
+            Some(Opcode::And) => and(value(r.x()), value(r.y())),
+            Some(Opcode::Or) => or(value(r.x()), value(r.y())),
+            Some(Opcode::Delay) => node::delay(region!(), r.ticks(), value(r.x())),
+            Some(Opcode::Eventually | Opcode::Once) => node::max_window(region!(), r.width(), value(r.x())),
+            Some(Opcode::Always | Opcode::Historically) => node::min_window(region!(), r.width(), value(r.x())),
+            Some(Opcode::OnceUnbounded) => node::once(region!(), value(r.x())),
+            Some(Opcode::HistoricallyUnbounded) => node::historically(region!(), value(r.x())),
+            Some(Opcode::SinceUnbounded) => node::since(region!(), value(r.x()), value(r.y())),
+            Some(Opcode::Until) => node::until_window(region!(), r.width(), value(r.x()), value(r.y())),
+            Some(Opcode::Since) => node::since_window(region!(), r.width(), value(r.x()), value(r.y())),
+            // Signals come before the formula nodes: no formula work.
+            Some(Opcode::Input | Opcode::Dist) | None => continue,
         };
         if let Some(slot) = vals.get_mut(signals + k) {
             *slot = out.to_bits();
@@ -125,14 +127,12 @@ impl Pass<'_, '_> {
         let (count, stride) = (self.count, self.stride);
         let signals = table.signal_count();
         let f = f32::from_bits;
-        for (k, &[opcode, p0, p1, p2, p3, at, ..]) in
-            table.node_records().get(signals..).unwrap_or(&[]).iter().enumerate()
-        {
+        for (k, r) in table.node_records().get(signals..).unwrap_or(&[]).iter().map(NodeRecord::new).enumerate() {
             let i = signals + k;
             // Operands come before the node: their columns lie in `before`.
             let Some((before, rest)) = vals.split_at_mut_checked(i * stride) else { continue };
             let Some(out) = rest.get_mut(..count) else { continue };
-            let column = |x: u32| before.get(x as usize * stride..).and_then(|c| c.get(..count));
+            let column = |x: NodeId| before.get(x.index() * stride..).and_then(|c| c.get(..count));
             // The loader checked all of these; a corrupted table skips the node
             // rather than panic.
             macro_rules! get {
@@ -145,67 +145,69 @@ impl Pass<'_, '_> {
             }
             macro_rules! region {
                 () => {
-                    get!(regions.get_mut((at as usize).wrapping_sub(base)..))
+                    get!(regions.get_mut(r.state_offset().wrapping_sub(base)..))
                 };
             }
-            let width = p3.wrapping_sub(p2).wrapping_add(1);
-            let mut map1 = |x: u32, op: &dyn Fn(f32) -> f32| -> Option<()> {
+            let width = r.width();
+            let mut map1 = |x: NodeId, op: &dyn Fn(f32) -> f32| -> Option<()> {
                 for (o, &a) in out.iter_mut().zip(column(x)?) {
                     *o = op(f(a)).to_bits();
                 }
                 Some(())
             };
+            let opcode = get!(r.opcode());
             match opcode {
-                code::CONST => {
-                    out.fill(p0);
+                Opcode::Const => {
+                    out.fill(r.const_bits());
                 }
-                code::CMP if p1 == 0 => get!(map1(p0, &|s| robustness::pred(f(p2), s))),
-                code::CMP => get!(map1(p0, &|s| robustness::pred(s, f(p2)))),
-                code::NOT => get!(map1(p0, &not)),
-                code::AND | code::OR => {
-                    let (x, y) = (get!(column(p0)), get!(column(p1)));
-                    let op = if opcode == code::AND { and } else { or };
+                Opcode::Cmp if r.is_below() => get!(map1(r.signal(), &|s| robustness::pred(r.threshold(), s))),
+                Opcode::Cmp => get!(map1(r.signal(), &|s| robustness::pred(s, r.threshold()))),
+                Opcode::Not => get!(map1(r.x(), &not)),
+                Opcode::And | Opcode::Or => {
+                    let (x, y) = (get!(column(r.x())), get!(column(r.y())));
+                    let op = if opcode == Opcode::And { and } else { or };
                     for ((o, &a), &b) in out.iter_mut().zip(x).zip(y) {
                         *o = op(f(a), f(b)).to_bits();
                     }
                 }
-                code::DELAY => {
-                    let (x, region) = (get!(column(p0)), region!());
+                Opcode::Delay => {
+                    let (x, region) = (get!(column(r.x())), region!());
                     for (o, &a) in out.iter_mut().zip(x) {
-                        *o = compiled::delay(region, p1, f(a)).to_bits();
+                        *o = node::delay(region, r.ticks(), f(a)).to_bits();
                     }
                 }
-                code::EVENTUALLY | code::ONCE | code::ALWAYS | code::HISTORICALLY => {
-                    let (x, region) = (get!(column(p0)), region!());
-                    if matches!(opcode, code::EVENTUALLY | code::ONCE) {
-                        Blocks::<Max>::new(region, width).run(count, |j| f(x[j]), |j, e| out[j] = e.to_bits());
-                    } else {
-                        Blocks::<Min>::new(region, width).run(count, |j| f(x[j]), |j, e| out[j] = e.to_bits());
-                    }
+                Opcode::Eventually | Opcode::Once => {
+                    let (x, region) = (get!(column(r.x())), region!());
+                    Blocks::<Max>::new(region, width).run(count, |j| f(x[j]), |j, e| out[j] = e.to_bits());
                 }
-                code::UNTIL | code::SINCE => {
-                    let (phi, psi, region) = (get!(column(p0)), get!(column(p1)), region!());
+                Opcode::Always | Opcode::Historically => {
+                    let (x, region) = (get!(column(r.x())), region!());
+                    Blocks::<Min>::new(region, width).run(count, |j| f(x[j]), |j, e| out[j] = e.to_bits());
+                }
+                Opcode::Until | Opcode::Since => {
+                    let (phi, psi, region) = (get!(column(r.x())), get!(column(r.y())), region!());
                     let e = |j: usize| Summary { u: f(psi[j]), m: f(phi[j]) };
-                    if opcode == code::UNTIL {
+                    if opcode == Opcode::Until {
                         Blocks::<Until>::new(region, width).run(count, e, |j, s| out[j] = s.u.to_bits());
                     } else {
                         Blocks::<Since>::new(region, width).run(count, e, |j, s| out[j] = s.u.to_bits());
                     }
                 }
-                code::ONCE_UNBOUNDED | code::HISTORICALLY_UNBOUNDED => {
-                    let (x, region) = (get!(column(p0)), region!());
-                    let op = if opcode == code::ONCE_UNBOUNDED { compiled::once } else { compiled::historically };
+                Opcode::OnceUnbounded | Opcode::HistoricallyUnbounded => {
+                    let (x, region) = (get!(column(r.x())), region!());
+                    let op = if opcode == Opcode::OnceUnbounded { node::once } else { node::historically };
                     for (o, &a) in out.iter_mut().zip(x) {
                         *o = op(region, f(a)).to_bits();
                     }
                 }
-                code::SINCE_UNBOUNDED => {
-                    let (phi, psi, region) = (get!(column(p0)), get!(column(p1)), region!());
+                Opcode::SinceUnbounded => {
+                    let (phi, psi, region) = (get!(column(r.x())), get!(column(r.y())), region!());
                     for ((o, &p), &q) in out.iter_mut().zip(phi).zip(psi) {
-                        *o = compiled::since(region, f(p), f(q)).to_bits();
+                        *o = node::since(region, f(p), f(q)).to_bits();
                     }
                 }
-                _ => continue,
+                // Signals come before the formula nodes: no formula work.
+                Opcode::Input | Opcode::Dist => continue,
             }
             if let (Some(slot), Some(&last)) = (slots.get_mut(i), out.last()) {
                 *slot = last;

@@ -6,14 +6,18 @@
 
 #[cfg(feature = "alloc")]
 mod builder;
+mod layout;
 mod op;
 mod range;
+mod record;
 mod validate;
 
 #[cfg(feature = "alloc")]
 pub use builder::{BuildError, TableBuilder};
-pub(crate) use op::code;
-pub use op::{MAX_FRAMES, Metric, NODE_WORDS, Op, Sense, Window};
+pub use op::{MAX_FRAMES, NODE_WORDS, Op, Sense, Window};
+pub(crate) use record::{NodeRecord, Opcode, SpecRecord};
+// Facts about a distance live with the distances; a table names them.
+pub use crate::distance::{Embeddings, Metric};
 pub(crate) use range::InputInfo;
 pub use range::{NORM_TOLERANCE, Range, SLOT_WORDS};
 pub use validate::TableError;
@@ -126,42 +130,19 @@ pub struct Target<'a> {
     pub embeddings: Embeddings<'a>,
 }
 
-/// A target's values: `members` embeddings (or patch sets) of `rows × cols` floats.
-#[derive(Clone, Copy, Debug)]
-pub struct Embeddings<'a> {
-    /// Members of the set (1 for a single target).
-    pub members: u32,
-    /// Rows per member: 1 for a vector target, the patch count for a patch set.
-    pub rows: u32,
-    /// Floats per row.
-    pub cols: u32,
-    /// `members × rows × cols` floats, row-major.
-    pub data: &'a [f32],
-    /// The Euclidean norm of each row (`members × rows`).
-    pub norms: &'a [f32],
-}
-
-impl<'a> Embeddings<'a> {
-    /// The target of record `r` over the target data section `floats` (the
-    /// loader checked that its data and norms lie inside; if not, empty).
-    #[inline]
-    pub(crate) fn from_record(r: &[u32; TARGET_WORDS], floats: &'a [f32]) -> Embeddings<'a> {
-        let &[members, rows, cols, data, norms, _] = r;
-        let n = members as usize * rows as usize;
-        let (data, norms) = (data as usize, norms as usize);
-        Embeddings {
-            members,
-            rows,
-            cols,
-            data: floats.get(data..data + n * cols as usize).unwrap_or(&[]),
-            norms: floats.get(norms..norms + n).unwrap_or(&[]),
-        }
-    }
-
-    /// The floats of member `m` (`rows × cols`).
-    pub fn member(&self, m: usize) -> &'a [f32] {
-        let n = self.rows as usize * self.cols as usize;
-        &self.data[m * n..(m + 1) * n]
+/// The target of record `r` over the target data section `floats` (the
+/// loader checked that its data and norms lie inside; if not, empty).
+#[inline]
+pub(crate) fn target_embeddings<'a>(r: &[u32; TARGET_WORDS], floats: &'a [f32]) -> Embeddings<'a> {
+    let &[members, rows, cols, data, norms, _] = r;
+    let n = members as usize * rows as usize;
+    let (data, norms) = (data as usize, norms as usize);
+    Embeddings {
+        members,
+        rows,
+        cols,
+        data: floats.get(data..data + n * cols as usize).unwrap_or(&[]),
+        norms: floats.get(norms..norms + n).unwrap_or(&[]),
     }
 }
 
@@ -191,7 +172,7 @@ pub struct Spec<'a> {
 #[derive(Clone, Copy, Debug)]
 pub struct MonitorTable<'a> {
     pub(crate) words: &'a [u32],
-    pub(crate) layout: validate::Layout,
+    pub(crate) layout: layout::Layout,
 }
 
 impl<'a> MonitorTable<'a> {
@@ -247,7 +228,7 @@ impl<'a> MonitorTable<'a> {
     }
 
     #[inline]
-    fn record(&self, section: validate::Section, i: usize) -> &'a [u32] {
+    fn record(&self, section: layout::Section, i: usize) -> &'a [u32] {
         let start = section.start + i * section.stride;
         &self.words[start..start + section.stride]
     }
@@ -309,10 +290,10 @@ impl<'a> MonitorTable<'a> {
     #[inline]
     pub fn embeddings(&self, i: TargetId) -> Embeddings<'a> {
         let r = self.record(self.layout.targets, i.index());
-        Embeddings::from_record(r.first_chunk().unwrap_or(&[0; TARGET_WORDS]), self.target_floats())
+        target_embeddings(r.first_chunk().unwrap_or(&[0; TARGET_WORDS]), self.target_floats())
     }
 
-    /// The target data section as floats ([`Embeddings::from_record`]).
+    /// The target data section as floats ([`target_embeddings`]).
     #[inline]
     pub(crate) fn target_floats(&self) -> &'a [f32] {
         let data = self.layout.target_data;
@@ -346,7 +327,8 @@ impl<'a> MonitorTable<'a> {
     #[inline]
     pub(crate) fn scalar_input_offset(&self, i: NodeId) -> Option<usize> {
         let r = self.node_record(i)?;
-        (r[0] == op::code::INPUT).then(|| self.input_offset(InputId(r[1])))
+        let r = NodeRecord::new(r);
+        r.is_input().then(|| self.input_offset(r.scalar_input()))
     }
 
     /// Everything the stepping loop needs of node `i`, decoded once: its
@@ -355,7 +337,7 @@ impl<'a> MonitorTable<'a> {
     #[inline]
     pub(crate) fn step_info(&self, i: NodeId) -> (Op, u32, usize) {
         match self.node_record(i) {
-            Some(r) => (Op::decode_loaded(r), r[6], r[5] as usize),
+            Some(r) => (Op::decode_loaded(r), NodeRecord::new(r).delay(), NodeRecord::new(r).state_offset()),
             None => (Op::Const { value: 0.0 }, 0, 0),
         }
     }
@@ -386,12 +368,12 @@ impl<'a> MonitorTable<'a> {
     /// Node `i`'s delay in frames.
     #[inline]
     pub fn node_delay(&self, i: NodeId) -> u32 {
-        self.node_record(i).map_or(0, |r| r[6])
+        self.node_record(i).map_or(0, |r| NodeRecord::new(r).delay())
     }
 
     /// Offset of node `i`'s state region (beyond the value slots), in words.
     pub fn node_state_offset(&self, i: NodeId) -> usize {
-        self.record(self.layout.nodes, i.index())[5] as usize
+        self.node_record(i).map_or(0, |r| NodeRecord::new(r).state_offset())
     }
 
     /// Words of node `i`'s state region (beyond its value slot).
@@ -401,19 +383,18 @@ impl<'a> MonitorTable<'a> {
 
     /// The values node `i` can take at a time none of whose frames has been seen.
     pub fn node_range(&self, i: NodeId) -> Range {
-        let r = self.record(self.layout.nodes, i.index());
-        Range { lo: f32::from_bits(r[9]), hi: f32::from_bits(r[10]) }
+        self.node_record(i).map_or(Range::ALL, |r| NodeRecord::new(r).range())
     }
 
     /// Slots of node `i`'s interval ring (early verdicts): how many recent
     /// times it keeps `[lo, hi]` for.
     pub fn node_ring_capacity(&self, i: NodeId) -> usize {
-        self.record(self.layout.nodes, i.index())[7] as usize
+        self.node_record(i).map_or(0, |r| NodeRecord::new(r).ring_capacity())
     }
 
     /// Offset of node `i`'s interval ring within the early state, in words.
     pub(crate) fn node_ring_offset(&self, i: NodeId) -> usize {
-        self.record(self.layout.nodes, i.index())[8] as usize
+        self.node_record(i).map_or(0, |r| NodeRecord::new(r).ring_offset())
     }
 
     /// The node whose values node `i` has: `i` itself, or for a delay line, its operand's.
@@ -429,18 +410,17 @@ impl<'a> MonitorTable<'a> {
     /// # Panics
     /// If `i >= self.spec_count()`.
     pub fn spec(&self, i: SpecId) -> Spec<'a> {
-        let r = self.record(self.layout.specs, i.index());
-        Spec { name: self.name(r[2]), root: NodeId(r[0]), delay: r[1] }
+        let r = SpecRecord::new(&self.spec_records()[i.index()]);
+        Spec { name: self.name(r.name_offset()), root: r.root(), delay: r.delay() }
     }
 
     /// Spec `i`'s root node and delay, without decoding its name (the per-frame path).
     #[inline]
     pub(crate) fn spec_slot(&self, i: SpecId) -> (NodeId, u32) {
-        let start = self.layout.specs.start + i.index() * self.layout.specs.stride;
-        match self.words.get(start..start + 2) {
-            Some(&[root, delay]) => (NodeId(root), delay),
-            _ => (NodeId(0), 0),
-        }
+        self.spec_records().get(i.index()).map_or((NodeId(0), 0), |r| {
+            let r = SpecRecord::new(r);
+            (r.root(), r.delay())
+        })
     }
 
     /// All specs.

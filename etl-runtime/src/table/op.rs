@@ -2,79 +2,13 @@
 //! builder and the validator must agree on (a node's delay and its state size),
 //! each computed in exactly one place.
 
+use super::record::Opcode;
 use super::{InputId, NodeId, TargetId};
-
-/// Opcode words as stored in the table (see `docs/FORMAT.md`).
-pub(crate) mod code {
-    pub const INPUT: u32 = 0x01;
-    pub const DIST: u32 = 0x02;
-    pub const CONST: u32 = 0x10;
-    pub const CMP: u32 = 0x11;
-    pub const NOT: u32 = 0x20;
-    pub const AND: u32 = 0x21;
-    pub const OR: u32 = 0x22;
-    pub const DELAY: u32 = 0x30;
-    pub const EVENTUALLY: u32 = 0x40;
-    pub const ALWAYS: u32 = 0x41;
-    pub const ONCE: u32 = 0x42;
-    pub const HISTORICALLY: u32 = 0x43;
-    pub const ONCE_UNBOUNDED: u32 = 0x44;
-    pub const HISTORICALLY_UNBOUNDED: u32 = 0x45;
-    pub const UNTIL: u32 = 0x50;
-    pub const SINCE: u32 = 0x51;
-    pub const SINCE_UNBOUNDED: u32 = 0x52;
-}
+use crate::distance::Metric;
 
 /// The largest delay (in frames) or window width a table may declare. Keeping it
 /// far below 2³¹ lets ring indices wrap safely and sizes stay in `u32`.
 pub const MAX_FRAMES: u32 = 1 << 28;
-
-/// A distance (or similarity) between an input and a target.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum Metric {
-    /// `Σ|xᵢ−yᵢ|`.
-    L1,
-    /// `sqrt(Σ(xᵢ−yᵢ)²)`.
-    L2,
-    /// Cosine distance, `1 − cos_sim`.
-    Cos,
-    /// Cosine similarity (larger is closer).
-    CosSim,
-    /// Chamfer distance between patch sets.
-    Chamfer,
-}
-
-impl Metric {
-    pub(crate) fn code(self) -> u32 {
-        match self {
-            Metric::L1 => 0,
-            Metric::L2 => 1,
-            Metric::Cos => 2,
-            Metric::CosSim => 3,
-            Metric::Chamfer => 4,
-        }
-    }
-    pub(crate) fn from_code(c: u32) -> Option<Metric> {
-        Some(match c {
-            0 => Metric::L1,
-            1 => Metric::L2,
-            2 => Metric::Cos,
-            3 => Metric::CosSim,
-            4 => Metric::Chamfer,
-            _ => return None,
-        })
-    }
-    /// The name used in specs (`l1`, `l2`, `cos`, `cos_sim`, `chamfer`).
-    pub fn name(self) -> &'static str {
-        match self {
-            Metric::L1 => "l1",
-            Metric::L2 => "l2",
-            Metric::Cos => "cos",
-            Metric::CosSim => "cos_sim",
-            Metric::Chamfer => "chamfer",
-        }
-    }
-}
 
 /// Which side of the threshold satisfies a comparison.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -236,7 +170,44 @@ impl Op {
     pub(crate) fn kind(&self) -> Kind {
         match self {
             Op::Input { .. } | Op::Dist { .. } => Kind::Signal,
-            _ => Kind::Robustness,
+            Op::Const { .. }
+            | Op::Cmp { .. }
+            | Op::Not { .. }
+            | Op::And { .. }
+            | Op::Or { .. }
+            | Op::Delay { .. }
+            | Op::Eventually { .. }
+            | Op::Always { .. }
+            | Op::Once { .. }
+            | Op::Historically { .. }
+            | Op::OnceUnbounded { .. }
+            | Op::HistoricallyUnbounded { .. }
+            | Op::Until { .. }
+            | Op::Since { .. }
+            | Op::SinceUnbounded { .. } => Kind::Robustness,
+        }
+    }
+
+    /// How far back this node looks: its value for time `t` depends on frames
+    /// from `t − horizon` on, given each operand's horizon (`u64::MAX`: the
+    /// whole past, for the unbounded past operators). A stream that restarts
+    /// uses it to tell which values reach back past the restart.
+    ///
+    /// ```
+    /// use etl_runtime::table::{NodeId, Op, Window};
+    /// let once = Op::Once { x: NodeId(0), window: Window { lo: 2, hi: 5 } };
+    /// assert_eq!(once.past_horizon(|_| 1), 6);
+    /// ```
+    pub fn past_horizon(&self, horizon: impl Fn(NodeId) -> u64) -> u64 {
+        match *self {
+            Op::Input { .. } | Op::Dist { .. } | Op::Const { .. } | Op::Cmp { .. } => 0,
+            Op::Not { x } | Op::Delay { x, .. } => horizon(x),
+            Op::And { x, y } | Op::Or { x, y } => horizon(x).max(horizon(y)),
+            Op::Eventually { x, window } | Op::Always { x, window } => horizon(x).saturating_sub(window.lo as u64),
+            Op::Until { phi, psi, window } => horizon(phi).max(horizon(psi).saturating_sub(window.lo as u64)),
+            Op::Once { x, window } | Op::Historically { x, window } => horizon(x).saturating_add(window.hi as u64),
+            Op::Since { phi, psi, window } => horizon(phi).max(horizon(psi)).saturating_add(window.hi as u64),
+            Op::OnceUnbounded { .. } | Op::HistoricallyUnbounded { .. } | Op::SinceUnbounded { .. } => u64::MAX,
         }
     }
 
@@ -249,36 +220,46 @@ impl Op {
             | Op::Historically { window, .. }
             | Op::Until { window, .. }
             | Op::Since { window, .. } => Some(window),
-            _ => None,
+            Op::Input { .. }
+            | Op::Dist { .. }
+            | Op::Const { .. }
+            | Op::Cmp { .. }
+            | Op::Not { .. }
+            | Op::And { .. }
+            | Op::Or { .. }
+            | Op::Delay { .. }
+            | Op::OnceUnbounded { .. }
+            | Op::HistoricallyUnbounded { .. }
+            | Op::SinceUnbounded { .. } => None,
         }
     }
 
     /// Encodes the opcode and operands (words 0..5 of a node record).
     pub(crate) fn encode(&self) -> [u32; 5] {
         match *self {
-            Op::Input { input } => [code::INPUT, input.0, 0, 0, 0],
-            Op::Dist { metric, input, target } => [code::DIST, metric.code(), input.0, target.0, 0],
-            Op::Const { value } => [code::CONST, value.to_bits(), 0, 0, 0],
+            Op::Input { input } => [Opcode::Input.word(), input.0, 0, 0, 0],
+            Op::Dist { metric, input, target } => [Opcode::Dist.word(), metric.code(), input.0, target.0, 0],
+            Op::Const { value } => [Opcode::Const.word(), value.to_bits(), 0, 0, 0],
             Op::Cmp { signal, sense, threshold } => {
                 let s = match sense {
                     Sense::Below => 0,
                     Sense::Above => 1,
                 };
-                [code::CMP, signal.0, s, threshold.to_bits(), 0]
+                [Opcode::Cmp.word(), signal.0, s, threshold.to_bits(), 0]
             }
-            Op::Not { x } => [code::NOT, x.0, 0, 0, 0],
-            Op::And { x, y } => [code::AND, x.0, y.0, 0, 0],
-            Op::Or { x, y } => [code::OR, x.0, y.0, 0, 0],
-            Op::Delay { x, ticks } => [code::DELAY, x.0, ticks, 0, 0],
-            Op::Eventually { x, window } => [code::EVENTUALLY, x.0, 0, window.lo, window.hi],
-            Op::Always { x, window } => [code::ALWAYS, x.0, 0, window.lo, window.hi],
-            Op::Once { x, window } => [code::ONCE, x.0, 0, window.lo, window.hi],
-            Op::Historically { x, window } => [code::HISTORICALLY, x.0, 0, window.lo, window.hi],
-            Op::OnceUnbounded { x } => [code::ONCE_UNBOUNDED, x.0, 0, 0, 0],
-            Op::HistoricallyUnbounded { x } => [code::HISTORICALLY_UNBOUNDED, x.0, 0, 0, 0],
-            Op::Until { phi, psi, window } => [code::UNTIL, phi.0, psi.0, window.lo, window.hi],
-            Op::Since { phi, psi, window } => [code::SINCE, phi.0, psi.0, window.lo, window.hi],
-            Op::SinceUnbounded { phi, psi } => [code::SINCE_UNBOUNDED, phi.0, psi.0, 0, 0],
+            Op::Not { x } => [Opcode::Not.word(), x.0, 0, 0, 0],
+            Op::And { x, y } => [Opcode::And.word(), x.0, y.0, 0, 0],
+            Op::Or { x, y } => [Opcode::Or.word(), x.0, y.0, 0, 0],
+            Op::Delay { x, ticks } => [Opcode::Delay.word(), x.0, ticks, 0, 0],
+            Op::Eventually { x, window } => [Opcode::Eventually.word(), x.0, 0, window.lo, window.hi],
+            Op::Always { x, window } => [Opcode::Always.word(), x.0, 0, window.lo, window.hi],
+            Op::Once { x, window } => [Opcode::Once.word(), x.0, 0, window.lo, window.hi],
+            Op::Historically { x, window } => [Opcode::Historically.word(), x.0, 0, window.lo, window.hi],
+            Op::OnceUnbounded { x } => [Opcode::OnceUnbounded.word(), x.0, 0, 0, 0],
+            Op::HistoricallyUnbounded { x } => [Opcode::HistoricallyUnbounded.word(), x.0, 0, 0, 0],
+            Op::Until { phi, psi, window } => [Opcode::Until.word(), phi.0, psi.0, window.lo, window.hi],
+            Op::Since { phi, psi, window } => [Opcode::Since.word(), phi.0, psi.0, window.lo, window.hi],
+            Op::SinceUnbounded { phi, psi } => [Opcode::SinceUnbounded.word(), phi.0, psi.0, 0, 0],
         }
     }
 
@@ -290,32 +271,35 @@ impl Op {
     pub(crate) fn decode_loaded(w: &[u32; NODE_WORDS]) -> Op {
         let [opcode, p0, p1, p2, p3, ..] = *w;
         let window = Window { lo: p2, hi: p3 };
+        let Some(opcode) = Opcode::from_word(opcode) else {
+            return Op::Const { value: f32::from_bits(p0) };
+        };
         match opcode {
-            code::INPUT => Op::Input { input: InputId(p0) },
-            code::DIST => Op::Dist {
+            Opcode::Const => Op::Const { value: f32::from_bits(p0) },
+            Opcode::Input => Op::Input { input: InputId(p0) },
+            Opcode::Dist => Op::Dist {
                 metric: Metric::from_code(p0).unwrap_or(Metric::L2),
                 input: InputId(p1),
                 target: TargetId(p2),
             },
-            code::CMP => Op::Cmp {
+            Opcode::Cmp => Op::Cmp {
                 signal: NodeId(p0),
                 sense: if p1 == 0 { Sense::Below } else { Sense::Above },
                 threshold: f32::from_bits(p2),
             },
-            code::NOT => Op::Not { x: NodeId(p0) },
-            code::AND => Op::And { x: NodeId(p0), y: NodeId(p1) },
-            code::OR => Op::Or { x: NodeId(p0), y: NodeId(p1) },
-            code::DELAY => Op::Delay { x: NodeId(p0), ticks: p1 },
-            code::EVENTUALLY => Op::Eventually { x: NodeId(p0), window },
-            code::ALWAYS => Op::Always { x: NodeId(p0), window },
-            code::ONCE => Op::Once { x: NodeId(p0), window },
-            code::HISTORICALLY => Op::Historically { x: NodeId(p0), window },
-            code::ONCE_UNBOUNDED => Op::OnceUnbounded { x: NodeId(p0) },
-            code::HISTORICALLY_UNBOUNDED => Op::HistoricallyUnbounded { x: NodeId(p0) },
-            code::UNTIL => Op::Until { phi: NodeId(p0), psi: NodeId(p1), window },
-            code::SINCE => Op::Since { phi: NodeId(p0), psi: NodeId(p1), window },
-            code::SINCE_UNBOUNDED => Op::SinceUnbounded { phi: NodeId(p0), psi: NodeId(p1) },
-            _ => Op::Const { value: f32::from_bits(p0) },
+            Opcode::Not => Op::Not { x: NodeId(p0) },
+            Opcode::And => Op::And { x: NodeId(p0), y: NodeId(p1) },
+            Opcode::Or => Op::Or { x: NodeId(p0), y: NodeId(p1) },
+            Opcode::Delay => Op::Delay { x: NodeId(p0), ticks: p1 },
+            Opcode::Eventually => Op::Eventually { x: NodeId(p0), window },
+            Opcode::Always => Op::Always { x: NodeId(p0), window },
+            Opcode::Once => Op::Once { x: NodeId(p0), window },
+            Opcode::Historically => Op::Historically { x: NodeId(p0), window },
+            Opcode::OnceUnbounded => Op::OnceUnbounded { x: NodeId(p0) },
+            Opcode::HistoricallyUnbounded => Op::HistoricallyUnbounded { x: NodeId(p0) },
+            Opcode::Until => Op::Until { phi: NodeId(p0), psi: NodeId(p1), window },
+            Opcode::Since => Op::Since { phi: NodeId(p0), psi: NodeId(p1), window },
+            Opcode::SinceUnbounded => Op::SinceUnbounded { phi: NodeId(p0), psi: NodeId(p1) },
         }
     }
 
@@ -326,11 +310,11 @@ impl Op {
     pub(crate) fn decode(w: &[u32]) -> Option<Op> {
         let [opcode, p0, p1, p2, p3] = *w.first_chunk::<5>()?;
         let window = || (p2 <= p3 && p3 < MAX_FRAMES).then_some(Window { lo: p2, hi: p3 });
-        Some(match opcode {
-            code::INPUT => Op::Input { input: InputId(p0) },
-            code::DIST => Op::Dist { metric: Metric::from_code(p0)?, input: InputId(p1), target: TargetId(p2) },
-            code::CONST => Op::Const { value: f32::from_bits(p0) },
-            code::CMP => Op::Cmp {
+        Some(match Opcode::from_word(opcode)? {
+            Opcode::Input => Op::Input { input: InputId(p0) },
+            Opcode::Dist => Op::Dist { metric: Metric::from_code(p0)?, input: InputId(p1), target: TargetId(p2) },
+            Opcode::Const => Op::Const { value: f32::from_bits(p0) },
+            Opcode::Cmp => Op::Cmp {
                 signal: NodeId(p0),
                 sense: match p1 {
                     0 => Sense::Below,
@@ -339,20 +323,19 @@ impl Op {
                 },
                 threshold: f32::from_bits(p2),
             },
-            code::NOT => Op::Not { x: NodeId(p0) },
-            code::AND => Op::And { x: NodeId(p0), y: NodeId(p1) },
-            code::OR => Op::Or { x: NodeId(p0), y: NodeId(p1) },
-            code::DELAY => Op::Delay { x: NodeId(p0), ticks: p1 },
-            code::EVENTUALLY => Op::Eventually { x: NodeId(p0), window: window()? },
-            code::ALWAYS => Op::Always { x: NodeId(p0), window: window()? },
-            code::ONCE => Op::Once { x: NodeId(p0), window: window()? },
-            code::HISTORICALLY => Op::Historically { x: NodeId(p0), window: window()? },
-            code::ONCE_UNBOUNDED => Op::OnceUnbounded { x: NodeId(p0) },
-            code::HISTORICALLY_UNBOUNDED => Op::HistoricallyUnbounded { x: NodeId(p0) },
-            code::UNTIL => Op::Until { phi: NodeId(p0), psi: NodeId(p1), window: window()? },
-            code::SINCE => Op::Since { phi: NodeId(p0), psi: NodeId(p1), window: window()? },
-            code::SINCE_UNBOUNDED => Op::SinceUnbounded { phi: NodeId(p0), psi: NodeId(p1) },
-            _ => return None,
+            Opcode::Not => Op::Not { x: NodeId(p0) },
+            Opcode::And => Op::And { x: NodeId(p0), y: NodeId(p1) },
+            Opcode::Or => Op::Or { x: NodeId(p0), y: NodeId(p1) },
+            Opcode::Delay => Op::Delay { x: NodeId(p0), ticks: p1 },
+            Opcode::Eventually => Op::Eventually { x: NodeId(p0), window: window()? },
+            Opcode::Always => Op::Always { x: NodeId(p0), window: window()? },
+            Opcode::Once => Op::Once { x: NodeId(p0), window: window()? },
+            Opcode::Historically => Op::Historically { x: NodeId(p0), window: window()? },
+            Opcode::OnceUnbounded => Op::OnceUnbounded { x: NodeId(p0) },
+            Opcode::HistoricallyUnbounded => Op::HistoricallyUnbounded { x: NodeId(p0) },
+            Opcode::Until => Op::Until { phi: NodeId(p0), psi: NodeId(p1), window: window()? },
+            Opcode::Since => Op::Since { phi: NodeId(p0), psi: NodeId(p1), window: window()? },
+            Opcode::SinceUnbounded => Op::SinceUnbounded { phi: NodeId(p0), psi: NodeId(p1) },
         })
     }
 }

@@ -7,8 +7,7 @@ use super::op::Op;
 use super::{InputKind, Metric, NodeId, Sense};
 use crate::robustness::{BOTTOM, TOP, and, not, or, pred};
 
-/// How far the norm of a frame's `normalized` input may be from 1.
-pub const NORM_TOLERANCE: f32 = 1e-3;
+pub use crate::distance::NORM_TOLERANCE;
 
 /// A closed interval of robustness (or signal) values, `lo ≤ hi`.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -63,7 +62,9 @@ fn dist_range(metric: Metric, input: InputInfo, target: &TargetInfo<'_>) -> Rang
             (Metric::L1, InputKind::Vector { dims }) => {
                 Range { lo: l2.lo, hi: slack_up(libm::sqrtf(dims as f32) * l2.hi) }
             }
-            _ => Range { lo: 0.0, hi: TOP },
+            // Only the cases above are asked for (see the match below).
+            (Metric::L1, InputKind::Scalar | InputKind::Patches { .. })
+            | (Metric::Cos | Metric::CosSim | Metric::Chamfer, _) => Range { lo: 0.0, hi: TOP },
         }
     };
     match metric {
@@ -130,7 +131,17 @@ pub(crate) fn lookback(op: &Op, delay: u32) -> u32 {
         Op::Once { window, .. } | Op::Historically { window, .. } | Op::Since { window, .. } => {
             delay.saturating_add(window.hi)
         }
-        _ => delay,
+        Op::Input { .. }
+        | Op::Dist { .. }
+        | Op::Const { .. }
+        | Op::Cmp { .. }
+        | Op::Not { .. }
+        | Op::And { .. }
+        | Op::Or { .. }
+        | Op::Delay { .. }
+        | Op::OnceUnbounded { .. }
+        | Op::HistoricallyUnbounded { .. }
+        | Op::SinceUnbounded { .. } => delay,
     }
 }
 

@@ -1,7 +1,9 @@
 //! Loading and validating a table: everything `Monitor::step` relies on is
 //! checked here, and nothing here panics, whatever the bytes.
 
-use super::op::{self, Kind, Metric, Op};
+use super::Metric;
+use super::layout::{Layout, Section};
+use super::op::{self, Kind, Op};
 use super::range::{self, Range, SLOT_WORDS, TargetInfo};
 use super::{
     ENDIANNESS_CHECK, HEADER_WORDS, INPUT_WORDS, InputKind, LABEL, MonitorTable, NODE_WORDS, SPEC_WORDS, TARGET_WORDS,
@@ -84,40 +86,6 @@ impl fmt::Display for TableError {
 }
 
 impl core::error::Error for TableError {}
-
-/// A run of fixed-size records in the word array.
-#[derive(Clone, Copy, Debug, Default)]
-pub(crate) struct Section {
-    pub start: usize,
-    pub len: usize,
-    pub stride: usize,
-}
-
-impl Section {
-    fn end(&self) -> usize {
-        self.start + self.len * self.stride
-    }
-}
-
-/// Where everything is, computed once at load time.
-#[derive(Clone, Copy, Debug, Default)]
-pub(crate) struct Layout {
-    pub inputs: Section,
-    pub targets: Section,
-    pub nodes: Section,
-    pub specs: Section,
-    pub target_data: Section,
-    pub names: Section,
-    pub signals: usize,
-    pub frame_len: usize,
-    pub state_words: usize,
-    pub early_words: usize,
-    pub max_delay: u32,
-    pub rate_millihz: u32,
-    pub total_words: usize,
-    /// Whether any input is declared normalized or bounded (frames then need checking).
-    pub declarations: bool,
-}
 
 pub(crate) fn input_kind(kind: u32, rows: u32, cols: u32) -> Option<InputKind> {
     match (kind, rows, cols) {

@@ -10,7 +10,7 @@
 //! the operand's range. Every operator is monotone in its operands (negation
 //! swaps the bounds), so bounds of the result come from bounds of the operands.
 
-use crate::monitor::{Monitor, Verdict};
+use super::{Monitor, Verdict};
 use crate::robustness::{BOTTOM, TOP, and, not, or};
 use crate::table::{NodeId, Op, Range, SLOT_WORDS, SpecId};
 
@@ -24,13 +24,13 @@ impl Monitor<'_, '_> {
     fn slot(&self, n: NodeId, k: u64) -> usize {
         // Validated tables give every ring read here a capacity ≥ 1; `max`
         // keeps even a broken invariant from dividing by zero.
-        let cap = (self.table.node_ring_capacity(n) as u64).max(1);
-        self.table.state_words() + self.table.node_ring_offset(n) + (k % cap) as usize * SLOT_WORDS as usize
+        let cap = (self.plan.table.node_ring_capacity(n) as u64).max(1);
+        self.plan.table.state_words() + self.plan.table.node_ring_offset(n) + (k % cap) as usize * SLOT_WORDS as usize
     }
 
     /// `[lo, hi]` of operand `x` at time `k ≤ f` (through delay lines).
     fn bounds(&self, x: NodeId, k: u64) -> (f32, f32) {
-        let at = self.slot(self.table.base(x), k);
+        let at = self.slot(self.plan.table.base(x), k);
         (f32::from_bits(self.state[at]), f32::from_bits(self.state[at + 1]))
     }
 
@@ -47,9 +47,9 @@ impl Monitor<'_, '_> {
     }
 
     /// The interval pass after frame `f = tick − 1`.
-    pub(crate) fn interval_pass(&mut self) {
+    pub(super) fn interval_pass(&mut self) {
         let f = self.tick - 1;
-        let table = self.table;
+        let table = self.plan.table;
         for i in table.signal_count()..table.node_count() {
             let n = NodeId(i as u32);
             if table.node_ring_capacity(n) == 0 || matches!(table.node(n), Op::Delay { .. }) {
@@ -67,12 +67,12 @@ impl Monitor<'_, '_> {
 
     /// Recomputes `[lo, hi]` of node `n` for its open times `first..=f`.
     fn open_times(&mut self, n: NodeId, first: u64, f: u64) {
-        let op = self.table.node(n);
-        let table = self.table;
+        let op = self.plan.table.node(n);
+        let table = self.plan.table;
         let range = |x: NodeId| table.node_range(x);
         // Running aggregates for the unbounded past operators, from the main
         // pass's state (all final operand values folded in).
-        let at = self.table.node_state_offset(n);
+        let at = self.plan.table.node_state_offset(n);
         let mut run = (f32::from_bits(self.state.get(at).copied().unwrap_or(0)), 0.0f32);
         run.1 = run.0;
         for t in first..=f {
@@ -167,14 +167,14 @@ impl Monitor<'_, '_> {
     }
 
     /// The next early verdict of this frame, for [`crate::Verdicts`].
-    pub(crate) fn next_early_verdict(&mut self) -> Option<Verdict> {
+    pub(super) fn next_early_verdict(&mut self) -> Option<Verdict> {
         if self.end.is_some() {
             return None;
         }
         let f = self.tick.checked_sub(1)?;
-        while self.early_next.0 < self.table.spec_count() {
+        while self.early_next.0 < self.plan.table.spec_count() {
             let (s, offset) = self.early_next;
-            let (root, delay) = self.table.spec_slot(SpecId(s as u32));
+            let (root, delay) = self.plan.table.spec_slot(SpecId(s as u32));
             let d = delay as u64;
             let first = (f + 1).saturating_sub(d);
             let t = first + offset;
@@ -196,12 +196,12 @@ impl Monitor<'_, '_> {
     /// window is still open (or closed so recently that its ring still holds
     /// it, then `lo == hi`); `None` for other times or without early verdicts.
     pub fn interval(&self, spec: SpecId, t: u64) -> Option<Range> {
-        if !self.early || spec.index() >= self.table.spec_count() || self.end.is_some() {
+        if !self.early || spec.index() >= self.plan.table.spec_count() || self.end.is_some() {
             return None;
         }
         let f = self.tick.checked_sub(1)?;
-        let (root, _) = self.table.spec_slot(spec);
-        let cap = self.table.node_ring_capacity(root) as u64;
+        let (root, _) = self.plan.table.spec_slot(spec);
+        let cap = self.plan.table.node_ring_capacity(root) as u64;
         if t > f || t + cap <= f || cap == 0 {
             // Delay-0 specs keep no ring unless something reads them.
             return None;
