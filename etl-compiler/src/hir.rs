@@ -212,7 +212,15 @@ impl Formula {
         match &self.kind {
             FormulaKind::Temporal { op, window: None, .. } if !op.is_past() => Some(self),
             FormulaKind::Until { window: None, .. } => Some(self),
-            _ => self.children().into_iter().find_map(Formula::unbounded_future),
+            FormulaKind::Temporal { .. }
+            | FormulaKind::Until { .. }
+            | FormulaKind::Since { .. }
+            | FormulaKind::Const(_)
+            | FormulaKind::Pred { .. }
+            | FormulaKind::Not(_)
+            | FormulaKind::And(..)
+            | FormulaKind::Or(..)
+            | FormulaKind::Implies(..) => self.children().into_iter().find_map(Formula::unbounded_future),
         }
     }
 

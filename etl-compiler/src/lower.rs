@@ -72,7 +72,15 @@ pub fn lower(program: &Program) -> Result<Vec<u32>, Vec<Diagnostic>> {
 fn unbounded(f: &Formula, spec: &str) -> Diagnostic {
     let op = match &f.kind {
         FormulaKind::Temporal { op, .. } => op.letter(),
-        _ => "U",
+        // `unbounded` is only called on what `Formula::unbounded_future` returns.
+        FormulaKind::Until { .. }
+        | FormulaKind::Since { .. }
+        | FormulaKind::Const(_)
+        | FormulaKind::Pred { .. }
+        | FormulaKind::Not(_)
+        | FormulaKind::And(..)
+        | FormulaKind::Or(..)
+        | FormulaKind::Implies(..) => "U",
     };
     let example = if op == "U" { "φ U[0, 300] ψ".to_string() } else { format!("{op}[0, 300] φ") };
     Diagnostic::error(
@@ -119,7 +127,13 @@ impl Lowering {
                 self.predicates(a, true)?;
                 self.predicates(b, false)?;
             }
-            _ => {
+            // A negation above these is a `Not` node: their predicates keep their sense.
+            FormulaKind::Const(_)
+            | FormulaKind::And(..)
+            | FormulaKind::Or(..)
+            | FormulaKind::Temporal { .. }
+            | FormulaKind::Until { .. }
+            | FormulaKind::Since { .. } => {
                 for c in f.children() {
                     self.predicates(c, false)?;
                 }
@@ -225,7 +239,12 @@ impl Lowering {
             FormulaKind::Pred { signal, sense, threshold } => self.cmp(*signal, *sense, *threshold, true),
             FormulaKind::Not(x) => self.formula(x),
             FormulaKind::Const(v) => self.b.node(Op::Const { value: if *v { BOTTOM } else { TOP } }),
-            _ => {
+            FormulaKind::And(..)
+            | FormulaKind::Or(..)
+            | FormulaKind::Implies(..)
+            | FormulaKind::Temporal { .. }
+            | FormulaKind::Until { .. }
+            | FormulaKind::Since { .. } => {
                 let x = self.formula(f)?;
                 self.b.node(Op::Not { x })
             }

@@ -30,80 +30,22 @@ struct Cli {
 #[derive(Subcommand)]
 enum Command {
     /// Parse and check a spec; report every problem with its location.
-    Check {
-        /// The spec file (.etl).
-        spec: PathBuf,
-        /// Accept unbounded future operators (for `eval` on finite traces).
-        #[arg(long)]
-        offline: bool,
-    },
+    Check(CheckArgs),
     /// Compile a spec into a monitor table and print the memory it needs.
-    Compile {
-        /// The spec file (.etl).
-        spec: PathBuf,
-        /// Where to write the table.
-        #[arg(short, long, value_name = "FILE")]
-        output: PathBuf,
-    },
+    Compile(CompileArgs),
     /// Write a spec's table and its steady pass as a Rust module (for firmware: no
     /// table file, no per-node dispatch; see etl_runtime::compiled).
-    Rust {
-        /// A spec (.etl, compiled first) or a table (.etlm).
-        file: PathBuf,
-        /// Where to write the module (.rs).
-        #[arg(short, long, value_name = "FILE")]
-        output: PathBuf,
-        /// Leave the table out (`PASS` only): the firmware loads the .etlm file, whose
-        /// targets may then change without generating code again.
-        #[arg(long)]
-        pass_only: bool,
-    },
+    Rust(RustArgs),
     /// List a table's inputs, targets, nodes (with delays and state) and specs.
-    Dump {
-        /// A spec (.etl, compiled first) or a table (.etlm).
-        file: PathBuf,
-    },
+    Dump(DumpArgs),
     /// Score a recorded trace with the reference evaluator (unbounded operators allowed).
-    Eval {
-        /// The spec file (.etl).
-        spec: PathBuf,
-        #[command(flatten)]
-        out: Output,
-    },
+    Eval(EvalArgs),
     /// Run the streaming monitor over a recorded trace, frame by frame.
-    Run {
-        /// A spec (.etl, compiled first) or a table (.etlm).
-        file: PathBuf,
-        /// Also print early verdicts on stderr, as they happen: for each spec and
-        /// time t, the first frame at which the sign of ρ(t) is certain, with its
-        /// bounds (`frame,spec,t,lo,hi,verdict`). The CSV on stdout is unchanged.
-        #[arg(long)]
-        early: bool,
-        #[command(flatten)]
-        out: Output,
-    },
+    Run(RunArgs),
     /// Plot ρ(t) of each spec and of its predicates over a recorded trace (PNG or SVG),
     /// and print each spec's score with the frames where its goals are first reached.
     #[cfg(feature = "plot")]
-    Plot {
-        /// The spec file (.etl).
-        spec: PathBuf,
-        /// The trace (.npy, .npz or .csv, as for `eval`).
-        #[arg(long, value_name = "FILE")]
-        trace: PathBuf,
-        /// The picture: `.png` or `.svg`.
-        #[arg(short, long, value_name = "FILE")]
-        output: PathBuf,
-        /// Plot only these specs (repeatable; default: all).
-        #[arg(long = "only", value_name = "SPEC")]
-        only: Vec<String>,
-        /// Width in pixels.
-        #[arg(long, default_value_t = 1000)]
-        width: u32,
-        /// Height of each spec's panel in pixels.
-        #[arg(long, default_value_t = 260)]
-        panel_height: u32,
-    },
+    Plot(PlotArgs),
     /// Learn a world model (a small MLP, and a ridge model to compare) from random
     /// rollouts in a world like examples/world; print its one- and k-step prediction error.
     TrainWorld(crate::plan_cli::TrainArgs),
@@ -114,44 +56,132 @@ enum Command {
     /// print verdicts as CSV and publish them on `<prefix>/verdicts`. Ctrl-C stops it
     /// with a summary.
     #[cfg(feature = "iceoryx2")]
-    Monitor {
-        /// A spec (.etl, compiled first) or a table (.etlm).
-        file: PathBuf,
-        /// Service-name prefix.
-        #[arg(long, default_value = etl_runtime::transport::DEFAULT_PREFIX)]
-        service: String,
-        /// Also report early verdicts.
-        #[arg(long)]
-        early: bool,
-        /// Frames queued for the monitor; when it falls behind, the oldest are dropped
-        /// (and reported as a gap).
-        #[arg(long, default_value_t = 64)]
-        buffer: usize,
-        /// Exit after this many seconds without a frame.
-        #[arg(long, value_name = "SECONDS")]
-        exit_after_idle: Option<f64>,
-    },
+    Monitor(MonitorArgs),
     /// Publish a recorded trace over iceoryx2 as the perception process would.
     #[cfg(feature = "iceoryx2")]
-    Replay {
-        /// The trace (.npy, .npz or .csv).
-        trace: PathBuf,
-        /// The spec or table the frames are for (their layout; required for .npz and .csv).
-        #[arg(long)]
-        spec: Option<PathBuf>,
-        /// Frames per second (0: as fast as possible).
-        #[arg(long, default_value_t = 30.0)]
-        rate: f64,
-        /// Service-name prefix.
-        #[arg(long, default_value = etl_runtime::transport::DEFAULT_PREFIX)]
-        service: String,
-        /// The frames service's queue size (must match the monitor's).
-        #[arg(long, default_value_t = 64)]
-        buffer: usize,
-        /// Seconds to keep publishing resources alive after the last frame.
-        #[arg(long, default_value_t = 0.5)]
-        linger: f64,
-    },
+    Replay(ReplayArgs),
+}
+
+#[derive(clap::Args)]
+struct CheckArgs {
+    /// The spec file (.etl).
+    spec: PathBuf,
+    /// Accept unbounded future operators (for `eval` on finite traces).
+    #[arg(long)]
+    offline: bool,
+}
+
+#[derive(clap::Args)]
+struct CompileArgs {
+    /// The spec file (.etl).
+    spec: PathBuf,
+    /// Where to write the table.
+    #[arg(short, long, value_name = "FILE")]
+    output: PathBuf,
+}
+
+#[derive(clap::Args)]
+struct RustArgs {
+    /// A spec (.etl, compiled first) or a table (.etlm).
+    file: PathBuf,
+    /// Where to write the module (.rs).
+    #[arg(short, long, value_name = "FILE")]
+    output: PathBuf,
+    /// Leave the table out (`PASS` only): the firmware loads the .etlm file, whose
+    /// targets may then change without generating code again.
+    #[arg(long)]
+    pass_only: bool,
+}
+
+#[derive(clap::Args)]
+struct DumpArgs {
+    /// A spec (.etl, compiled first) or a table (.etlm).
+    file: PathBuf,
+}
+
+#[derive(clap::Args)]
+struct EvalArgs {
+    /// The spec file (.etl).
+    spec: PathBuf,
+    #[command(flatten)]
+    out: Output,
+}
+
+#[derive(clap::Args)]
+struct RunArgs {
+    /// A spec (.etl, compiled first) or a table (.etlm).
+    file: PathBuf,
+    /// Also print early verdicts on stderr, as they happen: for each spec and
+    /// time t, the first frame at which the sign of ρ(t) is certain, with its
+    /// bounds (`frame,spec,t,lo,hi,verdict`). The CSV on stdout is unchanged.
+    #[arg(long)]
+    early: bool,
+    #[command(flatten)]
+    out: Output,
+}
+
+#[cfg(feature = "plot")]
+#[derive(clap::Args)]
+struct PlotArgs {
+    /// The spec file (.etl).
+    spec: PathBuf,
+    /// The trace (.npy, .npz or .csv, as for `eval`).
+    #[arg(long, value_name = "FILE")]
+    trace: PathBuf,
+    /// The picture: `.png` or `.svg`.
+    #[arg(short, long, value_name = "FILE")]
+    output: PathBuf,
+    /// Plot only these specs (repeatable; default: all).
+    #[arg(long = "only", value_name = "SPEC")]
+    only: Vec<String>,
+    /// Width in pixels.
+    #[arg(long, default_value_t = 1000)]
+    width: u32,
+    /// Height of each spec's panel in pixels.
+    #[arg(long, default_value_t = 260)]
+    panel_height: u32,
+}
+
+#[cfg(feature = "iceoryx2")]
+#[derive(clap::Args)]
+struct MonitorArgs {
+    /// A spec (.etl, compiled first) or a table (.etlm).
+    file: PathBuf,
+    /// Service-name prefix.
+    #[arg(long, default_value = etl_runtime::transport::DEFAULT_PREFIX)]
+    service: String,
+    /// Also report early verdicts.
+    #[arg(long)]
+    early: bool,
+    /// Frames queued for the monitor; when it falls behind, the oldest are dropped
+    /// (and reported as a gap).
+    #[arg(long, default_value_t = 64)]
+    buffer: usize,
+    /// Exit after this many seconds without a frame.
+    #[arg(long, value_name = "SECONDS")]
+    exit_after_idle: Option<f64>,
+}
+
+#[cfg(feature = "iceoryx2")]
+#[derive(clap::Args)]
+struct ReplayArgs {
+    /// The trace (.npy, .npz or .csv).
+    trace: PathBuf,
+    /// The spec or table the frames are for (their layout; required for .npz and .csv).
+    #[arg(long)]
+    spec: Option<PathBuf>,
+    /// Frames per second (0: as fast as possible).
+    #[arg(long, default_value_t = 30.0)]
+    rate: f64,
+    /// Service-name prefix.
+    #[arg(long, default_value = etl_runtime::transport::DEFAULT_PREFIX)]
+    service: String,
+    /// The frames service's queue size (must match the monitor's).
+    #[arg(long, default_value_t = 64)]
+    buffer: usize,
+    /// Seconds to keep publishing resources alive after the last frame.
+    #[arg(long, default_value_t = 0.5)]
+    linger: f64,
 }
 
 #[derive(clap::Args)]
@@ -266,173 +296,216 @@ impl Io<'_> {
             .map_err(|e| self.fail(format_args!("`{}` is not a valid monitor table: {e}", path.display())))
     }
 
+    /// Runs one command: each is a method of its own below.
     fn command(&mut self, command: Command) -> Result<u8, Reported> {
         match command {
-            Command::Check { spec, offline } => {
-                let (src, program) = self.checked(&spec)?;
-                if !offline && let Err(diagnostics) = lower::lower(&program) {
-                    self.report(&spec, &src, &diagnostics);
-                    return Err(self.fail(
-                        "the spec cannot be monitored on a stream (pass --offline to check it for `etlc eval`)",
-                    ));
-                }
-                let n = program.specs.len();
-                let _ = writeln!(self.out, "{}: ok, {n} spec{}", spec.display(), if n == 1 { "" } else { "s" });
-                Ok(EXIT_OK)
-            }
-            Command::Compile { spec, output } => {
-                let words = self.compiled(&spec)?;
-                let bytes: &[u8] = bytemuck::cast_slice(&words);
-                std::fs::write(&output, bytes)
-                    .map_err(|e| self.fail(format_args!("cannot write `{}`: {e}", output.display())))?;
-                let aligned = AlignedBytes::new(bytes);
-                let table = self.load_table(&output, &aligned)?;
-                let _ = writeln!(self.out, "wrote {}", output.display());
-                let _ = write!(self.out, "{}", dump::memory_report(&table));
-                Ok(EXIT_OK)
-            }
-            Command::Rust { file, output, pass_only } => {
-                let bytes = self.table_bytes(&file)?;
-                let table = self.load_table(&file, &bytes)?;
-                let origin =
-                    file.file_name().map_or_else(|| file.display().to_string(), |n| n.to_string_lossy().into());
-                std::fs::write(&output, codegen::rust_module(&table, &origin, !pass_only))
-                    .map_err(|e| self.fail(format_args!("cannot write `{}`: {e}", output.display())))?;
-                let _ = writeln!(self.out, "wrote {}", output.display());
-                let _ = writeln!(
-                    self.out,
-                    "use it: `mod spec_monitor;` ... `monitor.use_compiled(&spec_monitor::PASS)?` (etl_runtime::compiled)"
-                );
-                Ok(EXIT_OK)
-            }
-            Command::Dump { file } => {
-                let bytes = self.table_bytes(&file)?;
-                let table = self.load_table(&file, &bytes)?;
-                let _ = write!(self.out, "{}", dump::dump(&table));
-                Ok(EXIT_OK)
-            }
-            Command::Eval { spec, out } => {
-                let (_, program) = self.checked(&spec)?;
-                let trace = self.checked_trace(&program, &out.trace)?;
-                let values = reference::evaluate_all(&program, &trace);
-                let names: Vec<&str> = program.specs.iter().map(|s| s.name.as_str()).collect();
-                self.emit(&names, &values, &out)
-            }
-            Command::Run { file, early, out } => {
-                let bytes = self.table_bytes(&file)?;
-                let table = self.load_table(&file, &bytes)?;
-                let inputs: Vec<(String, InputKind)> = table.inputs().map(|i| (i.name.to_string(), i.kind)).collect();
-                let trace = self.trace(&out.trace, &inputs)?;
-                let values = self.stream(table, &trace, early)?;
-                let names: Vec<&str> = table.specs().map(|s| s.name).collect();
-                self.emit(&names, &values, &out)
-            }
+            Command::Check(args) => self.check(args),
+            Command::Compile(args) => self.compile(args),
+            Command::Rust(args) => self.rust(args),
+            Command::Dump(args) => self.dump(args),
+            Command::Eval(args) => self.eval(args),
+            Command::Run(args) => self.run_trace(args),
             #[cfg(feature = "plot")]
-            Command::Plot { spec, trace: trace_path, output, only, width, panel_height } => {
-                crate::plot::check_path(&output).map_err(|e| self.fail(e))?;
-                let (_, program) = self.checked(&spec)?;
-                let trace = self.checked_trace(&program, &trace_path)?;
-                if let Some(missing) = only.iter().find(|name| !program.specs.iter().any(|s| &s.name == *name)) {
-                    let names: Vec<&str> = program.specs.iter().map(|s| s.name.as_str()).collect();
-                    return Err(self.fail(format_args!(
-                        "there is no spec `{missing}` in `{}` (its specs: {})",
-                        spec.display(),
-                        names.join(", ")
-                    )));
-                }
-                let mut specs = crate::report::report(&program, &trace);
-                if !only.is_empty() {
-                    specs.retain(|s| only.contains(&s.name));
-                }
-                let title = format!(
-                    "{} on {} ({} frames)",
-                    spec.file_name().map_or(String::new(), |f| f.to_string_lossy().into_owned()),
-                    trace_path.file_name().map_or(String::new(), |f| f.to_string_lossy().into_owned()),
-                    trace.len()
-                );
-                let options = crate::plot::PlotOptions { width, panel_height, rate_hz: program.rate_hz, title };
-                crate::plot::plot(&specs, &output, &options).map_err(|e| self.fail(e))?;
-                let _ = write!(self.out, "{}", crate::report::table(&specs));
-                let _ = writeln!(self.err, "wrote {}", output.display());
-                Ok(EXIT_OK)
-            }
-            Command::TrainWorld(args) => {
-                crate::plan_cli::train(&mut *self.out, &args).map_err(|e| self.fail(e))?;
-                Ok(EXIT_OK)
-            }
-            Command::Plan(args) => {
-                let words = self.compiled(&args.spec)?;
-                crate::plan_cli::plan(&mut *self.out, &mut *self.err, &words, &args).map_err(|e| self.fail(e))?;
-                Ok(EXIT_OK)
-            }
+            Command::Plot(args) => self.plot(args),
+            Command::TrainWorld(args) => self.train_world(args),
+            Command::Plan(args) => self.plan_episode(args),
             #[cfg(feature = "iceoryx2")]
-            Command::Monitor { file, service, early, buffer, exit_after_idle } => {
-                let bytes = self.table_bytes(&file)?;
-                let table = self.load_table(&file, &bytes)?;
-                let opts = crate::ipc::MonitorOptions {
-                    prefix: service,
-                    early,
-                    buffer,
-                    exit_after_idle: exit_after_idle.map(std::time::Duration::from_secs_f64),
-                };
-                let summary = crate::ipc::monitor(table, &opts, &mut *self.out).map_err(|e| self.fail(e))?;
-                let s = &summary.sequence;
-                let joined =
-                    summary.joined_at.map_or("no frame received".to_string(), |q| format!("joined at frame {q}"));
-                let _ = writeln!(
-                    self.err,
-                    "monitor stopped ({}, {joined}): {} frames, {} verdicts, {} gaps ({} frames missing), {} publisher restarts, {} rejected, {} stale; {} dead nodes cleaned at start",
-                    if summary.stopped.is_empty() { "done" } else { summary.stopped },
-                    summary.frames,
-                    summary.verdicts,
-                    s.gaps,
-                    s.missing,
-                    s.publishers,
-                    summary.rejected,
-                    s.stale,
-                    summary.dead_nodes_cleaned
-                );
-                Ok(EXIT_OK)
-            }
+            Command::Monitor(args) => self.shm_monitor(args),
             #[cfg(feature = "iceoryx2")]
-            Command::Replay { trace: path, spec, rate, service, buffer, linger } => {
-                let (inputs, layout) = match &spec {
-                    Some(file) => {
-                        let bytes = self.table_bytes(file)?;
-                        let table = self.load_table(file, &bytes)?;
-                        let inputs: Vec<(String, InputKind)> =
-                            table.inputs().map(|i| (i.name.to_string(), i.kind)).collect();
-                        (inputs, etl_runtime::transport::layout_fingerprint(&table))
-                    }
-                    None => (vec![], 0),
-                };
-                let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
-                if spec.is_none() && ext != "npy" {
-                    return Err(self.fail(format_args!(
-                        "replaying a .{ext} trace needs --spec (the spec or table whose inputs give the frame layout)"
-                    )));
-                }
-                let trace = if inputs.is_empty() {
-                    let a = etl_compiler::npy::load_npy(&path)
-                        .map_err(|e| self.fail(format_args!("{}: {e}", path.display())))?;
-                    let frame_len = a.shape.iter().skip(1).product::<usize>().max(1);
-                    trace::Trace::from_frames(frame_len, a.data)
-                } else {
-                    self.trace(&path, &inputs)?
-                };
-                let opts = crate::ipc::ReplayOptions {
-                    prefix: service,
-                    rate,
-                    layout,
-                    buffer,
-                    linger: std::time::Duration::from_secs_f64(linger.max(0.0)),
-                    show_progress: std::io::IsTerminal::is_terminal(&std::io::stderr()),
-                };
-                let n = crate::ipc::replay(&trace, &opts, &mut *self.err).map_err(|e| self.fail(e))?;
-                let _ = writeln!(self.err, "published {n} frames");
-                Ok(EXIT_OK)
-            }
+            Command::Replay(args) => self.shm_replay(args),
         }
+    }
+
+    /// `etlc check`.
+    fn check(&mut self, args: CheckArgs) -> Result<u8, Reported> {
+        let CheckArgs { spec, offline } = args;
+        let (src, program) = self.checked(&spec)?;
+        if !offline && let Err(diagnostics) = lower::lower(&program) {
+            self.report(&spec, &src, &diagnostics);
+            return Err(
+                self.fail("the spec cannot be monitored on a stream (pass --offline to check it for `etlc eval`)")
+            );
+        }
+        let n = program.specs.len();
+        let _ = writeln!(self.out, "{}: ok, {n} spec{}", spec.display(), if n == 1 { "" } else { "s" });
+        Ok(EXIT_OK)
+    }
+
+    /// `etlc compile`.
+    fn compile(&mut self, args: CompileArgs) -> Result<u8, Reported> {
+        let CompileArgs { spec, output } = args;
+        let words = self.compiled(&spec)?;
+        let bytes: &[u8] = bytemuck::cast_slice(&words);
+        std::fs::write(&output, bytes)
+            .map_err(|e| self.fail(format_args!("cannot write `{}`: {e}", output.display())))?;
+        let aligned = AlignedBytes::new(bytes);
+        let table = self.load_table(&output, &aligned)?;
+        let _ = writeln!(self.out, "wrote {}", output.display());
+        let _ = write!(self.out, "{}", dump::memory_report(&table));
+        Ok(EXIT_OK)
+    }
+
+    /// `etlc rust`.
+    fn rust(&mut self, args: RustArgs) -> Result<u8, Reported> {
+        let RustArgs { file, output, pass_only } = args;
+        let bytes = self.table_bytes(&file)?;
+        let table = self.load_table(&file, &bytes)?;
+        let origin = file.file_name().map_or_else(|| file.display().to_string(), |n| n.to_string_lossy().into());
+        std::fs::write(&output, codegen::rust_module(&table, &origin, !pass_only))
+            .map_err(|e| self.fail(format_args!("cannot write `{}`: {e}", output.display())))?;
+        let _ = writeln!(self.out, "wrote {}", output.display());
+        let _ = writeln!(
+            self.out,
+            "use it: `mod spec_monitor;` ... `monitor.use_compiled(&spec_monitor::PASS)?` (etl_runtime::compiled)"
+        );
+        Ok(EXIT_OK)
+    }
+
+    /// `etlc dump`.
+    fn dump(&mut self, args: DumpArgs) -> Result<u8, Reported> {
+        let DumpArgs { file } = args;
+        let bytes = self.table_bytes(&file)?;
+        let table = self.load_table(&file, &bytes)?;
+        let _ = write!(self.out, "{}", dump::dump(&table));
+        Ok(EXIT_OK)
+    }
+
+    /// `etlc eval`.
+    fn eval(&mut self, args: EvalArgs) -> Result<u8, Reported> {
+        let EvalArgs { spec, out } = args;
+        let (_, program) = self.checked(&spec)?;
+        let trace = self.checked_trace(&program, &out.trace)?;
+        let values = reference::evaluate_all(&program, &trace);
+        let names: Vec<&str> = program.specs.iter().map(|s| s.name.as_str()).collect();
+        self.emit(&names, &values, &out)
+    }
+
+    /// `etlc run`.
+    fn run_trace(&mut self, args: RunArgs) -> Result<u8, Reported> {
+        let RunArgs { file, early, out } = args;
+        let bytes = self.table_bytes(&file)?;
+        let table = self.load_table(&file, &bytes)?;
+        let inputs: Vec<(String, InputKind)> = table.inputs().map(|i| (i.name.to_string(), i.kind)).collect();
+        let trace = self.trace(&out.trace, &inputs)?;
+        let values = self.stream(table, &trace, early)?;
+        let names: Vec<&str> = table.specs().map(|s| s.name).collect();
+        self.emit(&names, &values, &out)
+    }
+
+    #[cfg(feature = "plot")]
+    /// `etlc plot`.
+    fn plot(&mut self, args: PlotArgs) -> Result<u8, Reported> {
+        let PlotArgs { spec, trace: trace_path, output, only, width, panel_height } = args;
+        crate::plot::check_path(&output).map_err(|e| self.fail(e))?;
+        let (_, program) = self.checked(&spec)?;
+        let trace = self.checked_trace(&program, &trace_path)?;
+        if let Some(missing) = only.iter().find(|name| !program.specs.iter().any(|s| &s.name == *name)) {
+            let names: Vec<&str> = program.specs.iter().map(|s| s.name.as_str()).collect();
+            return Err(self.fail(format_args!(
+                "there is no spec `{missing}` in `{}` (its specs: {})",
+                spec.display(),
+                names.join(", ")
+            )));
+        }
+        let mut specs = crate::report::report(&program, &trace);
+        if !only.is_empty() {
+            specs.retain(|s| only.contains(&s.name));
+        }
+        let title = format!(
+            "{} on {} ({} frames)",
+            spec.file_name().map_or(String::new(), |f| f.to_string_lossy().into_owned()),
+            trace_path.file_name().map_or(String::new(), |f| f.to_string_lossy().into_owned()),
+            trace.len()
+        );
+        let options = crate::plot::PlotOptions { width, panel_height, rate_hz: program.rate_hz, title };
+        crate::plot::plot(&specs, &output, &options).map_err(|e| self.fail(e))?;
+        let _ = write!(self.out, "{}", crate::report::table(&specs));
+        let _ = writeln!(self.err, "wrote {}", output.display());
+        Ok(EXIT_OK)
+    }
+
+    /// `etlc train-world`.
+    fn train_world(&mut self, args: crate::plan_cli::TrainArgs) -> Result<u8, Reported> {
+        crate::plan_cli::train(&mut *self.out, &args).map_err(|e| self.fail(e))?;
+        Ok(EXIT_OK)
+    }
+
+    /// `etlc plan`.
+    fn plan_episode(&mut self, args: crate::plan_cli::PlanArgs) -> Result<u8, Reported> {
+        let words = self.compiled(&args.spec)?;
+        crate::plan_cli::plan(&mut *self.out, &mut *self.err, &words, &args).map_err(|e| self.fail(e))?;
+        Ok(EXIT_OK)
+    }
+
+    #[cfg(feature = "iceoryx2")]
+    /// `etlc monitor`.
+    fn shm_monitor(&mut self, args: MonitorArgs) -> Result<u8, Reported> {
+        let MonitorArgs { file, service, early, buffer, exit_after_idle } = args;
+        let bytes = self.table_bytes(&file)?;
+        let table = self.load_table(&file, &bytes)?;
+        let opts = crate::ipc::MonitorOptions {
+            prefix: service,
+            early,
+            buffer,
+            exit_after_idle: exit_after_idle.map(std::time::Duration::from_secs_f64),
+        };
+        let summary = crate::ipc::monitor(table, &opts, &mut *self.out).map_err(|e| self.fail(e))?;
+        let s = &summary.sequence;
+        let joined = summary.joined_at.map_or("no frame received".to_string(), |q| format!("joined at frame {q}"));
+        let _ = writeln!(
+            self.err,
+            "monitor stopped ({}, {joined}): {} frames, {} verdicts, {} gaps ({} frames missing), {} publisher restarts, {} rejected, {} stale; {} dead nodes cleaned at start",
+            if summary.stopped.is_empty() { "done" } else { summary.stopped },
+            summary.frames,
+            summary.verdicts,
+            s.gaps,
+            s.missing,
+            s.publishers,
+            summary.rejected,
+            s.stale,
+            summary.dead_nodes_cleaned
+        );
+        Ok(EXIT_OK)
+    }
+
+    #[cfg(feature = "iceoryx2")]
+    /// `etlc replay`.
+    fn shm_replay(&mut self, args: ReplayArgs) -> Result<u8, Reported> {
+        let ReplayArgs { trace: path, spec, rate, service, buffer, linger } = args;
+        let (inputs, layout) = match &spec {
+            Some(file) => {
+                let bytes = self.table_bytes(file)?;
+                let table = self.load_table(file, &bytes)?;
+                let inputs: Vec<(String, InputKind)> = table.inputs().map(|i| (i.name.to_string(), i.kind)).collect();
+                (inputs, etl_runtime::transport::layout_fingerprint(&table))
+            }
+            None => (vec![], 0),
+        };
+        let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
+        if spec.is_none() && ext != "npy" {
+            return Err(self.fail(format_args!(
+                "replaying a .{ext} trace needs --spec (the spec or table whose inputs give the frame layout)"
+            )));
+        }
+        let trace = if inputs.is_empty() {
+            let a =
+                etl_compiler::npy::load_npy(&path).map_err(|e| self.fail(format_args!("{}: {e}", path.display())))?;
+            let frame_len = a.shape.iter().skip(1).product::<usize>().max(1);
+            trace::Trace::from_frames(frame_len, a.data)
+        } else {
+            self.trace(&path, &inputs)?
+        };
+        let opts = crate::ipc::ReplayOptions {
+            prefix: service,
+            rate,
+            layout,
+            buffer,
+            linger: std::time::Duration::from_secs_f64(linger.max(0.0)),
+            show_progress: std::io::IsTerminal::is_terminal(&std::io::stderr()),
+        };
+        let n = crate::ipc::replay(&trace, &opts, &mut *self.err).map_err(|e| self.fail(e))?;
+        let _ = writeln!(self.err, "published {n} frames");
+        Ok(EXIT_OK)
     }
 
     fn trace(&mut self, path: &Path, inputs: &[(String, InputKind)]) -> Result<trace::Trace, Reported> {
