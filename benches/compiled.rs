@@ -29,6 +29,13 @@ pub mod peer0 {
     /// The steady pass of `TABLE`, for `Monitor::use_compiled`.
     pub const PASS: CompiledPass = CompiledPass { fingerprint: 0xf28e0c2cd87d7818, run: steady };
 
+    /// Words of monitor state this table needs: `Monitor::new(table, &mut [0u32; STATE_WORDS])`.
+    #[allow(dead_code)]
+    pub const STATE_WORDS: usize = 58;
+    /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_EARLY: usize = 361;
+
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 3 value slots (signals filled in), `regions` the 55 words of node state;
     /// `false` (nothing changed) if they are not that long.
@@ -81,6 +88,13 @@ pub mod peer1 {
 
     /// The steady pass of `TABLE`, for `Monitor::use_compiled`.
     pub const PASS: CompiledPass = CompiledPass { fingerprint: 0xbf61fa60ddfa0ece, run: steady };
+
+    /// Words of monitor state this table needs: `Monitor::new(table, &mut [0u32; STATE_WORDS])`.
+    #[allow(dead_code)]
+    pub const STATE_WORDS: usize = 119;
+    /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_EARLY: usize = 782;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 8 value slots (signals filled in), `regions` the 111 words of node state;
@@ -148,6 +162,13 @@ pub mod peer2 {
     /// The steady pass of `TABLE`, for `Monitor::use_compiled`.
     pub const PASS: CompiledPass = CompiledPass { fingerprint: 0x63531b5381a46a46, run: steady };
 
+    /// Words of monitor state this table needs: `Monitor::new(table, &mut [0u32; STATE_WORDS])`.
+    #[allow(dead_code)]
+    pub const STATE_WORDS: usize = 69;
+    /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_EARLY: usize = 402;
+
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 8 value slots (signals filled in), `regions` the 61 words of node state;
     /// `false` (nothing changed) if they are not that long.
@@ -211,6 +232,13 @@ pub mod peer3 {
     /// The steady pass of `TABLE`, for `Monitor::use_compiled`.
     pub const PASS: CompiledPass = CompiledPass { fingerprint: 0xc3500b87178a90d2, run: steady };
 
+    /// Words of monitor state this table needs: `Monitor::new(table, &mut [0u32; STATE_WORDS])`.
+    #[allow(dead_code)]
+    pub const STATE_WORDS: usize = 53;
+    /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_EARLY: usize = 236;
+
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 5 value slots (signals filled in), `regions` the 48 words of node state;
     /// `false` (nothing changed) if they are not that long.
@@ -263,6 +291,13 @@ pub mod peer4 {
     /// The steady pass of `TABLE`, for `Monitor::use_compiled`.
     pub const PASS: CompiledPass = CompiledPass { fingerprint: 0xb06b28b4d3232a0b, run: steady };
 
+    /// Words of monitor state this table needs: `Monitor::new(table, &mut [0u32; STATE_WORDS])`.
+    #[allow(dead_code)]
+    pub const STATE_WORDS: usize = 58;
+    /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_EARLY: usize = 208;
+
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 3 value slots (signals filled in), `regions` the 55 words of node state;
     /// `false` (nothing changed) if they are not that long.
@@ -314,6 +349,13 @@ pub mod peer5 {
 
     /// The steady pass of `TABLE`, for `Monitor::use_compiled`.
     pub const PASS: CompiledPass = CompiledPass { fingerprint: 0x79a019c5789e4719, run: steady };
+
+    /// Words of monitor state this table needs: `Monitor::new(table, &mut [0u32; STATE_WORDS])`.
+    #[allow(dead_code)]
+    pub const STATE_WORDS: usize = 87;
+    /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_EARLY: usize = 297;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 7 value slots (signals filled in), `regions` the 80 words of node state;
@@ -377,6 +419,13 @@ pub mod peer6 {
     /// The steady pass of `TABLE`, for `Monitor::use_compiled`.
     pub const PASS: CompiledPass = CompiledPass { fingerprint: 0x729d31d587174e54, run: steady };
 
+    /// Words of monitor state this table needs: `Monitor::new(table, &mut [0u32; STATE_WORDS])`.
+    #[allow(dead_code)]
+    pub const STATE_WORDS: usize = 57;
+    /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_EARLY: usize = 177;
+
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 7 value slots (signals filled in), `regions` the 50 words of node state;
     /// `false` (nothing changed) if they are not that long.
@@ -437,6 +486,13 @@ pub mod peer7 {
     /// The steady pass of `TABLE`, for `Monitor::use_compiled`.
     pub const PASS: CompiledPass = CompiledPass { fingerprint: 0x46d9d57e347d8cc2, run: steady };
 
+    /// Words of monitor state this table needs: `Monitor::new(table, &mut [0u32; STATE_WORDS])`.
+    #[allow(dead_code)]
+    pub const STATE_WORDS: usize = 53;
+    /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_EARLY: usize = 173;
+
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 5 value slots (signals filled in), `regions` the 48 words of node state;
     /// `false` (nothing changed) if they are not that long.
@@ -476,6 +532,13 @@ pub mod frame {
 
     /// The steady pass of the table this was generated from, for `Monitor::use_compiled`.
     pub const PASS: CompiledPass = CompiledPass { fingerprint: 0x32658cbb9d0c3eb8, run: steady };
+
+    /// Words of monitor state this table needs: `Monitor::new(table, &mut [0u32; STATE_WORDS])`.
+    #[allow(dead_code)]
+    pub const STATE_WORDS: usize = 662;
+    /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_EARLY: usize = 3590;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 56 value slots (signals filled in), `regions` the 606 words of node state;

@@ -19,6 +19,7 @@
 //! let rust = etl_compiler::codegen::rust_module(&table, "s.etl", true);
 //! assert!(rust.contains("pub static TABLE: [u32; "));
 //! assert!(rust.contains("pub const PASS: CompiledPass"));
+//! assert!(rust.contains(&format!("pub const STATE_WORDS: usize = {};", table.state_words())));
 //! assert!(rust.contains("compiled::min_window(&mut r[0..10], 6, n1)"));
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
@@ -83,6 +84,10 @@ pub fn rust_module(table: &MonitorTable<'_>, origin: &str, with_table: bool) -> 
         "pub const PASS: CompiledPass = CompiledPass {{ fingerprint: {:#018x}, run: steady }};\n",
         etl_runtime::compiled::fingerprint(table)
     );
+    let _ = writeln!(w, "/// Words of monitor state this table needs: `Monitor::new(table, &mut [0u32; STATE_WORDS])`.");
+    let _ = writeln!(w, "#[allow(dead_code)]\npub const STATE_WORDS: usize = {};", table.state_words());
+    let _ = writeln!(w, "/// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).");
+    let _ = writeln!(w, "#[allow(dead_code)]\npub const STATE_WORDS_WITH_EARLY: usize = {};\n", table.state_words_with_early());
     let _ = writeln!(w, "/// Every formula node's value for one frame in the steady state: `vals` are the");
     let _ = writeln!(w, "/// {nodes} value slots (signals filled in), `regions` the {regions} words of node state;");
     let _ = writeln!(w, "/// `false` (nothing changed) if they are not that long.");

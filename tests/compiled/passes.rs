@@ -31,6 +31,13 @@ pub mod f0 {
     /// The steady pass of `TABLE`, for `Monitor::use_compiled`.
     pub const PASS: CompiledPass = CompiledPass { fingerprint: 0x0487873a01e35e8a, run: steady };
 
+    /// Words of monitor state this table needs: `Monitor::new(table, &mut [0u32; STATE_WORDS])`.
+    #[allow(dead_code)]
+    pub const STATE_WORDS: usize = 3;
+    /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_EARLY: usize = 3;
+
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 3 value slots (signals filled in), `regions` the 0 words of node state;
     /// `false` (nothing changed) if they are not that long.
@@ -97,6 +104,13 @@ pub mod f1 {
 
     /// The steady pass of `TABLE`, for `Monitor::use_compiled`.
     pub const PASS: CompiledPass = CompiledPass { fingerprint: 0xdf28b09bf3fadaa5, run: steady };
+
+    /// Words of monitor state this table needs: `Monitor::new(table, &mut [0u32; STATE_WORDS])`.
+    #[allow(dead_code)]
+    pub const STATE_WORDS: usize = 73;
+    /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_EARLY: usize = 298;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 20 value slots (signals filled in), `regions` the 53 words of node state;
@@ -236,6 +250,13 @@ pub mod f2 {
 
     /// The steady pass of `TABLE`, for `Monitor::use_compiled`.
     pub const PASS: CompiledPass = CompiledPass { fingerprint: 0xb62fa6a8f9ea8f6c, run: steady };
+
+    /// Words of monitor state this table needs: `Monitor::new(table, &mut [0u32; STATE_WORDS])`.
+    #[allow(dead_code)]
+    pub const STATE_WORDS: usize = 227;
+    /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_EARLY: usize = 944;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 41 value slots (signals filled in), `regions` the 186 words of node state;
@@ -405,6 +426,13 @@ pub mod f3 {
     /// The steady pass of `TABLE`, for `Monitor::use_compiled`.
     pub const PASS: CompiledPass = CompiledPass { fingerprint: 0xef89eee467849269, run: steady };
 
+    /// Words of monitor state this table needs: `Monitor::new(table, &mut [0u32; STATE_WORDS])`.
+    #[allow(dead_code)]
+    pub const STATE_WORDS: usize = 48;
+    /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_EARLY: usize = 111;
+
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 12 value slots (signals filled in), `regions` the 36 words of node state;
     /// `false` (nothing changed) if they are not that long.
@@ -524,6 +552,13 @@ pub mod f4 {
 
     /// The steady pass of `TABLE`, for `Monitor::use_compiled`.
     pub const PASS: CompiledPass = CompiledPass { fingerprint: 0x92f709bfafc94123, run: steady };
+
+    /// Words of monitor state this table needs: `Monitor::new(table, &mut [0u32; STATE_WORDS])`.
+    #[allow(dead_code)]
+    pub const STATE_WORDS: usize = 146;
+    /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_EARLY: usize = 257;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 46 value slots (signals filled in), `regions` the 100 words of node state;
@@ -726,6 +761,13 @@ pub mod f5 {
     /// The steady pass of `TABLE`, for `Monitor::use_compiled`.
     pub const PASS: CompiledPass = CompiledPass { fingerprint: 0x89981bb529427c8f, run: steady };
 
+    /// Words of monitor state this table needs: `Monitor::new(table, &mut [0u32; STATE_WORDS])`.
+    #[allow(dead_code)]
+    pub const STATE_WORDS: usize = 175;
+    /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_EARLY: usize = 805;
+
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 27 value slots (signals filled in), `regions` the 148 words of node state;
     /// `false` (nothing changed) if they are not that long.
@@ -865,6 +907,13 @@ pub mod f6 {
     /// The steady pass of `TABLE`, for `Monitor::use_compiled`.
     pub const PASS: CompiledPass = CompiledPass { fingerprint: 0xb936c96c2d424db3, run: steady };
 
+    /// Words of monitor state this table needs: `Monitor::new(table, &mut [0u32; STATE_WORDS])`.
+    #[allow(dead_code)]
+    pub const STATE_WORDS: usize = 112;
+    /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_EARLY: usize = 253;
+
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 22 value slots (signals filled in), `regions` the 90 words of node state;
     /// `false` (nothing changed) if they are not that long.
@@ -983,6 +1032,13 @@ pub mod f7 {
     /// The steady pass of `TABLE`, for `Monitor::use_compiled`.
     pub const PASS: CompiledPass = CompiledPass { fingerprint: 0x12c39efaf471ce6a, run: steady };
 
+    /// Words of monitor state this table needs: `Monitor::new(table, &mut [0u32; STATE_WORDS])`.
+    #[allow(dead_code)]
+    pub const STATE_WORDS: usize = 22;
+    /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_EARLY: usize = 22;
+
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 18 value slots (signals filled in), `regions` the 4 words of node state;
     /// `false` (nothing changed) if they are not that long.
@@ -1075,6 +1131,13 @@ pub mod f8 {
     /// The steady pass of `TABLE`, for `Monitor::use_compiled`.
     pub const PASS: CompiledPass = CompiledPass { fingerprint: 0x53bd2b87772cab14, run: steady };
 
+    /// Words of monitor state this table needs: `Monitor::new(table, &mut [0u32; STATE_WORDS])`.
+    #[allow(dead_code)]
+    pub const STATE_WORDS: usize = 4;
+    /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_EARLY: usize = 4;
+
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 4 value slots (signals filled in), `regions` the 0 words of node state;
     /// `false` (nothing changed) if they are not that long.
@@ -1128,6 +1191,13 @@ pub mod f9 {
 
     /// The steady pass of `TABLE`, for `Monitor::use_compiled`.
     pub const PASS: CompiledPass = CompiledPass { fingerprint: 0xd42ce8f5b5abcd3d, run: steady };
+
+    /// Words of monitor state this table needs: `Monitor::new(table, &mut [0u32; STATE_WORDS])`.
+    #[allow(dead_code)]
+    pub const STATE_WORDS: usize = 16;
+    /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_EARLY: usize = 28;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 6 value slots (signals filled in), `regions` the 10 words of node state;
@@ -1197,6 +1267,13 @@ pub mod f10 {
 
     /// The steady pass of `TABLE`, for `Monitor::use_compiled`.
     pub const PASS: CompiledPass = CompiledPass { fingerprint: 0x709be32fa5f8222c, run: steady };
+
+    /// Words of monitor state this table needs: `Monitor::new(table, &mut [0u32; STATE_WORDS])`.
+    #[allow(dead_code)]
+    pub const STATE_WORDS: usize = 45;
+    /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_EARLY: usize = 174;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 15 value slots (signals filled in), `regions` the 30 words of node state;
@@ -1313,6 +1390,13 @@ pub mod f11 {
 
     /// The steady pass of `TABLE`, for `Monitor::use_compiled`.
     pub const PASS: CompiledPass = CompiledPass { fingerprint: 0xb52c9fe33364e558, run: steady };
+
+    /// Words of monitor state this table needs: `Monitor::new(table, &mut [0u32; STATE_WORDS])`.
+    #[allow(dead_code)]
+    pub const STATE_WORDS: usize = 204;
+    /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_EARLY: usize = 1116;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 35 value slots (signals filled in), `regions` the 169 words of node state;
@@ -1463,6 +1547,13 @@ pub mod f12 {
     /// The steady pass of `TABLE`, for `Monitor::use_compiled`.
     pub const PASS: CompiledPass = CompiledPass { fingerprint: 0xed60876ca583551a, run: steady };
 
+    /// Words of monitor state this table needs: `Monitor::new(table, &mut [0u32; STATE_WORDS])`.
+    #[allow(dead_code)]
+    pub const STATE_WORDS: usize = 24;
+    /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_EARLY: usize = 117;
+
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 11 value slots (signals filled in), `regions` the 13 words of node state;
     /// `false` (nothing changed) if they are not that long.
@@ -1565,6 +1656,13 @@ pub mod f13 {
 
     /// The steady pass of `TABLE`, for `Monitor::use_compiled`.
     pub const PASS: CompiledPass = CompiledPass { fingerprint: 0x1a0610180e85fd41, run: steady };
+
+    /// Words of monitor state this table needs: `Monitor::new(table, &mut [0u32; STATE_WORDS])`.
+    #[allow(dead_code)]
+    pub const STATE_WORDS: usize = 163;
+    /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_EARLY: usize = 736;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 34 value slots (signals filled in), `regions` the 129 words of node state;
@@ -1703,6 +1801,13 @@ pub mod f14 {
     /// The steady pass of `TABLE`, for `Monitor::use_compiled`.
     pub const PASS: CompiledPass = CompiledPass { fingerprint: 0x048b479b3f3b7145, run: steady };
 
+    /// Words of monitor state this table needs: `Monitor::new(table, &mut [0u32; STATE_WORDS])`.
+    #[allow(dead_code)]
+    pub const STATE_WORDS: usize = 2;
+    /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_EARLY: usize = 2;
+
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 2 value slots (signals filled in), `regions` the 0 words of node state;
     /// `false` (nothing changed) if they are not that long.
@@ -1753,6 +1858,13 @@ pub mod f15 {
 
     /// The steady pass of `TABLE`, for `Monitor::use_compiled`.
     pub const PASS: CompiledPass = CompiledPass { fingerprint: 0x86229869da654b2b, run: steady };
+
+    /// Words of monitor state this table needs: `Monitor::new(table, &mut [0u32; STATE_WORDS])`.
+    #[allow(dead_code)]
+    pub const STATE_WORDS: usize = 11;
+    /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_EARLY: usize = 11;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 8 value slots (signals filled in), `regions` the 3 words of node state;
@@ -1842,6 +1954,13 @@ pub mod f16 {
 
     /// The steady pass of `TABLE`, for `Monitor::use_compiled`.
     pub const PASS: CompiledPass = CompiledPass { fingerprint: 0xa37344f882d05c52, run: steady };
+
+    /// Words of monitor state this table needs: `Monitor::new(table, &mut [0u32; STATE_WORDS])`.
+    #[allow(dead_code)]
+    pub const STATE_WORDS: usize = 212;
+    /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_EARLY: usize = 884;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 28 value slots (signals filled in), `regions` the 184 words of node state;
@@ -1987,6 +2106,13 @@ pub mod f17 {
     /// The steady pass of `TABLE`, for `Monitor::use_compiled`.
     pub const PASS: CompiledPass = CompiledPass { fingerprint: 0x7c16878f9806483b, run: steady };
 
+    /// Words of monitor state this table needs: `Monitor::new(table, &mut [0u32; STATE_WORDS])`.
+    #[allow(dead_code)]
+    pub const STATE_WORDS: usize = 103;
+    /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_EARLY: usize = 484;
+
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 24 value slots (signals filled in), `regions` the 79 words of node state;
     /// `false` (nothing changed) if they are not that long.
@@ -2128,6 +2254,13 @@ pub mod f18 {
 
     /// The steady pass of `TABLE`, for `Monitor::use_compiled`.
     pub const PASS: CompiledPass = CompiledPass { fingerprint: 0x760145a3a65f5463, run: steady };
+
+    /// Words of monitor state this table needs: `Monitor::new(table, &mut [0u32; STATE_WORDS])`.
+    #[allow(dead_code)]
+    pub const STATE_WORDS: usize = 139;
+    /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_EARLY: usize = 514;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 36 value slots (signals filled in), `regions` the 103 words of node state;
@@ -2280,6 +2413,13 @@ pub mod f19 {
     /// The steady pass of `TABLE`, for `Monitor::use_compiled`.
     pub const PASS: CompiledPass = CompiledPass { fingerprint: 0x09f6ea86d298f9ad, run: steady };
 
+    /// Words of monitor state this table needs: `Monitor::new(table, &mut [0u32; STATE_WORDS])`.
+    #[allow(dead_code)]
+    pub const STATE_WORDS: usize = 19;
+    /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_EARLY: usize = 52;
+
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 10 value slots (signals filled in), `regions` the 9 words of node state;
     /// `false` (nothing changed) if they are not that long.
@@ -2356,6 +2496,13 @@ pub mod f20 {
 
     /// The steady pass of `TABLE`, for `Monitor::use_compiled`.
     pub const PASS: CompiledPass = CompiledPass { fingerprint: 0x2b14a17d573c43ca, run: steady };
+
+    /// Words of monitor state this table needs: `Monitor::new(table, &mut [0u32; STATE_WORDS])`.
+    #[allow(dead_code)]
+    pub const STATE_WORDS: usize = 70;
+    /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_EARLY: usize = 307;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 12 value slots (signals filled in), `regions` the 58 words of node state;
@@ -2442,6 +2589,13 @@ pub mod f21 {
 
     /// The steady pass of `TABLE`, for `Monitor::use_compiled`.
     pub const PASS: CompiledPass = CompiledPass { fingerprint: 0x767ba45ae921a996, run: steady };
+
+    /// Words of monitor state this table needs: `Monitor::new(table, &mut [0u32; STATE_WORDS])`.
+    #[allow(dead_code)]
+    pub const STATE_WORDS: usize = 98;
+    /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_EARLY: usize = 554;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 12 value slots (signals filled in), `regions` the 86 words of node state;
@@ -2548,6 +2702,13 @@ pub mod f22 {
 
     /// The steady pass of `TABLE`, for `Monitor::use_compiled`.
     pub const PASS: CompiledPass = CompiledPass { fingerprint: 0x4b4daf984382ccce, run: steady };
+
+    /// Words of monitor state this table needs: `Monitor::new(table, &mut [0u32; STATE_WORDS])`.
+    #[allow(dead_code)]
+    pub const STATE_WORDS: usize = 166;
+    /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_EARLY: usize = 619;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 32 value slots (signals filled in), `regions` the 134 words of node state;
@@ -2693,6 +2854,13 @@ pub mod f23 {
     /// The steady pass of `TABLE`, for `Monitor::use_compiled`.
     pub const PASS: CompiledPass = CompiledPass { fingerprint: 0x1a82273a7a66080a, run: steady };
 
+    /// Words of monitor state this table needs: `Monitor::new(table, &mut [0u32; STATE_WORDS])`.
+    #[allow(dead_code)]
+    pub const STATE_WORDS: usize = 77;
+    /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_EARLY: usize = 326;
+
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 15 value slots (signals filled in), `regions` the 62 words of node state;
     /// `false` (nothing changed) if they are not that long.
@@ -2785,6 +2953,13 @@ pub mod f24 {
 
     /// The steady pass of `TABLE`, for `Monitor::use_compiled`.
     pub const PASS: CompiledPass = CompiledPass { fingerprint: 0xb003850883cb064d, run: steady };
+
+    /// Words of monitor state this table needs: `Monitor::new(table, &mut [0u32; STATE_WORDS])`.
+    #[allow(dead_code)]
+    pub const STATE_WORDS: usize = 30;
+    /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_EARLY: usize = 135;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 12 value slots (signals filled in), `regions` the 18 words of node state;
@@ -2930,6 +3105,13 @@ pub mod f25 {
 
     /// The steady pass of `TABLE`, for `Monitor::use_compiled`.
     pub const PASS: CompiledPass = CompiledPass { fingerprint: 0xf4964f5da925395c, run: steady };
+
+    /// Words of monitor state this table needs: `Monitor::new(table, &mut [0u32; STATE_WORDS])`.
+    #[allow(dead_code)]
+    pub const STATE_WORDS: usize = 378;
+    /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_EARLY: usize = 1476;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 71 value slots (signals filled in), `regions` the 307 words of node state;
@@ -3198,6 +3380,13 @@ pub mod f26 {
     /// The steady pass of `TABLE`, for `Monitor::use_compiled`.
     pub const PASS: CompiledPass = CompiledPass { fingerprint: 0xabf965393d5b79b6, run: steady };
 
+    /// Words of monitor state this table needs: `Monitor::new(table, &mut [0u32; STATE_WORDS])`.
+    #[allow(dead_code)]
+    pub const STATE_WORDS: usize = 58;
+    /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_EARLY: usize = 139;
+
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 21 value slots (signals filled in), `regions` the 37 words of node state;
     /// `false` (nothing changed) if they are not that long.
@@ -3309,6 +3498,13 @@ pub mod f27 {
     /// The steady pass of `TABLE`, for `Monitor::use_compiled`.
     pub const PASS: CompiledPass = CompiledPass { fingerprint: 0xaea5d4b98d06d993, run: steady };
 
+    /// Words of monitor state this table needs: `Monitor::new(table, &mut [0u32; STATE_WORDS])`.
+    #[allow(dead_code)]
+    pub const STATE_WORDS: usize = 71;
+    /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_EARLY: usize = 194;
+
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 14 value slots (signals filled in), `regions` the 57 words of node state;
     /// `false` (nothing changed) if they are not that long.
@@ -3409,6 +3605,13 @@ pub mod f28 {
 
     /// The steady pass of `TABLE`, for `Monitor::use_compiled`.
     pub const PASS: CompiledPass = CompiledPass { fingerprint: 0x4224f7c112e51c57, run: steady };
+
+    /// Words of monitor state this table needs: `Monitor::new(table, &mut [0u32; STATE_WORDS])`.
+    #[allow(dead_code)]
+    pub const STATE_WORDS: usize = 92;
+    /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_EARLY: usize = 215;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 22 value slots (signals filled in), `regions` the 70 words of node state;
@@ -3511,6 +3714,13 @@ pub mod f29 {
     /// The steady pass of `TABLE`, for `Monitor::use_compiled`.
     pub const PASS: CompiledPass = CompiledPass { fingerprint: 0x9adbeb6a679152f5, run: steady };
 
+    /// Words of monitor state this table needs: `Monitor::new(table, &mut [0u32; STATE_WORDS])`.
+    #[allow(dead_code)]
+    pub const STATE_WORDS: usize = 2;
+    /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_EARLY: usize = 2;
+
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 2 value slots (signals filled in), `regions` the 0 words of node state;
     /// `false` (nothing changed) if they are not that long.
@@ -3601,6 +3811,13 @@ pub mod f30 {
 
     /// The steady pass of `TABLE`, for `Monitor::use_compiled`.
     pub const PASS: CompiledPass = CompiledPass { fingerprint: 0x44d72a5ba141fdba, run: steady };
+
+    /// Words of monitor state this table needs: `Monitor::new(table, &mut [0u32; STATE_WORDS])`.
+    #[allow(dead_code)]
+    pub const STATE_WORDS: usize = 248;
+    /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_EARLY: usize = 992;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 45 value slots (signals filled in), `regions` the 203 words of node state;
@@ -3809,6 +4026,13 @@ pub mod f31 {
     /// The steady pass of `TABLE`, for `Monitor::use_compiled`.
     pub const PASS: CompiledPass = CompiledPass { fingerprint: 0x5d237b3cadafd520, run: steady };
 
+    /// Words of monitor state this table needs: `Monitor::new(table, &mut [0u32; STATE_WORDS])`.
+    #[allow(dead_code)]
+    pub const STATE_WORDS: usize = 197;
+    /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_EARLY: usize = 629;
+
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 36 value slots (signals filled in), `regions` the 161 words of node state;
     /// `false` (nothing changed) if they are not that long.
@@ -3973,6 +4197,13 @@ pub mod f32 {
     /// The steady pass of `TABLE`, for `Monitor::use_compiled`.
     pub const PASS: CompiledPass = CompiledPass { fingerprint: 0xc2ae48c7f19dfe2a, run: steady };
 
+    /// Words of monitor state this table needs: `Monitor::new(table, &mut [0u32; STATE_WORDS])`.
+    #[allow(dead_code)]
+    pub const STATE_WORDS: usize = 62;
+    /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_EARLY: usize = 107;
+
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 23 value slots (signals filled in), `regions` the 39 words of node state;
     /// `false` (nothing changed) if they are not that long.
@@ -4077,6 +4308,13 @@ pub mod f33 {
     /// The steady pass of `TABLE`, for `Monitor::use_compiled`.
     pub const PASS: CompiledPass = CompiledPass { fingerprint: 0x998601141cbaabd5, run: steady };
 
+    /// Words of monitor state this table needs: `Monitor::new(table, &mut [0u32; STATE_WORDS])`.
+    #[allow(dead_code)]
+    pub const STATE_WORDS: usize = 2;
+    /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_EARLY: usize = 2;
+
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 2 value slots (signals filled in), `regions` the 0 words of node state;
     /// `false` (nothing changed) if they are not that long.
@@ -4144,6 +4382,13 @@ pub mod f34 {
 
     /// The steady pass of `TABLE`, for `Monitor::use_compiled`.
     pub const PASS: CompiledPass = CompiledPass { fingerprint: 0xee8b91e034b03590, run: steady };
+
+    /// Words of monitor state this table needs: `Monitor::new(table, &mut [0u32; STATE_WORDS])`.
+    #[allow(dead_code)]
+    pub const STATE_WORDS: usize = 78;
+    /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_EARLY: usize = 222;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 22 value slots (signals filled in), `regions` the 56 words of node state;
@@ -4258,6 +4503,13 @@ pub mod f35 {
     /// The steady pass of `TABLE`, for `Monitor::use_compiled`.
     pub const PASS: CompiledPass = CompiledPass { fingerprint: 0x59430c594914f790, run: steady };
 
+    /// Words of monitor state this table needs: `Monitor::new(table, &mut [0u32; STATE_WORDS])`.
+    #[allow(dead_code)]
+    pub const STATE_WORDS: usize = 11;
+    /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_EARLY: usize = 11;
+
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 11 value slots (signals filled in), `regions` the 0 words of node state;
     /// `false` (nothing changed) if they are not that long.
@@ -4328,6 +4580,13 @@ pub mod f36 {
 
     /// The steady pass of `TABLE`, for `Monitor::use_compiled`.
     pub const PASS: CompiledPass = CompiledPass { fingerprint: 0xe40178ea64ccb488, run: steady };
+
+    /// Words of monitor state this table needs: `Monitor::new(table, &mut [0u32; STATE_WORDS])`.
+    #[allow(dead_code)]
+    pub const STATE_WORDS: usize = 15;
+    /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_EARLY: usize = 60;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 3 value slots (signals filled in), `regions` the 12 words of node state;
@@ -4436,6 +4695,13 @@ pub mod f37 {
 
     /// The steady pass of `TABLE`, for `Monitor::use_compiled`.
     pub const PASS: CompiledPass = CompiledPass { fingerprint: 0xd8daf249936fac94, run: steady };
+
+    /// Words of monitor state this table needs: `Monitor::new(table, &mut [0u32; STATE_WORDS])`.
+    #[allow(dead_code)]
+    pub const STATE_WORDS: usize = 378;
+    /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_EARLY: usize = 1788;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 59 value slots (signals filled in), `regions` the 319 words of node state;
@@ -4677,6 +4943,13 @@ pub mod f38 {
     /// The steady pass of `TABLE`, for `Monitor::use_compiled`.
     pub const PASS: CompiledPass = CompiledPass { fingerprint: 0xae2694cf50315d46, run: steady };
 
+    /// Words of monitor state this table needs: `Monitor::new(table, &mut [0u32; STATE_WORDS])`.
+    #[allow(dead_code)]
+    pub const STATE_WORDS: usize = 86;
+    /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_EARLY: usize = 230;
+
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 27 value slots (signals filled in), `regions` the 59 words of node state;
     /// `false` (nothing changed) if they are not that long.
@@ -4802,6 +5075,13 @@ pub mod f39 {
 
     /// The steady pass of `TABLE`, for `Monitor::use_compiled`.
     pub const PASS: CompiledPass = CompiledPass { fingerprint: 0x4e8e1f514c97f8bc, run: steady };
+
+    /// Words of monitor state this table needs: `Monitor::new(table, &mut [0u32; STATE_WORDS])`.
+    #[allow(dead_code)]
+    pub const STATE_WORDS: usize = 43;
+    /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_EARLY: usize = 196;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 12 value slots (signals filled in), `regions` the 31 words of node state;

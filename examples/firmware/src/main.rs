@@ -6,7 +6,9 @@
 //! ```
 //!
 //! The table is compiled on the host (`etlc compile spec.etl -o spec.etlm`) and
-//! embedded; the monitor's state is a stack array whose size `etlc compile` printed.
+//! embedded; the monitor's state is a stack array of the size the generated
+//! module states (`spec_monitor::STATE_WORDS`; `Monitor::new` refuses storage
+//! of another size, so a stale module cannot go unnoticed).
 //! Its steady pass is compiled to Rust too (`etlc rust spec.etl -o
 //! src/spec_monitor.rs --pass-only`): the monitor then runs straight-line code
 //! instead of interpreting the table's nodes every frame (the same verdicts).
@@ -25,10 +27,6 @@ struct Aligned<T: ?Sized>(T);
 const BYTES: &[u8] = include_bytes!("../spec.etlm");
 static TABLE: Aligned<[u8; BYTES.len()]> = Aligned(*include_bytes!("../spec.etlm"));
 
-/// The state size the compiler stated (header word 10, see docs/FORMAT.md),
-/// read at build time so the stack array always fits the embedded table.
-const STATE_WORDS: usize = u32::from_le_bytes([BYTES[40], BYTES[41], BYTES[42], BYTES[43]]) as usize;
-
 /// Stands in for the robot's sensors: a base that drives towards a wall.
 fn frame(k: u32) -> [f32; 2] {
     let clearance = 3.0 - 0.01 * (k % 300) as f32;
@@ -43,8 +41,8 @@ fn on_violation(spec: u32, t: u64) {
 
 fn run() -> Option<()> {
     let (table, _) = MonitorTable::from_bytes(&TABLE.0).ok()?;
-    let mut state = [0u32; STATE_WORDS];
-    let mut monitor = Monitor::new(table, state.get_mut(..table.state_words())?).ok()?;
+    let mut state = [0u32; spec_monitor::STATE_WORDS];
+    let mut monitor = Monitor::new(table, &mut state).ok()?;
     // Refused (and the table interpreted) if spec.etlm and spec_monitor.rs disagree.
     let _ = monitor.use_compiled(&spec_monitor::PASS);
     let mut k = 0u32;

@@ -15,6 +15,13 @@ use etl_runtime::robustness::{and, not, or, pred};
 /// The steady pass of the table this was generated from, for `Monitor::use_compiled`.
 pub const PASS: CompiledPass = CompiledPass { fingerprint: 0x17ad16589a0e110d, run: steady };
 
+/// Words of monitor state this table needs: `Monitor::new(table, &mut [0u32; STATE_WORDS])`.
+#[allow(dead_code)]
+pub const STATE_WORDS: usize = 78;
+/// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
+#[allow(dead_code)]
+pub const STATE_WORDS_WITH_EARLY: usize = 411;
+
 /// Every formula node's value for one frame in the steady state: `vals` are the
 /// 8 value slots (signals filled in), `regions` the 70 words of node state;
 /// `false` (nothing changed) if they are not that long.
