@@ -1,6 +1,6 @@
 //! The encoder tool (tools/encoder), run as the perception side would run it.
 
-use crate::python::{ENCODER, or_skip};
+use crate::python::{ENCODER, require};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -10,9 +10,9 @@ fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).to_path_buf()
 }
 
-/// The encoder's interpreter, or None after printing why the test is skipped.
-fn encoder_python(test: &str) -> Option<String> {
-    or_skip(test, ENCODER, REQUIREMENTS)
+/// The encoder's interpreter (the test fails without it).
+fn encoder_python(test: &str) -> String {
+    require(test, ENCODER, REQUIREMENTS)
 }
 
 fn encode(python: &str, args: &[&str]) -> (bool, String, String) {
@@ -33,8 +33,9 @@ fn temp_dir(name: &str) -> std::path::PathBuf {
 }
 
 #[test]
+#[ignore = "needs the perception side's Python venv (ETL_PYTHON); .ci/run runs it with --ignored"]
 fn the_converted_network_still_sees_a_cat_as_a_cat() {
-    let Some(python) = encoder_python("the_converted_network_still_sees_a_cat_as_a_cat") else { return };
+    let python = encoder_python("the_converted_network_still_sees_a_cat_as_a_cat");
     let (ok, out, err) = encode(&python, &["--check", "--text"]);
     assert!(ok, "{out}{err}");
     assert!(out.contains("ok   skimage:chelsea is a tabby cat") && out.contains("ok   skimage:coffee"), "{out}");
@@ -42,8 +43,9 @@ fn the_converted_network_still_sees_a_cat_as_a_cat() {
 }
 
 #[test]
+#[ignore = "needs the perception side's Python venv (ETL_PYTHON); .ci/run runs it with --ignored"]
 fn the_encoder_reproduces_the_committed_bikes_trace() {
-    let Some(python) = encoder_python("the_encoder_reproduces_the_committed_bikes_trace") else { return };
+    let python = encoder_python("the_encoder_reproduces_the_committed_bikes_trace");
     let dir = temp_dir("reproduce");
     let out = dir.join("head.npy");
     let (ok, _, err) =
@@ -62,8 +64,9 @@ fn the_encoder_reproduces_the_committed_bikes_trace() {
 }
 
 #[test]
+#[ignore = "needs the perception side's Python venv (ETL_PYTHON); .ci/run runs it with --ignored"]
 fn targets_come_from_frames_images_and_text_with_the_shapes_the_compiler_expects() {
-    let Some(python) = encoder_python("targets_come_from_frames_images_and_text") else { return };
+    let python = encoder_python("targets_come_from_frames_images_and_text");
     let dir = temp_dir("targets");
     let path = |name: &str| dir.join(name).display().to_string();
     let trace = root().join("examples/bikes/trace.npy").display().to_string();
@@ -106,8 +109,9 @@ fn targets_come_from_frames_images_and_text_with_the_shapes_the_compiler_expects
 }
 
 #[test]
+#[ignore = "needs the perception side's Python venv (ETL_PYTHON); .ci/run runs it with --ignored"]
 fn any_onnx_image_model_plugs_in_through_the_model_options() {
-    let Some(python) = encoder_python("any_onnx_image_model_plugs_in_through_the_model_options") else { return };
+    let python = encoder_python("any_onnx_image_model_plugs_in_through_the_model_options");
     let dir = temp_dir("onnx");
     let path = |name: &str| dir.join(name).display().to_string();
     let (ok, _, err) = encode(&python, &["export-onnx", "-o", &path("lite0.onnx")]);

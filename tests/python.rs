@@ -1,7 +1,8 @@
 //! The perception side's Python, for the tests that run it: `ETL_PYTHON`, else
-//! `python3`. CI installs the requirements into a venv and sets `ETL_PYTHON`;
-//! elsewhere the tests that need it print SKIPPED with the reason, they do not
-//! pass quietly.
+//! `python3`. Those tests are `#[ignore]`d with the reason (`cargo test` reports
+//! them as ignored, never as passed), and CI runs them
+//! with `--ignored` after installing the requirements into a venv and setting
+//! `ETL_PYTHON`. Run that way, a test without its interpreter fails.
 
 use std::process::{Command, Stdio};
 
@@ -29,13 +30,11 @@ pub fn python_with(modules: &[&str]) -> Result<String, String> {
     if ok { Ok(python) } else { Err(format!("`{python}` cannot import {}", modules.join(", "))) }
 }
 
-/// Runs the test body with the interpreter, or prints SKIPPED with the reason.
-pub fn or_skip(test: &str, modules: &[&str], requirements: &str) -> Option<String> {
+/// The interpreter the test body needs; a test that was asked to run without
+/// it fails with the reason (it was ignored unless asked for).
+pub fn require(test: &str, modules: &[&str], requirements: &str) -> String {
     match python_with(modules) {
-        Ok(python) => Some(python),
-        Err(why) => {
-            eprintln!("SKIPPED {test}: {why} (pip install -r {requirements}, or set ETL_PYTHON)");
-            None
-        }
+        Ok(python) => python,
+        Err(why) => panic!("{test}: {why} (pip install -r {requirements} into a venv and set ETL_PYTHON)"),
     }
 }

@@ -135,5 +135,28 @@ fn compatibility_fixtures_still_load() {
         exercise(&committed).unwrap();
         n += 1;
     }
-    assert!(n > 0);
+    assert!(n >= 2, "the scalar and the embeddings fixtures");
+}
+
+/// The embeddings fixture's golden bytes cover what the scalar one has not:
+/// the target and norm sections, sets of embeddings and of patch sets, every metric.
+#[test]
+fn the_embeddings_fixture_covers_targets_sets_patches_and_every_metric() {
+    use etl::runtime::table::{Metric, NodeId, Op};
+    let bytes = etl::compiler::AlignedBytes::new(
+        &std::fs::read(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/embeddings.etlm")).unwrap(),
+    );
+    let (table, _) = etl::runtime::MonitorTable::from_bytes(bytes.bytes()).unwrap();
+    let shapes: Vec<(u32, u32)> = table.targets().map(|t| (t.embeddings.members, t.embeddings.rows)).collect();
+    assert_eq!(shapes, [(1, 1), (3, 1), (1, 2), (2, 2)], "one vector, a set, one patch set, a set of patch sets");
+    let metrics: Vec<Metric> = (0..table.node_count())
+        .filter_map(|i| match table.node(NodeId(i as u32)) {
+            Op::Dist { metric, .. } => Some(metric),
+            _ => None,
+        })
+        .collect();
+    for m in Metric::ALL {
+        assert!(metrics.contains(&m), "no {} distance in the fixture", m.name());
+    }
+    assert!(table.inputs().any(|i| i.normalized) && table.has_declarations());
 }

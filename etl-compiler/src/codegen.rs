@@ -84,10 +84,15 @@ pub fn rust_module(table: &MonitorTable<'_>, origin: &str, with_table: bool) -> 
         "pub const PASS: CompiledPass = CompiledPass {{ fingerprint: {:#018x}, run: steady }};\n",
         etl_runtime::compiled::fingerprint(table)
     );
-    let _ = writeln!(w, "/// Words of monitor state this table needs: `Monitor::new(table, &mut [0u32; STATE_WORDS])`.");
+    let _ =
+        writeln!(w, "/// Words of monitor state this table needs: `Monitor::new(table, &mut [0u32; STATE_WORDS])`.");
     let _ = writeln!(w, "#[allow(dead_code)]\npub const STATE_WORDS: usize = {};", table.state_words());
     let _ = writeln!(w, "/// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).");
-    let _ = writeln!(w, "#[allow(dead_code)]\npub const STATE_WORDS_WITH_EARLY: usize = {};\n", table.state_words_with_early());
+    let _ = writeln!(
+        w,
+        "#[allow(dead_code)]\npub const STATE_WORDS_WITH_EARLY: usize = {};\n",
+        table.state_words_with_early()
+    );
     let _ = writeln!(w, "/// Every formula node's value for one frame in the steady state: `vals` are the");
     let _ = writeln!(w, "/// {nodes} value slots (signals filled in), `regions` the {regions} words of node state;");
     let _ = writeln!(w, "/// `false` (nothing changed) if they are not that long.");

@@ -5,7 +5,10 @@
 //! crate is built for baseline x86-64 — four lanes and no fused multiply-add.
 //! Sixteen lanes with FMA are the difference, and they need a function compiled
 //! with `#[target_feature(enable = "avx512f")]`, which can only be called after
-//! checking the CPU: the one `unsafe` of the runtime, in [`chamfer`] below.
+//! checking the CPU. That call is this file's `unsafe`, in [`chamfer`] and
+//! [`sums4`] below; the runtime has six such calls in all, each a
+//! `#[target_feature]` function called after the check that makes it sound
+//! (two here, two in `avx2.rs`, two in `sse2.rs`), and no other `unsafe`.
 //!
 //! Everything else is safe code: the intrinsics used take and return registers
 //! (safe inside a function with the feature enabled), and vectors are loaded
