@@ -70,11 +70,10 @@ pub const METRICS: [Metric; 3] = [Metric::L1, Metric::L2, Metric::Cos];
 
 /// `metric(a, b)` as the monitor computes it.
 pub fn distance(metric: Metric, a: &[f32], b: &[f32]) -> f32 {
-    match metric {
-        Metric::L1 => distance::l1(a, b),
-        Metric::Cos => distance::cos(a, b, distance::norm(b)),
-        _ => distance::l2(a, b),
-    }
+    // One target of one embedding: every metric, through the monitor's own function.
+    let norms = [distance::norm(b)];
+    let target = distance::Embeddings { members: 1, rows: 1, cols: b.len() as u32, data: b, norms: &norms };
+    distance::to_target(metric, a, &target)
 }
 
 /// The threshold for "at the view at `p`": the mean distance to the views
