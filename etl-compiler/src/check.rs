@@ -165,147 +165,161 @@ impl Checker<'_> {
         true
     }
 
+    /// Checks one declaration: each kind in a method of its own below.
     fn item(&mut self, item: &Item) {
         match item {
-            Item::Input { name, ty, normalized, bounds } => {
-                let kind = match ty.dims.as_slice() {
-                    [] => InputKind::Scalar,
-                    [(d, _)] => InputKind::Vector { dims: *d as u32 },
-                    [(n, _), (d, _)] => InputKind::Patches { patches: *n as u32, dims: *d as u32 },
-                    _ => {
-                        self.error(
-                            Diagnostic::error("an input has at most two dimensions", ty.span, "too many dimensions")
-                                .with_note("hint: `f32`, `f32[768]` (an embedding) or `f32[256][384]` (patches)"),
-                        );
-                        return;
-                    }
-                };
-                let frame_len: usize = self.inputs.iter().map(|i| i.kind.len()).sum::<usize>() + kind.len();
-                if frame_len > MAX_FRAME_FLOATS {
-                    self.error(
-                        Diagnostic::error(format!("frames would hold {frame_len} floats"), ty.span, "too large")
-                            .with_note(format!(
-                                "a frame holds at most {MAX_FRAME_FLOATS} floats (all inputs together)"
-                            )),
-                    );
-                    return;
-                }
-                let scalar = kind == InputKind::Scalar;
-                if let (Some(span), true) = (normalized, scalar) {
-                    self.error(
-                        Diagnostic::error("a scalar cannot be normalized", *span, "only embeddings have a norm")
-                            .with_note("hint: bound a scalar instead: `in [0, 5]`"),
-                    );
-                }
-                let mut range = Range::ALL;
-                if let Some((lo, hi, span)) = *bounds {
-                    let (l, h) = (lo as f32, hi as f32);
-                    if !scalar {
-                        self.error(
-                            Diagnostic::error("only scalar inputs can be bounded", span, "bounds on an embedding")
-                                .with_note("hint: declare embeddings `normalized` instead"),
-                        );
-                    } else if !(l.is_finite() && h.is_finite()) || l > h {
-                        self.error(Diagnostic::error(
-                            format!("bounds [{lo}, {hi}] are not finite f32s with lo <= hi"),
-                            span,
-                            "bad bounds",
-                        ));
-                    } else {
-                        range = Range { lo: l, hi: h };
-                    }
-                }
-                let id = InputId(self.inputs.len() as u32);
-                if self.declare(name, Name::Input(id)) {
-                    self.inputs.push(Input {
-                        name: name.name.clone(),
-                        kind,
-                        normalized: normalized.is_some() && !scalar,
-                        bounds: range,
-                        span: name.span,
-                    });
-                }
+            Item::Input { name, ty, normalized, bounds } => self.input_item(name, ty, normalized, bounds),
+            Item::Target { name, path, path_span } => self.target_item(name, path, path_span),
+            Item::Metric { name } => self.metric_item(name),
+            Item::Rate { value, span } => self.rate_item(value, span),
+            Item::Let { name, body } => self.let_item(name, body),
+            Item::Spec { name, body } => self.spec_item(name, body),
+        }
+    }
+
+    /// `input name: f32[..] [normalized] [in [lo, hi]]`: its shape and declarations.
+    fn input_item(
+        &mut self,
+        name: &Ident,
+        ty: &ast::Type,
+        normalized: &Option<Span>,
+        bounds: &Option<(f64, f64, Span)>,
+    ) {
+        let kind = match ty.dims.as_slice() {
+            [] => InputKind::Scalar,
+            [(d, _)] => InputKind::Vector { dims: *d as u32 },
+            [(n, _), (d, _)] => InputKind::Patches { patches: *n as u32, dims: *d as u32 },
+            _ => {
+                self.error(
+                    Diagnostic::error("an input has at most two dimensions", ty.span, "too many dimensions")
+                        .with_note("hint: `f32`, `f32[768]` (an embedding) or `f32[256][384]` (patches)"),
+                );
+                return;
             }
-            Item::Target { name, path, path_span } => {
-                let full = self.ctx.base_dir.join(path);
-                let array = match npy::load_npy(&full) {
-                    Ok(a) => Some(a),
-                    Err(e) => {
-                        self.error(
-                            Diagnostic::error(format!("cannot load target `{}`", name.name), *path_span, e).with_note(
-                                format!(
-                                    "paths are relative to the spec file's directory ({})",
-                                    display_dir(&self.ctx.base_dir)
-                                ),
-                            ),
-                        );
-                        None
-                    }
-                };
-                let array = array.and_then(|a| self.check_target_array(name, *path_span, a));
-                let id = array.map(|array| {
-                    self.targets.push(TargetSlot { name: name.name.clone(), span: name.span, array, layout: None });
-                    TargetId(self.targets.len() as u32 - 1)
-                });
-                self.declare(name, Name::Target { id });
+        };
+        let frame_len: usize = self.inputs.iter().map(|i| i.kind.len()).sum::<usize>() + kind.len();
+        if frame_len > MAX_FRAME_FLOATS {
+            self.error(
+                Diagnostic::error(format!("frames would hold {frame_len} floats"), ty.span, "too large")
+                    .with_note(format!("a frame holds at most {MAX_FRAME_FLOATS} floats (all inputs together)")),
+            );
+            return;
+        }
+        let scalar = kind == InputKind::Scalar;
+        if let (Some(span), true) = (normalized, scalar) {
+            self.error(
+                Diagnostic::error("a scalar cannot be normalized", *span, "only embeddings have a norm")
+                    .with_note("hint: bound a scalar instead: `in [0, 5]`"),
+            );
+        }
+        let mut range = Range::ALL;
+        if let Some((lo, hi, span)) = *bounds {
+            let (l, h) = (lo as f32, hi as f32);
+            if !scalar {
+                self.error(
+                    Diagnostic::error("only scalar inputs can be bounded", span, "bounds on an embedding")
+                        .with_note("hint: declare embeddings `normalized` instead"),
+                );
+            } else if !(l.is_finite() && h.is_finite()) || l > h {
+                self.error(Diagnostic::error(
+                    format!("bounds [{lo}, {hi}] are not finite f32s with lo <= hi"),
+                    span,
+                    "bad bounds",
+                ));
+            } else {
+                range = Range { lo: l, hi: h };
             }
-            Item::Metric { name } => {
-                // A similarity cannot be the default: `dist(z, t) <= c` would mean "far".
-                let Some(metric) = Metric::from_name(&name.name).filter(|m| !m.is_similarity()) else {
-                    let distances = Metric::ALL.into_iter().filter(|m| !m.is_similarity()).map(Metric::name);
-                    self.error(
-                        Diagnostic::error(format!("unknown metric `{}`", name.name), name.span, "not a distance")
-                            .with_note(format!("hint: the default metric is one of {}", one_of(distances))),
-                    );
-                    return;
-                };
-                if let Some((_, first)) = self.metric {
-                    self.error(
-                        Diagnostic::error("the default metric is declared twice", name.span, "declared again here")
-                            .with_label(first, "first declared here"),
-                    );
-                    return;
-                }
-                self.metric = Some((metric, name.span));
+        }
+        let id = InputId(self.inputs.len() as u32);
+        if self.declare(name, Name::Input(id)) {
+            self.inputs.push(Input {
+                name: name.name.clone(),
+                kind,
+                normalized: normalized.is_some() && !scalar,
+                bounds: range,
+                span: name.span,
+            });
+        }
+    }
+
+    /// `target name = "file.npy"`: the array, checked.
+    fn target_item(&mut self, name: &Ident, path: &str, path_span: &Span) {
+        let full = self.ctx.base_dir.join(path);
+        let array = match npy::load_npy(&full) {
+            Ok(a) => Some(a),
+            Err(e) => {
+                self.error(Diagnostic::error(format!("cannot load target `{}`", name.name), *path_span, e).with_note(
+                    format!("paths are relative to the spec file's directory ({})", display_dir(&self.ctx.base_dir)),
+                ));
+                None
             }
-            Item::Rate { value, span } => {
-                if !(value.is_finite() && *value > 0.0) {
-                    self.error(Diagnostic::error("the frame rate must be positive", *span, "not a positive rate"));
-                } else if let Some((_, first)) = self.rate {
-                    self.error(
-                        Diagnostic::error("the frame rate is declared twice", *span, "declared again here")
-                            .with_label(first, "first declared here"),
-                    );
-                } else {
-                    self.rate = Some((*value, *span));
-                }
-            }
-            Item::Let { name, body } => {
-                let formula = self.formula(body);
-                if let Some(f) = &formula {
-                    self.lets.push(Let { name: name.name.clone(), formula: f.clone() });
-                }
-                self.declare(name, Name::Let(formula));
-            }
-            Item::Spec { name, body } => {
-                let formula = self.formula(body);
-                if let Some(first) = self.spec_names.get(&name.name) {
-                    let first = *first;
-                    self.error(
-                        Diagnostic::error(
-                            format!("spec `{}` is declared twice", name.name),
-                            name.span,
-                            "declared again here",
-                        )
-                        .with_label(first, "first declared here"),
-                    );
-                    return;
-                }
-                self.spec_names.insert(name.name.clone(), name.span);
-                if let Some(formula) = formula {
-                    self.specs.push(Spec { name: name.name.clone(), formula, span: name.span });
-                }
-            }
+        };
+        let array = array.and_then(|a| self.check_target_array(name, *path_span, a));
+        let id = array.map(|array| {
+            self.targets.push(TargetSlot { name: name.name.clone(), span: name.span, array, layout: None });
+            TargetId(self.targets.len() as u32 - 1)
+        });
+        self.declare(name, Name::Target { id });
+    }
+
+    /// `metric m`: the default metric of `dist`.
+    fn metric_item(&mut self, name: &Ident) {
+        // A similarity cannot be the default: `dist(z, t) <= c` would mean "far".
+        let Some(metric) = Metric::from_name(&name.name).filter(|m| !m.is_similarity()) else {
+            let distances = Metric::ALL.into_iter().filter(|m| !m.is_similarity()).map(Metric::name);
+            self.error(
+                Diagnostic::error(format!("unknown metric `{}`", name.name), name.span, "not a distance")
+                    .with_note(format!("hint: the default metric is one of {}", one_of(distances))),
+            );
+            return;
+        };
+        if let Some((_, first)) = self.metric {
+            self.error(
+                Diagnostic::error("the default metric is declared twice", name.span, "declared again here")
+                    .with_label(first, "first declared here"),
+            );
+            return;
+        }
+        self.metric = Some((metric, name.span));
+    }
+
+    /// `rate r Hz`: the frame rate that seconds convert with.
+    fn rate_item(&mut self, value: &f64, span: &Span) {
+        if !(value.is_finite() && *value > 0.0) {
+            self.error(Diagnostic::error("the frame rate must be positive", *span, "not a positive rate"));
+        } else if let Some((_, first)) = self.rate {
+            self.error(
+                Diagnostic::error("the frame rate is declared twice", *span, "declared again here")
+                    .with_label(first, "first declared here"),
+            );
+        } else {
+            self.rate = Some((*value, *span));
+        }
+    }
+
+    /// `let name = φ`: a named formula.
+    fn let_item(&mut self, name: &Ident, body: &Expr) {
+        let formula = self.formula(body);
+        if let Some(f) = &formula {
+            self.lets.push(Let { name: name.name.clone(), formula: f.clone() });
+        }
+        self.declare(name, Name::Let(formula));
+    }
+
+    /// `spec name = φ`: a spec to monitor.
+    fn spec_item(&mut self, name: &Ident, body: &Expr) {
+        let formula = self.formula(body);
+        if let Some(first) = self.spec_names.get(&name.name) {
+            let first = *first;
+            self.error(
+                Diagnostic::error(format!("spec `{}` is declared twice", name.name), name.span, "declared again here")
+                    .with_label(first, "first declared here"),
+            );
+            return;
+        }
+        self.spec_names.insert(name.name.clone(), name.span);
+        if let Some(formula) = formula {
+            self.specs.push(Spec { name: name.name.clone(), formula, span: name.span });
         }
     }
 
