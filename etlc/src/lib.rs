@@ -5,7 +5,7 @@
 //! - [`report`]: each spec's and predicate's ρ over a trace, for `etlc plot`;
 //! - [`plot`] (feature `plot`): ρ(t) as PNG or SVG, and a planned path;
 //! - [`plan_cli`]: `etlc train-world` and `etlc plan` over [`etl_plan`];
-//! - [`ipc`] (feature `iceoryx2`): `etlc monitor` and `etlc replay` over shared memory.
+//! - `ipc` (feature `iceoryx2`): `etlc monitor` and `etlc replay` over shared memory.
 //!
 //! The language itself is [`etl_compiler`]; the monitor is [`etl_runtime`].
 #![deny(missing_docs)]

@@ -36,7 +36,7 @@ pub enum FrameError {
         /// The input.
         input: InputId,
     },
-    /// [`Monitor::finish`] was called; [`Monitor::reset`] starts a new trace.
+    /// [`Monitor::finish`](super::Monitor::finish) was called; [`Monitor::reset`](super::Monitor::reset) starts a new trace.
     Finished,
 }
 
@@ -64,7 +64,7 @@ impl core::error::Error for FrameError {}
 /// Caller-supplied storage of the wrong size.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct StorageError {
-    /// Words the table needs ([`MonitorTable::state_words`]).
+    /// Words the table needs ([`MonitorTable::state_words`](crate::MonitorTable::state_words)).
     pub needed: usize,
     /// Words given.
     pub found: usize,
@@ -78,7 +78,7 @@ impl fmt::Display for StorageError {
 
 impl core::error::Error for StorageError {}
 
-/// Why [`Monitor::step_batch`] stopped.
+/// Why [`Monitor::step_batch`](super::Monitor::step_batch) stopped.
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[non_exhaustive]
 pub enum BatchError {
@@ -91,7 +91,7 @@ pub enum BatchError {
     },
     /// The scratch cannot hold one frame's node values.
     Scratch {
-        /// Words one frame needs ([`Monitor::batch_words_per_frame`]).
+        /// Words one frame needs ([`Monitor::batch_words_per_frame`](super::Monitor::batch_words_per_frame)).
         needed: usize,
         /// Words given.
         found: usize,
