@@ -1,0 +1,252 @@
+//! Small end-to-end checks of the monitor that also run under Miri
+//! (`cargo +nightly miri test -p etl-runtime --features alloc --lib`).
+use super::*;
+use crate::monitor::frame::{FiniteCheck, finite_check};
+use crate::table::{InputKind, Metric, Sense, TableBuilder, Window};
+use alloc::vec;
+use alloc::vec::Vec;
+
+/// One node of every kind over a scalar and a 2-d input.
+fn every_op_table() -> Vec<u32> {
+    let mut b = TableBuilder::new();
+    let s = b.input("s", InputKind::Scalar);
+    let z = b.input("z", InputKind::Vector { dims: 2 });
+    let t = b.target("t", 2, 1, 2, vec![1.0, 0.0, 0.0, 1.0]).unwrap();
+    let sig = b.node(Op::Input { input: s }).unwrap();
+    let d = b.node(Op::Dist { metric: Metric::Cos, input: z, target: t }).unwrap();
+    let p = b.node(Op::Cmp { signal: sig, sense: Sense::Above, threshold: 0.0 }).unwrap();
+    let q = b.node(Op::Cmp { signal: d, sense: Sense::Below, threshold: 0.5 }).unwrap();
+    let w = Window { lo: 1, hi: 4 };
+    let f = b.node(Op::Eventually { x: p, window: w }).unwrap();
+    let g = b.node(Op::Always { x: q, window: w }).unwrap();
+    let q1 = b.align(q, 1).unwrap();
+    let o = b.node(Op::Once { x: q1, window: w }).unwrap();
+    let h = b.node(Op::HistoricallyUnbounded { x: p }).unwrap();
+    let u = b.node(Op::Until { phi: p, psi: q, window: w }).unwrap();
+    let (p1, q1) = (b.align(p, 1).unwrap(), b.align(q, 1).unwrap());
+    let si = b.node(Op::Since { phi: p1, psi: q1, window: w }).unwrap();
+    let su = b.node(Op::SinceUnbounded { phi: p, psi: q }).unwrap();
+    let fg = b.node(Op::Or { x: f, y: g }).unwrap();
+    let fgu = b.node(Op::And { x: fg, y: u }).unwrap();
+    b.spec("future", fgu);
+    let past = b.node(Op::Or { x: o, y: h }).unwrap();
+    let past = b.node(Op::And { x: past, y: si }).unwrap();
+    let past = b.node(Op::Not { x: past }).unwrap();
+    b.spec("past", past);
+    b.spec("since", su);
+    b.finish().unwrap()
+}
+
+/// A scalar and a 3-d embedding, read by one distance of `metric` to each
+/// of a single target, a zero target and a set of two.
+fn distance_table(metric: Metric, normalized: bool) -> Vec<u32> {
+    let mut b = TableBuilder::new();
+    let s = b.constrained_input("s", InputKind::Scalar, false, crate::table::Range { lo: -10.0, hi: 10.0 }).unwrap();
+    let z = b.constrained_input("z", InputKind::Vector { dims: 3 }, normalized, crate::table::Range::ALL).unwrap();
+    let one = b.target("one", 1, 1, 3, vec![0.6, 0.0, 0.8]).unwrap();
+    let zero = b.target("zero", 1, 1, 3, vec![0.0; 3]).unwrap();
+    let set = b.target("set", 2, 1, 3, vec![1.0, 0.0, 0.0, 0.0, 0.0, 1.0]).unwrap();
+    let sig = b.node(Op::Input { input: s }).unwrap();
+    let ds = [one, zero, set].map(|t| b.node(Op::Dist { metric, input: z, target: t }).unwrap());
+    let mut f = b.node(Op::Cmp { signal: sig, sense: Sense::Above, threshold: 0.0 }).unwrap();
+    for d in ds {
+        let p = b.node(Op::Cmp { signal: d, sense: Sense::Below, threshold: 0.5 }).unwrap();
+        f = b.node(Op::Or { x: f, y: p }).unwrap();
+    }
+    let g = b.node(Op::Always { x: f, window: Window { lo: 0, hi: 2 } }).unwrap();
+    b.spec("g", g);
+    b.finish().unwrap()
+}
+
+/// Where the distances check the embedding's values, a NaN or an infinity
+/// anywhere is rejected exactly as the frame check rejects it, and changes
+/// nothing; finite values that overflow are taken as before.
+#[test]
+fn distances_find_every_non_finite_value_the_frame_check_finds() {
+    let finite = [0.6, 0.0, 0.8];
+    for metric in [Metric::L1, Metric::L2, Metric::Cos, Metric::CosSim] {
+        for normalized in [false, true] {
+            let words = distance_table(metric, normalized);
+            let (table, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&words)).unwrap();
+            assert_eq!(finite_check(&table), FiniteCheck::Distances);
+            let mut state = vec![0u32; table.state_words()];
+            let mut fused = Monitor::new(table, &mut state).unwrap();
+            let mut plain_state = vec![0u32; table.state_words()];
+            let mut plain = Monitor::new(table, &mut plain_state).unwrap();
+            plain.plan.finite = FiniteCheck::Frame;
+            let mut frames: Vec<[f32; 4]> = vec![];
+            for i in 0..4 {
+                for bad in [f32::NAN, f32::INFINITY, f32::NEG_INFINITY, 3e38, -3e38, 1e20] {
+                    let mut frame = [1.0, finite[0], finite[1], finite[2]];
+                    frame[i] = bad;
+                    frames.push(frame);
+                }
+                frames.push([0.5, finite[0], finite[1], finite[2]]);
+            }
+            for frame in &frames {
+                let expected = check_frame(&table, frame);
+                let a: Result<Vec<Verdict>, _> = fused.step(frame).map(Iterator::collect);
+                let b: Result<Vec<Verdict>, _> = plain.step(frame).map(Iterator::collect);
+                assert_eq!(a, b, "{metric:?}, frame {frame:?}");
+                if let Err(e) = expected {
+                    assert_eq!(a, Err(e), "{metric:?}, frame {frame:?}");
+                }
+            }
+            assert_eq!(fused.stats(), plain.stats());
+            assert!(fused.stats().rejected >= 4 * 3, "every NaN and infinity is rejected");
+            assert_eq!(fused.finish().collect::<Vec<_>>(), plain.finish().collect::<Vec<_>>());
+        }
+    }
+}
+
+#[test]
+fn every_op_steps_and_flushes_each_time_once() {
+    let words = every_op_table();
+    let (table, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&words)).unwrap();
+    let mut state = vec![0u32; table.state_words()];
+    let mut m = Monitor::new(table, &mut state).unwrap();
+    let mut seen = [0u64; 3];
+    for k in 0..20 {
+        let x = (k % 5) as f32 - 2.0;
+        for v in m.step(&[x, x, 1.0]).unwrap() {
+            assert_eq!(v.t, seen[v.spec.index()]);
+            seen[v.spec.index()] += 1;
+        }
+    }
+    assert_eq!(m.step(&[f32::NAN, 0.0, 0.0]).unwrap_err(), FrameError::NonFinite { index: 0 });
+    assert!(matches!(m.step(&[0.0]), Err(FrameError::WrongLength { expected: 3, found: 1 })));
+    for v in m.finish() {
+        assert_eq!(v.t, seen[v.spec.index()]);
+        seen[v.spec.index()] += 1;
+    }
+    assert_eq!(seen, [20; 3]);
+    assert_eq!(m.stats(), Stats { frames: 20, rejected: 2 });
+    assert_eq!(m.step(&[0.0, 0.0, 0.0]).unwrap_err(), FrameError::Finished);
+}
+
+#[test]
+fn a_batch_is_the_same_as_single_steps_for_every_op() {
+    let words = every_op_table();
+    let (table, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&words)).unwrap();
+    let frames: Vec<f32> = (0..23).flat_map(|k| [(k % 5) as f32 - 2.0, (k % 3) as f32 - 1.0, 1.0]).collect();
+    let run = |batch: Option<usize>| {
+        let mut state = vec![0u32; table.state_words()];
+        let mut m = Monitor::new(table, &mut state).unwrap();
+        let mut out = Vec::new();
+        match batch {
+            None => frames.chunks(3).for_each(|f| out.extend(m.step(f).unwrap())),
+            Some(per_pass) => {
+                let mut scratch = vec![0u32; per_pass * m.batch_words_per_frame()];
+                m.step_batch(&frames, &mut scratch, |v| out.push(v)).unwrap();
+            }
+        }
+        out.extend(m.finish());
+        out
+    };
+    let want = run(None);
+    assert_eq!(want.len(), 3 * 23);
+    for per_pass in [1, 4, 23, 50] {
+        assert_eq!(run(Some(per_pass)), want, "{per_pass} frames per pass");
+    }
+    let mut state = vec![0u32; table.state_words()];
+    let mut m = Monitor::new(table, &mut state).unwrap();
+    let mut scratch = vec![0u32; 8 * m.batch_words_per_frame()];
+    let partial = m.step_batch(&frames[..7], &mut scratch, |_| {});
+    assert_eq!(partial, Err(BatchError::Frame { index: 2, error: FrameError::WrongLength { expected: 3, found: 1 } }));
+    assert_eq!(m.stats(), Stats { frames: 2, rejected: 1 });
+}
+
+/// A scalar-only table takes the batch's column path: a bad frame stops
+/// the batch exactly where single steps reject it, and the frames before
+/// it are monitored the same.
+#[test]
+fn a_scalar_batch_stops_at_the_first_bad_frame() {
+    let words = crate::doc_example_table();
+    let (table, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&words)).unwrap();
+    for bad_at in [0, 1, 13, 39] {
+        for bad in [f32::NAN, f32::INFINITY] {
+            let mut frames: Vec<f32> = (0..40).map(|k| (k % 7) as f32 / 10.0).collect();
+            frames[bad_at] = bad;
+            let mut state = vec![0u32; table.state_words()];
+            let mut stepped = Monitor::new(table, &mut state).unwrap();
+            let mut want = Vec::new();
+            let mut first_error = None;
+            for (k, f) in frames.chunks(1).enumerate() {
+                match stepped.step(f) {
+                    Ok(v) => want.extend(v),
+                    Err(e) => {
+                        first_error = Some(BatchError::Frame { index: k, error: e });
+                        break;
+                    }
+                }
+            }
+            for per_pass in [1, 8, 64] {
+                let mut state = vec![0u32; table.state_words()];
+                let mut batched = Monitor::new(table, &mut state).unwrap();
+                let mut scratch = vec![0u32; per_pass * batched.batch_words_per_frame()];
+                let mut got = Vec::new();
+                let result = batched.step_batch(&frames, &mut scratch, |v| got.push(v));
+                assert_eq!(result.err(), first_error, "bad frame {bad_at}, {per_pass} per pass");
+                assert_eq!(got, want);
+                assert_eq!(batched.stats(), stepped.stats());
+                // The rest goes on from the bad frame on, as after single steps.
+                let rest: Vec<f32> = frames[bad_at + 1..].to_vec();
+                batched.step_batch(&rest, &mut scratch, |v| got.push(v)).unwrap();
+                assert_eq!(batched.stats().frames, 39);
+            }
+        }
+    }
+}
+
+#[test]
+fn a_dropped_flush_resumes_where_it_stopped() {
+    let words = every_op_table();
+    let (table, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&words)).unwrap();
+    let mut state = vec![0u32; table.state_words()];
+    let mut m = Monitor::new(table, &mut state).unwrap();
+    for _ in 0..3 {
+        m.step(&[1.0, 1.0, 0.0]).unwrap().for_each(drop);
+    }
+    let mut got: Vec<(u32, u64)> = m.finish().take(1).map(|v| (v.spec.0, v.t)).collect();
+    while let Some(v) = m.finish().next() {
+        got.push((v.spec.0, v.t));
+    }
+    // `past` and `since` (delay 0) were final with each frame; `future` (delay 4) flushes all 3.
+    assert_eq!(got, [(0, 0), (0, 1), (0, 2)]);
+}
+
+#[test]
+fn storage_must_have_the_stated_size() {
+    let words = every_op_table();
+    let (table, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&words)).unwrap();
+    let mut state = vec![0u32; table.state_words() + 1];
+    assert!(Monitor::new(table, &mut state).is_err());
+}
+
+#[test]
+fn every_truncation_and_single_word_edit_is_handled() {
+    let words = every_op_table();
+    let bytes: &[u8] = bytemuck::cast_slice(&words);
+    for len in (0..bytes.len()).step_by(4) {
+        assert!(MonitorTable::from_bytes(&bytes[..len]).is_err());
+    }
+    for i in 0..words.len() {
+        let mut w = words.clone();
+        w[i] = w[i].wrapping_add(1);
+        if let Ok((table, _)) = MonitorTable::from_bytes(bytemuck::cast_slice(&w)) {
+            // Both modes: final verdicts only, and with the interval pass.
+            let mut state = vec![0u32; table.state_words_with_early()];
+            let mut m = Monitor::new(table, &mut state[..table.state_words()]).unwrap();
+            for _ in 0..6 {
+                let _ = m.step(&[0.5, 0.5, 0.5]).map(Iterator::count);
+            }
+            let _ = m.finish().count();
+            let mut m = Monitor::with_early_verdicts(table, &mut state).unwrap();
+            for k in 0..6 {
+                let _ = m.step(&[0.5, 0.5, 0.5]).map(Iterator::count);
+                let _ = m.interval(SpecId(0), k);
+            }
+            let _ = m.finish().count();
+        }
+    }
+}
