@@ -1,6 +1,6 @@
 //! The perception side's Python, for the tests that run it: `ETL_PYTHON`, else
-//! `python3`. Those tests are `#[ignore]`d with the reason (`cargo test` reports
-//! them as ignored, never as passed), and CI runs them
+//! `python3`. Those tests carry an ignore attribute with the reason (`cargo
+//! test` reports them as ignored, never as passed), and CI runs them
 //! with `--ignored` after installing the requirements into a venv and setting
 //! `ETL_PYTHON`. Run that way, a test without its interpreter fails.
 

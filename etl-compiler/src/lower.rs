@@ -70,18 +70,8 @@ pub fn lower(program: &Program) -> Result<Vec<u32>, Vec<Diagnostic>> {
 }
 
 fn unbounded(f: &Formula, spec: &str) -> Diagnostic {
-    let op = match &f.kind {
-        FormulaKind::Temporal { op, .. } => op.letter(),
-        // `unbounded` is only called on what `Formula::unbounded_future` returns.
-        FormulaKind::Until { .. }
-        | FormulaKind::Since { .. }
-        | FormulaKind::Const(_)
-        | FormulaKind::Pred { .. }
-        | FormulaKind::Not(_)
-        | FormulaKind::And(..)
-        | FormulaKind::Or(..)
-        | FormulaKind::Implies(..) => "U",
-    };
+    // `f` is what `Formula::unbounded_future` found: an unbounded `F`/`G` or `U`.
+    let op = if let FormulaKind::Temporal { op, .. } = &f.kind { op.letter() } else { "U" };
     let example = if op == "U" { "φ U[0, 300] ψ".to_string() } else { format!("{op}[0, 300] φ") };
     Diagnostic::error(
         format!("unbounded `{op}` in spec `{spec}` cannot be monitored on a stream"),

@@ -337,7 +337,10 @@ impl<'a> MonitorTable<'a> {
     #[inline]
     pub(crate) fn step_info(&self, i: NodeId) -> (Op, u32, usize) {
         match self.node_record(i) {
-            Some(r) => (Op::decode_loaded(r), NodeRecord::new(r).delay(), NodeRecord::new(r).state_offset()),
+            Some(words) => {
+                let r = NodeRecord::new(words);
+                (Op::decode_loaded(words), r.delay(), r.state_offset())
+            }
             None => (Op::Const { value: 0.0 }, 0, 0),
         }
     }

@@ -93,6 +93,15 @@ pub enum Op {
 /// interval-ring capacity, early-state offset, range lo, range hi, reserved.
 pub const NODE_WORDS: usize = 12;
 
+/// Which way a bounded window reaches from the time `t` its value is about.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Reach {
+    /// `[t + lo, t + hi]`: `F`, `G`, `U`.
+    Ahead,
+    /// `[t − hi, t − lo]`: `O`, `H`, `S`.
+    Behind,
+}
+
 /// Whether a node yields a raw signal or a robustness value.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) enum Kind {
@@ -211,15 +220,16 @@ impl Op {
         }
     }
 
-    /// The window of a bounded temporal node.
-    pub fn window(&self) -> Option<Window> {
+    /// A bounded temporal node's window and the way it reaches from the time
+    /// its value is about; `None` for every other node.
+    pub(crate) fn bounded_window(&self) -> Option<(Reach, Window)> {
         match *self {
-            Op::Eventually { window, .. }
-            | Op::Always { window, .. }
-            | Op::Once { window, .. }
-            | Op::Historically { window, .. }
-            | Op::Until { window, .. }
-            | Op::Since { window, .. } => Some(window),
+            Op::Eventually { window, .. } | Op::Always { window, .. } | Op::Until { window, .. } => {
+                Some((Reach::Ahead, window))
+            }
+            Op::Once { window, .. } | Op::Historically { window, .. } | Op::Since { window, .. } => {
+                Some((Reach::Behind, window))
+            }
             Op::Input { .. }
             | Op::Dist { .. }
             | Op::Const { .. }
@@ -232,6 +242,11 @@ impl Op {
             | Op::HistoricallyUnbounded { .. }
             | Op::SinceUnbounded { .. } => None,
         }
+    }
+
+    /// The window of a bounded temporal node.
+    pub fn window(&self) -> Option<Window> {
+        self.bounded_window().map(|(_, window)| window)
     }
 
     /// Encodes the opcode and operands (words 0..5 of a node record).

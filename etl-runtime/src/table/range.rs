@@ -3,7 +3,7 @@
 //! time none of whose frames has been seen) and how far back its consumers
 //! read it (the capacity of its interval ring).
 
-use super::op::Op;
+use super::op::{Op, Reach};
 use super::{InputKind, Metric, NodeId, Sense};
 use crate::robustness::{BOTTOM, TOP, and, not, or, pred};
 
@@ -126,22 +126,10 @@ pub(crate) fn range_of<'t>(
 /// How many of an operand's most recent times (counting the newest frame) the
 /// interval pass of a node with delay `delay` reads.
 pub(crate) fn lookback(op: &Op, delay: u32) -> u32 {
-    match *op {
-        Op::Eventually { window, .. } | Op::Always { window, .. } | Op::Until { window, .. } => delay - window.lo,
-        Op::Once { window, .. } | Op::Historically { window, .. } | Op::Since { window, .. } => {
-            delay.saturating_add(window.hi)
-        }
-        Op::Input { .. }
-        | Op::Dist { .. }
-        | Op::Const { .. }
-        | Op::Cmp { .. }
-        | Op::Not { .. }
-        | Op::And { .. }
-        | Op::Or { .. }
-        | Op::Delay { .. }
-        | Op::OnceUnbounded { .. }
-        | Op::HistoricallyUnbounded { .. }
-        | Op::SinceUnbounded { .. } => delay,
+    match op.bounded_window() {
+        Some((Reach::Ahead, window)) => delay - window.lo,
+        Some((Reach::Behind, window)) => delay.saturating_add(window.hi),
+        None => delay,
     }
 }
 
