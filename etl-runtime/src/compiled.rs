@@ -54,7 +54,7 @@
 //! version.
 
 pub use crate::monitor::node::{delay, historically, max_window, min_window, once, since, since_window, until_window};
-use crate::table::{MonitorTable, NodeRecord};
+use crate::table::MonitorTable;
 use core::fmt;
 
 /// A steady pass: `(vals, regions) -> done`, as [`CompiledPass::run`] describes.
@@ -118,8 +118,8 @@ pub fn fingerprint(table: &MonitorTable<'_>) -> u64 {
     eat(table.node_count() as u32);
     eat(table.signal_count() as u32);
     eat(table.state_words() as u32);
-    for record in table.node_records().iter().map(NodeRecord::new) {
-        record.words().iter().for_each(|&w| eat(w));
+    for record in table.node_records() {
+        record.iter().for_each(|&w| eat(w));
     }
     h
 }

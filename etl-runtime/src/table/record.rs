@@ -86,12 +86,6 @@ impl<'a> NodeRecord<'a> {
         NodeRecord(words)
     }
 
-    /// The raw words, for what covers a record whole (the fingerprint).
-    #[inline(always)]
-    pub(crate) const fn words(self) -> &'a [u32; NODE_WORDS] {
-        self.0
-    }
-
     /// The opcode; `None` only for a record the loader would reject.
     #[inline(always)]
     pub(crate) const fn opcode(self) -> Option<Opcode> {
