@@ -1,8 +1,10 @@
 //! The streaming monitor: one forward pass over the table per frame.
 //!
 //! This module holds the monitor's API and its bookkeeping (ticks, verdicts,
-//! the flush); [`frame`] checks a frame and computes its signals, [`pass`]
-//! runs the formula nodes.
+//! the flush); [`plan`] what it derives from the table once, [`frame`] checks
+//! a frame and computes its signals, [`pass`] runs the formula nodes (their
+//! per-frame steps in [`node`]), [`batch`] many frames per pass, [`early`] the
+//! early verdicts; [`verdict`] and [`error`] are what it reports.
 
 mod batch;
 mod early;
