@@ -119,39 +119,18 @@ pub fn monitor(table: MonitorTable<'_>, opts: &MonitorOptions, out: &mut dyn Wri
     // A signal may land on another thread than the one blocked in the waitset;
     // a slow tick makes the waitset look at the termination flag anyway.
     let _tick = waitset.attach_interval(Duration::from_millis(250))?;
-    let names: Vec<String> = table.specs().map(|s| s.name.to_string()).collect();
-    let horizons = past_horizons(&table);
-    // Whether the current segment started with the stream (frame 0 of a publisher).
-    let mut whole_past = true;
-    let fingerprint = layout_fingerprint(&table);
-    let mut summary = Summary { dead_nodes_cleaned: cleaned, ..Summary::default() };
-    // Stream time of the monitor's frame 0; reported times are `base + t`.
-    let mut base = 0u64;
-    // Stream time minus the current publisher's sequence number.
-    let mut shift: i128 = 0;
-    let mut failure: Option<Error> = None;
-    let mut force_break = false;
-    let _ = writeln!(out, "kind,spec,t,frame,lo,hi");
-    let emit = |v: &Verdict, base: u64, whole_past: bool, extra: u32, summary: &mut Summary, out: &mut dyn Write| {
-        // A window reaching back before a restart misses frames too.
-        let reaches_before_start = !whole_past && v.t < horizons[v.spec.index()];
-        let extra = if reaches_before_start { extra | flags::TRUNCATED } else { extra };
-        let record = VerdictRecord::new(v, base, extra);
-        let kind = match (v.is_final, extra & flags::TRUNCATED != 0) {
-            (true, false) => "final",
-            (true, true) => "truncated",
-            (false, _) => "early",
-        };
-        let _ = writeln!(out, "{kind},{},{},{},{},{}", names[v.spec.index()], record.t, record.frame, v.lo, v.hi);
+    let mut stream = Stream::new(&table, Summary { dead_nodes_cleaned: cleaned, ..Summary::default() });
+    let publish = |record: VerdictRecord| {
         if let Ok(sample) = publisher.loan_uninit() {
             let _ = sample.write_payload(record).send();
         }
-        summary.verdicts += 1;
     };
+    let mut failure: Option<Error> = None;
+    let _ = writeln!(out, "kind,spec,t,frame,lo,hi");
     let result = {
         let mut on_event = |id: WaitSetAttachmentId<ipc::Service>| {
             if id.has_missed_deadline(&guard) {
-                summary.stopped = "idle";
+                stream.summary.stopped = "idle";
                 return CallbackProgression::Stop;
             }
             if !id.has_event_from(&guard) {
@@ -159,66 +138,14 @@ pub fn monitor(table: MonitorTable<'_>, opts: &MonitorOptions, out: &mut dyn Wri
             }
             let _ = listener.try_wait(|_| {});
             loop {
-                let sample = match subscriber.receive() {
-                    Ok(Some(sample)) => sample,
+                match subscriber.receive() {
+                    Ok(Some(sample)) => {
+                        stream.frame(*sample.user_header(), sample.payload(), &mut monitor, out, &publish);
+                    }
                     Ok(None) => break,
                     Err(e) => {
                         failure = Some(Box::new(e));
                         return CallbackProgression::Stop;
-                    }
-                };
-                let header = *sample.user_header();
-                let frame = sample.payload();
-                // A rejected frame is a missing frame: it is not observed, so the next
-                // accepted one shows the gap and times stay aligned with sequence numbers.
-                if (header.layout != 0 && header.layout != fingerprint) || check_frame(&table, frame).is_err() {
-                    summary.rejected += 1;
-                    continue;
-                }
-                let continuity = if force_break {
-                    force_break = false;
-                    Continuity::Gap { missing: 1 }
-                } else {
-                    summary.sequence.observe(&header)
-                };
-                match continuity {
-                    Continuity::Stale => continue,
-                    Continuity::First => {
-                        base = header.sequence;
-                        summary.joined_at = Some(header.sequence);
-                        whole_past = header.sequence == 0;
-                    }
-                    Continuity::Next => {}
-                    Continuity::Gap { .. } | Continuity::NewPublisher => {
-                        // End the segment: what is pending is clipped at the break.
-                        let seen = monitor.stats().frames;
-                        for v in monitor.finish() {
-                            emit(&v, base, whole_past, flags::TRUNCATED, &mut summary, out);
-                        }
-                        monitor.reset();
-                        // Stream time follows the publisher's sequence numbers across a
-                        // gap, and simply goes on after the last frame for a new publisher.
-                        if matches!(continuity, Continuity::NewPublisher) {
-                            base += seen;
-                            shift = base as i128 - header.sequence as i128;
-                        } else {
-                            base = (header.sequence as i128 + shift) as u64;
-                        }
-                        whole_past = false;
-                    }
-                }
-                match monitor.step(frame) {
-                    Ok(vs) => {
-                        summary.frames += 1;
-                        for v in vs {
-                            emit(&v, base, whole_past, 0, &mut summary, out);
-                        }
-                    }
-                    Err(_) => {
-                        // Passed the checks but its distances overflowed: also a missing
-                        // frame, so the next one starts a new segment.
-                        summary.rejected += 1;
-                        force_break = true;
                     }
                 }
             }
@@ -228,18 +155,139 @@ pub fn monitor(table: MonitorTable<'_>, opts: &MonitorOptions, out: &mut dyn Wri
         waitset.wait_and_process(&mut on_event)?
     };
     match result {
-        iceoryx2::waitset::WaitSetRunResult::Interrupt => summary.stopped = "interrupted",
-        iceoryx2::waitset::WaitSetRunResult::TerminationRequest => summary.stopped = "interrupted by a signal",
+        iceoryx2::waitset::WaitSetRunResult::Interrupt => stream.summary.stopped = "interrupted",
+        iceoryx2::waitset::WaitSetRunResult::TerminationRequest => {
+            stream.summary.stopped = "interrupted by a signal";
+        }
         _ => {}
     }
     if let Some(e) = failure {
         return Err(e);
     }
-    for v in monitor.finish() {
-        emit(&v, base, whole_past, flags::TRUNCATED, &mut summary, out);
-    }
+    stream.end_segment(&mut monitor, out, &publish);
     let _ = out.flush();
-    Ok(summary)
+    Ok(stream.summary)
+}
+
+/// Where the monitor stands in the stream of frames: the segment it is in
+/// (frames since it joined or since the last break), how its times map to
+/// stream times, and what it has reported.
+struct Stream {
+    names: Vec<String>,
+    /// How far back each spec looks ([`past_horizons`]).
+    horizons: Vec<u64>,
+    /// The table's frame layout, which a frame's header must match (or be 0).
+    fingerprint: u32,
+    /// Whether the current segment started with the stream (frame 0 of a publisher).
+    whole_past: bool,
+    /// Stream time of the monitor's frame 0; reported times are `base + t`.
+    base: u64,
+    /// Stream time minus the current publisher's sequence number.
+    shift: i128,
+    /// The last frame was lost after its checks (its distances overflowed):
+    /// the next one starts a new segment.
+    force_break: bool,
+    summary: Summary,
+}
+
+impl Stream {
+    fn new(table: &MonitorTable<'_>, summary: Summary) -> Stream {
+        Stream {
+            names: table.specs().map(|s| s.name.to_string()).collect(),
+            horizons: past_horizons(table),
+            fingerprint: layout_fingerprint(table),
+            whole_past: true,
+            base: 0,
+            shift: 0,
+            force_break: false,
+            summary,
+        }
+    }
+
+    /// Prints `v` as a CSV row and publishes it; `extra` flags are added, and
+    /// `truncated` too when its window reaches back before the segment started.
+    fn emit(&mut self, v: &Verdict, extra: u32, out: &mut dyn Write, publish: &dyn Fn(VerdictRecord)) {
+        let reaches_before_start = !self.whole_past && v.t < self.horizons[v.spec.index()];
+        let extra = if reaches_before_start { extra | flags::TRUNCATED } else { extra };
+        let record = VerdictRecord::new(v, self.base, extra);
+        let kind = match (v.is_final, extra & flags::TRUNCATED != 0) {
+            (true, false) => "final",
+            (true, true) => "truncated",
+            (false, _) => "early",
+        };
+        let _ = writeln!(out, "{kind},{},{},{},{},{}", self.names[v.spec.index()], record.t, record.frame, v.lo, v.hi);
+        publish(record);
+        self.summary.verdicts += 1;
+    }
+
+    /// Ends the current segment: what is pending is flushed, clipped at the
+    /// break, and flagged `truncated`.
+    fn end_segment(&mut self, monitor: &mut Monitor<'_, '_>, out: &mut dyn Write, publish: &dyn Fn(VerdictRecord)) {
+        for v in monitor.finish() {
+            self.emit(&v, flags::TRUNCATED, out, publish);
+        }
+    }
+
+    /// One frame from the subscriber: checked, placed in the stream (a gap or
+    /// a new publisher ends the segment), then stepped.
+    fn frame(
+        &mut self,
+        header: FrameHeader,
+        frame: &[f32],
+        monitor: &mut Monitor<'_, '_>,
+        out: &mut dyn Write,
+        publish: &dyn Fn(VerdictRecord),
+    ) {
+        // A rejected frame is a missing frame: it is not observed, so the next
+        // accepted one shows the gap and times stay aligned with sequence numbers.
+        if (header.layout != 0 && header.layout != self.fingerprint) || check_frame(monitor.table(), frame).is_err() {
+            self.summary.rejected += 1;
+            return;
+        }
+        let continuity = if self.force_break {
+            self.force_break = false;
+            Continuity::Gap { missing: 1 }
+        } else {
+            self.summary.sequence.observe(&header)
+        };
+        match continuity {
+            Continuity::Stale => return,
+            Continuity::First => {
+                self.base = header.sequence;
+                self.summary.joined_at = Some(header.sequence);
+                self.whole_past = header.sequence == 0;
+            }
+            Continuity::Next => {}
+            Continuity::Gap { .. } | Continuity::NewPublisher => {
+                let seen = monitor.stats().frames;
+                self.end_segment(monitor, out, publish);
+                monitor.reset();
+                // Stream time follows the publisher's sequence numbers across a
+                // gap, and simply goes on after the last frame for a new publisher.
+                if matches!(continuity, Continuity::NewPublisher) {
+                    self.base += seen;
+                    self.shift = self.base as i128 - header.sequence as i128;
+                } else {
+                    self.base = (header.sequence as i128 + self.shift) as u64;
+                }
+                self.whole_past = false;
+            }
+        }
+        match monitor.step(frame) {
+            Ok(vs) => {
+                self.summary.frames += 1;
+                for v in vs {
+                    self.emit(&v, 0, out, publish);
+                }
+            }
+            Err(_) => {
+                // Passed the checks but its distances overflowed: also a missing
+                // frame, so the next one starts a new segment.
+                self.summary.rejected += 1;
+                self.force_break = true;
+            }
+        }
+    }
 }
 
 /// How `etlc replay` runs.

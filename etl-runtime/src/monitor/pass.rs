@@ -215,6 +215,94 @@ impl Pass<'_, '_> {
         }
     }
 
+    /// Node `op`'s value at tick `tick0 + j` (column `j`), if it emits one then;
+    /// its state region is updated with the operand values that arrive.
+    #[inline]
+    fn node_tick(&self, op: Op, delay: u32, region: &mut [u32], vals: &[u32], stride: usize, j: usize) -> Option<f32> {
+        let table = self.table;
+        let tick = self.tick0 + j as u64;
+        let own = self.emits(delay, tick);
+        let value = |x: NodeId| f32::from_bits(vals[x.index() * stride + j]);
+        // The value of operand `x` for time `k`, if `x` emits one at this tick.
+        let operand = |x: NodeId| self.emits(table.node_delay(x), tick).map(|k| (k, value(x)));
+        // How many of the last `width` operand values a window ahead
+        // holds at time `t`: all, unless the trace ended inside it (a
+        // window behind always holds all; those before 0 are identities).
+        let ahead = |t: u64, w: crate::table::Window| match self.end {
+            Some(n) if t + w.hi as u64 >= n => n.saturating_sub(t + w.lo as u64) as u32,
+            _ => w.width(),
+        };
+        match op {
+            Op::Input { .. } | Op::Dist { .. } => None,
+            Op::Const { value } => own.map(|_| value),
+            Op::Cmp { signal, sense, threshold } => self.has_frame.then(|| {
+                let s = value(signal);
+                match sense {
+                    Sense::Below => robustness::pred(threshold, s),
+                    Sense::Above => robustness::pred(s, threshold),
+                }
+            }),
+            Op::Not { x } => own.map(|_| not(value(x))),
+            Op::And { x, y } => own.map(|_| and(value(x), value(y))),
+            Op::Or { x, y } => own.map(|_| or(value(x), value(y))),
+            Op::Delay { x, ticks } => {
+                let input = operand(x);
+                if tick >= table.node_delay(x) as u64 {
+                    // The ring advances every tick once the operand has started,
+                    // so the slot read now was written exactly `ticks` ticks ago.
+                    let head = region[0] as usize;
+                    let out = f32::from_bits(region[1 + head]);
+                    region[1 + head] = input.map_or(0, |(_, v)| v.to_bits());
+                    region[0] = if head + 1 == ticks as usize { 0 } else { head as u32 + 1 };
+                    own.map(|_| out)
+                } else {
+                    None
+                }
+            }
+            Op::Eventually { x, window } => {
+                general::<Max>(region, window.width(), operand(x).map(|(_, v)| v), own.map(|t| ahead(t, window)))
+            }
+            Op::Always { x, window } => {
+                general::<Min>(region, window.width(), operand(x).map(|(_, v)| v), own.map(|t| ahead(t, window)))
+            }
+            Op::Once { x, window } => {
+                general::<Max>(region, window.width(), operand(x).map(|(_, v)| v), own.map(|_| window.width()))
+            }
+            Op::Historically { x, window } => {
+                general::<Min>(region, window.width(), operand(x).map(|(_, v)| v), own.map(|_| window.width()))
+            }
+            Op::OnceUnbounded { x } | Op::HistoricallyUnbounded { x } => {
+                let input = operand(x);
+                let once = matches!(op, Op::OnceUnbounded { .. });
+                let r = f32::from_bits(region[0]);
+                let r = match input {
+                    Some((_, v)) if once => or(r, v),
+                    Some((_, v)) => and(r, v),
+                    None => r,
+                };
+                region[0] = r.to_bits();
+                own.map(|_| r)
+            }
+            Op::SinceUnbounded { phi, psi } => {
+                let input = operand(psi).map(|(_, v)| (value(phi), v));
+                let mut r = f32::from_bits(region[0]);
+                if let Some((p, q)) = input {
+                    r = or(q, and(p, r));
+                }
+                region[0] = r.to_bits();
+                own.map(|_| r)
+            }
+            Op::Until { phi, psi, window } => {
+                let input = operand(psi).map(|(_, v)| Summary { u: v, m: value(phi) });
+                general::<Until>(region, window.width(), input, own.map(|t| ahead(t, window))).map(|s| s.u)
+            }
+            Op::Since { phi, psi, window } => {
+                let input = operand(psi).map(|(_, v)| Summary { u: v, m: value(phi) });
+                general::<Since>(region, window.width(), input, own.map(|_| window.width())).map(|s| s.u)
+            }
+        }
+    }
+
     /// Runs every formula node; with `slots`, also leaves each node's last
     /// value in its state value slot (batches: so single steps can follow).
     ///
@@ -233,94 +321,7 @@ impl Pass<'_, '_> {
             let region = &mut regions[at - base..];
             let mut last = None;
             for j in 0..count {
-                let tick = self.tick0 + j as u64;
-                let own = self.emits(delay, tick);
-                let value = |x: NodeId| f32::from_bits(vals[x.index() * stride + j]);
-                // The value of operand `x` for time `k`, if `x` emits one at this tick.
-                let operand = |x: NodeId| self.emits(table.node_delay(x), tick).map(|k| (k, value(x)));
-                // How many of the last `width` operand values a window ahead
-                // holds at time `t`: all, unless the trace ended inside it (a
-                // window behind always holds all; those before 0 are identities).
-                let ahead = |t: u64, w: crate::table::Window| match self.end {
-                    Some(n) if t + w.hi as u64 >= n => n.saturating_sub(t + w.lo as u64) as u32,
-                    _ => w.width(),
-                };
-                let out = match op {
-                    Op::Input { .. } | Op::Dist { .. } => None,
-                    Op::Const { value } => own.map(|_| value),
-                    Op::Cmp { signal, sense, threshold } => self.has_frame.then(|| {
-                        let s = value(signal);
-                        match sense {
-                            Sense::Below => robustness::pred(threshold, s),
-                            Sense::Above => robustness::pred(s, threshold),
-                        }
-                    }),
-                    Op::Not { x } => own.map(|_| not(value(x))),
-                    Op::And { x, y } => own.map(|_| and(value(x), value(y))),
-                    Op::Or { x, y } => own.map(|_| or(value(x), value(y))),
-                    Op::Delay { x, ticks } => {
-                        let input = operand(x);
-                        if tick >= table.node_delay(x) as u64 {
-                            // The ring advances every tick once the operand has started,
-                            // so the slot read now was written exactly `ticks` ticks ago.
-                            let head = region[0] as usize;
-                            let out = f32::from_bits(region[1 + head]);
-                            region[1 + head] = input.map_or(0, |(_, v)| v.to_bits());
-                            region[0] = if head + 1 == ticks as usize { 0 } else { head as u32 + 1 };
-                            own.map(|_| out)
-                        } else {
-                            None
-                        }
-                    }
-                    Op::Eventually { x, window } => general::<Max>(
-                        region,
-                        window.width(),
-                        operand(x).map(|(_, v)| v),
-                        own.map(|t| ahead(t, window)),
-                    ),
-                    Op::Always { x, window } => general::<Min>(
-                        region,
-                        window.width(),
-                        operand(x).map(|(_, v)| v),
-                        own.map(|t| ahead(t, window)),
-                    ),
-                    Op::Once { x, window } => {
-                        general::<Max>(region, window.width(), operand(x).map(|(_, v)| v), own.map(|_| window.width()))
-                    }
-                    Op::Historically { x, window } => {
-                        general::<Min>(region, window.width(), operand(x).map(|(_, v)| v), own.map(|_| window.width()))
-                    }
-                    Op::OnceUnbounded { x } | Op::HistoricallyUnbounded { x } => {
-                        let input = operand(x);
-                        let once = matches!(op, Op::OnceUnbounded { .. });
-                        let r = f32::from_bits(region[0]);
-                        let r = match input {
-                            Some((_, v)) if once => or(r, v),
-                            Some((_, v)) => and(r, v),
-                            None => r,
-                        };
-                        region[0] = r.to_bits();
-                        own.map(|_| r)
-                    }
-                    Op::SinceUnbounded { phi, psi } => {
-                        let input = operand(psi).map(|(_, v)| (value(phi), v));
-                        let mut r = f32::from_bits(region[0]);
-                        if let Some((p, q)) = input {
-                            r = or(q, and(p, r));
-                        }
-                        region[0] = r.to_bits();
-                        own.map(|_| r)
-                    }
-                    Op::Until { phi, psi, window } => {
-                        let input = operand(psi).map(|(_, v)| Summary { u: v, m: value(phi) });
-                        general::<Until>(region, window.width(), input, own.map(|t| ahead(t, window))).map(|s| s.u)
-                    }
-                    Op::Since { phi, psi, window } => {
-                        let input = operand(psi).map(|(_, v)| Summary { u: v, m: value(phi) });
-                        general::<Since>(region, window.width(), input, own.map(|_| window.width())).map(|s| s.u)
-                    }
-                };
-                if let Some(v) = out {
+                if let Some(v) = self.node_tick(op, delay, region, vals, stride, j) {
                     vals[i * stride + j] = v.to_bits();
                     if !ONE {
                         last = Some(v.to_bits());
