@@ -105,98 +105,100 @@ impl Tok {
 /// Splits `src` into tokens (ending with [`Tok::Eof`]); bad characters are
 /// reported and skipped, so lexing always finishes.
 pub fn lex(src: &str, diagnostics: &mut Vec<Diagnostic>) -> Vec<Token> {
-    let bytes = src.as_bytes();
     let mut out = Vec::new();
     let mut i = 0;
-    while i < bytes.len() {
-        let c = bytes[i];
-        let start = i;
-        let one = |tok| (tok, 1);
-        let two = |tok| (tok, 2);
-        let next = bytes.get(i + 1).copied();
-        let (tok, len) = match c {
-            b' ' | b'\t' | b'\r' | b'\n' => {
-                i += 1;
-                continue;
+    while i < src.len() {
+        match lexeme(src, i, diagnostics) {
+            Lexeme::Token(tok, len) => {
+                out.push(Token { tok, span: Span::new(i, i + len) });
+                i += len;
             }
-            b'#' => {
-                while i < bytes.len() && bytes[i] != b'\n' {
-                    i += 1;
-                }
-                continue;
-            }
-            b'/' if next == Some(b'/') => {
-                while i < bytes.len() && bytes[i] != b'\n' {
-                    i += 1;
-                }
-                continue;
-            }
-            b'(' => one(Tok::LParen),
-            b')' => one(Tok::RParen),
-            b'[' => one(Tok::LBracket),
-            b']' => one(Tok::RBracket),
-            b',' => one(Tok::Comma),
-            b':' => one(Tok::Colon),
-            b';' => one(Tok::Semi),
-            b'=' => one(Tok::Eq),
-            b'!' => one(Tok::Bang),
-            b'&' if next == Some(b'&') => two(Tok::AndAnd),
-            b'|' if next == Some(b'|') => two(Tok::OrOr),
-            b'-' if next == Some(b'>') => two(Tok::Arrow),
-            b'<' if next == Some(b'=') => two(Tok::Le),
-            b'<' => one(Tok::Lt),
-            b'>' if next == Some(b'=') => two(Tok::Ge),
-            b'>' => one(Tok::Gt),
-            b'"' => {
-                let mut j = i + 1;
-                while j < bytes.len() && bytes[j] != b'"' && bytes[j] != b'\n' {
-                    j += 1;
-                }
-                if j >= bytes.len() || bytes[j] != b'"' {
-                    diagnostics.push(
-                        Diagnostic::error("unterminated string", Span::new(i, j), "this string has no closing `\"`")
-                            .with_note("hint: strings end on the same line"),
-                    );
-                    i = j;
-                    continue;
-                }
-                (Tok::Str(src[i + 1..j].to_string()), j + 1 - i)
-            }
-            b'0'..=b'9' | b'.' | b'-' | b'+' => match number(src, i) {
-                Some((tok, len)) => (tok, len),
-                None => {
-                    diagnostics.push(Diagnostic::error(
-                        format!("unexpected character `{}`", c as char),
-                        Span::new(i, i + 1),
-                        "not part of any token",
-                    ));
-                    i += 1;
-                    continue;
-                }
-            },
-            c if c.is_ascii_alphabetic() || c == b'_' => {
-                let mut j = i;
-                while j < bytes.len() && (bytes[j].is_ascii_alphanumeric() || bytes[j] == b'_') {
-                    j += 1;
-                }
-                (Tok::Ident(src[i..j].to_string()), j - i)
-            }
-            _ => {
-                let ch = src[i..].chars().next().unwrap_or('?');
-                diagnostics.push(Diagnostic::error(
-                    format!("unexpected character `{ch}`"),
-                    Span::new(i, i + ch.len_utf8()),
-                    "not part of any token",
-                ));
-                i += ch.len_utf8();
-                continue;
-            }
-        };
-        i += len;
-        out.push(Token { tok, span: Span::new(start, i) });
+            Lexeme::Skip(len) => i += len,
+        }
     }
     out.push(Token { tok: Tok::Eof, span: Span::new(src.len(), src.len()) });
     out
+}
+
+/// What starts at a position: a token of so many bytes, or bytes to skip
+/// (space, a comment, something reported). Either length is at least 1.
+enum Lexeme {
+    Token(Tok, usize),
+    Skip(usize),
+}
+
+/// The lexeme at byte `i` of `src` (a character boundary).
+fn lexeme(src: &str, i: usize, diagnostics: &mut Vec<Diagnostic>) -> Lexeme {
+    let bytes = src.as_bytes();
+    let c = bytes[i];
+    let one = |tok| Lexeme::Token(tok, 1);
+    let two = |tok| Lexeme::Token(tok, 2);
+    let next = bytes.get(i + 1).copied();
+    match c {
+        b' ' | b'\t' | b'\r' | b'\n' => Lexeme::Skip(1),
+        b'#' => Lexeme::Skip(line_end(bytes, i) - i),
+        b'/' if next == Some(b'/') => Lexeme::Skip(line_end(bytes, i) - i),
+        b'(' => one(Tok::LParen),
+        b')' => one(Tok::RParen),
+        b'[' => one(Tok::LBracket),
+        b']' => one(Tok::RBracket),
+        b',' => one(Tok::Comma),
+        b':' => one(Tok::Colon),
+        b';' => one(Tok::Semi),
+        b'=' => one(Tok::Eq),
+        b'!' => one(Tok::Bang),
+        b'&' if next == Some(b'&') => two(Tok::AndAnd),
+        b'|' if next == Some(b'|') => two(Tok::OrOr),
+        b'-' if next == Some(b'>') => two(Tok::Arrow),
+        b'<' if next == Some(b'=') => two(Tok::Le),
+        b'<' => one(Tok::Lt),
+        b'>' if next == Some(b'=') => two(Tok::Ge),
+        b'>' => one(Tok::Gt),
+        b'"' => string(src, i, diagnostics),
+        b'0'..=b'9' | b'.' | b'-' | b'+' => match number(src, i) {
+            Some((tok, len)) => Lexeme::Token(tok, len),
+            None => {
+                diagnostics.push(Diagnostic::error(
+                    format!("unexpected character `{}`", c as char),
+                    Span::new(i, i + 1),
+                    "not part of any token",
+                ));
+                Lexeme::Skip(1)
+            }
+        },
+        c if c.is_ascii_alphabetic() || c == b'_' => {
+            let len = bytes[i..].iter().take_while(|b| b.is_ascii_alphanumeric() || **b == b'_').count();
+            Lexeme::Token(Tok::Ident(src[i..i + len].to_string()), len)
+        }
+        _ => {
+            let ch = src[i..].chars().next().unwrap_or('?');
+            diagnostics.push(Diagnostic::error(
+                format!("unexpected character `{ch}`"),
+                Span::new(i, i + ch.len_utf8()),
+                "not part of any token",
+            ));
+            Lexeme::Skip(ch.len_utf8())
+        }
+    }
+}
+
+/// Where the line that byte `i` is on ends (its newline, or the end of the text).
+fn line_end(bytes: &[u8], i: usize) -> usize {
+    bytes[i..].iter().position(|&b| b == b'\n').map_or(bytes.len(), |k| i + k)
+}
+
+/// A string at `i` (its opening `"`), which must close on the same line.
+fn string(src: &str, i: usize, diagnostics: &mut Vec<Diagnostic>) -> Lexeme {
+    let bytes = src.as_bytes();
+    let j = i + 1 + bytes[i + 1..].iter().take_while(|&&b| b != b'"' && b != b'\n').count();
+    if bytes.get(j) != Some(&b'"') {
+        diagnostics.push(
+            Diagnostic::error("unterminated string", Span::new(i, j), "this string has no closing `\"`")
+                .with_note("hint: strings end on the same line"),
+        );
+        return Lexeme::Skip(j - i);
+    }
+    Lexeme::Token(Tok::Str(src[i + 1..j].to_string()), j + 1 - i)
 }
 
 /// A number at `i`: `[+-]digits[.digits][e[+-]digits]` with an optional `s` or
