@@ -3,7 +3,7 @@
 //! evaluator calls) or several targets per pass over the input
 //! ([`to_targets`], which the monitor calls) — the same bits either way.
 
-use super::{Metric, Term, chamfer, cos_from_dot, cos_sim_normed, l1, l2, norm, sqrt};
+use super::{Metric, chamfer, cos_from_dot, cos_sim_normed, l1, l2, norm, sqrt};
 
 /// A target's values: `members` embeddings (or patch sets) of `rows × cols` floats.
 #[derive(Clone, Copy, Debug)]
@@ -110,6 +110,7 @@ fn sums4(metric: Metric, x: &[f32], four: &[Embeddings<'_>; 4]) -> Option<[f32; 
 fn sums4_rows(metric: Metric, x: &[f32], ys: [&[f32]; 4]) -> Option<[f32; 4]> {
     #[cfg(all(target_arch = "x86_64", not(miri)))]
     {
+        use super::Term;
         let term = match metric {
             Metric::L1 => Term::AbsDiff,
             Metric::L2 => Term::SqDiff,
