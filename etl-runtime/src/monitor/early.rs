@@ -12,7 +12,7 @@
 
 use super::{Monitor, Verdict};
 use crate::robustness::{BOTTOM, TOP, and, not, or};
-use crate::table::{NodeId, Op, Range, SLOT_WORDS, SpecId};
+use crate::table::{NodeId, Op, Opcode, Range, SLOT_WORDS, SpecId};
 
 /// Slot flag: an early verdict was emitted for this time.
 const DECIDED: u32 = 1;
@@ -52,7 +52,7 @@ impl Monitor<'_, '_> {
         let table = self.plan.table;
         for i in table.signal_count()..table.node_count() {
             let n = NodeId(i as u32);
-            if table.node_ring_capacity(n) == 0 || matches!(table.node(n), Op::Delay { .. }) {
+            if table.node_ring_capacity(n) == 0 || table.node_opcode(n) == Some(Opcode::Delay) {
                 continue;
             }
             let d = table.node_delay(n) as u64;

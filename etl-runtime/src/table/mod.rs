@@ -401,11 +401,23 @@ impl<'a> MonitorTable<'a> {
     }
 
     /// The node whose values node `i` has: `i` itself, or for a delay line, its operand's.
+    /// The interval pass asks this for every operand bound it reads, so it
+    /// reads the opcode word rather than decoding the whole record.
+    #[inline]
     pub(crate) fn base(&self, mut i: NodeId) -> NodeId {
-        while let Op::Delay { x, .. } = self.node(i) {
-            i = x;
+        while let Some(r) = self.node_record(i).map(NodeRecord::new)
+            && r.opcode() == Some(Opcode::Delay)
+        {
+            i = r.x();
         }
         i
+    }
+
+    /// Node `i`'s opcode, without decoding the rest of its record (`None`
+    /// past the last node).
+    #[inline]
+    pub(crate) fn node_opcode(&self, i: NodeId) -> Option<Opcode> {
+        self.node_record(i).and_then(|r| NodeRecord::new(r).opcode())
     }
 
     /// Spec `i`.
