@@ -531,21 +531,21 @@ pub mod frame {
     use etl_runtime::robustness::{and, not, or, pred};
 
     /// The steady pass of the table this was generated from, for `Monitor::use_compiled`.
-    pub const PASS: CompiledPass = CompiledPass { fingerprint: 0x32658cbb9d0c3eb8, run: steady };
+    pub const PASS: CompiledPass = CompiledPass { fingerprint: 0x71e1496a46a398c1, run: steady };
 
     /// Words of monitor state this table needs: `Monitor::new(table, &mut [0u32; STATE_WORDS])`.
     #[allow(dead_code)]
-    pub const STATE_WORDS: usize = 662;
+    pub const STATE_WORDS: usize = 582;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 3590;
+    pub const STATE_WORDS_WITH_EARLY: usize = 3030;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
-    /// 56 value slots (signals filled in), `regions` the 606 words of node state;
+    /// 56 value slots (signals filled in), `regions` the 526 words of node state;
     /// `false` (nothing changed) if they are not that long.
     #[allow(unused_variables, clippy::all)]
     fn steady(vals: &mut [u32], regions: &mut [u32]) -> bool {
-        let (Ok(v), Ok(r)) = (<&mut [u32; 56]>::try_from(vals), <&mut [u32; 606]>::try_from(regions)) else {
+        let (Ok(v), Ok(r)) = (<&mut [u32; 56]>::try_from(vals), <&mut [u32; 526]>::try_from(regions)) else {
             return false; // not this table's state: the monitor interprets the frame
         };
         let n0 = f32::from_bits(v[0]); // cos(z, t0)
@@ -660,29 +660,29 @@ pub mod frame {
         // n47 = H[0,15] n46
         let n47 = compiled::min_window(&mut r[287..307], 16, n46);
         v[47] = n47.to_bits();
-        // n48 = delay n47 by 60
-        let n48 = compiled::delay(&mut r[307..368], 60, n47);
+        // n48 = n28 U[0,20] n29 (witness part)
+        let n48 = compiled::until_window(&mut r[307..355], 21, n28, n29);
         v[48] = n48.to_bits();
-        // n49 = n45 && n48
-        let n49 = and(n45, n48);
+        // n49 = delay n47 by 20
+        let n49 = compiled::delay(&mut r[355..376], 20, n47);
         v[49] = n49.to_bits();
-        // n50 = n28 U[0,20] n29 (witness part)
-        let n50 = compiled::until_window(&mut r[368..416], 21, n28, n29);
+        // n50 = n49 && n48
+        let n50 = and(n49, n48);
         v[50] = n50.to_bits();
-        // n51 = delay n50 by 40
-        let n51 = compiled::delay(&mut r[416..457], 40, n50);
+        // n51 = n30 S[0,40] n31 (witness part)
+        let n51 = compiled::since_window(&mut r[376..464], 41, n30, n31);
         v[51] = n51.to_bits();
-        // n52 = n49 && n51
-        let n52 = and(n49, n51);
+        // n52 = delay n51 by 20
+        let n52 = compiled::delay(&mut r[464..485], 20, n51);
         v[52] = n52.to_bits();
-        // n53 = n30 S[0,40] n31 (witness part)
-        let n53 = compiled::since_window(&mut r[457..545], 41, n30, n31);
+        // n53 = n50 && n52
+        let n53 = and(n50, n52);
         v[53] = n53.to_bits();
-        // n54 = delay n53 by 60
-        let n54 = compiled::delay(&mut r[545..606], 60, n53);
+        // n54 = delay n53 by 40
+        let n54 = compiled::delay(&mut r[485..526], 40, n53);
         v[54] = n54.to_bits();
-        // n55 = n52 && n54
-        let n55 = and(n52, n54);
+        // n55 = n45 && n54
+        let n55 = and(n45, n54);
         v[55] = n55.to_bits();
         true
     }

@@ -7,6 +7,7 @@ use etl::compiler::{AlignedBytes, diagnostic::Span, lower, reference};
 use etl::runtime::table::{InputId, InputKind, Metric, Range, Sense, TargetId, Window};
 use etl::runtime::{FrameError, Monitor, MonitorTable};
 use proptest::prelude::*;
+use std::rc::Rc;
 
 const DIMS: usize = 3;
 
@@ -39,7 +40,7 @@ pub fn program(formulas: Vec<Formula>) -> Program {
         specs: formulas
             .into_iter()
             .enumerate()
-            .map(|(i, formula)| Spec { name: format!("s{i}"), formula, span: Span::default() })
+            .map(|(i, formula)| Spec { name: format!("s{i}"), formula: Rc::new(formula), span: Span::default() })
             .collect(),
         rate_hz: None,
     }
@@ -82,7 +83,7 @@ pub fn formula(streaming: bool) -> impl Strategy<Value = Formula> {
         1 => any::<bool>().prop_map(|b| f(FormulaKind::Const(b))),
     ];
     leaf.prop_recursive(5, 24, 2, move |inner| {
-        let b = |x: Formula| Box::new(x);
+        let b = |x: Formula| Rc::new(x);
         let future_window = if streaming {
             window(60).prop_map(Some).boxed()
         } else {
@@ -208,8 +209,8 @@ fn paper_worked_example() {
     let fu = [-0.0461393f32, -0.05276561, 0.08344626, 0.0541718];
     let pred = f(FormulaKind::Pred { signal: Signal::Scalar(InputId(0)), sense: Sense::Above, threshold: 0.0 });
     let program = program(vec![
-        f(FormulaKind::Temporal { op: Unary::Eventually, window: None, body: Box::new(pred.clone()) }),
-        f(FormulaKind::Temporal { op: Unary::Eventually, window: Some(Window { lo: 0, hi: 3 }), body: Box::new(pred) }),
+        f(FormulaKind::Temporal { op: Unary::Eventually, window: None, body: Rc::new(pred.clone()) }),
+        f(FormulaKind::Temporal { op: Unary::Eventually, window: Some(Window { lo: 0, hi: 3 }), body: Rc::new(pred) }),
     ]);
     let trace = Trace::from_frames(5, fu.iter().flat_map(|&u| [u, 0.0, 0.0, 0.0, 0.0]).collect());
     let unbounded = reference::evaluate(&program, &program.specs[0].formula, &trace);
@@ -226,8 +227,8 @@ fn until_with_a_positive_lower_bound_is_not_the_continuous_rewrite() {
     // Here φ = p > 0 holds on frames 0..2 and ψ = q > 0 at frame 2.
     let until = f(FormulaKind::Until {
         window: Some(Window { lo: 2, hi: 3 }),
-        phi: Box::new(f(FormulaKind::Pred { signal: Signal::Scalar(InputId(0)), sense: Sense::Above, threshold: 0.0 })),
-        psi: Box::new(f(FormulaKind::Pred { signal: Signal::Scalar(InputId(1)), sense: Sense::Above, threshold: 0.0 })),
+        phi: Rc::new(f(FormulaKind::Pred { signal: Signal::Scalar(InputId(0)), sense: Sense::Above, threshold: 0.0 })),
+        psi: Rc::new(f(FormulaKind::Pred { signal: Signal::Scalar(InputId(1)), sense: Sense::Above, threshold: 0.0 })),
     });
     let program = program(vec![until]);
     // frames: (p, q): φ holds at 0 and 1, ψ at 2 → satisfied at t = 0 with ρ = min(1, 1, 1).
@@ -255,13 +256,9 @@ fn identical_distances_and_subformulas_are_computed_once() {
         threshold: 1.0,
     });
     let eventually_near = || {
-        f(FormulaKind::Temporal {
-            op: Unary::Eventually,
-            window: Some(Window { lo: 0, hi: 5 }),
-            body: Box::new(near()),
-        })
+        f(FormulaKind::Temporal { op: Unary::Eventually, window: Some(Window { lo: 0, hi: 5 }), body: Rc::new(near()) })
     };
-    let program = program(vec![eventually_near(), f(FormulaKind::And(Box::new(eventually_near()), Box::new(far)))]);
+    let program = program(vec![eventually_near(), f(FormulaKind::And(Rc::new(eventually_near()), Rc::new(far)))]);
     let words = lower::lower(&program).unwrap();
     let (table, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&words)).unwrap();
     let ops: Vec<_> = (0..table.node_count()).map(|i| table.node(etl::runtime::table::NodeId(i as u32))).collect();
@@ -371,12 +368,12 @@ fn negations_fold_into_predicates_with_the_same_bits() {
     let pred = |input: u32, sense, threshold| {
         f(FormulaKind::Pred { signal: Signal::Scalar(InputId(input)), sense, threshold })
     };
-    let not = |x: Formula| f(FormulaKind::Not(Box::new(x)));
+    let not = |x: Formula| f(FormulaKind::Not(Rc::new(x)));
     let formulas = vec![
         not(pred(0, Sense::Above, 0.0)),
         not(not(pred(1, Sense::Below, 0.5))),
-        f(FormulaKind::Implies(Box::new(pred(0, Sense::Below, -0.5)), Box::new(pred(1, Sense::Above, 0.0)))),
-        f(FormulaKind::Or(Box::new(not(f(FormulaKind::Const(true)))), Box::new(not(pred(1, Sense::Above, 1.0))))),
+        f(FormulaKind::Implies(Rc::new(pred(0, Sense::Below, -0.5)), Rc::new(pred(1, Sense::Above, 0.0)))),
+        f(FormulaKind::Or(Rc::new(not(f(FormulaKind::Const(true)))), Rc::new(not(pred(1, Sense::Above, 1.0))))),
     ];
     let program = program(formulas);
     let words = lower::lower(&program).unwrap();

@@ -10,6 +10,7 @@ use etl::runtime::table::{InputId, Metric, Range, Sense, SpecId, TargetId, Windo
 use etl::runtime::{Monitor, MonitorTable};
 use proptest::prelude::*;
 use std::collections::HashMap;
+use std::rc::Rc;
 
 /// The differential tests' program, with constraints that give the ranges
 /// something to work with: `p`, `q` in [-3, 3], `z` normalized.
@@ -161,7 +162,7 @@ fn a_violation_of_always_is_reported_at_the_first_offending_frame() {
     let spec = Formula::new(FormulaKind::Temporal {
         op: Unary::Always,
         window: Some(Window { lo: 0, hi: 300 }),
-        body: Box::new(avoid),
+        body: Rc::new(avoid),
     });
     let program = constrained(vec![spec]);
     // Target a = (1, 0, 0.5)/‖·‖ direction; frames look away from it, except frame 3.

@@ -4,7 +4,9 @@
 
 use crate::diagnostic::Span;
 use etl_runtime::table::{InputId, InputKind, Metric, Range, Sense, TargetId, Window};
+use std::collections::HashSet;
 use std::fmt;
+use std::rc::Rc;
 
 /// A checked spec file.
 #[derive(Clone, Debug, PartialEq)]
@@ -86,7 +88,7 @@ pub struct Spec {
     /// Its name.
     pub name: String,
     /// Its formula.
-    pub formula: Formula,
+    pub formula: Rc<Formula>,
     /// Its name's span.
     pub span: Span,
 }
@@ -96,8 +98,8 @@ pub struct Spec {
 pub struct Let {
     /// Its name.
     pub name: String,
-    /// Its formula: inlined where it is used, with the same spans.
-    pub formula: Formula,
+    /// Its formula: shared by every formula that names it, with the same spans.
+    pub formula: Rc<Formula>,
 }
 
 /// What a predicate compares.
@@ -117,12 +119,19 @@ pub enum Signal {
 }
 
 /// A formula with its source span.
+///
+/// Operands are shared ([`Rc`]): a `let` used twice is one formula with two
+/// parents, so a file's program is a DAG no larger than the file. Passes that
+/// walk it remember what they have visited (by address, see
+/// [`Formula::key`]) so that they stay linear in the program's size too.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Formula {
     /// What it is.
     pub kind: FormulaKind,
     /// Where it was written (for lets: in the `let`).
     pub span: Span,
+    /// Levels of operators from here to the deepest leaf (a leaf is 1).
+    depth: u32,
 }
 
 /// Temporal operators over one operand.
@@ -167,66 +176,117 @@ pub enum FormulaKind {
         sense: Sense,
         threshold: f32,
     },
-    Not(Box<Formula>),
-    And(Box<Formula>, Box<Formula>),
-    Or(Box<Formula>, Box<Formula>),
+    Not(Rc<Formula>),
+    And(Rc<Formula>, Rc<Formula>),
+    Or(Rc<Formula>, Rc<Formula>),
     /// `a -> b`, robustness `max(−ρa, ρb)`.
-    Implies(Box<Formula>, Box<Formula>),
+    Implies(Rc<Formula>, Rc<Formula>),
     Temporal {
         op: Unary,
         window: Option<Window>,
-        body: Box<Formula>,
+        body: Rc<Formula>,
     },
     /// `phi U[a,b] psi`.
     Until {
         window: Option<Window>,
-        phi: Box<Formula>,
-        psi: Box<Formula>,
+        phi: Rc<Formula>,
+        psi: Rc<Formula>,
     },
     /// `phi S[a,b] psi`.
     Since {
         window: Option<Window>,
-        phi: Box<Formula>,
-        psi: Box<Formula>,
+        phi: Rc<Formula>,
+        psi: Rc<Formula>,
     },
 }
 
 impl Formula {
     /// A formula with no source position (for generated formulas).
     pub fn new(kind: FormulaKind) -> Formula {
-        Formula { kind, span: Span::default() }
+        Formula::at(kind, Span::default())
+    }
+
+    /// A formula written at `span`.
+    pub fn at(kind: FormulaKind, span: Span) -> Formula {
+        let below = children(&kind).iter().map(|c| c.depth).max().unwrap_or(0);
+        Formula { kind, span, depth: below.saturating_add(1) }
+    }
+
+    /// Levels of operators from here to the deepest leaf, `let`s expanded
+    /// (a predicate or a constant is 1); see [`crate::limits::MAX_NESTING`].
+    pub fn depth(&self) -> usize {
+        self.depth as usize
+    }
+
+    /// This formula's identity while the program lives: shared operands
+    /// (a `let` used twice) have one key.
+    pub fn key(&self) -> *const Formula {
+        self
     }
 
     /// Operands, in order.
     pub fn children(&self) -> Vec<&Formula> {
-        match &self.kind {
-            FormulaKind::Const(_) | FormulaKind::Pred { .. } => vec![],
-            FormulaKind::Not(x) | FormulaKind::Temporal { body: x, .. } => vec![x],
-            FormulaKind::And(a, b) | FormulaKind::Or(a, b) | FormulaKind::Implies(a, b) => vec![a, b],
-            FormulaKind::Until { phi, psi, .. } | FormulaKind::Since { phi, psi, .. } => vec![phi, psi],
-        }
+        children(&self.kind)
     }
 
-    /// The first unbounded future operator inside, if any (streaming rejects them).
-    pub fn unbounded_future(&self) -> Option<&Formula> {
-        match &self.kind {
-            FormulaKind::Temporal { op, window: None, .. } if !op.is_past() => Some(self),
-            FormulaKind::Until { window: None, .. } => Some(self),
-            FormulaKind::Temporal { .. }
-            | FormulaKind::Until { .. }
-            | FormulaKind::Since { .. }
-            | FormulaKind::Const(_)
-            | FormulaKind::Pred { .. }
-            | FormulaKind::Not(_)
-            | FormulaKind::And(..)
-            | FormulaKind::Or(..)
-            | FormulaKind::Implies(..) => self.children().into_iter().find_map(Formula::unbounded_future),
+    /// Every distinct sub-formula (this one included), each once however
+    /// often it is shared, operands before the formulas that use them.
+    pub fn post_order(&self) -> Vec<&Formula> {
+        let mut seen = HashSet::new();
+        let mut order = Vec::new();
+        // An explicit stack: (formula, whether its operands are done).
+        let mut stack = vec![(self, false)];
+        while let Some((f, expanded)) = stack.pop() {
+            if expanded {
+                order.push(f);
+            } else if seen.insert(f.key()) {
+                stack.push((f, true));
+                stack.extend(f.children().into_iter().rev().map(|c| (c, false)));
+            }
         }
+        order
+    }
+
+    /// The outermost unbounded future operator inside, if any (streaming
+    /// rejects them).
+    pub fn unbounded_future(&self) -> Option<&Formula> {
+        let mut seen = HashSet::new();
+        let mut stack = vec![self];
+        while let Some(f) = stack.pop() {
+            if !seen.insert(f.key()) {
+                continue;
+            }
+            let unbounded = match &f.kind {
+                FormulaKind::Temporal { op, window, .. } => window.is_none() && !op.is_past(),
+                FormulaKind::Until { window, .. } => window.is_none(),
+                FormulaKind::Since { .. }
+                | FormulaKind::Const(_)
+                | FormulaKind::Pred { .. }
+                | FormulaKind::Not(_)
+                | FormulaKind::And(..)
+                | FormulaKind::Or(..)
+                | FormulaKind::Implies(..) => false,
+            };
+            if unbounded {
+                return Some(f);
+            }
+            stack.extend(f.children().into_iter().rev());
+        }
+        None
     }
 
     /// Renders the formula in spec syntax, naming inputs and targets from `program`.
     pub fn display<'a>(&'a self, program: &'a Program) -> impl fmt::Display + 'a {
         Show { f: self, p: program }
+    }
+}
+
+fn children(kind: &FormulaKind) -> Vec<&Formula> {
+    match kind {
+        FormulaKind::Const(_) | FormulaKind::Pred { .. } => vec![],
+        FormulaKind::Not(x) | FormulaKind::Temporal { body: x, .. } => vec![x],
+        FormulaKind::And(a, b) | FormulaKind::Or(a, b) | FormulaKind::Implies(a, b) => vec![a, b],
+        FormulaKind::Until { phi, psi, .. } | FormulaKind::Since { phi, psi, .. } => vec![phi, psi],
     }
 }
 
@@ -237,6 +297,12 @@ struct Show<'a> {
 
 impl fmt::Display for Show<'_> {
     fn fmt(&self, out: &mut fmt::Formatter<'_>) -> fmt::Result {
+        crate::limits::with_stack(|| self.show(out))
+    }
+}
+
+impl Show<'_> {
+    fn show(&self, out: &mut fmt::Formatter<'_>) -> fmt::Result {
         let p = self.p;
         let sub = |f| Show { f, p };
         let window = |w: &Option<Window>| w.map_or(String::new(), |w| format!("[{}, {}]", w.lo, w.hi));

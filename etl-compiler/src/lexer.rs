@@ -157,6 +157,22 @@ fn lexeme(src: &str, i: usize, diagnostics: &mut Vec<Diagnostic>) -> Lexeme {
         b'"' => string(src, i, diagnostics),
         b'0'..=b'9' | b'.' | b'-' | b'+' => match number(src, i) {
             Some((tok, len)) => Lexeme::Token(tok, len),
+            None if c.is_ascii_digit() || c == b'.' => {
+                // `1.2.3`, `1..5`: say what it looks like, and skip all of it.
+                let len =
+                    bytes[i..].iter().take_while(|b| b.is_ascii_alphanumeric() || matches!(b, b'.' | b'_')).count();
+                diagnostics.push(
+                    Diagnostic::error(
+                        format!("malformed number `{}`", &src[i..i + len]),
+                        Span::new(i, i + len),
+                        "not a number",
+                    )
+                    .with_note("hint: numbers look like `3`, `0.25`, `-1.5e-3`, or `2s` and `500ms` in intervals"),
+                );
+                // A number stands in, so that the parser reports nothing more
+                // about it (the file fails on the error above).
+                Lexeme::Token(Tok::Number { value: 0.0, unit: Unit::None }, len)
+            }
             None => {
                 diagnostics.push(Diagnostic::error(
                     format!("unexpected character `{}`", c as char),
@@ -171,15 +187,29 @@ fn lexeme(src: &str, i: usize, diagnostics: &mut Vec<Diagnostic>) -> Lexeme {
             Lexeme::Token(Tok::Ident(src[i..i + len].to_string()), len)
         }
         _ => {
-            let ch = src[i..].chars().next().unwrap_or('?');
+            // A run of such characters is one problem, reported once.
+            let len: usize = src[i..].chars().take_while(|&ch| is_stray(ch)).map(char::len_utf8).sum();
+            let len = len.max(1);
+            let run = &src[i..i + len];
+            let shown: String = run.chars().take(16).collect();
+            let (what, more) = if run.chars().count() == 1 {
+                ("character", "")
+            } else {
+                ("characters", if shown.len() < run.len() { "…" } else { "" })
+            };
             diagnostics.push(Diagnostic::error(
-                format!("unexpected character `{ch}`"),
-                Span::new(i, i + ch.len_utf8()),
+                format!("unexpected {what} `{shown}{more}`"),
+                Span::new(i, i + len),
                 "not part of any token",
             ));
-            Lexeme::Skip(ch.len_utf8())
+            Lexeme::Skip(len)
         }
     }
+}
+
+/// Whether `ch` starts no token at all (the `_` arm of [`lexeme`]).
+fn is_stray(ch: char) -> bool {
+    !(ch.is_ascii_alphanumeric() || ch.is_ascii_whitespace() || "_()[],:;=!&|-<>\"./+#".contains(ch))
 }
 
 /// Where the line that byte `i` is on ends (its newline, or the end of the text).

@@ -33,6 +33,7 @@ pub mod diagnostic;
 pub mod dump;
 pub mod hir;
 pub mod lexer;
+pub mod limits;
 pub mod lower;
 pub mod npy;
 pub mod parser;
@@ -48,6 +49,14 @@ pub fn analyze(src: &str, dir: &Path) -> (Option<hir::Program>, Vec<Diagnostic>)
     let (file, mut diagnostics) = parser::parse(src);
     let (program, more) = check::check(&file, &check::Context::new(dir));
     diagnostics.extend(more);
+    // Only when nothing else failed: a spec that did not parse or check is
+    // reported already, and "no spec" would only mislead.
+    if program.specs.is_empty() && !diagnostics.iter().any(Diagnostic::is_error) {
+        diagnostics.push(
+            Diagnostic::file_error("the file declares no spec")
+                .with_note("hint: add one, e.g. `spec reach = F[0, 30] (dist(z, goal) <= 0.3)`"),
+        );
+    }
     // Report in source order, file-level problems last.
     diagnostics.sort_by_key(|d| d.labels.first().map_or(u32::MAX, |l| l.span.start));
     let ok = !diagnostics.iter().any(Diagnostic::is_error);

@@ -14,7 +14,7 @@ use crate::diagnostic::{Diagnostic, Span};
 use crate::hir::{Formula, FormulaKind, Program, Signal, Unary};
 use etl_runtime::robustness::{BOTTOM, TOP};
 use etl_runtime::table::{BuildError, NodeId, Op, Sense, TableBuilder, Window};
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 
 /// Lowers a checked program into table words.
 ///
@@ -37,20 +37,11 @@ pub fn lower(program: &Program) -> Result<Vec<u32>, Vec<Diagnostic>> {
     if let Some(rate) = program.rate_hz {
         b.rate_millihz((rate * 1000.0).round().min(u32::MAX as f64) as u32);
     }
-    let mut l = Lowering { b, signals: HashMap::new() };
-    // Signal nodes come first in evaluation order.
-    for spec in &program.specs {
-        if let Err(e) = l.signals(&spec.formula) {
-            diagnostics.push(internal(e, spec.span));
-        }
-    }
-    // Then the predicates: the monitor runs a leading run of comparisons in a
-    // tight loop of its own, without the per-node dispatch.
-    for spec in &program.specs {
-        if let Err(e) = l.predicates(&spec.formula, false) {
-            diagnostics.push(internal(e, spec.span));
-        }
-    }
+    let mut l = Lowering { b, signals: HashMap::new(), visited: HashSet::new(), lowered: HashMap::new() };
+    // Signal nodes come first in evaluation order, then the predicates: the
+    // monitor runs a leading run of comparisons in a tight loop of its own,
+    // without the per-node dispatch.
+    diagnostics.extend(l.leaves(&program.specs).into_iter().map(|(span, e)| internal(e, span)));
     for spec in &program.specs {
         if let Some(f) = spec.formula.unbounded_future() {
             diagnostics.push(unbounded(f, &spec.name));
@@ -89,10 +80,19 @@ fn internal(e: BuildError, span: Span) -> Diagnostic {
 struct Lowering {
     b: TableBuilder,
     signals: HashMap<Signal, NodeId>,
+    /// (formula, negated) pairs whose predicates are added: a shared operand
+    /// (a `let` used twice) is walked once, so lowering stays linear in the
+    /// program (the builder would intern the nodes anyway; this bounds time).
+    visited: HashSet<(*const Formula, bool)>,
+    /// The node of each formula already lowered, and of each negation.
+    lowered: HashMap<(*const Formula, bool), NodeId>,
 }
 
 impl Lowering {
     fn signals(&mut self, f: &Formula) -> Result<(), BuildError> {
+        if !self.visited.insert((f.key(), false)) {
+            return Ok(());
+        }
         if let FormulaKind::Pred { signal, .. } = f.kind {
             let op = match signal {
                 Signal::Scalar(input) => Op::Input { input },
@@ -101,21 +101,42 @@ impl Lowering {
             let id = self.b.node(op)?;
             self.signals.insert(signal, id);
         }
-        f.children().into_iter().try_for_each(|c| self.signals(c))
+        f.children().into_iter().try_for_each(|c| crate::limits::with_stack(|| self.signals(c)))
+    }
+
+    /// Every predicate's signal node, then its comparison node, in the order
+    /// `lower` wants them.
+    fn leaves(&mut self, specs: &[crate::hir::Spec]) -> Vec<(Span, BuildError)> {
+        let mut errors = Vec::new();
+        for spec in specs {
+            if let Err(e) = self.signals(&spec.formula) {
+                errors.push((spec.span, e));
+            }
+        }
+        self.visited.clear();
+        for spec in specs {
+            if let Err(e) = self.predicates(&spec.formula, false) {
+                errors.push((spec.span, e));
+            }
+        }
+        errors
     }
 
     /// Adds the comparison node of every predicate of `f` (`negated`: of `¬f`),
     /// with the polarity [`Lowering::formula`] will give it, so that they all
     /// come right after the signals; `formula` then finds them interned.
     fn predicates(&mut self, f: &Formula, negated: bool) -> Result<(), BuildError> {
+        if !self.visited.insert((f.key(), negated)) {
+            return Ok(());
+        }
         match &f.kind {
             FormulaKind::Pred { signal, sense, threshold } => {
                 self.cmp(*signal, *sense, *threshold, negated)?;
             }
-            FormulaKind::Not(x) => self.predicates(x, !negated)?,
+            FormulaKind::Not(x) => crate::limits::with_stack(|| self.predicates(x, !negated))?,
             FormulaKind::Implies(a, b) => {
-                self.predicates(a, true)?;
-                self.predicates(b, false)?;
+                crate::limits::with_stack(|| self.predicates(a, true))?;
+                crate::limits::with_stack(|| self.predicates(b, false))?;
             }
             // A negation above these is a `Not` node: their predicates keep their sense.
             FormulaKind::Const(_)
@@ -125,7 +146,7 @@ impl Lowering {
             | FormulaKind::Until { .. }
             | FormulaKind::Since { .. } => {
                 for c in f.children() {
-                    self.predicates(c, false)?;
+                    crate::limits::with_stack(|| self.predicates(c, false))?;
                 }
             }
         }
@@ -158,7 +179,26 @@ impl Lowering {
         self.b.node(Op::And { x, y })
     }
 
+    /// The node computing `f` (`negated`: `¬f`), lowered once however often
+    /// `f` is shared.
     fn formula(&mut self, f: &Formula) -> Result<NodeId, BuildError> {
+        self.memo(f, false)
+    }
+
+    fn negated(&mut self, f: &Formula) -> Result<NodeId, BuildError> {
+        self.memo(f, true)
+    }
+
+    fn memo(&mut self, f: &Formula, negated: bool) -> Result<NodeId, BuildError> {
+        if let Some(&id) = self.lowered.get(&(f.key(), negated)) {
+            return Ok(id);
+        }
+        let id = crate::limits::with_stack(|| if negated { self.lower_negated(f) } else { self.lower(f) })?;
+        self.lowered.insert((f.key(), negated), id);
+        Ok(id)
+    }
+
+    fn lower(&mut self, f: &Formula) -> Result<NodeId, BuildError> {
         Ok(match &f.kind {
             FormulaKind::Const(v) => self.b.node(Op::Const { value: if *v { TOP } else { BOTTOM } })?,
             FormulaKind::Pred { signal, sense, threshold } => self.cmp(*signal, *sense, *threshold, false)?,
@@ -224,7 +264,7 @@ impl Lowering {
     /// node fewer per frame: `¬(s > c)` is `s < c` (`0 − (s − c)` and
     /// `c − s` round alike, and neither is `−0`), `¬¬f` is `f`, `¬true` is
     /// `false`. Elsewhere a `Not` node.
-    fn negated(&mut self, f: &Formula) -> Result<NodeId, BuildError> {
+    fn lower_negated(&mut self, f: &Formula) -> Result<NodeId, BuildError> {
         match &f.kind {
             FormulaKind::Pred { signal, sense, threshold } => self.cmp(*signal, *sense, *threshold, true),
             FormulaKind::Not(x) => self.formula(x),

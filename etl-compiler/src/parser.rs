@@ -2,11 +2,15 @@
 //! one, the parser skips to the next declaration and goes on.
 //!
 //! Precedence, loosest first: `->` (right-assoc), `||`, `&&`, `U`/`S`
-//! (right-assoc), then prefix `!`, `F`, `G`, `O`, `H`.
+//! (right-assoc), then prefix `!`, `F`, `G`, `O`, `H`. Chains of `&&` and
+//! `||` become balanced trees (min and max are associative, so the value is
+//! the same as left to right, bit for bit); every other way of nesting counts
+//! against [`MAX_NESTING`], reported where the limit is passed.
 
 use crate::ast::*;
 use crate::diagnostic::{Diagnostic, Span};
 use crate::lexer::{Tok, Token, Unit, lex};
+use crate::limits::MAX_NESTING;
 
 const ITEM_KEYWORDS: [&str; 6] = ["input", "target", "metric", "rate", "let", "spec"];
 /// Words that cannot name inputs, targets or lets.
@@ -41,7 +45,7 @@ pub const RESERVED: [&str; 17] = [
 pub fn parse(src: &str) -> (File, Vec<Diagnostic>) {
     let mut diagnostics = Vec::new();
     let tokens = lex(src, &mut diagnostics);
-    let mut p = Parser { tokens, pos: 0, diagnostics };
+    let mut p = Parser { tokens, pos: 0, depth: 0, diagnostics };
     let mut file = File::default();
     while !p.at_eof() {
         match p.item() {
@@ -63,6 +67,8 @@ type PResult<T> = Result<T, Box<Diagnostic>>;
 struct Parser {
     tokens: Vec<Token>,
     pos: usize,
+    /// Formula levels open at the cursor (see [`Parser::nested`]).
+    depth: usize,
     diagnostics: Vec<Diagnostic>,
 }
 
@@ -138,7 +144,31 @@ impl Parser {
         }
     }
 
+    /// Runs `parse` one nesting level deeper, or reports the limit at the
+    /// cursor: the parser's own recursion, and every later pass's, stays
+    /// within [`MAX_NESTING`] levels.
+    fn nested<T>(&mut self, parse: impl FnOnce(&mut Parser) -> PResult<T>) -> PResult<T> {
+        if self.depth >= MAX_NESTING {
+            let t = self.peek();
+            return Err(Box::new(
+                Diagnostic::error(
+                    format!("formula nested more than {MAX_NESTING} levels deep"),
+                    t.span,
+                    format!("level {} starts here", MAX_NESTING + 1),
+                )
+                .with_note(
+                    "the limit counts parentheses, `!`, `F`, `G`, `O`, `H`, `->`, `U` and `S` around this point (docs/LANGUAGE.md, Limits)",
+                ),
+            ));
+        }
+        self.depth += 1;
+        let result = crate::limits::with_stack(|| parse(self));
+        self.depth -= 1;
+        result
+    }
+
     fn item(&mut self) -> PResult<Item> {
+        self.depth = 0;
         let kw = self.peek().clone();
         let word = match &kw.tok {
             Tok::Ident(w) if ITEM_KEYWORDS.contains(&w.as_str()) => w.clone(),
@@ -241,34 +271,32 @@ impl Parser {
     }
 
     fn formula(&mut self) -> PResult<Expr> {
-        let lhs = self.or()?;
-        if self.peek().tok == Tok::Arrow {
-            self.bump();
-            let rhs = self.formula()?;
-            let span = lhs.span.to(rhs.span);
-            return Ok(Expr { kind: ExprKind::Implies(Box::new(lhs), Box::new(rhs)), span });
-        }
-        Ok(lhs)
+        self.nested(|p| {
+            let lhs = p.or()?;
+            if p.peek().tok == Tok::Arrow {
+                p.bump();
+                let rhs = p.formula()?;
+                let span = lhs.span.to(rhs.span);
+                return Ok(Expr { kind: ExprKind::Implies(Box::new(lhs), Box::new(rhs)), span });
+            }
+            Ok(lhs)
+        })
     }
 
     fn or(&mut self) -> PResult<Expr> {
-        let mut lhs = self.and()?;
+        let mut operands = vec![self.and()?];
         while self.eat(&Tok::OrOr) {
-            let rhs = self.and()?;
-            let span = lhs.span.to(rhs.span);
-            lhs = Expr { kind: ExprKind::Or(Box::new(lhs), Box::new(rhs)), span };
+            operands.push(self.and()?);
         }
-        Ok(lhs)
+        Ok(balanced(operands, ExprKind::Or))
     }
 
     fn and(&mut self) -> PResult<Expr> {
-        let mut lhs = self.binary_temporal()?;
+        let mut operands = vec![self.binary_temporal()?];
         while self.eat(&Tok::AndAnd) {
-            let rhs = self.binary_temporal()?;
-            let span = lhs.span.to(rhs.span);
-            lhs = Expr { kind: ExprKind::And(Box::new(lhs), Box::new(rhs)), span };
+            operands.push(self.binary_temporal()?);
         }
-        Ok(lhs)
+        Ok(balanced(operands, ExprKind::And))
     }
 
     fn binary_temporal(&mut self) -> PResult<Expr> {
@@ -282,7 +310,7 @@ impl Parser {
         };
         let op_span = self.bump().span;
         let interval = self.interval()?;
-        let rhs = self.binary_temporal()?;
+        let rhs = self.nested(Parser::binary_temporal)?;
         let span = lhs.span.to(rhs.span);
         Ok(Expr { kind: ExprKind::Binary { op, op_span, interval, lhs: Box::new(lhs), rhs: Box::new(rhs) }, span })
     }
@@ -291,7 +319,7 @@ impl Parser {
         let t = self.peek().clone();
         if t.tok == Tok::Bang {
             self.bump();
-            let body = self.unary()?;
+            let body = self.nested(Parser::unary)?;
             let span = t.span.to(body.span);
             return Ok(Expr { kind: ExprKind::Not(Box::new(body)), span });
         }
@@ -305,7 +333,7 @@ impl Parser {
         if let Some(op) = op {
             self.bump();
             let interval = self.interval()?;
-            let body = self.unary()?;
+            let body = self.nested(Parser::unary)?;
             let span = t.span.to(body.span);
             return Ok(Expr { kind: ExprKind::Unary { op, op_span: t.span, interval, body: Box::new(body) }, span });
         }
@@ -415,6 +443,19 @@ impl Parser {
             _ => Err(self.expected("a number, a scalar input or a distance")),
         }
     }
+}
+
+/// `operands` joined by `join` (`&&` or `||`) as a balanced tree, the left
+/// half one longer: `a && b && c` is `(a && b) && c` as before, and a chain of
+/// n operands nests ⌈log₂ n⌉ levels instead of n.
+fn balanced(mut operands: Vec<Expr>, join: fn(Box<Expr>, Box<Expr>) -> ExprKind) -> Expr {
+    if operands.len() == 1 {
+        return operands.pop().expect("one operand");
+    }
+    let right = operands.split_off(operands.len().div_ceil(2));
+    let (lhs, rhs) = (balanced(operands, join), balanced(right, join));
+    let span = lhs.span.to(rhs.span);
+    Expr { kind: join(Box::new(lhs), Box::new(rhs)), span }
 }
 
 #[cfg(test)]

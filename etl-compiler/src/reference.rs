@@ -10,6 +10,7 @@ use crate::trace::Trace;
 use etl_runtime::distance;
 use etl_runtime::robustness::{self, BOTTOM, TOP, and, not, or};
 use etl_runtime::table::{Sense, Window};
+use std::collections::HashMap;
 
 /// `ρ(formula, t)` for every `t` in the trace.
 ///
@@ -22,17 +23,21 @@ use etl_runtime::table::{Sense, Window};
 /// assert_eq!(rho[0], 0.08344626);
 /// ```
 pub fn evaluate(program: &Program, formula: &Formula, trace: &Trace) -> Vec<f32> {
-    Evaluator { program, trace }.eval(formula)
+    Evaluator::new(program, trace, [formula]).eval(formula)
 }
 
 /// `ρ(spec, t)` for every spec and every `t`: `result[spec][t]`.
 pub fn evaluate_all(program: &Program, trace: &Trace) -> Vec<Vec<f32>> {
-    program.specs.iter().map(|s| evaluate(program, &s.formula, trace)).collect()
+    let mut evaluator = Evaluator::new(program, trace, program.specs.iter().map(|s| &*s.formula));
+    program.specs.iter().map(|s| evaluator.eval(&s.formula)).collect()
 }
 
 struct Evaluator<'a> {
     program: &'a Program,
     trace: &'a Trace,
+    /// Sub-formulas with more than one parent (a `let` used twice), and ρ of
+    /// those evaluated so far: each is evaluated once, and only they are kept.
+    shared: HashMap<*const Formula, Option<Vec<f32>>>,
 }
 
 /// The frames `[lo, hi] ∩ [0, n−1]` as a range (empty if disjoint).
@@ -42,7 +47,24 @@ fn clip(lo: i64, hi: i64, n: usize) -> std::ops::Range<usize> {
     if lo > hi { 0..0 } else { lo as usize..hi as usize + 1 }
 }
 
-impl Evaluator<'_> {
+impl<'a> Evaluator<'a> {
+    fn new<'f>(program: &'a Program, trace: &'a Trace, roots: impl IntoIterator<Item = &'f Formula>) -> Self {
+        let mut parents: HashMap<*const Formula, usize> = HashMap::new();
+        let mut seen = std::collections::HashSet::new();
+        for root in roots {
+            *parents.entry(root.key()).or_default() += 1;
+            for f in root.post_order() {
+                if seen.insert(f.key()) {
+                    for child in f.children() {
+                        *parents.entry(child.key()).or_default() += 1;
+                    }
+                }
+            }
+        }
+        let shared = parents.into_iter().filter(|&(_, n)| n > 1).map(|(key, _)| (key, None)).collect();
+        Evaluator { program, trace, shared }
+    }
+
     fn signal(&self, s: Signal, t: usize) -> f32 {
         let frame = self.trace.frame(t);
         match s {
@@ -55,7 +77,18 @@ impl Evaluator<'_> {
         }
     }
 
-    fn eval(&self, f: &Formula) -> Vec<f32> {
+    fn eval(&mut self, f: &Formula) -> Vec<f32> {
+        if let Some(Some(rho)) = self.shared.get(&f.key()) {
+            return rho.clone();
+        }
+        let rho = crate::limits::with_stack(|| self.eval_once(f));
+        if let Some(slot) = self.shared.get_mut(&f.key()) {
+            *slot = Some(rho.clone());
+        }
+        rho
+    }
+
+    fn eval_once(&mut self, f: &Formula) -> Vec<f32> {
         let n = self.trace.len();
         let ts = 0..n;
         match &f.kind {

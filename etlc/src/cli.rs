@@ -10,6 +10,7 @@
 
 use clap::{Parser, Subcommand};
 use etl_compiler::diagnostic::{Diagnostic, render};
+use etl_compiler::limits::MAX_DIAGNOSTICS;
 use etl_compiler::{AlignedBytes, analyze, codegen, dump, hir, lower, reference, trace};
 use etl_runtime::table::InputKind;
 use etl_runtime::{FrameError, Monitor, MonitorTable};
@@ -253,8 +254,11 @@ impl Io<'_> {
         std::fs::read_to_string(path).map_err(|e| self.fail(format_args!("cannot read `{}`: {e}", path.display())))
     }
 
+    /// Prints the first [`MAX_DIAGNOSTICS`] diagnostics and counts the rest.
     fn report(&mut self, path: &Path, src: &str, diagnostics: &[Diagnostic]) {
-        let _ = write!(self.err, "{}", render(&path.display().to_string(), src, diagnostics));
+        let mut shown = diagnostics.to_vec();
+        etl_compiler::diagnostic::cap(&mut shown, MAX_DIAGNOSTICS);
+        let _ = write!(self.err, "{}", render(&path.display().to_string(), src, &shown));
     }
 
     /// Parses and checks a spec; prints every diagnostic on failure.

@@ -84,8 +84,7 @@ pub fn report(program: &Program, trace: &Trace) -> Vec<SpecReport> {
         .specs
         .iter()
         .map(|spec| {
-            let mut atoms = Vec::new();
-            collect_predicates(&spec.formula, &mut atoms);
+            let atoms = spec.formula.post_order().into_iter().filter(|f| matches!(f.kind, FormulaKind::Pred { .. }));
             let mut predicates: Vec<PredicateReport> = Vec::new();
             for atom in atoms {
                 let label = label(program, atom);
@@ -108,17 +107,8 @@ fn label(program: &Program, atom: &Formula) -> String {
     program
         .lets
         .iter()
-        .find(|l| l.formula == *atom)
+        .find(|l| *l.formula == *atom)
         .map_or_else(|| atom.display(program).to_string(), |l| l.name.clone())
-}
-
-fn collect_predicates<'f>(f: &'f Formula, out: &mut Vec<&'f Formula>) {
-    if let FormulaKind::Pred { .. } = f.kind {
-        out.push(f);
-    }
-    for child in f.children() {
-        collect_predicates(child, out);
-    }
 }
 
 fn runs(values: &[f32], inside: impl Fn(f32) -> bool) -> Vec<(usize, usize)> {

@@ -11,10 +11,12 @@ use crate::ast::{self, BinaryTemporal, CmpOp, Expr, ExprKind, Ident, Item, Opera
 use crate::diagnostic::{Diagnostic, Span};
 use crate::hir::{Formula, FormulaKind, Input, Let, Program, Signal, Spec, Target, Unary};
 use crate::lexer::Unit;
+use crate::limits::MAX_NESTING;
 use crate::npy;
 use etl_runtime::table::{InputId, InputKind, MAX_FRAMES, Metric, Range, Sense, TargetId, Window};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
+use std::rc::Rc;
 
 /// Where target paths are resolved from, and how files are read.
 pub struct Context {
@@ -32,7 +34,7 @@ impl Context {
 enum Name {
     Input(InputId),
     Target { id: Option<TargetId> },
-    Let(Option<Formula>),
+    Let(Option<Rc<Formula>>),
 }
 
 struct TargetSlot {
@@ -76,12 +78,6 @@ pub fn check(file: &ast::File, ctx: &Context) -> (Program, Vec<Diagnostic>) {
     };
     for item in &file.items {
         c.item(item);
-    }
-    if c.specs.is_empty() && c.diagnostics.iter().all(|d| !d.is_error()) {
-        c.diagnostics.push(
-            Diagnostic::file_error("the file declares no spec")
-                .with_note("hint: add one, e.g. `spec reach = F[0, 30] (dist(z, goal) <= 0.3)`"),
-        );
     }
     c.warn_unused(file);
     c.finish()
@@ -353,14 +349,20 @@ impl Checker<'_> {
         (program, self.diagnostics)
     }
 
-    fn formula(&mut self, e: &Expr) -> Option<Formula> {
+    /// The checked formula of `e`, sharing the formulas of the lets it
+    /// names; `None` after reporting why not.
+    fn formula(&mut self, e: &Expr) -> Option<Rc<Formula>> {
+        crate::limits::with_stack(|| self.formula_here(e))
+    }
+
+    fn formula_here(&mut self, e: &Expr) -> Option<Rc<Formula>> {
         let kind = match &e.kind {
             ExprKind::Bool(b) => FormulaKind::Const(*b),
             ExprKind::Ref(name) => return self.reference(name),
-            ExprKind::Not(x) => FormulaKind::Not(Box::new(self.formula(x)?)),
+            ExprKind::Not(x) => FormulaKind::Not(self.formula(x)?),
             ExprKind::And(a, b) | ExprKind::Or(a, b) | ExprKind::Implies(a, b) => {
                 let (a, b) = (self.formula(a), self.formula(b));
-                let (a, b) = (Box::new(a?), Box::new(b?));
+                let (a, b) = (a?, b?);
                 match e.kind {
                     ExprKind::And(..) => FormulaKind::And(a, b),
                     ExprKind::Or(..) => FormulaKind::Or(a, b),
@@ -376,12 +378,12 @@ impl Checker<'_> {
                     UnaryTemporal::Once => Unary::Once,
                     UnaryTemporal::Historically => Unary::Historically,
                 };
-                FormulaKind::Temporal { op, window: window?, body: Box::new(body?) }
+                FormulaKind::Temporal { op, window: window?, body: body? }
             }
             ExprKind::Binary { op, interval, lhs, rhs, .. } => {
                 let window = self.window(interval.as_ref());
                 let (phi, psi) = (self.formula(lhs), self.formula(rhs));
-                let (window, phi, psi) = (window?, Box::new(phi?), Box::new(psi?));
+                let (window, phi, psi) = (window?, phi?, psi?);
                 match op {
                     BinaryTemporal::Until => FormulaKind::Until { window, phi, psi },
                     BinaryTemporal::Since => FormulaKind::Since { window, phi, psi },
@@ -389,10 +391,27 @@ impl Checker<'_> {
             }
             ExprKind::Cmp { lhs, op, rhs, .. } => self.comparison(lhs, *op, rhs)?,
         };
-        Some(Formula { kind, span: e.span })
+        let formula = Formula::at(kind, e.span);
+        if formula.depth() > MAX_NESTING {
+            // Only through lets: the parser bounds what is written in one place.
+            // The operands are within the limit, so this is reported once.
+            self.error(
+                Diagnostic::error(
+                    format!(
+                        "formula nested {} levels deep once its lets are expanded (the limit is {MAX_NESTING})",
+                        formula.depth()
+                    ),
+                    e.span,
+                    "too deep",
+                )
+                .with_note("every let a formula names adds its own depth (docs/LANGUAGE.md, Limits)"),
+            );
+            return None;
+        }
+        Some(Rc::new(formula))
     }
 
-    fn reference(&mut self, name: &Ident) -> Option<Formula> {
+    fn reference(&mut self, name: &Ident) -> Option<Rc<Formula>> {
         self.used.insert(name.name.clone());
         match self.names.get(&name.name) {
             Some((Name::Let(f), _)) => f.clone(),
