@@ -49,7 +49,9 @@ fn the_committed_trace_is_250_unit_norm_frames_of_1280_floats() {
         let norm = frame.iter().map(|v| f64::from(*v).powi(2)).sum::<f64>().sqrt();
         assert!((norm - 1.0).abs() < 1e-5, "frame {t}: norm {norm}");
     }
-    trace::check_declarations(&trace, &program.inputs).unwrap();
+    for (t, frame) in trace.frames().enumerate() {
+        trace::check_frame(&program, frame).unwrap_or_else(|e| panic!("frame {t}: {e}"));
+    }
 }
 
 #[test]

@@ -164,12 +164,22 @@ fn declared_constraints_are_enforced_by_run_and_eval() {
     let csv = dir.join("t.csv");
     std::fs::write(&csv, "speed\n0.5\n7\n0.5\n").unwrap();
     let (spec, csv) = (spec.display().to_string(), csv.display().to_string());
-    let (code, _, err) = etlc(&["run", &spec, "--trace", &csv]);
-    assert_eq!(code, 2);
-    assert!(err.contains("frame 1: input `speed` is outside its declared bounds"), "{err}");
-    let (code, _, err) = etlc(&["eval", &spec, "--trace", &csv]);
-    assert_eq!(code, 2);
-    assert!(err.contains("frame 1: input `speed` = 7 is outside its declared bounds [0, 5]"), "{err}");
+    // Rejected, reported with the CSV line, treated as missing; run and eval alike.
+    let message = "frame 1 (line 3) rejected: input `speed` = 7 is outside its declared bounds [0, 5]";
+    let (code, run, err) = etlc(&["run", &spec, "--trace", &csv]);
+    assert_eq!(code, 0, "{err}");
+    assert!(err.contains(message), "{err}");
+    assert_eq!(run, "t,slow\n0,0.5\n1,\n2,0.5\n");
+    let (code, eval, err) = etlc(&["eval", &spec, "--trace", &csv]);
+    assert_eq!(code, 0, "{err}");
+    assert!(err.contains(message), "{err}");
+    assert_eq!(eval, run);
+    // Or fatal, on request.
+    for command in ["run", "eval"] {
+        let (code, _, err) = etlc(&[command, &spec, "--trace", &csv, "--fail-on-bad-frame"]);
+        assert_eq!(code, 2);
+        assert!(err.contains("frame 1 (line 3): input `speed` = 7 is outside its declared bounds [0, 5]"), "{err}");
+    }
     std::fs::remove_dir_all(dir).ok();
 }
 

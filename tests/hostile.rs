@@ -124,6 +124,11 @@ fn size(text: &str) -> Result<u64, String> {
     }
 }
 
+/// A message fragment, with the escapes of [`unescape`] (`\n` for a line break).
+fn fragment(text: &str) -> Result<String, String> {
+    String::from_utf8(unescape(text)?).map_err(|e| e.to_string())
+}
+
 fn parse_case(name: &str, text: &str) -> Result<Case, String> {
     let mut case = Case {
         name: name.to_string(),
@@ -148,9 +153,9 @@ fn parse_case(name: &str, text: &str) -> Result<Case, String> {
         match key {
             "args" => case.args = value.split_whitespace().map(String::from).collect(),
             "exit" => exit = Some(value.parse().map_err(|_| format!("bad exit `{value}`"))?),
-            "stdout" => case.stdout.push(value.to_string()),
-            "stderr" => case.stderr.push(value.to_string()),
-            "not-stderr" => case.not_stderr.push(value.to_string()),
+            "stdout" => case.stdout.push(fragment(value)?),
+            "stderr" => case.stderr.push(fragment(value)?),
+            "not-stderr" => case.not_stderr.push(fragment(value)?),
             "stderr-max" => case.stderr_max = size(value)?,
             "seconds" => case.seconds = value.parse().map_err(|_| format!("bad seconds `{value}`"))?,
             "heap" => case.heap_bytes = size(value)?,

@@ -1,5 +1,6 @@
 //! The workspace's one integration-test binary.
 
+mod bad_frames;
 mod bikes;
 mod cli;
 mod compiled;

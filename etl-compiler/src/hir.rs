@@ -29,6 +29,21 @@ impl Program {
     pub fn frame_len(&self) -> usize {
         self.inputs.iter().map(|i| i.kind.len()).sum()
     }
+    /// Every distinct distance signal the specs use, in first-use order.
+    pub fn distance_signals(&self) -> Vec<Signal> {
+        let mut seen = Vec::new();
+        for spec in &self.specs {
+            for f in spec.formula.post_order() {
+                if let FormulaKind::Pred { signal: s @ Signal::Dist { .. }, .. } = f.kind
+                    && !seen.contains(&s)
+                {
+                    seen.push(s);
+                }
+            }
+        }
+        seen
+    }
+
     /// Offset of input `i`'s first float in a frame.
     pub fn input_offset(&self, i: InputId) -> usize {
         self.inputs[..i.index()].iter().map(|i| i.kind.len()).sum()

@@ -32,6 +32,30 @@ pub fn evaluate_all(program: &Program, trace: &Trace) -> Vec<Vec<f32>> {
     program.specs.iter().map(|s| evaluator.eval(&s.formula)).collect()
 }
 
+/// [`evaluate_all`] over a trace with rejected frames, as the streaming
+/// monitor treats them: a frame that `accepted` says no to is missing (its
+/// row is NaN), and each run of accepted frames between missing ones is a
+/// trace of its own (the monitor restarts after a missing frame; windows end
+/// at the run's ends).
+pub fn evaluate_segments(program: &Program, trace: &Trace, accepted: &[bool]) -> Vec<Vec<f32>> {
+    let n = trace.len();
+    let mut out = vec![vec![f32::NAN; n]; program.specs.len()];
+    let mut t = 0;
+    while t < n {
+        if !accepted[t] {
+            t += 1;
+            continue;
+        }
+        let end = (t..n).find(|&k| !accepted[k]).unwrap_or(n);
+        let values = evaluate_all(program, &trace.slice(t..end));
+        for (row, segment) in out.iter_mut().zip(values) {
+            row[t..end].copy_from_slice(&segment);
+        }
+        t = end;
+    }
+    out
+}
+
 struct Evaluator<'a> {
     program: &'a Program,
     trace: &'a Trace,

@@ -194,6 +194,12 @@ pub fn cos_sim_normed(x: &[f32], x_norm: f32, y: &[f32], y_norm: f32) -> f32 {
 #[inline]
 fn cos_from_dot(dot: f32, x_norm: f32, y_norm: f32) -> f32 {
     let denom = x_norm * y_norm;
+    if !(denom.is_finite() && dot.is_finite()) {
+        // The norms or the dot product overflowed (or a value is NaN): the
+        // cosine is not known, and NaN says so (the monitor refuses the
+        // frame) where `dot / inf` would claim 0.
+        return f32::NAN;
+    }
     if denom == 0.0 {
         return 0.0;
     }
@@ -236,6 +242,11 @@ pub fn chamfer(a: &[f32], b: &[f32], cols: usize) -> f32 {
     if cols == 0 || a.is_empty() || b.is_empty() {
         return 0.0;
     }
+    if !(rows_bounded(a, cols) && rows_bounded(b, cols)) {
+        // ‖p‖² + ‖q‖² − 2p·q could overflow, and inf − inf is a NaN that the
+        // clamp at 0 would turn into a distance of 0: no distance instead.
+        return f32::NAN;
+    }
     // The formula is symmetric: let `small` be the set whose minima fit the stack.
     let (large, small) = if b.len() <= a.len() { (a, b) } else { (b, a) };
     let s = small.len() / cols;
@@ -253,6 +264,14 @@ pub fn chamfer(a: &[f32], b: &[f32], cols: usize) -> f32 {
         return sum;
     }
     single_pass(large, small, cols, &mut norms, &mut mins)
+}
+
+/// Whether every row's squared norm is at most `f32::MAX / 8`, so that no sum
+/// of [`chamfer`] (`‖p‖² + ‖q‖² − 2p·q`, at most 4 × the larger) can overflow.
+/// One pass over each set: a small share of the `rows × rows` pairs'
+/// work. NaN fails the comparison.
+fn rows_bounded(set: &[f32], cols: usize) -> bool {
+    set.chunks(cols).all(|row| dot(row, row) <= f32::MAX / 8.0)
 }
 
 /// Four dot products `x·ys[t]` through one named kernel — `"avx512"` or

@@ -190,12 +190,51 @@ struct Output {
     /// The trace: .npy (one input, n × dims), .npz (one array per input name) or .csv (scalar inputs by column).
     #[arg(long, value_name = "FILE")]
     trace: PathBuf,
-    /// Exit with status 1 if any spec's satisfaction score ρ(0) is negative.
+    /// Exit with status 1 if any spec's satisfaction score ρ(0) is negative
+    /// (or unknown, because frame 0 was rejected).
     #[arg(long)]
     fail_on_violation: bool,
+    /// Stop with an error (status 2) at the first frame the monitor rejects
+    /// (NaN or infinite values, a broken declaration, a distance that
+    /// overflows) instead of treating it as missing and going on.
+    #[arg(long)]
+    fail_on_bad_frame: bool,
     /// Do not print the per-spec summary on stderr.
     #[arg(short, long)]
     quiet: bool,
+}
+
+/// Frames rejected so far in a run, for its report.
+#[derive(Default)]
+struct Rejections {
+    count: usize,
+}
+
+impl Rejections {
+    /// Rejected frames reported one by one; the rest are counted.
+    const SHOWN: usize = 20;
+}
+
+/// The runtime's reason for refusing `frame`, in the words `etlc eval` uses
+/// ([`trace::BadFrame`]), with the table's names.
+fn bad_frame(table: &MonitorTable<'_>, frame: &[f32], e: FrameError) -> trace::BadFrame {
+    let name = |i: etl_runtime::table::InputId| table.input(i).name.to_string();
+    match e {
+        FrameError::NonFinite { index } => trace::BadFrame::non_finite(table.inputs().map(|i| (i.name, i.kind)), index),
+        FrameError::NotNormalized { input } => trace::BadFrame::NotNormalized { input: name(input) },
+        FrameError::OutOfBounds { input } => {
+            let info = table.input(input);
+            let value = frame.get(info.offset).copied().unwrap_or(f32::NAN);
+            trace::BadFrame::OutOfBounds { input: name(input), value, bounds: info.bounds }
+        }
+        FrameError::BadDistance { node } => match table.node(node) {
+            etl_runtime::table::Op::Dist { metric, input, target } => trace::BadFrame::Overflow {
+                distance: format!("{}({}, {})", metric.name(), name(input), table.target(target).name),
+            },
+            _ => trace::BadFrame::Other(e.to_string()),
+        },
+        other => trace::BadFrame::Other(other.to_string()),
+    }
 }
 
 /// A failure already explained to the user.
@@ -378,8 +417,19 @@ impl Io<'_> {
     fn eval(&mut self, args: EvalArgs) -> Result<u8, Reported> {
         let EvalArgs { spec, out } = args;
         let (_, program) = self.checked(&spec)?;
-        let trace = self.checked_trace(&program, &out.trace)?;
-        let values = reference::evaluate_all(&program, &trace);
+        let inputs: Vec<(String, InputKind)> = program.inputs.iter().map(|i| (i.name.clone(), i.kind)).collect();
+        let trace = self.trace(&out.trace, &inputs)?;
+        let mut rejected = Rejections::default();
+        let mut accepted = Vec::with_capacity(trace.len());
+        for (t, frame) in trace.frames().enumerate() {
+            let verdict = trace::check_frame(&program, frame);
+            if let Err(why) = &verdict {
+                self.rejected(&mut rejected, &trace, t, why, &out)?;
+            }
+            accepted.push(verdict.is_ok());
+        }
+        let values = reference::evaluate_segments(&program, &trace, &accepted);
+        self.rejections_summary(&rejected, trace.len());
         let names: Vec<&str> = program.specs.iter().map(|s| s.name.as_str()).collect();
         self.emit(&names, &values, &out)
     }
@@ -391,7 +441,7 @@ impl Io<'_> {
         let table = self.load_table(&file, &bytes)?;
         let inputs: Vec<(String, InputKind)> = table.inputs().map(|i| (i.name.to_string(), i.kind)).collect();
         let trace = self.trace(&out.trace, &inputs)?;
-        let values = self.stream(table, &trace, early)?;
+        let values = self.stream(table, &trace, early, &out)?;
         let names: Vec<&str> = table.specs().map(|s| s.name).collect();
         self.emit(&names, &values, &out)
     }
@@ -516,13 +566,57 @@ impl Io<'_> {
         trace::load(path, inputs).map_err(|e| self.fail(format_args!("{}: {e}", path.display())))
     }
 
-    /// A trace for `program`'s inputs that honours their declarations.
+    /// A trace for `program`'s inputs whose every frame the monitor accepts
+    /// (for `plot`, which draws one unbroken trace).
+    #[cfg(feature = "plot")]
     fn checked_trace(&mut self, program: &hir::Program, path: &Path) -> Result<trace::Trace, Reported> {
         let inputs: Vec<(String, InputKind)> = program.inputs.iter().map(|i| (i.name.clone(), i.kind)).collect();
         let trace = self.trace(path, &inputs)?;
-        trace::check_declarations(&trace, &program.inputs)
-            .map_err(|e| self.fail(format_args!("{}: {e}", path.display())))?;
+        for (t, frame) in trace.frames().enumerate() {
+            if let Err(why) = trace::check_frame(program, frame) {
+                let line = trace.source_line(t).map_or(String::new(), |l| format!(" (line {l})"));
+                return Err(self.fail(format_args!(
+                    "{}: frame {t}{line}: {why}; a plot needs every frame (`etlc eval` treats rejected frames as missing)",
+                    path.display()
+                )));
+            }
+        }
         Ok(trace)
+    }
+
+    /// Reports frame `t`, rejected: on stderr (the first
+    /// [`Rejections::SHOWN`]), or as the run's end with `--fail-on-bad-frame`.
+    fn rejected(
+        &mut self,
+        log: &mut Rejections,
+        trace: &trace::Trace,
+        t: usize,
+        why: &trace::BadFrame,
+        out: &Output,
+    ) -> Result<(), Reported> {
+        let line = trace.source_line(t).map_or(String::new(), |l| format!(" (line {l})"));
+        if out.fail_on_bad_frame {
+            return Err(self.fail(format_args!("{}: frame {t}{line}: {why}", out.trace.display())));
+        }
+        log.count += 1;
+        if log.count <= Rejections::SHOWN {
+            let _ = writeln!(self.err, "warning: frame {t}{line} rejected: {why}; treated as missing");
+        }
+        Ok(())
+    }
+
+    /// The line that says how many frames were rejected, if any were.
+    fn rejections_summary(&mut self, log: &Rejections, frames: usize) {
+        if log.count == 0 {
+            return;
+        }
+        let more = log.count.saturating_sub(Rejections::SHOWN);
+        let unshown = if more > 0 { format!(" ({more} not shown)") } else { String::new() };
+        let _ = writeln!(
+            self.err,
+            "warning: {} of {frames} frames rejected{unshown}: their rows are empty, and the monitor restarted after each (--fail-on-bad-frame makes the first one an error)",
+            log.count
+        );
     }
 
     /// Runs the monitor over the trace; `result[spec][t]`.
@@ -532,6 +626,7 @@ impl Io<'_> {
         table: MonitorTable<'_>,
         trace: &trace::Trace,
         early: bool,
+        out: &Output,
     ) -> Result<Vec<Vec<f32>>, Reported> {
         let words = if early { table.state_words_with_early() } else { table.state_words() };
         let mut state = vec![0u32; words];
@@ -543,36 +638,35 @@ impl Io<'_> {
         if early {
             let _ = writeln!(self.err, "early verdicts (frame,spec,t,lo,hi,verdict):");
         }
-        let err = &mut *self.err;
-        let mut put = |v: etl_runtime::Verdict| match v.rho() {
-            Some(rho) => values[v.spec.index()][v.t as usize] = rho,
-            None => {
-                let verdict = if v.is_violation() { "violated" } else { "satisfied" };
-                let _ = writeln!(err, "{},{},{},{},{},{verdict}", v.frame, names[v.spec.index()], v.t, v.lo, v.hi);
+        // Times in the monitor count from its last restart, at frame `base`.
+        let put = |values: &mut Vec<Vec<f32>>, err: &mut dyn Write, base: usize, v: etl_runtime::Verdict| {
+            let t = base + v.t as usize;
+            match v.rho() {
+                Some(rho) => values[v.spec.index()][t] = rho,
+                None => {
+                    let verdict = if v.is_violation() { "violated" } else { "satisfied" };
+                    let frame = base as u64 + v.frame;
+                    let _ = writeln!(err, "{frame},{},{t},{},{},{verdict}", names[v.spec.index()], v.lo, v.hi);
+                }
             }
         };
-        let mut rejected = None;
+        let mut rejected = Rejections::default();
+        let mut base = 0;
         for (t, frame) in trace.frames().enumerate() {
             match monitor.step(frame) {
-                Ok(verdicts) => verdicts.for_each(&mut put),
+                Ok(verdicts) => verdicts.for_each(|v| put(&mut values, &mut *self.err, base, v)),
                 Err(e) => {
-                    rejected = Some((t, e));
-                    break;
+                    // A missing frame, as `etlc monitor` treats one: the
+                    // segment before it ends, and the monitor starts afresh.
+                    self.rejected(&mut rejected, trace, t, &bad_frame(&table, frame, e), out)?;
+                    monitor.finish().for_each(|v| put(&mut values, &mut *self.err, base, v));
+                    monitor.reset();
+                    base = t + 1;
                 }
             }
         }
-        if let Some((t, e)) = rejected {
-            let name = |i: etl_runtime::table::InputId| table.input(i).name;
-            let why = match e {
-                FrameError::OutOfBounds { input } => format!("input `{}` is outside its declared bounds", name(input)),
-                FrameError::NotNormalized { input } => {
-                    format!("input `{}` is declared normalized but its norm is not 1", name(input))
-                }
-                other => other.to_string(),
-            };
-            return Err(self.fail(format_args!("frame {t}: {why}")));
-        }
-        monitor.finish().for_each(&mut put);
+        monitor.finish().for_each(|v| put(&mut values, &mut *self.err, base, v));
+        self.rejections_summary(&rejected, trace.len());
         Ok(values)
     }
 
@@ -585,7 +679,9 @@ impl Io<'_> {
             for t in 0..n {
                 write!(w, "{t}")?;
                 for spec in values {
-                    write!(w, ",{}", spec[t])?;
+                    // NaN is a rejected frame's row: an empty cell (numpy and
+                    // pandas read it as missing).
+                    if spec[t].is_nan() { write!(w, ",")? } else { write!(w, ",{}", spec[t])? }
                 }
                 writeln!(w)?;
             }
@@ -601,6 +697,14 @@ impl Io<'_> {
         let mut violated = false;
         for (name, spec) in names.iter().zip(values) {
             let Some(&rho0) = spec.first() else { continue };
+            if rho0.is_nan() {
+                // Frame 0 was rejected: no verdict, which is not a pass.
+                violated = true;
+                if !out.quiet {
+                    let _ = writeln!(self.err, "spec `{name}`: ρ(0) unknown (frame 0 was rejected)");
+                }
+                continue;
+            }
             violated |= rho0 < 0.0;
             if !out.quiet {
                 let verdict = if rho0 > 0.0 {

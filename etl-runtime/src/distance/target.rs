@@ -66,10 +66,19 @@ fn nearest_of_none(metric: Metric) -> f32 {
     if metric.is_similarity() { f32::NEG_INFINITY } else { f32::INFINITY }
 }
 
+/// The nearer of `best` and `d`; a NaN stays (`and`/`or` would drop it, and
+/// a set with one unmeasurable member would look far from the frame, which is
+/// how an avoid spec came out satisfied on a NaN frame).
 #[inline]
 fn nearer(metric: Metric, best: f32, d: f32) -> f32 {
     use crate::robustness::{and, or};
-    if metric.is_similarity() { or(best, d) } else { and(best, d) }
+    if d.is_nan() {
+        d
+    } else if metric.is_similarity() {
+        or(best, d)
+    } else {
+        and(best, d)
+    }
 }
 
 /// [`to_target`] for every target of `targets` into `out` (the shorter of the

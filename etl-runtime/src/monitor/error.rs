@@ -20,7 +20,8 @@ pub enum FrameError {
         /// Its position in the frame.
         index: usize,
     },
-    /// A distance came out NaN (the embedding's values overflow `f32` arithmetic).
+    /// A distance came out NaN or infinite: the embedding's values, finite
+    /// themselves, overflow `f32` arithmetic (e.g. 3e38 under `cos`).
     BadDistance {
         /// The distance node.
         node: NodeId,
@@ -48,7 +49,7 @@ impl fmt::Display for FrameError {
             }
             FrameError::NonFinite { index } => write!(f, "frame value {index} is NaN or infinite"),
             FrameError::BadDistance { node } => {
-                write!(f, "distance node {} is NaN for this frame (values too large)", node.0)
+                write!(f, "distance node {} is not finite for this frame (its values overflow f32 arithmetic)", node.0)
             }
             FrameError::NotNormalized { input } => {
                 write!(f, "input {} is declared normalized but its norm is not 1", input.0)

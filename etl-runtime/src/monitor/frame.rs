@@ -55,7 +55,7 @@ pub(super) fn accept(
 ) -> Result<(), FrameError> {
     if finite == FiniteCheck::Frame {
         check_frame(table, frame)?;
-        return signals(table, frame, out, stride, j, false);
+        return signals(table, frame, out, stride, j);
     }
     let scalars_ok = frame.len() == table.frame_len()
         && (0..table.input_count()).all(|i| {
@@ -66,33 +66,29 @@ pub(super) fn accept(
         // A declaration fails on a NaN too: the full check names the right
         // error (and it fails, as these checks are a part of it).
         check_frame(table, frame)?;
-        return signals(table, frame, out, stride, j, false);
+        return signals(table, frame, out, stride, j);
     }
-    match signals(table, frame, out, stride, j, true) {
-        Err(FrameError::BadDistance { .. }) => recheck(table, frame, out, stride, j),
+    match signals(table, frame, out, stride, j) {
+        Err(bad @ FrameError::BadDistance { .. }) => recheck(table, frame, bad),
         other => other,
     }
 }
 
 /// A distance came out non-finite: either the frame has a NaN or an infinity
-/// (rejected as `NonFinite`), or finite values overflowed, which the monitor
-/// takes as it always has (an infinite distance is a value, a NaN is not).
+/// (rejected as `NonFinite`), or its finite values overflowed `f32`
+/// arithmetic (rejected as `BadDistance`).
 #[cold]
 #[inline(never)]
-fn recheck(
-    table: &MonitorTable<'_>,
-    frame: &[f32],
-    out: &mut [u32],
-    stride: usize,
-    j: usize,
-) -> Result<(), FrameError> {
+fn recheck(table: &MonitorTable<'_>, frame: &[f32], bad: FrameError) -> Result<(), FrameError> {
     check_frame(table, frame)?;
-    signals(table, frame, out, stride, j, false)
+    Err(bad)
 }
 
-/// Every signal node's value for `frame` into `out[i * stride + j]`; with
-/// `finite_only`, an infinite distance is refused too (as `BadDistance`),
-/// not only a NaN.
+/// Every signal node's value for `frame` into `out[i * stride + j]`. A
+/// distance that is not finite (NaN or infinite: the frame's values overflow
+/// `f32` arithmetic, or hold a NaN or an infinity) refuses the frame as
+/// `BadDistance`: a distance outside its metric's range is no measurement,
+/// and the early verdicts' bounds hold only inside that range.
 ///
 /// Consecutive distance nodes of one input and metric (the compiler emits an
 /// input's distances together) go through [`distance::to_targets`] in groups:
@@ -105,7 +101,6 @@ fn signals(
     out: &mut [u32],
     stride: usize,
     j: usize,
-    finite_only: bool,
 ) -> Result<(), FrameError> {
     /// Distance nodes computed together (a multiple of the AVX-512 kernel's four).
     const GROUP: usize = 16;
@@ -155,7 +150,7 @@ fn signals(
             &mut values[..n],
         );
         for (k, value) in values[..n].iter().enumerate() {
-            if value.is_nan() || (finite_only && value.is_infinite()) {
+            if !value.is_finite() {
                 return Err(FrameError::BadDistance { node: NodeId((i + k) as u32) });
             }
             out[(i + k) * stride + j] = value.to_bits();
