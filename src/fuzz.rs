@@ -2,15 +2,24 @@
 //! ordinary `cargo test` replays the saved inputs in `tests/fuzz-inputs/`.
 
 use crate::compiler::{AlignedBytes, check_source, lower};
+use crate::runtime::table::seal;
 use crate::runtime::{Monitor, MonitorTable, TableError};
 
 /// Loads `bytes` as a table; if valid, steps a monitor over a few frames (with
 /// and without early verdicts, one by one and in a batch) and finishes it.
-/// Must never panic, whatever the bytes.
+/// Then the same with the checksum rewritten ([`seal`]), so that a mutated
+/// table reaches the checks behind it. Must never panic, whatever the bytes.
 ///
 /// # Errors
-/// The loader's error for invalid tables.
+/// The loader's error for the bytes as given.
 pub fn table(bytes: &[u8]) -> Result<(), TableError> {
+    let mut words: Vec<u32> = bytes.chunks_exact(4).map(|c| u32::from_le_bytes([c[0], c[1], c[2], c[3]])).collect();
+    seal(&mut words);
+    let _ = load_and_step(bytemuck::cast_slice(&words));
+    load_and_step(bytes)
+}
+
+fn load_and_step(bytes: &[u8]) -> Result<(), TableError> {
     let aligned = AlignedBytes::new(bytes);
     let (table, _) = MonitorTable::from_bytes(aligned.bytes())?;
     step_some_frames(table);

@@ -160,3 +160,61 @@ fn the_embeddings_fixture_covers_targets_sets_patches_and_every_metric() {
     }
     assert!(table.inputs().any(|i| i.normalized) && table.has_declarations());
 }
+
+fn fixture(name: &str) -> Vec<u8> {
+    std::fs::read(Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures").join(name)).unwrap()
+}
+
+/// The checksum catches what the structural checks cannot: every single bit
+/// of a table with targets, flipped, and the table no longer loads — a
+/// threshold, a target value, a norm or a spec's root cannot change silently.
+#[test]
+fn every_single_bit_flip_is_rejected() {
+    let bytes = fixture("embeddings.etlm");
+    let mut by_checksum = 0;
+    for bit in 0..bytes.len() * 8 {
+        let mut flipped = bytes.clone();
+        flipped[bit / 8] ^= 1 << (bit % 8);
+        let aligned = etl::compiler::AlignedBytes::new(&flipped);
+        match MonitorTable::from_bytes(aligned.bytes()) {
+            Ok(_) => panic!("bit {bit} (word {}) flipped, and the table still loads", bit / 32),
+            Err(TableError::BadChecksum { .. }) => by_checksum += 1,
+            // The label, byte order, version and section sizes are read before the checksum.
+            Err(_) => {
+                assert!(bit / 32 < etl::runtime::table::HEADER_WORDS, "bit {bit}: rejected, but not by the checksum")
+            }
+        }
+    }
+    assert!(
+        by_checksum > bytes.len() * 8 - 16 * 32,
+        "{by_checksum} of {} flips caught by the checksum",
+        bytes.len() * 8
+    );
+}
+
+/// A table of the previous format says so, and what to do.
+#[test]
+fn an_old_table_is_reported_as_old() {
+    let aligned = etl::compiler::AlignedBytes::new(&fixture("old/scalar-v3.etlm"));
+    let e = MonitorTable::from_bytes(aligned.bytes()).unwrap_err();
+    assert_eq!(e, TableError::UnsupportedVersion { found: 3, supported: 4 });
+    assert!(e.to_string().contains("older than this build's (4): compile the spec again"), "{e}");
+}
+
+/// Names are identifiers, checked at load, so nothing printed from a table
+/// (CSV header, dump, generated Rust) can be more than a name — even if the
+/// checksum was recomputed by whoever crafted it.
+#[test]
+fn names_that_are_not_identifiers_are_refused() {
+    let words = table_words();
+    let name = words.iter().position(|&w| w == u32::from_le_bytes(*b"a\0\0\0")).expect("spec `a`'s name");
+    for bad in [*b"a,b\0", *b"\n}\0\0", *b"1abc", *b"a b\0"] {
+        let mut crafted = words.clone();
+        let len = bad.iter().position(|&b| b == 0).unwrap_or(4) as u32;
+        crafted[name - 1] = len;
+        crafted[name] = u32::from_le_bytes(bad);
+        etl::runtime::table::seal(&mut crafted);
+        let e = MonitorTable::from_bytes(bytemuck::cast_slice(&crafted)).unwrap_err();
+        assert!(e.to_string().contains("name is not an identifier"), "{bad:?}: {e}");
+    }
+}

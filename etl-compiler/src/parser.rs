@@ -11,6 +11,7 @@ use crate::ast::*;
 use crate::diagnostic::{Diagnostic, Span};
 use crate::lexer::{Tok, Token, Unit, lex};
 use crate::limits::MAX_NESTING;
+use etl_runtime::table::MAX_NAME_BYTES;
 
 const ITEM_KEYWORDS: [&str; 6] = ["input", "target", "metric", "rate", "let", "spec"];
 /// Words that cannot name inputs, targets or lets.
@@ -135,6 +136,14 @@ impl Parser {
                     Diagnostic::error(format!("`{name}` is a keyword, not a name"), t.span, format!("expected {what}"))
                         .with_note("hint: choose another name"),
                 ))
+            }
+            Tok::Ident(name) if name.len() > MAX_NAME_BYTES => {
+                let t = self.peek();
+                Err(Box::new(Diagnostic::error(
+                    format!("a name of {} bytes is too long (the limit is {MAX_NAME_BYTES})", name.len()),
+                    t.span,
+                    "too long",
+                )))
             }
             Tok::Ident(name) => {
                 let span = self.bump().span;

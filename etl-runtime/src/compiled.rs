@@ -139,12 +139,14 @@ mod tests {
         let threshold = words.iter().position(|&w| w == 0x3f00_0000).unwrap();
         let mut other = words;
         other[threshold] = 0.25f32.to_bits();
+        crate::table::seal(&mut other);
         let (changed, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&other)).unwrap();
         assert_ne!(fingerprint(&changed), base);
         // A spec renamed (`slow` -> `slew`, in the names section) keeps it.
         let name = words.iter().position(|&w| w == u32::from_le_bytes(*b"slow")).unwrap();
         let mut renamed = words;
         renamed[name] = u32::from_le_bytes(*b"slew");
+        crate::table::seal(&mut renamed);
         let (renamed, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&renamed)).unwrap();
         assert_eq!(fingerprint(&renamed), base);
     }

@@ -283,6 +283,7 @@ impl TableBuilder {
         };
         let mut w: Vec<u32> = Vec::new();
         w.extend(LABEL.chunks_exact(4).map(|c| u32::from_le_bytes([c[0], c[1], c[2], c[3]])));
+        // The checksum word is written last, by `seal`.
         w.extend([ENDIANNESS_CHECK, VERSION, 0]);
         let frame_len: usize = self.inputs.iter().map(|(_, i)| i.kind.len()).sum();
         let mut state = self.nodes.len() as u32;
@@ -351,6 +352,7 @@ impl TableBuilder {
         w.extend(spec_words);
         w.extend(data.iter().map(|f| f.to_bits()));
         w.extend(names);
+        super::seal(&mut w);
         MonitorTable::from_bytes(bytemuck::cast_slice(&w)).map_err(BuildError::Invalid)?;
         Ok(w)
     }

@@ -6,6 +6,7 @@
 
 #[cfg(feature = "alloc")]
 mod builder;
+mod checksum;
 mod layout;
 mod op;
 mod range;
@@ -14,6 +15,7 @@ mod validate;
 
 #[cfg(feature = "alloc")]
 pub use builder::{BuildError, TableBuilder};
+pub use checksum::{CHECKSUM_WORD, crc32, seal, table_checksum};
 pub use op::{MAX_FRAMES, NODE_WORDS, Op, Sense, Window};
 pub(crate) use record::{NodeRecord, Opcode, SpecRecord};
 // Facts about a distance live with the distances; a table names them.
@@ -27,7 +29,26 @@ pub const LABEL: [u8; 8] = *b"ETLTABLE";
 /// Written as a native `u32`; reads back as this value only in little-endian order.
 pub const ENDIANNESS_CHECK: u32 = 0x0000_FEFF;
 /// The format version this crate reads and writes. Bumped on every format change.
-pub const VERSION: u32 = 3;
+pub const VERSION: u32 = 4;
+/// The longest name (input, target, spec) a table may hold, in bytes.
+pub const MAX_NAME_BYTES: usize = 128;
+
+/// Whether `name` may name an input, a target or a spec: what the spec
+/// language's identifiers allow — an ASCII letter or `_`, then letters,
+/// digits and `_`, at most [`MAX_NAME_BYTES`] — so that a name printed in a CSV
+/// header, a dump or generated Rust can never be more than a name.
+///
+/// ```
+/// use etl_runtime::table::is_valid_name;
+/// assert!(is_valid_name("reach_avoid") && is_valid_name("_z2"));
+/// assert!(!is_valid_name("") && !is_valid_name("2z") && !is_valid_name("a,b") && !is_valid_name("x\n}"));
+/// ```
+pub fn is_valid_name(name: &str) -> bool {
+    let mut bytes = name.bytes();
+    name.len() <= MAX_NAME_BYTES
+        && bytes.next().is_some_and(|b| b.is_ascii_alphabetic() || b == b'_')
+        && bytes.all(|b| b.is_ascii_alphanumeric() || b == b'_')
+}
 /// Words in the fixed header.
 pub const HEADER_WORDS: usize = 16;
 /// Words per input record: kind, rows, cols, frame offset, name, flags

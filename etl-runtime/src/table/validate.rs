@@ -35,6 +35,14 @@ pub enum TableError {
         /// The version this crate reads.
         supported: u32,
     },
+    /// The checksum in the header is not the table's: it was changed after it
+    /// was written (a flipped bit, a truncated or edited file).
+    BadChecksum {
+        /// The checksum in the header.
+        declared: u32,
+        /// The checksum of the table's words.
+        computed: u32,
+    },
     /// A size computed from the header does not fit in memory.
     Overflow {
         /// What was being computed.
@@ -69,9 +77,17 @@ impl fmt::Display for TableError {
             TableError::Misaligned => f.write_str("table bytes are not 4-byte aligned"),
             TableError::BadLabel => f.write_str("not a monitor table (bad label)"),
             TableError::BadEndianness => f.write_str("table was written in another byte order"),
+            TableError::UnsupportedVersion { found, supported } if found < supported => write!(
+                f,
+                "table format version {found} is older than this build's ({supported}): compile the spec again with `etlc compile`"
+            ),
             TableError::UnsupportedVersion { found, supported } => {
-                write!(f, "table format version {found} is not supported (this build reads {supported})")
+                write!(f, "table format version {found} is newer than this build reads ({supported}): update etl")
             }
+            TableError::BadChecksum { declared, computed } => write!(
+                f,
+                "table checksum mismatch (header {declared:#010x}, contents {computed:#010x}): the file was changed or damaged after it was written"
+            ),
             TableError::Overflow { what } => {
                 write!(f, "table declares sizes that overflow ({what})")
             }
@@ -159,9 +175,6 @@ impl<'a> MonitorTable<'a> {
         if h[3] != VERSION {
             return Err(TableError::UnsupportedVersion { found: h[3], supported: VERSION });
         }
-        if h[4] != 0 {
-            return Err(invalid("header", 0, "reserved words must be zero"));
-        }
         let count = |i: usize| h[i] as usize;
         let mut at = HEADER_WORDS;
         let mut section = |len: usize, stride: usize, what: &'static str| -> Result<Section, TableError> {
@@ -185,6 +198,12 @@ impl<'a> MonitorTable<'a> {
             return Err(TableError::TooShort { needed, found: bytes.len() });
         }
         let words = &words[..at];
+        // Before any record is read: a flipped bit must not load as another
+        // table (a changed threshold, target value or root).
+        let computed = super::table_checksum(words);
+        if computed != h[super::CHECKSUM_WORD] {
+            return Err(TableError::BadChecksum { declared: h[super::CHECKSUM_WORD], computed });
+        }
         let table = MonitorTable { words, layout };
         layout.frame_len = table.validate_inputs()?;
         layout.declarations = (0..table.input_count()).any(|i| {
@@ -210,9 +229,16 @@ impl<'a> MonitorTable<'a> {
     }
 
     fn checked_name(&self, section: &'static str, index: usize, offset: u32) -> Result<(), TableError> {
-        name_at(self.words, self.layout.names, offset)
-            .map(|_| ())
-            .ok_or_else(|| invalid(section, index, "name is out of range or not UTF-8"))
+        let name = name_at(self.words, self.layout.names, offset)
+            .ok_or_else(|| invalid(section, index, "name is out of range or not UTF-8"))?;
+        if !super::is_valid_name(name) {
+            return Err(invalid(
+                section,
+                index,
+                "name is not an identifier (ASCII letters, digits, `_`; at most 128 bytes)",
+            ));
+        }
+        Ok(())
     }
 
     fn validate_inputs(&self) -> Result<usize, TableError> {
