@@ -216,3 +216,34 @@ fn the_memory_report_is_what_the_monitor_takes() {
     assert_eq!(per_node, state, "{dump}");
     std::fs::remove_dir_all(dir).ok();
 }
+
+/// An `.npz` trace may carry arrays no input reads, of any dtype: they are
+/// neither decompressed nor refused.
+#[test]
+fn npz_arrays_no_input_reads_are_ignored() {
+    let dir = temp_dir("npz-extra");
+    let spec = dir.join("s.etl");
+    std::fs::write(&spec, "input x: f32\nspec up = G[0, 1] (x > 0)\n").unwrap();
+    let trace = dir.join("t.npz");
+    // `x`, and an int64 array beside it, as numpy's savez would write them.
+    {
+        use etl::compiler::npy::WriterBuilder;
+        let file = std::fs::File::create(&trace).unwrap();
+        let mut npz = etl::compiler::npy::NpzWriter::new(file);
+        let mut w = npz.array::<f32>("x", Default::default()).unwrap().default_dtype().shape(&[3]).begin_nd().unwrap();
+        w.extend([1.0f32, 2.0, 3.0]).unwrap();
+        w.finish().unwrap();
+        let mut w =
+            npz.array::<i64>("frame_ids", Default::default()).unwrap().default_dtype().shape(&[3]).begin_nd().unwrap();
+        w.extend([7i64, 8, 9]).unwrap();
+        w.finish().unwrap();
+    }
+    let (spec, trace) = (spec.display().to_string(), trace.display().to_string());
+    let (code, out, err) = etlc(&["run", &spec, "--trace", &trace, "--quiet"]);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(out, "t,up\n0,1\n1,2\n2,3\n");
+    let (code, eval, err) = etlc(&["eval", &spec, "--trace", &trace, "--quiet"]);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(eval, out);
+    std::fs::remove_dir_all(dir).ok();
+}

@@ -218,3 +218,19 @@ fn names_that_are_not_identifiers_are_refused() {
         assert!(e.to_string().contains("name is not an identifier"), "{bad:?}: {e}");
     }
 }
+
+/// A ring capacity raised in a crafted (and resealed) table: refused, not an
+/// early state of hundreds of megabytes that no window of the table explains.
+#[test]
+fn a_ring_longer_than_any_window_needs_is_refused() {
+    use etl::runtime::table::{HEADER_WORDS, NODE_WORDS};
+    let words = table_words();
+    let (table, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&words)).unwrap();
+    let nodes = HEADER_WORDS + table.input_count() * etl::runtime::table::INPUT_WORDS;
+    let last = nodes + (table.node_count() - 1) * NODE_WORDS;
+    let mut crafted = words.clone();
+    crafted[last + 7] = 65_000_000; // interval-ring capacity (FORMAT.md, node word 7)
+    etl::runtime::table::seal(&mut crafted);
+    let e = MonitorTable::from_bytes(bytemuck::cast_slice(&crafted)).unwrap_err();
+    assert!(e.to_string().contains("interval ring longer than any window of the table needs"), "{e}");
+}

@@ -12,16 +12,28 @@
 
 use crate::diagnostic::{Diagnostic, Span};
 use crate::hir::{Formula, FormulaKind, Program, Signal, Unary};
+use crate::limits::DEFAULT_MAX_STATE_BYTES;
 use etl_runtime::robustness::{BOTTOM, TOP};
-use etl_runtime::table::{BuildError, NodeId, Op, Sense, TableBuilder, Window};
+use etl_runtime::table::{BuildError, DELAYS_DO_NOT_FIT, NodeId, Op, Sense, TableBuilder, Window};
 use std::collections::{HashMap, HashSet};
 
-/// Lowers a checked program into table words.
+/// Lowers a checked program into table words, refusing a monitor state over
+/// [`DEFAULT_MAX_STATE_BYTES`] (see [`lower_with_limit`]).
 ///
 /// # Errors
 /// A diagnostic for each unbounded future operator (streaming cannot wait for
 /// the end of the trace), and for tables too large to build.
 pub fn lower(program: &Program) -> Result<Vec<u32>, Vec<Diagnostic>> {
+    lower_with_limit(program, DEFAULT_MAX_STATE_BYTES)
+}
+
+/// [`lower`], refusing a table whose monitor state — with early verdicts,
+/// the larger of the two modes — would exceed `max_state_bytes`, with the
+/// error at the operator that holds the most of it.
+///
+/// # Errors
+/// As [`lower`], and the state limit.
+pub fn lower_with_limit(program: &Program, max_state_bytes: u64) -> Result<Vec<u32>, Vec<Diagnostic>> {
     let mut b = TableBuilder::new();
     let mut diagnostics = Vec::new();
     for input in &program.inputs {
@@ -37,7 +49,14 @@ pub fn lower(program: &Program) -> Result<Vec<u32>, Vec<Diagnostic>> {
     if let Some(rate) = program.rate_hz {
         b.rate_millihz((rate * 1000.0).round().min(u32::MAX as f64) as u32);
     }
-    let mut l = Lowering { b, signals: HashMap::new(), visited: HashSet::new(), lowered: HashMap::new() };
+    let mut l = Lowering {
+        b,
+        signals: HashMap::new(),
+        visited: HashSet::new(),
+        lowered: HashMap::new(),
+        spans: Vec::new(),
+        failure: None,
+    };
     // Signal nodes come first in evaluation order, then the predicates: the
     // monitor runs a leading run of comparisons in a tight loop of its own,
     // without the per-node dispatch.
@@ -51,13 +70,31 @@ pub fn lower(program: &Program) -> Result<Vec<u32>, Vec<Diagnostic>> {
             Ok(root) => {
                 l.b.spec(&spec.name, root);
             }
-            Err(e) => diagnostics.push(internal(e, spec.span)),
+            Err(e) => diagnostics.push(l.failure.take().unwrap_or_else(|| internal(e, spec.span))),
         }
     }
     if !diagnostics.is_empty() {
         return Err(diagnostics);
     }
-    l.b.finish().map_err(|e| vec![internal(e, Span::default())])
+    l.check_state(max_state_bytes)?;
+    let spans = std::mem::take(&mut l.spans);
+    l.b.finish().map_err(|e| {
+        let span = match e {
+            BuildError::TooLarge { node, .. } => spans.get(node.index()).copied().unwrap_or_default(),
+            _ => Span::default(),
+        };
+        vec![internal(e, span)]
+    })
+}
+
+/// `bytes` in the unit that reads best.
+fn bytes_text(bytes: u64) -> String {
+    match bytes {
+        b if b >= 1 << 30 => format!("{:.1} GiB", b as f64 / (1u64 << 30) as f64),
+        b if b >= 1 << 20 => format!("{:.1} MiB", b as f64 / (1u64 << 20) as f64),
+        b if b >= 1 << 10 => format!("{:.1} KiB", b as f64 / 1024.0),
+        b => format!("{b} bytes"),
+    }
 }
 
 fn unbounded(f: &Formula, spec: &str) -> Diagnostic {
@@ -74,6 +111,17 @@ fn unbounded(f: &Formula, spec: &str) -> Diagnostic {
 }
 
 fn internal(e: BuildError, span: Span) -> Diagnostic {
+    if let BuildError::BadNode { reason: DELAYS_DO_NOT_FIT, .. } = e {
+        return Diagnostic::error(
+            format!(
+                "the windows here make the monitor wait more than {} frames for a verdict (the format's limit)",
+                etl_runtime::table::MAX_FRAMES
+            ),
+            span,
+            "too long a wait",
+        )
+        .with_note("a future window's upper bound adds to the delay of everything inside it");
+    }
     Diagnostic::error(format!("cannot build the monitor table: {e}"), span, "while lowering this")
 }
 
@@ -86,9 +134,53 @@ struct Lowering {
     visited: HashSet<(*const Formula, bool)>,
     /// The node of each formula already lowered, and of each negation.
     lowered: HashMap<(*const Formula, bool), NodeId>,
+    /// Where each node came from (by node id), for errors about one node.
+    spans: Vec<Span>,
+    /// The first node that could not be built, reported at the innermost
+    /// formula that failed rather than at its spec.
+    failure: Option<Diagnostic>,
 }
 
 impl Lowering {
+    /// Attributes the nodes added since the last call to `span`.
+    fn attribute(&mut self, span: Span) {
+        let n = self.b.node_count();
+        self.spans.resize(n, span);
+    }
+
+    /// Refuses a monitor state over `max_bytes` (with early verdicts, the
+    /// larger mode), at the operator that holds the largest share.
+    fn check_state(&self, max_bytes: u64) -> Result<(), Vec<Diagnostic>> {
+        let shares = self.b.node_state_words();
+        let plain = shares.iter().fold(shares.len() as u64, |sum, &(region, _)| sum.saturating_add(region));
+        let early = shares.iter().fold(plain, |sum, &(_, ring)| sum.saturating_add(ring));
+        let bytes = early.saturating_mul(4);
+        if bytes <= max_bytes {
+            return Ok(());
+        }
+        let (node, share) = shares
+            .iter()
+            .enumerate()
+            .map(|(i, &(region, ring))| (i, region.saturating_add(ring)))
+            .max_by_key(|&(_, words)| words)
+            .unwrap_or((0, 0));
+        let span = self.spans.get(node).copied().unwrap_or_default();
+        Err(vec![
+            Diagnostic::error(
+                format!(
+                    "the monitor would need {} of state with early verdicts ({} without); the limit is {}",
+                    bytes_text(bytes),
+                    bytes_text(plain.saturating_mul(4)),
+                    bytes_text(max_bytes)
+                ),
+                span,
+                format!("this operator alone keeps {}", bytes_text(share.saturating_mul(4))),
+            )
+            .with_note("a window keeps one value per frame it spans (two for `U` and `S`)")
+            .with_note("hint: narrow the window, or raise the limit with `--max-state` (e.g. `--max-state 1GiB`)"),
+        ])
+    }
+
     fn signals(&mut self, f: &Formula) -> Result<(), BuildError> {
         if !self.visited.insert((f.key(), false)) {
             return Ok(());
@@ -99,6 +191,7 @@ impl Lowering {
                 Signal::Dist { metric, input, target } => Op::Dist { metric, input, target },
             };
             let id = self.b.node(op)?;
+            self.attribute(f.span);
             self.signals.insert(signal, id);
         }
         f.children().into_iter().try_for_each(|c| crate::limits::with_stack(|| self.signals(c)))
@@ -132,6 +225,7 @@ impl Lowering {
         match &f.kind {
             FormulaKind::Pred { signal, sense, threshold } => {
                 self.cmp(*signal, *sense, *threshold, negated)?;
+                self.attribute(f.span);
             }
             FormulaKind::Not(x) => crate::limits::with_stack(|| self.predicates(x, !negated))?,
             FormulaKind::Implies(a, b) => {
@@ -193,7 +287,13 @@ impl Lowering {
         if let Some(&id) = self.lowered.get(&(f.key(), negated)) {
             return Ok(id);
         }
-        let id = crate::limits::with_stack(|| if negated { self.lower_negated(f) } else { self.lower(f) })?;
+        let id = crate::limits::with_stack(|| if negated { self.lower_negated(f) } else { self.lower(f) });
+        let id = id.inspect_err(|e| {
+            if self.failure.is_none() {
+                self.failure = Some(internal(e.clone(), f.span));
+            }
+        })?;
+        self.attribute(f.span);
         self.lowered.insert((f.key(), negated), id);
         Ok(id)
     }

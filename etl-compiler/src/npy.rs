@@ -1,10 +1,14 @@
 //! numpy `.npy` / `.npz` files of `f16`, `f32` or `f64`, read into `f32` in C order.
 
-use npyz::{DType, NpyFile, Order, TypeChar, WriterBuilder};
+use npyz::{DType, NpyFile, Order, TypeChar};
 use std::fs;
 use std::io::{self, Read};
 
 use std::path::Path;
+
+/// npyz's `.npz` writer and the trait its array builders need, for tools and
+/// tests that write arrays of other dtypes than [`write_npz`] does.
+pub use npyz::{WriterBuilder, npz::NpzWriter};
 
 /// A dense array in C (row-major) order.
 #[derive(Clone, Debug, PartialEq)]
@@ -36,7 +40,76 @@ pub fn shape_text(shape: &[usize]) -> String {
 /// A message for an I/O failure, a malformed header, or another dtype (with a
 /// hint to convert).
 pub fn read_npy<R: Read>(reader: R) -> Result<Array, String> {
-    read_npy_file(NpyFile::new(reader).map_err(|e| format!("not a valid .npy file: {e}"))?)
+    read_npy_file(open(reader)?)
+}
+
+/// A stream whose header bytes were read ahead and are given back first.
+type Replayed<R> = io::Chain<io::Cursor<Vec<u8>>, R>;
+
+/// The most bytes a `.npy` header may take (numpy writes under 100).
+const MAX_HEADER_BYTES: usize = 1 << 16;
+
+/// Opens an `.npy` stream for npyz, after checking its header ourselves: npyz
+/// multiplies the shape's dimensions unchecked (a crafted shape panics on
+/// overflow) and reserves room for all of them at once (a crafted shape of
+/// 10¹² floats asks for terabytes).
+fn open<R: Read>(mut reader: R) -> Result<NpyFile<Replayed<R>>, String> {
+    let bad = |why: &str| format!("not a valid .npy file: {why}");
+    let mut prefix = vec![0u8; 10];
+    reader.read_exact(&mut prefix).map_err(|_| bad("too short for a header"))?;
+    if &prefix[..6] != b"\x93NUMPY" {
+        return Err(bad("no numpy magic number (is it a .npy file?)"));
+    }
+    let header_len = match prefix[6] {
+        1 => u16::from_le_bytes([prefix[8], prefix[9]]) as usize,
+        2 | 3 => {
+            let mut more = [0u8; 2];
+            reader.read_exact(&mut more).map_err(|_| bad("truncated header"))?;
+            prefix.extend(more);
+            u32::from_le_bytes([prefix[8], prefix[9], more[0], more[1]]) as usize
+        }
+        v => return Err(bad(&format!("format version {v}.{} is unknown", prefix[7]))),
+    };
+    if header_len > MAX_HEADER_BYTES {
+        return Err(bad(&format!("a header of {header_len} bytes")));
+    }
+    let start = prefix.len();
+    prefix.resize(start + header_len, 0);
+    reader.read_exact(&mut prefix[start..]).map_err(|_| bad("truncated header"))?;
+    let text = String::from_utf8_lossy(&prefix[start..]);
+    let shape = header_shape(&text).ok_or_else(|| bad("no readable `shape` in the header"))?;
+    // Elements × 8 bytes (the widest dtype read) must fit in memory sizes.
+    let elements = shape.iter().try_fold(1u64, |n, &d| n.checked_mul(d));
+    if elements.and_then(|n| n.checked_mul(8)).is_none_or(|bytes| bytes > isize::MAX as u64) {
+        return Err(format!("the array's shape {} holds more values than memory can", shape_text_u64(&shape)));
+    }
+    NpyFile::new(io::Cursor::new(prefix).chain(reader)).map_err(|e| format!("not a valid .npy file: {e}"))
+}
+
+/// The `shape` tuple of an `.npy` header dict (`{'descr': '<f4', 'fortran_order': False, 'shape': (3, 4), }`).
+fn header_shape(header: &str) -> Option<Vec<u64>> {
+    let key = header.find("'shape'").or_else(|| header.find("\"shape\""))?;
+    let rest = header[key + 7..].trim_start().strip_prefix(':')?.trim_start().strip_prefix('(')?;
+    let inside = &rest[..rest.find(')')?];
+    inside.split(',').map(str::trim).filter(|d| !d.is_empty()).map(|d| d.parse().ok()).collect()
+}
+
+fn shape_text_u64(shape: &[u64]) -> String {
+    match shape {
+        [n] => format!("({n},)"),
+        _ => format!("({})", shape.iter().map(u64::to_string).collect::<Vec<_>>().join(", ")),
+    }
+}
+
+/// Every value of `npy` as `T`, read as the file goes: the vector grows with
+/// the data actually there, never ahead of it (see [`open`]).
+fn values<T: npyz::Deserialize, R: Read>(npy: NpyFile<R>) -> io::Result<Vec<T>> {
+    let reader = npy.data::<T>().map_err(|e| io::Error::new(io::ErrorKind::InvalidData, e))?;
+    let mut out = Vec::new();
+    for v in reader {
+        out.push(v?);
+    }
+    Ok(out)
 }
 
 fn read_npy_file<R: Read>(npy: NpyFile<R>) -> Result<Array, String> {
@@ -53,9 +126,9 @@ fn read_npy_file<R: Read>(npy: NpyFile<R>) -> Result<Array, String> {
     };
     let bad = |e: io::Error| format!("cannot read the array data: {e}");
     let data: Vec<f32> = match width {
-        2 => npy.into_vec::<half::f16>().map_err(bad)?.into_iter().map(f32::from).collect(),
-        8 => npy.into_vec::<f64>().map_err(bad)?.into_iter().map(|v| v as f32).collect(),
-        _ => npy.into_vec::<f32>().map_err(bad)?,
+        2 => values::<half::f16, _>(npy).map_err(bad)?.into_iter().map(f32::from).collect(),
+        8 => values::<f64, _>(npy).map_err(bad)?.into_iter().map(|v| v as f32).collect(),
+        _ => values::<f32, _>(npy).map_err(bad)?,
     };
     let data = match order {
         Order::C => data,
@@ -101,18 +174,39 @@ pub fn load_npy(path: &Path) -> Result<Array, String> {
 /// # Errors
 /// A message naming what failed.
 pub fn load_npz(path: &Path) -> Result<Vec<(String, Array)>, String> {
-    let mut archive =
-        npyz::npz::NpzArchive::open(path).map_err(|e| format!("cannot open `{}` as .npz: {e}", path.display()))?;
+    let names = npz_names(path)?;
+    let wanted: Vec<&str> = names.iter().map(String::as_str).collect();
+    load_npz_arrays(path, &wanted)
+}
+
+/// The names of the arrays in a `.npz` file, sorted, without reading any.
+///
+/// # Errors
+/// A message naming what failed.
+pub fn npz_names(path: &Path) -> Result<Vec<String>, String> {
+    let archive = open_npz(path)?;
     let mut names: Vec<String> = archive.array_names().map(str::to_string).collect();
     names.sort();
+    Ok(names)
+}
+
+fn open_npz(path: &Path) -> Result<npyz::npz::NpzArchive<io::BufReader<fs::File>>, String> {
+    npyz::npz::NpzArchive::open(path).map_err(|e| format!("cannot open `{}` as .npz: {e}", path.display()))
+}
+
+/// Loads the arrays `names` of a `.npz` file, in that order; the others are
+/// neither decompressed nor checked (a trace may carry arrays no input reads).
+///
+/// # Errors
+/// A message naming what failed, or the array that is missing.
+pub fn load_npz_arrays(path: &Path, names: &[&str]) -> Result<Vec<(String, Array)>, String> {
+    let mut archive = open_npz(path)?;
     let mut out = Vec::new();
-    for name in names {
-        let file = archive
-            .by_name(&name)
-            .map_err(|e| format!("array `{name}` is not a valid .npy: {e}"))?
-            .ok_or_else(|| format!("array `{name}` disappeared from the archive"))?;
-        let array = read_npy_file(file).map_err(|e| format!("array `{name}`: {e}"))?;
-        out.push((name, array));
+    for &name in names {
+        let member = npyz::npz::file_name_from_array_name(name);
+        let file = archive.zip_archive().by_name(&member).map_err(|e| format!("array `{name}`: {e}"))?;
+        let array = open(file).and_then(read_npy_file).map_err(|e| format!("array `{name}`: {e}"))?;
+        out.push((name.to_string(), array));
     }
     Ok(out)
 }

@@ -222,16 +222,12 @@ pub fn load(path: &Path, inputs: &[(String, InputKind)]) -> Result<Trace, String
             vec![npy::load_npy(path)?]
         }
         "npz" => {
-            let mut all = npy::load_npz(path)?;
-            let mut out = Vec::new();
-            for (name, _) in inputs {
-                let i = all.iter().position(|(n, _)| n == name).ok_or_else(|| {
-                    let have: Vec<&str> = all.iter().map(|(n, _)| n.as_str()).collect();
-                    format!("the .npz has no array `{name}` (it has: {})", have.join(", "))
-                })?;
-                out.push(all.swap_remove(i).1);
+            let have = npy::npz_names(path)?;
+            if let Some((name, _)) = inputs.iter().find(|(name, _)| !have.contains(name)) {
+                return Err(format!("the .npz has no array `{name}` (it has: {})", have.join(", ")));
             }
-            out
+            let names: Vec<&str> = inputs.iter().map(|(n, _)| n.as_str()).collect();
+            npy::load_npz_arrays(path, &names)?.into_iter().map(|(_, a)| a).collect()
         }
         "csv" => return load_csv(path, inputs),
         _ => return Err(format!("unknown trace format `.{ext}`: expected .npy, .npz or .csv")),

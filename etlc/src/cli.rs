@@ -26,6 +26,27 @@ use std::path::{Path, PathBuf};
 struct Cli {
     #[command(subcommand)]
     command: Command,
+    /// The most monitor state a spec may need (with early verdicts, the larger
+    /// mode): `compile` refuses a spec over it at the operator responsible,
+    /// `run` and `monitor` a table over it before allocating. Bytes, or with
+    /// KiB, MiB or GiB.
+    #[arg(long, global = true, value_name = "SIZE", default_value = "64MiB", value_parser = parse_size)]
+    max_state: u64,
+}
+
+/// `64MiB`, `1GiB`, `512KiB` or a number of bytes.
+fn parse_size(text: &str) -> Result<u64, String> {
+    let split = text.find(|c: char| !c.is_ascii_digit()).unwrap_or(text.len());
+    let (digits, unit) = text.split_at(split);
+    let n: u64 = digits.parse().map_err(|_| format!("`{text}` is not a size (e.g. 64MiB, 1GiB, 4096)"))?;
+    let scale: u64 = match unit.trim() {
+        "" | "B" => 1,
+        "KiB" | "K" | "KB" => 1 << 10,
+        "MiB" | "M" | "MB" => 1 << 20,
+        "GiB" | "G" | "GB" => 1 << 30,
+        other => return Err(format!("unknown unit `{other}` in `{text}` (KiB, MiB or GiB)")),
+    };
+    n.checked_mul(scale).ok_or_else(|| format!("`{text}` is too large"))
 }
 
 #[derive(Subcommand)]
@@ -267,7 +288,7 @@ where
             };
         }
     };
-    let mut io = Io { out: stdout, err: stderr };
+    let mut io = Io { out: stdout, err: stderr, max_state: cli.max_state };
     match io.command(cli.command) {
         Ok(code) => code,
         Err(Reported) => EXIT_ERROR,
@@ -277,6 +298,8 @@ where
 struct Io<'a> {
     out: &'a mut dyn Write,
     err: &'a mut dyn Write,
+    /// `--max-state`, in bytes.
+    max_state: u64,
 }
 
 fn spec_dir(path: &Path) -> &Path {
@@ -316,7 +339,7 @@ impl Io<'_> {
 
     fn compiled(&mut self, path: &Path) -> Result<Vec<u32>, Reported> {
         let (src, program) = self.checked(path)?;
-        lower::lower(&program).map_err(|diagnostics| {
+        lower::lower_with_limit(&program, self.max_state).map_err(|diagnostics| {
             self.report(path, &src, &diagnostics);
             self.fail(format_args!("`{}` cannot be compiled into a streaming monitor", path.display()))
         })
@@ -337,6 +360,21 @@ impl Io<'_> {
         MonitorTable::from_bytes(bytes.bytes())
             .map(|(t, _)| t)
             .map_err(|e| self.fail(format_args!("`{}` is not a valid monitor table: {e}", path.display())))
+    }
+
+    /// Zeroed monitor state for `table`, unless it needs more than `--max-state`
+    /// (a table written with a larger limit, or crafted).
+    fn state_for(&mut self, table: &MonitorTable<'_>, early: bool) -> Result<Vec<u32>, Reported> {
+        let words = if early { table.state_words_with_early() } else { table.state_words() };
+        let bytes = words as u64 * 4;
+        let limit = self.max_state;
+        if bytes > limit {
+            let mode = if early { " with early verdicts" } else { "" };
+            return Err(self.fail(format_args!(
+                "the table needs {bytes} bytes of monitor state{mode}, over the limit of {limit} (raise it with --max-state)"
+            )));
+        }
+        Ok(vec![0u32; words])
     }
 
     /// Runs one command: each is a method of its own below.
@@ -497,6 +535,8 @@ impl Io<'_> {
         let MonitorArgs { file, service, early, buffer, exit_after_idle } = args;
         let bytes = self.table_bytes(&file)?;
         let table = self.load_table(&file, &bytes)?;
+        // Refused before any shared memory is set up; ipc::monitor allocates it.
+        drop(self.state_for(&table, early)?);
         let opts = crate::ipc::MonitorOptions {
             prefix: service,
             early,
@@ -628,8 +668,7 @@ impl Io<'_> {
         early: bool,
         out: &Output,
     ) -> Result<Vec<Vec<f32>>, Reported> {
-        let words = if early { table.state_words_with_early() } else { table.state_words() };
-        let mut state = vec![0u32; words];
+        let mut state = self.state_for(&table, early)?;
         let monitor =
             if early { Monitor::with_early_verdicts(table, &mut state) } else { Monitor::new(table, &mut state) };
         let mut monitor = monitor.map_err(|e| self.fail(e))?;

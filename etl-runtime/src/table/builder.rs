@@ -37,6 +37,14 @@ pub enum BuildError {
         /// The input's name.
         name: String,
     },
+    /// The monitor state the table needs does not fit the format's 32-bit
+    /// sizes; `node` is the node whose region or ring made it overflow.
+    TooLarge {
+        /// The node.
+        node: NodeId,
+        /// What overflowed.
+        what: &'static str,
+    },
     /// The finished table failed validation (a builder bug).
     Invalid(TableError),
 }
@@ -47,6 +55,7 @@ impl fmt::Display for BuildError {
             BuildError::BadNode { op, reason } => write!(f, "cannot add node {op:?}: {reason}"),
             BuildError::BadTarget { name } => write!(f, "target `{name}` has a bad shape"),
             BuildError::BadInput { name } => write!(f, "input `{name}` has constraints that do not fit it"),
+            BuildError::TooLarge { node, what } => write!(f, "{what} overflow 32 bits at node {}", node.0),
             BuildError::Invalid(e) => write!(f, "built table is invalid: {e}"),
         }
     }
@@ -177,7 +186,7 @@ impl TableBuilder {
         {
             return Err(bad("target id out of range"));
         }
-        let delay = op::delay_of(&op, |x| self.nodes[x.index()].1).ok_or_else(|| bad("operand delays do not fit"))?;
+        let delay = op::delay_of(&op, |x| self.nodes[x.index()].1).ok_or_else(|| bad(op::DELAYS_DO_NOT_FIT))?;
         let norms: Vec<f32> = match op {
             Op::Dist { target, .. } => {
                 let t = &self.targets[target.index()];
@@ -199,6 +208,26 @@ impl TableBuilder {
         self.nodes.push((op, delay, range));
         self.interned.insert(key, id);
         Ok(id)
+    }
+
+    /// Nodes added so far (ids `0..node_count()`).
+    pub fn node_count(&self) -> usize {
+        self.nodes.len()
+    }
+
+    /// Each node's share of the monitor state, in words, as the finished table
+    /// will have it: `(its region in the plain state, its interval ring in
+    /// the early state)`, besides one value slot per node. In `u64`, so that
+    /// a caller can measure a table too large to build.
+    pub fn node_state_words(&self) -> Vec<(u64, u64)> {
+        self.nodes
+            .iter()
+            .zip(self.ring_capacities())
+            .map(|((op, _, _), cap)| {
+                let region = op::state_words_of(op).map_or(u64::MAX, u64::from);
+                (region, u64::from(cap) * u64::from(SLOT_WORDS))
+            })
+            .collect()
     }
 
     /// The delay of a node added before.
@@ -235,7 +264,7 @@ impl TableBuilder {
         for (_, root) in &self.specs {
             let r = root.index();
             if self.nodes[r].1 > 0 {
-                cap[r] = cap[r].max(self.nodes[r].1 + 1);
+                cap[r] = cap[r].max(self.nodes[r].1.saturating_add(1));
             }
         }
         cap
@@ -270,6 +299,7 @@ impl TableBuilder {
     /// Writes the table, validates it, and returns its words.
     ///
     /// # Errors
+    /// [`BuildError::TooLarge`] if the state sizes overflow 32 bits;
     /// [`BuildError::Invalid`] if the result fails validation.
     pub fn finish(self) -> Result<Vec<u32>, BuildError> {
         let mut names: Vec<u32> = Vec::new();
@@ -289,12 +319,18 @@ impl TableBuilder {
         let mut state = self.nodes.len() as u32;
         let mut early = 0u32;
         let mut node_words = Vec::new();
-        for (&(op, delay, range), cap) in self.nodes.iter().zip(self.ring_capacities()) {
+        for (i, (&(op, delay, range), cap)) in self.nodes.iter().zip(self.ring_capacities()).enumerate() {
+            let too_large = |what| BuildError::TooLarge { node: NodeId(i as u32), what };
             node_words.extend(op.encode());
             node_words.extend([state, delay, cap, early, range.lo.to_bits(), range.hi.to_bits(), 0]);
-            state += op::state_words_of(&op).unwrap_or(0);
-            early += cap * SLOT_WORDS;
+            let region = op::state_words_of(&op).ok_or(too_large("state words"))?;
+            state = state.checked_add(region).ok_or(too_large("state words"))?;
+            let ring = cap.checked_mul(SLOT_WORDS).ok_or(too_large("early state words"))?;
+            early = early.checked_add(ring).ok_or(too_large("early state words"))?;
         }
+        state
+            .checked_add(early)
+            .ok_or(BuildError::TooLarge { node: NodeId(0), what: "state words with early verdicts" })?;
         let max_delay =
             self.specs.iter().map(|&(_, r)| self.nodes.get(r.index()).map_or(0, |n| n.1)).max().unwrap_or(0);
         let mut data: Vec<f32> = Vec::new();

@@ -16,7 +16,7 @@ mod validate;
 #[cfg(feature = "alloc")]
 pub use builder::{BuildError, TableBuilder};
 pub use checksum::{CHECKSUM_WORD, crc32, seal, table_checksum};
-pub use op::{MAX_FRAMES, NODE_WORDS, Op, Sense, Window};
+pub use op::{DELAYS_DO_NOT_FIT, MAX_FRAMES, NODE_WORDS, Op, Sense, Window};
 pub(crate) use record::{NodeRecord, Opcode, SpecRecord};
 // Facts about a distance live with the distances; a table names them.
 pub use crate::distance::{Embeddings, Metric};

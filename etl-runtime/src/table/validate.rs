@@ -305,6 +305,10 @@ impl<'a> MonitorTable<'a> {
         let mut state = n; // one value slot per node comes first
         let mut early = 0usize;
         let mut signals = 0;
+        // The most any interval ring may need: a root's delay + 1, or what a
+        // consumer reads back (checked below, so that a crafted capacity
+        // cannot make the early state balloon past what the windows explain).
+        let mut max_need = 0u32;
         let kind_of = |i: usize| -> Kind {
             // Only called for operands already validated.
             Op::decode(self.record(self.layout.nodes, i)).map_or(Kind::Robustness, |op| op.kind())
@@ -341,6 +345,9 @@ impl<'a> MonitorTable<'a> {
             let words = op::state_words_of(&op).ok_or(TableError::Overflow { what: "node state words" })?;
             state = add(state, words as usize, "state words")?;
             self.validate_early(i, &op, delay)?;
+            if range::has_ring(&op) {
+                max_need = max_need.max(delay.saturating_add(1)).max(range::lookback(&op, delay));
+            }
             if r[8] as usize != early {
                 return Err(invalid("node", i, "early-state offset does not follow the previous node's ring"));
             }
@@ -349,6 +356,12 @@ impl<'a> MonitorTable<'a> {
         }
         if state > u32::MAX as usize || early > u32::MAX as usize {
             return Err(TableError::Overflow { what: "state words" });
+        }
+        for i in 0..n {
+            let r = self.record(self.layout.nodes, i);
+            if r[7] > max_need {
+                return Err(invalid("node", i, "interval ring longer than any window of the table needs"));
+            }
         }
         Ok((signals, state, early))
     }
