@@ -27,6 +27,7 @@ pub fn program(formulas: Vec<Formula>) -> Program {
         cols: DIMS as u32,
         norms: data.chunks(DIMS).map(etl::runtime::distance::norm).collect(),
         data,
+        path: Default::default(),
         span: Span::default(),
     };
     Program {

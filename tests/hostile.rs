@@ -15,6 +15,8 @@ struct Case {
     name: String,
     args: Vec<String>,
     files: Vec<(String, Vec<u8>)>,
+    /// Named pipes to make in the scratch directory.
+    fifos: Vec<String>,
     exit: u8,
     stdout: Vec<String>,
     stderr: Vec<String>,
@@ -134,6 +136,7 @@ fn parse_case(name: &str, text: &str) -> Result<Case, String> {
         name: name.to_string(),
         args: vec![],
         files: vec![],
+        fifos: vec![],
         exit: 0,
         stdout: vec![],
         stderr: vec![],
@@ -160,6 +163,7 @@ fn parse_case(name: &str, text: &str) -> Result<Case, String> {
             "seconds" => case.seconds = value.parse().map_err(|_| format!("bad seconds `{value}`"))?,
             "heap" => case.heap_bytes = size(value)?,
             "stack" => case.stack_bytes = size(value)? as usize,
+            "fifo" => case.fifos.push(value.to_string()),
             "npy" => {
                 // npy: NAME (d1, d2, ...) v1 v2 ...
                 let (file, rest) = value.split_once(' ').ok_or("npy: NAME (shape) values")?;
@@ -212,6 +216,12 @@ fn run(case: &Case) -> Result<Outcome, String> {
     let dir = crate::scratch_dir("hostile", &case.name);
     for (name, content) in &case.files {
         std::fs::write(dir.join(name), content).map_err(|e| e.to_string())?;
+    }
+    for name in &case.fifos {
+        let made = std::process::Command::new("mkfifo").arg(dir.join(name)).status().map_err(|e| e.to_string())?;
+        if !made.success() {
+            return Err(format!("mkfifo {name} failed"));
+        }
     }
     let dir_text = dir.display().to_string();
     let args: Vec<String> = std::iter::once("etlc".to_string())

@@ -80,6 +80,8 @@ pub struct Target {
     pub data: Vec<f32>,
     /// One norm per row ([`etl_runtime::distance::norm`]).
     pub norms: Vec<f32>,
+    /// The file it was read from, as resolved (empty for generated targets).
+    pub path: std::path::PathBuf,
     /// Its declaration.
     pub span: Span,
 }

@@ -254,6 +254,12 @@ impl Parser {
                     self.bump();
                     dims.push((value as u64, t.span));
                 }
+                Tok::Number { value, unit: Unit::None } if value >= 1e9 && value.fract() == 0.0 => {
+                    return Err(Box::new(
+                        Diagnostic::error(format!("dimension {value} is too large"), t.span, "too large")
+                            .with_note(format!("a frame holds at most {} floats", crate::check::MAX_FRAME_FLOATS)),
+                    ));
+                }
                 _ => return Err(self.expected("a positive whole dimension")),
             }
             self.expect(Tok::RBracket, "`]`")?;

@@ -288,7 +288,7 @@ where
             };
         }
     };
-    let mut io = Io { out: stdout, err: stderr, max_state: cli.max_state };
+    let mut io = Io { out: stdout, err: stderr, max_state: cli.max_state, read: vec![] };
     match io.command(cli.command) {
         Ok(code) => code,
         Err(Reported) => EXIT_ERROR,
@@ -300,6 +300,9 @@ struct Io<'a> {
     err: &'a mut dyn Write,
     /// `--max-state`, in bytes.
     max_state: u64,
+    /// Every file this command has read (spec, targets, table, trace), which
+    /// its outputs must not overwrite.
+    read: Vec<PathBuf>,
 }
 
 fn spec_dir(path: &Path) -> &Path {
@@ -312,8 +315,46 @@ impl Io<'_> {
         Reported
     }
 
+    /// Writes `output` atomically, unless it is a file this command read.
+    fn write_output(&mut self, output: &Path, bytes: &[u8]) -> Result<(), Reported> {
+        self.check_output(output)?;
+        crate::output::write_bytes(output, bytes).map_err(|e| self.fail(e))
+    }
+
+    /// Refuses an output that is one of the files this command read.
+    fn check_output(&mut self, output: &Path) -> Result<(), Reported> {
+        let read = std::mem::take(&mut self.read);
+        let verdict = crate::output::refuse_inputs(output, read.iter().map(PathBuf::as_path));
+        self.read = read;
+        verdict.map_err(|e| self.fail(e))
+    }
+
     fn read_source(&mut self, path: &Path) -> Result<String, Reported> {
-        std::fs::read_to_string(path).map_err(|e| self.fail(format_args!("cannot read `{}`: {e}", path.display())))
+        self.read.push(path.to_path_buf());
+        let bytes =
+            std::fs::read(path).map_err(|e| self.fail(format_args!("cannot read `{}`: {e}", path.display())))?;
+        self.source_text(path, bytes)
+    }
+
+    /// A spec file's text, or where it stops being UTF-8 text.
+    fn source_text(&mut self, path: &Path, bytes: Vec<u8>) -> Result<String, Reported> {
+        if bytes.starts_with(&etl_runtime::table::LABEL) {
+            return Err(self.fail(format_args!(
+                "`{}` is a monitor table, not a spec (`etlc dump` shows what it holds)",
+                path.display()
+            )));
+        }
+        String::from_utf8(bytes).map_err(|e| {
+            let valid = &e.as_bytes()[..e.utf8_error().valid_up_to()];
+            let line = valid.iter().filter(|&&b| b == b'\n').count() + 1;
+            let start = valid.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
+            let column = String::from_utf8_lossy(&valid[start..]).chars().count() + 1;
+            let byte = e.as_bytes()[valid.len()];
+            self.fail(format_args!(
+                "{}:{line}:{column}: byte {byte:#04x} is not UTF-8: a spec is UTF-8 text",
+                path.display()
+            ))
+        })
     }
 
     /// Prints the first [`MAX_DIAGNOSTICS`] diagnostics and counts the rest.
@@ -326,8 +367,16 @@ impl Io<'_> {
     /// Parses and checks a spec; prints every diagnostic on failure.
     fn checked(&mut self, path: &Path) -> Result<(String, hir::Program), Reported> {
         let src = self.read_source(path)?;
+        self.checked_source(path, src)
+    }
+
+    /// [`Io::checked`] for a spec already read.
+    fn checked_source(&mut self, path: &Path, src: String) -> Result<(String, hir::Program), Reported> {
         let (program, diagnostics) = analyze(&src, spec_dir(path));
         self.report(path, &src, &diagnostics);
+        if let Some(program) = &program {
+            self.read.extend(program.targets.iter().map(|t| t.path.clone()));
+        }
         match program {
             Some(program) => Ok((src, program)),
             None => {
@@ -338,22 +387,34 @@ impl Io<'_> {
     }
 
     fn compiled(&mut self, path: &Path) -> Result<Vec<u32>, Reported> {
-        let (src, program) = self.checked(path)?;
+        let src = self.read_source(path)?;
+        self.compiled_source(path, src)
+    }
+
+    /// [`Io::compiled`] for a spec already read.
+    fn compiled_source(&mut self, path: &Path, src: String) -> Result<Vec<u32>, Reported> {
+        let (src, program) = self.checked_source(path, src)?;
         lower::lower_with_limit(&program, self.max_state).map_err(|diagnostics| {
             self.report(path, &src, &diagnostics);
             self.fail(format_args!("`{}` cannot be compiled into a streaming monitor", path.display()))
         })
     }
 
-    /// Table bytes from a spec (compiled now) or a table file.
+    /// Table bytes from a table file, or from a spec compiled now — told
+    /// apart by their content (a table starts with its label), whatever the
+    /// file is called (`C.ETL`, `spec.txt`); a `.etlm` file is always taken
+    /// for a table, so that a damaged one is reported as such.
     fn table_bytes(&mut self, path: &Path) -> Result<AlignedBytes, Reported> {
-        if path.extension().is_some_and(|e| e == "etl") {
-            let words = self.compiled(path)?;
-            return Ok(AlignedBytes::new(bytemuck::cast_slice(&words)));
-        }
         let bytes =
             std::fs::read(path).map_err(|e| self.fail(format_args!("cannot read `{}`: {e}", path.display())))?;
-        Ok(AlignedBytes::new(&bytes))
+        self.read.push(path.to_path_buf());
+        let named_table = path.extension().is_some_and(|e| e.eq_ignore_ascii_case("etlm"));
+        if named_table || bytes.starts_with(&etl_runtime::table::LABEL) {
+            return Ok(AlignedBytes::new(&bytes));
+        }
+        let src = self.source_text(path, bytes)?;
+        let words = self.compiled_source(path, src)?;
+        Ok(AlignedBytes::new(bytemuck::cast_slice(&words)))
     }
 
     fn load_table<'a>(&mut self, path: &Path, bytes: &'a AlignedBytes) -> Result<MonitorTable<'a>, Reported> {
@@ -417,8 +478,7 @@ impl Io<'_> {
         let CompileArgs { spec, output } = args;
         let words = self.compiled(&spec)?;
         let bytes: &[u8] = bytemuck::cast_slice(&words);
-        std::fs::write(&output, bytes)
-            .map_err(|e| self.fail(format_args!("cannot write `{}`: {e}", output.display())))?;
+        self.write_output(&output, bytes)?;
         let aligned = AlignedBytes::new(bytes);
         let table = self.load_table(&output, &aligned)?;
         let _ = writeln!(self.out, "wrote {}", output.display());
@@ -432,8 +492,7 @@ impl Io<'_> {
         let bytes = self.table_bytes(&file)?;
         let table = self.load_table(&file, &bytes)?;
         let origin = file.file_name().map_or_else(|| file.display().to_string(), |n| n.to_string_lossy().into());
-        std::fs::write(&output, codegen::rust_module(&table, &origin, !pass_only))
-            .map_err(|e| self.fail(format_args!("cannot write `{}`: {e}", output.display())))?;
+        self.write_output(&output, codegen::rust_module(&table, &origin, !pass_only).as_bytes())?;
         let _ = writeln!(self.out, "wrote {}", output.display());
         let _ = writeln!(
             self.out,
@@ -510,7 +569,9 @@ impl Io<'_> {
             trace.len()
         );
         let options = crate::plot::PlotOptions { width, panel_height, rate_hz: program.rate_hz, title };
-        crate::plot::plot(&specs, &output, &options).map_err(|e| self.fail(e))?;
+        self.check_output(&output)?;
+        crate::output::write_atomically(&output, |tmp| crate::plot::plot(&specs, tmp, &options))
+            .map_err(|e| self.fail(e))?;
         let _ = write!(self.out, "{}", crate::report::table(&specs));
         let _ = writeln!(self.err, "wrote {}", output.display());
         Ok(EXIT_OK)
@@ -518,6 +579,8 @@ impl Io<'_> {
 
     /// `etlc train-world`.
     fn train_world(&mut self, args: crate::plan_cli::TrainArgs) -> Result<u8, Reported> {
+        self.read.push(args.world.clone());
+        self.check_output(&args.output)?;
         crate::plan_cli::train(&mut *self.out, &args).map_err(|e| self.fail(e))?;
         Ok(EXIT_OK)
     }
@@ -525,6 +588,10 @@ impl Io<'_> {
     /// `etlc plan`.
     fn plan_episode(&mut self, args: crate::plan_cli::PlanArgs) -> Result<u8, Reported> {
         let words = self.compiled(&args.spec)?;
+        self.read.extend([args.world.clone(), args.model.clone()]);
+        if let Some(plot) = &args.plot {
+            self.check_output(plot)?;
+        }
         crate::plan_cli::plan(&mut *self.out, &mut *self.err, &words, &args).map_err(|e| self.fail(e))?;
         Ok(EXIT_OK)
     }
@@ -603,6 +670,7 @@ impl Io<'_> {
     }
 
     fn trace(&mut self, path: &Path, inputs: &[(String, InputKind)]) -> Result<trace::Trace, Reported> {
+        self.read.push(path.to_path_buf());
         trace::load(path, inputs).map_err(|e| self.fail(format_args!("{}: {e}", path.display())))
     }
 

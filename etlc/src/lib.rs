@@ -13,6 +13,7 @@
 pub mod cli;
 #[cfg(feature = "iceoryx2")]
 pub mod ipc;
+pub mod output;
 pub mod plan_cli;
 #[cfg(feature = "plot")]
 pub mod plot;

@@ -56,7 +56,9 @@ pub fn train(out: &mut dyn Write, args: &TrainArgs) -> Result<(), String> {
         }
     })?;
     let _ = writeln!(out, "trained in {:.1} s", started.elapsed().as_secs_f64());
-    model.save(output).map_err(|e| format!("cannot write `{}`: {e}", output.display()))?;
+    crate::output::write_atomically(output, |tmp| {
+        model.save(tmp).map_err(|e| format!("cannot write `{}`: {e}", output.display()))
+    })?;
     let ridge = RidgeModel::train(&data, 1e-5)?;
     let k = 10;
     let _ =
@@ -168,13 +170,8 @@ pub fn plan(out: &mut dyn Write, err: &mut dyn Write, words: &[u32], args: &Plan
         args.steps
     );
     if let Some(path) = &args.plot {
-        draw(
-            &world,
-            &episode.path(&world),
-            args,
-            path,
-            &format!("{name}, {}: ρ = {:+.3}", kind.name(), episode.final_rho),
-        )?;
+        let title = format!("{name}, {}: ρ = {:+.3}", kind.name(), episode.final_rho);
+        crate::output::write_atomically(path, |tmp| draw(&world, &episode.path(&world), args, tmp, &title))?;
         let _ = writeln!(err, "wrote {}", path.display());
     }
     Ok(())

@@ -61,6 +61,9 @@ impl Checker<'_> {
             },
         };
         let layout = self.target_layout(metric, (input, &input_decl), target, target_id, span)?;
+        if metric.needs_norm() {
+            self.nonzero_rows(metric, target, target_id, layout.2)?;
+        }
         self.record_layout(target, target_id, layout, span)?;
         Some(Signal::Dist { metric, input: input_id, target: target_id })
     }
@@ -165,6 +168,32 @@ impl Checker<'_> {
         }
     }
 
+    /// A cosine needs every row of the target to have a norm: a zero row (or
+    /// one whose squares underflow `f32`) makes the distance to it constant,
+    /// whatever the frame shows.
+    fn nonzero_rows(&mut self, metric: Metric, target: &Ident, target_id: TargetId, cols: u32) -> Option<()> {
+        let data = &self.targets[target_id.index()].array.data;
+        // Below this, ‖y‖² is subnormal or 0 in f32: the norm is lost.
+        let smallest = f32::MIN_POSITIVE.sqrt();
+        let vanishing =
+            data.chunks(cols.max(1) as usize).map(etl_runtime::distance::norm).enumerate().find(|&(_, n)| n < smallest);
+        let Some((row, norm)) = vanishing else { return Some(()) };
+        self.error(
+            Diagnostic::error(
+                format!(
+                    "target `{}` has a row of norm {norm:?} (row {row}): {} to it is undefined",
+                    target.name,
+                    metric.name()
+                ),
+                target.span,
+                "a zero (or vanishing) embedding",
+            )
+            .with_note("every frame would be at the same distance from it, whatever it shows")
+            .with_note("hint: check the file (an all-zero embedding is usually a failed encoding), or use `l2`"),
+        );
+        None
+    }
+
     /// Keeps the first shape a target is used with; an error if this use reads it as another.
     fn record_layout(
         &mut self,
@@ -203,6 +232,27 @@ impl Checker<'_> {
             .find(|t| t.name == target.name)
             .and_then(|t| t.array.shape.last().copied())
             .unwrap_or(0);
+        if last == dims as usize {
+            // The sizes agree; the rank does not.
+            let expected = match decl.kind {
+                InputKind::Patches { .. } => {
+                    format!("(m, {dims}) for one patch set or (k, m, {dims}) for a set of them")
+                }
+                InputKind::Scalar | InputKind::Vector { .. } => {
+                    format!("({dims},) for one embedding or (m, {dims}) for a set of them")
+                }
+            };
+            self.error(
+                Diagnostic::error(
+                    format!("target `{}` has shape {shape}, which input `{}` cannot read", target.name, input.name),
+                    target.span,
+                    format!("shape {shape}"),
+                )
+                .with_label(decl.span, format!("`{}` declared with {what}", input.name))
+                .with_note(format!("expected {expected}")),
+            );
+            return None;
+        }
         self.error(
             Diagnostic::error(
                 format!("target `{}` has {last} dimensions but input `{}` has {what}", target.name, input.name),

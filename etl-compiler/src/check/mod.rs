@@ -39,6 +39,7 @@ enum Name {
 
 struct TargetSlot {
     name: String,
+    path: PathBuf,
     span: Span,
     array: npy::Array,
     /// (members, rows, cols) fixed by the first use.
@@ -58,6 +59,8 @@ struct Checker<'c> {
     spec_names: HashMap<String, Span>,
     metric: Option<(Metric, Span)>,
     rate: Option<(f64, Span)>,
+    /// A `rate` was declared but refused (reported once, there).
+    rate_failed: bool,
 }
 
 /// Checks a parsed file. Returns the program (with the declarations that
@@ -75,6 +78,7 @@ pub fn check(file: &ast::File, ctx: &Context) -> (Program, Vec<Diagnostic>) {
         spec_names: HashMap::new(),
         metric: None,
         rate: None,
+        rate_failed: false,
     };
     for item in &file.items {
         c.item(item);
@@ -228,7 +232,12 @@ impl Checker<'_> {
     /// `target name = "file.npy"`: the array, checked.
     fn target_item(&mut self, name: &Ident, path: &str, path_span: &Span) {
         let full = self.ctx.base_dir.join(path);
-        let array = match npy::load_npy(&full) {
+        // A FIFO or a device would block the compiler or feed it forever.
+        let regular = match std::fs::metadata(&full) {
+            Ok(m) if !m.is_file() => Err(format!("`{}` is not a regular file", full.display())),
+            _ => Ok(()),
+        };
+        let array = match regular.and_then(|()| npy::load_npy(&full)) {
             Ok(a) => Some(a),
             Err(e) => {
                 self.error(Diagnostic::error(format!("cannot load target `{}`", name.name), *path_span, e).with_note(
@@ -239,7 +248,7 @@ impl Checker<'_> {
         };
         let array = array.and_then(|a| self.check_target_array(name, *path_span, a));
         let id = array.map(|array| {
-            self.targets.push(TargetSlot { name: name.name.clone(), span: name.span, array, layout: None });
+            self.targets.push(TargetSlot { name: name.name.clone(), path: full, span: name.span, array, layout: None });
             TargetId(self.targets.len() as u32 - 1)
         });
         self.declare(name, Name::Target { id });
@@ -270,6 +279,8 @@ impl Checker<'_> {
     fn rate_item(&mut self, value: &f64, span: &Span) {
         if !(value.is_finite() && *value > 0.0) {
             self.error(Diagnostic::error("the frame rate must be positive", *span, "not a positive rate"));
+            // Bounds in seconds are then not checked (not "no rate declared").
+            self.rate_failed = true;
         } else if let Some((_, first)) = self.rate {
             self.error(
                 Diagnostic::error("the frame rate is declared twice", *span, "declared again here")
@@ -292,6 +303,16 @@ impl Checker<'_> {
     /// `spec name = φ`: a spec to monitor.
     fn spec_item(&mut self, name: &Ident, body: &Expr) {
         let formula = self.formula(body);
+        if formula.is_none() && !self.diagnostics.iter().any(Diagnostic::is_error) {
+            // Every way a formula fails reports why (here, or at the target or
+            // rate it depends on); should one not, the spec must still not
+            // vanish in silence.
+            self.error(Diagnostic::error(
+                format!("spec `{}` could not be checked (a compiler bug: please report it)", name.name),
+                name.span,
+                "not checked",
+            ));
+        }
         if let Some(first) = self.spec_names.get(&name.name) {
             let first = *first;
             self.error(
@@ -336,7 +357,7 @@ impl Checker<'_> {
                     ((t.array.data.len() / cols.max(1) as usize) as u32, 1, cols)
                 });
                 let norms = t.array.data.chunks_exact(cols.max(1) as usize).map(etl_runtime::distance::norm).collect();
-                Target { name: t.name, members, rows, cols, data: t.array.data, norms, span: t.span }
+                Target { name: t.name, members, rows, cols, data: t.array.data, norms, path: t.path, span: t.span }
             })
             .collect();
         let program = Program {
@@ -474,6 +495,9 @@ impl Checker<'_> {
             Unit::None => (b.value, "frames".to_string()),
             Unit::Seconds | Unit::Millis => {
                 let Some((rate, _)) = self.rate else {
+                    if self.rate_failed {
+                        return None;
+                    }
                     self.error(
                         Diagnostic::error(
                             "a bound in seconds needs a frame rate",
@@ -489,7 +513,14 @@ impl Checker<'_> {
             }
         };
         let rounded = frames.round();
-        if frames.is_nan() || frames < 0.0 || (frames - rounded).abs() > 1e-9 * rounded.max(1.0) {
+        if frames < 0.0 {
+            self.error(
+                Diagnostic::error(format!("a bound cannot be negative ({})", b.value), b.span, "negative")
+                    .with_note("hint: windows look ahead (F, G, U) or back (O, H, S) from 0: `F[0, 5]`"),
+            );
+            return None;
+        }
+        if frames.is_nan() || (frames - rounded).abs() > 1e-9 * rounded.max(1.0) {
             self.error(
                 Diagnostic::error(
                     format!("bound is {frames} {what}, not a whole number of frames"),
