@@ -21,6 +21,7 @@ struct Case {
     stdout: Vec<String>,
     stderr: Vec<String>,
     not_stderr: Vec<String>,
+    not_stdout: Vec<String>,
     stderr_max: u64,
     seconds: u64,
     heap_bytes: u64,
@@ -67,6 +68,7 @@ fn unescape(text: &str) -> Result<Vec<u8>, String> {
         if bytes[i] == b'\\' && i + 1 < bytes.len() {
             match bytes[i + 1] {
                 b'n' => out.push(b'\n'),
+                b'r' => out.push(b'\r'),
                 b'\\' => out.push(b'\\'),
                 b'x' if i + 3 < bytes.len() => {
                     let hex = std::str::from_utf8(&bytes[i + 2..i + 4]).map_err(|e| e.to_string())?;
@@ -141,6 +143,7 @@ fn parse_case(name: &str, text: &str) -> Result<Case, String> {
         stdout: vec![],
         stderr: vec![],
         not_stderr: vec![],
+        not_stdout: vec![],
         stderr_max: 1 << 20,
         seconds: 20,
         heap_bytes: 256 << 20,
@@ -159,6 +162,7 @@ fn parse_case(name: &str, text: &str) -> Result<Case, String> {
             "stdout" => case.stdout.push(fragment(value)?),
             "stderr" => case.stderr.push(fragment(value)?),
             "not-stderr" => case.not_stderr.push(fragment(value)?),
+            "not-stdout" => case.not_stdout.push(fragment(value)?),
             "stderr-max" => case.stderr_max = size(value)?,
             "seconds" => case.seconds = value.parse().map_err(|_| format!("bad seconds `{value}`"))?,
             "heap" => case.heap_bytes = size(value)?,
@@ -273,6 +277,11 @@ fn verify(case: &Case, o: &Outcome) -> Vec<String> {
     for unwanted in &case.not_stderr {
         if o.stderr.contains(unwanted.as_str()) {
             problems.push(format!("stderr has `{unwanted}`"));
+        }
+    }
+    for unwanted in &case.not_stdout {
+        if o.stdout.contains(unwanted.as_str()) {
+            problems.push(format!("stdout has `{unwanted}`"));
         }
     }
     if o.stderr.len() as u64 > case.stderr_max {

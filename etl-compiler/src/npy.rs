@@ -40,7 +40,7 @@ pub fn shape_text(shape: &[usize]) -> String {
 /// A message for an I/O failure, a malformed header, or another dtype (with a
 /// hint to convert).
 pub fn read_npy<R: Read>(reader: R) -> Result<Array, String> {
-    read_npy_file(open(reader)?)
+    read_npy_file(open(reader, None)?)
 }
 
 /// A stream whose header bytes were read ahead and are given back first.
@@ -52,8 +52,9 @@ const MAX_HEADER_BYTES: usize = 1 << 16;
 /// Opens an `.npy` stream for npyz, after checking its header ourselves: npyz
 /// multiplies the shape's dimensions unchecked (a crafted shape panics on
 /// overflow) and reserves room for all of them at once (a crafted shape of
-/// 10¹² floats asks for terabytes).
-fn open<R: Read>(mut reader: R) -> Result<NpyFile<Replayed<R>>, String> {
+/// 10¹² floats asks for terabytes). With the stream's length in bytes
+/// (`file_len`, for a file), a shape larger than the data is refused here.
+fn open<R: Read>(mut reader: R, file_len: Option<u64>) -> Result<NpyFile<Replayed<R>>, String> {
     let bad = |why: &str| format!("not a valid .npy file: {why}");
     let mut prefix = vec![0u8; 10];
     reader.read_exact(&mut prefix).map_err(|_| bad("too short for a header"))?;
@@ -83,7 +84,25 @@ fn open<R: Read>(mut reader: R) -> Result<NpyFile<Replayed<R>>, String> {
     if elements.and_then(|n| n.checked_mul(8)).is_none_or(|bytes| bytes > isize::MAX as u64) {
         return Err(format!("the array's shape {} holds more values than memory can", shape_text_u64(&shape)));
     }
-    NpyFile::new(io::Cursor::new(prefix).chain(reader)).map_err(|e| format!("not a valid .npy file: {e}"))
+    let header_len = prefix.len() as u64;
+    let npy = NpyFile::new(io::Cursor::new(prefix).chain(reader)).map_err(|e| format!("not a valid .npy file: {e}"))?;
+    if let (Some(file_len), Some(n), Some(width)) = (file_len, elements, npy.dtype().num_bytes()) {
+        let data = file_len.saturating_sub(header_len);
+        if n.saturating_mul(width as u64) > data {
+            return Err(format!(
+                "the header's shape {} is {n} values of {width} bytes, but the file holds {data} bytes of data",
+                shape_text_u64(&shape)
+            ));
+        }
+    }
+    Ok(npy)
+}
+
+/// Opens `path` for [`open`], with its length.
+fn open_file(path: &Path) -> Result<NpyFile<Replayed<io::BufReader<fs::File>>>, String> {
+    let file = fs::File::open(path).map_err(|e| format!("cannot open `{}`: {e}", path.display()))?;
+    let len = file.metadata().ok().filter(fs::Metadata::is_file).map(|m| m.len());
+    open(io::BufReader::new(file), len)
 }
 
 /// The `shape` tuple of an `.npy` header dict (`{'descr': '<f4', 'fortran_order': False, 'shape': (3, 4), }`).
@@ -115,15 +134,7 @@ fn values<T: npyz::Deserialize, R: Read>(npy: NpyFile<R>) -> io::Result<Vec<T>> 
 fn read_npy_file<R: Read>(npy: NpyFile<R>) -> Result<Array, String> {
     let shape: Vec<usize> = npy.shape().iter().map(|&d| d as usize).collect();
     let order = npy.order();
-    let width = match npy.dtype() {
-        DType::Plain(t) if t.type_char() == TypeChar::Float && matches!(t.size_field(), 2 | 4 | 8) => t.size_field(),
-        other => {
-            return Err(format!(
-                "array has dtype `{}`, expected float16, float32 or float64 (hint: save it with `.astype(np.float32)`)",
-                other.descr()
-            ));
-        }
-    };
+    let width = float_width(&npy)?;
     let bad = |e: io::Error| format!("cannot read the array data: {e}");
     let data: Vec<f32> = match width {
         2 => values::<half::f16, _>(npy).map_err(bad)?.into_iter().map(f32::from).collect(),
@@ -160,13 +171,73 @@ fn fortran_to_c(shape: &[usize], data: &[f32]) -> Vec<f32> {
     out
 }
 
+/// An `.npy` file's shape, and its values read as they are needed (C order
+/// only: a Fortran-order file is read whole by [`load_npy`]).
+pub struct NpyStream {
+    /// The dimensions, outermost first.
+    pub shape: Vec<usize>,
+    values: Box<dyn Iterator<Item = io::Result<f32>>>,
+}
+
+impl NpyStream {
+    /// Fills `out` with the next `out.len()` values.
+    ///
+    /// # Errors
+    /// A message if the data ends early or cannot be read.
+    pub fn read(&mut self, out: &mut [f32]) -> Result<(), String> {
+        for slot in out {
+            *slot = match self.values.next() {
+                Some(Ok(v)) => v,
+                Some(Err(e)) if e.kind() != io::ErrorKind::UnexpectedEof => {
+                    return Err(format!("cannot read the array data: {e}"));
+                }
+                Some(Err(_)) | None => return Err("the array data ends before its shape says".into()),
+            };
+        }
+        Ok(())
+    }
+}
+
+/// Opens a `.npy` file to read its values in order without holding them:
+/// `Ok(None)` for a Fortran-order array of more than one dimension, whose
+/// frames are not contiguous (read it with [`load_npy`]).
+///
+/// # Errors
+/// A message naming what failed (missing file, bad format, dtype).
+pub fn stream_npy(path: &Path) -> Result<Option<NpyStream>, String> {
+    let npy = open_file(path)?;
+    let shape: Vec<usize> = npy.shape().iter().map(|&d| d as usize).collect();
+    if npy.order() == Order::Fortran && shape.len() > 1 {
+        return Ok(None);
+    }
+    let bad = |e: npyz::DTypeError| e.to_string();
+    let values: Box<dyn Iterator<Item = io::Result<f32>>> = match float_width(&npy)? {
+        2 => Box::new(npy.data::<half::f16>().map_err(bad)?.map(|v| v.map(f32::from))),
+        8 => Box::new(npy.data::<f64>().map_err(bad)?.map(|v| v.map(|v| v as f32))),
+        _ => Box::new(npy.data::<f32>().map_err(bad)?),
+    };
+    Ok(Some(NpyStream { shape, values }))
+}
+
+/// The width in bytes of a float dtype, or an error with a hint for others.
+fn float_width<R: Read>(npy: &NpyFile<R>) -> Result<u64, String> {
+    match npy.dtype() {
+        DType::Plain(t) if t.type_char() == TypeChar::Float && matches!(t.size_field(), 2 | 4 | 8) => {
+            Ok(t.size_field())
+        }
+        other => Err(format!(
+            "array has dtype `{}`, expected float16, float32 or float64 (hint: save it with `.astype(np.float32)`)",
+            other.descr()
+        )),
+    }
+}
+
 /// Loads a `.npy` file.
 ///
 /// # Errors
 /// A message naming what failed (missing file, bad format, dtype).
 pub fn load_npy(path: &Path) -> Result<Array, String> {
-    let file = fs::File::open(path).map_err(|e| format!("cannot open `{}`: {e}", path.display()))?;
-    read_npy(io::BufReader::new(file))
+    read_npy_file(open_file(path)?)
 }
 
 /// Loads every array of a `.npz` file, sorted by name.
@@ -205,7 +276,8 @@ pub fn load_npz_arrays(path: &Path, names: &[&str]) -> Result<Vec<(String, Array
     for &name in names {
         let member = npyz::npz::file_name_from_array_name(name);
         let file = archive.zip_archive().by_name(&member).map_err(|e| format!("array `{name}`: {e}"))?;
-        let array = open(file).and_then(read_npy_file).map_err(|e| format!("array `{name}`: {e}"))?;
+        let len = file.size();
+        let array = open(file, Some(len)).and_then(read_npy_file).map_err(|e| format!("array `{name}`: {e}"))?;
         out.push((name.to_string(), array));
     }
     Ok(out)

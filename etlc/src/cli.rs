@@ -8,6 +8,7 @@
 //! assert!(String::from_utf8(out).unwrap().starts_with("etlc "));
 //! ```
 
+use crate::scores::ScoreCsv;
 use clap::{Parser, Subcommand};
 use etl_compiler::diagnostic::{Diagnostic, render};
 use etl_compiler::limits::MAX_DIAGNOSTICS;
@@ -15,7 +16,7 @@ use etl_compiler::{AlignedBytes, analyze, codegen, dump, hir, lower, reference, 
 use etl_runtime::table::InputKind;
 use etl_runtime::{FrameError, Monitor, MonitorTable};
 use std::ffi::OsString;
-use std::io::{self, Write};
+use std::io::Write;
 use std::path::{Path, PathBuf};
 
 #[derive(Parser)]
@@ -234,6 +235,41 @@ struct Rejections {
 impl Rejections {
     /// Rejected frames reported one by one; the rest are counted.
     const SHOWN: usize = 20;
+
+    /// Frame `t` (of CSV line `line`) was rejected: a warning on `err` (the
+    /// first [`Rejections::SHOWN`]), or the run's end with `--fail-on-bad-frame`.
+    fn note(
+        &mut self,
+        err: &mut dyn Write,
+        line: Option<usize>,
+        t: usize,
+        why: &trace::BadFrame,
+        out: &Output,
+    ) -> Result<(), String> {
+        let line = line.map_or(String::new(), |l| format!(" (line {l})"));
+        if out.fail_on_bad_frame {
+            return Err(format!("{}: frame {t}{line}: {why}", out.trace.display()));
+        }
+        self.count += 1;
+        if self.count <= Rejections::SHOWN {
+            let _ = writeln!(err, "warning: frame {t}{line} rejected: {why}; treated as missing");
+        }
+        Ok(())
+    }
+
+    /// The line that says how many of `frames` were rejected, if any were.
+    fn summary(&self, err: &mut dyn Write, frames: usize) {
+        if self.count == 0 {
+            return;
+        }
+        let more = self.count.saturating_sub(Rejections::SHOWN);
+        let unshown = if more > 0 { format!(" ({more} not shown)") } else { String::new() };
+        let _ = writeln!(
+            err,
+            "warning: {} of {frames} frames rejected{unshown}: their rows are empty, and the monitor restarted after each (--fail-on-bad-frame makes the first one an error)",
+            self.count
+        );
+    }
 }
 
 /// The runtime's reason for refusing `frame`, in the words `etlc eval` uses
@@ -521,14 +557,15 @@ impl Io<'_> {
         for (t, frame) in trace.frames().enumerate() {
             let verdict = trace::check_frame(&program, frame);
             if let Err(why) = &verdict {
-                self.rejected(&mut rejected, &trace, t, why, &out)?;
+                rejected.note(&mut *self.err, trace.source_line(t), t, why, &out).map_err(|e| self.fail(e))?;
             }
             accepted.push(verdict.is_ok());
         }
         let values = reference::evaluate_segments(&program, &trace, &accepted);
-        self.rejections_summary(&rejected, trace.len());
         let names: Vec<&str> = program.specs.iter().map(|s| s.name.as_str()).collect();
-        self.emit(&names, &values, &out)
+        let (rows, first) = self.emit(&names, &values)?;
+        rejected.summary(&mut *self.err, rows);
+        Ok(self.verdict_summary(&names, rows, first.as_deref(), &out))
     }
 
     /// `etlc run`.
@@ -537,10 +574,10 @@ impl Io<'_> {
         let bytes = self.table_bytes(&file)?;
         let table = self.load_table(&file, &bytes)?;
         let inputs: Vec<(String, InputKind)> = table.inputs().map(|i| (i.name.to_string(), i.kind)).collect();
-        let trace = self.trace(&out.trace, &inputs)?;
-        let values = self.stream(table, &trace, early, &out)?;
-        let names: Vec<&str> = table.specs().map(|s| s.name).collect();
-        self.emit(&names, &values, &out)
+        self.read.push(out.trace.clone());
+        let mut frames = trace::Frames::open(&out.trace, &inputs)
+            .map_err(|e| self.fail(format_args!("{}: {e}", out.trace.display())))?;
+        self.stream(table, &mut frames, early, &out)
     }
 
     #[cfg(feature = "plot")]
@@ -692,64 +729,29 @@ impl Io<'_> {
         Ok(trace)
     }
 
-    /// Reports frame `t`, rejected: on stderr (the first
-    /// [`Rejections::SHOWN`]), or as the run's end with `--fail-on-bad-frame`.
-    fn rejected(
-        &mut self,
-        log: &mut Rejections,
-        trace: &trace::Trace,
-        t: usize,
-        why: &trace::BadFrame,
-        out: &Output,
-    ) -> Result<(), Reported> {
-        let line = trace.source_line(t).map_or(String::new(), |l| format!(" (line {l})"));
-        if out.fail_on_bad_frame {
-            return Err(self.fail(format_args!("{}: frame {t}{line}: {why}", out.trace.display())));
-        }
-        log.count += 1;
-        if log.count <= Rejections::SHOWN {
-            let _ = writeln!(self.err, "warning: frame {t}{line} rejected: {why}; treated as missing");
-        }
-        Ok(())
-    }
-
-    /// The line that says how many frames were rejected, if any were.
-    fn rejections_summary(&mut self, log: &Rejections, frames: usize) {
-        if log.count == 0 {
-            return;
-        }
-        let more = log.count.saturating_sub(Rejections::SHOWN);
-        let unshown = if more > 0 { format!(" ({more} not shown)") } else { String::new() };
-        let _ = writeln!(
-            self.err,
-            "warning: {} of {frames} frames rejected{unshown}: their rows are empty, and the monitor restarted after each (--fail-on-bad-frame makes the first one an error)",
-            log.count
-        );
-    }
-
-    /// Runs the monitor over the trace; `result[spec][t]`.
-    /// With `early`, early verdicts go to stderr as they happen.
+    /// Runs the monitor over the trace's frames as they are read, writing
+    /// each CSV row when it is final: memory independent of the trace's
+    /// length. With `early`, early verdicts go to stderr as they happen.
     fn stream(
         &mut self,
         table: MonitorTable<'_>,
-        trace: &trace::Trace,
+        frames: &mut trace::Frames,
         early: bool,
         out: &Output,
-    ) -> Result<Vec<Vec<f32>>, Reported> {
+    ) -> Result<u8, Reported> {
         let mut state = self.state_for(&table, early)?;
         let monitor =
             if early { Monitor::with_early_verdicts(table, &mut state) } else { Monitor::new(table, &mut state) };
         let mut monitor = monitor.map_err(|e| self.fail(e))?;
         let names: Vec<&str> = table.specs().map(|s| s.name).collect();
-        let mut values = vec![vec![f32::NAN; trace.len()]; table.spec_count()];
         if early {
             let _ = writeln!(self.err, "early verdicts (frame,spec,t,lo,hi,verdict):");
         }
         // Times in the monitor count from its last restart, at frame `base`.
-        let put = |values: &mut Vec<Vec<f32>>, err: &mut dyn Write, base: usize, v: etl_runtime::Verdict| {
+        let put = |csv: &mut ScoreCsv<'_>, err: &mut dyn Write, base: usize, v: etl_runtime::Verdict| {
             let t = base + v.t as usize;
             match v.rho() {
-                Some(rho) => values[v.spec.index()][t] = rho,
+                Some(rho) => csv.set(v.spec.index(), t, rho),
                 None => {
                     let verdict = if v.is_violation() { "violated" } else { "satisfied" };
                     let frame = base as u64 + v.frame;
@@ -757,53 +759,79 @@ impl Io<'_> {
                 }
             }
         };
+        let (stdout, err) = (&mut *self.out, &mut *self.err);
+        let mut csv = ScoreCsv::new(stdout, &names);
         let mut rejected = Rejections::default();
         let mut base = 0;
-        for (t, frame) in trace.frames().enumerate() {
-            match monitor.step(frame) {
-                Ok(verdicts) => verdicts.for_each(|v| put(&mut values, &mut *self.err, base, v)),
+        let mut frame = vec![0.0f32; frames.frame_len()];
+        let mut failure = None;
+        loop {
+            match frames.next_frame(&mut frame) {
+                Ok(true) => {}
+                Ok(false) => break,
+                Err(e) => {
+                    failure = Some(format!("{}: {e}", out.trace.display()));
+                    break;
+                }
+            }
+            let t = csv.rows();
+            match monitor.step(&frame) {
+                Ok(verdicts) => {
+                    csv.open_row();
+                    verdicts.for_each(|v| put(&mut csv, err, base, v));
+                }
                 Err(e) => {
                     // A missing frame, as `etlc monitor` treats one: the
                     // segment before it ends, and the monitor starts afresh.
-                    self.rejected(&mut rejected, trace, t, &bad_frame(&table, frame, e), out)?;
-                    monitor.finish().for_each(|v| put(&mut values, &mut *self.err, base, v));
+                    let why = bad_frame(&table, &frame, e);
+                    if let Err(message) = rejected.note(err, frames.line(), t, &why, out) {
+                        failure = Some(message);
+                        break;
+                    }
+                    monitor.finish().for_each(|v| put(&mut csv, err, base, v));
                     monitor.reset();
+                    csv.missing_row();
                     base = t + 1;
                 }
             }
         }
-        monitor.finish().for_each(|v| put(&mut values, &mut *self.err, base, v));
-        self.rejections_summary(&rejected, trace.len());
-        Ok(values)
+        if failure.is_none() {
+            // The trace's end: the last windows close there. (After a failure
+            // the rows still open stay unwritten: they never became final.)
+            monitor.finish().for_each(|v| put(&mut csv, err, base, v));
+        }
+        let written = csv.finish();
+        if let Some(message) = failure {
+            return Err(self.fail(message));
+        }
+        let (rows, first) = written.map_err(|e| self.fail(format_args!("cannot write the output: {e}")))?;
+        rejected.summary(&mut *self.err, rows);
+        Ok(self.verdict_summary(&names, rows, first.as_deref(), out))
     }
 
-    /// Prints the CSV (and a summary on stderr); the exit status follows `--fail-on-violation`.
-    fn emit(&mut self, names: &[&str], values: &[Vec<f32>], out: &Output) -> Result<u8, Reported> {
+    /// Prints the CSV of `values[spec][t]` (NaN: a rejected frame).
+    fn emit(&mut self, names: &[&str], values: &[Vec<f32>]) -> Result<(usize, Option<Vec<f32>>), Reported> {
         let n = values.first().map_or(0, Vec::len);
-        let mut w = io::BufWriter::new(&mut *self.out);
-        let mut write = || -> io::Result<()> {
-            writeln!(w, "t,{}", names.join(","))?;
-            for t in 0..n {
-                write!(w, "{t}")?;
-                for spec in values {
-                    // NaN is a rejected frame's row: an empty cell (numpy and
-                    // pandas read it as missing).
-                    if spec[t].is_nan() { write!(w, ",")? } else { write!(w, ",{}", spec[t])? }
-                }
-                writeln!(w)?;
+        let mut csv = ScoreCsv::new(&mut *self.out, names);
+        for t in 0..n {
+            if values.iter().all(|spec| spec[t].is_nan()) {
+                csv.missing_row();
+                continue;
             }
-            w.flush()
-        };
-        let written = write();
-        drop(w);
-        if let Err(e) = written
-            && e.kind() != io::ErrorKind::BrokenPipe
-        {
-            return Err(self.fail(format_args!("cannot write the output: {e}")));
+            csv.open_row();
+            for (s, spec) in values.iter().enumerate() {
+                csv.set(s, t, spec[t]);
+            }
         }
+        csv.finish().map_err(|e| self.fail(format_args!("cannot write the output: {e}")))
+    }
+
+    /// Each spec's ρ(0) on stderr (unless `--quiet`); the exit status follows
+    /// `--fail-on-violation`.
+    fn verdict_summary(&mut self, names: &[&str], rows: usize, first: Option<&[f32]>, out: &Output) -> u8 {
         let mut violated = false;
-        for (name, spec) in names.iter().zip(values) {
-            let Some(&rho0) = spec.first() else { continue };
+        for (s, name) in names.iter().enumerate() {
+            let Some(rho0) = first.and_then(|f| f.get(s)).copied() else { continue };
             if rho0.is_nan() {
                 // Frame 0 was rejected: no verdict, which is not a pass.
                 violated = true;
@@ -824,9 +852,9 @@ impl Io<'_> {
                 let _ = writeln!(self.err, "spec `{name}`: ρ(0) = {rho0} ({verdict})");
             }
         }
-        if n == 0 && !out.quiet {
+        if rows == 0 && !out.quiet {
             let _ = writeln!(self.err, "the trace has no frames: no scores");
         }
-        Ok(if violated && out.fail_on_violation { EXIT_VIOLATION } else { EXIT_OK })
+        if violated && out.fail_on_violation { EXIT_VIOLATION } else { EXIT_OK }
     }
 }

@@ -18,3 +18,4 @@ pub mod plan_cli;
 #[cfg(feature = "plot")]
 pub mod plot;
 pub mod report;
+pub mod scores;

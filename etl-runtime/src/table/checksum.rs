@@ -51,7 +51,7 @@ pub fn table_checksum(words: &[u32]) -> u32 {
 
 /// Writes the checksum of `words` (a whole table, nothing after it) into its
 /// header. For tools that edit a table on purpose — fuzzers, tests of the
-/// validator behind the checksum; [`super::TableBuilder`] seals what it builds.
+/// validator behind the checksum; `TableBuilder` seals what it builds.
 /// Does nothing to a slice shorter than a header.
 pub fn seal(words: &mut [u32]) {
     if words.len() >= HEADER_WORDS {

@@ -129,7 +129,8 @@ pub(crate) fn delay_of(op: &Op, d: impl Fn(NodeId) -> u32) -> Option<u32> {
     (delay <= MAX_FRAMES).then_some(delay)
 }
 
-/// The builder's reason when [`delay_of`] refuses a node (compilers match on it).
+/// The builder's reason when a node's delay does not fit (its operands' delays
+/// differ, or it would exceed [`MAX_FRAMES`]); compilers match on it.
 pub const DELAYS_DO_NOT_FIT: &str = "operand delays do not fit";
 
 /// State words a node needs beyond its value slot; `None` if that overflows.
