@@ -171,12 +171,23 @@ fn fortran_to_c(shape: &[usize], data: &[f32]) -> Vec<f32> {
     out
 }
 
+/// Bytes read at a time from a streamed `.npy` file.
+const BLOCK: usize = 1 << 16;
+
 /// An `.npy` file's shape, and its values read as they are needed (C order
 /// only: a Fortran-order file is read whole by [`load_npy`]).
 pub struct NpyStream {
     /// The dimensions, outermost first.
     pub shape: Vec<usize>,
-    values: Box<dyn Iterator<Item = io::Result<f32>>>,
+    values: Values,
+}
+
+enum Values {
+    /// Little-endian `f32` (numpy's default): bytes read in blocks of
+    /// [`BLOCK`], `buf[at..end]` not yet decoded.
+    F32Le { reader: Replayed<io::BufReader<fs::File>>, buf: Vec<u8>, at: usize, end: usize },
+    /// Any other float dtype, value by value through npyz.
+    Other(Box<dyn Iterator<Item = io::Result<f32>>>),
 }
 
 impl NpyStream {
@@ -185,8 +196,40 @@ impl NpyStream {
     /// # Errors
     /// A message if the data ends early or cannot be read.
     pub fn read(&mut self, out: &mut [f32]) -> Result<(), String> {
+        let values = match &mut self.values {
+            Values::F32Le { reader, buf, at, end } => {
+                let mut filled = 0;
+                while filled < out.len() {
+                    if *end - *at < 4 {
+                        // Keep the partial value, refill behind it.
+                        buf.copy_within(*at..*end, 0);
+                        (*end, *at) = (*end - *at, 0);
+                        let n = loop {
+                            match reader.read(&mut buf[*end..]) {
+                                Err(e) if e.kind() == io::ErrorKind::Interrupted => continue,
+                                other => break other.map_err(|e| format!("cannot read the array data: {e}"))?,
+                            }
+                        };
+                        if n == 0 {
+                            return Err("the array data ends before its shape says".into());
+                        }
+                        *end += n;
+                        continue;
+                    }
+                    let take = ((*end - *at) / 4).min(out.len() - filled);
+                    let bytes = &buf[*at..*at + 4 * take];
+                    for (slot, b) in out[filled..filled + take].iter_mut().zip(bytes.chunks_exact(4)) {
+                        *slot = f32::from_le_bytes([b[0], b[1], b[2], b[3]]);
+                    }
+                    filled += take;
+                    *at += 4 * take;
+                }
+                return Ok(());
+            }
+            Values::Other(values) => values,
+        };
         for slot in out {
-            *slot = match self.values.next() {
+            *slot = match values.next() {
                 Some(Ok(v)) => v,
                 Some(Err(e)) if e.kind() != io::ErrorKind::UnexpectedEof => {
                     return Err(format!("cannot read the array data: {e}"));
@@ -205,18 +248,27 @@ impl NpyStream {
 /// # Errors
 /// A message naming what failed (missing file, bad format, dtype).
 pub fn stream_npy(path: &Path) -> Result<Option<NpyStream>, String> {
+    // Buffered for npyz's value-by-value reads; the blocks of `Values::F32Le`
+    // are larger than the buffer, so BufReader passes them straight through.
     let npy = open_file(path)?;
     let shape: Vec<usize> = npy.shape().iter().map(|&d| d as usize).collect();
     if npy.order() == Order::Fortran && shape.len() > 1 {
         return Ok(None);
     }
     let bad = |e: npyz::DTypeError| e.to_string();
-    let values: Box<dyn Iterator<Item = io::Result<f32>>> = match float_width(&npy)? {
+    let width = float_width(&npy)?;
+    if npy.dtype().descr() == "'<f4'" {
+        // What npyz would do value by value, 4 bytes at a time, without the
+        // per-value call: the stream is right after the header.
+        let buf = vec![0u8; BLOCK];
+        return Ok(Some(NpyStream { shape, values: Values::F32Le { reader: npy.into_inner(), buf, at: 0, end: 0 } }));
+    }
+    let values: Box<dyn Iterator<Item = io::Result<f32>>> = match width {
         2 => Box::new(npy.data::<half::f16>().map_err(bad)?.map(|v| v.map(f32::from))),
         8 => Box::new(npy.data::<f64>().map_err(bad)?.map(|v| v.map(|v| v as f32))),
         _ => Box::new(npy.data::<f32>().map_err(bad)?),
     };
-    Ok(Some(NpyStream { shape, values }))
+    Ok(Some(NpyStream { shape, values: Values::Other(values) }))
 }
 
 /// The width in bytes of a float dtype, or an error with a hint for others.

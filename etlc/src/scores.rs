@@ -10,9 +10,17 @@ use std::io::{self, Write};
 pub struct ScoreCsv<'w> {
     w: io::BufWriter<&'w mut dyn Write>,
     specs: usize,
-    /// Rows not yet written, from row `written` on.
-    open: VecDeque<Row>,
+    /// Rows not yet written, from row `written` on: for each, the specs still
+    /// to deliver (0: final) ...
+    missing: VecDeque<usize>,
+    /// ... and its ρ(t) per spec, `specs` values per row from `values[head]`
+    /// on (NaN until set, and for ever in a rejected frame's row). Flat, so
+    /// that a row costs no allocation; compacted when half is written rows.
+    values: Vec<f32>,
+    head: usize,
     written: usize,
+    /// The line being written (reused).
+    line: Vec<u8>,
     /// The first row's values, once written (for the ρ(0) summary).
     first: Option<Vec<f32>>,
     /// The first write error other than a closed pipe (a reader that stopped
@@ -21,21 +29,17 @@ pub struct ScoreCsv<'w> {
     closed: bool,
 }
 
-struct Row {
-    /// ρ(t) per spec; NaN until set, and for ever in a rejected frame's row.
-    values: Vec<f32>,
-    /// Specs still to deliver (0: final).
-    missing: usize,
-}
-
 impl<'w> ScoreCsv<'w> {
     /// Starts the CSV with its header.
     pub fn new(out: &'w mut dyn Write, names: &[&str]) -> ScoreCsv<'w> {
         let mut csv = ScoreCsv {
             w: io::BufWriter::new(out),
             specs: names.len(),
-            open: VecDeque::new(),
+            missing: VecDeque::new(),
+            values: Vec::new(),
+            head: 0,
             written: 0,
+            line: Vec::new(),
             first: None,
             error: None,
             closed: false,
@@ -47,17 +51,19 @@ impl<'w> ScoreCsv<'w> {
 
     /// Rows begun so far (the next row's `t`).
     pub fn rows(&self) -> usize {
-        self.written + self.open.len()
+        self.written + self.missing.len()
     }
 
     /// Begins the row of an accepted frame: its scores come with [`ScoreCsv::set`].
     pub fn open_row(&mut self) {
-        self.open.push_back(Row { values: vec![f32::NAN; self.specs], missing: self.specs });
+        self.missing.push_back(self.specs);
+        self.values.extend(std::iter::repeat_n(f32::NAN, self.specs));
     }
 
     /// The row of a rejected frame: final at once, with empty cells.
     pub fn missing_row(&mut self) {
-        self.open.push_back(Row { values: vec![f32::NAN; self.specs], missing: 0 });
+        self.missing.push_back(0);
+        self.values.extend(std::iter::repeat_n(f32::NAN, self.specs));
         self.flush_final();
     }
 
@@ -65,31 +71,44 @@ impl<'w> ScoreCsv<'w> {
     /// A `t` before the open rows, or past them, is ignored (the monitor
     /// delivers each once, in order, for frames begun).
     pub fn set(&mut self, spec: usize, t: usize, rho: f32) {
-        if let Some(row) = t.checked_sub(self.written).and_then(|i| self.open.get_mut(i))
-            && let Some(slot) = row.values.get_mut(spec)
-            && slot.is_nan()
-        {
+        let Some(row) = t.checked_sub(self.written).filter(|&i| i < self.missing.len() && spec < self.specs) else {
+            return;
+        };
+        let slot = &mut self.values[self.head + row * self.specs + spec];
+        if slot.is_nan() {
             *slot = rho;
-            row.missing -= 1;
+            self.missing[row] -= 1;
+            if row == 0 {
+                self.flush_final();
+            }
         }
-        self.flush_final();
     }
 
     fn flush_final(&mut self) {
-        while self.open.front().is_some_and(|r| r.missing == 0) {
-            let row = self.open.pop_front().expect("a front row");
-            let mut line = self.written.to_string();
-            for v in &row.values {
-                line.push(',');
+        while self.missing.front() == Some(&0) {
+            self.missing.pop_front();
+            let mut line = std::mem::take(&mut self.line);
+            line.clear();
+            push_decimal(&mut line, self.written);
+            let row = &self.values[self.head..self.head + self.specs];
+            for v in row {
+                line.push(b',');
                 // NaN is a rejected frame's: an empty cell (numpy and pandas read it as missing).
                 if !v.is_nan() {
-                    line.push_str(&v.to_string());
+                    // Writing into a Vec cannot fail.
+                    let _ = write!(line, "{v}");
                 }
             }
-            line.push('\n');
-            self.write(line.as_bytes());
+            line.push(b'\n');
             if self.written == 0 {
-                self.first = Some(row.values);
+                self.first = Some(row.to_vec());
+            }
+            self.write(&line);
+            self.line = line;
+            self.head += self.specs;
+            if self.head * 2 > self.values.len() {
+                self.values.drain(..self.head);
+                self.head = 0;
             }
             self.written += 1;
         }
@@ -125,9 +144,34 @@ impl<'w> ScoreCsv<'w> {
     }
 }
 
+/// `n` in decimal, as `Display` writes it, without the formatting machinery
+/// (a tenth of a row's cost on a scalar trace).
+fn push_decimal(line: &mut Vec<u8>, mut n: usize) {
+    let mut digits = [0u8; 20];
+    let mut at = digits.len();
+    loop {
+        at -= 1;
+        digits[at] = b'0' + (n % 10) as u8;
+        n /= 10;
+        if n == 0 {
+            break;
+        }
+    }
+    line.extend_from_slice(&digits[at..]);
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn decimals_are_displays() {
+        for n in [0, 7, 10, 99, 100, 12345, usize::MAX] {
+            let mut s = Vec::new();
+            push_decimal(&mut s, n);
+            assert_eq!(s, n.to_string().as_bytes());
+        }
+    }
 
     #[test]
     fn rows_are_written_when_every_spec_has_scored_them() {
