@@ -244,3 +244,35 @@ fn etlc_plan_prints_each_step_and_etlc_train_world_writes_a_model_it_loads() {
     assert!(report.contains("| nothing changes (ẑ = z_t) |") && report.contains("100 transitions"), "{report}");
     assert_eq!(MlpModel::load(&out).unwrap().predict(&vec![0.125; 64], [0.0, 0.0]).len(), 64);
 }
+
+/// World and model files with bad numbers are refused with a message naming
+/// the field, not a panic or a plan over NaN.
+#[test]
+fn bad_world_and_model_files_are_refused() {
+    use etl::compiler::npy::write_npz;
+    let dir = crate::scratch_dir("planning", "bad-files");
+    let grid = vec![0.5f32; 2 * 2 * 3];
+    for (meta, why) in [
+        ([f32::NAN, 0.0, 10.0, 0.0, 30.0, 30.0], "`meta` x0 = NaN must be a finite number ≥ 0"),
+        ([0.0, 0.0, -10.0, 0.0, 30.0, 30.0], "`meta` step = -10 must be a finite number ≥ 0"),
+        ([0.0, 0.0, 0.0, 0.0, 30.0, 30.0], "`meta` step = 0"),
+    ] {
+        let path = dir.join("world.npz");
+        write_npz(&path, &[("grid", &[2, 2, 3], &grid), ("meta", &[6], &meta)]).unwrap();
+        let e = GridWorld::load(&path).unwrap_err();
+        assert!(e.contains(why), "{e}");
+    }
+    let path = dir.join("model.npz");
+    write_npz(&path, &[("w1", &[0, 5], &[]), ("b1", &[0], &[]), ("w2", &[3, 0], &[]), ("b2", &[3], &[0.0; 3])])
+        .unwrap();
+    let e = MlpModel::load(&path).unwrap_err();
+    assert!(e.contains("the model needs hidden units and dimensions"), "{e}");
+    write_npz(
+        &path,
+        &[("w1", &[1, 5], &[f32::NAN; 5]), ("b1", &[1], &[0.0]), ("w2", &[3, 1], &[0.0; 3]), ("b2", &[3], &[0.0; 3])],
+    )
+    .unwrap();
+    let e = MlpModel::load(&path).unwrap_err();
+    assert!(e.contains("`w1` value 0 is NaN or infinite"), "{e}");
+    std::fs::remove_dir_all(dir).ok();
+}

@@ -223,8 +223,17 @@ impl MlpModel {
         let (w1, b1, w2, b2) = (get("w1")?, get("b1")?, get("w2")?, get("b2")?);
         let [h, inputs] = w1.shape[..] else { return Err("`w1` must be hidden × (dims + 2)".into()) };
         let dims = inputs.checked_sub(ACTION_DIMS).ok_or("`w1` is too narrow")?;
+        if h == 0 || dims == 0 {
+            return Err(format!("`w1` has shape {}: the model needs hidden units and dimensions", w1.shape_text()));
+        }
         if b1.shape != [h] || w2.shape != [dims, h] || b2.shape != [dims] {
             return Err("the layers' shapes do not fit together".into());
+        }
+        let weights = [("w1", w1), ("b1", b1), ("w2", w2), ("b2", b2)];
+        if let Some((name, i)) =
+            weights.iter().find_map(|(name, a)| a.data.iter().position(|v| !v.is_finite()).map(|i| (name, i)))
+        {
+            return Err(format!("`{name}` value {i} is NaN or infinite"));
         }
         Ok(MlpModel {
             dims,

@@ -91,6 +91,16 @@ impl GridWorld {
             return Err("`meta` needs x0, y0, step, crop, width, height, and the grid 2 × 2 views at least".into());
         }
         let m = &meta.data;
+        let names = ["x0", "y0", "step", "crop", "width", "height"];
+        if let Some(i) = (0..6).find(|&i| !m[i].is_finite() || m[i] < 0.0) {
+            return Err(format!("`meta` {} = {} must be a finite number ≥ 0", names[i], m[i]));
+        }
+        if m[2] == 0.0 {
+            return Err("`meta` step = 0: the views must be apart".into());
+        }
+        if let Some(i) = grid.data.iter().position(|v| !v.is_finite()) {
+            return Err(format!("`grid` value {i} is NaN or infinite"));
+        }
         Ok(GridWorld {
             grid: grid.data.clone(),
             rows,

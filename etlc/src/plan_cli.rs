@@ -43,6 +43,11 @@ pub struct TrainArgs {
 pub fn train(out: &mut dyn Write, args: &TrainArgs) -> Result<(), String> {
     let TrainArgs { world, output, rollouts, steps, hidden, epochs, seed } = args;
     let (rollouts, steps, hidden, epochs, seed) = (*rollouts, *steps, *hidden, *epochs, *seed);
+    within("--rollouts", rollouts, 1, 1_000_000)?;
+    within("--steps", steps, 1, 10_000)?;
+    within("--hidden", hidden, 1, 16_384)?;
+    within("--epochs", epochs, 1, 100_000)?;
+    within("--rollouts × --steps", rollouts.saturating_mul(steps), 1, 10_000_000)?;
     let world = GridWorld::load(world).map_err(|e| format!("{}: {e}", world.display()))?;
     let runs = random_rollouts(&world, rollouts, steps, seed);
     let held_out = random_rollouts(&world, (rollouts / 20).max(4), steps, seed ^ 0xdead_beef);
@@ -134,9 +139,8 @@ pub fn plan(out: &mut dyn Write, err: &mut dyn Write, words: &[u32], args: &Plan
         "random" => PolicyKind::Random,
         other => return Err(format!("unknown planner `{other}` (cem, shooting, greedy or random)")),
     };
-    if args.steps == 0 || args.horizon == 0 {
-        return Err("--steps and --horizon must be at least 1".into());
-    }
+    within("--steps", args.steps, 1, 100_000)?;
+    within("--horizon", args.horizon, 1, 1_000)?;
     let mut policy: Policy = kind.policy(args.horizon, world.dims(), args.seed);
     if let Policy::Plan(planner) = &policy {
         let c = planner.config();
@@ -187,8 +191,18 @@ fn draw(_: &GridWorld, _: &[(f32, f32)], _: &PlanArgs, _: &Path, _: &str) -> Res
     Err("this etlc was built without the `plot` feature".into())
 }
 
+/// `value` of the argument `name` in `lo..=hi`, or a message saying so (a
+/// zero makes an empty network, a huge horizon allocates gigabytes).
+pub(crate) fn within(name: &str, value: usize, lo: usize, hi: usize) -> Result<(), String> {
+    if (lo..=hi).contains(&value) { Ok(()) } else { Err(format!("{name} is {value}; it must be from {lo} to {hi}")) }
+}
+
 fn parse_position(text: &str) -> Result<(f32, f32), String> {
     let bad = || format!("--start `{text}`: expected `x,y` in pixels, e.g. 160,320");
     let (x, y) = text.split_once(',').ok_or_else(bad)?;
-    Ok((x.trim().parse().map_err(|_| bad())?, y.trim().parse().map_err(|_| bad())?))
+    let (x, y): (f32, f32) = (x.trim().parse().map_err(|_| bad())?, y.trim().parse().map_err(|_| bad())?);
+    if !(x.is_finite() && y.is_finite()) {
+        return Err(bad());
+    }
+    Ok((x, y))
 }

@@ -47,6 +47,21 @@ pub fn plot(specs: &[SpecReport], path: &Path, options: &PlotOptions) -> Result<
     if specs.is_empty() {
         return Err("the spec file has no spec to plot".into());
     }
+    // A bitmap of width × height × 3 bytes is allocated at once: bound it.
+    if !(200..=8192).contains(&options.width) {
+        return Err(format!("--width is {}; it must be from 200 to 8192 pixels", options.width));
+    }
+    if !(100..=2048).contains(&options.panel_height) {
+        return Err(format!("--panel-height is {}; it must be from 100 to 2048 pixels", options.panel_height));
+    }
+    let height = u64::from(options.panel_height) * specs.len() as u64;
+    if height > 32_768 {
+        return Err(format!(
+            "{} panels of {} pixels make a picture {height} pixels high (at most 32768): plot fewer with --only",
+            specs.len(),
+            options.panel_height
+        ));
+    }
     let title_h = if options.title.is_empty() { 0 } else { 36 };
     let size = (options.width, title_h + options.panel_height * specs.len() as u32);
     let written = |e: DrawingAreaErrorKind<_>| format!("cannot write `{}`: {e}", path.display());
