@@ -12,6 +12,7 @@ mod encoder;
 mod hostile;
 #[cfg(feature = "iceoryx2")]
 mod ipc;
+mod naive;
 mod planning;
 mod python;
 mod table_loader;
