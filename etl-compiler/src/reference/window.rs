@@ -123,7 +123,10 @@ mod tests {
                             Sum(inside.clone().map(|k| 1 << k).sum()),
                             "n {n} w {w} offset {offset} t {t}"
                         );
-                        let want = inside.clone().next().map_or(Run::IDENTITY, |a| Run(a, inside.clone().next_back().unwrap()));
+                        let want = inside
+                            .clone()
+                            .next()
+                            .map_or(Run::IDENTITY, |a| Run(a, inside.clone().next_back().unwrap()));
                         assert_eq!(order[t], want, "n {n} w {w} offset {offset} t {t}");
                     }
                 }
