@@ -91,8 +91,11 @@ fn saved_fuzz_inputs_replay() {
     fn table(bytes: &[u8]) {
         let _ = exercise(bytes);
     }
+    fn grammar(bytes: &[u8]) {
+        etl::fuzz::spec_in(etl::fuzz::grammar_spec(bytes).as_bytes(), etl::fuzz::FIXTURES.as_ref());
+    }
     type Target = fn(&[u8]);
-    for (folder, run) in [("table", table as Target), ("spec", etl::fuzz::spec)] {
+    for (folder, run) in [("table", table as Target), ("spec", etl::fuzz::spec), ("spec_grammar", grammar)] {
         let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fuzz-inputs").join(folder);
         let mut n = 0;
         for entry in std::fs::read_dir(&dir).expect("fuzz input folder") {
@@ -100,6 +103,24 @@ fn saved_fuzz_inputs_replay() {
             n += 1;
         }
         assert!(n > 0, "no saved inputs in {}", dir.display());
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 300, ..ProptestConfig::default() })]
+
+    /// Specs from the grammar — deep, wide, with lets, targets of every
+    /// shape, odd windows and names — never panic parsing, checking,
+    /// lowering or running, on a 512 KiB thread in this (debug) profile.
+    #[test]
+    fn grammar_specs_never_panic(bytes in proptest::collection::vec(any::<u8>(), 0..2000)) {
+        let src = etl::fuzz::grammar_spec(&bytes);
+        std::thread::Builder::new()
+            .stack_size(512 << 10)
+            .spawn(move || etl::fuzz::spec_in(src.as_bytes(), etl::fuzz::FIXTURES.as_ref()))
+            .unwrap()
+            .join()
+            .expect("no panic");
     }
 }
 

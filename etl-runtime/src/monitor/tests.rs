@@ -230,9 +230,16 @@ fn every_truncation_and_single_word_edit_is_handled() {
     for len in (0..bytes.len()).step_by(4) {
         assert!(MonitorTable::from_bytes(&bytes[..len]).is_err());
     }
-    for i in 0..words.len() {
+    // Under Miri every word's edit costs a checksum of the whole table,
+    // interpreted: a sample of the words there, all of them natively.
+    let step = if cfg!(miri) { 7 } else { 1 };
+    for i in (0..words.len()).step_by(step) {
         let mut w = words.clone();
         w[i] = w[i].wrapping_add(1);
+        // The checksum refuses every edit; resealed, the edit must meet the
+        // checks behind it (or step without panicking).
+        assert!(MonitorTable::from_bytes(bytemuck::cast_slice(&w)).is_err(), "word {i} edited, checksum unchanged");
+        crate::table::seal(&mut w);
         if let Ok((table, _)) = MonitorTable::from_bytes(bytemuck::cast_slice(&w)) {
             // Both modes: final verdicts only, and with the interval pass.
             let mut state = vec![0u32; table.state_words_with_early()];
