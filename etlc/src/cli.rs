@@ -498,7 +498,7 @@ impl Io<'_> {
     fn check(&mut self, args: CheckArgs) -> Result<u8, Reported> {
         let CheckArgs { spec, offline } = args;
         let (src, program) = self.checked(&spec)?;
-        if !offline && let Err(diagnostics) = lower::lower(&program) {
+        if !offline && let Err(diagnostics) = lower::lower_with_limit(&program, self.max_state) {
             self.report(&spec, &src, &diagnostics);
             return Err(
                 self.fail("the spec cannot be monitored on a stream (pass --offline to check it for `etlc eval`)")
