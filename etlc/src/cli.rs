@@ -69,6 +69,10 @@ enum Command {
     /// and print each spec's score with the frames where its goals are first reached.
     #[cfg(feature = "plot")]
     Plot(PlotArgs),
+    /// Choose a predicate's threshold from labelled embeddings (split conformal
+    /// prediction): ε with a recall (or false-accept) guarantee, its held-out
+    /// coverage and false accepts, as JSON and as a table.
+    Calibrate(crate::calibrate_cli::CalibrateArgs),
     /// Learn a world model (a small MLP, and a ridge model to compare) from random
     /// rollouts in a world like examples/world; print its one- and k-step prediction error.
     TrainWorld(crate::plan_cli::TrainArgs),
@@ -485,6 +489,7 @@ impl Io<'_> {
             Command::Run(args) => self.run_trace(args),
             #[cfg(feature = "plot")]
             Command::Plot(args) => self.plot(args),
+            Command::Calibrate(args) => self.calibrate(args),
             Command::TrainWorld(args) => self.train_world(args),
             Command::Plan(args) => self.plan_episode(args),
             #[cfg(feature = "iceoryx2")]
@@ -611,6 +616,14 @@ impl Io<'_> {
             .map_err(|e| self.fail(e))?;
         let _ = write!(self.out, "{}", crate::report::table(&specs));
         let _ = writeln!(self.err, "wrote {}", output.display());
+        Ok(EXIT_OK)
+    }
+
+    /// `etlc calibrate`.
+    fn calibrate(&mut self, args: crate::calibrate_cli::CalibrateArgs) -> Result<u8, Reported> {
+        self.read.extend(crate::calibrate_cli::inputs(&args));
+        self.check_output(&args.output)?;
+        crate::calibrate_cli::run(&mut *self.out, &args).map_err(|e| self.fail(e))?;
         Ok(EXIT_OK)
     }
 

@@ -10,6 +10,7 @@
 //! The language itself is [`etl_compiler`]; the monitor is [`etl_runtime`].
 #![deny(missing_docs)]
 
+pub mod calibrate_cli;
 pub mod cli;
 #[cfg(feature = "iceoryx2")]
 pub mod ipc;

@@ -1,6 +1,6 @@
 //! The reference evaluator: robustness over a whole finite trace, from the
 //! definitions (see `docs/LANGUAGE.md`), in time linear in the trace for
-//! every operator: a window's fold is a sliding fold ([`window`]), and an
+//! every operator: a window's fold is a sliding fold (`reference/window.rs`), and an
 //! unbounded `U` or `S` its one-line recurrence. It is what `etlc eval` and
 //! `etlc plot` compute, and the oracle the streaming runtime is tested
 //! against; the definitions themselves, fold by fold (O(n · w), O(n²) for
