@@ -247,3 +247,50 @@ fn npz_arrays_no_input_reads_are_ignored() {
     assert_eq!(eval, out);
     std::fs::remove_dir_all(dir).ok();
 }
+
+/// `etlc calibrate` writes ε; a spec takes it with `calibrated("file")`, and
+/// the predicate then compares against exactly that ε (run == eval).
+#[test]
+fn a_calibrated_threshold_is_the_files_epsilon() {
+    let dir = temp_dir("calibrated");
+    let rows: Vec<f32> = (0..40).flat_map(|k| [1.0, k as f32 / 40.0]).collect();
+    etl::compiler::npy::write_npy(&dir.join("goal.npy"), &[2], &[1.0, 0.0]).unwrap();
+    etl::compiler::npy::write_npy(&dir.join("pos.npy"), &[40, 2], &rows).unwrap();
+    let file = |name: &str| dir.join(name).display().to_string();
+    let (code, out, err) = etlc(&[
+        "calibrate",
+        "--target",
+        &file("goal.npy"),
+        "--positives",
+        &file("pos.npy"),
+        "--alpha",
+        "0.1",
+        "-o",
+        &file("goal.json"),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("| predicate | `l2(z, target) <= "), "{out}");
+    let c = etl_calibrate_file(&file("goal.json"));
+    // n = 40: the ⌈41 · 0.9⌉ = 37th smallest distance, 36/40.
+    assert_eq!(c, 36.0 / 40.0);
+    std::fs::write(
+        dir.join("s.etl"),
+        "input z: f32[2]\ntarget goal = \"goal.npy\"\nspec near = G[0, 1] (dist(z, goal) <= calibrated(\"goal.json\"))\n",
+    )
+    .unwrap();
+    etl::compiler::npy::write_npy(&dir.join("t.npy"), &[3, 2], &[1.0, 0.5, 1.0, 0.0, 1.0, 2.0]).unwrap();
+    let (code, run, err) = etlc(&["run", &file("s.etl"), "--trace", &file("t.npy"), "--quiet"]);
+    assert_eq!(code, 0, "{err}");
+    let (_, eval, _) = etlc(&["eval", &file("s.etl"), "--trace", &file("t.npy"), "--quiet"]);
+    assert_eq!(run, eval);
+    let rho0: f32 = run.lines().nth(1).unwrap().split(',').nth(1).unwrap().parse().unwrap();
+    assert_eq!(rho0, 36.0f32 / 40.0 - 0.5, "ρ(0) = ε − max distance over frames 0, 1");
+    std::fs::remove_dir_all(dir).ok();
+}
+
+fn etl_calibrate_file(path: &str) -> f32 {
+    let text = std::fs::read_to_string(path).unwrap();
+    let key = "\"epsilon\": ";
+    let at = text.find(key).unwrap() + key.len();
+    text[at..].split([',', '\n']).next().unwrap().trim().parse().unwrap()
+}

@@ -124,13 +124,15 @@ pub enum Operand {
     Call { func: Ident, args: Vec<Ident>, span: Span },
     /// A scalar input.
     Name(Ident),
+    /// `calibrated("at_taxi.json")`: the threshold of an `etlc calibrate` file.
+    Calibrated { path: String, path_span: Span, span: Span },
 }
 
 impl Operand {
     /// Where the operand is written.
     pub fn span(&self) -> Span {
         match self {
-            Operand::Number { span, .. } | Operand::Call { span, .. } => *span,
+            Operand::Number { span, .. } | Operand::Call { span, .. } | Operand::Calibrated { span, .. } => *span,
             Operand::Name(i) => i.span,
         }
     }

@@ -444,6 +444,20 @@ impl Parser {
                 self.bump();
                 Ok(Operand::Number { value, span: t.span })
             }
+            Tok::Ident(w) if w == "calibrated" && *self.peek_at(1) == Tok::LParen => {
+                let start = self.bump().span;
+                self.bump();
+                let t = self.peek().clone();
+                let Tok::Str(path) = t.tok else {
+                    return Err(Box::new(
+                        (*self.expected("a quoted path to a calibration file"))
+                            .with_note("hint: calibrated(\"at_taxi.json\"), as written by `etlc calibrate -o`"),
+                    ));
+                };
+                self.bump();
+                let close = self.expect(Tok::RParen, "`)`")?.span;
+                Ok(Operand::Calibrated { path, path_span: t.span, span: start.to(close) })
+            }
             Tok::Ident(_) if *self.peek_at(1) == Tok::LParen => {
                 let func = self.name("a distance function")?;
                 self.bump();

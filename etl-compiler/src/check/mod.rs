@@ -543,9 +543,10 @@ impl Checker<'_> {
     }
 
     fn comparison(&mut self, lhs: &Operand, op: CmpOp, rhs: &Operand) -> Option<FormulaKind> {
-        let (signal_side, value, value_span, flipped) = match (lhs, rhs) {
-            (Operand::Number { value, span }, other) => (other, *value, *span, true),
-            (other, Operand::Number { value, span }) => (other, *value, *span, false),
+        let constant = |o: &Operand| matches!(o, Operand::Number { .. } | Operand::Calibrated { .. });
+        let (signal_side, constant_side, flipped) = match (lhs, rhs) {
+            (c, other) if constant(c) => (other, c, true),
+            (other, c) if constant(c) => (other, c, false),
             _ => {
                 self.error(
                     Diagnostic::error(
@@ -558,7 +559,7 @@ impl Checker<'_> {
                 return None;
             }
         };
-        if let Operand::Number { .. } = signal_side {
+        if constant(signal_side) {
             self.error(
                 Diagnostic::error("a comparison of two constants", lhs.span().to(rhs.span()), "no signal here")
                     .with_note("hint: use `true` or `false`"),
@@ -566,6 +567,13 @@ impl Checker<'_> {
             return None;
         }
         let signal = self.signal(signal_side);
+        let (value, value_span) = match constant_side {
+            Operand::Number { value, span } => (*value, *span),
+            Operand::Calibrated { path, path_span, .. } => {
+                (f64::from(self.calibrated(path, *path_span, signal?, signal_side.span())?), *path_span)
+            }
+            Operand::Call { .. } | Operand::Name(_) => return None,
+        };
         let threshold = value as f32;
         if !threshold.is_finite() {
             self.error(Diagnostic::error(
@@ -581,9 +589,62 @@ impl Checker<'_> {
         Some(FormulaKind::Pred { signal: signal?, sense, threshold })
     }
 
+    /// The ε of a calibration file for a predicate on `signal` (written at
+    /// `signal_span`): the file's metric and target must be the predicate's.
+    fn calibrated(&mut self, path: &str, path_span: Span, signal: Signal, signal_span: Span) -> Option<f32> {
+        let full = self.ctx.base_dir.join(path);
+        let loaded = std::fs::read_to_string(&full)
+            .map_err(|e| format!("cannot read `{}`: {e}", full.display()))
+            .and_then(|text| etl_calibrate::from_json(&text));
+        let c = match loaded {
+            Ok(c) => c,
+            Err(e) => {
+                self.error(Diagnostic::error("cannot use this calibration file", path_span, e).with_note(format!(
+                    "paths are relative to the spec file's directory ({})",
+                    display_dir(&self.ctx.base_dir)
+                )));
+                return None;
+            }
+        };
+        let Signal::Dist { metric, target, .. } = signal else {
+            self.error(Diagnostic::error(
+                "a calibrated threshold is for a distance to a target",
+                signal_span,
+                "a scalar input",
+            ));
+            return None;
+        };
+        if c.metric != metric.name() {
+            self.error(
+                Diagnostic::error(
+                    format!("the calibration is for `{}`, this predicate measures `{}`", c.metric, metric.name()),
+                    signal_span,
+                    format!("{} here", metric.name()),
+                )
+                .with_label(path_span, format!("calibrated under {}", c.metric)),
+            );
+            return None;
+        }
+        let slot = &self.targets[target.index()];
+        if etl_calibrate::target_sha256(&slot.array.data) != c.target_sha256 {
+            let name = slot.name.clone();
+            self.error(
+                Diagnostic::error(
+                    format!("the calibration was made for another target than `{name}`"),
+                    signal_span,
+                    format!("`{name}` here"),
+                )
+                .with_label(path_span, "its target's SHA-256 differs")
+                .with_note("hint: calibrate again with this target file (`etlc calibrate --target ...`)"),
+            );
+            return None;
+        }
+        Some(c.epsilon)
+    }
+
     fn signal(&mut self, operand: &Operand) -> Option<Signal> {
         match operand {
-            Operand::Number { .. } => None,
+            Operand::Number { .. } | Operand::Calibrated { .. } => None,
             Operand::Name(name) => match self.names.get(&name.name) {
                 Some((Name::Input(id), _)) if self.inputs[id.index()].kind == InputKind::Scalar => {
                     Some(Signal::Scalar(*id))
