@@ -250,15 +250,11 @@ impl Parser {
         while self.eat(&Tok::LBracket) {
             let t = self.peek().clone();
             match t.tok {
-                Tok::Number { value, unit: Unit::None } if value >= 1.0 && value.fract() == 0.0 && value < 1e9 => {
+                // Whole and exact in f64; the checker bounds the size (and still
+                // declares the input, so that its uses are not "unknown").
+                Tok::Number { value, unit: Unit::None } if value >= 1.0 && value.fract() == 0.0 && value < 9e15 => {
                     self.bump();
                     dims.push((value as u64, t.span));
-                }
-                Tok::Number { value, unit: Unit::None } if value >= 1e9 && value.fract() == 0.0 => {
-                    return Err(Box::new(
-                        Diagnostic::error(format!("dimension {value} is too large"), t.span, "too large")
-                            .with_note(format!("a frame holds at most {} floats", crate::check::MAX_FRAME_FLOATS)),
-                    ));
                 }
                 _ => return Err(self.expected("a positive whole dimension")),
             }

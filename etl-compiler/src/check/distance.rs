@@ -70,8 +70,10 @@ impl Checker<'_> {
 
     /// The input a distance reads, or an error at its name.
     fn distance_input(&mut self, input: &Ident) -> Option<InputId> {
-        if let Some((Name::Input(id), _)) = self.names.get(&input.name) {
-            return Some(*id);
+        match self.names.get(&input.name) {
+            Some((Name::Input(id), _)) => return Some(*id),
+            Some((Name::BrokenInput, _)) => return None,
+            _ => {}
         }
         let inputs: Vec<String> = self.inputs.iter().map(|i| i.name.clone()).collect();
         let mut d = Diagnostic::error(format!("unknown input `{}`", input.name), input.span, "not an input");

@@ -33,7 +33,12 @@ impl Context {
 
 enum Name {
     Input(InputId),
-    Target { id: Option<TargetId> },
+    /// An input whose declaration failed (reported there): its uses are not
+    /// reported again as unknown names.
+    BrokenInput,
+    Target {
+        id: Option<TargetId>,
+    },
     Let(Option<Rc<Formula>>),
 }
 
@@ -172,6 +177,14 @@ impl Checker<'_> {
         normalized: &Option<Span>,
         bounds: &Option<(f64, f64, Span)>,
     ) {
+        if let Some((d, span)) = ty.dims.iter().find(|(d, _)| *d > MAX_FRAME_FLOATS as u64) {
+            self.error(
+                Diagnostic::error(format!("dimension {d} is too large"), *span, "too large")
+                    .with_note(format!("a frame holds at most {MAX_FRAME_FLOATS} floats (all inputs together)")),
+            );
+            self.declare(name, Name::BrokenInput);
+            return;
+        }
         let kind = match ty.dims.as_slice() {
             [] => InputKind::Scalar,
             [(d, _)] => InputKind::Vector { dims: *d as u32 },
@@ -181,6 +194,7 @@ impl Checker<'_> {
                     Diagnostic::error("an input has at most two dimensions", ty.span, "too many dimensions")
                         .with_note("hint: `f32`, `f32[768]` (an embedding) or `f32[256][384]` (patches)"),
                 );
+                self.declare(name, Name::BrokenInput);
                 return;
             }
         };
@@ -190,6 +204,7 @@ impl Checker<'_> {
                 Diagnostic::error(format!("frames would hold {frame_len} floats"), ty.span, "too large")
                     .with_note(format!("a frame holds at most {MAX_FRAME_FLOATS} floats (all inputs together)")),
             );
+            self.declare(name, Name::BrokenInput);
             return;
         }
         let scalar = kind == InputKind::Scalar;
@@ -436,6 +451,7 @@ impl Checker<'_> {
         self.used.insert(name.name.clone());
         match self.names.get(&name.name) {
             Some((Name::Let(f), _)) => f.clone(),
+            Some((Name::BrokenInput, _)) => None,
             Some((Name::Input(id), _)) => {
                 let hint = if self.inputs[id.index()].kind == InputKind::Scalar {
                     format!("hint: compare it with a constant: `{} < 1.0`", name.name)
@@ -649,6 +665,7 @@ impl Checker<'_> {
                 Some((Name::Input(id), _)) if self.inputs[id.index()].kind == InputKind::Scalar => {
                     Some(Signal::Scalar(*id))
                 }
+                Some((Name::BrokenInput, _)) => None,
                 Some((Name::Input(_), _)) => {
                     self.error(
                         Diagnostic::error(
