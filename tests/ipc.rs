@@ -364,7 +364,9 @@ fn the_live_bikes_demo_reports_verdicts_as_the_video_plays() {
     let bikes = |f: &str| Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/bikes").join(f).display().to_string();
     let service = prefix("live");
     let spec = bikes("visit.etl");
-    let monitor = spawn(&["monitor", &spec, "--service", &service, "--early", "--exit-after-idle", "3"]);
+    // live.py needs about 3 s to load the network before its first frame (measured
+    // 3.1–3.3 s here): the monitor's idle limit must outlast that, or it leaves first.
+    let monitor = spawn(&["monitor", &spec, "--service", &service, "--early", "--exit-after-idle", "10"]);
     std::thread::sleep(Duration::from_millis(700));
     let out =
         Command::new(&python).arg(bikes("live.py")).args(["--frames", "75", "--service", &service]).output().unwrap();
