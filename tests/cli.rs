@@ -285,6 +285,62 @@ fn a_calibrated_threshold_is_the_files_epsilon() {
     assert_eq!(run, eval);
     let rho0: f32 = run.lines().nth(1).unwrap().split(',').nth(1).unwrap().parse().unwrap();
     assert_eq!(rho0, 36.0f32 / 40.0 - 0.5, "ρ(0) = ε − max distance over frames 0, 1");
+    // The table records the file's hash, and `dump` prints it.
+    let sha: String = etl::calibrate::file_sha256(&std::fs::read(file("goal.json")).unwrap())
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect();
+    let (code, dump, err) = etlc(&["dump", &file("s.etl")]);
+    assert_eq!(code, 0, "{err}");
+    let line = dump.lines().find(|l| l.contains(&sha)).unwrap_or_else(|| panic!("no {sha} in\n{dump}"));
+    assert!(line.contains("recall, α = 0.1") && line.contains("0.9 - n"), "{line}");
+    std::fs::remove_dir_all(dir).ok();
+}
+
+/// `--family K` calibrates each predicate at α/K; a spec file may use K such
+/// calibrations, not more (the union bound would not cover them).
+#[test]
+fn a_family_of_calibrations_holds_at_most_k_predicates() {
+    let dir = temp_dir("family");
+    let rows: Vec<f32> = (0..80).flat_map(|k| [1.0, k as f32 / 80.0]).collect();
+    etl::compiler::npy::write_npy(&dir.join("goal.npy"), &[2], &[1.0, 0.0]).unwrap();
+    etl::compiler::npy::write_npy(&dir.join("pos.npy"), &[80, 2], &rows).unwrap();
+    let file = |name: &str| dir.join(name).display().to_string();
+    for (name, alpha) in [("a", "0.1"), ("b", "0.2"), ("c", "0.3")] {
+        let out = file(&format!("{name}.json"));
+        let (code, table, err) = etlc(&[
+            "calibrate",
+            "--target",
+            &file("goal.npy"),
+            "--positives",
+            &file("pos.npy"),
+            "--alpha",
+            alpha,
+            "--family",
+            "2",
+            "-o",
+            &out,
+        ]);
+        assert_eq!(code, 0, "{err}");
+        assert!(table.contains("over a family of 2"), "{table}");
+    }
+    // α = 0.1 over 2: each at 0.05, the ⌈81 · 0.95⌉ = 77th smallest of 0/80 … 79/80.
+    assert_eq!(etl_calibrate_file(&file("a.json")), 76.0 / 80.0);
+    let spec = |files: &[&str]| {
+        let preds: Vec<String> = files.iter().map(|f| format!("dist(z, goal) <= calibrated(\"{f}.json\")")).collect();
+        std::fs::write(
+            dir.join("s.etl"),
+            format!("input z: f32[2]\ntarget goal = \"goal.npy\"\nspec near = G[0, 1] ({})\n", preds.join(" && ")),
+        )
+        .unwrap();
+        etlc(&["check", &file("s.etl")])
+    };
+    let (code, _, err) = spec(&["a", "b"]);
+    assert_eq!(code, 0, "{err}");
+    let (code, _, err) = spec(&["a", "b", "c"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("3 calibrations were made for a family of 2"), "{err}");
+    assert!(err.contains("calibrate them again with `--family 3`"), "{err}");
     std::fs::remove_dir_all(dir).ok();
 }
 

@@ -44,6 +44,7 @@ pub fn program(formulas: Vec<Formula>) -> Program {
             .map(|(i, formula)| Spec { name: format!("s{i}"), formula: Rc::new(formula), span: Span::default() })
             .collect(),
         rate_hz: None,
+        calibrations: Vec::new(),
     }
 }
 
@@ -79,7 +80,8 @@ pub fn formula(streaming: bool) -> impl Strategy<Value = Formula> {
         8 => (signal(), any::<bool>(), threshold()).prop_map(|(signal, below, threshold)| f(FormulaKind::Pred {
             signal,
             sense: if below { Sense::Below } else { Sense::Above },
-            threshold
+            threshold,
+            calibration: None,
         })),
         1 => any::<bool>().prop_map(|b| f(FormulaKind::Const(b))),
     ];
@@ -208,7 +210,12 @@ proptest! {
 fn paper_worked_example() {
     // §3.2: f_u over four frames; ρ(F(f_u > 0), 0) is its maximum.
     let fu = [-0.0461393f32, -0.05276561, 0.08344626, 0.0541718];
-    let pred = f(FormulaKind::Pred { signal: Signal::Scalar(InputId(0)), sense: Sense::Above, threshold: 0.0 });
+    let pred = f(FormulaKind::Pred {
+        signal: Signal::Scalar(InputId(0)),
+        sense: Sense::Above,
+        threshold: 0.0,
+        calibration: None,
+    });
     let program = program(vec![
         f(FormulaKind::Temporal { op: Unary::Eventually, window: None, body: Rc::new(pred.clone()) }),
         f(FormulaKind::Temporal { op: Unary::Eventually, window: Some(Window { lo: 0, hi: 3 }), body: Rc::new(pred) }),
@@ -228,8 +235,18 @@ fn until_with_a_positive_lower_bound_is_not_the_continuous_rewrite() {
     // Here φ = p > 0 holds on frames 0..2 and ψ = q > 0 at frame 2.
     let until = f(FormulaKind::Until {
         window: Some(Window { lo: 2, hi: 3 }),
-        phi: Rc::new(f(FormulaKind::Pred { signal: Signal::Scalar(InputId(0)), sense: Sense::Above, threshold: 0.0 })),
-        psi: Rc::new(f(FormulaKind::Pred { signal: Signal::Scalar(InputId(1)), sense: Sense::Above, threshold: 0.0 })),
+        phi: Rc::new(f(FormulaKind::Pred {
+            signal: Signal::Scalar(InputId(0)),
+            sense: Sense::Above,
+            threshold: 0.0,
+            calibration: None,
+        })),
+        psi: Rc::new(f(FormulaKind::Pred {
+            signal: Signal::Scalar(InputId(1)),
+            sense: Sense::Above,
+            threshold: 0.0,
+            calibration: None,
+        })),
     });
     let program = program(vec![until]);
     // frames: (p, q): φ holds at 0 and 1, ψ at 2 → satisfied at t = 0 with ρ = min(1, 1, 1).
@@ -249,12 +266,14 @@ fn identical_distances_and_subformulas_are_computed_once() {
             signal: Signal::Dist { metric: Metric::L2, input: InputId(2), target: TargetId(0) },
             sense: Sense::Below,
             threshold: 0.5,
+            calibration: None,
         })
     };
     let far = f(FormulaKind::Pred {
         signal: Signal::Dist { metric: Metric::L2, input: InputId(2), target: TargetId(0) },
         sense: Sense::Above,
         threshold: 1.0,
+        calibration: None,
     });
     let eventually_near = || {
         f(FormulaKind::Temporal { op: Unary::Eventually, window: Some(Window { lo: 0, hi: 5 }), body: Rc::new(near()) })
@@ -367,7 +386,7 @@ fn a_batch_needs_scratch_for_one_frame_and_whole_frames() {
 #[test]
 fn negations_fold_into_predicates_with_the_same_bits() {
     let pred = |input: u32, sense, threshold| {
-        f(FormulaKind::Pred { signal: Signal::Scalar(InputId(input)), sense, threshold })
+        f(FormulaKind::Pred { signal: Signal::Scalar(InputId(input)), sense, threshold, calibration: None })
     };
     let not = |x: Formula| f(FormulaKind::Not(Rc::new(x)));
     let formulas = vec![

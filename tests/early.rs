@@ -158,6 +158,7 @@ fn a_violation_of_always_is_reported_at_the_first_offending_frame() {
         signal: Signal::Dist { metric: Metric::Cos, input: InputId(2), target: TargetId(0) },
         sense: Sense::Above,
         threshold: 0.5,
+        calibration: None,
     });
     let spec = Formula::new(FormulaKind::Temporal {
         op: Unary::Always,

@@ -213,13 +213,59 @@ fn every_single_bit_flip_is_rejected() {
     );
 }
 
-/// A table of the previous format says so, and what to do.
+/// A table of an earlier format says so, and what to do.
 #[test]
 fn an_old_table_is_reported_as_old() {
-    let aligned = etl::compiler::AlignedBytes::new(&fixture("old/scalar-v3.etlm"));
-    let e = MonitorTable::from_bytes(aligned.bytes()).unwrap_err();
-    assert_eq!(e, TableError::UnsupportedVersion { found: 3, supported: 4 });
-    assert!(e.to_string().contains("older than this build's (4): compile the spec again"), "{e}");
+    let supported = etl::runtime::table::VERSION;
+    for found in [3, 4] {
+        let aligned = etl::compiler::AlignedBytes::new(&fixture(&format!("old/scalar-v{found}.etlm")));
+        let e = MonitorTable::from_bytes(aligned.bytes()).unwrap_err();
+        assert_eq!(e, TableError::UnsupportedVersion { found, supported });
+        assert!(
+            e.to_string().contains(&format!("older than this build's ({supported}): compile the spec again")),
+            "{e}"
+        );
+    }
+}
+
+/// The embeddings fixture's `at_kitchen` threshold is `calibrated(...)`: the
+/// table names its comparison node and the file's SHA-256.
+#[test]
+fn the_calibration_record_names_the_node_and_the_file() {
+    use etl::runtime::table::{CalibrationMode, Op};
+    let bytes = etl::compiler::AlignedBytes::new(&fixture("embeddings.etlm"));
+    let (table, _) = MonitorTable::from_bytes(bytes.bytes()).unwrap();
+    let records: Vec<_> = table.calibrations().collect();
+    assert_eq!(records.len(), 1, "{records:?}");
+    let c = records[0];
+    let json = fixture("at_kitchen.json");
+    assert_eq!(c.file_sha256, etl::calibrate::file_sha256(&json));
+    assert_eq!((c.mode, c.alpha, c.family), (CalibrationMode::Recall, 0.1, 1));
+    let epsilon = etl::calibrate::from_json(std::str::from_utf8(&json).unwrap()).unwrap().epsilon;
+    assert!(matches!(table.node(c.node), Op::Cmp { threshold, .. } if threshold == epsilon));
+}
+
+/// A calibration record on a node that is not a comparison, or out of node
+/// order, or with α outside (0, 1): refused, even resealed.
+#[test]
+fn crafted_calibration_records_are_refused() {
+    use etl::runtime::table::CALIBRATION_WORDS;
+    let words =
+        bytemuck::cast_slice::<u8, u32>(etl::compiler::AlignedBytes::new(&fixture("embeddings.etlm")).bytes()).to_vec();
+    let record = words.len() - CALIBRATION_WORDS;
+    let cases: [(usize, u32, &str); 4] = [
+        (0, 0, "node is not a comparison"),
+        (0, 10_000, "node out of range"),
+        (2, 1.5f32.to_bits(), "α outside (0, 1)"),
+        (3, 0, "a family of 0"),
+    ];
+    for (word, value, why) in cases {
+        let mut crafted = words.clone();
+        crafted[record + word] = value;
+        etl::runtime::table::seal(&mut crafted);
+        let e = MonitorTable::from_bytes(bytemuck::cast_slice(&crafted)).unwrap_err();
+        assert!(e.to_string().contains(why), "word {word} = {value}: {e}");
+    }
 }
 
 /// Names are identifiers, checked at load, so nothing printed from a table

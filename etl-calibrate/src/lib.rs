@@ -41,7 +41,8 @@ use sha2::{Digest, Sha256};
 use std::fmt;
 
 /// The calibration file format's version (the `format` field).
-pub const FORMAT: u32 = 1;
+/// Version 2 added `family` and `alpha_per_predicate`.
+pub const FORMAT: u32 = 2;
 
 /// The confidence of the reported intervals.
 pub const CONFIDENCE: f64 = 0.95;
@@ -182,6 +183,10 @@ pub struct Request<'a> {
     pub metric: Metric,
     /// The miscoverage α (recall ≥ 1 − α, or false accepts ≤ α).
     pub alpha: f64,
+    /// The number of predicates α is shared by: each is calibrated at
+    /// α / `family`, so that by the union bound all of them keep their
+    /// guarantee together with probability ≥ 1 − α (1: this predicate alone).
+    pub family: u32,
     /// Which error α bounds.
     pub mode: Mode,
     /// Frames that show the concept.
@@ -203,6 +208,7 @@ impl<'a> Request<'a> {
             cols: 0,
             metric: Metric::L2,
             alpha: 0.1,
+            family: 1,
             mode: Mode::Recall,
             positives,
             negatives: None,
@@ -249,8 +255,15 @@ pub struct Calibration {
     pub epsilon: f32,
     /// How to use it: `dist <= ε` (or `cos_sim >= ε`).
     pub predicate: String,
-    /// The miscoverage asked for.
+    /// The miscoverage asked for (for the whole family).
     pub alpha: f64,
+    /// How many predicates share α (`--family`; 1 for this one alone;
+    /// absent in format 1).
+    #[serde(default = "one")]
+    pub family: u32,
+    /// The level ε was chosen at: α / family (absent in format 1: α).
+    #[serde(default)]
+    pub alpha_per_predicate: Option<f64>,
     /// The metric's name, as in a spec.
     pub metric: String,
     /// Which error α bounds.
@@ -274,6 +287,12 @@ pub struct Calibration {
 
 fn hex(digest: impl AsRef<[u8]>) -> String {
     digest.as_ref().iter().map(|b| format!("{b:02x}")).collect()
+}
+
+/// SHA-256 of a file's bytes: what a table records of the calibration file
+/// a threshold came from.
+pub fn file_sha256(bytes: &[u8]) -> [u8; 32] {
+    Sha256::digest(bytes).into()
 }
 
 /// SHA-256 of a target's floats, as [`Calibration::target_sha256`] records it.
@@ -377,6 +396,9 @@ pub fn calibrate(req: &Request<'_>) -> Result<Calibration, Error> {
     if !(req.alpha > 0.0 && req.alpha < 1.0) {
         return Err(Error::Argument(format!("α = {} must be strictly between 0 and 1", req.alpha)));
     }
+    if req.family == 0 {
+        return Err(Error::Argument("--family must be at least 1 (the number of calibrated predicates)".into()));
+    }
     let (positives, negatives, held_pos, held_neg) = match &req.holdout {
         Holdout::None => (req.positives.clone(), req.negatives.cloned(), None, None),
         Holdout::Fraction(f) => {
@@ -394,7 +416,8 @@ pub fn calibrate(req: &Request<'_>) -> Result<Calibration, Error> {
     };
     let pos = scores(req, &positives)?;
     let neg = negatives.as_ref().map(|n| scores(req, n)).transpose()?;
-    let alpha = req.alpha;
+    // The union bound: each of `family` predicates at α / family.
+    let alpha = req.alpha / f64::from(req.family);
     let mut sorted_pos = pos.clone();
     sorted_pos.sort_by(f32::total_cmp);
     let epsilon_score = match req.mode {
@@ -458,9 +481,19 @@ pub fn calibrate(req: &Request<'_>) -> Result<Calibration, Error> {
             negatives.as_ref().map_or(0, Samples::count)
         ),
     };
+    let guarantee = if req.family > 1 {
+        format!(
+            "{guarantee}; calibrated at α/{k} = {alpha:.4} so that, by the union bound, all {k} predicates of its family keep their guarantees together with probability at least {:.3} (1 − α = 1 − {})",
+            1.0 - req.alpha,
+            req.alpha,
+            k = req.family
+        )
+    } else {
+        guarantee
+    };
     let assumption = "the new frame and the calibration samples are exchangeable (e.g. drawn independently from the same distribution); frames of one video are correlated, so calibrate on samples from separate episodes, or thin the frames, for the guarantee to mean what it says".to_string();
     let mut h = Sha256::new();
-    h.update(format!("etl-calibrate/{FORMAT};{name};{:?};{alpha};", req.mode).as_bytes());
+    h.update(format!("etl-calibrate/{FORMAT};{name};{:?};{};{};", req.mode, req.alpha, req.family).as_bytes());
     h.update(req.target.bytes().collect::<Vec<u8>>());
     h.update(positives.bytes().collect::<Vec<u8>>());
     if let Some(n) = &negatives {
@@ -470,7 +503,9 @@ pub fn calibrate(req: &Request<'_>) -> Result<Calibration, Error> {
         format: FORMAT,
         epsilon,
         predicate,
-        alpha,
+        alpha: req.alpha,
+        family: req.family,
+        alpha_per_predicate: Some(alpha),
         metric: name.to_string(),
         mode: req.mode,
         n_positives: positives.count() as u64,
@@ -488,15 +523,25 @@ pub fn to_json(c: &Calibration) -> String {
     serde_json::to_string_pretty(c).unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"))
 }
 
-/// Reads a calibration file's JSON.
+fn one() -> u32 {
+    1
+}
+
+/// Reads a calibration file's JSON (formats 1 and 2; a format-1 file is a
+/// family of 1).
 ///
 /// # Errors
 /// A message for malformed JSON, a missing field or another format version.
 pub fn from_json(text: &str) -> Result<Calibration, String> {
     let c: Calibration = serde_json::from_str(text).map_err(|e| format!("not a calibration file: {e}"))?;
-    if c.format != FORMAT {
-        return Err(format!("calibration format {} is not {FORMAT}", c.format));
+    if !(1..=FORMAT).contains(&c.format) {
+        return Err(format!("calibration format {} is not one this build reads (1 to {FORMAT})", c.format));
     }
+    if c.family == 0 {
+        return Err("its family is 0 (it must count the predicates that share α)".into());
+    }
+    let mut c = c;
+    c.alpha_per_predicate.get_or_insert(c.alpha / f64::from(c.family));
     if !c.epsilon.is_finite() {
         return Err("its epsilon is not finite".into());
     }

@@ -52,6 +52,23 @@ fn epsilon_is_the_order_statistic() {
     assert!(c.epsilon < second && f32::from_bits(c.epsilon.to_bits() + 1) == second, "{}", c.epsilon);
 }
 
+/// `family: K` calibrates at α / K: the order statistic of α / K, recorded
+/// with the family's α and the per-predicate level.
+#[test]
+fn a_family_shares_alpha_by_the_union_bound() {
+    let t = target();
+    let radii: Vec<f32> = (1..40).map(|k| k as f32 * 0.025).collect();
+    let p = Samples::new(2, radii.iter().flat_map(|&r| [1.0 + r, 0.0]).collect()).unwrap();
+    let alone = calibrate(&Request { alpha: 0.05, ..Request::new(&t, &p) }).unwrap();
+    let shared = calibrate(&Request { alpha: 0.1, family: 2, ..Request::new(&t, &p) }).unwrap();
+    assert_eq!(shared.epsilon, alone.epsilon, "α 0.1 over 2 predicates is α 0.05 each");
+    assert_eq!((shared.alpha, shared.family, shared.alpha_per_predicate), (0.1, 2, Some(0.05)));
+    assert!(shared.guarantee.contains("union bound"), "{}", shared.guarantee);
+    assert_ne!(shared.data_sha256, alone.data_sha256, "the family is part of what ε came from");
+    let e = calibrate(&Request { family: 0, ..Request::new(&t, &p) }).unwrap_err();
+    assert!(matches!(e, Error::Argument(_)), "{e:?}");
+}
+
 /// Over many draws of 49 calibration positives and one new positive, the
 /// new one is covered in 45/50 = 90 % of the draws (the guarantee is ≥ 1 − α
 /// = 0.9, and exact for continuous scores). 4000 draws: standard error

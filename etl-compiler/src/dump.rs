@@ -87,6 +87,21 @@ pub fn dump(table: &MonitorTable<'_>) -> String {
     for spec in table.specs() {
         let _ = writeln!(s, "  {} = n{} (delay {})", spec.name, spec.root.0, spec.delay);
     }
+    if table.calibration_count() > 0 {
+        let _ = writeln!(s, "\ncalibrated thresholds (from `calibrated(\"...\")`; the file's SHA-256):");
+        for c in table.calibrations() {
+            let family = if c.family > 1 { format!(" over a family of {}", c.family) } else { String::new() };
+            let sha: String = c.file_sha256.iter().map(|b| format!("{b:02x}")).collect();
+            let _ = writeln!(
+                s,
+                "  n{}  {}  {}, α = {}{family}  sha256 {sha}",
+                c.node.0,
+                op_text(table, &table.node(c.node)),
+                c.mode.name(),
+                c.alpha
+            );
+        }
+    }
     s
 }
 

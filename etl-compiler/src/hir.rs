@@ -3,7 +3,7 @@
 //! turns into a table.
 
 use crate::diagnostic::Span;
-use etl_runtime::table::{InputId, InputKind, Metric, Range, Sense, TargetId, Window};
+use etl_runtime::table::{CalibrationMode, InputId, InputKind, Metric, Range, Sense, TargetId, Window};
 use std::collections::HashSet;
 use std::fmt;
 use std::rc::Rc;
@@ -22,6 +22,31 @@ pub struct Program {
     pub lets: Vec<Let>,
     /// The declared frame rate, if any.
     pub rate_hz: Option<f64>,
+    /// The calibration files thresholds were read from, in first-use order.
+    pub calibrations: Vec<CalibrationUse>,
+}
+
+/// Index into [`Program::calibrations`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct CalibrationId(pub u32);
+
+/// A threshold read from a calibration file (`calibrated("file.json")`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct CalibrationUse {
+    /// The path as written in the spec.
+    pub path: String,
+    /// Where it is written.
+    pub span: Span,
+    /// SHA-256 of the file's bytes (recorded in the table).
+    pub file_sha256: [u8; 32],
+    /// The threshold it gives.
+    pub epsilon: f32,
+    /// Which error its α bounds.
+    pub mode: CalibrationMode,
+    /// The miscoverage asked for (for the whole family).
+    pub alpha: f64,
+    /// How many predicates share α.
+    pub family: u32,
 }
 
 impl Program {
@@ -188,10 +213,12 @@ pub enum FormulaKind {
     /// `true` / `false`.
     Const(bool),
     /// `signal <= threshold` (`Below`) or `signal >= threshold` (`Above`).
+    /// `calibration`: the file the threshold came from, if it did.
     Pred {
         signal: Signal,
         sense: Sense,
         threshold: f32,
+        calibration: Option<CalibrationId>,
     },
     Not(Rc<Formula>),
     And(Rc<Formula>, Rc<Formula>),
@@ -325,7 +352,7 @@ impl Show<'_> {
         let window = |w: &Option<Window>| w.map_or(String::new(), |w| format!("[{}, {}]", w.lo, w.hi));
         match &self.f.kind {
             FormulaKind::Const(b) => write!(out, "{b}"),
-            FormulaKind::Pred { signal, sense, threshold } => {
+            FormulaKind::Pred { signal, sense, threshold, .. } => {
                 match *signal {
                     Signal::Scalar(i) => write!(out, "{}", self.p.inputs[i.index()].name)?,
                     Signal::Dist { metric, input, target } => write!(

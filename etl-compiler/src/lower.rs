@@ -11,10 +11,10 @@
 //! - `φ S[a,b] ψ (t) = min( H[0,a−1] φ (t), max_{k∈[t−b,t−a]} min(ψ(k), min_{j∈(k,t−a]} φ(j)) )`.
 
 use crate::diagnostic::{Diagnostic, Span};
-use crate::hir::{Formula, FormulaKind, Program, Signal, Unary};
+use crate::hir::{CalibrationId, CalibrationUse, Formula, FormulaKind, Program, Signal, Unary};
 use crate::limits::DEFAULT_MAX_STATE_BYTES;
 use etl_runtime::robustness::{BOTTOM, TOP};
-use etl_runtime::table::{BuildError, DELAYS_DO_NOT_FIT, NodeId, Op, Sense, TableBuilder, Window};
+use etl_runtime::table::{BuildError, Calibration, DELAYS_DO_NOT_FIT, NodeId, Op, Sense, TableBuilder, Window};
 use std::collections::{HashMap, HashSet};
 
 /// Lowers a checked program into table words, refusing a monitor state over
@@ -51,6 +51,7 @@ pub fn lower_with_limit(program: &Program, max_state_bytes: u64) -> Result<Vec<u
     }
     let mut l = Lowering {
         b,
+        calibrations: &program.calibrations,
         signals: HashMap::new(),
         visited: HashSet::new(),
         lowered: HashMap::new(),
@@ -125,8 +126,10 @@ fn internal(e: BuildError, span: Span) -> Diagnostic {
     Diagnostic::error(format!("cannot build the monitor table: {e}"), span, "while lowering this")
 }
 
-struct Lowering {
+struct Lowering<'p> {
     b: TableBuilder,
+    /// The program's calibration files, by [`CalibrationId`].
+    calibrations: &'p [CalibrationUse],
     signals: HashMap<Signal, NodeId>,
     /// (formula, negated) pairs whose predicates are added: a shared operand
     /// (a `let` used twice) is walked once, so lowering stays linear in the
@@ -141,7 +144,7 @@ struct Lowering {
     failure: Option<Diagnostic>,
 }
 
-impl Lowering {
+impl Lowering<'_> {
     /// Attributes the nodes added since the last call to `span`.
     fn attribute(&mut self, span: Span) {
         let n = self.b.node_count();
@@ -223,8 +226,8 @@ impl Lowering {
             return Ok(());
         }
         match &f.kind {
-            FormulaKind::Pred { signal, sense, threshold } => {
-                self.cmp(*signal, *sense, *threshold, negated)?;
+            FormulaKind::Pred { signal, sense, threshold, calibration } => {
+                self.cmp(*signal, *sense, *threshold, *calibration, negated)?;
                 self.attribute(f.span);
             }
             FormulaKind::Not(x) => crate::limits::with_stack(|| self.predicates(x, !negated))?,
@@ -249,13 +252,32 @@ impl Lowering {
 
     /// The comparison node of a predicate, or of its negation (the sense
     /// flipped: the same bits, see [`Lowering::negated`]).
-    fn cmp(&mut self, signal: Signal, sense: Sense, threshold: f32, negated: bool) -> Result<NodeId, BuildError> {
+    /// The comparison node of a predicate, with the record of the
+    /// calibration its threshold came from.
+    fn cmp(
+        &mut self,
+        signal: Signal,
+        sense: Sense,
+        threshold: f32,
+        calibration: Option<CalibrationId>,
+        negated: bool,
+    ) -> Result<NodeId, BuildError> {
         let sense = match (sense, negated) {
             (s, false) => s,
             (Sense::Below, true) => Sense::Above,
             (Sense::Above, true) => Sense::Below,
         };
-        self.b.node(Op::Cmp { signal: self.signals[&signal], sense, threshold })
+        let node = self.b.node(Op::Cmp { signal: self.signals[&signal], sense, threshold })?;
+        if let Some(u) = calibration.and_then(|id| self.calibrations.get(id.0 as usize)) {
+            self.b.calibration(Calibration {
+                node,
+                mode: u.mode,
+                alpha: u.alpha as f32,
+                family: u.family,
+                file_sha256: u.file_sha256,
+            });
+        }
+        Ok(node)
     }
 
     fn delay(&self, x: NodeId) -> u32 {
@@ -301,7 +323,9 @@ impl Lowering {
     fn lower(&mut self, f: &Formula) -> Result<NodeId, BuildError> {
         Ok(match &f.kind {
             FormulaKind::Const(v) => self.b.node(Op::Const { value: if *v { TOP } else { BOTTOM } })?,
-            FormulaKind::Pred { signal, sense, threshold } => self.cmp(*signal, *sense, *threshold, false)?,
+            FormulaKind::Pred { signal, sense, threshold, calibration } => {
+                self.cmp(*signal, *sense, *threshold, *calibration, false)?
+            }
             FormulaKind::Not(x) => self.negated(x)?,
             FormulaKind::And(a, b) => {
                 let (a, b) = (self.formula(a)?, self.formula(b)?);
@@ -366,7 +390,9 @@ impl Lowering {
     /// `false`. Elsewhere a `Not` node.
     fn lower_negated(&mut self, f: &Formula) -> Result<NodeId, BuildError> {
         match &f.kind {
-            FormulaKind::Pred { signal, sense, threshold } => self.cmp(*signal, *sense, *threshold, true),
+            FormulaKind::Pred { signal, sense, threshold, calibration } => {
+                self.cmp(*signal, *sense, *threshold, *calibration, true)
+            }
             FormulaKind::Not(x) => self.formula(x),
             FormulaKind::Const(v) => self.b.node(Op::Const { value: if *v { BOTTOM } else { TOP } }),
             FormulaKind::And(..)

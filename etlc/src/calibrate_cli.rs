@@ -34,6 +34,11 @@ pub struct CalibrateArgs {
     /// The miscoverage α: recall ≥ 1 − α (`recall`), or false accepts ≤ α (`false-accept`).
     #[arg(long, default_value_t = 0.1)]
     pub alpha: f64,
+    /// How many calibrated predicates share α: each is calibrated at α / K, so
+    /// that all K keep their guarantees together with probability ≥ 1 − α (the
+    /// union bound). Give every predicate of the family the same K.
+    #[arg(long, value_name = "K", default_value_t = 1)]
+    pub family: u32,
     /// `recall` (reach predicates) or `false-accept` (avoid predicates, from the negatives).
     #[arg(long, default_value = "recall")]
     pub mode: String,
@@ -179,6 +184,7 @@ pub fn run(out: &mut dyn Write, args: &CalibrateArgs) -> Result<(), String> {
         cols,
         metric,
         alpha: args.alpha,
+        family: args.family,
         mode,
         positives: &positives,
         negatives: negatives.as_ref(),
@@ -214,11 +220,21 @@ pub fn table(c: &Calibration) -> String {
         Mode::FalseAccept => "false accepts ≤ α",
     };
     let margin = c.report.margin.map_or("—".into(), |m| format!("{m:.4}"));
+    let alpha = if c.family > 1 {
+        format!(
+            "{} over a family of {} (each at {:.4})",
+            c.alpha,
+            c.family,
+            c.alpha_per_predicate.unwrap_or(c.alpha / f64::from(c.family))
+        )
+    } else {
+        c.alpha.to_string()
+    };
     format!(
         "| | |\n|---|---|\n| ε | {} |\n| predicate | `{}` |\n| guarantee | {mode}, α = {} |\n| calibration samples | {} positives, {} negatives |\n| held-out coverage | {} |\n| false accepts | {} |\n| nearest negative beyond ε | {margin} |\n\n{}\nassuming {}\n",
         c.epsilon,
         c.predicate,
-        c.alpha,
+        alpha,
         c.n_positives,
         c.n_negatives,
         rate_text(&c.report.coverage),

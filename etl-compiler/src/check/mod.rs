@@ -9,11 +9,13 @@ use distance::one_of;
 
 use crate::ast::{self, BinaryTemporal, CmpOp, Expr, ExprKind, Ident, Item, Operand, UnaryTemporal};
 use crate::diagnostic::{Diagnostic, Span};
-use crate::hir::{Formula, FormulaKind, Input, Let, Program, Signal, Spec, Target, Unary};
+use crate::hir::{
+    CalibrationId, CalibrationUse, Formula, FormulaKind, Input, Let, Program, Signal, Spec, Target, Unary,
+};
 use crate::lexer::Unit;
 use crate::limits::MAX_NESTING;
 use crate::npy;
-use etl_runtime::table::{InputId, InputKind, MAX_FRAMES, Metric, Range, Sense, TargetId, Window};
+use etl_runtime::table::{CalibrationMode, InputId, InputKind, MAX_FRAMES, Metric, Range, Sense, TargetId, Window};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::rc::Rc;
@@ -66,6 +68,8 @@ struct Checker<'c> {
     rate: Option<(f64, Span)>,
     /// A `rate` was declared but refused (reported once, there).
     rate_failed: bool,
+    /// Calibration files read, each once.
+    calibrations: Vec<CalibrationUse>,
 }
 
 /// Checks a parsed file. Returns the program (with the declarations that
@@ -84,6 +88,7 @@ pub fn check(file: &ast::File, ctx: &Context) -> (Program, Vec<Diagnostic>) {
         metric: None,
         rate: None,
         rate_failed: false,
+        calibrations: Vec::new(),
     };
     for item in &file.items {
         c.item(item);
@@ -361,7 +366,8 @@ impl Checker<'_> {
         Some(a)
     }
 
-    fn finish(self) -> (Program, Vec<Diagnostic>) {
+    fn finish(mut self) -> (Program, Vec<Diagnostic>) {
+        self.check_families();
         let targets = self
             .targets
             .into_iter()
@@ -381,6 +387,7 @@ impl Checker<'_> {
             specs: self.specs,
             lets: self.lets,
             rate_hz: self.rate.map(|r| r.0),
+            calibrations: self.calibrations,
         };
         (program, self.diagnostics)
     }
@@ -583,10 +590,11 @@ impl Checker<'_> {
             return None;
         }
         let signal = self.signal(signal_side);
-        let (value, value_span) = match constant_side {
-            Operand::Number { value, span } => (*value, *span),
+        let (value, value_span, calibration) = match constant_side {
+            Operand::Number { value, span } => (*value, *span, None),
             Operand::Calibrated { path, path_span, .. } => {
-                (f64::from(self.calibrated(path, *path_span, signal?, signal_side.span())?), *path_span)
+                let id = self.calibrated(path, *path_span, signal?, signal_side.span())?;
+                (f64::from(self.calibrations[id.0 as usize].epsilon), *path_span, Some(id))
             }
             Operand::Call { .. } | Operand::Name(_) => return None,
         };
@@ -602,17 +610,19 @@ impl Checker<'_> {
         // `signal < c` and `c > signal` both mean "signal below c".
         let below = matches!(op, CmpOp::Lt | CmpOp::Le) != flipped;
         let sense = if below { Sense::Below } else { Sense::Above };
-        Some(FormulaKind::Pred { signal: signal?, sense, threshold })
+        Some(FormulaKind::Pred { signal: signal?, sense, threshold, calibration })
     }
 
-    /// The ε of a calibration file for a predicate on `signal` (written at
-    /// `signal_span`): the file's metric and target must be the predicate's.
-    fn calibrated(&mut self, path: &str, path_span: Span, signal: Signal, signal_span: Span) -> Option<f32> {
+    /// The calibration file for a predicate on `signal` (written at
+    /// `signal_span`), read once: the file's metric and target must be the predicate's.
+    fn calibrated(&mut self, path: &str, path_span: Span, signal: Signal, signal_span: Span) -> Option<CalibrationId> {
         let full = self.ctx.base_dir.join(path);
-        let loaded = std::fs::read_to_string(&full)
-            .map_err(|e| format!("cannot read `{}`: {e}", full.display()))
-            .and_then(|text| etl_calibrate::from_json(&text));
-        let c = match loaded {
+        let loaded =
+            std::fs::read(&full).map_err(|e| format!("cannot read `{}`: {e}", full.display())).and_then(|bytes| {
+                let text = std::str::from_utf8(&bytes).map_err(|_| "not a calibration file: not UTF-8".to_string())?;
+                Ok((etl_calibrate::from_json(text)?, etl_calibrate::file_sha256(&bytes)))
+            });
+        let (c, file_sha256) = match loaded {
             Ok(c) => c,
             Err(e) => {
                 self.error(Diagnostic::error("cannot use this calibration file", path_span, e).with_note(format!(
@@ -655,7 +665,54 @@ impl Checker<'_> {
             );
             return None;
         }
-        Some(c.epsilon)
+        if let Some(i) = self.calibrations.iter().position(|u| u.file_sha256 == file_sha256) {
+            return Some(CalibrationId(i as u32));
+        }
+        let mode = match c.mode {
+            etl_calibrate::Mode::Recall => CalibrationMode::Recall,
+            etl_calibrate::Mode::FalseAccept => CalibrationMode::FalseAccept,
+        };
+        self.calibrations.push(CalibrationUse {
+            path: path.to_string(),
+            span: path_span,
+            file_sha256,
+            epsilon: c.epsilon,
+            mode,
+            alpha: c.alpha,
+            family: c.family,
+        });
+        Some(CalibrationId(self.calibrations.len() as u32 - 1))
+    }
+
+    /// A calibration made with `--family K` shares its α with K − 1 others by
+    /// the union bound; a file that uses more than K such calibrations would
+    /// claim a guarantee the bound does not give.
+    fn check_families(&mut self) {
+        let mut errors = Vec::new();
+        for (i, u) in self.calibrations.iter().enumerate().filter(|(_, u)| u.family > 1) {
+            let members: Vec<&CalibrationUse> =
+                self.calibrations[..=i].iter().filter(|v| v.family == u.family).collect();
+            if members.len() == u.family as usize + 1 {
+                let first = members[0];
+                errors.push(
+                    Diagnostic::error(
+                        format!("{} calibrations were made for a family of {}", members.len(), u.family),
+                        u.span,
+                        format!("calibration {} of a family of {}", members.len(), u.family),
+                    )
+                    .with_label(first.span, "the family's first")
+                    .with_note(format!(
+                        "each was calibrated at α/{k}, so the union bound covers {k} predicates, not {}; calibrate them again with `--family {}`",
+                        members.len(),
+                        members.len(),
+                        k = u.family
+                    )),
+                );
+            }
+        }
+        for e in errors {
+            self.error(e);
+        }
     }
 
     fn signal(&mut self, operand: &Operand) -> Option<Signal> {

@@ -177,7 +177,7 @@ impl<'a> Evaluator<'a> {
         let ts = 0..n;
         match &f.kind {
             FormulaKind::Const(b) => vec![if *b { TOP } else { BOTTOM }; n],
-            FormulaKind::Pred { signal, sense, threshold } => ts
+            FormulaKind::Pred { signal, sense, threshold, .. } => ts
                 .map(|t| {
                     let s = self.signal(*signal, t);
                     match sense {

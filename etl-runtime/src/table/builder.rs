@@ -4,6 +4,7 @@
 //! target norms) with the same functions the loader checks them with, and
 //! validates its own output with [`MonitorTable::from_bytes`].
 
+use super::calibration::Calibration;
 use super::op::{self, Kind, Op};
 use super::range::{self, InputInfo, Range, SLOT_WORDS, TargetInfo};
 use super::{
@@ -95,6 +96,7 @@ pub struct TableBuilder {
     nodes: Vec<(Op, u32, Range)>,
     interned: BTreeMap<[u32; 5], NodeId>,
     specs: Vec<(String, NodeId)>,
+    calibrations: Vec<Calibration>,
     rate_millihz: u32,
 }
 
@@ -291,6 +293,15 @@ impl TableBuilder {
         SpecId(self.specs.len() as u32 - 1)
     }
 
+    /// Records that comparison node `c.node`'s threshold came from a
+    /// calibration file (informational: `etlc dump` prints it). A node may
+    /// carry several records (identical predicates are one node).
+    pub fn calibration(&mut self, c: Calibration) {
+        if !self.calibrations.contains(&c) {
+            self.calibrations.push(c);
+        }
+    }
+
     /// Records the declared frame rate (informational).
     pub fn rate_millihz(&mut self, rate: u32) {
         self.rate_millihz = rate;
@@ -380,6 +391,7 @@ impl TableBuilder {
             names.len() as u32,
             self.rate_millihz,
             early,
+            self.calibrations.len() as u32,
         ]);
         debug_assert_eq!(w.len(), HEADER_WORDS);
         w.extend(input_words);
@@ -388,6 +400,9 @@ impl TableBuilder {
         w.extend(spec_words);
         w.extend(data.iter().map(|f| f.to_bits()));
         w.extend(names);
+        let mut calibrations = self.calibrations;
+        calibrations.sort_by_key(|c| c.node);
+        w.extend(calibrations.iter().flat_map(Calibration::encode));
         super::seal(&mut w);
         MonitorTable::from_bytes(bytemuck::cast_slice(&w)).map_err(BuildError::Invalid)?;
         Ok(w)

@@ -25,6 +25,7 @@ pub(crate) struct Layout {
     pub specs: Section,
     pub target_data: Section,
     pub names: Section,
+    pub calibrations: Section,
     pub signals: usize,
     pub frame_len: usize,
     pub state_words: usize,

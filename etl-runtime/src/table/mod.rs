@@ -6,6 +6,7 @@
 
 #[cfg(feature = "alloc")]
 mod builder;
+mod calibration;
 mod checksum;
 mod layout;
 mod op;
@@ -15,6 +16,7 @@ mod validate;
 
 #[cfg(feature = "alloc")]
 pub use builder::{BuildError, TableBuilder};
+pub use calibration::{CALIBRATION_WORDS, Calibration, CalibrationMode};
 pub use checksum::{CHECKSUM_WORD, crc32, seal, table_checksum};
 pub use op::{DELAYS_DO_NOT_FIT, MAX_FRAMES, NODE_WORDS, Op, Sense, Window};
 pub(crate) use record::{NodeRecord, Opcode, SpecRecord};
@@ -29,7 +31,7 @@ pub const LABEL: [u8; 8] = *b"ETLTABLE";
 /// Written as a native `u32`; reads back as this value only in little-endian order.
 pub const ENDIANNESS_CHECK: u32 = 0x0000_FEFF;
 /// The format version this crate reads and writes. Bumped on every format change.
-pub const VERSION: u32 = 4;
+pub const VERSION: u32 = 5;
 /// The longest name (input, target, spec) a table may hold, in bytes.
 pub const MAX_NAME_BYTES: usize = 128;
 
@@ -50,7 +52,7 @@ pub fn is_valid_name(name: &str) -> bool {
         && bytes.all(|b| b.is_ascii_alphanumeric() || b == b'_')
 }
 /// Words in the fixed header.
-pub const HEADER_WORDS: usize = 16;
+pub const HEADER_WORDS: usize = 17;
 /// Words per input record: kind, rows, cols, frame offset, name, flags
 /// (bit 0: normalized), lower bound, upper bound.
 pub const INPUT_WORDS: usize = 8;
@@ -515,7 +517,22 @@ impl<'a> MonitorTable<'a> {
         h.max(1)
     }
 
-    /// The words this table was loaded from (header through names section).
+    /// Number of calibration records.
+    pub fn calibration_count(&self) -> usize {
+        self.layout.calibrations.len
+    }
+
+    /// The calibrated thresholds, in node order: which comparison node's
+    /// threshold came from which calibration file (its SHA-256) under which
+    /// guarantee.
+    pub fn calibrations(&self) -> impl Iterator<Item = Calibration> + '_ {
+        let c = self.layout.calibrations;
+        let words = self.words.get(c.start..c.end()).unwrap_or(&[]);
+        // Validated at load time: every record decodes.
+        words.as_chunks::<CALIBRATION_WORDS>().0.iter().filter_map(Calibration::decode)
+    }
+
+    /// The words this table was loaded from (header through calibrations).
     pub fn as_words(&self) -> &'a [u32] {
         &self.words[..self.layout.total_words]
     }

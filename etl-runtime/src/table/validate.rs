@@ -2,6 +2,7 @@
 //! checked here, and nothing here panics, whatever the bytes.
 
 use super::Metric;
+use super::calibration::{CALIBRATION_WORDS, Calibration};
 use super::layout::{Layout, Section};
 use super::op::{self, Kind, Op};
 use super::range::{self, Range, SLOT_WORDS, TargetInfo};
@@ -59,7 +60,7 @@ pub enum TableError {
     },
     /// A record is malformed.
     Invalid {
-        /// The section: "input", "target", "node", "spec" or "name".
+        /// The section: "input", "target", "node", "spec", "name" or "calibration".
         section: &'static str,
         /// The record's index in its section.
         index: u32,
@@ -189,6 +190,7 @@ impl<'a> MonitorTable<'a> {
             specs: section(count(8), SPEC_WORDS, "spec count × spec size")?,
             target_data: section(count(12), 1, "target data words")?,
             names: section(count(13), 1, "name words")?,
+            calibrations: section(count(16), CALIBRATION_WORDS, "calibration count × calibration size")?,
             rate_millihz: h[14],
             ..Layout::default()
         };
@@ -225,6 +227,7 @@ impl<'a> MonitorTable<'a> {
         let table = MonitorTable { words, layout };
         layout.max_delay = table.validate_specs()?;
         check_header("max delay", h[11], layout.max_delay as usize)?;
+        table.validate_calibrations()?;
         Ok((MonitorTable { words, layout }, needed))
     }
 
@@ -452,6 +455,28 @@ impl<'a> MonitorTable<'a> {
         }
         let r = self.record(self.layout.inputs, input.index());
         input_kind(r[0], r[1], r[2]).ok_or_else(|| invalid("node", i, "bad input"))
+    }
+
+    fn validate_calibrations(&self) -> Result<(), TableError> {
+        let mut last = 0;
+        for i in 0..self.layout.calibrations.len {
+            let r = self.record(self.layout.calibrations, i);
+            let c = r
+                .first_chunk::<CALIBRATION_WORDS>()
+                .and_then(Calibration::decode)
+                .ok_or_else(|| invalid("calibration", i, "bad mode, α outside (0, 1), or a family of 0"))?;
+            if c.node.index() >= self.node_count() {
+                return Err(invalid("calibration", i, "node out of range"));
+            }
+            if !matches!(self.node(c.node), Op::Cmp { .. }) {
+                return Err(invalid("calibration", i, "node is not a comparison"));
+            }
+            if c.node.0 < last {
+                return Err(invalid("calibration", i, "records are not in node order"));
+            }
+            last = c.node.0;
+        }
+        Ok(())
     }
 
     fn validate_specs(&self) -> Result<u32, TableError> {
