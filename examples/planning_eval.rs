@@ -5,7 +5,7 @@
 //!
 //!     cargo run --release --example planning_eval            # the whole table (≈ 15 min on 2 cores)
 //!     cargo run --release --example planning_eval -- --quick  # 2 seeds, L2 only (CI)
-//!     cargo run --release --example planning_eval -- --write-specs   # examples/world/tasks_*.etl
+//!     cargo run --release --example planning_eval -- --write-specs   # examples/world/tasks_*.etl and calibrations/
 //!     cargo run --release --example planning_eval -- --plot-only     # docs/planning-path.png alone
 
 use etl::plan::episode::Episode;
@@ -33,6 +33,16 @@ fn main() -> Result<(), String> {
     let world = GridWorld::load(&dir.join("world.npz"))?;
     let steps = 40;
     if args.iter().any(|a| a == "--write-specs") {
+        // The thresholds first: the specs name these files.
+        for metric in METRICS {
+            let rows = etl::plan::calibration::calibrate_world(&world, metric, &dir)?;
+            for r in &rows {
+                let path = dir.join(&r.path);
+                std::fs::create_dir_all(path.parent().unwrap_or(&dir)).map_err(|e| e.to_string())?;
+                std::fs::write(&path, etl::calibrate::to_json(&r.calibration)).map_err(|e| e.to_string())?;
+            }
+            println!("{}", etl::plan::calibration::table(metric, &rows));
+        }
         for metric in METRICS {
             let path = dir.join(format!("tasks_{}.etl", metric.name()));
             std::fs::write(&path, tasks::spec_source(&world, metric, steps)).map_err(|e| e.to_string())?;

@@ -150,3 +150,53 @@ fn etlc_plot_refuses_what_it_cannot_draw_before_working() {
     assert_eq!(code, 2);
     assert!(err.contains("no spec `nope`") && err.contains("its specs: visit, reach_avoid"), "{err}");
 }
+
+/// The calibrated variant: calibrate.sh's commands give the committed files
+/// (the labels are the data), and the spec that reads them scores the video as
+/// the README says: the visit still holds, reach_avoid now fails at frame 104,
+/// where a cyclist frame comes within the calibrated ε of `elsewhere`.
+#[test]
+fn the_calibrated_bikes_spec_reports_what_the_readme_says() {
+    let dir = std::env::temp_dir().join(format!("etl-bikes-calibrated-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let reach = ["man_in_suit", "taxi", "cyclist", "fence", "parked_bike"].map(|t| (t, t, "recall", "0.2"));
+    for (name, target, mode, alpha) in reach.into_iter().chain([("off_route", "elsewhere", "false-accept", "0.01")]) {
+        let out = dir.join(format!("{name}.json")).display().to_string();
+        let (target, labels) = (bikes(&format!("{target}.npy")), bikes(&format!("labels/{name}.csv")));
+        let (ignore, trace) = (bikes(&format!("labels/{name}.ignore")), bikes_trace());
+        let mut args =
+            vec!["calibrate", "--target", &target, "--trace", &trace, "--labels", &labels, "--metric", "cos"];
+        if name != "off_route" {
+            args.extend(["--ignore", &ignore]);
+        }
+        args.extend(["--mode", mode, "--alpha", alpha, "--holdout", "0.3", "-o", &out]);
+        let (code, _, err) = etlc(&args);
+        assert_eq!(code, 0, "{name}: {err}");
+        let fresh: etl::calibrate::Calibration =
+            etl::calibrate::from_json(&std::fs::read_to_string(&out).unwrap()).unwrap();
+        let committed =
+            etl::calibrate::from_json(&std::fs::read_to_string(bikes(&format!("calibrations/{name}.json"))).unwrap())
+                .unwrap();
+        assert!((fresh.epsilon - committed.epsilon).abs() < 1e-3, "{name}: {} vs {}", fresh.epsilon, committed.epsilon);
+        assert_eq!((fresh.n_positives, fresh.n_negatives), (committed.n_positives, committed.n_negatives), "{name}");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+    let (code, csv, err) = etlc(&["run", &bikes("visit-calibrated.etl"), "--trace", &bikes_trace(), "--quiet"]);
+    assert_eq!(code, 0, "{err}");
+    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let first: Vec<f32> = csv.lines().nth(1).unwrap().split(',').skip(1).map(|v| v.parse().unwrap()).collect();
+    let rho = |spec: &str| first[header.iter().position(|h| *h == spec).unwrap() - 1];
+    for (spec, want) in [
+        ("visit", 0.2043),
+        ("reach_avoid", -0.0134),
+        ("no_pedestrian", -0.3591),
+        ("settle", 0.0177),
+        ("taxi_soon", -0.1169),
+    ] {
+        assert!((rho(spec) - want).abs() < 1e-3, "{spec}: ρ(0) = {} (README: {want})", rho(spec));
+    }
+}
+
+fn bikes_trace() -> String {
+    bikes("trace.npy")
+}

@@ -172,6 +172,16 @@ fn the_committed_world_files_are_what_the_generators_make() {
     for metric in tasks::METRICS {
         let committed = std::fs::read_to_string(dir.join(format!("tasks_{}.etl", metric.name()))).unwrap();
         assert_eq!(committed, tasks::spec_source(&world, metric, 40), "regenerate with planning_eval --write-specs");
+        // The calibrations the specs name: the same draws give the same files,
+        // and none is significantly below its guarantee on its held-out views
+        // (recall ≥ 1 − α = 0.9: the Clopper–Pearson interval reaches 0.9).
+        for c in etl::plan::calibration::calibrate_world(&world, metric, &dir).unwrap() {
+            let file = std::fs::read_to_string(dir.join(&c.path)).unwrap();
+            assert_eq!(file, etl::calibrate::to_json(&c.calibration), "{}: regenerate with --write-specs", c.path);
+            let recall = c.calibration.report.coverage.as_ref().unwrap();
+            assert!(recall.high >= 0.9, "{}: {recall:?}", c.path);
+            assert!(c.calibration.report.false_accept.as_ref().unwrap().rate < 0.1, "{}", c.path);
+        }
     }
     for (name, p) in tasks::PLACES {
         let target = etl::compiler::npy::load_npy(&dir.join(format!("targets/{name}.npy"))).unwrap();
@@ -183,7 +193,7 @@ fn the_committed_world_files_are_what_the_generators_make() {
     let e = prediction_error(&model, &world, &held_out, 10);
     assert!(e.one_step < 0.6 * e.one_step_persistence && e.k_step < 0.75 * e.k_step_persistence, "{e:?}");
     // Distances at RADIUS px from a place are, on average, the place's threshold.
-    let eps = tasks::threshold(&world, Metric::L2, tasks::PLACES[0].1);
+    let eps = tasks::heuristic_threshold(&world, Metric::L2, tasks::PLACES[0].1);
     assert!(eps > 0.0 && eps < 2.0);
 }
 

@@ -387,19 +387,26 @@ fn rate(scores: &[f32], epsilon_score: f32, in_sample: bool) -> Rate {
     Rate { hits, n, rate: if n == 0 { 0.0 } else { hits as f64 / n as f64 }, low, high, in_sample }
 }
 
-/// Calibrates: ε, its guarantee, and the report.
+/// The request's samples split into the calibration sets and the held-out ones.
+#[derive(Clone, Debug)]
+pub struct Splits {
+    /// Positives that choose (or, in false-accept mode, check) ε.
+    pub positives: Samples,
+    /// Negatives of the calibration split.
+    pub negatives: Option<Samples>,
+    /// Held-out positives, for the report.
+    pub held_positives: Option<Samples>,
+    /// Held-out negatives.
+    pub held_negatives: Option<Samples>,
+}
+
+/// How [`calibrate`] splits the request's samples (the same split, for
+/// measuring another threshold on the same held-out samples).
 ///
 /// # Errors
-/// Too few samples for α, shapes that do not fit, non-finite values or
-/// distances, α outside (0, 1).
-pub fn calibrate(req: &Request<'_>) -> Result<Calibration, Error> {
-    if !(req.alpha > 0.0 && req.alpha < 1.0) {
-        return Err(Error::Argument(format!("α = {} must be strictly between 0 and 1", req.alpha)));
-    }
-    if req.family == 0 {
-        return Err(Error::Argument("--family must be at least 1 (the number of calibrated predicates)".into()));
-    }
-    let (positives, negatives, held_pos, held_neg) = match &req.holdout {
+/// A holdout fraction outside (0, 1).
+pub fn splits(req: &Request<'_>) -> Result<Splits, Error> {
+    let (positives, negatives, held_positives, held_negatives) = match &req.holdout {
         Holdout::None => (req.positives.clone(), req.negatives.cloned(), None, None),
         Holdout::Fraction(f) => {
             if !(*f > 0.0 && *f < 1.0) {
@@ -414,6 +421,32 @@ pub fn calibrate(req: &Request<'_>) -> Result<Calibration, Error> {
             (req.positives.clone(), req.negatives.cloned(), positives.cloned(), negatives.cloned())
         }
     };
+    Ok(Splits { positives, negatives, held_positives, held_negatives })
+}
+
+/// The share of `samples` that satisfy the request's predicate at
+/// `epsilon` (`dist ≤ ε`, or `cos_sim ≥ ε`): a [`Rate`] with its interval.
+///
+/// # Errors
+/// Shapes that do not fit, or a distance that is not finite.
+pub fn rate_at(req: &Request<'_>, samples: &Samples, epsilon: f32) -> Result<Rate, Error> {
+    let score = if req.metric.is_similarity() { -epsilon } else { epsilon };
+    Ok(rate(&scores(req, samples)?, score, false))
+}
+
+/// Calibrates: ε, its guarantee, and the report.
+///
+/// # Errors
+/// Too few samples for α, shapes that do not fit, non-finite values or
+/// distances, α outside (0, 1).
+pub fn calibrate(req: &Request<'_>) -> Result<Calibration, Error> {
+    if !(req.alpha > 0.0 && req.alpha < 1.0) {
+        return Err(Error::Argument(format!("α = {} must be strictly between 0 and 1", req.alpha)));
+    }
+    if req.family == 0 {
+        return Err(Error::Argument("--family must be at least 1 (the number of calibrated predicates)".into()));
+    }
+    let Splits { positives, negatives, held_positives: held_pos, held_negatives: held_neg } = splits(req)?;
     let pos = scores(req, &positives)?;
     let neg = negatives.as_ref().map(|n| scores(req, n)).transpose()?;
     // The union bound: each of `family` predicates at α / family.
@@ -454,13 +487,14 @@ pub fn calibrate(req: &Request<'_>) -> Result<Calibration, Error> {
     } else {
         format!("{name}(z, target) <= {epsilon:?}")
     };
-    let held_pos_scores = held_pos.as_ref().map(|s| scores(req, s)).transpose()?;
-    let held_neg_scores = held_neg.as_ref().map(|s| scores(req, s)).transpose()?;
+    // An empty held-out set measures nothing: as if there were none.
+    let held_pos_scores = held_pos.as_ref().map(|s| scores(req, s)).transpose()?.filter(|h| !h.is_empty());
+    let held_neg_scores = held_neg.as_ref().map(|s| scores(req, s)).transpose()?.filter(|h| !h.is_empty());
     let coverage = match (&held_pos_scores, req.mode) {
         (Some(h), _) => Some(rate(h, epsilon_score, false)),
         // Recall in-sample is the order statistic itself: not worth a number.
         (None, Mode::Recall) => None,
-        (None, Mode::FalseAccept) => Some(rate(&pos, epsilon_score, true)),
+        (None, Mode::FalseAccept) => (!pos.is_empty()).then(|| rate(&pos, epsilon_score, true)),
     };
     let false_accept = match (&held_neg_scores, &neg) {
         (Some(h), _) => Some(rate(h, epsilon_score, false)),

@@ -43,6 +43,7 @@
 //! assert!(decision.predicted_rho > 0.0 && decision.action[0] > 0.0, "{decision:?}");
 //! ```
 
+pub mod calibration;
 pub mod episode;
 pub mod eval;
 pub mod mlp;

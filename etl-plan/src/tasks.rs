@@ -76,9 +76,11 @@ pub fn distance(metric: Metric, a: &[f32], b: &[f32]) -> f32 {
     distance::to_target(metric, a, &target)
 }
 
-/// The threshold for "at the view at `p`": the mean distance to the views
-/// [`RADIUS`] px away in eight directions.
-pub fn threshold(world: &GridWorld, metric: Metric, p: Position) -> f32 {
+/// The hand-picked threshold the specs used before calibration (kept for
+/// comparison in docs/PLANNING.md): the mean distance to the views [`RADIUS`]
+/// px away in eight directions from the view at `p`. The specs now use
+/// [`crate::calibration`]'s.
+pub fn heuristic_threshold(world: &GridWorld, metric: Metric, p: Position) -> f32 {
     let center = world.observe(p);
     let ring: f32 = (0..8)
         .map(|i| {
@@ -94,7 +96,7 @@ pub fn threshold(world: &GridWorld, metric: Metric, p: Position) -> f32 {
 /// targets are read from `targets/` beside it (examples/world/targets).
 pub fn spec_source(world: &GridWorld, metric: Metric, steps: usize) -> String {
     let mut s = format!(
-        "// The planning tasks on examples/world, metric {m}: \"at a place\" is within\n// about {RADIUS} px of it. Made by etl_plan::tasks::spec_source.\nmetric {m}\ninput z: f32[{d}]\n\n",
+        "// The planning tasks on examples/world, metric {m}: \"at a place\" is within\n// {RADIUS} px of it, with thresholds calibrated so that 90 % of the views that\n// near satisfy it (etl_plan::calibration). Made by etl_plan::tasks::spec_source.\nmetric {m}\ninput z: f32[{d}]\n\n",
         m = metric.name(),
         d = world.dims()
     );
@@ -107,11 +109,12 @@ pub fn spec_source(world: &GridWorld, metric: Metric, steps: usize) -> String {
         s.push_str(&format!("target {name} = \"targets/{name}.npy\"\n"));
     }
     s.push_str("target hazards = \"targets/hazards.npy\"\n\n");
-    for &(name, p) in &used {
-        s.push_str(&format!("let at_{name} = dist(z, {name}) <= {:?}\n", threshold(world, metric, p)));
+    for &(name, _) in &used {
+        let file = crate::calibration::path(metric, name);
+        s.push_str(&format!("let at_{name} = dist(z, {name}) <= calibrated(\"{file}\")\n"));
     }
-    let hazard = HAZARDS.iter().map(|&p| threshold(world, metric, p)).sum::<f32>() / HAZARDS.len() as f32;
-    s.push_str(&format!("let near_hazard = dist(z, hazards) <= {hazard:?}\n\n"));
+    let file = crate::calibration::path(metric, "hazards");
+    s.push_str(&format!("let near_hazard = dist(z, hazards) <= calibrated(\"{file}\")\n\n"));
     for t in TASKS {
         s.push_str(&format!(
             "// {}\nspec {} = {}\n",

@@ -28,6 +28,11 @@ pub struct CalibrateArgs {
     /// Frame ranges that show the concept, one `first,last` per line (inclusive; `#` comments).
     #[arg(long, value_name = "FILE")]
     pub labels: Option<PathBuf>,
+    /// Frame ranges to leave out of both sets, in the same format: ambiguous
+    /// frames (a shot's first frames), or the frames the target was made from
+    /// (they are not new draws: they would make ε look better than it is).
+    #[arg(long, value_name = "FILE", requires = "trace")]
+    pub ignore: Option<PathBuf>,
     /// The predicate's metric: l1, l2, cos, cos_sim or chamfer.
     #[arg(long, default_value = "l2")]
     pub metric: String,
@@ -67,6 +72,7 @@ pub fn inputs(args: &CalibrateArgs) -> Vec<PathBuf> {
         &args.negatives,
         &args.trace,
         &args.labels,
+        &args.ignore,
         &args.holdout_positives,
         &args.holdout_negatives,
     ]
@@ -111,17 +117,16 @@ fn label_ranges(path: &Path, frames: usize) -> Result<Vec<bool>, String> {
     Ok(positive)
 }
 
-fn split_trace(trace: &Samples, positive: &[bool]) -> Result<(Samples, Samples), String> {
+/// The trace's frames split by `positive`, leaving out the `ignored` ones.
+fn split_trace(trace: &Samples, positive: &[bool], ignored: &[bool]) -> Result<(Samples, Samples), String> {
     let pick = |want: bool| {
-        let data: Vec<f32> =
-            (0..trace.count()).filter(|&i| positive[i] == want).flat_map(|i| trace.sample(i).to_vec()).collect();
+        let data: Vec<f32> = (0..trace.count())
+            .filter(|&i| positive[i] == want && !ignored[i])
+            .flat_map(|i| trace.sample(i).to_vec())
+            .collect();
         Samples::new(trace.sample_len(), data).map_err(|e| e.to_string())
     };
-    let (p, n) = (pick(true)?, pick(false)?);
-    if p.count() == 0 {
-        return Err("the labels mark no frame as showing the concept".into());
-    }
-    Ok((p, n))
+    Ok((pick(true)?, pick(false)?))
 }
 
 /// `etlc calibrate`: computes, writes `output` (atomically), prints the table.
@@ -144,7 +149,16 @@ pub fn run(out: &mut dyn Write, args: &CalibrateArgs) -> Result<(), String> {
             let (trace, _) = samples(trace)?;
             let labels = args.labels.as_ref().ok_or("--trace needs --labels")?;
             let positive = label_ranges(labels, trace.count())?;
-            let (p, n) = split_trace(&trace, &positive)?;
+            let ignored = match &args.ignore {
+                Some(path) => label_ranges(path, trace.count())?,
+                None => vec![false; trace.count()],
+            };
+            let (p, n) = split_trace(&trace, &positive, &ignored)?;
+            // An avoid predicate's concept may never appear in the trace: its
+            // negatives alone choose ε. A reach predicate needs positives.
+            if p.count() == 0 && mode == Mode::Recall {
+                return Err("the labels mark no frame (that is not ignored) as showing the concept".into());
+            }
             (p, (n.count() > 0).then_some(n))
         }
         (None, Some(p)) => (samples(p)?.0, args.negatives.as_deref().map(samples).transpose()?.map(|s| s.0)),
