@@ -350,3 +350,31 @@ fn etl_calibrate_file(path: &str) -> f32 {
     let at = text.find(key).unwrap() + key.len();
     text[at..].split([',', '\n']).next().unwrap().trim().parse().unwrap()
 }
+
+/// `etlc explain`: the chain as text, one JSON object per spec with
+/// `--json`, and located errors for a spec or a time that is not there.
+#[test]
+fn explain_prints_the_chain_and_its_json() {
+    let spec = example("../bikes/visit.etl");
+    let trace = example("../bikes/trace.npy");
+    let (code, text, err) = etlc(&["explain", &spec, "--trace", &trace, "--spec", "taxi_soon"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(text.starts_with("`taxi_soon` violated at t = 0 (ρ = -0.11"), "{text}");
+    assert!(text.contains("F[0, 50] (0–2 s): the greatest value over frames 0..=50 is at frame"), "{text}");
+    assert!(text.contains("witness: at_taxi at frame"), "{text}");
+    let (code, json, err) = etlc(&["explain", &spec, "--trace", &trace, "--json", "--t", "3"]);
+    assert_eq!(code, 0, "{err}");
+    let lines: Vec<&str> = json.lines().collect();
+    assert_eq!(lines.len(), 5, "one object per spec: {json}");
+    for line in &lines {
+        for key in ["\"spec\":", "\"t\":3", "\"rho\":", "\"verdict\":", "\"path\":[", "\"witness\":{"] {
+            assert!(line.contains(key), "{key} missing in {line}");
+        }
+    }
+    let (code, _, err) = etlc(&["explain", &spec, "--trace", &trace, "--spec", "nope"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("there is no spec `nope`") && err.contains("taxi_soon"), "{err}");
+    let (code, _, err) = etlc(&["explain", &spec, "--trace", &trace, "--t", "250"]);
+    assert_ne!(code, 0);
+    assert!(err.contains("t = 250 is past the trace's last frame (249)"), "{err}");
+}

@@ -9,6 +9,7 @@ mod diagnostics;
 mod differential;
 mod early;
 mod encoder;
+mod explain;
 mod hostile;
 #[cfg(feature = "iceoryx2")]
 mod ipc;

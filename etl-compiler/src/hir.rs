@@ -54,6 +54,24 @@ impl Program {
     pub fn frame_len(&self) -> usize {
         self.inputs.iter().map(|i| i.kind.len()).sum()
     }
+    /// Every distinct predicate atom of the specs — a signal and a threshold,
+    /// whatever the comparison's direction (`p` and `!p` are one atom) — in
+    /// [`Atom::order`]: an atom's index here is its *rank*, which breaks ties
+    /// between witnesses (docs/LANGUAGE.md, "Explanations").
+    pub fn atoms(&self) -> Vec<Atom> {
+        let mut atoms: Vec<Atom> = Vec::new();
+        for spec in &self.specs {
+            for f in spec.formula.post_order() {
+                if let FormulaKind::Pred { signal, threshold, .. } = f.kind {
+                    atoms.push(Atom { signal, threshold });
+                }
+            }
+        }
+        atoms.sort_by(Atom::order);
+        atoms.dedup_by(|a, b| a.order(b).is_eq());
+        atoms
+    }
+
     /// Every distinct distance signal the specs use, in first-use order.
     pub fn distance_signals(&self) -> Vec<Signal> {
         let mut seen = Vec::new();
@@ -142,6 +160,27 @@ pub struct Let {
     pub name: String,
     /// Its formula: shared by every formula that names it, with the same spans.
     pub formula: Rc<Formula>,
+}
+
+/// A predicate's atom: what it compares and with what, not in which direction.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Atom {
+    /// The signal.
+    pub signal: Signal,
+    /// The threshold.
+    pub threshold: f32,
+}
+
+impl Atom {
+    /// The atoms' order: scalar inputs before distances, then by input,
+    /// metric and target, then by threshold.
+    pub fn order(&self, other: &Atom) -> std::cmp::Ordering {
+        let key = |s: Signal| match s {
+            Signal::Scalar(i) => (0, i.0, 0, 0),
+            Signal::Dist { metric, input, target } => (1, input.0, metric.code(), target.0),
+        };
+        key(self.signal).cmp(&key(other.signal)).then(self.threshold.total_cmp(&other.threshold))
+    }
 }
 
 /// What a predicate compares.

@@ -12,6 +12,7 @@
 
 pub mod calibrate_cli;
 pub mod cli;
+pub mod explain_cli;
 #[cfg(feature = "iceoryx2")]
 pub mod ipc;
 pub mod output;

@@ -186,6 +186,15 @@ fn draw_panel<DB: DrawingBackend>(
         }
     }
     chart.draw_series(LineSeries::new(finite_points(&spec.values), BLACK.stroke_width(2)))?;
+    // The frame that decides the violation of ρ(0), on its predicate's line.
+    if let Some(w) = &spec.witness
+        && let Some(p) = spec.predicates.iter().find(|p| p.label == w.predicate)
+        && let Some(&v) = p.values.get(w.frame)
+    {
+        let k = w.frame as f32;
+        chart.draw_series([PathElement::new(vec![(k, lo), (k, hi)], VIOLATION.mix(0.7).stroke_width(1))])?;
+        chart.draw_series([TriangleMarker::new((k, v.clamp(lo, hi)), 7, VIOLATION.filled())])?;
+    }
     if let Some(t) = spec.first_violation() {
         chart.draw_series([Cross::new((t as f32, spec.values[t]), 6, VIOLATION.stroke_width(2))])?;
     }
@@ -234,6 +243,14 @@ fn draw_legend<DB: DrawingBackend>(
     for (i, p) in spec.predicates.iter().enumerate() {
         let note = p.first_holds.map_or("never holds".to_string(), |k| format!("first holds at frame {k} (●)"));
         entry(predicate_color(i).stroke_width(2), p.label.clone(), Some(note))?;
+    }
+    if let Some(w) = &spec.witness {
+        let not = if w.negated { "!" } else { "" };
+        entry(
+            VIOLATION.stroke_width(1),
+            format!("ρ(0) < 0: {not}{}", w.predicate),
+            Some(format!("at frame {} (red mark; etlc explain)", w.frame)),
+        )?;
     }
     area.draw(&Rectangle::new([(4, y - 8), (26, y + 4)], RGBColor(220, 40, 40).mix(0.12).filled()))?;
     area.draw(&Text::new("spec violated (ρ(t) < 0)", (32, y - 8), text))?;

@@ -16,6 +16,19 @@ pub struct SpecReport {
     pub values: Vec<f32>,
     /// Its predicates, in order of first appearance, each once.
     pub predicates: Vec<PredicateReport>,
+    /// When ρ(0) < 0: the predicate and frame that decide it (`etlc explain`).
+    pub witness: Option<WitnessMark>,
+}
+
+/// Where a violation comes from: the witness of ρ(spec, 0).
+#[derive(Clone, Debug, PartialEq)]
+pub struct WitnessMark {
+    /// The frame.
+    pub frame: usize,
+    /// The predicate's label (as in [`PredicateReport::label`]).
+    pub predicate: String,
+    /// Whether the spec negates it there (`!near_man_in_suit`).
+    pub negated: bool,
 }
 
 /// One predicate (an atomic comparison) of a spec over a trace.
@@ -83,7 +96,8 @@ pub fn report(program: &Program, trace: &Trace) -> Vec<SpecReport> {
     program
         .specs
         .iter()
-        .map(|spec| {
+        .enumerate()
+        .map(|(i, spec)| {
             let atoms = spec.formula.post_order().into_iter().filter(|f| matches!(f.kind, FormulaKind::Pred { .. }));
             let mut predicates: Vec<PredicateReport> = Vec::new();
             for atom in atoms {
@@ -96,7 +110,17 @@ pub fn report(program: &Program, trace: &Trace) -> Vec<SpecReport> {
                 predicates.push(PredicateReport { label, values, first_holds });
             }
             let values = reference::evaluate(program, &spec.formula, trace);
-            SpecReport { name: spec.name.clone(), values, predicates }
+            let violated = values.first().is_some_and(|&v| v < 0.0);
+            let witness = violated
+                .then(|| reference::explain::explain(program, i, trace, 0).ok())
+                .flatten()
+                .and_then(|e| e.witness)
+                .map(|leaf| WitnessMark {
+                    frame: leaf.frame,
+                    predicate: leaf.predicate.trim_start_matches('!').to_string(),
+                    negated: leaf.negated,
+                });
+            SpecReport { name: spec.name.clone(), values, predicates, witness }
         })
         .collect()
 }

@@ -9,7 +9,9 @@
 //!
 //! Windows are clipped to the trace `[0, n−1]`; `max ∅ = −inf`, `min ∅ = +inf`.
 
+pub mod explain;
 mod window;
+pub mod witness;
 
 use window::{Fold, sliding};
 

@@ -86,7 +86,7 @@ impl Metric {
     }
 
     /// The metric's code in a table's distance records (docs/FORMAT.md).
-    pub(crate) const fn code(self) -> u32 {
+    pub const fn code(self) -> u32 {
         match self {
             Metric::L1 => 0,
             Metric::L2 => 1,

@@ -50,6 +50,9 @@ pub(super) enum Command {
     Eval(EvalArgs),
     /// Run the streaming monitor over a recorded trace, frame by frame.
     Run(RunArgs),
+    /// Say why ρ(spec, t) has its value: the chain from the spec down to one
+    /// predicate at one frame (the operand or frame that decides at each step).
+    Explain(crate::explain_cli::ExplainArgs),
     /// Plot ρ(t) of each spec and of its predicates over a recorded trace (PNG or SVG),
     /// and print each spec's score with the frames where its goals are first reached.
     #[cfg(feature = "plot")]

@@ -217,6 +217,7 @@ impl Io<'_> {
             Command::Dump(args) => self.dump(args),
             Command::Eval(args) => self.eval(args),
             Command::Run(args) => self.run_trace(args),
+            Command::Explain(args) => self.explain(args),
             #[cfg(feature = "plot")]
             Command::Plot(args) => self.plot(args),
             Command::Calibrate(args) => self.calibrate(args),
@@ -315,13 +316,38 @@ impl Io<'_> {
         self.stream(table, &mut frames, early, &out)
     }
 
+    /// `etlc explain`.
+    fn explain(&mut self, args: crate::explain_cli::ExplainArgs) -> Result<u8, Reported> {
+        let (_, program) = self.checked(&args.file)?;
+        let trace = self.checked_trace(&program, &args.trace, "an explanation")?;
+        let specs: Vec<usize> = match &args.only {
+            None => (0..program.specs.len()).collect(),
+            Some(name) => match program.specs.iter().position(|s| &s.name == name) {
+                Some(i) => vec![i],
+                None => {
+                    let names: Vec<&str> = program.specs.iter().map(|s| s.name.as_str()).collect();
+                    return Err(self.fail(format_args!(
+                        "there is no spec `{name}` in `{}` (its specs: {})",
+                        args.file.display(),
+                        names.join(", ")
+                    )));
+                }
+            },
+        };
+        let all = reference::explain::explain_all(&program, &trace, args.t)
+            .map_err(|e| self.fail(format_args!("{}: {e}", args.trace.display())))?;
+        let chosen: Vec<_> = specs.into_iter().map(|i| all[i].clone()).collect();
+        let _ = write!(self.out, "{}", crate::explain_cli::render(&chosen, args.json));
+        Ok(EXIT_OK)
+    }
+
     #[cfg(feature = "plot")]
     /// `etlc plot`.
     fn plot(&mut self, args: PlotArgs) -> Result<u8, Reported> {
         let PlotArgs { spec, trace: trace_path, output, only, width, panel_height } = args;
         crate::plot::check_path(&output).map_err(|e| self.fail(e))?;
         let (_, program) = self.checked(&spec)?;
-        let trace = self.checked_trace(&program, &trace_path)?;
+        let trace = self.checked_trace(&program, &trace_path, "a plot")?;
         if let Some(missing) = only.iter().find(|name| !program.specs.iter().any(|s| &s.name == *name)) {
             let names: Vec<&str> = program.specs.iter().map(|s| s.name.as_str()).collect();
             return Err(self.fail(format_args!(
@@ -457,14 +483,15 @@ impl Io<'_> {
     /// A trace for `program`'s inputs whose every frame the monitor accepts
     /// (for `plot`, which draws one unbroken trace).
     #[cfg(feature = "plot")]
-    fn checked_trace(&mut self, program: &hir::Program, path: &Path) -> Result<trace::Trace, Reported> {
+    /// The trace for `what` (a plot, an explanation), which needs every frame.
+    fn checked_trace(&mut self, program: &hir::Program, path: &Path, what: &str) -> Result<trace::Trace, Reported> {
         let inputs: Vec<(String, InputKind)> = program.inputs.iter().map(|i| (i.name.clone(), i.kind)).collect();
         let trace = self.trace(path, &inputs)?;
         for (t, frame) in trace.frames().enumerate() {
             if let Err(why) = trace::check_frame(program, frame) {
                 let line = trace.source_line(t).map_or(String::new(), |l| format!(" (line {l})"));
                 return Err(self.fail(format_args!(
-                    "{}: frame {t}{line}: {why}; a plot needs every frame (`etlc eval` treats rejected frames as missing)",
+                    "{}: frame {t}{line}: {why}; {what} needs every frame (`etlc eval` treats rejected frames as missing)",
                     path.display()
                 )));
             }
