@@ -19,7 +19,8 @@
 //! assert_eq!(e.rho, 0.5 - 0.9);
 //! ```
 
-use super::witness::{Evaluator, Witnessed};
+use super::Evaluator;
+use super::witness::Witnessed;
 use crate::hir::{Formula, FormulaKind, Program, Signal, Unary};
 use crate::trace::Trace;
 use etl_runtime::table::{Sense, Window};
@@ -92,7 +93,7 @@ pub fn explain(program: &Program, spec: usize, trace: &Trace, t: usize) -> Resul
     if t >= trace.len() {
         return Err(format!("t = {t} is past the trace's last frame ({})", trace.len().saturating_sub(1)));
     }
-    let mut ev = Evaluator::new(program, trace);
+    let mut ev = Evaluator::<Witnessed>::keeping_all(program, trace);
     Ok(explain_with(&mut ev, program, s.name.clone(), &s.formula, trace.len(), t))
 }
 
@@ -101,7 +102,7 @@ pub fn explain_all(program: &Program, trace: &Trace, t: usize) -> Result<Vec<Exp
     if t >= trace.len() {
         return Err(format!("t = {t} is past the trace's last frame ({})", trace.len().saturating_sub(1)));
     }
-    let mut ev = Evaluator::new(program, trace);
+    let mut ev = Evaluator::<Witnessed>::keeping_all(program, trace);
     Ok(program
         .specs
         .iter()
@@ -135,7 +136,7 @@ fn window_text(op: &str, w: &Option<Window>, rate_hz: Option<f64>) -> String {
 }
 
 fn explain_with(
-    ev: &mut Evaluator<'_>,
+    ev: &mut Evaluator<'_, Witnessed>,
     program: &Program,
     spec: String,
     root: &Formula,
@@ -266,7 +267,7 @@ fn explain_with(
                 // φ's least value between each witness frame and t: over
                 // [t, k) for until (growing with k), over (k, t] for since
                 // (shrinking with k: folded from t down, then read upwards).
-                let top = Witnessed { rho: f32::INFINITY, witness: super::witness::Witness::HIGH };
+                let top = Witnessed::TOP;
                 let held: Vec<Witnessed> = if until {
                     let (mut acc, mut next) = (top, t);
                     ks.iter()
