@@ -180,3 +180,76 @@ fn the_bikes_violation_is_explained_down_to_the_frame() {
         format!("G[0, 250] (0–10 s): the least value over frames 0..=249 is at frame {}", leaf.frame)
     );
 }
+
+/// A final verdict with its witness: `(t, ρ, frame, atom rank)`.
+type Final = (u64, f32, Option<u64>, Option<u32>);
+
+/// Runs a monitor with witnesses (and, if asked, early verdicts) over the
+/// trace; returns each spec's final verdicts `(t, ρ, frame, rank)`.
+fn runtime_witnesses(
+    program: &Program,
+    trace: &Trace,
+    early: bool,
+    batch: bool,
+) -> Vec<Vec<Final>> {
+    use etl::runtime::{Monitor, MonitorTable, Options};
+    let words = etl::compiler::lower::lower(program).unwrap();
+    let (table, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&words)).unwrap();
+    let options = Options { early, witnesses: true };
+    let mut state = vec![0u32; table.state_words_for(options)];
+    let mut monitor = Monitor::with_options(table, &mut state, options).unwrap();
+    let mut out = vec![Vec::new(); table.spec_count()];
+    let mut record = |v: etl::runtime::Verdict| {
+        if v.is_final {
+            let w = v.witness.expect("a witness with every final verdict");
+            out[v.spec.index()].push((v.t, v.lo, w.frame(), w.rank()));
+        } else {
+            assert_eq!(v.witness, None, "early verdicts carry no witness yet");
+        }
+    };
+    // Half a trace, a reset, then the whole trace: the reset forgets the witnesses too.
+    for frame in trace.frames().take(trace.len() / 2) {
+        monitor.step(frame).unwrap().for_each(drop);
+    }
+    monitor.reset();
+    if batch {
+        let frames: Vec<f32> = trace.frames().flatten().copied().collect();
+        let mut scratch = vec![0u32; 8 * monitor.batch_words_per_frame()];
+        monitor.step_batch(&frames, &mut scratch, &mut record).unwrap();
+    } else {
+        for frame in trace.frames() {
+            monitor.step(frame).unwrap().for_each(&mut record);
+        }
+    }
+    monitor.finish().for_each(&mut record);
+    out
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 1000, ..ProptestConfig::default() })]
+
+    /// The streaming monitor's witnesses are the reference's, for every final
+    /// verdict (ties included), with or without early verdicts, stepped or in
+    /// batches, after a reset; its values stay the plain monitor's bits.
+    #[test]
+    fn the_runtime_names_the_reference_witness(
+        formulas in proptest::collection::vec(formula(true), 1..3),
+        trace in trace(),
+        early in any::<bool>(),
+        batch in any::<bool>(),
+    ) {
+        let program = program(formulas);
+        let streamed = runtime_witnesses(&program, &trace, early, batch);
+        for (spec, got) in program.specs.iter().zip(&streamed) {
+            let want = witness::evaluate(&program, &spec.formula, &trace);
+            prop_assert_eq!(got.len(), want.len());
+            for (&(t, rho, frame, rank), w) in got.iter().zip(&want) {
+                prop_assert_eq!(
+                    (rho.to_bits(), frame.map(|f| f as usize), rank),
+                    (w.rho.to_bits(), w.witness.frame(), w.witness.atom()),
+                    "{} at t = {}", spec.formula.display(&program), t
+                );
+            }
+        }
+    }
+}

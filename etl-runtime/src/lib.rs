@@ -66,8 +66,11 @@ pub mod table;
 #[cfg(feature = "iceoryx2")]
 pub mod transport;
 mod window;
+pub mod witness;
 
-pub use monitor::{BatchError, Finish, FrameError, Monitor, Stats, StorageError, Verdict, Verdicts, check_frame};
+pub use monitor::{
+    BatchError, Finish, FrameError, Monitor, Options, Stats, StorageError, Verdict, Verdicts, check_frame,
+};
 pub use table::{MonitorTable, TableError};
 
 /// A small table for documentation examples: one scalar input `speed` and the

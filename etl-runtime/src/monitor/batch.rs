@@ -57,7 +57,8 @@ impl Monitor<'_, '_> {
         }
         let total = frames.len() / frame_len;
         let frames = &frames[..total * frame_len];
-        if self.early {
+        if self.early || self.witnesses {
+            // The interval pass and the witness pass need every tick.
             for (index, frame) in frames.chunks_exact(frame_len).enumerate() {
                 self.step(frame).map_err(|error| BatchError::Frame { index, error })?.for_each(&mut verdict);
             }
@@ -139,7 +140,15 @@ impl Monitor<'_, '_> {
                     let (root, delay) = self.plan.table.spec_slot(SpecId(s as u32));
                     if let Some(t) = tick.checked_sub(delay as u64) {
                         let rho = f32::from_bits(vals[root.index() * count + j]);
-                        verdict(Verdict { spec: SpecId(s as u32), t, frame: tick, lo: rho, hi: rho, is_final: true });
+                        verdict(Verdict {
+                            spec: SpecId(s as u32),
+                            t,
+                            frame: tick,
+                            lo: rho,
+                            hi: rho,
+                            is_final: true,
+                            witness: None,
+                        });
                     }
                 }
             }

@@ -186,7 +186,7 @@ impl Monitor<'_, '_> {
             let at = self.slot(root, t);
             if self.state[at + 2] & NEW != 0 {
                 let (lo, hi) = self.bounds(root, t);
-                return Some(Verdict { spec: SpecId(s as u32), t, frame: f, lo, hi, is_final: false });
+                return Some(Verdict { spec: SpecId(s as u32), t, frame: f, lo, hi, is_final: false, witness: None });
             }
         }
         None

@@ -14,6 +14,7 @@ pub(crate) mod node;
 mod pass;
 mod plan;
 mod verdict;
+mod witness_pass;
 
 pub use error::{BatchError, FrameError, StorageError};
 pub use frame::check_frame;
@@ -61,6 +62,8 @@ pub struct Monitor<'t, 's> {
     end: Option<u64>,
     /// Whether the interval pass runs (the storage then includes the rings).
     early: bool,
+    /// Whether the witness pass runs (the storage then ends with its state).
+    witnesses: bool,
     /// During the flush: the next spec whose verdict for the last tick is still
     /// to be returned (kept here so a dropped [`Finish`] loses nothing).
     flush_next: usize,
@@ -80,13 +83,55 @@ impl fmt::Debug for Monitor<'_, '_> {
     }
 }
 
+/// What a monitor computes beside the final values ([`Monitor::with_options`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Options {
+    /// Early verdicts ([`Monitor::with_early_verdicts`]).
+    pub early: bool,
+    /// A witness with every final verdict ([`Verdict::witness`]): the
+    /// comparison and frame whose value the verdict's is — why it holds or
+    /// fails. Costs a second pass over `(value, witness)` pairs per frame and
+    /// three words of state for every word of [`MonitorTable::state_words`].
+    pub witnesses: bool,
+}
+
 impl<'t, 's> Monitor<'t, 's> {
     /// A monitor at the start of a trace.
     ///
     /// # Errors
     /// [`StorageError`] unless `state.len() == table.state_words()`.
     pub fn new(table: MonitorTable<'t>, state: &'s mut [u32]) -> Result<Monitor<'t, 's>, StorageError> {
-        Monitor::build(table, state, false)
+        Monitor::with_options(table, state, Options::default())
+    }
+
+    /// A monitor with the [`Options`] asked for.
+    ///
+    /// ```
+    /// # fn main() -> Result<(), Box<dyn std::error::Error>> {
+    /// # let words = etl_runtime::doc_example_table(); // spec `slow = G[0,9] (speed < 0.5)`
+    /// use etl_runtime::{Monitor, MonitorTable, Options};
+    /// let (table, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&words))?;
+    /// let options = Options { witnesses: true, ..Options::default() };
+    /// let mut state = vec![0u32; table.state_words_for(options)];
+    /// let mut monitor = Monitor::with_options(table, &mut state, options)?;
+    /// for speed in [0.1, 0.7, 0.3] {
+    ///     monitor.step(&[speed])?.for_each(drop);
+    /// }
+    /// let v = monitor.finish().next().unwrap(); // ρ(slow, 0) = 0.5 − 0.7
+    /// let w = v.witness.unwrap();
+    /// assert_eq!((w.frame(), v.rho()), (Some(1), Some(0.5 - 0.7)));
+    /// assert_eq!(table.atom_node(w.rank().unwrap()), Some(etl_runtime::table::NodeId(1))); // `speed < 0.5`
+    /// # Ok(()) }
+    /// ```
+    ///
+    /// # Errors
+    /// [`StorageError`] unless `state.len() == table.state_words_for(options)`.
+    pub fn with_options(
+        table: MonitorTable<'t>,
+        state: &'s mut [u32],
+        options: Options,
+    ) -> Result<Monitor<'t, 's>, StorageError> {
+        Monitor::build(table, state, options)
     }
 
     /// A monitor that also reports *early verdicts*: as soon as the sign of
@@ -98,11 +143,11 @@ impl<'t, 's> Monitor<'t, 's> {
     /// # Errors
     /// [`StorageError`] unless `state.len() == table.state_words_with_early()`.
     pub fn with_early_verdicts(table: MonitorTable<'t>, state: &'s mut [u32]) -> Result<Monitor<'t, 's>, StorageError> {
-        Monitor::build(table, state, true)
+        Monitor::build(table, state, Options { early: true, witnesses: false })
     }
 
-    fn build(table: MonitorTable<'t>, state: &'s mut [u32], early: bool) -> Result<Monitor<'t, 's>, StorageError> {
-        let needed = if early { table.state_words_with_early() } else { table.state_words() };
+    fn build(table: MonitorTable<'t>, state: &'s mut [u32], options: Options) -> Result<Monitor<'t, 's>, StorageError> {
+        let needed = table.state_words_for(options);
         if state.len() != needed {
             return Err(StorageError { needed, found: state.len() });
         }
@@ -111,7 +156,8 @@ impl<'t, 's> Monitor<'t, 's> {
             state,
             tick: 0,
             end: None,
-            early,
+            early: options.early,
+            witnesses: options.witnesses,
             flush_next: 0,
             early_next: (0, 0),
             stats: Stats::default(),
@@ -156,6 +202,7 @@ impl<'t, 's> Monitor<'t, 's> {
             tick: self.tick,
             end: self.end,
             early: self.early,
+            witnesses: self.witnesses,
             flush_next: self.flush_next,
             early_next: self.early_next,
             stats: self.stats,
@@ -212,10 +259,37 @@ impl<'t, 's> Monitor<'t, 's> {
                 | Op::Delay { .. } => {}
             }
         }
+        if self.witnesses {
+            let table = self.plan.table;
+            let (nodes, scale) = (table.node_count(), witness_pass::SCALE);
+            let base = self.witness_base();
+            for i in 0..nodes {
+                let id = NodeId(i as u32);
+                let at = base + scale * table.node_state_offset(id);
+                let words = scale * table.node_state_words(id);
+                if let Some(region) = self.state.get_mut(at..at + words) {
+                    witness_pass::reset_region(table.node(id), region);
+                }
+            }
+        }
         self.tick = 0;
         self.end = None;
         self.flush_next = 0;
         self.stats = Stats::default();
+    }
+
+    /// Where the witness state starts: after the node state and the interval rings.
+    fn witness_base(&self) -> usize {
+        self.plan.table.state_words_for(Options { early: self.early, witnesses: false })
+    }
+
+    /// The witness pass of the tick about to be counted (`self.tick`).
+    fn witness_tick(&mut self, has_frame: bool) {
+        let base = self.witness_base();
+        let nodes = self.plan.table.node_count();
+        let (plain, witness) = self.state.split_at_mut(base);
+        let pass = Pass { table: &self.plan.table, tick0: self.tick, end: self.end, count: 1, has_frame, stride: 1 };
+        pass.run_witnesses(&plain[..nodes], witness);
     }
 
     /// The table this monitor runs.
@@ -317,6 +391,9 @@ impl<'t, 's> Monitor<'t, 's> {
         let (vals, regions) = self.state.split_at_mut(self.plan.table.node_count());
         let pass = Pass { table: &self.plan.table, tick0: self.tick, end: self.end, count: 1, has_frame, stride: 1 };
         pass.run::<true>(vals, regions, None);
+        if self.witnesses {
+            self.witness_tick(has_frame);
+        }
         self.tick += 1;
     }
 
@@ -338,6 +415,9 @@ impl<'t, 's> Monitor<'t, 's> {
             }
             None => run_steady(self.plan.formula, self.plan.comparisons, self.plan.signals.len(), vals, regions),
         }
+        if self.witnesses {
+            self.witness_tick(true);
+        }
         self.tick += 1;
     }
 
@@ -354,7 +434,11 @@ impl<'t, 's> Monitor<'t, 's> {
             Some(_) => return None,
         };
         let rho = f32::from_bits(*self.state.get(root.index())?);
-        Some(Verdict { spec: SpecId(s as u32), t, frame, lo: rho, hi: rho, is_final: true })
+        let witness = self.witnesses.then(|| {
+            let at = self.witness_base() + witness_pass::SCALE * root.index();
+            crate::witness::Witnessed::load(self.state.get(at..).unwrap_or(&[])).witness
+        });
+        Some(Verdict { spec: SpecId(s as u32), t, frame, lo: rho, hi: rho, is_final: true, witness })
     }
 }
 

@@ -81,7 +81,12 @@ pub(super) fn run_steady(
 /// emits one, comes in; if the node emits, it is the aggregate of the last
 /// `count` values — its window clipped to the frames that exist.
 #[inline]
-fn general<M: Monoid>(region: &mut [u32], width: u32, input: Option<M::E>, count: Option<u32>) -> Option<M::E> {
+pub(super) fn general<M: Monoid>(
+    region: &mut [u32],
+    width: u32,
+    input: Option<M::E>,
+    count: Option<u32>,
+) -> Option<M::E> {
     let mut w = Blocks::<M>::new(region, width);
     if let Some(e) = input {
         w.push(e);
@@ -105,9 +110,20 @@ pub(super) struct Pass<'p, 't> {
 }
 
 impl Pass<'_, '_> {
+    /// How many of the last `width` operand values a window ahead holds at
+    /// time `t`: all, unless the trace ended inside it (a window behind
+    /// always holds all; those before 0 are identities).
+    #[inline]
+    pub(super) fn ahead(&self, t: u64, w: crate::table::Window) -> u32 {
+        match self.end {
+            Some(n) if t + w.hi as u64 >= n => n.saturating_sub(t + w.lo as u64) as u32,
+            _ => w.width(),
+        }
+    }
+
     /// The time a node of `delay` is about at `tick`, if it emits a value then.
     #[inline]
-    fn emits(&self, delay: u32, tick: u64) -> Option<u64> {
+    pub(super) fn emits(&self, delay: u32, tick: u64) -> Option<u64> {
         let t = tick.checked_sub(delay as u64)?;
         match self.end {
             Some(n) if t >= n => None,
@@ -225,13 +241,7 @@ impl Pass<'_, '_> {
         let value = |x: NodeId| f32::from_bits(vals[x.index() * stride + j]);
         // The value of operand `x` for time `k`, if `x` emits one at this tick.
         let operand = |x: NodeId| self.emits(table.node_delay(x), tick).map(|k| (k, value(x)));
-        // How many of the last `width` operand values a window ahead
-        // holds at time `t`: all, unless the trace ended inside it (a
-        // window behind always holds all; those before 0 are identities).
-        let ahead = |t: u64, w: crate::table::Window| match self.end {
-            Some(n) if t + w.hi as u64 >= n => n.saturating_sub(t + w.lo as u64) as u32,
-            _ => w.width(),
-        };
+        let ahead = |t: u64, w: crate::table::Window| self.ahead(t, w);
         match op {
             Op::Input { .. } | Op::Dist { .. } => None,
             Op::Const { value } => own.map(|_| value),

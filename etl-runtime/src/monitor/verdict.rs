@@ -4,6 +4,7 @@
 
 use super::Monitor;
 use crate::table::SpecId;
+use crate::witness::Witness;
 
 /// A robustness value that has become final: `ρ(spec, t) = rho`.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -22,6 +23,10 @@ pub struct Verdict {
     /// Whether the value is final (`lo == hi == ρ(spec, t)`); otherwise this is
     /// an early verdict: the sign of `ρ(spec, t)` is already certain.
     pub is_final: bool,
+    /// For a final verdict of a monitor with [`crate::Options::witnesses`]:
+    /// the comparison and frame whose value `ρ` is (a constant's or an empty
+    /// window's `±inf` has a witness without a frame); `None` otherwise.
+    pub witness: Option<Witness>,
 }
 
 impl Verdict {

@@ -307,6 +307,31 @@ impl TableBuilder {
         self.rate_millihz = rate;
     }
 
+    /// Each comparison's atom rank (0 for other nodes): its place among the
+    /// distinct atoms — (signal, threshold), the direction left out — ordered
+    /// as docs/LANGUAGE.md says: scalar inputs first, then distances by input,
+    /// metric and target, then by threshold. The reference evaluator's
+    /// `Program::atoms` orders the same atoms the same way.
+    fn atom_ranks(&self) -> Vec<u32> {
+        let key = |i: usize| -> Option<((u32, u32, u32, u32), f32)> {
+            let Op::Cmp { signal, threshold, .. } = self.nodes[i].0 else { return None };
+            let signal = match self.nodes.get(signal.index())?.0 {
+                Op::Input { input } => (0, input.0, 0, 0),
+                Op::Dist { metric, input, target } => (1, input.0, metric.code(), target.0),
+                _ => return None,
+            };
+            Some((signal, threshold))
+        };
+        let order =
+            |a: &((u32, u32, u32, u32), f32), b: &((u32, u32, u32, u32), f32)| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1));
+        let mut atoms: Vec<_> = (0..self.nodes.len()).filter_map(key).collect();
+        atoms.sort_by(order);
+        atoms.dedup_by(|a, b| order(a, b).is_eq());
+        (0..self.nodes.len())
+            .map(|i| key(i).map_or(0, |k| atoms.binary_search_by(|a| order(a, &k)).unwrap_or(0) as u32))
+            .collect()
+    }
+
     /// Writes the table, validates it, and returns its words.
     ///
     /// # Errors
@@ -330,10 +355,11 @@ impl TableBuilder {
         let mut state = self.nodes.len() as u32;
         let mut early = 0u32;
         let mut node_words = Vec::new();
+        let ranks = self.atom_ranks();
         for (i, (&(op, delay, range), cap)) in self.nodes.iter().zip(self.ring_capacities()).enumerate() {
             let too_large = |what| BuildError::TooLarge { node: NodeId(i as u32), what };
             node_words.extend(op.encode());
-            node_words.extend([state, delay, cap, early, range.lo.to_bits(), range.hi.to_bits(), 0]);
+            node_words.extend([state, delay, cap, early, range.lo.to_bits(), range.hi.to_bits(), ranks[i]]);
             let region = op::state_words_of(&op).ok_or(too_large("state words"))?;
             state = state.checked_add(region).ok_or(too_large("state words"))?;
             let ring = cap.checked_mul(SLOT_WORDS).ok_or(too_large("early state words"))?;

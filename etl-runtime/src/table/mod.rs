@@ -228,6 +228,15 @@ impl<'a> MonitorTable<'a> {
     pub fn state_words_with_early(&self) -> usize {
         self.layout.state_words + self.layout.early_words
     }
+    /// Words of caller-supplied state [`crate::Monitor::with_options`] needs:
+    /// [`MonitorTable::state_words`], plus the interval rings for early
+    /// verdicts, plus three words for every state word for witnesses (each
+    /// value becomes a value and its 64-bit witness).
+    pub fn state_words_for(&self, options: crate::Options) -> usize {
+        let early = if options.early { self.layout.early_words } else { 0 };
+        let witnesses = if options.witnesses { crate::witness::Witnessed::WORDS * self.layout.state_words } else { 0 };
+        self.layout.state_words + early + witnesses
+    }
     /// Bytes of caller-supplied state, `4 × state_words()`.
     pub fn state_bytes(&self) -> usize {
         self.layout.state_words * 4
@@ -515,6 +524,18 @@ impl<'a> MonitorTable<'a> {
             eat(b";");
         }
         h.max(1)
+    }
+
+    /// Comparison node `i`'s atom rank, which orders witnesses that tie
+    /// ([`crate::witness`]); `None` if `i` is not a comparison.
+    pub fn atom_rank(&self, i: NodeId) -> Option<u32> {
+        let r = NodeRecord::new(self.node_record(i)?);
+        r.is_cmp().then(|| r.atom_rank())
+    }
+
+    /// The first comparison node of atom rank `rank` (what a witness names).
+    pub fn atom_node(&self, rank: u32) -> Option<NodeId> {
+        (0..self.node_count()).map(|i| NodeId(i as u32)).find(|&i| self.atom_rank(i) == Some(rank))
     }
 
     /// Number of calibration records.

@@ -7,7 +7,7 @@
 //! A node record is twelve words: opcode, four operand words `p0..p3` whose
 //! meaning depends on the opcode ([`super::Op::encode`]), then the state
 //! offset, the delay, the interval-ring capacity and offset, the range's two
-//! ends and a reserved word.
+//! ends, and a comparison's atom rank (0 for every other node).
 
 use super::op::NODE_WORDS;
 use super::{InputId, NodeId, Range, SPEC_WORDS, TargetId};
@@ -141,6 +141,14 @@ impl<'a> NodeRecord<'a> {
     #[inline(always)]
     pub(crate) const fn threshold(self) -> f32 {
         f32::from_bits(self.0[3])
+    }
+
+    /// A comparison's atom rank (word 11): its place among the table's
+    /// comparisons ordered by signal and threshold, which breaks ties
+    /// between witnesses ([`crate::witness`]).
+    #[inline(always)]
+    pub(crate) const fn atom_rank(self) -> u32 {
+        self.0[11]
     }
 
     /// A constant's value, as its bits (the value slot's word).

@@ -322,8 +322,15 @@ impl<'a> MonitorTable<'a> {
             if op.encode() != r[..5] {
                 return Err(invalid("node", i, "unused operand words must be zero"));
             }
-            if r[11] != 0 {
-                return Err(invalid("node", i, "reserved word must be zero"));
+            match op {
+                // Only a tie-breaker between witnesses: any rank in range
+                // gives each witness a leaf whose value is the verdict's.
+                Op::Cmp { .. } if r[11] > crate::witness::Witness::MAX_RANK => {
+                    return Err(invalid("node", i, "atom rank out of range"));
+                }
+                Op::Cmp { .. } => {}
+                _ if r[11] != 0 => return Err(invalid("node", i, "word 11 must be zero but for a comparison")),
+                _ => {}
             }
             let mut operands = op.operands();
             if operands.any(|x| x.index() >= i) {

@@ -13,7 +13,7 @@ use etl_runtime::compiled::{self, CompiledPass};
 use etl_runtime::robustness::{and, not, or, pred};
 
 /// The steady pass of the table this was generated from, for `Monitor::use_compiled`.
-pub const PASS: CompiledPass = CompiledPass { fingerprint: 0x17ad16589a0e110d, run: steady };
+pub const PASS: CompiledPass = CompiledPass { fingerprint: 0x97d7734f10b345b2, run: steady };
 
 /// Words of monitor state this table needs: `Monitor::new(table, &mut [0u32; STATE_WORDS])`.
 #[allow(dead_code)]

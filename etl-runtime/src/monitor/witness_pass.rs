@@ -1,0 +1,145 @@
+//! The witness pass ([`crate::Options::witnesses`]): after the value pass of
+//! a tick, every formula node's value again with its witness, over a state of
+//! its own — three words for every word of the value pass's state: node `i`'s
+//! witnessed value at words `3i..3i + 3`, its region at three times its
+//! value-pass offset. The values are the value pass's, bit for bit (the same
+//! operations in the same order; a test compares them), and the witness is
+//! the comparison and frame they come from ([`crate::witness`]).
+
+use super::pass::{Pass, general};
+use crate::robustness;
+use crate::table::{NodeId, Op, Sense};
+use crate::window::Blocks;
+use crate::witness::{WMax, WMin, WSince, WSummary, WUntil, Witness, Witnessed};
+
+/// Words of the witness state per word of the value pass's state.
+pub(super) const SCALE: usize = Witnessed::WORDS;
+
+impl Pass<'_, '_> {
+    /// One tick of the witness pass: `plain` are the value pass's value slots
+    /// (signals are read there), `state` the witness state.
+    pub(super) fn run_witnesses(&self, plain: &[u32], state: &mut [u32]) {
+        let table = self.table;
+        let nodes = table.node_count();
+        let (vals, regions) = state.split_at_mut((SCALE * nodes).min(state.len()));
+        for i in table.signal_count()..nodes {
+            let id = NodeId(i as u32);
+            let (op, delay, at) = table.step_info(id);
+            // The loader checked that regions fit; a short one skips the node.
+            let Some(region) = regions.get_mut(SCALE * at.saturating_sub(nodes)..) else { continue };
+            if let Some(v) = self.witness_tick(id, op, delay, region, plain, vals) {
+                v.store(&mut vals[SCALE * i..]);
+            }
+        }
+    }
+
+    /// [`Pass::node_tick`]'s step over witnessed values, for one tick.
+    fn witness_tick(
+        &self,
+        id: NodeId,
+        op: Op,
+        delay: u32,
+        region: &mut [u32],
+        plain: &[u32],
+        vals: &[u32],
+    ) -> Option<Witnessed> {
+        let table = self.table;
+        let tick = self.tick0;
+        let own = self.emits(delay, tick);
+        let value = |x: NodeId| Witnessed::load(vals.get(SCALE * x.index()..).unwrap_or(&[]));
+        let operand = |x: NodeId| self.emits(table.node_delay(x), tick).map(|_| value(x));
+        match op {
+            Op::Input { .. } | Op::Dist { .. } => None,
+            Op::Const { value } => own.map(|_| {
+                if value > 0.0 {
+                    Witnessed { rho: value, ..Witnessed::TOP }
+                } else {
+                    Witnessed { rho: value, ..Witnessed::BOTTOM }
+                }
+            }),
+            Op::Cmp { signal, sense, threshold } => self.has_frame.then(|| {
+                let s = f32::from_bits(plain.get(signal.index()).copied().unwrap_or(0));
+                let rho = match sense {
+                    Sense::Below => robustness::pred(threshold, s),
+                    Sense::Above => robustness::pred(s, threshold),
+                };
+                Witnessed { rho, witness: Witness::at(tick, table.atom_rank(id).unwrap_or(0)) }
+            }),
+            Op::Not { x } => own.map(|_| value(x).negated()),
+            Op::And { x, y } => own.map(|_| value(x).min(value(y))),
+            Op::Or { x, y } => own.map(|_| value(x).max(value(y))),
+            Op::Delay { x, ticks } => {
+                if tick < table.node_delay(x) as u64 {
+                    return None;
+                }
+                // As the value pass's ring, three words a slot.
+                let input = operand(x);
+                let head = region.first().copied().unwrap_or(0) as usize;
+                let slot = 1 + SCALE * head;
+                let out = Witnessed::load(region.get(slot..).unwrap_or(&[]));
+                if let Some(words) = region.get_mut(slot..) {
+                    input.unwrap_or(Witnessed { rho: 0.0, witness: Witness::LOW }).store(words);
+                }
+                if let Some(h) = region.first_mut() {
+                    *h = if head + 1 == ticks as usize { 0 } else { head as u32 + 1 };
+                }
+                own.map(|_| out)
+            }
+            Op::Eventually { x, window } => {
+                general::<WMax>(region, window.width(), operand(x), own.map(|t| self.ahead(t, window)))
+            }
+            Op::Always { x, window } => {
+                general::<WMin>(region, window.width(), operand(x), own.map(|t| self.ahead(t, window)))
+            }
+            Op::Once { x, window } => general::<WMax>(region, window.width(), operand(x), own.map(|_| window.width())),
+            Op::Historically { x, window } => {
+                general::<WMin>(region, window.width(), operand(x), own.map(|_| window.width()))
+            }
+            Op::OnceUnbounded { x } | Op::HistoricallyUnbounded { x } => {
+                let once = matches!(op, Op::OnceUnbounded { .. });
+                let mut r = Witnessed::load(region);
+                if let Some(v) = operand(x) {
+                    r = if once { r.max(v) } else { r.min(v) };
+                }
+                r.store(region);
+                own.map(|_| r)
+            }
+            Op::SinceUnbounded { phi, psi } => {
+                let mut r = Witnessed::load(region);
+                if let Some(q) = operand(psi) {
+                    r = q.max(value(phi).min(r));
+                }
+                r.store(region);
+                own.map(|_| r)
+            }
+            Op::Until { phi, psi, window } => {
+                let input = operand(psi).map(|u| WSummary { u, m: value(phi) });
+                general::<WUntil>(region, window.width(), input, own.map(|t| self.ahead(t, window))).map(|s| s.u)
+            }
+            Op::Since { phi, psi, window } => {
+                let input = operand(psi).map(|u| WSummary { u, m: value(phi) });
+                general::<WSince>(region, window.width(), input, own.map(|_| window.width())).map(|s| s.u)
+            }
+        }
+    }
+}
+
+/// A fresh witness state for node `op`'s region (the value pass's reset, over witnessed values).
+pub(super) fn reset_region(op: Op, region: &mut [u32]) {
+    match op {
+        Op::OnceUnbounded { .. } | Op::SinceUnbounded { .. } => Witnessed::BOTTOM.store(region),
+        Op::HistoricallyUnbounded { .. } => Witnessed::TOP.store(region),
+        Op::Eventually { .. } | Op::Once { .. } => Blocks::<WMax>::reset(region),
+        Op::Always { .. } | Op::Historically { .. } => Blocks::<WMin>::reset(region),
+        Op::Until { .. } => Blocks::<WUntil>::reset(region),
+        Op::Since { .. } => Blocks::<WSince>::reset(region),
+        Op::Input { .. }
+        | Op::Dist { .. }
+        | Op::Const { .. }
+        | Op::Cmp { .. }
+        | Op::Not { .. }
+        | Op::And { .. }
+        | Op::Or { .. }
+        | Op::Delay { .. } => {}
+    }
+}
