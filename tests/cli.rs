@@ -378,3 +378,32 @@ fn explain_prints_the_chain_and_its_json() {
     assert_ne!(code, 0);
     assert!(err.contains("t = 250 is past the trace's last frame (249)"), "{err}");
 }
+
+/// `etlc run --explain`: one line per violation, naming the comparison and
+/// frame the streaming monitor's witness gives — the frame `etlc explain`
+/// (the reference) ends at; the CSV is unchanged.
+#[test]
+fn run_explain_names_the_frame_explain_ends_at() {
+    let spec = example("../bikes/visit.etl");
+    let trace = example("../bikes/trace.npy");
+    let (code, csv, err) = etlc(&["run", &spec, "--trace", &trace, "--explain", "--quiet"]);
+    assert_eq!(code, 0, "{err}");
+    let (_, plain, _) = etlc(&["run", &spec, "--trace", &trace, "--quiet"]);
+    assert_eq!(csv, plain, "--explain changes only stderr");
+    for name in ["no_pedestrian", "taxi_soon"] {
+        let (_, json, _) = etlc(&["explain", &spec, "--trace", &trace, "--spec", name, "--json"]);
+        let key = "\"frame\":";
+        let at = json.find(key).unwrap() + key.len();
+        let frame: usize = json[at..].split([',', '}']).next().unwrap().parse().unwrap();
+        let line = err
+            .lines()
+            .find(|l| l.starts_with(&format!("explain: `{name}` violated at t = 0 ")))
+            .unwrap_or_else(|| panic!("no line for {name}:\n{err}"));
+        assert!(line.ends_with(&format!(" at frame {frame}")), "{line} (etlc explain: frame {frame})");
+    }
+    assert!(
+        err.contains("explain: `no_pedestrian` violated at t = 0 (ρ = -0.2096")
+            && err.contains("decided by `cos(z, man_in_suit) >= 0.25`"),
+        "{err}"
+    );
+}

@@ -43,7 +43,7 @@ fn naive(program: &Program, atoms: &[Atom], f: &Formula, trace: &Trace) -> Vec<W
                         Sense::Below => robustness::pred(*threshold, s),
                         Sense::Above => robustness::pred(s, *threshold),
                     };
-                    Witnessed { rho, witness: Witness::at(t, rank) }
+                    Witnessed { rho, witness: Witness::at(t as u64, rank) }
                 })
                 .collect()
         }
@@ -93,8 +93,8 @@ fn naive(program: &Program, atoms: &[Atom], f: &Formula, trace: &Trace) -> Vec<W
     }
 }
 
-fn show(v: &[Witnessed]) -> Vec<(f32, Option<usize>, Option<u32>)> {
-    v.iter().map(|w| (w.rho, w.witness.frame(), w.witness.atom())).collect()
+fn show(v: &[Witnessed]) -> Vec<(f32, Option<u64>, Option<u32>)> {
+    v.iter().map(|w| (w.rho, w.witness.frame(), w.witness.rank())).collect()
 }
 
 proptest! {
@@ -137,8 +137,8 @@ proptest! {
             prop_assert_eq!(e.path.first().map_or(e.rho, |s| s.rho).to_bits(), e.rho.to_bits());
             match &e.witness {
                 Some(leaf) => {
-                    prop_assert_eq!(Some(leaf.frame), w.witness.frame(), "{}", e);
-                    prop_assert_eq!(Some(leaf.atom), w.witness.atom());
+                    prop_assert_eq!(Some(leaf.frame as u64), w.witness.frame(), "{}", e);
+                    prop_assert_eq!(Some(leaf.atom), w.witness.rank());
                     prop_assert_eq!(leaf.robustness.to_bits(), e.rho.to_bits(), "{}", e);
                     let below = leaf.comparison.contains("<=");
                     let value = if below {
@@ -186,12 +186,7 @@ type Final = (u64, f32, Option<u64>, Option<u32>);
 
 /// Runs a monitor with witnesses (and, if asked, early verdicts) over the
 /// trace; returns each spec's final verdicts `(t, ρ, frame, rank)`.
-fn runtime_witnesses(
-    program: &Program,
-    trace: &Trace,
-    early: bool,
-    batch: bool,
-) -> Vec<Vec<Final>> {
+fn runtime_witnesses(program: &Program, trace: &Trace, early: bool, batch: bool) -> Vec<Vec<Final>> {
     use etl::runtime::{Monitor, MonitorTable, Options};
     let words = etl::compiler::lower::lower(program).unwrap();
     let (table, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&words)).unwrap();
@@ -245,8 +240,8 @@ proptest! {
             prop_assert_eq!(got.len(), want.len());
             for (&(t, rho, frame, rank), w) in got.iter().zip(&want) {
                 prop_assert_eq!(
-                    (rho.to_bits(), frame.map(|f| f as usize), rank),
-                    (w.rho.to_bits(), w.witness.frame(), w.witness.atom()),
+                    (rho.to_bits(), frame, rank),
+                    (w.rho.to_bits(), w.witness.frame(), w.witness.rank()),
                     "{} at t = {}", spec.formula.display(&program), t
                 );
             }

@@ -105,6 +105,25 @@ pub fn dump(table: &MonitorTable<'_>) -> String {
     s
 }
 
+/// A comparison node as the spec wrote it: `cos(z, man_in_suit) >= 0.25`
+/// (another node: its [`op_text`]).
+pub fn comparison_text(table: &MonitorTable<'_>, node: NodeId) -> String {
+    match table.node(node) {
+        Op::Cmp { signal, sense, threshold } => {
+            let signal = match table.node(signal) {
+                Op::Input { input } => table.input(input).name.to_string(),
+                Op::Dist { metric, input, target } => {
+                    format!("{}({}, {})", metric.name(), table.input(input).name, table.target(target).name)
+                }
+                other => op_text(table, &other),
+            };
+            let op = if sense == Sense::Below { "<=" } else { ">=" };
+            format!("{signal} {op} {threshold}")
+        }
+        other => op_text(table, &other),
+    }
+}
+
 /// A node's operation as `etlc dump` lists it (`O[0,10] n3`, `0.5 - n0`).
 pub(crate) fn op_text(table: &MonitorTable<'_>, op: &Op) -> String {
     let w = |w: etl_runtime::table::Window| format!("[{},{}]", w.lo, w.hi);

@@ -88,6 +88,10 @@ impl Witnessed {
     pub fn negated(self) -> Witnessed {
         Witnessed { rho: not(self.rho), witness: self.witness }
     }
+    /// The same value and witness, bit for bit.
+    pub fn same(self, other: Witnessed) -> bool {
+        self.rho.to_bits() == other.rho.to_bits() && self.witness == other.witness
+    }
     /// From its [`Witnessed::WORDS`] state words.
     #[inline(always)]
     pub fn load(words: &[u32]) -> Witnessed {

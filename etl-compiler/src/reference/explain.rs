@@ -177,7 +177,7 @@ fn explain_with(
                     signal: s,
                     threshold: *threshold,
                     robustness: if negated { etl_runtime::robustness::not(here.rho) } else { here.rho },
-                    atom: here.witness.atom().unwrap_or(0),
+                    atom: here.witness.rank().unwrap_or(0),
                 });
             }
             FormulaKind::Not(x) => {

@@ -18,72 +18,10 @@
 
 use crate::hir::{Formula, Program};
 use crate::trace::Trace;
-use etl_runtime::robustness::{self, BOTTOM, TOP};
 
-/// The leaf a value comes from, as one ordered key: `(frame + 1) << 32 |
-/// atom rank`, or [`Witness::LOW`] / [`Witness::HIGH`] for none (an empty
-/// window or a constant: the identities of `max` and `min`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
-pub struct Witness(pub u64);
-
-impl Witness {
-    /// No leaf, below every leaf: `false` and `max ∅`.
-    pub const LOW: Witness = Witness(0);
-    /// No leaf, above every leaf: `true` and `min ∅`.
-    pub const HIGH: Witness = Witness(u64::MAX);
-
-    /// The predicate of atom rank `atom` at `frame`.
-    pub fn at(frame: usize, atom: u32) -> Witness {
-        Witness(((frame as u64 + 1) << 32) | u64::from(atom))
-    }
-    /// The frame, if a predicate gave the value.
-    pub fn frame(self) -> Option<usize> {
-        self.is_leaf().then(|| ((self.0 >> 32) - 1) as usize)
-    }
-    /// The atom rank ([`Program::atoms`]), if a predicate gave the value.
-    pub fn atom(self) -> Option<u32> {
-        self.is_leaf().then_some(self.0 as u32)
-    }
-    fn is_leaf(self) -> bool {
-        self != Witness::LOW && self != Witness::HIGH
-    }
-}
-
-/// A robustness value and the leaf it comes from.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Witnessed {
-    /// The value, bit for bit the reference evaluator's.
-    pub rho: f32,
-    /// Where it comes from.
-    pub witness: Witness,
-}
-
-impl Witnessed {
-    /// `true`, and `min ∅`: no witness.
-    pub const TOP: Witnessed = Witnessed { rho: TOP, witness: Witness::HIGH };
-    /// `false`, and `max ∅`: no witness.
-    pub const BOTTOM: Witnessed = Witnessed { rho: BOTTOM, witness: Witness::LOW };
-
-    fn below(self, other: Witnessed) -> bool {
-        self.rho < other.rho || (self.rho == other.rho && self.witness < other.witness)
-    }
-    /// The lesser in the witnesses' order (`∧`).
-    pub fn min(self, other: Witnessed) -> Witnessed {
-        if other.below(self) { other } else { self }
-    }
-    /// The greater (`∨`).
-    pub fn max(self, other: Witnessed) -> Witnessed {
-        if self.below(other) { other } else { self }
-    }
-    /// `¬`: the value negated, the witness kept.
-    pub fn negated(self) -> Witnessed {
-        Witnessed { rho: robustness::not(self.rho), witness: self.witness }
-    }
-    /// The same value and witness (bit for bit).
-    pub fn same(self, other: Witnessed) -> bool {
-        self.rho.to_bits() == other.rho.to_bits() && self.witness == other.witness
-    }
-}
+// The witnesses' types and order are the runtime's: one definition, so the
+// reference and the monitor cannot order ties differently.
+pub use etl_runtime::witness::{Witness, Witnessed};
 
 impl super::Value for Witnessed {
     const TOP: Witnessed = Witnessed::TOP;
@@ -98,7 +36,7 @@ impl super::Value for Witnessed {
         Witnessed::negated(self)
     }
     fn leaf(rho: f32, t: usize, atom: u32) -> Witnessed {
-        Witnessed { rho, witness: Witness::at(t, atom) }
+        Witnessed { rho, witness: Witness::at(t as u64, atom) }
     }
 }
 

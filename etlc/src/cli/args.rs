@@ -131,6 +131,11 @@ pub(super) struct RunArgs {
     /// bounds (`frame,spec,t,lo,hi,verdict`). The CSV on stdout is unchanged.
     #[arg(long)]
     pub(super) early: bool,
+    /// Also print on stderr, for each violation — each run of times t with
+    /// ρ(t) < 0, at its first t — the comparison and the frame that decide it
+    /// (the monitor's witness; `etlc explain` gives the whole chain).
+    #[arg(long)]
+    pub(super) explain: bool,
     #[command(flatten)]
     pub(super) out: Output,
 }

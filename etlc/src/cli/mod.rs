@@ -22,7 +22,7 @@ use etl_compiler::diagnostic::{Diagnostic, render};
 use etl_compiler::limits::MAX_DIAGNOSTICS;
 use etl_compiler::{AlignedBytes, analyze, codegen, dump, hir, lower, reference, trace};
 use etl_runtime::table::InputKind;
-use etl_runtime::{Monitor, MonitorTable};
+use etl_runtime::{Monitor, MonitorTable, Options};
 use rejected::{Rejections, bad_frame};
 use std::ffi::OsString;
 use std::io::Write;
@@ -195,12 +195,17 @@ impl Io<'_> {
 
     /// Zeroed monitor state for `table`, unless it needs more than `--max-state`
     /// (a table written with a larger limit, or crafted).
-    fn state_for(&mut self, table: &MonitorTable<'_>, early: bool) -> Result<Vec<u32>, Reported> {
-        let words = if early { table.state_words_with_early() } else { table.state_words() };
+    fn state_for(&mut self, table: &MonitorTable<'_>, options: Options) -> Result<Vec<u32>, Reported> {
+        let words = table.state_words_for(options);
         let bytes = words as u64 * 4;
         let limit = self.max_state;
         if bytes > limit {
-            let mode = if early { " with early verdicts" } else { "" };
+            let mode = match (options.early, options.witnesses) {
+                (false, false) => "",
+                (true, false) => " with early verdicts",
+                (false, true) => " with witnesses",
+                (true, true) => " with early verdicts and witnesses",
+            };
             return Err(self.fail(format_args!(
                 "the table needs {bytes} bytes of monitor state{mode}, over the limit of {limit} (raise it with --max-state)"
             )));
@@ -306,14 +311,14 @@ impl Io<'_> {
 
     /// `etlc run`.
     fn run_trace(&mut self, args: RunArgs) -> Result<u8, Reported> {
-        let RunArgs { file, early, out } = args;
+        let RunArgs { file, early, explain, out } = args;
         let bytes = self.table_bytes(&file)?;
         let table = self.load_table(&file, &bytes)?;
         let inputs: Vec<(String, InputKind)> = table.inputs().map(|i| (i.name.to_string(), i.kind)).collect();
         self.read.push(out.trace.clone());
         let mut frames = trace::Frames::open(&out.trace, &inputs)
             .map_err(|e| self.fail(format_args!("{}: {e}", out.trace.display())))?;
-        self.stream(table, &mut frames, early, &out)
+        self.stream(table, &mut frames, Options { early, witnesses: explain }, &out)
     }
 
     /// `etlc explain`.
@@ -409,7 +414,7 @@ impl Io<'_> {
         let bytes = self.table_bytes(&file)?;
         let table = self.load_table(&file, &bytes)?;
         // Refused before any shared memory is set up; ipc::monitor allocates it.
-        drop(self.state_for(&table, early)?);
+        drop(self.state_for(&table, Options { early, witnesses: false })?);
         let opts = crate::ipc::MonitorOptions {
             prefix: service,
             early,
@@ -506,22 +511,47 @@ impl Io<'_> {
         &mut self,
         table: MonitorTable<'_>,
         frames: &mut trace::Frames,
-        early: bool,
+        options: Options,
         out: &Output,
     ) -> Result<u8, Reported> {
-        let mut state = self.state_for(&table, early)?;
-        let monitor =
-            if early { Monitor::with_early_verdicts(table, &mut state) } else { Monitor::new(table, &mut state) };
-        let mut monitor = monitor.map_err(|e| self.fail(e))?;
+        let mut state = self.state_for(&table, options)?;
+        let mut monitor = Monitor::with_options(table, &mut state, options).map_err(|e| self.fail(e))?;
         let names: Vec<&str> = table.specs().map(|s| s.name).collect();
-        if early {
+        if options.early {
             let _ = writeln!(self.err, "early verdicts (frame,spec,t,lo,hi,verdict):");
         }
+        // Whether each spec's last final value was a violation: `--explain`
+        // speaks at the first time of each violation.
+        let violated = std::cell::RefCell::new(vec![false; names.len()]);
         // Times in the monitor count from its last restart, at frame `base`.
         let put = |csv: &mut ScoreCsv<'_>, err: &mut dyn Write, base: usize, v: etl_runtime::Verdict| {
             let t = base + v.t as usize;
             match v.rho() {
-                Some(rho) => csv.set(v.spec.index(), t, rho),
+                Some(rho) => {
+                    let mut violated = violated.borrow_mut();
+                    let was = std::mem::replace(&mut violated[v.spec.index()], rho < 0.0);
+                    if rho < 0.0
+                        && !was
+                        && let Some(w) = v.witness
+                    {
+                        let why = match (w.frame(), w.rank().and_then(|r| table.atom_node(r))) {
+                            (Some(f), Some(node)) => {
+                                format!(
+                                    "decided by `{}` at frame {}",
+                                    dump::comparison_text(&table, node),
+                                    base as u64 + f
+                                )
+                            }
+                            _ => "a constant or an empty window decides it".to_string(),
+                        };
+                        let _ = writeln!(
+                            err,
+                            "explain: `{}` violated at t = {t} (ρ = {rho}): {why}",
+                            names[v.spec.index()]
+                        );
+                    }
+                    csv.set(v.spec.index(), t, rho)
+                }
                 None => {
                     let verdict = if v.is_violation() { "violated" } else { "satisfied" };
                     let frame = base as u64 + v.frame;
