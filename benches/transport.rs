@@ -145,6 +145,7 @@ fn main() {
         let opts = MonitorOptions {
             prefix: monitor_prefix,
             early: false,
+            witnesses: false,
             buffer: 4096,
             exit_after_idle: Some(Duration::from_millis(1500)),
         };

@@ -174,6 +174,39 @@ fn replay_to_monitor_equals_eval() {
     }
 }
 
+/// `etlc monitor --explain`: every final row ends with its witness (frame
+/// and comparison), the same frame the reference's explanation ends at.
+#[test]
+fn the_monitor_gives_each_final_verdict_its_witness() {
+    let service = prefix("explain");
+    let spec = example("spec.etl");
+    let monitor = start_monitor(&service, "512", &["--exit-after-idle", "2", "--explain"]);
+    let replay = start_replay(&example("trace.npy"), Some(&spec), &service, "0", "512");
+    let (code, _, err) = finish(replay);
+    assert_eq!(code, 0, "replay: {err}");
+    let (code, out, err) = finish(monitor);
+    assert_eq!(code, 0, "monitor: {err}");
+    assert!(out.lines().any(|l| l == "kind,spec,t,frame,lo,hi,witness_frame,witness"), "{out}");
+    let program =
+        etl::compiler::check_source(&std::fs::read_to_string(&spec).unwrap(), Path::new(&example(""))).unwrap();
+    let inputs: Vec<_> = program.inputs.iter().map(|i| (i.name.clone(), i.kind)).collect();
+    let trace = etl::compiler::trace::load(Path::new(&example("trace.npy")), &inputs).unwrap();
+    let explained = etl::compiler::reference::explain::explain_all(&program, &trace, 0).unwrap();
+    let mut seen = 0;
+    for line in out.lines().filter(|l| l.starts_with("final,") || l.starts_with("truncated,")) {
+        let c: Vec<&str> = line.splitn(8, ',').collect();
+        assert_eq!(c.len(), 8, "{line}");
+        assert!(c[7].is_empty() || (c[7].starts_with('"') && c[7].ends_with('"')), "{line}");
+        if c[2] == "0" {
+            let e = explained.iter().find(|e| e.spec == c[1]).unwrap();
+            let frame = e.witness.as_ref().map_or(String::new(), |w| w.frame.to_string());
+            assert_eq!(c[6], frame, "{line} vs {e}");
+            seen += 1;
+        }
+    }
+    assert_eq!(seen, program.specs.len(), "{out}");
+}
+
 #[test]
 fn a_slow_monitor_reports_gaps_and_never_passes_off_a_broken_window_as_whole() {
     let service = prefix("gaps");
@@ -346,6 +379,64 @@ fn the_python_publisher_reaches_the_rust_monitor() {
     for (kind, spec, t, lo) in finals {
         assert_eq!(lo.to_bits(), want[&spec][t as usize].to_bits(), "{kind} {spec} t={t}");
     }
+}
+
+/// The Python side of the verdicts service: examples/python/subscribe_verdicts.py
+/// reads the 48-byte records of `etlc monitor --explain`, witnesses included —
+/// the same rows the monitor prints.
+#[test]
+#[ignore = "needs the perception side's Python venv (ETL_PYTHON); .ci/run runs it with --ignored"]
+fn the_python_subscriber_reads_verdicts_with_their_witnesses() {
+    let python = crate::python::require(
+        "the_python_subscriber_reads_verdicts_with_their_witnesses",
+        &["iceoryx2"],
+        "examples/python/requirements.txt",
+    );
+    let service = prefix("py-verdicts");
+    let spec = example("spec.etl");
+    // The monitor flushes what is pending when it stops (4 s without a frame,
+    // counted from its start until the replay begins: the subscriber starts
+    // in between): the subscriber waits longer, so that it gets those too.
+    let monitor = start_monitor(&service, "512", &["--exit-after-idle", "4", "--explain"]);
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/python/subscribe_verdicts.py");
+    let mut subscriber = Command::new(&python)
+        .arg(&script)
+        .args(["--service", &service, "--exit-after-idle", "7"])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Wait until it has subscribed: records sent before are not kept for it.
+    let mut err = std::io::BufReader::new(subscriber.stderr.take().unwrap());
+    let mut line = String::new();
+    std::io::BufRead::read_line(&mut err, &mut line).unwrap();
+    assert_eq!(line.trim(), "subscribed", "{line}");
+    let replay = start_replay(&example("trace.npy"), Some(&spec), &service, "0", "512");
+    assert_eq!(finish(replay).0, 0);
+    let (code, csv, merr) = finish(monitor);
+    assert_eq!(code, 0, "{merr}");
+    let out = subscriber.wait_with_output().unwrap();
+    assert!(out.status.success());
+    let got = String::from_utf8(out.stdout).unwrap();
+    // The monitor's rows, with its spec names and comparison texts swapped for
+    // the record's spec index and node (what travels in shared memory).
+    let (table_words, names) = {
+        let words =
+            etl::compiler::compile_source(&std::fs::read_to_string(&spec).unwrap(), Path::new(&example(""))).unwrap();
+        let (table, _) = etl::runtime::MonitorTable::from_bytes(bytemuck::cast_slice(&words)).unwrap();
+        let names: Vec<String> = table.specs().map(|s| s.name.to_string()).collect();
+        (words.len(), names)
+    };
+    assert!(table_words > 0);
+    let mut finals = 0;
+    for row in csv.lines().filter(|l| l.starts_with("final,") || l.starts_with("truncated,")) {
+        let c: Vec<&str> = row.splitn(8, ',').collect();
+        let spec = names.iter().position(|n| n == c[1]).unwrap();
+        let prefix = format!("{},{spec},{},{},{},{},{},", c[0], c[2], c[3], c[4], c[5], c[6]);
+        assert!(got.lines().any(|l| l.starts_with(&prefix)), "no record for {row} ({prefix}) in\n{got}");
+        finals += 1;
+    }
+    assert_eq!(finals, 3 * 150, "{csv}");
 }
 
 /// The live demo (examples/bikes/live.py): the video decoded at its frame rate,

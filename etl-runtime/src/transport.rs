@@ -64,7 +64,18 @@ pub struct VerdictRecord {
     pub lo: f32,
     /// `ρ(spec, t) ≤ hi`.
     pub hi: f32,
+    /// With [`flags::WITNESS`]: the stream frame of the comparison the value
+    /// comes from ([`crate::Verdict::witness`]); [`VerdictRecord::NONE`] otherwise.
+    pub witness_frame: u64,
+    /// With [`flags::WITNESS`]: that comparison's node (`etlc dump` lists it);
+    /// `u32::MAX` otherwise.
+    pub witness_node: u32,
+    /// Zero.
+    pub reserved: u32,
 }
+
+// docs/TRANSPORT.md's layout, and the Python mirror's (examples/python/subscribe_verdicts.py).
+const _: () = assert!(core::mem::size_of::<VerdictRecord>() == 48 && core::mem::align_of::<VerdictRecord>() == 8);
 
 /// Bits of [`VerdictRecord::flags`].
 pub mod flags {
@@ -81,12 +92,20 @@ pub mod flags {
     /// with the window clipped at the break, as at the end of a trace, and is
     /// not the value over the whole window.
     pub const TRUNCATED: u32 = 16;
+    /// The record names the comparison and frame its value comes from
+    /// (`witness_frame`, `witness_node`): a monitor with witnesses, a final
+    /// value that comes from a comparison (not a constant or an empty window).
+    pub const WITNESS: u32 = 32;
 }
 
 impl VerdictRecord {
+    /// `witness_frame` of a record without a witness.
+    pub const NONE: u64 = u64::MAX;
+
     /// The record of `v`, with times shifted by `base` (the sequence number of
-    /// the monitor's frame 0) and extra flag bits.
-    pub fn new(v: &Verdict, base: u64, extra: u32) -> VerdictRecord {
+    /// the monitor's frame 0) and extra flag bits; `table` finds the witness's
+    /// comparison node.
+    pub fn new(v: &Verdict, table: &MonitorTable<'_>, base: u64, extra: u32) -> VerdictRecord {
         let mut f = extra;
         f |= if v.is_final { flags::FINAL } else { flags::EARLY };
         if v.is_violation() {
@@ -95,7 +114,21 @@ impl VerdictRecord {
         if v.is_satisfaction() {
             f |= flags::SATISFIED;
         }
-        VerdictRecord { spec: v.spec.0, flags: f, t: base + v.t, frame: base + v.frame, lo: v.lo, hi: v.hi }
+        let witness = v.witness.and_then(|w| Some((w.frame()?, table.atom_node(w.rank()?)?)));
+        if witness.is_some() {
+            f |= flags::WITNESS;
+        }
+        VerdictRecord {
+            spec: v.spec.0,
+            flags: f,
+            t: base + v.t,
+            frame: base + v.frame,
+            lo: v.lo,
+            hi: v.hi,
+            witness_frame: witness.map_or(Self::NONE, |(frame, _)| base + frame),
+            witness_node: witness.map_or(u32::MAX, |(_, node)| node.0),
+            reserved: 0,
+        }
     }
 }
 

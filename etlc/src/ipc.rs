@@ -13,12 +13,20 @@ use std::time::{Duration, Instant};
 
 type Error = Box<dyn std::error::Error>;
 
+/// Verdicts a subscriber of `<prefix>/verdicts` may queue (the service's
+/// setting; docs/TRANSPORT.md): a burst of frames makes a burst of verdicts, and
+/// a subscriber that reads them a few milliseconds later still gets them all.
+pub const VERDICT_BUFFER: usize = 4096;
+
 /// How `etlc monitor` runs.
 pub struct MonitorOptions {
     /// Service-name prefix (`etl` → `etl/frames`, `etl/verdicts`).
     pub prefix: String,
     /// Report early verdicts too.
     pub early: bool,
+    /// Give every final verdict its witness (the CSV's last two columns, the
+    /// records' `witness_frame` and `witness_node`).
+    pub witnesses: bool,
     /// Frames the subscriber queues; when the monitor falls behind, the oldest are dropped.
     pub buffer: usize,
     /// Exit after this long without a frame (for tests and batch jobs).
@@ -93,11 +101,10 @@ fn frames_port(
 /// # Errors
 /// iceoryx2 failures (creating the node, services or ports).
 pub fn monitor(table: MonitorTable<'_>, opts: &MonitorOptions, out: &mut dyn Write) -> Result<Summary, Error> {
-    let words = if opts.early { table.state_words_with_early() } else { table.state_words() };
-    let mut state = vec![0u32; words];
+    let options = etl_runtime::Options { early: opts.early, witnesses: opts.witnesses };
+    let mut state = vec![0u32; table.state_words_for(options)];
     quiet_logs();
-    let mut monitor =
-        if opts.early { Monitor::with_early_verdicts(table, &mut state)? } else { Monitor::new(table, &mut state)? };
+    let mut monitor = Monitor::with_options(table, &mut state, options)?;
     let node = NodeBuilder::new().create::<ipc::Service>()?;
     // A monitor that was killed left its shared memory behind; reclaim it.
     let cleaned = node.try_cleanup_dead_nodes().cleanups;
@@ -109,6 +116,7 @@ pub fn monitor(table: MonitorTable<'_>, opts: &MonitorOptions, out: &mut dyn Wri
         .service_builder(&verdicts_service(&opts.prefix).as_str().try_into()?)
         .publish_subscribe::<VerdictRecord>()
         .enable_safe_overflow(true)
+        .subscriber_max_buffer_size(VERDICT_BUFFER)
         .open_or_create()?;
     let publisher = verdicts.publisher_builder().create()?;
     let waitset = WaitSetBuilder::new().create::<ipc::Service>()?;
@@ -119,14 +127,14 @@ pub fn monitor(table: MonitorTable<'_>, opts: &MonitorOptions, out: &mut dyn Wri
     // A signal may land on another thread than the one blocked in the waitset;
     // a slow tick makes the waitset look at the termination flag anyway.
     let _tick = waitset.attach_interval(Duration::from_millis(250))?;
-    let mut stream = Stream::new(&table, Summary { dead_nodes_cleaned: cleaned, ..Summary::default() });
+    let mut stream = Stream::new(table, opts.witnesses, Summary { dead_nodes_cleaned: cleaned, ..Summary::default() });
     let publish = |record: VerdictRecord| {
         if let Ok(sample) = publisher.loan_uninit() {
             let _ = sample.write_payload(record).send();
         }
     };
     let mut failure: Option<Error> = None;
-    let _ = writeln!(out, "kind,spec,t,frame,lo,hi");
+    let _ = writeln!(out, "kind,spec,t,frame,lo,hi{}", if opts.witnesses { ",witness_frame,witness" } else { "" });
     let result = {
         let mut on_event = |id: WaitSetAttachmentId<ipc::Service>| {
             if id.has_missed_deadline(&guard) {
@@ -172,7 +180,11 @@ pub fn monitor(table: MonitorTable<'_>, opts: &MonitorOptions, out: &mut dyn Wri
 /// Where the monitor stands in the stream of frames: the segment it is in
 /// (frames since it joined or since the last break), how its times map to
 /// stream times, and what it has reported.
-struct Stream {
+struct Stream<'t> {
+    /// The table (its comparisons name witnesses).
+    table: MonitorTable<'t>,
+    /// Whether verdicts carry witnesses (and the CSV their columns).
+    witnesses: bool,
     names: Vec<String>,
     /// How far back each spec looks ([`past_horizons`]).
     horizons: Vec<u64>,
@@ -190,12 +202,14 @@ struct Stream {
     summary: Summary,
 }
 
-impl Stream {
-    fn new(table: &MonitorTable<'_>, summary: Summary) -> Stream {
+impl<'t> Stream<'t> {
+    fn new(table: MonitorTable<'t>, witnesses: bool, summary: Summary) -> Stream<'t> {
         Stream {
+            table,
+            witnesses,
             names: table.specs().map(|s| s.name.to_string()).collect(),
-            horizons: past_horizons(table),
-            fingerprint: layout_fingerprint(table),
+            horizons: past_horizons(&table),
+            fingerprint: layout_fingerprint(&table),
             whole_past: true,
             base: 0,
             shift: 0,
@@ -209,13 +223,32 @@ impl Stream {
     fn emit(&mut self, v: &Verdict, extra: u32, out: &mut dyn Write, publish: &dyn Fn(VerdictRecord)) {
         let reaches_before_start = !self.whole_past && v.t < self.horizons[v.spec.index()];
         let extra = if reaches_before_start { extra | flags::TRUNCATED } else { extra };
-        let record = VerdictRecord::new(v, self.base, extra);
+        let record = VerdictRecord::new(v, &self.table, self.base, extra);
         let kind = match (v.is_final, extra & flags::TRUNCATED != 0) {
             (true, false) => "final",
             (true, true) => "truncated",
             (false, _) => "early",
         };
-        let _ = writeln!(out, "{kind},{},{},{},{},{}", self.names[v.spec.index()], record.t, record.frame, v.lo, v.hi);
+        // With witnesses: the comparison and frame, empty where there is none.
+        let witness = match (self.witnesses, record.flags & flags::WITNESS != 0) {
+            (false, _) => String::new(),
+            (true, false) => ",,".to_string(),
+            // Quoted: the comparison has commas (`cos(z, kitchen) <= 0.1`).
+            (true, true) => format!(
+                ",{},\"{}\"",
+                record.witness_frame,
+                etl_compiler::dump::comparison_text(&self.table, etl_runtime::table::NodeId(record.witness_node))
+            ),
+        };
+        let _ = writeln!(
+            out,
+            "{kind},{},{},{},{},{}{witness}",
+            self.names[v.spec.index()],
+            record.t,
+            record.frame,
+            v.lo,
+            v.hi
+        );
         publish(record);
         self.summary.verdicts += 1;
     }

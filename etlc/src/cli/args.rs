@@ -173,6 +173,10 @@ pub(super) struct MonitorArgs {
     /// Also report early verdicts.
     #[arg(long)]
     pub(super) early: bool,
+    /// Give every final verdict its witness: the comparison and frame its
+    /// value comes from (two more CSV columns; the records' witness fields).
+    #[arg(long)]
+    pub(super) explain: bool,
     /// Frames queued for the monitor; when it falls behind, the oldest are dropped
     /// (and reported as a gap).
     #[arg(long, default_value_t = 64)]

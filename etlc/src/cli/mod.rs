@@ -410,14 +410,15 @@ impl Io<'_> {
     #[cfg(feature = "iceoryx2")]
     /// `etlc monitor`.
     fn shm_monitor(&mut self, args: MonitorArgs) -> Result<u8, Reported> {
-        let MonitorArgs { file, service, early, buffer, exit_after_idle } = args;
+        let MonitorArgs { file, service, early, explain, buffer, exit_after_idle } = args;
         let bytes = self.table_bytes(&file)?;
         let table = self.load_table(&file, &bytes)?;
         // Refused before any shared memory is set up; ipc::monitor allocates it.
-        drop(self.state_for(&table, Options { early, witnesses: false })?);
+        drop(self.state_for(&table, Options { early, witnesses: explain })?);
         let opts = crate::ipc::MonitorOptions {
             prefix: service,
             early,
+            witnesses: explain,
             buffer,
             exit_after_idle: exit_after_idle.map(std::time::Duration::from_secs_f64),
         };
