@@ -415,6 +415,58 @@ fn peer_formulas(quick: bool) {
     }
 }
 
+/// What witnesses cost: `Monitor::step` with `Options::witnesses` against the
+/// plain step, in turns, on the peers' scalar formulas and the bikes spec's
+/// 1280-float embeddings.
+fn witness_cost(quick: bool, dir: &Path) {
+    println!("\n## Witnesses (Options::witnesses) against the plain step, ns/frame, in turns");
+    let n = if quick { 20_000 } else { 200_000 };
+    let frames: Vec<f32> = (0..n as u64)
+        .flat_map(|i| [((i * 7919) % 1000) as f32 / 500.0 - 1.0, ((i * 104_729) % 1000) as f32 / 500.0 - 1.0])
+        .collect();
+    let run = |words: &[u32], frames: &[f32], witnesses: bool| {
+        let (t, _) = MonitorTable::from_bytes(bytemuck::cast_slice(words)).unwrap();
+        let options = etl::runtime::Options { early: false, witnesses };
+        let mut state = vec![0u32; t.state_words_for(options)];
+        let mut m = Monitor::with_options(t, &mut state, options).unwrap();
+        let mut sink = 0;
+        for frame in frames.chunks_exact(t.frame_len()) {
+            for v in m.step(frame).unwrap() {
+                consume(&mut sink, v);
+                sink ^= v.witness.map_or(0, |w| w.0 as u32);
+            }
+        }
+        black_box(sink);
+    };
+    let reps = if quick { 2 } else { 5 };
+    for (id, formula) in specs::PEER_FORMULAS {
+        let words = table(&specs::peer_spec(formula), ".".as_ref());
+        let (plain, witnessed) = time_pair(reps, || run(&words, &frames, false), || run(&words, &frames, true));
+        let per = |s: f64| s * 1e9 / n as f64;
+        println!(
+            "witness {id} plain {:.1} ns, with witnesses {:.1} ns: {:.2}× (goal ≤ 1.5×)",
+            per(plain),
+            per(witnessed),
+            witnessed / plain
+        );
+    }
+    let bikes = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/bikes");
+    let program_src = std::fs::read_to_string(bikes.join("visit.etl")).unwrap();
+    let words = table(&program_src, &bikes);
+    let trace = etl::compiler::npy::load_npy(&bikes.join("trace.npy")).unwrap();
+    let frames: Vec<f32> =
+        trace.data.iter().copied().cycle().take(trace.data.len() * if quick { 2 } else { 8 }).collect();
+    let count = frames.len() / 1280;
+    let (plain, witnessed) = time_pair(reps, || run(&words, &frames, false), || run(&words, &frames, true));
+    let _ = dir;
+    println!(
+        "witness bikes plain {:.0} ns, with witnesses {:.0} ns: {:.2}× (5 specs over 1280-float embeddings; the distances dominate)",
+        plain * 1e9 / count as f64,
+        witnessed * 1e9 / count as f64,
+        witnessed / plain
+    );
+}
+
 fn main() {
     let quick = std::env::args().any(|a| a == "--quick");
     // Other arguments name sections to run (`cargo bench --bench suite -- chamfer`); none runs all.
@@ -437,6 +489,9 @@ fn main() {
     }
     if run("peers") {
         peer_formulas(quick);
+    }
+    if run("witness") {
+        witness_cost(quick, &dir);
     }
     std::fs::remove_dir_all(&dir).ok();
 }

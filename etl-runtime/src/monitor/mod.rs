@@ -283,13 +283,14 @@ impl<'t, 's> Monitor<'t, 's> {
         self.plan.table.state_words_for(Options { early: self.early, witnesses: false })
     }
 
-    /// The witness pass of the tick about to be counted (`self.tick`).
+    /// The witness pass of the tick about to be counted (`self.tick`), in
+    /// place of the value pass.
     fn witness_tick(&mut self, has_frame: bool) {
         let base = self.witness_base();
         let nodes = self.plan.table.node_count();
         let (plain, witness) = self.state.split_at_mut(base);
         let pass = Pass { table: &self.plan.table, tick0: self.tick, end: self.end, count: 1, has_frame, stride: 1 };
-        pass.run_witnesses(&plain[..nodes], witness);
+        pass.run_witnesses(&mut plain[..nodes], witness);
     }
 
     /// The table this monitor runs.
@@ -388,11 +389,13 @@ impl<'t, 's> Monitor<'t, 's> {
         if has_frame && self.end.is_none() && self.tick >= self.plan.steady_from {
             return self.steady_tick();
         }
-        let (vals, regions) = self.state.split_at_mut(self.plan.table.node_count());
-        let pass = Pass { table: &self.plan.table, tick0: self.tick, end: self.end, count: 1, has_frame, stride: 1 };
-        pass.run::<true>(vals, regions, None);
         if self.witnesses {
             self.witness_tick(has_frame);
+        } else {
+            let (vals, regions) = self.state.split_at_mut(self.plan.table.node_count());
+            let pass =
+                Pass { table: &self.plan.table, tick0: self.tick, end: self.end, count: 1, has_frame, stride: 1 };
+            pass.run::<true>(vals, regions, None);
         }
         self.tick += 1;
     }
@@ -401,6 +404,15 @@ impl<'t, 's> Monitor<'t, 's> {
     /// node emits): the compiled pass if there is one, else the interpreter's.
     #[inline(always)]
     fn steady_tick(&mut self) {
+        if self.witnesses {
+            // The witness pass in place of the value pass: it writes the values too.
+            let base = self.witness_base();
+            let signals = self.plan.signals.len();
+            let (plain, witness) = self.state.split_at_mut(base);
+            witness_pass::run_witnesses_steady(self.plan.formula, signals, self.tick, plain, witness);
+            self.tick += 1;
+            return;
+        }
         let (vals, regions) = self.state.split_at_mut(self.plan.table.node_count());
         match self.plan.compiled {
             // Without the interval rings of early verdicts, which follow: the
@@ -414,9 +426,6 @@ impl<'t, 's> Monitor<'t, 's> {
                 }
             }
             None => run_steady(self.plan.formula, self.plan.comparisons, self.plan.signals.len(), vals, regions),
-        }
-        if self.witnesses {
-            self.witness_tick(true);
         }
         self.tick += 1;
     }

@@ -257,3 +257,44 @@ fn every_truncation_and_single_word_edit_is_handled() {
         }
     }
 }
+
+/// Every operator with witnesses (Miri runs this over the witness pass):
+/// the values are the plain monitor's, and every final verdict's witness is
+/// a comparison at a frame whose value, with the sign of the spec's one
+/// negation, is the verdict's.
+#[test]
+fn witnesses_name_a_comparison_whose_value_is_the_verdicts() {
+    let words = every_op_table();
+    let (table, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&words)).unwrap();
+    let options = Options { early: false, witnesses: true };
+    let mut state = vec![0u32; table.state_words_for(options)];
+    let mut m = Monitor::with_options(table, &mut state, options).unwrap();
+    let mut plain_state = vec![0u32; table.state_words()];
+    let mut plain = Monitor::new(table, &mut plain_state).unwrap();
+    let frames: Vec<[f32; 3]> = (0..24).map(|k| [(k % 5) as f32 - 2.0, (k % 3) as f32, 1.0]).collect();
+    let (mut got, mut want) = (Vec::new(), Vec::new());
+    for frame in &frames {
+        got.extend(m.step(frame).unwrap());
+        want.extend(plain.step(frame).unwrap());
+    }
+    got.extend(m.finish());
+    want.extend(plain.finish());
+    assert_eq!(got.len(), want.len());
+    let mut leaves = 0;
+    for (g, w) in got.iter().zip(&want) {
+        assert_eq!((g.spec, g.t, g.lo.to_bits()), (w.spec, w.t, w.lo.to_bits()));
+        let witness = g.witness.expect("a witness with every final verdict");
+        let (Some(frame), Some(rank)) = (witness.frame(), witness.rank()) else { continue };
+        let node = table.atom_node(rank).unwrap();
+        let Op::Cmp { signal, sense, threshold } = table.node(node) else { panic!("{node:?}") };
+        let f = frames[frame as usize];
+        let s = match table.node(signal) {
+            Op::Input { .. } => f[0],
+            _ => crate::distance::to_target(Metric::Cos, &f[1..], &table.embeddings(crate::table::TargetId(0))),
+        };
+        let v = if sense == Sense::Below { robustness::pred(threshold, s) } else { robustness::pred(s, threshold) };
+        assert!(v.to_bits() == g.lo.to_bits() || robustness::not(v).to_bits() == g.lo.to_bits(), "{g:?}: {v}");
+        leaves += 1;
+    }
+    assert!(leaves > got.len() / 2, "{leaves} of {} verdicts come from a comparison", got.len());
+}

@@ -1,10 +1,12 @@
-//! The witness pass ([`crate::Options::witnesses`]): after the value pass of
-//! a tick, every formula node's value again with its witness, over a state of
-//! its own — three words for every word of the value pass's state: node `i`'s
+//! The witness pass ([`crate::Options::witnesses`]): in place of the value
+//! pass, every formula node's value with its witness, over a state of its
+//! own — three words for every word of the value pass's state: node `i`'s
 //! witnessed value at words `3i..3i + 3`, its region at three times its
-//! value-pass offset. The values are the value pass's, bit for bit (the same
-//! operations in the same order; a test compares them), and the witness is
-//! the comparison and frame they come from ([`crate::witness`]).
+//! value-pass offset. Each value also goes to the node's plain value slot,
+//! where verdicts and the interval pass read it. The values are the value
+//! pass's, bit for bit (the same operations in the same order; the tests
+//! compare them), and the witness is the comparison and frame they come from
+//! ([`crate::witness`]).
 
 use super::pass::{Pass, general};
 use crate::robustness;
@@ -16,9 +18,9 @@ use crate::witness::{WMax, WMin, WSince, WSummary, WUntil, Witness, Witnessed};
 pub(super) const SCALE: usize = Witnessed::WORDS;
 
 impl Pass<'_, '_> {
-    /// One tick of the witness pass: `plain` are the value pass's value slots
-    /// (signals are read there), `state` the witness state.
-    pub(super) fn run_witnesses(&self, plain: &[u32], state: &mut [u32]) {
+    /// One tick of the witness pass: `plain` are the value slots (signals are
+    /// read there, formula values written), `state` the witness state.
+    pub(super) fn run_witnesses(&self, plain: &mut [u32], state: &mut [u32]) {
         let table = self.table;
         let nodes = table.node_count();
         let (vals, regions) = state.split_at_mut((SCALE * nodes).min(state.len()));
@@ -29,6 +31,9 @@ impl Pass<'_, '_> {
             let Some(region) = regions.get_mut(SCALE * at.saturating_sub(nodes)..) else { continue };
             if let Some(v) = self.witness_tick(id, op, delay, region, plain, vals) {
                 v.store(&mut vals[SCALE * i..]);
+                if let Some(slot) = plain.get_mut(i) {
+                    *slot = v.rho.to_bits();
+                }
             }
         }
     }
@@ -120,6 +125,97 @@ impl Pass<'_, '_> {
                 let input = operand(psi).map(|u| WSummary { u, m: value(phi) });
                 general::<WSince>(region, window.width(), input, own.map(|_| window.width())).map(|s| s.u)
             }
+        }
+    }
+}
+
+/// [`Pass::run_witnesses`] for a tick in the steady state (a frame came, the
+/// trace goes on, every node emits: [`super::pass::run_steady`]'s case): each
+/// record's raw words, no decoding into [`Op`], no time arithmetic. The same
+/// witnessed values as the general pass (the proptests run both: a trace's
+/// first ticks and its flush take the general one).
+pub(super) fn run_witnesses_steady(
+    formula: &[[u32; crate::table::NODE_WORDS]],
+    signals: usize,
+    tick: u64,
+    plain: &mut [u32],
+    state: &mut [u32],
+) {
+    use crate::table::{NodeRecord, Opcode};
+    let nodes = signals + formula.len();
+    let (vals, regions) = state.split_at_mut((SCALE * nodes).min(state.len()));
+    for (k, r) in formula.iter().map(NodeRecord::new).enumerate() {
+        let value = |x: NodeId| Witnessed::load(vals.get(SCALE * x.index()..).unwrap_or(&[]));
+        macro_rules! region {
+            () => {
+                match regions.get_mut((SCALE * r.state_offset()).wrapping_sub(SCALE * nodes)..) {
+                    Some(region) => region,
+                    None => continue,
+                }
+            };
+        }
+        let out = match r.opcode() {
+            Some(Opcode::Const) => {
+                let rho = f32::from_bits(r.const_bits());
+                Witnessed { rho, witness: if rho > 0.0 { Witness::HIGH } else { Witness::LOW } }
+            }
+            Some(Opcode::Cmp) => {
+                let s = f32::from_bits(plain.get(r.signal().index()).copied().unwrap_or(0));
+                let rho =
+                    if r.is_below() { robustness::pred(r.threshold(), s) } else { robustness::pred(s, r.threshold()) };
+                Witnessed { rho, witness: Witness::at(tick, r.atom_rank()) }
+            }
+            Some(Opcode::Not) => value(r.x()).negated(),
+            Some(Opcode::And) => value(r.x()).min(value(r.y())),
+            Some(Opcode::Or) => value(r.x()).max(value(r.y())),
+            Some(Opcode::Delay) => {
+                let region = region!();
+                let head = region.first().copied().unwrap_or(0) as usize;
+                let slot = 1 + SCALE * head;
+                let out = Witnessed::load(region.get(slot..).unwrap_or(&[]));
+                if let Some(words) = region.get_mut(slot..) {
+                    value(r.x()).store(words);
+                }
+                if let Some(h) = region.first_mut() {
+                    *h = if head + 1 == r.ticks() as usize { 0 } else { head as u32 + 1 };
+                }
+                out
+            }
+            Some(Opcode::Eventually | Opcode::Once) => Blocks::<WMax>::push_full(region!(), r.width(), value(r.x())),
+            Some(Opcode::Always | Opcode::Historically) => {
+                Blocks::<WMin>::push_full(region!(), r.width(), value(r.x()))
+            }
+            Some(Opcode::OnceUnbounded | Opcode::HistoricallyUnbounded) => {
+                let once = r.opcode() == Some(Opcode::OnceUnbounded);
+                let region = region!();
+                let v = value(r.x());
+                let acc = Witnessed::load(region);
+                let acc = if once { acc.max(v) } else { acc.min(v) };
+                acc.store(region);
+                acc
+            }
+            Some(Opcode::SinceUnbounded) => {
+                let region = region!();
+                let acc = value(r.y()).max(value(r.x()).min(Witnessed::load(region)));
+                acc.store(region);
+                acc
+            }
+            Some(Opcode::Until) => {
+                let e = WSummary { u: value(r.y()), m: value(r.x()) };
+                Blocks::<WUntil>::push_full(region!(), r.width(), e).u
+            }
+            Some(Opcode::Since) => {
+                let e = WSummary { u: value(r.y()), m: value(r.x()) };
+                Blocks::<WSince>::push_full(region!(), r.width(), e).u
+            }
+            // Signals come before the formula nodes: no formula work.
+            Some(Opcode::Input | Opcode::Dist) | None => continue,
+        };
+        if let Some(slot) = vals.get_mut(SCALE * (signals + k)..) {
+            out.store(slot);
+        }
+        if let Some(slot) = plain.get_mut(signals + k) {
+            *slot = out.rho.to_bits();
         }
     }
 }
