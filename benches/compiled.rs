@@ -35,6 +35,9 @@ pub mod peer0 {
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_EARLY: usize = 361;
+    /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_WITNESSES: usize = 232;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 3 value slots (signals filled in), `regions` the 55 words of node state;
@@ -95,6 +98,9 @@ pub mod peer1 {
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_EARLY: usize = 782;
+    /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_WITNESSES: usize = 476;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 8 value slots (signals filled in), `regions` the 111 words of node state;
@@ -168,6 +174,9 @@ pub mod peer2 {
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_EARLY: usize = 402;
+    /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_WITNESSES: usize = 276;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 8 value slots (signals filled in), `regions` the 61 words of node state;
@@ -238,6 +247,9 @@ pub mod peer3 {
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_EARLY: usize = 236;
+    /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_WITNESSES: usize = 212;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 5 value slots (signals filled in), `regions` the 48 words of node state;
@@ -297,6 +309,9 @@ pub mod peer4 {
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_EARLY: usize = 208;
+    /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_WITNESSES: usize = 232;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 3 value slots (signals filled in), `regions` the 55 words of node state;
@@ -356,6 +371,9 @@ pub mod peer5 {
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_EARLY: usize = 297;
+    /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_WITNESSES: usize = 348;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 7 value slots (signals filled in), `regions` the 80 words of node state;
@@ -425,6 +443,9 @@ pub mod peer6 {
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_EARLY: usize = 177;
+    /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_WITNESSES: usize = 228;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 7 value slots (signals filled in), `regions` the 50 words of node state;
@@ -492,6 +513,9 @@ pub mod peer7 {
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_EARLY: usize = 173;
+    /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_WITNESSES: usize = 212;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 5 value slots (signals filled in), `regions` the 48 words of node state;
@@ -539,6 +563,9 @@ pub mod frame {
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_EARLY: usize = 3030;
+    /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_WITNESSES: usize = 2328;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 56 value slots (signals filled in), `regions` the 526 words of node state;

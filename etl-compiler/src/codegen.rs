@@ -92,8 +92,18 @@ pub fn rust_module(table: &MonitorTable<'_>, origin: &str, with_table: bool) -> 
     let _ = writeln!(w, "/// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).");
     let _ = writeln!(
         w,
-        "#[allow(dead_code)]\npub const STATE_WORDS_WITH_EARLY: usize = {};\n",
+        "#[allow(dead_code)]\npub const STATE_WORDS_WITH_EARLY: usize = {};",
         table.state_words_with_early()
+    );
+    let _ = writeln!(
+        w,
+        "/// Words of monitor state with witnesses (`Monitor::with_options`, `Options {{ witnesses: true, .. }}`)."
+    );
+    let witnesses = etl_runtime::Options { early: false, witnesses: true };
+    let _ = writeln!(
+        w,
+        "#[allow(dead_code)]\npub const STATE_WORDS_WITH_WITNESSES: usize = {};\n",
+        table.state_words_for(witnesses)
     );
     let _ = writeln!(w, "/// Every formula node's value for one frame in the steady state: `vals` are the");
     let _ = writeln!(w, "/// {nodes} value slots (signals filled in), `regions` the {regions} words of node state;");

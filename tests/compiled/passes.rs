@@ -37,6 +37,9 @@ pub mod f0 {
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_EARLY: usize = 3;
+    /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_WITNESSES: usize = 12;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 3 value slots (signals filled in), `regions` the 0 words of node state;
@@ -111,6 +114,9 @@ pub mod f1 {
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_EARLY: usize = 298;
+    /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_WITNESSES: usize = 292;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 20 value slots (signals filled in), `regions` the 53 words of node state;
@@ -257,6 +263,9 @@ pub mod f2 {
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_EARLY: usize = 944;
+    /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_WITNESSES: usize = 908;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 41 value slots (signals filled in), `regions` the 186 words of node state;
@@ -432,6 +441,9 @@ pub mod f3 {
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_EARLY: usize = 111;
+    /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_WITNESSES: usize = 192;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 12 value slots (signals filled in), `regions` the 36 words of node state;
@@ -559,6 +571,9 @@ pub mod f4 {
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_EARLY: usize = 257;
+    /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_WITNESSES: usize = 584;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 46 value slots (signals filled in), `regions` the 100 words of node state;
@@ -767,6 +782,9 @@ pub mod f5 {
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_EARLY: usize = 805;
+    /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_WITNESSES: usize = 700;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 27 value slots (signals filled in), `regions` the 148 words of node state;
@@ -913,6 +931,9 @@ pub mod f6 {
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_EARLY: usize = 253;
+    /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_WITNESSES: usize = 448;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 22 value slots (signals filled in), `regions` the 90 words of node state;
@@ -1038,6 +1059,9 @@ pub mod f7 {
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_EARLY: usize = 22;
+    /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_WITNESSES: usize = 88;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 18 value slots (signals filled in), `regions` the 4 words of node state;
@@ -1137,6 +1161,9 @@ pub mod f8 {
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_EARLY: usize = 4;
+    /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_WITNESSES: usize = 16;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 4 value slots (signals filled in), `regions` the 0 words of node state;
@@ -1198,6 +1225,9 @@ pub mod f9 {
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_EARLY: usize = 28;
+    /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_WITNESSES: usize = 64;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 6 value slots (signals filled in), `regions` the 10 words of node state;
@@ -1274,6 +1304,9 @@ pub mod f10 {
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_EARLY: usize = 174;
+    /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_WITNESSES: usize = 180;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 15 value slots (signals filled in), `regions` the 30 words of node state;
@@ -1397,6 +1430,9 @@ pub mod f11 {
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_EARLY: usize = 1116;
+    /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_WITNESSES: usize = 816;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 35 value slots (signals filled in), `regions` the 169 words of node state;
@@ -1553,6 +1589,9 @@ pub mod f12 {
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_EARLY: usize = 117;
+    /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_WITNESSES: usize = 96;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 11 value slots (signals filled in), `regions` the 13 words of node state;
@@ -1663,6 +1702,9 @@ pub mod f13 {
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_EARLY: usize = 736;
+    /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_WITNESSES: usize = 652;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 34 value slots (signals filled in), `regions` the 129 words of node state;
@@ -1807,6 +1849,9 @@ pub mod f14 {
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_EARLY: usize = 2;
+    /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_WITNESSES: usize = 8;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 2 value slots (signals filled in), `regions` the 0 words of node state;
@@ -1865,6 +1910,9 @@ pub mod f15 {
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_EARLY: usize = 11;
+    /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_WITNESSES: usize = 44;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 8 value slots (signals filled in), `regions` the 3 words of node state;
@@ -1961,6 +2009,9 @@ pub mod f16 {
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_EARLY: usize = 884;
+    /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_WITNESSES: usize = 848;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 28 value slots (signals filled in), `regions` the 184 words of node state;
@@ -2112,6 +2163,9 @@ pub mod f17 {
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_EARLY: usize = 484;
+    /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_WITNESSES: usize = 412;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 24 value slots (signals filled in), `regions` the 79 words of node state;
@@ -2261,6 +2315,9 @@ pub mod f18 {
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_EARLY: usize = 514;
+    /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_WITNESSES: usize = 556;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 36 value slots (signals filled in), `regions` the 103 words of node state;
@@ -2419,6 +2476,9 @@ pub mod f19 {
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_EARLY: usize = 52;
+    /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_WITNESSES: usize = 76;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 10 value slots (signals filled in), `regions` the 9 words of node state;
@@ -2503,6 +2563,9 @@ pub mod f20 {
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_EARLY: usize = 307;
+    /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_WITNESSES: usize = 280;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 12 value slots (signals filled in), `regions` the 58 words of node state;
@@ -2596,6 +2659,9 @@ pub mod f21 {
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_EARLY: usize = 554;
+    /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_WITNESSES: usize = 392;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 12 value slots (signals filled in), `regions` the 86 words of node state;
@@ -2709,6 +2775,9 @@ pub mod f22 {
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_EARLY: usize = 619;
+    /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_WITNESSES: usize = 664;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 32 value slots (signals filled in), `regions` the 134 words of node state;
@@ -2860,6 +2929,9 @@ pub mod f23 {
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_EARLY: usize = 326;
+    /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_WITNESSES: usize = 308;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 15 value slots (signals filled in), `regions` the 62 words of node state;
@@ -2960,6 +3032,9 @@ pub mod f24 {
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_EARLY: usize = 135;
+    /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_WITNESSES: usize = 120;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 12 value slots (signals filled in), `regions` the 18 words of node state;
@@ -3112,6 +3187,9 @@ pub mod f25 {
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_EARLY: usize = 1476;
+    /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_WITNESSES: usize = 1512;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 71 value slots (signals filled in), `regions` the 307 words of node state;
@@ -3386,6 +3464,9 @@ pub mod f26 {
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_EARLY: usize = 139;
+    /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_WITNESSES: usize = 232;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 21 value slots (signals filled in), `regions` the 37 words of node state;
@@ -3504,6 +3585,9 @@ pub mod f27 {
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_EARLY: usize = 194;
+    /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_WITNESSES: usize = 284;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 14 value slots (signals filled in), `regions` the 57 words of node state;
@@ -3612,6 +3696,9 @@ pub mod f28 {
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_EARLY: usize = 215;
+    /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_WITNESSES: usize = 368;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 22 value slots (signals filled in), `regions` the 70 words of node state;
@@ -3720,6 +3807,9 @@ pub mod f29 {
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_EARLY: usize = 2;
+    /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_WITNESSES: usize = 8;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 2 value slots (signals filled in), `regions` the 0 words of node state;
@@ -3818,6 +3908,9 @@ pub mod f30 {
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_EARLY: usize = 992;
+    /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_WITNESSES: usize = 992;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 45 value slots (signals filled in), `regions` the 203 words of node state;
@@ -4032,6 +4125,9 @@ pub mod f31 {
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_EARLY: usize = 629;
+    /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_WITNESSES: usize = 788;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 36 value slots (signals filled in), `regions` the 161 words of node state;
@@ -4203,6 +4299,9 @@ pub mod f32 {
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_EARLY: usize = 107;
+    /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_WITNESSES: usize = 248;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 23 value slots (signals filled in), `regions` the 39 words of node state;
@@ -4314,6 +4413,9 @@ pub mod f33 {
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_EARLY: usize = 2;
+    /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_WITNESSES: usize = 8;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 2 value slots (signals filled in), `regions` the 0 words of node state;
@@ -4389,6 +4491,9 @@ pub mod f34 {
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_EARLY: usize = 222;
+    /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_WITNESSES: usize = 312;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 22 value slots (signals filled in), `regions` the 56 words of node state;
@@ -4509,6 +4614,9 @@ pub mod f35 {
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_EARLY: usize = 11;
+    /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_WITNESSES: usize = 44;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 11 value slots (signals filled in), `regions` the 0 words of node state;
@@ -4587,6 +4695,9 @@ pub mod f36 {
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_EARLY: usize = 60;
+    /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_WITNESSES: usize = 60;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 3 value slots (signals filled in), `regions` the 12 words of node state;
@@ -4702,6 +4813,9 @@ pub mod f37 {
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_EARLY: usize = 1788;
+    /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_WITNESSES: usize = 1512;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 59 value slots (signals filled in), `regions` the 319 words of node state;
@@ -4949,6 +5063,9 @@ pub mod f38 {
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_EARLY: usize = 230;
+    /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_WITNESSES: usize = 344;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 27 value slots (signals filled in), `regions` the 59 words of node state;
@@ -5082,6 +5199,9 @@ pub mod f39 {
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_EARLY: usize = 196;
+    /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
+    #[allow(dead_code)]
+    pub const STATE_WORDS_WITH_WITNESSES: usize = 172;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 12 value slots (signals filled in), `regions` the 31 words of node state;

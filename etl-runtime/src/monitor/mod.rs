@@ -213,7 +213,9 @@ impl<'t, 's> Monitor<'t, 's> {
     /// ([`crate::compiled`]) — instead of the interpreter's node loop, from now
     /// on. The verdicts are the same, bit for bit; the frames' checks and
     /// signals, the first frames, the flush, early verdicts and
-    /// [`Monitor::step_batch`] stay the interpreter's.
+    /// [`Monitor::step_batch`] stay the interpreter's. A monitor with
+    /// [`Options::witnesses`] runs its witness pass instead (a compiled pass
+    /// computes no witnesses).
     ///
     /// # Errors
     /// [`CompiledMismatch`] (and the monitor unchanged) if `pass` was generated

@@ -12,11 +12,15 @@
 //! Its steady pass is compiled to Rust too (`etlc rust spec.etl -o
 //! src/spec_monitor.rs --pass-only`): the monitor then runs straight-line code
 //! instead of interpreting the table's nodes every frame (the same verdicts).
+//! Violations wait in a fixed-capacity queue (`heapless::Deque`) until the
+//! link that reports them is free: the monitor never blocks on it, and a full
+//! queue drops the newest report and counts it.
 #![no_std]
 #![no_main]
 
 use core::panic::PanicInfo;
 use etl_runtime::{Monitor, MonitorTable};
+use heapless::Deque;
 
 mod spec_monitor;
 
@@ -34,9 +38,27 @@ fn frame(k: u32) -> [f32; 2] {
     [speed, clearance]
 }
 
-/// Stands in for whatever acts on a violation (a brake line, a log).
-fn on_violation(spec: u32, t: u64) {
-    core::hint::black_box((spec, t));
+/// A violation to report: which spec, the time it is about, and the frame
+/// that made it final.
+#[derive(Clone, Copy, Debug)]
+struct Report {
+    spec: u32,
+    t: u64,
+    frame: u64,
+}
+
+/// Reports waiting for the link: a fixed capacity, no allocator.
+const QUEUE: usize = 16;
+
+/// Stands in for the link that reports violations (a UART, a CAN frame):
+/// free on one frame in four here.
+fn link_free(k: u32) -> bool {
+    k.is_multiple_of(4)
+}
+
+/// Stands in for sending a report over the link.
+fn send(report: Report, dropped: u32) {
+    core::hint::black_box((report.spec, report.t, report.frame, dropped));
 }
 
 fn run() -> Option<()> {
@@ -45,12 +67,21 @@ fn run() -> Option<()> {
     let mut monitor = Monitor::new(table, &mut state).ok()?;
     // Refused (and the table interpreted) if spec.etlm and spec_monitor.rs disagree.
     let _ = monitor.use_compiled(&spec_monitor::PASS);
+    let mut queue: Deque<Report, QUEUE> = Deque::new();
+    let mut dropped = 0u32;
     let mut k = 0u32;
     loop {
         if let Ok(verdicts) = monitor.step(&frame(k)) {
             for v in verdicts.filter(|v| v.is_violation()) {
-                on_violation(v.spec.0, v.t);
+                if queue.push_back(Report { spec: v.spec.0, t: v.t, frame: v.frame }).is_err() {
+                    dropped = dropped.saturating_add(1);
+                }
             }
+        }
+        if link_free(k)
+            && let Some(report) = queue.pop_front()
+        {
+            send(report, dropped);
         }
         k = k.wrapping_add(1);
     }

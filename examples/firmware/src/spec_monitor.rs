@@ -21,6 +21,9 @@ pub const STATE_WORDS: usize = 78;
 /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
 #[allow(dead_code)]
 pub const STATE_WORDS_WITH_EARLY: usize = 411;
+/// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
+#[allow(dead_code)]
+pub const STATE_WORDS_WITH_WITNESSES: usize = 312;
 
 /// Every formula node's value for one frame in the steady state: `vals` are the
 /// 8 value slots (signals filled in), `regions` the 70 words of node state;
