@@ -106,7 +106,7 @@ pub fn dump(table: &MonitorTable<'_>) -> String {
 }
 
 /// A comparison node as the spec wrote it: `cos(z, man_in_suit) >= 0.25`
-/// (another node: its [`op_text`]).
+/// (another node: as `etlc dump` lists it).
 pub fn comparison_text(table: &MonitorTable<'_>, node: NodeId) -> String {
     match table.node(node) {
         Op::Cmp { signal, sense, threshold } => {
