@@ -406,4 +406,11 @@ fn run_explain_names_the_frame_explain_ends_at() {
             && err.contains("decided by `cos(z, man_in_suit) >= 0.25`"),
         "{err}"
     );
+    // Early verdicts name what decided them: the stove glance at frame 36.
+    let (code, _, err) =
+        etlc(&["run", &example("spec.etl"), "--trace", &example("trace.npy"), "--early", "--explain", "--quiet"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(err.contains("early verdicts (frame,spec,t,lo,hi,verdict,witness_frame,witness):"), "{err}");
+    let first = err.lines().find(|l| l.starts_with("36,reach_avoid,0,")).unwrap_or_else(|| panic!("{err}"));
+    assert!(first.ends_with(",violated,36,\"cos(z, fire) >= 0.6\""), "{first}");
 }

@@ -181,6 +181,20 @@ fn the_bikes_violation_is_explained_down_to_the_frame() {
     );
 }
 
+/// `threshold − s` of `atom` at `frame` (the `<=` direction; `>=` is its negation).
+fn predicate_value(program: &Program, trace: &Trace, atom: Atom, frame: usize) -> f32 {
+    let f = trace.frame(frame);
+    let s = match atom.signal {
+        Signal::Scalar(i) => f[program.input_offset(i)],
+        Signal::Dist { metric, input, target } => {
+            let at = program.input_offset(input);
+            let x = &f[at..at + program.inputs[input.index()].kind.len()];
+            etl::runtime::distance::to_target(metric, x, &program.targets[target.index()].view())
+        }
+    };
+    robustness::pred(atom.threshold, s)
+}
+
 /// A final verdict with its witness: `(t, ρ, frame, atom rank)`.
 type Final = (u64, f32, Option<u64>, Option<u32>);
 
@@ -194,12 +208,23 @@ fn runtime_witnesses(program: &Program, trace: &Trace, early: bool, batch: bool)
     let mut state = vec![0u32; table.state_words_for(options)];
     let mut monitor = Monitor::with_options(table, &mut state, options).unwrap();
     let mut out = vec![Vec::new(); table.spec_count()];
+    let atoms = program.atoms();
     let mut record = |v: etl::runtime::Verdict| {
+        let w = v.witness.expect("a witness with every verdict");
         if v.is_final {
-            let w = v.witness.expect("a witness with every final verdict");
             out[v.spec.index()].push((v.t, v.lo, w.frame(), w.rank()));
-        } else {
-            assert_eq!(v.witness, None, "early verdicts carry no witness yet");
+        } else if let (Some(frame), Some(rank)) = (w.frame(), w.rank()) {
+            // An early verdict names the comparison and frame its deciding
+            // bound comes from: a frame already seen, whose predicate value
+            // (with the sign of the negations on the way) is that bound.
+            assert!(frame <= v.frame, "{v:?}");
+            let bound = if v.hi < 0.0 { v.hi } else { v.lo };
+            let atom = atoms[rank as usize];
+            let value = predicate_value(program, trace, atom, frame as usize);
+            assert!(
+                value.to_bits() == bound.to_bits() || robustness::not(value).to_bits() == bound.to_bits(),
+                "{v:?}: the comparison's value there is {value}"
+            );
         }
     };
     // Half a trace, a reset, then the whole trace: the reset forgets the witnesses too.
@@ -225,7 +250,9 @@ proptest! {
 
     /// The streaming monitor's witnesses are the reference's, for every final
     /// verdict (ties included), with or without early verdicts, stepped or in
-    /// batches, after a reset; its values stay the plain monitor's bits.
+    /// batches, after a reset; its values stay the plain monitor's bits; and
+    /// every early verdict names a comparison and a seen frame whose value is
+    /// its deciding bound.
     #[test]
     fn the_runtime_names_the_reference_witness(
         formulas in proptest::collection::vec(formula(true), 1..3),

@@ -232,10 +232,16 @@ impl<'a> MonitorTable<'a> {
     /// [`MonitorTable::state_words`], plus the interval rings for early
     /// verdicts, plus three words for every state word for witnesses (each
     /// value becomes a value and its 64-bit witness).
+    ///
+    /// With both, each interval-ring slot (three words) also gets the witness
+    /// keys of its two ends (four words), so that an early verdict names the
+    /// comparison and frame that decided it.
     pub fn state_words_for(&self, options: crate::Options) -> usize {
         let early = if options.early { self.layout.early_words } else { 0 };
         let witnesses = if options.witnesses { crate::witness::Witnessed::WORDS * self.layout.state_words } else { 0 };
-        self.layout.state_words + early + witnesses
+        let early_witnesses =
+            if options.early && options.witnesses { self.layout.early_words / SLOT_WORDS as usize * 4 } else { 0 };
+        self.layout.state_words + early + witnesses + early_witnesses
     }
     /// Bytes of caller-supplied state, `4 × state_words()`.
     pub fn state_bytes(&self) -> usize {

@@ -133,7 +133,9 @@ pub(super) struct RunArgs {
     pub(super) early: bool,
     /// Also print on stderr, for each violation — each run of times t with
     /// ρ(t) < 0, at its first t — the comparison and the frame that decide it
-    /// (the monitor's witness; `etlc explain` gives the whole chain).
+    /// (the monitor's witness; `etlc explain` gives the whole chain); with
+    /// `--early`, each early verdict's line ends with the frame and comparison
+    /// that decided it.
     #[arg(long)]
     pub(super) explain: bool,
     #[command(flatten)]

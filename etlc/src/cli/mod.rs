@@ -519,7 +519,8 @@ impl Io<'_> {
         let mut monitor = Monitor::with_options(table, &mut state, options).map_err(|e| self.fail(e))?;
         let names: Vec<&str> = table.specs().map(|s| s.name).collect();
         if options.early {
-            let _ = writeln!(self.err, "early verdicts (frame,spec,t,lo,hi,verdict):");
+            let columns = if options.witnesses { ",witness_frame,witness" } else { "" };
+            let _ = writeln!(self.err, "early verdicts (frame,spec,t,lo,hi,verdict{columns}):");
         }
         // Whether each spec's last final value was a violation: `--explain`
         // speaks at the first time of each violation.
@@ -556,7 +557,15 @@ impl Io<'_> {
                 None => {
                     let verdict = if v.is_violation() { "violated" } else { "satisfied" };
                     let frame = base as u64 + v.frame;
-                    let _ = writeln!(err, "{frame},{},{t},{},{},{verdict}", names[v.spec.index()], v.lo, v.hi);
+                    // With --explain: the comparison and frame that decided it (quoted: it has commas).
+                    let why = match v.witness.and_then(|w| Some((w.frame()?, table.atom_node(w.rank()?)?))) {
+                        Some((f, node)) => {
+                            format!(",{},\"{}\"", base as u64 + f, dump::comparison_text(&table, node))
+                        }
+                        None if options.witnesses => ",,".to_string(),
+                        None => String::new(),
+                    };
+                    let _ = writeln!(err, "{frame},{},{t},{},{},{verdict}{why}", names[v.spec.index()], v.lo, v.hi);
                 }
             }
         };
