@@ -197,6 +197,12 @@ pub struct Request<'a> {
     pub holdout: Holdout<'a>,
     /// Seeds the split of a fractional holdout.
     pub seed: u64,
+    /// A fractional holdout takes whole blocks of this many consecutive
+    /// samples (1: single samples). Frames of one video are correlated: with
+    /// blocks of a second or so, a held-out frame's neighbours are held out
+    /// with it, and the report measures ε on frames unlike those that chose
+    /// it, instead of on their near-copies.
+    pub block: usize,
 }
 
 impl<'a> Request<'a> {
@@ -214,6 +220,7 @@ impl<'a> Request<'a> {
             negatives: None,
             holdout: Holdout::None,
             seed: 1,
+            block: 1,
         }
     }
 }
@@ -332,11 +339,17 @@ fn shuffled(n: usize, seed: u64) -> Vec<usize> {
     order
 }
 
-/// Splits `s` into (calibration, held out) with `fraction` held out.
-fn split(s: &Samples, fraction: f64, seed: u64) -> (Samples, Samples) {
-    let order = shuffled(s.count(), seed);
-    let held = ((s.count() as f64) * fraction).round() as usize;
-    (s.pick(&order[held..]), s.pick(&order[..held]))
+/// Splits `s` into (calibration, held out) with `fraction` of its blocks of
+/// `block` consecutive samples held out, chosen with `seed`.
+fn split(s: &Samples, fraction: f64, seed: u64, block: usize) -> (Samples, Samples) {
+    let block = block.max(1);
+    let blocks = s.count().div_ceil(block);
+    let order = shuffled(blocks, seed);
+    let held = ((blocks as f64) * fraction).round() as usize;
+    let samples = |blocks: &[usize]| -> Vec<usize> {
+        blocks.iter().flat_map(|&b| b * block..((b + 1) * block).min(s.count())).collect()
+    };
+    (s.pick(&samples(&order[held..])), s.pick(&samples(&order[..held])))
 }
 
 /// The request's distances: for each sample, the metric to the target set,
@@ -412,8 +425,8 @@ pub fn splits(req: &Request<'_>) -> Result<Splits, Error> {
             if !(*f > 0.0 && *f < 1.0) {
                 return Err(Error::Argument(format!("--holdout {f} must be strictly between 0 and 1")));
             }
-            let (p, hp) = split(req.positives, *f, req.seed);
-            let negs = req.negatives.map(|n| split(n, *f, req.seed ^ 0x5eed));
+            let (p, hp) = split(req.positives, *f, req.seed, req.block);
+            let negs = req.negatives.map(|n| split(n, *f, req.seed ^ 0x5eed, req.block));
             let (n, hn) = negs.map_or((None, None), |(n, hn)| (Some(n), Some(hn)));
             (p, n, Some(hp), hn)
         }

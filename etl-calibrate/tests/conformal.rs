@@ -179,3 +179,25 @@ fn similarity_thresholds_bound_from_above() {
     let at_least = sims.iter().filter(|&&s| s >= c.epsilon - 1e-6).count();
     assert!((90..=91).contains(&at_least), "{at_least}");
 }
+
+/// `block: B` holds out whole runs of `B` consecutive samples: a held-out
+/// sample's neighbours are held out with it (frames of a video are
+/// correlated), the shares stay the fraction asked for, and block 1 is the
+/// single-sample split.
+#[test]
+fn a_block_holdout_keeps_neighbours_together() {
+    let t = target();
+    // Sample i lies at distance i / 100: its index is readable from its distance.
+    let p = Samples::new(2, (0..100).flat_map(|i| [1.0 + i as f32 / 100.0, 0.0]).collect()).unwrap();
+    let req = Request { holdout: Holdout::Fraction(0.3), block: 10, ..Request::new(&t, &p) };
+    let split = etl_calibrate::splits(&req).unwrap();
+    let held = split.held_positives.unwrap();
+    assert_eq!((held.count(), split.positives.count()), (30, 70));
+    let index = |s: &[f32]| ((s[0] - 1.0) * 100.0).round() as usize;
+    let mut blocks: Vec<usize> = (0..held.count()).map(|i| index(held.sample(i)) / 10).collect();
+    blocks.dedup();
+    assert_eq!(blocks.len(), 3, "three whole blocks of ten: {blocks:?}");
+    let single = etl_calibrate::splits(&Request { block: 1, ..req.clone() }).unwrap();
+    let one = etl_calibrate::splits(&Request { block: 1, holdout: Holdout::Fraction(0.3), ..Request::new(&t, &p) });
+    assert_eq!(single.held_positives, one.unwrap().held_positives);
+}

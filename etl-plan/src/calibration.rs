@@ -124,6 +124,8 @@ fn calibrate_one(
         negatives: Some(&negatives),
         holdout: Holdout::Fraction(HOLDOUT),
         seed,
+        // Independent draws: single views are the right unit.
+        block: 1,
     };
     let calibration = etl_calibrate::calibrate(&request).map_err(|e| format!("{name} under {}: {e}", metric.name()))?;
     let heuristic = if members == 1 {

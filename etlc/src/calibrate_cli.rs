@@ -59,6 +59,11 @@ pub struct CalibrateArgs {
     /// Seeds the holdout split.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
+    /// With `--holdout`: hold out whole blocks of this many consecutive
+    /// samples (frames, with `--trace`), so that held-out frames are not the
+    /// near-copies of calibration frames that their neighbours in a video are.
+    #[arg(long, value_name = "FRAMES", default_value_t = 1, requires = "holdout")]
+    pub holdout_block: usize,
     /// Where to write the calibration (.json).
     #[arg(short, long, value_name = "FILE")]
     pub output: PathBuf,
@@ -204,6 +209,7 @@ pub fn run(out: &mut dyn Write, args: &CalibrateArgs) -> Result<(), String> {
         negatives: negatives.as_ref(),
         holdout,
         seed: args.seed,
+        block: args.holdout_block,
     };
     let c = calibrate(&request).map_err(|e| e.to_string())?;
     crate::output::write_bytes(&args.output, etl_calibrate::to_json(&c).as_bytes())?;
