@@ -64,6 +64,9 @@ pub struct Monitor<'t, 's> {
     early: bool,
     /// Whether the witness pass runs (the storage then ends with its state).
     witnesses: bool,
+    /// Neither early verdicts nor witnesses: a steady tick is the value pass
+    /// alone (one flag for the per-frame test).
+    plain: bool,
     /// During the flush: the next spec whose verdict for the last tick is still
     /// to be returned (kept here so a dropped [`Finish`] loses nothing).
     flush_next: usize,
@@ -158,6 +161,7 @@ impl<'t, 's> Monitor<'t, 's> {
             end: None,
             early: options.early,
             witnesses: options.witnesses,
+            plain: !options.early && !options.witnesses,
             flush_next: 0,
             early_next: (0, 0),
             stats: Stats::default(),
@@ -203,6 +207,7 @@ impl<'t, 's> Monitor<'t, 's> {
             end: self.end,
             early: self.early,
             witnesses: self.witnesses,
+            plain: self.plain,
             flush_next: self.flush_next,
             early_next: self.early_next,
             stats: self.stats,
@@ -318,7 +323,7 @@ impl<'t, 's> Monitor<'t, 's> {
             self.stats.rejected += 1;
             return Err(e);
         }
-        if !self.early && self.tick >= self.plan.steady_from {
+        if self.plain && self.tick >= self.plan.steady_from {
             // The common case, with nothing between the frame and the nodes
             // (`accept` made sure the trace has not ended).
             self.steady_tick();
@@ -389,7 +394,7 @@ impl<'t, 's> Monitor<'t, 's> {
     #[inline]
     fn run_tick(&mut self, has_frame: bool) {
         if has_frame && self.end.is_none() && self.tick >= self.plan.steady_from {
-            return self.steady_tick();
+            return if self.witnesses { self.witness_steady_tick() } else { self.steady_tick() };
         }
         if self.witnesses {
             self.witness_tick(has_frame);
@@ -404,17 +409,18 @@ impl<'t, 's> Monitor<'t, 's> {
 
     /// A tick in the steady state (a frame came, the trace goes on, every
     /// node emits): the compiled pass if there is one, else the interpreter's.
+    /// The steady tick of a monitor with witnesses: the witness pass in
+    /// place of the value pass (it writes the values too).
+    fn witness_steady_tick(&mut self) {
+        let base = self.witness_base();
+        let signals = self.plan.signals.len();
+        let (plain, witness) = self.state.split_at_mut(base);
+        witness_pass::run_witnesses_steady(self.plan.formula, signals, self.tick, plain, witness);
+        self.tick += 1;
+    }
+
     #[inline(always)]
     fn steady_tick(&mut self) {
-        if self.witnesses {
-            // The witness pass in place of the value pass: it writes the values too.
-            let base = self.witness_base();
-            let signals = self.plan.signals.len();
-            let (plain, witness) = self.state.split_at_mut(base);
-            witness_pass::run_witnesses_steady(self.plan.formula, signals, self.tick, plain, witness);
-            self.tick += 1;
-            return;
-        }
         let (vals, regions) = self.state.split_at_mut(self.plan.table.node_count());
         match self.plan.compiled {
             // Without the interval rings of early verdicts, which follow: the
@@ -432,6 +438,15 @@ impl<'t, 's> Monitor<'t, 's> {
         self.tick += 1;
     }
 
+    /// The witness of node `root`'s value at the tick just run (out of line:
+    /// the plain monitor's verdicts do not pay for it).
+    #[cold]
+    #[inline(never)]
+    fn root_witness(&self, root: NodeId) -> crate::witness::Witness {
+        let at = self.witness_base() + witness_pass::SCALE * root.index();
+        crate::witness::Witnessed::load(self.state.get(at..).unwrap_or(&[])).witness
+    }
+
     /// The verdict of spec `s` at the tick just run, if it emitted one.
     #[inline]
     fn verdict(&self, s: usize) -> Option<Verdict> {
@@ -445,10 +460,7 @@ impl<'t, 's> Monitor<'t, 's> {
             Some(_) => return None,
         };
         let rho = f32::from_bits(*self.state.get(root.index())?);
-        let witness = self.witnesses.then(|| {
-            let at = self.witness_base() + witness_pass::SCALE * root.index();
-            crate::witness::Witnessed::load(self.state.get(at..).unwrap_or(&[])).witness
-        });
+        let witness = if self.witnesses { Some(self.root_witness(root)) } else { None };
         Some(Verdict { spec: SpecId(s as u32), t, frame, lo: rho, hi: rho, is_final: true, witness })
     }
 }
