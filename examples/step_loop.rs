@@ -7,7 +7,8 @@
 //! ```
 //!
 //! The formula is one of `benches/specs.rs`'s ids (`G50`, `H30(p->O10q)`, ...);
-//! `--early` runs the early-verdict monitor. It prints how many verdicts it saw
+//! `--early` runs the early-verdict monitor, `--witnesses` the monitor with
+//! witnesses (`Options::witnesses`). It prints how many verdicts it saw
 //! and their sum, so nothing is optimised away. Divide the instructions callgrind
 //! reports by the frame count for a per-step figure.
 
@@ -15,13 +16,14 @@
 #[allow(dead_code)]
 mod specs;
 
-use etl::runtime::{Monitor, MonitorTable};
+use etl::runtime::{Monitor, MonitorTable, Options};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let id = args.first().map_or("G50", String::as_str);
     let frames: u64 = args.get(1).map_or(Ok(100_000), |s| s.parse())?;
     let early = args.iter().any(|a| a == "--early");
+    let witnesses = args.iter().any(|a| a == "--witnesses");
     let formula = specs::PEER_FORMULAS
         .iter()
         .find(|(name, _)| *name == id)
@@ -30,10 +32,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let words =
         etl::compiler::compile_source(&specs::peer_spec(formula), ".".as_ref()).map_err(|d| d[0].message.clone())?;
     let (table, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&words))?;
-    let words = if early { table.state_words_with_early() } else { table.state_words() };
-    let mut state = vec![0u32; words];
-    let mut monitor =
-        if early { Monitor::with_early_verdicts(table, &mut state)? } else { Monitor::new(table, &mut state)? };
+    let options = Options { early, witnesses };
+    let mut state = vec![0u32; table.state_words_for(options)];
+    let mut monitor = Monitor::with_options(table, &mut state, options)?;
     let (mut count, mut sum) = (0u64, 0.0f64);
     let mut x = 0x2545_f491_u32;
     for _ in 0..frames {
@@ -45,7 +46,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let q = (x >> 16) as f32 / 32768.0 - 0.9;
         for v in monitor.step(&[p, q])? {
             count += 1;
-            sum += f64::from(v.lo) + f64::from(v.hi);
+            sum += f64::from(v.lo) + f64::from(v.hi) + v.witness.map_or(0.0, |w| (w.0 & 1) as f64);
         }
     }
     println!("{id}: {frames} frames, {count} verdicts, sum {sum}");
