@@ -30,7 +30,9 @@ impl Pass<'_, '_> {
             // The loader checked that regions fit; a short one skips the node.
             let Some(region) = regions.get_mut(SCALE * at.saturating_sub(nodes)..) else { continue };
             if let Some(v) = self.witness_tick(id, op, delay, region, plain, vals) {
-                v.store(&mut vals[SCALE * i..]);
+                if let Some(slot) = vals.get_mut(SCALE * i..) {
+                    v.store(slot);
+                }
                 if let Some(slot) = plain.get_mut(i) {
                     *slot = v.rho.to_bits();
                 }
