@@ -114,7 +114,7 @@ impl VerdictRecord {
         if v.is_satisfaction() {
             f |= flags::SATISFIED;
         }
-        let witness = v.witness.and_then(|w| Some((w.frame()?, table.atom_node(w.rank()?)?)));
+        let witness = v.witness.and_then(|w| table.witness_comparison(w));
         if witness.is_some() {
             f |= flags::WITNESS;
         }

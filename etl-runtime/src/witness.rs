@@ -88,6 +88,12 @@ impl Witnessed {
     pub fn negated(self) -> Witnessed {
         Witnessed { rho: not(self.rho), witness: self.witness }
     }
+    /// A constant's value: `true` (`+inf`) and `false` (`−inf`) are the
+    /// identities of `min` and `max`, without a witness.
+    #[inline(always)]
+    pub fn constant(rho: f32) -> Witnessed {
+        Witnessed { rho, witness: if rho > 0.0 { Witness::HIGH } else { Witness::LOW } }
+    }
     /// The same value and witness, bit for bit.
     pub fn same(self, other: Witnessed) -> bool {
         self.rho.to_bits() == other.rho.to_bits() && self.witness == other.witness
@@ -118,41 +124,29 @@ pub(crate) struct WMax;
 /// `min` over witnessed values (G, H).
 pub(crate) struct WMin;
 
-impl Monoid for WMax {
-    type E = Witnessed;
-    const WORDS: usize = Witnessed::WORDS;
-    const IDENTITY: Witnessed = Witnessed::BOTTOM;
-    #[inline]
-    fn combine(older: Witnessed, newer: Witnessed) -> Witnessed {
-        older.max(newer)
-    }
-    #[inline]
-    fn load(words: &[u32]) -> Witnessed {
-        Witnessed::load(words)
-    }
-    #[inline]
-    fn store(words: &mut [u32], e: Witnessed) {
-        e.store(words)
-    }
+macro_rules! lattice_monoid {
+    ($name:ident, $identity:expr, $combine:ident) => {
+        impl Monoid for $name {
+            type E = Witnessed;
+            const WORDS: usize = Witnessed::WORDS;
+            const IDENTITY: Witnessed = $identity;
+            #[inline]
+            fn combine(older: Witnessed, newer: Witnessed) -> Witnessed {
+                older.$combine(newer)
+            }
+            #[inline]
+            fn load(words: &[u32]) -> Witnessed {
+                Witnessed::load(words)
+            }
+            #[inline]
+            fn store(words: &mut [u32], e: Witnessed) {
+                e.store(words)
+            }
+        }
+    };
 }
-
-impl Monoid for WMin {
-    type E = Witnessed;
-    const WORDS: usize = Witnessed::WORDS;
-    const IDENTITY: Witnessed = Witnessed::TOP;
-    #[inline]
-    fn combine(older: Witnessed, newer: Witnessed) -> Witnessed {
-        older.min(newer)
-    }
-    #[inline]
-    fn load(words: &[u32]) -> Witnessed {
-        Witnessed::load(words)
-    }
-    #[inline]
-    fn store(words: &mut [u32], e: Witnessed) {
-        e.store(words)
-    }
-}
+lattice_monoid!(WMax, Witnessed::BOTTOM, max);
+lattice_monoid!(WMin, Witnessed::TOP, min);
 
 /// The until/since summary `(u, m)` over witnessed values
 /// ([`crate::window`]'s `Summary`).

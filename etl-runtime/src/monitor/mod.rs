@@ -67,6 +67,9 @@ pub struct Monitor<'t, 's> {
     /// Neither early verdicts nor witnesses: a steady tick is the value pass
     /// alone (one flag for the per-frame test).
     plain: bool,
+    /// Where the witness state starts: after the node state and the interval
+    /// rings (computed once: the witness pass asks every tick).
+    witness_base: usize,
     /// During the flush: the next spec whose verdict for the last tick is still
     /// to be returned (kept here so a dropped [`Finish`] loses nothing).
     flush_next: usize,
@@ -162,6 +165,7 @@ impl<'t, 's> Monitor<'t, 's> {
             early: options.early,
             witnesses: options.witnesses,
             plain: !options.early && !options.witnesses,
+            witness_base: table.state_words_for(Options { early: options.early, witnesses: false }),
             flush_next: 0,
             early_next: (0, 0),
             stats: Stats::default(),
@@ -208,6 +212,7 @@ impl<'t, 's> Monitor<'t, 's> {
             early: self.early,
             witnesses: self.witnesses,
             plain: self.plain,
+            witness_base: self.witness_base,
             flush_next: self.flush_next,
             early_next: self.early_next,
             stats: self.stats,
@@ -287,7 +292,7 @@ impl<'t, 's> Monitor<'t, 's> {
 
     /// Where the witness state starts: after the node state and the interval rings.
     fn witness_base(&self) -> usize {
-        self.plan.table.state_words_for(Options { early: self.early, witnesses: false })
+        self.witness_base
     }
 
     /// The witness pass of the tick about to be counted (`self.tick`), in

@@ -57,13 +57,7 @@ impl Pass<'_, '_> {
         let operand = |x: NodeId| self.emits(table.node_delay(x), tick).map(|_| value(x));
         match op {
             Op::Input { .. } | Op::Dist { .. } => None,
-            Op::Const { value } => own.map(|_| {
-                if value > 0.0 {
-                    Witnessed { rho: value, ..Witnessed::TOP }
-                } else {
-                    Witnessed { rho: value, ..Witnessed::BOTTOM }
-                }
-            }),
+            Op::Const { value } => own.map(|_| Witnessed::constant(value)),
             Op::Cmp { signal, sense, threshold } => self.has_frame.then(|| {
                 let s = f32::from_bits(plain.get(signal.index()).copied().unwrap_or(0));
                 let rho = match sense {
@@ -79,17 +73,8 @@ impl Pass<'_, '_> {
                 if tick < table.node_delay(x) as u64 {
                     return None;
                 }
-                // As the value pass's ring, three words a slot.
-                let input = operand(x);
-                let head = region.first().copied().unwrap_or(0) as usize;
-                let slot = 1 + SCALE * head;
-                let out = Witnessed::load(region.get(slot..).unwrap_or(&[]));
-                if let Some(words) = region.get_mut(slot..) {
-                    input.unwrap_or(Witnessed { rho: 0.0, witness: Witness::LOW }).store(words);
-                }
-                if let Some(h) = region.first_mut() {
-                    *h = if head + 1 == ticks as usize { 0 } else { head as u32 + 1 };
-                }
+                let input = operand(x).unwrap_or(Witnessed { rho: 0.0, witness: Witness::LOW });
+                let out = delay_line(region, ticks, input);
                 own.map(|_| out)
             }
             Op::Eventually { x, window } => {
@@ -157,10 +142,7 @@ pub(super) fn run_witnesses_steady(
             };
         }
         let out = match r.opcode() {
-            Some(Opcode::Const) => {
-                let rho = f32::from_bits(r.const_bits());
-                Witnessed { rho, witness: if rho > 0.0 { Witness::HIGH } else { Witness::LOW } }
-            }
+            Some(Opcode::Const) => Witnessed::constant(f32::from_bits(r.const_bits())),
             Some(Opcode::Cmp) => {
                 let s = f32::from_bits(plain.get(r.signal().index()).copied().unwrap_or(0));
                 let rho =
@@ -170,19 +152,7 @@ pub(super) fn run_witnesses_steady(
             Some(Opcode::Not) => value(r.x()).negated(),
             Some(Opcode::And) => value(r.x()).min(value(r.y())),
             Some(Opcode::Or) => value(r.x()).max(value(r.y())),
-            Some(Opcode::Delay) => {
-                let region = region!();
-                let head = region.first().copied().unwrap_or(0) as usize;
-                let slot = 1 + SCALE * head;
-                let out = Witnessed::load(region.get(slot..).unwrap_or(&[]));
-                if let Some(words) = region.get_mut(slot..) {
-                    value(r.x()).store(words);
-                }
-                if let Some(h) = region.first_mut() {
-                    *h = if head + 1 == r.ticks() as usize { 0 } else { head as u32 + 1 };
-                }
-                out
-            }
+            Some(Opcode::Delay) => delay_line(region!(), r.ticks(), value(r.x())),
             Some(Opcode::Eventually | Opcode::Once) => Blocks::<WMax>::push_full(region!(), r.width(), value(r.x())),
             Some(Opcode::Always | Opcode::Historically) => {
                 Blocks::<WMin>::push_full(region!(), r.width(), value(r.x()))
@@ -220,6 +190,22 @@ pub(super) fn run_witnesses_steady(
             *slot = out.rho.to_bits();
         }
     }
+}
+
+/// A delay line of `ticks` witnessed values (the value pass's ring, three
+/// words a slot): returns the one pushed `ticks` ticks ago.
+#[inline(always)]
+fn delay_line(region: &mut [u32], ticks: u32, x: Witnessed) -> Witnessed {
+    let head = region.first().copied().unwrap_or(0) as usize;
+    let slot = 1 + SCALE * head;
+    let out = Witnessed::load(region.get(slot..).unwrap_or(&[]));
+    if let Some(words) = region.get_mut(slot..) {
+        x.store(words);
+    }
+    if let Some(h) = region.first_mut() {
+        *h = if head + 1 == ticks as usize { 0 } else { head as u32 + 1 };
+    }
+    out
 }
 
 /// A fresh witness state for node `op`'s region (the value pass's reset, over witnessed values).

@@ -544,6 +544,12 @@ impl<'a> MonitorTable<'a> {
         (0..self.node_count()).map(|i| NodeId(i as u32)).find(|&i| self.atom_rank(i) == Some(rank))
     }
 
+    /// The frame and comparison node a witness names (`None` for a value that
+    /// comes from a constant or an empty window).
+    pub fn witness_comparison(&self, w: crate::witness::Witness) -> Option<(u64, NodeId)> {
+        Some((w.frame()?, self.atom_node(w.rank()?)?))
+    }
+
     /// Number of calibration records.
     pub fn calibration_count(&self) -> usize {
         self.layout.calibrations.len

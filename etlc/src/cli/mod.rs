@@ -536,15 +536,15 @@ impl Io<'_> {
                         && !was
                         && let Some(w) = v.witness
                     {
-                        let why = match (w.frame(), w.rank().and_then(|r| table.atom_node(r))) {
-                            (Some(f), Some(node)) => {
+                        let why = match table.witness_comparison(w) {
+                            Some((f, node)) => {
                                 format!(
                                     "decided by `{}` at frame {}",
                                     dump::comparison_text(&table, node),
                                     base as u64 + f
                                 )
                             }
-                            _ => "a constant or an empty window decides it".to_string(),
+                            None => "a constant or an empty window decides it".to_string(),
                         };
                         let _ = writeln!(
                             err,
@@ -558,7 +558,7 @@ impl Io<'_> {
                     let verdict = if v.is_violation() { "violated" } else { "satisfied" };
                     let frame = base as u64 + v.frame;
                     // With --explain: the comparison and frame that decided it (quoted: it has commas).
-                    let why = match v.witness.and_then(|w| Some((w.frame()?, table.atom_node(w.rank()?)?))) {
+                    let why = match v.witness.and_then(|w| table.witness_comparison(w)) {
                         Some((f, node)) => {
                             format!(",{},\"{}\"", base as u64 + f, dump::comparison_text(&table, node))
                         }
