@@ -301,3 +301,26 @@ fn a_ring_longer_than_any_window_needs_is_refused() {
     let e = MonitorTable::from_bytes(bytemuck::cast_slice(&crafted)).unwrap_err();
     assert!(e.to_string().contains("interval ring longer than any window of the table needs"), "{e}");
 }
+
+/// A constant that is NaN or `−0.0` (robustness values are neither; a
+/// compiled table's constants are `±inf`): refused, even resealed.
+#[test]
+fn a_nan_or_negative_zero_constant_is_refused() {
+    use etl::runtime::table::{HEADER_WORDS, NODE_WORDS};
+    let src = "input x: f32\nspec c = G[0,2]((x > 0) U[0,3] true)\n";
+    let words = etl::compiler::compile_source(src, ".".as_ref()).unwrap();
+    let (table, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&words)).unwrap();
+    let nodes = HEADER_WORDS + table.input_count() * etl::runtime::table::INPUT_WORDS;
+    let node = (0..table.node_count())
+        .find(|&i| matches!(table.node(etl::runtime::table::NodeId(i as u32)), etl::runtime::table::Op::Const { .. }))
+        .expect("the constant `true`");
+    let word = nodes + node * NODE_WORDS + 1; // the constant's bits (FORMAT.md, node word 1)
+    assert_eq!(words[word], f32::INFINITY.to_bits());
+    for (bits, why) in [(f32::NAN.to_bits(), "NaN constant"), ((-0.0f32).to_bits(), "negative-zero constant")] {
+        let mut crafted = words.clone();
+        crafted[word] = bits;
+        etl::runtime::table::seal(&mut crafted);
+        let e = MonitorTable::from_bytes(bytemuck::cast_slice(&crafted)).unwrap_err();
+        assert!(e.to_string().contains(why), "{bits:#x}: {e}");
+    }
+}

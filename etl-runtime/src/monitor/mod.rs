@@ -64,9 +64,8 @@ pub struct Monitor<'t, 's> {
     early: bool,
     /// Whether the witness pass runs (the storage then ends with its state).
     witnesses: bool,
-    /// Neither early verdicts nor witnesses: a steady tick is the value pass
-    /// alone (one flag for the per-frame test).
-    plain: bool,
+    /// What a steady tick of [`Monitor::step`] runs (one test per frame).
+    steady: SteadyPath,
     /// Where the witness state starts: after the node state and the interval
     /// rings (computed once: the witness pass asks every tick).
     witness_base: usize,
@@ -76,6 +75,17 @@ pub struct Monitor<'t, 's> {
     /// Where [`Verdicts`] stands in the early verdicts: (spec, time offset).
     early_next: (usize, u64),
     stats: Stats,
+}
+
+/// What a steady tick runs, fixed at build from the [`Options`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum SteadyPath {
+    /// The value pass alone.
+    Values,
+    /// The witness pass, in place of the value pass.
+    Witnesses,
+    /// A pass, then the interval pass of early verdicts (out of line).
+    WithEarly,
 }
 
 impl fmt::Debug for Monitor<'_, '_> {
@@ -164,7 +174,11 @@ impl<'t, 's> Monitor<'t, 's> {
             end: None,
             early: options.early,
             witnesses: options.witnesses,
-            plain: !options.early && !options.witnesses,
+            steady: match options {
+                Options { early: false, witnesses: false } => SteadyPath::Values,
+                Options { early: false, witnesses: true } => SteadyPath::Witnesses,
+                Options { early: true, .. } => SteadyPath::WithEarly,
+            },
             witness_base: table.state_words_for(Options { early: options.early, witnesses: false }),
             flush_next: 0,
             early_next: (0, 0),
@@ -211,7 +225,7 @@ impl<'t, 's> Monitor<'t, 's> {
             end: self.end,
             early: self.early,
             witnesses: self.witnesses,
-            plain: self.plain,
+            steady: self.steady,
             witness_base: self.witness_base,
             flush_next: self.flush_next,
             early_next: self.early_next,
@@ -328,12 +342,12 @@ impl<'t, 's> Monitor<'t, 's> {
             self.stats.rejected += 1;
             return Err(e);
         }
-        if self.plain && self.tick >= self.plan.steady_from {
-            // The common case, with nothing between the frame and the nodes
-            // (`accept` made sure the trace has not ended).
-            self.steady_tick();
-        } else {
-            self.first_or_early_tick();
+        // `accept` made sure the trace has not ended.
+        match self.steady {
+            // The common case, with nothing between the frame and the nodes.
+            SteadyPath::Values if self.tick >= self.plan.steady_from => self.steady_tick(),
+            SteadyPath::Witnesses if self.tick >= self.plan.steady_from => self.witness_steady_tick::<false>(),
+            SteadyPath::Values | SteadyPath::Witnesses | SteadyPath::WithEarly => self.first_or_early_tick(),
         }
         self.stats.frames += 1;
         self.early_next = (0, 0);
@@ -399,7 +413,11 @@ impl<'t, 's> Monitor<'t, 's> {
     #[inline]
     fn run_tick(&mut self, has_frame: bool) {
         if has_frame && self.end.is_none() && self.tick >= self.plan.steady_from {
-            return if self.witnesses { self.witness_steady_tick() } else { self.steady_tick() };
+            return match (self.witnesses, self.early) {
+                (true, true) => self.witness_steady_tick::<true>(),
+                (true, false) => self.witness_steady_tick::<false>(),
+                (false, _) => self.steady_tick(),
+            };
         }
         if self.witnesses {
             self.witness_tick(has_frame);
@@ -415,12 +433,16 @@ impl<'t, 's> Monitor<'t, 's> {
     /// A tick in the steady state (a frame came, the trace goes on, every
     /// node emits): the compiled pass if there is one, else the interpreter's.
     /// The steady tick of a monitor with witnesses: the witness pass in
-    /// place of the value pass (it writes the values too).
-    fn witness_steady_tick(&mut self) {
+    /// place of the value pass (it writes the values too, into the value
+    /// slots if `VALUE_SLOTS`: early verdicts read them there). Out of line:
+    /// the plain steady path keeps its registers.
+    #[inline(never)]
+    fn witness_steady_tick<const VALUE_SLOTS: bool>(&mut self) {
         let base = self.witness_base();
         let signals = self.plan.signals.len();
         let (plain, witness) = self.state.split_at_mut(base);
-        witness_pass::run_witnesses_steady(self.plan.formula, signals, self.tick, plain, witness);
+        let (formula, comparisons, tick) = (self.plan.formula, self.plan.comparisons, self.tick);
+        witness_pass::run_witnesses_steady::<VALUE_SLOTS>(formula, comparisons, signals, tick, plain, witness);
         self.tick += 1;
     }
 
@@ -443,13 +465,12 @@ impl<'t, 's> Monitor<'t, 's> {
         self.tick += 1;
     }
 
-    /// The witness of node `root`'s value at the tick just run (out of line:
-    /// the plain monitor's verdicts do not pay for it).
-    #[cold]
+    /// Node `root`'s value and witness at the tick just run, from the witness
+    /// state (out of line: the plain monitor's verdicts do not pay for it).
     #[inline(never)]
-    fn root_witness(&self, root: NodeId) -> crate::witness::Witness {
+    fn root_witnessed(&self, root: NodeId) -> crate::witness::Witnessed {
         let at = self.witness_base() + witness_pass::SCALE * root.index();
-        crate::witness::Witnessed::load(self.state.get(at..).unwrap_or(&[])).witness
+        crate::witness::Witnessed::load(self.state.get(at..).unwrap_or(&[]))
     }
 
     /// The verdict of spec `s` at the tick just run, if it emitted one.
@@ -464,8 +485,14 @@ impl<'t, 's> Monitor<'t, 's> {
             Some(n) if t < n => n.saturating_sub(1),
             Some(_) => return None,
         };
-        let rho = f32::from_bits(*self.state.get(root.index())?);
-        let witness = if self.witnesses { Some(self.root_witness(root)) } else { None };
+        let (rho, witness) = if self.witnesses {
+            // The witness pass keeps the values in its own state (the value
+            // slots of formula nodes only with early verdicts, which read them).
+            let v = self.root_witnessed(root);
+            (v.rho, Some(v.witness))
+        } else {
+            (f32::from_bits(*self.state.get(root.index())?), None)
+        };
         Some(Verdict { spec: SpecId(s as u32), t, frame, lo: rho, hi: rho, is_final: true, witness })
     }
 }

@@ -2,17 +2,19 @@
 //! pass, every formula node's value with its witness, over a state of its
 //! own — three words for every word of the value pass's state: node `i`'s
 //! witnessed value at words `3i..3i + 3`, its region at three times its
-//! value-pass offset. Each value also goes to the node's plain value slot,
-//! where verdicts and the interval pass read it. The values are the value
-//! pass's, bit for bit (the same operations in the same order; the tests
-//! compare them), and the witness is the comparison and frame they come from
-//! ([`crate::witness`]).
+//! value-pass offset, as a [`Key`] (value and witness in one ordered
+//! integer). Verdicts read value and witness there; the value also goes to
+//! the node's plain value slot where the interval pass of early verdicts
+//! reads it (the steady pass skips that store without early verdicts). The
+//! values are the value pass's, bit for bit (the same operations in the same
+//! order; the tests compare them), and the witness is the comparison and
+//! frame they come from ([`crate::witness`]).
 
 use super::pass::{Pass, general};
 use crate::robustness;
 use crate::table::{NodeId, Op, Sense};
 use crate::window::Blocks;
-use crate::witness::{WMax, WMin, WSince, WSummary, WUntil, Witness, Witnessed};
+use crate::witness::{Key, WMax, WMin, WSince, WSummary, WUntil, Witness, Witnessed};
 
 /// Words of the witness state per word of the value pass's state.
 pub(super) const SCALE: usize = Witnessed::WORDS;
@@ -34,7 +36,7 @@ impl Pass<'_, '_> {
                     v.store(slot);
                 }
                 if let Some(slot) = plain.get_mut(i) {
-                    *slot = v.rho.to_bits();
+                    *slot = v.rho().to_bits();
                 }
             }
         }
@@ -49,22 +51,22 @@ impl Pass<'_, '_> {
         region: &mut [u32],
         plain: &[u32],
         vals: &[u32],
-    ) -> Option<Witnessed> {
+    ) -> Option<Key> {
         let table = self.table;
         let tick = self.tick0;
         let own = self.emits(delay, tick);
-        let value = |x: NodeId| Witnessed::load(vals.get(SCALE * x.index()..).unwrap_or(&[]));
+        let value = |x: NodeId| Key::load(vals.get(SCALE * x.index()..).unwrap_or(&[]));
         let operand = |x: NodeId| self.emits(table.node_delay(x), tick).map(|_| value(x));
         match op {
             Op::Input { .. } | Op::Dist { .. } => None,
-            Op::Const { value } => own.map(|_| Witnessed::constant(value)),
+            Op::Const { value } => own.map(|_| Key::constant(value)),
             Op::Cmp { signal, sense, threshold } => self.has_frame.then(|| {
                 let s = f32::from_bits(plain.get(signal.index()).copied().unwrap_or(0));
                 let rho = match sense {
                     Sense::Below => robustness::pred(threshold, s),
                     Sense::Above => robustness::pred(s, threshold),
                 };
-                Witnessed { rho, witness: Witness::at(tick, table.atom_rank(id).unwrap_or(0)) }
+                Key::leaf(rho, tick, table.atom_rank(id).unwrap_or(0))
             }),
             Op::Not { x } => own.map(|_| value(x).negated()),
             Op::And { x, y } => own.map(|_| value(x).min(value(y))),
@@ -73,7 +75,7 @@ impl Pass<'_, '_> {
                 if tick < table.node_delay(x) as u64 {
                     return None;
                 }
-                let input = operand(x).unwrap_or(Witnessed { rho: 0.0, witness: Witness::LOW });
+                let input = operand(x).unwrap_or(Key::of(Witnessed { rho: 0.0, witness: Witness::LOW }));
                 let out = delay_line(region, ticks, input);
                 own.map(|_| out)
             }
@@ -89,7 +91,7 @@ impl Pass<'_, '_> {
             }
             Op::OnceUnbounded { x } | Op::HistoricallyUnbounded { x } => {
                 let once = matches!(op, Op::OnceUnbounded { .. });
-                let mut r = Witnessed::load(region);
+                let mut r = Key::load(region);
                 if let Some(v) = operand(x) {
                     r = if once { r.max(v) } else { r.min(v) };
                 }
@@ -97,7 +99,7 @@ impl Pass<'_, '_> {
                 own.map(|_| r)
             }
             Op::SinceUnbounded { phi, psi } => {
-                let mut r = Witnessed::load(region);
+                let mut r = Key::load(region);
                 if let Some(q) = operand(psi) {
                     r = q.max(value(phi).min(r));
                 }
@@ -121,8 +123,10 @@ impl Pass<'_, '_> {
 /// record's raw words, no decoding into [`Op`], no time arithmetic. The same
 /// witnessed values as the general pass (the proptests run both: a trace's
 /// first ticks and its flush take the general one).
-pub(super) fn run_witnesses_steady(
+#[inline(always)]
+pub(super) fn run_witnesses_steady<const VALUE_SLOTS: bool>(
     formula: &[[u32; crate::table::NODE_WORDS]],
+    comparisons: usize,
     signals: usize,
     tick: u64,
     plain: &mut [u32],
@@ -131,8 +135,22 @@ pub(super) fn run_witnesses_steady(
     use crate::table::{NodeRecord, Opcode};
     let nodes = signals + formula.len();
     let (vals, regions) = state.split_at_mut((SCALE * nodes).min(state.len()));
-    for (k, r) in formula.iter().map(NodeRecord::new).enumerate() {
-        let value = |x: NodeId| Witnessed::load(vals.get(SCALE * x.index()..).unwrap_or(&[]));
+    // The leading run of comparisons, in a loop of their own as in the value
+    // pass: no dispatch, and every one a leaf of this frame.
+    let (cmps, rest) = formula.split_at(comparisons.min(formula.len()));
+    for (k, r) in cmps.iter().map(NodeRecord::new).enumerate() {
+        let s = f32::from_bits(plain.get(r.signal().index()).copied().unwrap_or(0));
+        let rho = if r.is_below() { robustness::pred(r.threshold(), s) } else { robustness::pred(s, r.threshold()) };
+        if let Some(slot) = vals.get_mut(SCALE * (signals + k)..) {
+            Key::leaf(rho, tick, r.atom_rank()).store(slot);
+        }
+        if let (true, Some(slot)) = (VALUE_SLOTS, plain.get_mut(signals + k)) {
+            *slot = rho.to_bits();
+        }
+    }
+    let signals = signals + cmps.len();
+    for (k, r) in rest.iter().map(NodeRecord::new).enumerate() {
+        let value = |x: NodeId| Key::load(vals.get(SCALE * x.index()..).unwrap_or(&[]));
         macro_rules! region {
             () => {
                 match regions.get_mut((SCALE * r.state_offset()).wrapping_sub(SCALE * nodes)..) {
@@ -142,12 +160,12 @@ pub(super) fn run_witnesses_steady(
             };
         }
         let out = match r.opcode() {
-            Some(Opcode::Const) => Witnessed::constant(f32::from_bits(r.const_bits())),
+            Some(Opcode::Const) => Key::constant(f32::from_bits(r.const_bits())),
             Some(Opcode::Cmp) => {
                 let s = f32::from_bits(plain.get(r.signal().index()).copied().unwrap_or(0));
                 let rho =
                     if r.is_below() { robustness::pred(r.threshold(), s) } else { robustness::pred(s, r.threshold()) };
-                Witnessed { rho, witness: Witness::at(tick, r.atom_rank()) }
+                Key::leaf(rho, tick, r.atom_rank())
             }
             Some(Opcode::Not) => value(r.x()).negated(),
             Some(Opcode::And) => value(r.x()).min(value(r.y())),
@@ -161,14 +179,14 @@ pub(super) fn run_witnesses_steady(
                 let once = r.opcode() == Some(Opcode::OnceUnbounded);
                 let region = region!();
                 let v = value(r.x());
-                let acc = Witnessed::load(region);
+                let acc = Key::load(region);
                 let acc = if once { acc.max(v) } else { acc.min(v) };
                 acc.store(region);
                 acc
             }
             Some(Opcode::SinceUnbounded) => {
                 let region = region!();
-                let acc = value(r.y()).max(value(r.x()).min(Witnessed::load(region)));
+                let acc = value(r.y()).max(value(r.x()).min(Key::load(region)));
                 acc.store(region);
                 acc
             }
@@ -186,8 +204,8 @@ pub(super) fn run_witnesses_steady(
         if let Some(slot) = vals.get_mut(SCALE * (signals + k)..) {
             out.store(slot);
         }
-        if let Some(slot) = plain.get_mut(signals + k) {
-            *slot = out.rho.to_bits();
+        if let (true, Some(slot)) = (VALUE_SLOTS, plain.get_mut(signals + k)) {
+            *slot = out.rho().to_bits();
         }
     }
 }
@@ -195,10 +213,10 @@ pub(super) fn run_witnesses_steady(
 /// A delay line of `ticks` witnessed values (the value pass's ring, three
 /// words a slot): returns the one pushed `ticks` ticks ago.
 #[inline(always)]
-fn delay_line(region: &mut [u32], ticks: u32, x: Witnessed) -> Witnessed {
+fn delay_line(region: &mut [u32], ticks: u32, x: Key) -> Key {
     let head = region.first().copied().unwrap_or(0) as usize;
     let slot = 1 + SCALE * head;
-    let out = Witnessed::load(region.get(slot..).unwrap_or(&[]));
+    let out = Key::load(region.get(slot..).unwrap_or(&[]));
     if let Some(words) = region.get_mut(slot..) {
         x.store(words);
     }
@@ -211,8 +229,8 @@ fn delay_line(region: &mut [u32], ticks: u32, x: Witnessed) -> Witnessed {
 /// A fresh witness state for node `op`'s region (the value pass's reset, over witnessed values).
 pub(super) fn reset_region(op: Op, region: &mut [u32]) {
     match op {
-        Op::OnceUnbounded { .. } | Op::SinceUnbounded { .. } => Witnessed::BOTTOM.store(region),
-        Op::HistoricallyUnbounded { .. } => Witnessed::TOP.store(region),
+        Op::OnceUnbounded { .. } | Op::SinceUnbounded { .. } => Key::BOTTOM.store(region),
+        Op::HistoricallyUnbounded { .. } => Key::TOP.store(region),
         Op::Eventually { .. } | Op::Once { .. } => Blocks::<WMax>::reset(region),
         Op::Always { .. } | Op::Historically { .. } => Blocks::<WMin>::reset(region),
         Op::Until { .. } => Blocks::<WUntil>::reset(region),

@@ -435,8 +435,13 @@ impl<'a> MonitorTable<'a> {
                     return Err(invalid("node", i, "metric, input and target shapes do not fit"));
                 }
             }
+            // Robustness values are never NaN nor `−0.0` (`crate::robustness`):
+            // the witness pass's order keys rely on it.
             Op::Const { value } if value.is_nan() => {
                 return Err(invalid("node", i, "NaN constant"));
+            }
+            Op::Const { value } if value.to_bits() == (-0.0f32).to_bits() => {
+                return Err(invalid("node", i, "negative-zero constant"));
             }
             Op::Cmp { signal, threshold, .. } => {
                 if kind_of(signal.index()) != Kind::Signal {
