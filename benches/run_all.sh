@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Runs the whole benchmark suite and the peers (RTAMT 0.4.10, Reelay 25.0.0) in
+# Runs the whole benchmark suite and the peers (RTAMT 0.4.10, Reelay 25.0.0 from
+# PyPI; mstlo 0.2.2 and SENTIL 0.3.1 from crates.io, benches/rust-peers) in
 # one go, and prints etl's samples/s against theirs as ratios: `etl` is
 # Monitor::step per sample (the online comparison), `etl-compiled` the same
 # with the spec's steady pass compiled to Rust (`etlc rust`, benches/compiled.rs),
@@ -46,3 +47,25 @@ if [ -n "$(command -v python3)" ]; then
   done
   grep '^peer' "$out" | awk '{print $2 " " $5}' | sort -u | sed 's/^/version: /'
 fi
+
+# The Rust peers: their own crate (not a workspace member, so the workspace's
+# builds never compile them), etl measured in turns with them inside it.
+echo
+echo "## Rust peers (benches/rust-peers: mstlo, SENTIL; etl in turns with them, same samples)"
+n=200000
+rounds=3
+[ "$quick" = "--quick" ] && n=8000 && rounds=1
+cargo run -q --release --manifest-path benches/rust-peers/Cargo.toml --target-dir target/rust-peers -- "$n" "$rounds" | tee -a "$out"
+echo
+echo "## etl / Rust peer, samples/s (plain step against SENTIL and mstlo; early verdicts against mstlo's RoSI)"
+printf '%-14s %12s %12s %8s %12s %8s %12s %12s %8s\n' formula etl sentil ratio mstlo ratio etl-early mstlo-rosi ratio
+for id in G50 'F20&G50' 'G30(p->F10q)' pU20q H50 'O20&H50' 'H30(p->O10q)' pS20q; do
+  get() { awk -v a="$1" -v b="$2" -v col="$3" '$1==a && $2==b {v=$col} END {print (v=="" ? "n/a" : v)}' "$out"; }
+  plain=$(get etl-plain "$id" 3); early=$(get etl-early "$id" 3)
+  sentil=$(awk -v id="$id" '$1=="rust-peer" && $2=="sentil" && $3==id {v=$4} END {print (v=="" ? "n/a" : v)}' "$out")
+  mstlo=$(awk -v id="$id" '$1=="rust-peer" && $2=="mstlo" && $3==id {v=$4} END {print (v=="" ? "n/a" : v)}' "$out")
+  rosi=$(awk -v id="$id" '$1=="rust-peer" && $2=="mstlo-rosi" && $3==id {v=$4} END {print (v=="" ? "n/a" : v)}' "$out")
+  ratio() { if [ "$2" = "n/a" ] || [ -z "$2" ]; then echo n/a; else awk -v a="$1" -v b="$2" 'BEGIN {printf "%.2fx", a / b}'; fi; }
+  printf '%-14s %12s %12s %8s %12s %8s %12s %12s %8s\n' "$id" "$plain" "$sentil" "$(ratio "$plain" "$sentil")" "$mstlo" "$(ratio "$plain" "$mstlo")" "$early" "$rosi" "$(ratio "$early" "$rosi")"
+done
+grep -E '^(decided-at|final-value)' "$out" | tail -8
