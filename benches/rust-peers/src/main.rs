@@ -39,6 +39,7 @@
 mod specs;
 
 use etl_runtime::{Monitor, MonitorTable};
+use mstlo::monitor::semantic_markers::SemanticType;
 use mstlo::monitor::{Algorithm, DelayedQuantitative, Rosi, StlMonitor};
 use std::collections::HashMap;
 use std::hint::black_box;
@@ -120,53 +121,56 @@ fn signals(formula: &str) -> Vec<(usize, &'static str)> {
     [(0, "p"), (1, "q")].into_iter().filter(|(_, s)| formula.contains(&format!("{s} >"))).collect()
 }
 
-fn mstlo_plain(formula: &str, frames: &[[f32; 2]], mut values: Option<&mut HashMap<u64, f64>>) -> f64 {
-    let mut m: StlMonitor<f64, f64> = StlMonitor::builder()
+/// mstlo over every sample (one update per signal the formula reads),
+/// every output it emits given to `each` with the sample's index.
+fn mstlo_feed<S: SemanticType>(
+    formula: &str,
+    semantics: S,
+    frames: &[[f32; 2]],
+    mut each: impl FnMut(usize, &mstlo::Step<S::Output>),
+) where
+    S::Output: std::fmt::Debug + Copy,
+{
+    let mut m = StlMonitor::builder()
         .formula(mstlo::parse_stl(formula).expect("an mstlo formula"))
         .algorithm(Algorithm::Incremental)
-        .semantics(DelayedQuantitative)
+        .semantics(semantics)
         // Asked of formulas over two signals; both have a sample at 0 s anyway.
         .initialize_signals_to_zero()
         .build()
         .expect("an mstlo monitor");
-    let mut sink = 0.0;
     for (i, frame) in frames.iter().enumerate() {
         for (at, name) in signals(formula) {
             let out = m.update(&mstlo::Step::new(name, f64::from(frame[at]), Duration::from_secs(i as u64)));
             for v in out.raw_outputs() {
-                sink += v.value;
-                if let Some(values) = values.as_deref_mut() {
-                    values.insert(v.timestamp.as_secs(), v.value);
-                }
+                each(i, v);
             }
         }
     }
+}
+
+fn mstlo_plain(formula: &str, frames: &[[f32; 2]], mut values: Option<&mut HashMap<u64, f64>>) -> f64 {
+    let mut sink = 0.0;
+    mstlo_feed(formula, DelayedQuantitative, frames, |_, v| {
+        sink += v.value;
+        if let Some(values) = values.as_deref_mut() {
+            values.insert(v.timestamp.as_secs(), v.value);
+        }
+    });
     sink
 }
 
 fn mstlo_rosi(formula: &str, frames: &[[f32; 2]], mut decided: Option<&mut HashMap<u64, usize>>) -> f64 {
-    let mut m = StlMonitor::builder()
-        .formula(mstlo::parse_stl(formula).expect("an mstlo formula"))
-        .algorithm(Algorithm::Incremental)
-        .semantics(Rosi)
-        .initialize_signals_to_zero()
-        .build()
-        .expect("an mstlo monitor");
     let mut sink = 0.0;
-    for (i, frame) in frames.iter().enumerate() {
-        for (at, name) in signals(formula) {
-            let out = m.update(&mstlo::Step::new(name, f64::from(frame[at]), Duration::from_secs(i as u64)));
-            for v in out.raw_outputs() {
-                let mstlo::RobustnessInterval(lo, hi) = v.value;
-                sink += lo.max(-1e9) + hi.min(1e9);
-                if let Some(d) = decided.as_deref_mut()
-                    && (lo > 0.0 || hi < 0.0)
-                {
-                    d.entry(v.timestamp.as_secs()).or_insert(i);
-                }
-            }
+    mstlo_feed(formula, Rosi, frames, |i, v| {
+        let mstlo::RobustnessInterval(lo, hi) = v.value;
+        sink += lo.max(-1e9) + hi.min(1e9);
+        if let Some(d) = decided.as_deref_mut()
+            && (lo > 0.0 || hi < 0.0)
+        {
+            d.entry(v.timestamp.as_secs()).or_insert(i);
         }
-    }
+    });
     sink
 }
 
