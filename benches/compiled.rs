@@ -34,7 +34,7 @@ pub mod peer0 {
     pub const STATE_WORDS: usize = 58;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 361;
+    pub const STATE_WORDS_WITH_EARLY: usize = 461;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 232;
@@ -97,7 +97,7 @@ pub mod peer1 {
     pub const STATE_WORDS: usize = 119;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 782;
+    pub const STATE_WORDS_WITH_EARLY: usize = 882;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 476;
@@ -173,7 +173,7 @@ pub mod peer2 {
     pub const STATE_WORDS: usize = 69;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 402;
+    pub const STATE_WORDS_WITH_EARLY: usize = 482;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 276;
@@ -246,7 +246,7 @@ pub mod peer3 {
     pub const STATE_WORDS: usize = 53;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 236;
+    pub const STATE_WORDS_WITH_EARLY: usize = 316;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 212;
@@ -562,7 +562,7 @@ pub mod frame {
     pub const STATE_WORDS: usize = 582;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 3030;
+    pub const STATE_WORDS_WITH_EARLY: usize = 3150;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 2328;

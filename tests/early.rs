@@ -14,7 +14,7 @@ use std::rc::Rc;
 
 /// The differential tests' program, with constraints that give the ranges
 /// something to work with: `p`, `q` in [-3, 3], `z` normalized.
-fn constrained(formulas: Vec<Formula>) -> Program {
+pub fn constrained(formulas: Vec<Formula>) -> Program {
     let mut p = program(formulas);
     p.inputs[0].bounds = Range { lo: -3.0, hi: 3.0 };
     p.inputs[1].bounds = Range { lo: -3.0, hi: 3.0 };
@@ -23,7 +23,7 @@ fn constrained(formulas: Vec<Formula>) -> Program {
 }
 
 /// Traces of (p, q, z) that honour the constraints.
-fn trace() -> impl Strategy<Value = Trace> {
+pub fn trace() -> impl Strategy<Value = Trace> {
     let scalar = prop_oneof![3 => (-4i32..=4).prop_map(|k| k as f32 * 0.5), 1 => -3.0f32..3.0];
     let unit = (-1.0f32..1.0, -1.0f32..1.0, 0.1f32..1.0).prop_map(|(a, b, c)| {
         let n = (a * a + b * b + c * c).sqrt();

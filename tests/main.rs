@@ -8,6 +8,7 @@ mod conformance;
 mod diagnostics;
 mod differential;
 mod early;
+mod early_oracle;
 mod encoder;
 mod explain;
 mod hostile;

@@ -113,7 +113,7 @@ pub mod f1 {
     pub const STATE_WORDS: usize = 73;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 298;
+    pub const STATE_WORDS_WITH_EARLY: usize = 324;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 292;
@@ -262,7 +262,7 @@ pub mod f2 {
     pub const STATE_WORDS: usize = 227;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 944;
+    pub const STATE_WORDS_WITH_EARLY: usize = 1040;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 908;
@@ -570,7 +570,7 @@ pub mod f4 {
     pub const STATE_WORDS: usize = 146;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 257;
+    pub const STATE_WORDS_WITH_EARLY: usize = 259;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 584;
@@ -781,7 +781,7 @@ pub mod f5 {
     pub const STATE_WORDS: usize = 175;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 805;
+    pub const STATE_WORDS_WITH_EARLY: usize = 877;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 700;
@@ -1303,7 +1303,7 @@ pub mod f10 {
     pub const STATE_WORDS: usize = 45;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 174;
+    pub const STATE_WORDS_WITH_EARLY: usize = 202;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 180;
@@ -1429,7 +1429,7 @@ pub mod f11 {
     pub const STATE_WORDS: usize = 204;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 1116;
+    pub const STATE_WORDS_WITH_EARLY: usize = 1228;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 816;
@@ -1588,7 +1588,7 @@ pub mod f12 {
     pub const STATE_WORDS: usize = 24;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 117;
+    pub const STATE_WORDS_WITH_EARLY: usize = 133;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 96;
@@ -1701,7 +1701,7 @@ pub mod f13 {
     pub const STATE_WORDS: usize = 163;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 736;
+    pub const STATE_WORDS_WITH_EARLY: usize = 772;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 652;
@@ -2008,7 +2008,7 @@ pub mod f16 {
     pub const STATE_WORDS: usize = 212;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 884;
+    pub const STATE_WORDS_WITH_EARLY: usize = 984;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 848;
@@ -2162,7 +2162,7 @@ pub mod f17 {
     pub const STATE_WORDS: usize = 103;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 484;
+    pub const STATE_WORDS_WITH_EARLY: usize = 528;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 412;
@@ -2314,7 +2314,7 @@ pub mod f18 {
     pub const STATE_WORDS: usize = 139;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 514;
+    pub const STATE_WORDS_WITH_EARLY: usize = 570;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 556;
@@ -2475,7 +2475,7 @@ pub mod f19 {
     pub const STATE_WORDS: usize = 19;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 52;
+    pub const STATE_WORDS_WITH_EARLY: usize = 56;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 76;
@@ -2562,7 +2562,7 @@ pub mod f20 {
     pub const STATE_WORDS: usize = 70;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 307;
+    pub const STATE_WORDS_WITH_EARLY: usize = 335;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 280;
@@ -2658,7 +2658,7 @@ pub mod f21 {
     pub const STATE_WORDS: usize = 98;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 554;
+    pub const STATE_WORDS_WITH_EARLY: usize = 662;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 392;
@@ -2774,7 +2774,7 @@ pub mod f22 {
     pub const STATE_WORDS: usize = 166;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 619;
+    pub const STATE_WORDS_WITH_EARLY: usize = 687;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 664;
@@ -2928,7 +2928,7 @@ pub mod f23 {
     pub const STATE_WORDS: usize = 77;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 326;
+    pub const STATE_WORDS_WITH_EARLY: usize = 370;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 308;
@@ -3031,7 +3031,7 @@ pub mod f24 {
     pub const STATE_WORDS: usize = 30;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 135;
+    pub const STATE_WORDS_WITH_EARLY: usize = 149;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 120;
@@ -3186,7 +3186,7 @@ pub mod f25 {
     pub const STATE_WORDS: usize = 378;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 1476;
+    pub const STATE_WORDS_WITH_EARLY: usize = 1520;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 1512;
@@ -3463,7 +3463,7 @@ pub mod f26 {
     pub const STATE_WORDS: usize = 58;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 139;
+    pub const STATE_WORDS_WITH_EARLY: usize = 151;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 232;
@@ -3584,7 +3584,7 @@ pub mod f27 {
     pub const STATE_WORDS: usize = 71;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 194;
+    pub const STATE_WORDS_WITH_EARLY: usize = 210;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 284;
@@ -3695,7 +3695,7 @@ pub mod f28 {
     pub const STATE_WORDS: usize = 92;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 215;
+    pub const STATE_WORDS_WITH_EARLY: usize = 235;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 368;
@@ -3907,7 +3907,7 @@ pub mod f30 {
     pub const STATE_WORDS: usize = 248;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 992;
+    pub const STATE_WORDS_WITH_EARLY: usize = 1076;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 992;
@@ -4124,7 +4124,7 @@ pub mod f31 {
     pub const STATE_WORDS: usize = 197;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 629;
+    pub const STATE_WORDS_WITH_EARLY: usize = 673;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 788;
@@ -4490,7 +4490,7 @@ pub mod f34 {
     pub const STATE_WORDS: usize = 78;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 222;
+    pub const STATE_WORDS_WITH_EARLY: usize = 242;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 312;
@@ -4694,7 +4694,7 @@ pub mod f36 {
     pub const STATE_WORDS: usize = 15;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 60;
+    pub const STATE_WORDS_WITH_EARLY: usize = 74;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 60;
@@ -4812,7 +4812,7 @@ pub mod f37 {
     pub const STATE_WORDS: usize = 378;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 1788;
+    pub const STATE_WORDS_WITH_EARLY: usize = 1884;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 1512;
@@ -5062,7 +5062,7 @@ pub mod f38 {
     pub const STATE_WORDS: usize = 86;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 230;
+    pub const STATE_WORDS_WITH_EARLY: usize = 246;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 344;
@@ -5198,7 +5198,7 @@ pub mod f39 {
     pub const STATE_WORDS: usize = 43;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 196;
+    pub const STATE_WORDS_WITH_EARLY: usize = 218;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 172;

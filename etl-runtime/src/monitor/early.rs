@@ -30,12 +30,16 @@ trait Bound: Copy {
     fn negated(self) -> Self;
     /// A node's range end: what an unseen frame may hold (no witness).
     fn unseen(v: f32) -> Self;
-    /// `[lo, hi]` of node `n` (a base, not a delay line) at time `k`.
-    fn read(m: &Monitor<'_, '_>, n: NodeId, k: u64) -> (Self, Self);
+    /// `[lo, hi]` at time `k` of the node whose ring `c` is (a base, not a delay line).
+    fn read(r: &Rings<'_, '_>, c: &Cursor, k: u64) -> (Self, Self);
     /// Writes `[lo, hi]` (the plain ring through [`Monitor::write`]).
-    fn write(m: &mut Monitor<'_, '_>, n: NodeId, k: u64, b: (Self, Self), fresh: bool, is_final: bool);
+    fn write(m: &mut Monitor<'_, '_>, c: &Cursor, k: u64, b: (Self, Self), fresh: bool, is_final: bool);
     /// The running aggregate an unbounded past node's main pass keeps.
     fn running(m: &Monitor<'_, '_>, n: NodeId) -> Self;
+    /// Words of one bound in the sweeps' scratch.
+    const WORDS: usize;
+    fn load(words: &[u32]) -> Self;
+    fn store(self, words: &mut [u32]);
 }
 
 impl Bound for f32 {
@@ -53,16 +57,26 @@ impl Bound for f32 {
     fn unseen(v: f32) -> f32 {
         v
     }
-    fn read(m: &Monitor<'_, '_>, n: NodeId, k: u64) -> (f32, f32) {
-        let at = m.slot(n, k);
-        (f32::from_bits(m.state[at]), f32::from_bits(m.state[at + 1]))
+    fn read(r: &Rings<'_, '_>, c: &Cursor, k: u64) -> (f32, f32) {
+        let at = c.slot(k);
+        let word = |i: usize| f32::from_bits(r.state.get(at + i).copied().unwrap_or(0));
+        (word(0), word(1))
     }
-    fn write(m: &mut Monitor<'_, '_>, n: NodeId, k: u64, (lo, hi): (f32, f32), fresh: bool, is_final: bool) {
-        m.write(n, k, lo, hi, fresh, is_final);
+    fn write(m: &mut Monitor<'_, '_>, c: &Cursor, k: u64, (lo, hi): (f32, f32), fresh: bool, is_final: bool) {
+        m.write(c.slot(k), lo, hi, fresh, is_final);
     }
     fn running(m: &Monitor<'_, '_>, n: NodeId) -> f32 {
         let at = m.plan.table.node_state_offset(n);
         f32::from_bits(m.state.get(at).copied().unwrap_or(0))
+    }
+    const WORDS: usize = 1;
+    fn load(words: &[u32]) -> f32 {
+        f32::from_bits(words.first().copied().unwrap_or(0))
+    }
+    fn store(self, words: &mut [u32]) {
+        if let Some(w) = words.first_mut() {
+            *w = self.to_bits();
+        }
     }
 }
 
@@ -81,25 +95,25 @@ impl Bound for Witnessed {
     fn unseen(v: f32) -> Witnessed {
         Witnessed { rho: v, witness: Witness::HIGH }
     }
-    fn read(m: &Monitor<'_, '_>, n: NodeId, k: u64) -> (Witnessed, Witnessed) {
-        let (lo, hi) = <f32 as Bound>::read(m, n, k);
-        let at = m.witness_slot(n, k);
+    fn read(r: &Rings<'_, '_>, c: &Cursor, k: u64) -> (Witnessed, Witnessed) {
+        let (lo, hi) = <f32 as Bound>::read(r, c, k);
+        let at = c.witness_slot(k);
         let key = |i: usize| {
-            let w = |j: usize| u64::from(m.state.get(at + j).copied().unwrap_or(0));
+            let w = |j: usize| u64::from(r.state.get(at + j).copied().unwrap_or(0));
             Witness(w(i) | (w(i + 1) << 32))
         };
         (Witnessed { rho: lo, witness: key(0) }, Witnessed { rho: hi, witness: key(2) })
     }
     fn write(
         m: &mut Monitor<'_, '_>,
-        n: NodeId,
+        c: &Cursor,
         k: u64,
         (lo, hi): (Witnessed, Witnessed),
         fresh: bool,
         is_final: bool,
     ) {
-        m.write(n, k, lo.rho, hi.rho, fresh, is_final);
-        let at = m.witness_slot(n, k);
+        m.write(c.slot(k), lo.rho, hi.rho, fresh, is_final);
+        let at = c.witness_slot(k);
         if let Some(words) = m.state.get_mut(at..at + WITNESS_SLOT_WORDS) {
             words.copy_from_slice(&[
                 lo.witness.0 as u32,
@@ -113,46 +127,117 @@ impl Bound for Witnessed {
         let at = m.witness_base() + super::witness_pass::SCALE * m.plan.table.node_state_offset(n);
         Witnessed::load(m.state.get(at..).unwrap_or(&[]))
     }
+    const WORDS: usize = Witnessed::WORDS;
+    fn load(words: &[u32]) -> Witnessed {
+        Witnessed::load(words)
+    }
+    fn store(self, words: &mut [u32]) {
+        Witnessed::store(self, words)
+    }
 }
 use crate::table::{NodeId, Op, Opcode, Range, SLOT_WORDS, SpecId};
+
+/// The interval rings of a monitor's state (and their witness keys), read
+/// apart from the rest of the state: a window sweep reads its operands'
+/// rings while it writes its scratch.
+struct Rings<'a, 't> {
+    table: &'a crate::MonitorTable<'t>,
+    /// The state up to the sweeps' scratch.
+    state: &'a [u32],
+    witness_base: usize,
+}
+
+impl Rings<'_, '_> {
+    /// Node `n`'s ring (a base, not a delay line) around frame `f`.
+    fn cursor(&self, n: NodeId, f: u64) -> Cursor {
+        // Validated tables give every ring read here a capacity ≥ 1; `max`
+        // keeps even a broken invariant from dividing by zero.
+        let cap = (self.table.node_ring_capacity(n) as u64).max(1);
+        let slots = self.table.node_ring_offset(n) / SLOT_WORDS as usize;
+        Cursor {
+            ring: self.table.state_words() + self.table.node_ring_offset(n),
+            witness_ring: self.witness_base
+                + super::witness_pass::SCALE * self.table.state_words()
+                + slots * WITNESS_SLOT_WORDS,
+            cap,
+            f,
+            anchor: f % cap,
+        }
+    }
+
+    /// Operand `x`'s ring (through delay lines) around frame `f`.
+    fn operand(&self, x: NodeId, f: u64) -> Cursor {
+        self.cursor(self.table.base(x), f)
+    }
+}
+
+/// Where a node's ring slot for a time near frame `f` is, without a division
+/// for each: the slot of `k` is `k mod cap`, and that of `f` is computed once.
+#[derive(Clone, Copy, Debug)]
+struct Cursor {
+    /// The ring's first word.
+    ring: usize,
+    /// The first word of its slots' witness keys (early-witness rings: they
+    /// follow the witness state, four words for every three-word slot).
+    witness_ring: usize,
+    cap: u64,
+    f: u64,
+    /// `f mod cap`.
+    anchor: u64,
+}
+
+impl Cursor {
+    /// `k mod cap`: the rings hold the times in `(f − cap, f]`, which is all the
+    /// pass reads (the loader checked the capacities); others take the division.
+    #[inline]
+    fn index(&self, k: u64) -> usize {
+        let back = self.f.wrapping_sub(k);
+        let i = if back <= self.anchor {
+            self.anchor - back
+        } else if back < self.cap {
+            self.anchor + self.cap - back
+        } else {
+            k % self.cap
+        };
+        i as usize
+    }
+
+    /// Index of the ring slot (three words) for time `k`.
+    fn slot(&self, k: u64) -> usize {
+        self.ring + self.index(k) * SLOT_WORDS as usize
+    }
+
+    /// Index of the witness keys of the slot for time `k`.
+    fn witness_slot(&self, k: u64) -> usize {
+        self.witness_ring + self.index(k) * WITNESS_SLOT_WORDS
+    }
+}
 
 /// Slot flag: an early verdict was emitted for this time.
 const DECIDED: u32 = 1;
 /// Slot flag: ... at this frame.
 const NEW: u32 = 2;
 
-impl Monitor<'_, '_> {
-    /// Index of the slot of node `n` (its base's ring) for time `k`.
-    fn slot(&self, n: NodeId, k: u64) -> usize {
-        // Validated tables give every ring read here a capacity ≥ 1; `max`
-        // keeps even a broken invariant from dividing by zero.
-        let cap = (self.plan.table.node_ring_capacity(n) as u64).max(1);
-        self.plan.table.state_words() + self.plan.table.node_ring_offset(n) + (k % cap) as usize * SLOT_WORDS as usize
-    }
-
-    /// Index of the witness keys of node `n`'s ring slot for time `k`: the
-    /// early-witness rings follow the witness state, four words for every
-    /// three-word slot of the interval rings.
-    fn witness_slot(&self, n: NodeId, k: u64) -> usize {
-        let table = self.plan.table;
-        let cap = (table.node_ring_capacity(n) as u64).max(1);
-        let rings = self.witness_base() + super::witness_pass::SCALE * table.state_words();
-        let first = table.node_ring_offset(n) / SLOT_WORDS as usize;
-        rings + (first + (k % cap) as usize) * WITNESS_SLOT_WORDS
+impl<'t> Monitor<'t, '_> {
+    /// The interval rings, to read.
+    fn rings(&self) -> Rings<'_, 't> {
+        Rings { table: &self.plan.table, state: self.state, witness_base: self.witness_base() }
     }
 
     /// `[lo, hi]` of operand `x` at time `k ≤ f` (through delay lines).
     fn bounds(&self, x: NodeId, k: u64) -> (f32, f32) {
-        <f32 as Bound>::read(self, self.plan.table.base(x), k)
+        let f = self.tick.saturating_sub(1);
+        <f32 as Bound>::read(&self.rings(), &self.rings().operand(x, f), k)
     }
 
-    /// [`Monitor::bounds`], with or without witnesses.
-    fn bounds_of<B: Bound>(&self, x: NodeId, k: u64) -> (B, B) {
-        B::read(self, self.plan.table.base(x), k)
+    /// [`Monitor::bounds`], with witnesses.
+    fn witnessed_bounds(&self, x: NodeId, k: u64) -> (Witnessed, Witnessed) {
+        let f = self.tick.saturating_sub(1);
+        Witnessed::read(&self.rings(), &self.rings().operand(x, f), k)
     }
 
-    fn write(&mut self, n: NodeId, k: u64, lo: f32, hi: f32, fresh: bool, is_final: bool) {
-        let at = self.slot(n, k);
+    /// Writes `[lo, hi]` into the ring slot at word `at`, with its flags.
+    fn write(&mut self, at: usize, lo: f32, hi: f32, fresh: bool, is_final: bool) {
         let mut flags = if fresh { 0 } else { self.state[at + 2] & DECIDED };
         let decided = lo > 0.0 || hi < 0.0;
         if decided && flags & DECIDED == 0 && !is_final {
@@ -173,14 +258,15 @@ impl Monitor<'_, '_> {
                 continue;
             }
             let d = table.node_delay(n) as u64;
+            let own = self.rings().cursor(n, f);
             if let Some(t) = f.checked_sub(d) {
                 if self.witnesses {
                     let at = self.witness_base() + super::witness_pass::SCALE * i;
                     let v = Witnessed::load(self.state.get(at..).unwrap_or(&[]));
-                    Bound::write(self, n, t, (v, v), t == f, true);
+                    Bound::write(self, &own, t, (v, v), t == f, true);
                 } else {
                     let v = f32::from_bits(self.state[i]);
-                    self.write(n, t, v, v, t == f, true);
+                    self.write(own.slot(t), v, v, t == f, true);
                 }
             }
             let first_open = (f + 1).saturating_sub(d);
@@ -194,49 +280,38 @@ impl Monitor<'_, '_> {
 
     /// Recomputes `[lo, hi]` of node `n` for its open times `first..=f`.
     fn open_times<B: Bound>(&mut self, n: NodeId, first: u64, f: u64) {
+        if first > f {
+            return;
+        }
         let op = self.plan.table.node(n);
-        let table = self.plan.table;
-        let range = |x: NodeId| table.node_range(x);
+        let own = self.rings().cursor(n, f);
+        let operands = op.operands();
+        let mut cursors = [own; 2];
+        for (c, x) in cursors.iter_mut().zip(operands) {
+            *c = self.rings().operand(x, f);
+        }
+        let [cx, cy] = cursors;
         // Running aggregates for the unbounded past operators, from the main
         // pass's state (all final operand values folded in).
         let mut run = (B::running(self, n), B::running(self, n));
         for t in first..=f {
             let (lo, hi): (B, B) = match op {
-                Op::Not { x } => {
-                    let (l, h) = self.bounds_of::<B>(x, t);
+                Op::Not { .. } => {
+                    let (l, h) = B::read(&self.rings(), &cx, t);
                     (h.negated(), l.negated())
                 }
-                Op::And { x, y } | Op::Or { x, y } => {
-                    let ((a, b), (c, e)) = (self.bounds_of::<B>(x, t), self.bounds_of::<B>(y, t));
+                Op::And { .. } | Op::Or { .. } => {
+                    let ((a, b), (c, e)) = (B::read(&self.rings(), &cx, t), B::read(&self.rings(), &cy, t));
                     if matches!(op, Op::And { .. }) { (a.min(c), b.min(e)) } else { (a.max(c), b.max(e)) }
                 }
-                Op::Eventually { x, window } | Op::Always { x, window } => {
-                    let max = matches!(op, Op::Eventually { .. });
-                    let (mut lo, mut hi) = if max { (B::BOTTOM, B::BOTTOM) } else { (B::TOP, B::TOP) };
-                    let last = (t + window.hi as u64).min(f);
-                    for k in t + window.lo as u64..=last {
-                        let (l, h) = self.bounds_of::<B>(x, k);
-                        (lo, hi) = if max { (lo.max(l), hi.max(h)) } else { (lo.min(l), hi.min(h)) };
-                    }
-                    // Positions past `f` may be absent, or hold anything in the range.
-                    if t + window.hi as u64 > f {
-                        if max { hi = hi.max(B::unseen(range(x).hi)) } else { lo = lo.min(B::unseen(range(x).lo)) }
-                    }
-                    (lo, hi)
-                }
-                Op::Once { x, window } | Op::Historically { x, window } => {
-                    let max = matches!(op, Op::Once { .. });
-                    let (mut lo, mut hi) = if max { (B::BOTTOM, B::BOTTOM) } else { (B::TOP, B::TOP) };
-                    if t >= window.lo as u64 {
-                        for k in t.saturating_sub(window.hi as u64)..=t - window.lo as u64 {
-                            let (l, h) = self.bounds_of::<B>(x, k);
-                            (lo, hi) = if max { (lo.max(l), hi.max(h)) } else { (lo.min(l), hi.min(h)) };
-                        }
-                    }
-                    (lo, hi)
-                }
-                Op::OnceUnbounded { x } | Op::HistoricallyUnbounded { x } => {
-                    let (l, h) = self.bounds_of::<B>(x, t);
+                Op::Eventually { .. }
+                | Op::Always { .. }
+                | Op::Once { .. }
+                | Op::Historically { .. }
+                | Op::Until { .. }
+                | Op::Since { .. } => return self.windowed::<B>(n, op, first, f),
+                Op::OnceUnbounded { .. } | Op::HistoricallyUnbounded { .. } => {
+                    let (l, h) = B::read(&self.rings(), &cx, t);
                     run = if matches!(op, Op::OnceUnbounded { .. }) {
                         (run.0.max(l), run.1.max(h))
                     } else {
@@ -244,50 +319,16 @@ impl Monitor<'_, '_> {
                     };
                     run
                 }
-                Op::SinceUnbounded { phi, psi } => {
-                    let ((pl, ph), (ql, qh)) = (self.bounds_of::<B>(phi, t), self.bounds_of::<B>(psi, t));
+                // Operands in order: φ, then ψ.
+                Op::SinceUnbounded { .. } => {
+                    let ((pl, ph), (ql, qh)) = (B::read(&self.rings(), &cx, t), B::read(&self.rings(), &cy, t));
                     run = (ql.max(pl.min(run.0)), qh.max(ph.min(run.1)));
                     run
-                }
-                Op::Until { phi, psi, window } => {
-                    // max over witnesses k of min(ψ(k), min φ over [t+lo, k))
-                    let (mut lo, mut hi) = (B::BOTTOM, B::BOTTOM);
-                    let (mut hold_lo, mut hold_hi) = (B::TOP, B::TOP);
-                    let last = (t + window.hi as u64).min(f);
-                    for k in t + window.lo as u64..=last {
-                        let ((pl, ph), (ql, qh)) = (self.bounds_of::<B>(phi, k), self.bounds_of::<B>(psi, k));
-                        lo = lo.max(ql.min(hold_lo));
-                        hi = hi.max(qh.min(hold_hi));
-                        hold_lo = hold_lo.min(pl);
-                        hold_hi = hold_hi.min(ph);
-                    }
-                    // The best witness past `f` is `f + 1`: φ needs to hold only up to `f`.
-                    if t + window.hi as u64 > f {
-                        hi = hi.max(B::unseen(range(psi).hi).min(hold_hi));
-                    }
-                    (lo, hi)
-                }
-                Op::Since { phi, psi, window } => {
-                    // max over witnesses k of min(ψ(k), min φ over (k, t−lo]), newest first
-                    let (mut lo, mut hi) = (B::BOTTOM, B::BOTTOM);
-                    if t >= window.lo as u64 {
-                        let (mut hold_lo, mut hold_hi) = (B::TOP, B::TOP);
-                        let newest = t - window.lo as u64;
-                        let oldest = t.saturating_sub(window.hi as u64);
-                        for k in (oldest..=newest).rev() {
-                            let ((pl, ph), (ql, qh)) = (self.bounds_of::<B>(phi, k), self.bounds_of::<B>(psi, k));
-                            lo = lo.max(ql.min(hold_lo));
-                            hi = hi.max(qh.min(hold_hi));
-                            hold_lo = hold_lo.min(pl);
-                            hold_hi = hold_hi.min(ph);
-                        }
-                    }
-                    (lo, hi)
                 }
                 // Delay 0: no open times.
                 Op::Const { .. } | Op::Cmp { .. } | Op::Input { .. } | Op::Dist { .. } | Op::Delay { .. } => return,
             };
-            B::write(self, n, t, (lo, hi), t == f, false);
+            B::write(self, &own, t, (lo, hi), t == f, false);
         }
     }
 
@@ -297,6 +338,8 @@ impl Monitor<'_, '_> {
             return None;
         }
         let f = self.tick.checked_sub(1)?;
+        // The ring of the spec being scanned (one division per spec, not per time).
+        let mut ring: Option<(usize, Cursor)> = None;
         while self.early_next.0 < self.plan.table.spec_count() {
             let (s, offset) = self.early_next;
             let (root, delay) = self.plan.table.spec_slot(SpecId(s as u32));
@@ -308,12 +351,20 @@ impl Monitor<'_, '_> {
                 continue;
             }
             self.early_next.1 += 1;
-            let at = self.slot(root, t);
-            if self.state[at + 2] & NEW != 0 {
+            let cursor = match ring {
+                Some((spec, c)) if spec == s => c,
+                _ => {
+                    let c = self.rings().cursor(root, f);
+                    ring = Some((s, c));
+                    c
+                }
+            };
+            let at = cursor.slot(t);
+            if self.state.get(at + 2).is_some_and(|flags| flags & NEW != 0) {
                 let (lo, hi) = self.bounds(root, t);
                 // The bound that decided it: `hi` of a violation, `lo` of a satisfaction.
                 let witness = self.witnesses.then(|| {
-                    let (l, h) = self.bounds_of::<Witnessed>(root, t);
+                    let (l, h) = self.witnessed_bounds(root, t);
                     if hi < 0.0 { h.witness } else { l.witness }
                 });
                 return Some(Verdict { spec: SpecId(s as u32), t, frame: f, lo, hi, is_final: false, witness });
@@ -338,5 +389,248 @@ impl Monitor<'_, '_> {
         }
         let (lo, hi) = self.bounds(root, t);
         Some(Range { lo, hi })
+    }
+}
+
+/// What a windowed node's bounds fold over its window: the maximum (`F`,
+/// `O`), the minimum (`G`, `H`), or the until/since summary (`U`, `S`) —
+/// one zero-sized type each, so that a sweep is compiled for each and its
+/// combines are the operations themselves.
+trait Fold {
+    /// Bounds of an element in the scratch: `lo` and `hi`, or each one's `(u, m)`.
+    const BOUNDS: usize;
+    fn identity<B: Bound>() -> Elem<B>;
+    /// `older ⊗ newer`, in time order (a window's fold over its times).
+    fn combine<B: Bound>(older: Elem<B>, newer: Elem<B>) -> Elem<B>;
+}
+
+/// A window element for `lo` and `hi` at once: `(value, unused)` under
+/// `max` and `min`, the summary `(u, m)` under until/since.
+#[derive(Clone, Copy)]
+struct Elem<B> {
+    lo: (B, B),
+    hi: (B, B),
+}
+
+struct MaxFold;
+struct MinFold;
+struct UntilFold;
+struct SinceFold;
+
+/// `max` or `min` of `lo` and of `hi` (`F`, `O` / `G`, `H`).
+macro_rules! lattice_fold {
+    ($name:ident, $identity:ident, $combine:ident) => {
+        impl Fold for $name {
+            const BOUNDS: usize = 2;
+            #[inline(always)]
+            fn identity<B: Bound>() -> Elem<B> {
+                Elem { lo: (B::$identity, B::TOP), hi: (B::$identity, B::TOP) }
+            }
+            #[inline(always)]
+            fn combine<B: Bound>(o: Elem<B>, n: Elem<B>) -> Elem<B> {
+                Elem { lo: (o.lo.0.$combine(n.lo.0), o.lo.1), hi: (o.hi.0.$combine(n.hi.0), o.hi.1) }
+            }
+        }
+    };
+}
+lattice_fold!(MaxFold, BOTTOM, max);
+lattice_fold!(MinFold, TOP, min);
+
+/// The until/since summary of `lo` and of `hi`, as [`crate::window`]'s:
+/// until `(u₁,m₁)·(u₂,m₂) = (max(u₁, min(m₁,u₂)), min(m₁,m₂))`, since
+/// `(max(min(u₁,m₂), u₂), min(m₁,m₂))`; the identity has no witness yet and
+/// φ over nothing.
+macro_rules! summary_fold {
+    ($name:ident, |$u1:ident, $m1:ident, $u2:ident, $m2:ident| $u:expr) => {
+        impl Fold for $name {
+            const BOUNDS: usize = 4;
+            #[inline(always)]
+            fn identity<B: Bound>() -> Elem<B> {
+                Elem { lo: (B::BOTTOM, B::TOP), hi: (B::BOTTOM, B::TOP) }
+            }
+            #[inline(always)]
+            fn combine<B: Bound>(o: Elem<B>, n: Elem<B>) -> Elem<B> {
+                let one = |($u1, $m1): (B, B), ($u2, $m2): (B, B)| ($u, $m1.min($m2));
+                Elem { lo: one(o.lo, n.lo), hi: one(o.hi, n.hi) }
+            }
+        }
+    };
+}
+summary_fold!(UntilFold, |u1, m1, u2, m2| u1.max(m1.min(u2)));
+summary_fold!(SinceFold, |u1, m1, u2, m2| u1.min(m2).max(u2));
+
+impl<B: Bound> Elem<B> {
+    /// From the scratch: `lo`, `hi`, then (until/since) `lo`'s and `hi`'s `m`.
+    #[inline(always)]
+    fn load<F: Fold>(words: &[u32]) -> Elem<B> {
+        let at = |i: usize| B::load(words.get(i * B::WORDS..).unwrap_or(&[]));
+        if F::BOUNDS == 2 {
+            Elem { lo: (at(0), B::TOP), hi: (at(1), B::TOP) }
+        } else {
+            Elem { lo: (at(0), at(2)), hi: (at(1), at(3)) }
+        }
+    }
+    #[inline(always)]
+    fn store<F: Fold>(self, words: &mut [u32]) {
+        let parts = [self.lo.0, self.hi.0, self.lo.1, self.hi.1];
+        for (i, p) in parts.into_iter().take(F::BOUNDS).enumerate() {
+            if let Some(w) = words.get_mut(i * B::WORDS..) {
+                p.store(w);
+            }
+        }
+    }
+}
+
+/// The aggregates of the windows `[i, min(i + w − 1, len − 1)]` over the
+/// elements `value(0..len)`, for each window start `i < count`, left in
+/// `scratch` (element `i` at `i × F::BOUNDS` bounds): van Herk and
+/// Gil-Werman's blocks again (as [`crate::window`]), over one frame's
+/// operand bounds. Blocks of `w` positions from 0: a backward pass stores
+/// each position's suffix aggregate within its block, a forward pass
+/// combines it with the running prefix of the next block up to the window's
+/// end. Each element is read twice and combined twice: O(len) for all the
+/// windows, where folding each window took O(len × w). With `AHEAD`,
+/// positions are in time order; else newest first, so that `combine`
+/// swaps its operands.
+#[inline(always)]
+fn sweep<B: Bound, F: Fold, const AHEAD: bool>(
+    scratch: &mut [u32],
+    len: usize,
+    w: usize,
+    count: usize,
+    value: impl Fn(usize) -> Elem<B>,
+) {
+    let words = F::BOUNDS * B::WORDS;
+    let combine = |p: Elem<B>, q: Elem<B>| if AHEAD { F::combine(p, q) } else { F::combine(q, p) };
+    let w = w.max(1);
+    let mut acc = F::identity();
+    // Position `i`'s offset in its block, counted down with `i`.
+    let mut offset = len.saturating_sub(1) % w;
+    for i in (0..len).rev() {
+        let v = value(i);
+        // A block ends after position `i` when `i + 1` starts the next one.
+        acc = if offset == w - 1 || i + 1 == len { v } else { combine(v, acc) };
+        if i < count
+            && let Some(slot) = scratch.get_mut(i * words..)
+        {
+            acc.store::<F>(slot);
+        }
+        offset = if offset == 0 { w - 1 } else { offset - 1 };
+    }
+    let mut prefix = F::identity();
+    let mut offset = 0;
+    for i in 0..count.min(len) {
+        if offset == 0 {
+            prefix = F::identity();
+        } else if i + w - 1 < len {
+            prefix = combine(prefix, value(i + w - 1));
+        }
+        if let Some(slot) = scratch.get_mut(i * words..) {
+            let suffix = Elem::<B>::load::<F>(slot);
+            combine(suffix, prefix).store::<F>(slot);
+        }
+        offset = if offset + 1 == w { 0 } else { offset + 1 };
+    }
+}
+
+impl Monitor<'_, '_> {
+    /// [`Monitor::open_times`] for a node with a bounded window: one sweep
+    /// over the operand times its open windows cover (see [`sweep`]), then
+    /// each open time's bounds from its window's aggregate and, for a window
+    /// reaching past `f`, what the unseen frames may add. The same bounds,
+    /// bit for bit, as folding each window: `min` and `max` over values
+    /// without NaN or `−0.0` (and witnesses in one total order) give the same
+    /// result in any bracketing.
+    fn windowed<B: Bound>(&mut self, n: NodeId, op: Op, first: u64, f: u64) {
+        match op {
+            Op::Eventually { x, window } => self.windowed_with::<B, MaxFold, true>(n, op, [x, x], window, first, f),
+            Op::Always { x, window } => self.windowed_with::<B, MinFold, true>(n, op, [x, x], window, first, f),
+            Op::Once { x, window } => self.windowed_with::<B, MaxFold, false>(n, op, [x, x], window, first, f),
+            Op::Historically { x, window } => self.windowed_with::<B, MinFold, false>(n, op, [x, x], window, first, f),
+            Op::Until { phi, psi, window } => {
+                self.windowed_with::<B, UntilFold, true>(n, op, [psi, phi], window, first, f)
+            }
+            Op::Since { phi, psi, window } => {
+                self.windowed_with::<B, SinceFold, false>(n, op, [psi, phi], window, first, f)
+            }
+            Op::Input { .. }
+            | Op::Dist { .. }
+            | Op::Const { .. }
+            | Op::Cmp { .. }
+            | Op::Not { .. }
+            | Op::And { .. }
+            | Op::Or { .. }
+            | Op::Delay { .. }
+            | Op::OnceUnbounded { .. }
+            | Op::HistoricallyUnbounded { .. }
+            | Op::SinceUnbounded { .. } => {}
+        }
+    }
+
+    /// [`Monitor::windowed`] for one fold and direction; `operands` are the
+    /// element's (`x` twice, or `ψ` then `φ`).
+    fn windowed_with<B: Bound, F: Fold, const AHEAD: bool>(
+        &mut self,
+        n: NodeId,
+        op: Op,
+        operands: [NodeId; 2],
+        window: crate::table::Window,
+        first: u64,
+        f: u64,
+    ) {
+        let table = self.plan.table;
+        let (a, b) = (window.lo as u64, window.hi as u64);
+        // Position `i` is time `origin + i` ahead, `origin − i` behind:
+        // future windows from the first open time's start on, past windows
+        // from the newest end back.
+        let (len, origin) = if AHEAD {
+            let start = first + a;
+            (if start > f { 0 } else { (f - start + 1) as usize }, start)
+        } else {
+            match f.checked_sub(a) {
+                Some(e) if e >= first.saturating_sub(b) => ((e - first.saturating_sub(b) + 1) as usize, e),
+                _ => (0, 0),
+            }
+        };
+        let open = (f + 1 - first) as usize;
+        let count = open.min(len);
+        let words = F::BOUNDS * B::WORDS;
+        {
+            let (head, scratch) = self.state.split_at_mut(self.scratch_base.min(self.state.len()));
+            let rings = Rings { table: &self.plan.table, state: head, witness_base: self.witness_base };
+            let cursors = operands.map(|x| rings.operand(x, f));
+            let value = |i: usize| {
+                let k = if AHEAD { origin + i as u64 } else { origin - i as u64 };
+                let (l0, h0) = B::read(&rings, &cursors[0], k);
+                if F::BOUNDS == 2 {
+                    Elem { lo: (l0, B::TOP), hi: (h0, B::TOP) }
+                } else {
+                    let (l1, h1) = B::read(&rings, &cursors[1], k);
+                    Elem { lo: (l0, l1), hi: (h0, h1) }
+                }
+            };
+            sweep::<B, F, AHEAD>(scratch, len, window.width() as usize, count, value);
+        }
+        let range = |x: NodeId| table.node_range(x);
+        let own = self.rings().cursor(n, f);
+        for j in 0..open {
+            // Open time `t`'s window starts at position `j`.
+            let t = if AHEAD { first + j as u64 } else { f - j as u64 };
+            let e = if j < count {
+                Elem::<B>::load::<F>(self.state.get(self.scratch_base + j * words..).unwrap_or(&[]))
+            } else {
+                F::identity()
+            };
+            // Positions past `f` may be absent, or hold anything in the range.
+            let unseen = AHEAD && t + b > f;
+            let (lo, hi) = match op {
+                Op::Eventually { x, .. } if unseen => (e.lo.0, e.hi.0.max(B::unseen(range(x).hi))),
+                Op::Always { x, .. } if unseen => (e.lo.0.min(B::unseen(range(x).lo)), e.hi.0),
+                // The best witness past `f` is `f + 1`: φ needs to hold only up to `f`.
+                Op::Until { psi, .. } if unseen => (e.lo.0, e.hi.0.max(B::unseen(range(psi).hi).min(e.hi.1))),
+                _ => (e.lo.0, e.hi.0),
+            };
+            B::write(self, &own, t, (lo, hi), t == f, false);
+        }
     }
 }

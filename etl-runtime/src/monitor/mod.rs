@@ -69,6 +69,8 @@ pub struct Monitor<'t, 's> {
     /// Where the witness state starts: after the node state and the interval
     /// rings (computed once: the witness pass asks every tick).
     witness_base: usize,
+    /// Where the interval pass's scratch starts: the last words of the state.
+    scratch_base: usize,
     /// During the flush: the next spec whose verdict for the last tick is still
     /// to be returned (kept here so a dropped [`Finish`] loses nothing).
     flush_next: usize,
@@ -179,7 +181,9 @@ impl<'t, 's> Monitor<'t, 's> {
                 Options { early: false, witnesses: true } => SteadyPath::Witnesses,
                 Options { early: true, .. } => SteadyPath::WithEarly,
             },
-            witness_base: table.state_words_for(Options { early: options.early, witnesses: false }),
+            witness_base: table.state_words_for(Options { early: options.early, witnesses: false })
+                - table.early_scratch_words(Options { early: options.early, witnesses: false }),
+            scratch_base: needed - table.early_scratch_words(options),
             flush_next: 0,
             early_next: (0, 0),
             stats: Stats::default(),
@@ -227,6 +231,7 @@ impl<'t, 's> Monitor<'t, 's> {
             witnesses: self.witnesses,
             steady: self.steady,
             witness_base: self.witness_base,
+            scratch_base: self.scratch_base,
             flush_next: self.flush_next,
             early_next: self.early_next,
             stats: self.stats,

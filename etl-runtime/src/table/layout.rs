@@ -30,6 +30,9 @@ pub(crate) struct Layout {
     pub frame_len: usize,
     pub state_words: usize,
     pub early_words: usize,
+    /// Bounds the interval pass's window sweeps need as scratch, at most
+    /// (the node that reads the most, [`super::range::sweep_bounds`]).
+    pub early_scratch_bounds: usize,
     pub max_delay: u32,
     pub rate_millihz: u32,
     pub total_words: usize,

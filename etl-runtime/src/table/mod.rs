@@ -224,9 +224,11 @@ impl<'a> MonitorTable<'a> {
         self.layout.state_words
     }
     /// Words of caller-supplied state [`crate::Monitor::with_early_verdicts`]
-    /// needs: [`MonitorTable::state_words`] plus the interval rings.
+    /// needs: [`MonitorTable::state_words`], the interval rings, and the
+    /// scratch of the interval pass (its window sweeps: a window element for
+    /// each time the widest node reads).
     pub fn state_words_with_early(&self) -> usize {
-        self.layout.state_words + self.layout.early_words
+        self.state_words_for(crate::Options { early: true, witnesses: false })
     }
     /// Words of caller-supplied state [`crate::Monitor::with_options`] needs:
     /// [`MonitorTable::state_words`], plus the interval rings for early
@@ -241,7 +243,13 @@ impl<'a> MonitorTable<'a> {
         let witnesses = if options.witnesses { crate::witness::Witnessed::WORDS * self.layout.state_words } else { 0 };
         let early_witnesses =
             if options.early && options.witnesses { self.layout.early_words / SLOT_WORDS as usize * 4 } else { 0 };
-        self.layout.state_words + early + witnesses + early_witnesses
+        self.layout.state_words + early + witnesses + early_witnesses + self.early_scratch_words(options)
+    }
+    /// Words of the interval pass's scratch, the last of the state: a bound
+    /// is one word, or three with witnesses (a [`crate::witness::Witnessed`]).
+    pub(crate) fn early_scratch_words(&self, options: crate::Options) -> usize {
+        let words = if options.witnesses { crate::witness::Witnessed::WORDS } else { 1 };
+        if options.early { self.layout.early_scratch_bounds.saturating_mul(words) } else { 0 }
     }
     /// Bytes of caller-supplied state, `4 × state_words()`.
     pub fn state_bytes(&self) -> usize {

@@ -133,6 +133,22 @@ pub(crate) fn lookback(op: &Op, delay: u32) -> u32 {
     }
 }
 
+/// Bounds of scratch the interval pass's sweep over a windowed node's
+/// operands takes: a window element for each of the [`lookback`] times it
+/// reads — `lo` and `hi` for `F`, `G`, `O`, `H`; the until/since summary of
+/// each, two bounds apiece, for `U`, `S` — or none for a node without open
+/// times (delay 0) or without a bounded window.
+pub(crate) fn sweep_bounds(op: &Op, delay: u32) -> usize {
+    let per_time = match op {
+        Op::Until { .. } | Op::Since { .. } => 4,
+        _ => 2,
+    };
+    match op.bounded_window() {
+        Some(_) if delay > 0 => (lookback(op, delay) as usize).saturating_mul(per_time),
+        Some(_) | None => 0,
+    }
+}
+
 /// Whether a node keeps an interval ring: signals have no robustness, and a
 /// delay line has the same values as its operand.
 pub(crate) fn has_ring(op: &Op) -> bool {

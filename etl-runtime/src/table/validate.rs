@@ -218,10 +218,11 @@ impl<'a> MonitorTable<'a> {
         check_header("frame length", h[9], layout.frame_len)?;
         table.validate_targets()?;
         let table = MonitorTable { words, layout };
-        let (signals, state_words, early_words) = table.validate_nodes()?;
+        let (signals, state_words, early_words, early_scratch) = table.validate_nodes()?;
         layout.signals = signals;
         layout.state_words = state_words;
         layout.early_words = early_words;
+        layout.early_scratch_bounds = early_scratch;
         check_header("state words", h[10], state_words)?;
         check_header("early state words", h[15], early_words)?;
         let table = MonitorTable { words, layout };
@@ -302,11 +303,12 @@ impl<'a> MonitorTable<'a> {
         Ok(())
     }
 
-    /// Returns (signal node count, state words, early state words).
-    fn validate_nodes(&self) -> Result<(usize, usize, usize), TableError> {
+    /// Returns (signal node count, state words, early state words, early scratch bounds).
+    fn validate_nodes(&self) -> Result<(usize, usize, usize, usize), TableError> {
         let n = self.node_count();
         let mut state = n; // one value slot per node comes first
         let mut early = 0usize;
+        let mut scratch = 0usize;
         let mut signals = 0;
         // The most any interval ring may need: a root's delay + 1, or what a
         // consumer reads back (checked below, so that a crafted capacity
@@ -357,6 +359,7 @@ impl<'a> MonitorTable<'a> {
             self.validate_early(i, &op, delay)?;
             if range::has_ring(&op) {
                 max_need = max_need.max(delay.saturating_add(1)).max(range::lookback(&op, delay));
+                scratch = scratch.max(range::sweep_bounds(&op, delay));
             }
             if r[8] as usize != early {
                 return Err(invalid("node", i, "early-state offset does not follow the previous node's ring"));
@@ -364,7 +367,7 @@ impl<'a> MonitorTable<'a> {
             early =
                 add(early, mul(r[7] as usize, SLOT_WORDS as usize, "ring slots × slot size")?, "early state words")?;
         }
-        if state > u32::MAX as usize || early > u32::MAX as usize {
+        if state > u32::MAX as usize || early > u32::MAX as usize || scratch > u32::MAX as usize / 3 {
             return Err(TableError::Overflow { what: "state words" });
         }
         for i in 0..n {
@@ -373,7 +376,7 @@ impl<'a> MonitorTable<'a> {
                 return Err(invalid("node", i, "interval ring longer than any window of the table needs"));
             }
         }
-        Ok((signals, state, early))
+        Ok((signals, state, early, scratch))
     }
 
     /// A node's range is what its operands' ranges give, and its operands'

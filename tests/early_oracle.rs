@@ -1,0 +1,301 @@
+//! The interval pass of early verdicts against the one it replaced, kept here
+//! as the oracle: every node's bounds at every open time recomputed from its
+//! operands' by folding each window whole (O(delay × window) per node and
+//! frame), from the same final values the monitor's value pass leaves in its
+//! value slots. The monitor's early verdicts — every record, in order — and
+//! every `Monitor::interval(spec, t)` answer must be the oracle's, bit for
+//! bit, on random formulas over every operator, declared ranges and
+//! `normalized` inputs, NaN frames, `finish`, `reset` and forks.
+
+use crate::differential::formula;
+use crate::early::{constrained, trace};
+use etl::compiler::hir::Formula;
+use etl::compiler::lower;
+use etl::compiler::trace::Trace;
+use etl::runtime::table::{NodeId, Op, SpecId};
+use etl::runtime::{Monitor, MonitorTable};
+use proptest::prelude::*;
+use std::collections::HashSet;
+
+/// The old interval pass, over a table and the final node values a monitor
+/// produced (its value slots after each frame).
+struct OldPass<'t> {
+    table: MonitorTable<'t>,
+    /// `finals[node][t]`: node values by time, as they became final.
+    finals: Vec<Vec<f32>>,
+    /// `(spec, t)` already decided early.
+    decided: HashSet<(usize, u64)>,
+    /// This frame's bounds of open times: `open[node][t - first]`.
+    open: Vec<Vec<(f32, f32)>>,
+    frame: Option<u64>,
+}
+
+/// An early verdict: `(spec, t, frame, lo, hi)`, bits.
+type Record = (usize, u64, u64, u32, u32);
+
+impl<'t> OldPass<'t> {
+    fn new(table: MonitorTable<'t>) -> Self {
+        let n = table.node_count();
+        OldPass { table, finals: vec![vec![]; n], decided: HashSet::new(), open: vec![vec![]; n], frame: None }
+    }
+
+    fn base(&self, mut x: NodeId) -> NodeId {
+        while let Op::Delay { x: inner, .. } = self.table.node(x) {
+            x = inner;
+        }
+        x
+    }
+
+    fn first_open(&self, n: NodeId, f: u64) -> u64 {
+        (f + 1).saturating_sub(self.table.node_delay(n) as u64)
+    }
+
+    /// `[lo, hi]` of operand `x` at time `k ≤ f`.
+    fn bounds(&self, x: NodeId, k: u64, f: u64) -> (f32, f32) {
+        let x = self.base(x);
+        let first = self.first_open(x, f);
+        if k < first {
+            let v = self.finals[x.index()][k as usize];
+            (v, v)
+        } else {
+            self.open[x.index()][(k - first) as usize]
+        }
+    }
+
+    /// After frame `f`, with the monitor's value slots: the early verdicts of this frame.
+    fn frame(&mut self, f: u64, slots: &[u32]) -> Vec<Record> {
+        let table = self.table;
+        self.frame = Some(f);
+        for (i, &slot) in slots.iter().enumerate().take(table.node_count()).skip(table.signal_count()) {
+            let n = NodeId(i as u32);
+            let d = table.node_delay(n) as u64;
+            if f >= d && !matches!(table.node(n), Op::Delay { .. }) {
+                assert_eq!(self.finals[i].len() as u64, f - d, "node {i}: one final value per frame");
+                self.finals[i].push(f32::from_bits(slot));
+            }
+            // Delay lines have no bounds of their own; a node no one reads keeps none.
+            if matches!(table.node(n), Op::Delay { .. }) || table.node_ring_capacity(n) == 0 {
+                continue;
+            }
+            let first = self.first_open(n, f);
+            let bounds: Vec<(f32, f32)> = (first..=f).map(|t| self.open_bounds(n, t, f)).collect();
+            self.open[i] = bounds;
+        }
+        let mut records = vec![];
+        for s in 0..table.spec_count() {
+            let spec = table.spec(SpecId(s as u32));
+            let first = self.first_open(spec.root, f);
+            for t in first..=f {
+                let (lo, hi) = self.bounds(spec.root, t, f);
+                if (lo > 0.0 || hi < 0.0) && self.decided.insert((s, t)) {
+                    records.push((s, t, f, lo.to_bits(), hi.to_bits()));
+                }
+            }
+        }
+        records
+    }
+
+    /// The old `open_times`, for one time.
+    fn open_bounds(&self, n: NodeId, t: u64, f: u64) -> (f32, f32) {
+        let range = |x: NodeId| self.table.node_range(x);
+        let b = |x: NodeId, k: u64| self.bounds(x, k, f);
+        let (min, max) = (|a: f32, b: f32| if b < a { b } else { a }, |a: f32, b: f32| if b > a { b } else { a });
+        let (top, bottom) = (f32::INFINITY, f32::NEG_INFINITY);
+        match self.table.node(n) {
+            Op::Not { x } => {
+                let (l, h) = b(x, t);
+                (0.0 - h, 0.0 - l)
+            }
+            Op::And { x, y } => {
+                let ((a, bb), (c, e)) = (b(x, t), b(y, t));
+                (min(a, c), min(bb, e))
+            }
+            Op::Or { x, y } => {
+                let ((a, bb), (c, e)) = (b(x, t), b(y, t));
+                (max(a, c), max(bb, e))
+            }
+            op @ (Op::Eventually { x, window } | Op::Always { x, window }) => {
+                let is_max = matches!(op, Op::Eventually { .. });
+                let (mut lo, mut hi) = if is_max { (bottom, bottom) } else { (top, top) };
+                let last = (t + window.hi as u64).min(f);
+                for k in t + window.lo as u64..=last {
+                    let (l, h) = b(x, k);
+                    (lo, hi) = if is_max { (max(lo, l), max(hi, h)) } else { (min(lo, l), min(hi, h)) };
+                }
+                if t + window.hi as u64 > f {
+                    if is_max { hi = max(hi, range(x).hi) } else { lo = min(lo, range(x).lo) }
+                }
+                (lo, hi)
+            }
+            op @ (Op::Once { x, window } | Op::Historically { x, window }) => {
+                let is_max = matches!(op, Op::Once { .. });
+                let (mut lo, mut hi) = if is_max { (bottom, bottom) } else { (top, top) };
+                if t >= window.lo as u64 {
+                    for k in t.saturating_sub(window.hi as u64)..=t - window.lo as u64 {
+                        let (l, h) = b(x, k);
+                        (lo, hi) = if is_max { (max(lo, l), max(hi, h)) } else { (min(lo, l), min(hi, h)) };
+                    }
+                }
+                (lo, hi)
+            }
+            op @ (Op::OnceUnbounded { x } | Op::HistoricallyUnbounded { x }) => {
+                // The running aggregate over every final operand value, then the open ones up to `t`.
+                let once = matches!(op, Op::OnceUnbounded { .. });
+                let x = self.base(x);
+                let fold = |acc: f32, v: f32| if once { max(acc, v) } else { min(acc, v) };
+                let start = if once { bottom } else { top };
+                let done = self.finals[x.index()].iter().fold(start, |a, &v| fold(a, v));
+                let (mut lo, mut hi) = (done, done);
+                for k in self.first_open(x, f)..=t {
+                    let (l, h) = b(x, k);
+                    (lo, hi) = (fold(lo, l), fold(hi, h));
+                }
+                (lo, hi)
+            }
+            Op::SinceUnbounded { phi, psi } => {
+                let mut run = (bottom, bottom);
+                for k in 0..=t {
+                    let ((pl, ph), (ql, qh)) = (b(phi, k), b(psi, k));
+                    run = (max(ql, min(pl, run.0)), max(qh, min(ph, run.1)));
+                }
+                run
+            }
+            Op::Until { phi, psi, window } => {
+                let (mut lo, mut hi) = (bottom, bottom);
+                let (mut hold_lo, mut hold_hi) = (top, top);
+                let last = (t + window.hi as u64).min(f);
+                for k in t + window.lo as u64..=last {
+                    let ((pl, ph), (ql, qh)) = (b(phi, k), b(psi, k));
+                    lo = max(lo, min(ql, hold_lo));
+                    hi = max(hi, min(qh, hold_hi));
+                    hold_lo = min(hold_lo, pl);
+                    hold_hi = min(hold_hi, ph);
+                }
+                if t + window.hi as u64 > f {
+                    hi = max(hi, min(range(psi).hi, hold_hi));
+                }
+                (lo, hi)
+            }
+            Op::Since { phi, psi, window } => {
+                let (mut lo, mut hi) = (bottom, bottom);
+                if t >= window.lo as u64 {
+                    let (mut hold_lo, mut hold_hi) = (top, top);
+                    let newest = t - window.lo as u64;
+                    for k in (t.saturating_sub(window.hi as u64)..=newest).rev() {
+                        let ((pl, ph), (ql, qh)) = (b(phi, k), b(psi, k));
+                        lo = max(lo, min(ql, hold_lo));
+                        hi = max(hi, min(qh, hold_hi));
+                        hold_lo = min(hold_lo, pl);
+                        hold_hi = min(hold_hi, ph);
+                    }
+                }
+                (lo, hi)
+            }
+            Op::Const { .. } | Op::Cmp { .. } | Op::Input { .. } | Op::Dist { .. } | Op::Delay { .. } => {
+                unreachable!("no open times: delay 0")
+            }
+        }
+    }
+
+    /// The old `Monitor::interval`: the ring's content for `t`.
+    fn interval(&self, s: usize, t: u64) -> Option<(u32, u32)> {
+        let f = self.frame?;
+        let root = self.table.spec(SpecId(s as u32)).root;
+        let cap = self.table.node_ring_capacity(root) as u64;
+        if t > f || t + cap <= f || cap == 0 {
+            return None;
+        }
+        let (lo, hi) = self.bounds(root, t, f);
+        Some((lo.to_bits(), hi.to_bits()))
+    }
+}
+
+/// What happens to the monitor between frames.
+#[derive(Clone, Debug)]
+enum Event {
+    Frame(usize),
+    /// A frame with a NaN: rejected, nothing changes.
+    Nan,
+    /// The monitor continues in a copy of its state.
+    Fork,
+    /// `finish` (its verdicts final, no early ones, no intervals), then `reset`.
+    FinishAndReset,
+}
+
+fn run(formulas: Vec<Formula>, trace: &Trace, events: &[Event]) {
+    let program = constrained(formulas);
+    let words = lower::lower(&program).unwrap_or_else(|d| panic!("{d:?}"));
+    let (table, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&words)).unwrap();
+    let size = table.state_words_with_early();
+    // Each fork takes storage of its own for the rest of the case (leaked:
+    // a few small buffers per case).
+    let storage = || -> &'static mut [u32] { Box::leak(vec![0u32; size].into_boxed_slice()) };
+    let mut snapshot = vec![0u32; size];
+    let mut oracle = OldPass::new(table);
+    let frames: Vec<&[f32]> = trace.frames().collect();
+    let mut m = Monitor::with_early_verdicts(table, storage()).unwrap();
+    let mut f = 0u64;
+    for event in events {
+        match *event {
+            Event::Frame(i) if !frames.is_empty() => {
+                let frame = frames[i % frames.len()];
+                let got: Vec<Record> = m
+                    .step(frame)
+                    .expect("a valid frame")
+                    .filter(|v| !v.is_final)
+                    .map(|v| (v.spec.index(), v.t, v.frame, v.lo.to_bits(), v.hi.to_bits()))
+                    .collect();
+                m.fork_into(&mut snapshot).unwrap();
+                let want = oracle.frame(f, &snapshot[..table.node_count()]);
+                assert_eq!(got, want, "early verdicts of frame {f}");
+                for s in 0..table.spec_count() {
+                    let d = table.spec(SpecId(s as u32)).delay as u64 + 2;
+                    for t in f.saturating_sub(d)..=f + 1 {
+                        let got = m.interval(SpecId(s as u32), t).map(|r| (r.lo.to_bits(), r.hi.to_bits()));
+                        assert_eq!(got, oracle.interval(s, t), "interval(spec {s}, t {t}) after frame {f}");
+                    }
+                }
+                f += 1;
+            }
+            Event::Frame(_) => {}
+            Event::Nan => {
+                let mut bad = frames.first().map_or(vec![0.0; table.frame_len()], |x| x.to_vec());
+                if let Some(x) = bad.first_mut() {
+                    *x = f32::NAN;
+                }
+                assert!(m.step(&bad).is_err(), "a NaN frame is rejected");
+            }
+            Event::Fork => m = m.fork_into(storage()).unwrap(),
+            Event::FinishAndReset => {
+                assert!(m.finish().all(|v| v.is_final), "no early verdicts in the flush");
+                assert!(m.interval(SpecId(0), f.saturating_sub(1)).is_none(), "no intervals once finished");
+                m.reset();
+                oracle = OldPass::new(table);
+                f = 0;
+            }
+        }
+    }
+}
+
+fn events() -> impl Strategy<Value = Vec<Event>> {
+    let event = prop_oneof![
+        40 => any::<usize>().prop_map(Event::Frame),
+        1 => Just(Event::Nan),
+        1 => Just(Event::Fork),
+        1 => Just(Event::FinishAndReset),
+    ];
+    proptest::collection::vec(event, 0..160)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 1000, ..ProptestConfig::default() })]
+
+    #[test]
+    fn early_verdicts_and_intervals_are_the_old_passes(
+        formulas in proptest::collection::vec(formula(true), 1..3),
+        trace in trace(),
+        events in events(),
+    ) {
+        run(formulas, &trace, &events);
+    }
+}
