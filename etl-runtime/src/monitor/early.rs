@@ -33,7 +33,8 @@ trait Bound: Copy {
     /// `[lo, hi]` at time `k` of the node whose ring `c` is (a base, not a delay line).
     fn read(r: &Rings<'_, '_>, c: &Cursor, k: u64) -> (Self, Self);
     /// Writes `[lo, hi]` (the plain ring through [`Monitor::write`]).
-    fn write(m: &mut Monitor<'_, '_>, c: &Cursor, k: u64, b: (Self, Self), fresh: bool, is_final: bool);
+    /// `slot` is the ring index ([`Cursor::index`]) of the time written.
+    fn write(m: &mut Monitor<'_, '_>, c: &Cursor, slot: usize, b: (Self, Self), fresh: bool, is_final: bool);
     /// The running aggregate an unbounded past node's main pass keeps.
     fn running(m: &Monitor<'_, '_>, n: NodeId) -> Self;
     /// Words of one bound in the sweeps' scratch.
@@ -62,8 +63,8 @@ impl Bound for f32 {
         let word = |i: usize| f32::from_bits(r.state.get(at + i).copied().unwrap_or(0));
         (word(0), word(1))
     }
-    fn write(m: &mut Monitor<'_, '_>, c: &Cursor, k: u64, (lo, hi): (f32, f32), fresh: bool, is_final: bool) {
-        m.write(c.slot(k), lo, hi, fresh, is_final);
+    fn write(m: &mut Monitor<'_, '_>, c: &Cursor, slot: usize, (lo, hi): (f32, f32), fresh: bool, is_final: bool) {
+        m.write(c.slot_at(slot), lo, hi, fresh, is_final);
     }
     fn running(m: &Monitor<'_, '_>, n: NodeId) -> f32 {
         let at = m.plan.table.node_state_offset(n);
@@ -107,13 +108,13 @@ impl Bound for Witnessed {
     fn write(
         m: &mut Monitor<'_, '_>,
         c: &Cursor,
-        k: u64,
+        slot: usize,
         (lo, hi): (Witnessed, Witnessed),
         fresh: bool,
         is_final: bool,
     ) {
-        m.write(c.slot(k), lo.rho, hi.rho, fresh, is_final);
-        let at = c.witness_slot(k);
+        m.write(c.slot_at(slot), lo.rho, hi.rho, fresh, is_final);
+        let at = c.witness_ring + slot * WITNESS_SLOT_WORDS;
         if let Some(words) = m.state.get_mut(at..at + WITNESS_SLOT_WORDS) {
             words.copy_from_slice(&[
                 lo.witness.0 as u32,
@@ -204,7 +205,20 @@ impl Cursor {
 
     /// Index of the ring slot (three words) for time `k`.
     fn slot(&self, k: u64) -> usize {
-        self.ring + self.index(k) * SLOT_WORDS as usize
+        self.slot_at(self.index(k))
+    }
+
+    /// Index of ring slot `i`'s first word.
+    fn slot_at(&self, i: usize) -> usize {
+        self.ring + i * SLOT_WORDS as usize
+    }
+
+    /// The ring index after `i` (the next time's), and before it.
+    fn next(&self, i: usize) -> usize {
+        if i + 1 >= self.cap as usize { 0 } else { i + 1 }
+    }
+    fn previous(&self, i: usize) -> usize {
+        if i == 0 { (self.cap as usize).saturating_sub(1) } else { i - 1 }
     }
 
     /// Index of the witness keys of the slot for time `k`.
@@ -237,15 +251,17 @@ impl<'t> Monitor<'t, '_> {
     }
 
     /// Writes `[lo, hi]` into the ring slot at word `at`, with its flags.
+    #[inline]
     fn write(&mut self, at: usize, lo: f32, hi: f32, fresh: bool, is_final: bool) {
-        let mut flags = if fresh { 0 } else { self.state[at + 2] & DECIDED };
+        let Some([l, h, flags]) = self.state.get_mut(at..at + 3).and_then(|s| <&mut [u32; 3]>::try_from(s).ok()) else {
+            return;
+        };
+        let mut kept = if fresh { 0 } else { *flags & DECIDED };
         let decided = lo > 0.0 || hi < 0.0;
-        if decided && flags & DECIDED == 0 && !is_final {
-            flags = DECIDED | NEW;
+        if decided && kept & DECIDED == 0 && !is_final {
+            kept = DECIDED | NEW;
         }
-        self.state[at] = lo.to_bits();
-        self.state[at + 1] = hi.to_bits();
-        self.state[at + 2] = flags;
+        (*l, *h, *flags) = (lo.to_bits(), hi.to_bits(), kept);
     }
 
     /// The interval pass after frame `f = tick − 1`.
@@ -263,7 +279,7 @@ impl<'t> Monitor<'t, '_> {
                 if self.witnesses {
                     let at = self.witness_base() + super::witness_pass::SCALE * i;
                     let v = Witnessed::load(self.state.get(at..).unwrap_or(&[]));
-                    Bound::write(self, &own, t, (v, v), t == f, true);
+                    Bound::write(self, &own, own.index(t), (v, v), t == f, true);
                 } else {
                     let v = f32::from_bits(self.state[i]);
                     self.write(own.slot(t), v, v, t == f, true);
@@ -328,7 +344,7 @@ impl<'t> Monitor<'t, '_> {
                 // Delay 0: no open times.
                 Op::Const { .. } | Op::Cmp { .. } | Op::Input { .. } | Op::Dist { .. } | Op::Delay { .. } => return,
             };
-            B::write(self, &own, t, (lo, hi), t == f, false);
+            B::write(self, &own, own.index(t), (lo, hi), t == f, false);
         }
     }
 
@@ -338,37 +354,36 @@ impl<'t> Monitor<'t, '_> {
             return None;
         }
         let f = self.tick.checked_sub(1)?;
-        // The ring of the spec being scanned (one division per spec, not per time).
-        let mut ring: Option<(usize, Cursor)> = None;
         while self.early_next.0 < self.plan.table.spec_count() {
             let (s, offset) = self.early_next;
             let (root, delay) = self.plan.table.spec_slot(SpecId(s as u32));
             let d = delay as u64;
             let first = (f + 1).saturating_sub(d);
-            let t = first + offset;
-            if d == 0 || t > f {
+            // This spec's open times from `first + offset` on, slot by slot
+            // (one division for the spec, none per time).
+            let cursor = self.rings().cursor(root, f);
+            let mut found = None;
+            let mut t = first + offset;
+            while d > 0 && t <= f {
+                let at = cursor.slot(t);
+                t += 1;
+                if self.state.get(at + 2).is_some_and(|flags| flags & NEW != 0) {
+                    found = Some(t - 1);
+                    break;
+                }
+            }
+            let Some(t) = found else {
                 self.early_next = (s + 1, 0);
                 continue;
-            }
-            self.early_next.1 += 1;
-            let cursor = match ring {
-                Some((spec, c)) if spec == s => c,
-                _ => {
-                    let c = self.rings().cursor(root, f);
-                    ring = Some((s, c));
-                    c
-                }
             };
-            let at = cursor.slot(t);
-            if self.state.get(at + 2).is_some_and(|flags| flags & NEW != 0) {
-                let (lo, hi) = self.bounds(root, t);
-                // The bound that decided it: `hi` of a violation, `lo` of a satisfaction.
-                let witness = self.witnesses.then(|| {
-                    let (l, h) = self.witnessed_bounds(root, t);
-                    if hi < 0.0 { h.witness } else { l.witness }
-                });
-                return Some(Verdict { spec: SpecId(s as u32), t, frame: f, lo, hi, is_final: false, witness });
-            }
+            self.early_next.1 = t + 1 - first;
+            let (lo, hi) = self.bounds(root, t);
+            // The bound that decided it: `hi` of a violation, `lo` of a satisfaction.
+            let witness = self.witnesses.then(|| {
+                let (l, h) = self.witnessed_bounds(root, t);
+                if hi < 0.0 { h.witness } else { l.witness }
+            });
+            return Some(Verdict { spec: SpecId(s as u32), t, frame: f, lo, hi, is_final: false, witness });
         }
         None
     }
@@ -613,6 +628,8 @@ impl Monitor<'_, '_> {
         }
         let range = |x: NodeId| table.node_range(x);
         let own = self.rings().cursor(n, f);
+        // The ring slot of each time written, stepped rather than divided for.
+        let mut slot = own.index(if AHEAD { first } else { f });
         for j in 0..open {
             // Open time `t`'s window starts at position `j`.
             let t = if AHEAD { first + j as u64 } else { f - j as u64 };
@@ -630,7 +647,8 @@ impl Monitor<'_, '_> {
                 Op::Until { psi, .. } if unseen => (e.lo.0, e.hi.0.max(B::unseen(range(psi).hi).min(e.hi.1))),
                 _ => (e.lo.0, e.hi.0),
             };
-            B::write(self, &own, t, (lo, hi), t == f, false);
+            B::write(self, &own, slot, (lo, hi), t == f, false);
+            slot = if AHEAD { own.next(slot) } else { own.previous(slot) };
         }
     }
 }
