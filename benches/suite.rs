@@ -180,6 +180,71 @@ fn window_flatness(quick: bool) {
     }
 }
 
+/// Nanoseconds per frame of an early-verdict monitor over the frames after
+/// the first `skip` (its interval pass grows with the frames until the
+/// windows are full), every verdict used (the best of `reps` runs).
+fn per_frame_early(words: &[u32], frames: &[f32], skip: usize, reps: usize) -> f64 {
+    let (t, _) = MonitorTable::from_bytes(bytemuck::cast_slice(words)).unwrap();
+    let mut state = vec![0u32; t.state_words_with_early()];
+    let (warm, timed) = frames.split_at((skip * t.frame_len()).min(frames.len()));
+    let mut best = f64::INFINITY;
+    for _ in 0..reps {
+        let mut m = Monitor::with_early_verdicts(t, &mut state).unwrap();
+        let mut sink = 0;
+        for frame in warm.chunks_exact(t.frame_len()) {
+            m.step(frame).unwrap().for_each(|v| consume(&mut sink, v));
+        }
+        let start = Instant::now();
+        for frame in timed.chunks_exact(t.frame_len()) {
+            m.step(frame).unwrap().for_each(|v| consume(&mut sink, v));
+        }
+        best = best.min(start.elapsed().as_secs_f64());
+        black_box(sink);
+    }
+    best * 1e9 / (timed.len() / t.frame_len()).max(1) as f64
+}
+
+/// [`window_flatness`] with early verdicts: the interval pass folds each
+/// node's open windows in one sweep, O(delay + window) per node and frame —
+/// not yet flat (issue 15's goal is w = 10000 within 1.5× of w = 10).
+fn early_flatness(quick: bool) {
+    println!("\n## Early verdicts: per-frame cost of one temporal node against its window (scalar inputs)");
+    println!(
+        "{:<12} {:>10} {:>10} {:>10} {:>10} {:>16}",
+        "operator", "w=10", "w=100", "w=1000", "w=10000", "w=10000 / w=10"
+    );
+    let mut rng = Rng(1);
+    for (name, shape) in [
+        ("F", "F[0, W] (p > 0)"),
+        ("G", "G[0, W] (p > 0)"),
+        ("O", "O[0, W] (p > 0)"),
+        ("H", "H[0, W] (p > 0)"),
+        ("U", "(p > -0.9) U[0, W] (q > 0.9)"),
+        ("S", "(p > -0.9) S[0, W] (q > 0.9)"),
+    ] {
+        let mut ns = [0.0; 4];
+        for (best, w) in ns.iter_mut().zip([10usize, 100, 1000, 10_000]) {
+            let words = table(
+                &format!("input p: f32\ninput q: f32\nspec s = {}", shape.replace('W', &w.to_string())),
+                ".".as_ref(),
+            );
+            // Past the first `w` frames (the windows full), then as many again.
+            let (skip, n) = if quick { (0, 2_000) } else { (w, w + 20_000) };
+            let frames: Vec<f32> = rng.vec(2 * n);
+            *best = per_frame_early(&words, &frames, skip, if quick { 1 } else { 2 });
+        }
+        println!(
+            "{:<12} {:>8.1}ns {:>8.1}ns {:>8.1}ns {:>8.1}ns {:>15.2}×",
+            name,
+            ns[0],
+            ns[1],
+            ns[2],
+            ns[3],
+            ns[3] / ns[0]
+        );
+    }
+}
+
 fn whole_frame(quick: bool, dir: &Path) {
     let mut sink = 0;
     println!("\n## A whole frame (d = 768, 16 targets, 10 formula nodes) against its 16 distances alone");
@@ -477,6 +542,9 @@ fn main() {
     println!("# etl benchmark suite{}", if quick { " (quick mode: figures are noisy)" } else { "" });
     if run("window") {
         window_flatness(quick);
+    }
+    if run("early") {
+        early_flatness(quick);
     }
     if run("frame") {
         whole_frame(quick, &dir);
