@@ -58,10 +58,13 @@ impl Bound for f32 {
     fn unseen(v: f32) -> f32 {
         v
     }
+    #[inline]
     fn read(r: &Rings<'_, '_>, c: &Cursor, k: u64) -> (f32, f32) {
         let at = c.slot(k);
-        let word = |i: usize| f32::from_bits(r.state.get(at + i).copied().unwrap_or(0));
-        (word(0), word(1))
+        match r.state.get(at..at + 2) {
+            Some(&[lo, hi]) => (f32::from_bits(lo), f32::from_bits(hi)),
+            _ => (0.0, 0.0),
+        }
     }
     fn write(m: &mut Monitor<'_, '_>, c: &Cursor, slot: usize, (lo, hi): (f32, f32), fresh: bool, is_final: bool) {
         m.write(c.slot_at(slot), lo, hi, fresh, is_final);
@@ -193,14 +196,13 @@ impl Cursor {
     #[inline]
     fn index(&self, k: u64) -> usize {
         let back = self.f.wrapping_sub(k);
-        let i = if back <= self.anchor {
-            self.anchor - back
-        } else if back < self.cap {
-            self.anchor + self.cap - back
+        if back < self.cap {
+            // `anchor − back`, wrapped once: no division.
+            let i = self.anchor + self.cap - back;
+            (if i >= self.cap { i - self.cap } else { i }) as usize
         } else {
-            k % self.cap
-        };
-        i as usize
+            (k % self.cap) as usize
+        }
     }
 
     /// Index of the ring slot (three words) for time `k`.
