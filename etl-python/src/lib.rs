@@ -1,0 +1,369 @@
+//! `etl._etl`: the Rust half of the `etl` Python package (python/etl wraps
+//! it). Tables are compiled by `etl-compiler` and run by `etl-runtime`, the
+//! same code as `etlc`, so a `Monitor.run` over an array gives `etlc run`'s
+//! values bit for bit; errors are Python exceptions, never a crash of the
+//! interpreter (a bad frame raises [`FrameError`] and is counted, as the Rust
+//! monitor counts it).
+
+use etl_compiler::diagnostic::render;
+use etl_runtime::table::SpecId;
+use etl_runtime::{MonitorTable, Options};
+use numpy::{PyArray1, PyReadonlyArrayDyn};
+use ouroboros::self_referencing;
+use pyo3::create_exception;
+use pyo3::exceptions::{PyOSError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use std::path::{Path, PathBuf};
+
+create_exception!(
+    _etl,
+    SpecError,
+    PyValueError,
+    "A spec that does not compile; the message is the rendered diagnostic."
+);
+create_exception!(_etl, TableError, PyValueError, "Bytes that are not a valid monitor table.");
+create_exception!(
+    _etl,
+    FrameError,
+    PyValueError,
+    "A frame the monitor rejects (wrong length, non-finite values); it is counted."
+);
+
+/// A compiled monitor table: the words `etlc compile` writes, validated.
+#[pyclass(frozen, module = "etl")]
+struct Table {
+    words: Vec<u32>,
+    /// Spec names, in table order.
+    names: Vec<String>,
+}
+
+impl Table {
+    fn from_words(words: Vec<u32>) -> PyResult<Table> {
+        let names = {
+            let (t, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&words))
+                .map_err(|e| TableError::new_err(e.to_string()))?;
+            (0..t.spec_count()).map(|s| t.spec(SpecId(s as u32)).name.to_string()).collect()
+        };
+        Ok(Table { words, names })
+    }
+
+    /// The validated view (validated once in `from_words`; cheap to redo for
+    /// the infrequent calls that need it).
+    fn view(&self) -> MonitorTable<'_> {
+        match MonitorTable::from_bytes(bytemuck::cast_slice(&self.words)) {
+            Ok((t, _)) => t,
+            Err(e) => unreachable!("a table validated at construction: {e}"),
+        }
+    }
+}
+
+#[pymethods]
+impl Table {
+    /// Reads a table `etlc compile` wrote.
+    #[staticmethod]
+    fn load(path: PathBuf) -> PyResult<Table> {
+        let bytes = std::fs::read(&path).map_err(|e| PyOSError::new_err(format!("{}: {e}", path.display())))?;
+        if !bytes.len().is_multiple_of(4) {
+            return Err(TableError::new_err(format!("{}: not whole 32-bit words", path.display())));
+        }
+        Table::from_words(bytes.chunks_exact(4).map(|c| u32::from_le_bytes([c[0], c[1], c[2], c[3]])).collect())
+    }
+
+    /// From the bytes of a table.
+    #[staticmethod]
+    fn from_bytes(bytes: &[u8]) -> PyResult<Table> {
+        if !bytes.len().is_multiple_of(4) {
+            return Err(TableError::new_err("not whole 32-bit words"));
+        }
+        Table::from_words(bytes.chunks_exact(4).map(|c| u32::from_le_bytes([c[0], c[1], c[2], c[3]])).collect())
+    }
+
+    /// Writes the table (the bytes `etlc compile` writes).
+    fn save(&self, path: PathBuf) -> PyResult<()> {
+        std::fs::write(&path, self.to_bytes()).map_err(|e| PyOSError::new_err(format!("{}: {e}", path.display())))
+    }
+
+    /// The table's bytes (little-endian words).
+    fn to_bytes(&self) -> Vec<u8> {
+        self.words.iter().flat_map(|w| w.to_le_bytes()).collect()
+    }
+
+    /// What `etlc dump` prints.
+    fn dump(&self) -> String {
+        etl_compiler::dump::dump(&self.view())
+    }
+
+    /// Spec names, in table order.
+    #[getter]
+    fn specs(&self) -> Vec<String> {
+        self.names.clone()
+    }
+
+    /// Floats per frame.
+    #[getter]
+    fn frame_len(&self) -> usize {
+        self.view().frame_len()
+    }
+
+    /// Each spec's delay: frames after `t` at which `ρ(spec, t)` is final.
+    #[getter]
+    fn delays(&self) -> Vec<u32> {
+        let t = self.view();
+        (0..t.spec_count()).map(|s| t.spec(SpecId(s as u32)).delay).collect()
+    }
+
+    /// Words of monitor state, without and with early verdicts.
+    #[getter]
+    fn state_words(&self) -> (usize, usize) {
+        let t = self.view();
+        (t.state_words(), t.state_words_with_early())
+    }
+
+    fn __repr__(&self) -> String {
+        format!("<etl.Table specs={:?} frame_len={}>", self.names, self.frame_len())
+    }
+}
+
+/// One verdict: `ρ(spec, t)` if final, else bounds `[lo, hi]` whose sign is already certain.
+#[pyclass(frozen, get_all, module = "etl")]
+#[derive(Clone)]
+struct Verdict {
+    /// The spec's name.
+    spec: String,
+    /// The time the verdict is about.
+    t: u64,
+    /// The frame after which it was given.
+    frame: u64,
+    lo: f32,
+    hi: f32,
+    /// Final (`lo == hi == ρ`) or early.
+    is_final: bool,
+    /// With witnesses: the frame of the comparison the value comes from.
+    witness_frame: Option<u64>,
+}
+
+#[pymethods]
+impl Verdict {
+    /// `ρ(spec, t)` of a final verdict, else `None`.
+    #[getter]
+    fn rho(&self) -> Option<f32> {
+        self.is_final.then_some(self.lo)
+    }
+
+    fn __repr__(&self) -> String {
+        let kind = if self.is_final { "final" } else { "early" };
+        format!("<etl.Verdict {} t={} frame={} {kind} [{}, {}]>", self.spec, self.t, self.frame, self.lo, self.hi)
+    }
+}
+
+/// The Rust monitor with the storage it borrows: the table's words and the
+/// state, owned here.
+#[self_referencing]
+struct Running {
+    words: Vec<u32>,
+    state: Vec<u32>,
+    #[borrows(words, mut state)]
+    #[not_covariant]
+    monitor: etl_runtime::Monitor<'this, 'this>,
+}
+
+/// A monitor over a table: frames in, verdicts out.
+#[pyclass(module = "etl")]
+struct Monitor {
+    running: Running,
+    names: Vec<String>,
+    frame_len: usize,
+}
+
+impl Monitor {
+    fn verdict(&self, v: etl_runtime::Verdict) -> Verdict {
+        Verdict {
+            spec: self.names.get(v.spec.index()).cloned().unwrap_or_default(),
+            t: v.t,
+            frame: v.frame,
+            lo: v.lo,
+            hi: v.hi,
+            is_final: v.is_final,
+            witness_frame: v.witness.and_then(|w| w.frame()),
+        }
+    }
+}
+
+/// The floats of `array` — anything `numpy.ascontiguousarray(_, "float32")`
+/// takes (a C-contiguous float32 array as it is), row-major.
+fn floats(array: &Bound<'_, PyAny>) -> PyResult<Vec<f32>> {
+    let py = array.py();
+    let array = py
+        .import("numpy")?
+        .call_method1("ascontiguousarray", (array, "float32"))
+        .map_err(|e| PyValueError::new_err(format!("expected floats (numpy.ascontiguousarray(_, float32)): {e}")))?;
+    let array: PyReadonlyArrayDyn<'_, f32> = array.extract()?;
+    match array.as_slice() {
+        Ok(s) => Ok(s.to_vec()),
+        Err(_) => Ok(array.as_array().iter().copied().collect()),
+    }
+}
+
+#[pymethods]
+impl Monitor {
+    /// A fresh monitor; `early` adds early verdicts, `witnesses` the frame
+    /// each final verdict comes from.
+    #[new]
+    #[pyo3(signature = (table, early = false, witnesses = false))]
+    fn new(table: &Table, early: bool, witnesses: bool) -> PyResult<Monitor> {
+        let view = table.view();
+        let options = Options { early, witnesses };
+        let frame_len = view.frame_len();
+        let state = vec![0u32; view.state_words_for(options)];
+        let running = RunningTryBuilder {
+            words: table.words.clone(),
+            state,
+            monitor_builder: |words: &Vec<u32>, state: &mut Vec<u32>| {
+                let (t, _) = MonitorTable::from_bytes(bytemuck::cast_slice(words))
+                    .map_err(|e| TableError::new_err(e.to_string()))?;
+                etl_runtime::Monitor::with_options(t, state, options).map_err(|e| PyValueError::new_err(e.to_string()))
+            },
+        }
+        .try_build()?;
+        Ok(Monitor { running, names: table.names.clone(), frame_len })
+    }
+
+    /// Feeds one frame (every input's floats, in declaration order); returns
+    /// the verdicts that became final (and, with `early`, the early ones).
+    ///
+    /// Raises `FrameError` for a frame the monitor rejects; it is counted in
+    /// `stats` and the monitor's state is as it was.
+    fn step(&mut self, frame: &Bound<'_, PyAny>) -> PyResult<Vec<Verdict>> {
+        let frame = floats(frame)?;
+        let got: Result<Vec<etl_runtime::Verdict>, String> =
+            self.running.with_monitor_mut(|m| m.step(&frame).map(|v| v.collect()).map_err(|e| e.to_string()));
+        let got = got.map_err(FrameError::new_err)?;
+        Ok(got.into_iter().map(|v| self.verdict(v)).collect())
+    }
+
+    /// Ends the trace: the remaining final verdicts.
+    fn finish(&mut self) -> Vec<Verdict> {
+        let got: Vec<etl_runtime::Verdict> = self.running.with_monitor_mut(|m| m.finish().collect());
+        got.into_iter().map(|v| self.verdict(v)).collect()
+    }
+
+    /// Back to the start of a trace (after `finish`, or to drop the frames so far).
+    fn reset(&mut self) {
+        self.running.with_monitor_mut(|m| m.reset());
+    }
+
+    /// `(frames accepted, frames rejected)`.
+    #[getter]
+    fn stats(&self) -> (u64, u64) {
+        let s = self.running.with_monitor(|m| m.stats());
+        (s.frames, s.rejected)
+    }
+
+    /// Every `ρ(spec, t)` of a whole trace — an array `(n, frame_len)` (or
+    /// `(n,)` for one float per frame) — as `{spec: float32 array of n}`,
+    /// from a fresh start (the monitor is reset first and finished after).
+    ///
+    /// Raises `FrameError` naming the first frame the monitor rejects.
+    fn run<'py>(&mut self, py: Python<'py>, trace: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyDict>> {
+        let data = floats(trace)?;
+        let frame_len = self.frame_len.max(1);
+        if !data.len().is_multiple_of(frame_len) {
+            return Err(FrameError::new_err(format!("{} floats are not whole frames of {frame_len}", data.len())));
+        }
+        let n = data.len() / frame_len;
+        let specs = self.names.len();
+        let mut values = vec![vec![f32::NAN; n]; specs];
+        let failed: Option<String> = self.running.with_monitor_mut(|m| {
+            m.reset();
+            let mut put = |v: etl_runtime::Verdict| {
+                if let (Some(rho), Some(column)) = (v.rho(), values.get_mut(v.spec.index()))
+                    && let Some(slot) = column.get_mut(v.t as usize)
+                {
+                    *slot = rho;
+                }
+            };
+            for (i, frame) in data.chunks_exact(frame_len).enumerate() {
+                match m.step(frame) {
+                    Ok(verdicts) => verdicts.for_each(&mut put),
+                    Err(e) => return Some(format!("frame {i}: {e}")),
+                }
+            }
+            m.finish().for_each(&mut put);
+            None
+        });
+        if let Some(e) = failed {
+            return Err(FrameError::new_err(e));
+        }
+        let out = PyDict::new(py);
+        for (name, column) in self.names.iter().zip(values) {
+            out.set_item(name, PyArray1::from_vec(py, column))?;
+        }
+        Ok(out)
+    }
+}
+
+/// The spec source and the directory its file names are relative to:
+/// `source_or_path` is a path if it names an existing file.
+fn spec_source(source_or_path: &str, dir: Option<PathBuf>) -> PyResult<(String, String, PathBuf)> {
+    let path = Path::new(source_or_path);
+    if !source_or_path.contains('\n') && path.is_file() {
+        let src = std::fs::read_to_string(path).map_err(|e| PyOSError::new_err(format!("{source_or_path}: {e}")))?;
+        let dir = dir.unwrap_or_else(|| path.parent().map(Path::to_path_buf).unwrap_or_default());
+        Ok((src, source_or_path.to_string(), dir))
+    } else {
+        Ok((source_or_path.to_string(), "<spec>".to_string(), dir.unwrap_or_else(|| PathBuf::from("."))))
+    }
+}
+
+/// Compiles a spec (its source, or the path of a `.etl` file) into a table;
+/// `dir` is where its targets are read (the file's directory by default).
+///
+/// Raises `SpecError` with the rendered diagnostics.
+#[pyfunction]
+#[pyo3(signature = (source_or_path, dir = None))]
+fn compile(source_or_path: &str, dir: Option<PathBuf>) -> PyResult<Table> {
+    let (src, name, dir) = spec_source(source_or_path, dir)?;
+    let words = etl_compiler::compile_source(&src, &dir).map_err(|d| SpecError::new_err(render(&name, &src, &d)))?;
+    Table::from_words(words)
+}
+
+/// Every `ρ(spec, t)` by the reference evaluator (the definitions, not the
+/// monitor): `{spec: float32 array}`, over a trace `(n, frame_len)`.
+#[pyfunction]
+#[pyo3(signature = (source_or_path, trace, dir = None))]
+fn evaluate<'py>(
+    py: Python<'py>,
+    source_or_path: &str,
+    trace: &Bound<'py, PyAny>,
+    dir: Option<PathBuf>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let (src, name, dir) = spec_source(source_or_path, dir)?;
+    let program = etl_compiler::check_source(&src, &dir).map_err(|d| SpecError::new_err(render(&name, &src, &d)))?;
+    let frame_len = program.frame_len().max(1);
+    let data = floats(trace)?;
+    if !data.len().is_multiple_of(frame_len) {
+        return Err(FrameError::new_err(format!("{} floats are not whole frames of {frame_len}", data.len())));
+    }
+    let trace = etl_compiler::trace::Trace::from_frames(frame_len, data);
+    let values = etl_compiler::reference::evaluate_all(&program, &trace);
+    let out = PyDict::new(py);
+    for (spec, column) in program.specs.iter().zip(values) {
+        out.set_item(&spec.name, PyArray1::from_vec(py, column))?;
+    }
+    Ok(out)
+}
+
+#[pymodule]
+fn _etl(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<Table>()?;
+    m.add_class::<Monitor>()?;
+    m.add_class::<Verdict>()?;
+    m.add_function(wrap_pyfunction!(compile, m)?)?;
+    m.add_function(wrap_pyfunction!(evaluate, m)?)?;
+    let py = m.py();
+    m.add("SpecError", py.get_type::<SpecError>())?;
+    m.add("TableError", py.get_type::<TableError>())?;
+    m.add("FrameError", py.get_type::<FrameError>())?;
+    Ok(())
+}

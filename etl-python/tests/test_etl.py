@@ -1,0 +1,154 @@
+"""The `etl` package against the command line and the reference evaluator.
+
+Run from the repository: ``pytest etl-python/tests`` (with the package
+installed: ``pip install ./etl-python``). ``ETLC`` names the ``etlc`` binary to
+compare with (default ``target/release/etlc``, then ``target/debug/etlc``); the
+tests that need it fail, not skip, without it.
+"""
+
+import os
+import resource
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import etl
+
+ROOT = Path(__file__).resolve().parents[2]
+BIKES = ROOT / "examples" / "bikes"
+
+
+def etlc() -> str:
+    if os.environ.get("ETLC"):
+        return os.environ["ETLC"]
+    for profile in ("release", "debug"):
+        path = ROOT / "target" / profile / "etlc"
+        if path.exists():
+            return str(path)
+    raise AssertionError("no etlc binary: build it (cargo build -p etlc) or set ETLC")
+
+
+def etlc_run(spec: Path, trace: Path, *extra: str) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [etlc(), "run", str(spec), "--trace", str(trace), *extra], capture_output=True, text=True, check=True
+    )
+
+
+def test_the_bikes_trace_gives_etlc_runs_values_bit_for_bit():
+    table = etl.compile(str(BIKES / "visit.etl"))
+    trace = np.load(BIKES / "trace.npy")
+    got = etl.Monitor(table).run(trace)
+    lines = etlc_run(BIKES / "visit.etl", BIKES / "trace.npy").stdout.splitlines()
+    header = lines[0].split(",")
+    assert header[1:] == table.specs
+    want = np.array([[float(x) for x in line.split(",")[1:]] for line in lines[1:]], dtype=np.float32)
+    assert want.shape == (len(trace), len(table.specs))
+    for k, spec in enumerate(table.specs):
+        assert got[spec].dtype == np.float32
+        # etlc prints the shortest decimal that reads back as the same f32.
+        assert np.array_equal(got[spec].view(np.uint32), want[:, k].view(np.uint32)), spec
+
+
+def test_the_monitor_equals_the_reference_evaluator():
+    trace = np.load(BIKES / "trace.npy")
+    table = etl.compile(str(BIKES / "visit.etl"))
+    ran = etl.Monitor(table).run(trace)
+    evaluated = etl.evaluate(str(BIKES / "visit.etl"), trace)
+    for spec in table.specs:
+        assert np.array_equal(ran[spec].view(np.uint32), evaluated[spec].view(np.uint32)), spec
+
+
+def test_early_verdicts_are_the_command_lines():
+    table = etl.compile(str(BIKES / "visit.etl"))
+    trace = np.load(BIKES / "trace.npy")
+    monitor = etl.Monitor(table, early=True)
+    got = []
+    for frame in trace:
+        for v in monitor.step(frame):
+            if not v.is_final:
+                got.append((v.frame, v.spec, v.t, np.float32(v.lo), np.float32(v.hi)))
+    err = etlc_run(BIKES / "visit.etl", BIKES / "trace.npy", "--early").stderr.splitlines()
+    assert err[0].startswith("early verdicts")
+    want = []
+    for line in err[1:]:
+        fields = line.split(",")
+        if len(fields) != 6:
+            continue  # the summary after the verdicts
+        frame, spec, t, lo, hi, _ = fields
+        want.append((int(frame), spec, int(t), np.float32(lo), np.float32(hi)))
+    assert got and got == want
+
+
+def test_a_table_round_trips_through_its_bytes_and_a_file(tmp_path):
+    table = etl.compile("input x: f32\nspec s = G[0, 2] (x > 0)\nspec u = F[0, 1] (x < -1)")
+    path = tmp_path / "s.etlm"
+    table.save(path)
+    again = etl.Table.load(path)
+    assert again.to_bytes() == table.to_bytes() == path.read_bytes()
+    assert etl.Table.from_bytes(table.to_bytes()).specs == ["s", "u"]
+    assert again.delays == [2, 1] and again.frame_len == 1
+    assert "spec `s`" in again.dump()
+
+
+def test_run_steps_and_finish_agree():
+    table = etl.compile("input x: f32\nspec s = G[0, 2] (x > 0)")
+    trace = np.array([1.0, 2.0, -1.0, 3.0], dtype=np.float32)
+    assert etl.Monitor(table).run(trace)["s"].tolist() == [-1.0, -1.0, -1.0, 3.0]
+    monitor = etl.Monitor(table)
+    finals = [v for x in trace for v in monitor.step([x])] + monitor.finish()
+    assert [(v.t, v.rho) for v in finals] == [(0, -1.0), (1, -1.0), (2, -1.0), (3, 3.0)]
+    monitor.reset()
+    assert monitor.step([5.0]) == [] and monitor.stats == (1, 0)
+
+
+def test_witnesses_name_a_frame():
+    table = etl.compile("input x: f32\nspec s = G[0, 2] (x > 0)")
+    monitor = etl.Monitor(table, witnesses=True)
+    verdicts = [v for x in [1.0, 2.0, -1.0, 3.0] for v in monitor.step([x])] + monitor.finish()
+    assert [v.witness_frame for v in verdicts] == [2, 2, 2, 3]
+
+
+def test_a_spec_error_is_the_rendered_diagnostic():
+    with pytest.raises(etl.SpecError) as e:
+        etl.compile("input x: f32\nspec s = G[0, 2] (y > 0)")
+    assert "unknown scalar input `y`" in str(e.value) and "<spec>:2:19" in str(e.value)
+
+
+def test_bad_inputs_raise_and_are_counted():
+    table = etl.compile("input x: f32\ninput y: f32\nspec s = G[0, 2] ((x > 0) && (y < 1))")
+    monitor = etl.Monitor(table)
+    with pytest.raises(etl.FrameError):
+        monitor.step([1.0])
+    with pytest.raises(etl.FrameError):
+        monitor.step([float("nan"), 1.0])
+    with pytest.raises(ValueError):
+        monitor.step("not floats")
+    assert monitor.stats == (0, 2)
+    with pytest.raises(etl.FrameError):
+        monitor.run(np.zeros(3, dtype=np.float32))
+    with pytest.raises(etl.TableError):
+        etl.Table.from_bytes(b"\x00" * 16)
+    with pytest.raises(OSError):
+        etl.Table.load("/nonexistent/table.etlm")
+
+
+def test_a_million_steps_hold_no_memory():
+    table = etl.compile("input x: f32\nspec s = G[0, 50] (x > 0)")
+    monitor = etl.Monitor(table, early=True)
+    frame = np.zeros(1, dtype=np.float32)
+
+    def rss_kib() -> int:
+        return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+
+    for i in range(100_000):
+        frame[0] = (i % 7) - 3
+        monitor.step(frame)
+    before = rss_kib()
+    for i in range(1_000_000):
+        frame[0] = (i % 7) - 3
+        monitor.step(frame)
+    assert monitor.stats == (1_100_000, 0)
+    # The peak resident size grew by less than 2 MiB over a million steps.
+    assert rss_kib() - before < 2048
