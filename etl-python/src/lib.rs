@@ -8,7 +8,7 @@
 use etl_compiler::diagnostic::render;
 use etl_runtime::table::SpecId;
 use etl_runtime::{MonitorTable, Options};
-use numpy::{PyArray1, PyReadonlyArrayDyn};
+use numpy::{PyArray1, PyArrayMethods, PyReadonlyArrayDyn, PyUntypedArrayMethods};
 use ouroboros::self_referencing;
 use pyo3::create_exception;
 use pyo3::exceptions::{PyOSError, PyValueError};
@@ -190,19 +190,75 @@ impl Monitor {
     }
 }
 
-/// The floats of `array` — anything `numpy.ascontiguousarray(_, "float32")`
-/// takes (a C-contiguous float32 array as it is), row-major.
-fn floats(array: &Bound<'_, PyAny>) -> PyResult<Vec<f32>> {
-    let py = array.py();
-    let array = py
-        .import("numpy")?
-        .call_method1("ascontiguousarray", (array, "float32"))
-        .map_err(|e| PyValueError::new_err(format!("expected floats (numpy.ascontiguousarray(_, float32)): {e}")))?;
-    let array: PyReadonlyArrayDyn<'_, f32> = array.extract()?;
-    match array.as_slice() {
-        Ok(s) => Ok(s.to_vec()),
-        Err(_) => Ok(array.as_array().iter().copied().collect()),
+/// `array` as a C-contiguous float32 numpy array: anything
+/// `numpy.ascontiguousarray(_, "float32")` takes, and such an array as it is
+/// (no copy).
+fn contiguous<'py>(array: &Bound<'py, PyAny>) -> PyResult<PyReadonlyArrayDyn<'py, f32>> {
+    // The common case first, without a call into numpy: a float32 array
+    // (a row of a trace array, say) that is already contiguous.
+    if let Ok(a) = array.cast::<numpy::PyArrayDyn<f32>>()
+        && a.is_c_contiguous()
+        && let Ok(view) = a.try_readonly()
+    {
+        return Ok(view);
     }
+    let py = array.py();
+    py.import("numpy")?
+        .call_method1("ascontiguousarray", (array, "float32"))
+        .map_err(|e| PyValueError::new_err(format!("expected floats (numpy.ascontiguousarray(_, float32)): {e}")))?
+        .extract()
+}
+
+/// The floats of `array`, row-major ([`contiguous`]).
+fn floats(array: &Bound<'_, PyAny>) -> PyResult<Vec<f32>> {
+    Ok(contiguous(array)?.as_slice()?.to_vec())
+}
+
+/// A trace's frames: an array `(n, frame_len)` (`(n,)` for one float per
+/// frame), or `{input name: array}` with `n` rows each — `(n,)` for a scalar,
+/// `(n, dims)` for an embedding, `(n, patches, dims)` for a patch set —
+/// laid out in the table's frame order.
+fn trace_floats(table: &MonitorTable<'_>, trace: &Bound<'_, PyAny>) -> PyResult<Vec<f32>> {
+    let Ok(columns) = trace.cast::<PyDict>() else { return floats(trace) };
+    let inputs: Vec<_> = (0..table.input_count()).map(|i| table.input(etl_runtime::table::InputId(i as u32))).collect();
+    for key in columns.keys() {
+        let name: String = key.extract()?;
+        if !inputs.iter().any(|i| i.name == name) {
+            return Err(PyValueError::new_err(format!("the table has no input `{name}`")));
+        }
+    }
+    let mut rows: Option<usize> = None;
+    let mut parts = Vec::with_capacity(inputs.len());
+    for input in &inputs {
+        let column = columns
+            .get_item(input.name)?
+            .ok_or_else(|| PyValueError::new_err(format!("no array for input `{}`", input.name)))?;
+        let data = floats(&column)?;
+        let width = input.kind.len();
+        if width == 0 || !data.len().is_multiple_of(width) {
+            return Err(PyValueError::new_err(format!(
+                "input `{}`: {} floats are not rows of {width}",
+                input.name,
+                data.len()
+            )));
+        }
+        let n = data.len() / width;
+        match rows {
+            Some(m) if m != n => {
+                return Err(PyValueError::new_err(format!("input `{}` has {n} rows, the others {m}", input.name)));
+            }
+            _ => rows = Some(n),
+        }
+        parts.push((input.offset, width, data));
+    }
+    let (n, frame_len) = (rows.unwrap_or(0), table.frame_len());
+    let mut out = vec![0.0f32; n * frame_len];
+    for (offset, width, data) in parts {
+        for (row, chunk) in data.chunks_exact(width).enumerate() {
+            out[row * frame_len + offset..row * frame_len + offset + width].copy_from_slice(chunk);
+        }
+    }
+    Ok(out)
 }
 
 #[pymethods]
@@ -235,9 +291,10 @@ impl Monitor {
     /// Raises `FrameError` for a frame the monitor rejects; it is counted in
     /// `stats` and the monitor's state is as it was.
     fn step(&mut self, frame: &Bound<'_, PyAny>) -> PyResult<Vec<Verdict>> {
-        let frame = floats(frame)?;
+        let frame = contiguous(frame)?;
+        let frame = frame.as_slice()?;
         let got: Result<Vec<etl_runtime::Verdict>, String> =
-            self.running.with_monitor_mut(|m| m.step(&frame).map(|v| v.collect()).map_err(|e| e.to_string()));
+            self.running.with_monitor_mut(|m| m.step(frame).map(|v| v.collect()).map_err(|e| e.to_string()));
         let got = got.map_err(FrameError::new_err)?;
         Ok(got.into_iter().map(|v| self.verdict(v)).collect())
     }
@@ -261,12 +318,13 @@ impl Monitor {
     }
 
     /// Every `ρ(spec, t)` of a whole trace — an array `(n, frame_len)` (or
-    /// `(n,)` for one float per frame) — as `{spec: float32 array of n}`,
-    /// from a fresh start (the monitor is reset first and finished after).
+    /// `(n,)` for one float per frame), or `{input name: array of n rows}` —
+    /// as `{spec: float32 array of n}`, from a fresh start (the monitor is
+    /// reset first and finished after).
     ///
     /// Raises `FrameError` naming the first frame the monitor rejects.
     fn run<'py>(&mut self, py: Python<'py>, trace: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyDict>> {
-        let data = floats(trace)?;
+        let data = self.running.with_monitor(|m| trace_floats(m.table(), trace))?;
         let frame_len = self.frame_len.max(1);
         if !data.len().is_multiple_of(frame_len) {
             return Err(FrameError::new_err(format!("{} floats are not whole frames of {frame_len}", data.len())));
@@ -329,7 +387,7 @@ fn compile(source_or_path: &str, dir: Option<PathBuf>) -> PyResult<Table> {
 }
 
 /// Every `ρ(spec, t)` by the reference evaluator (the definitions, not the
-/// monitor): `{spec: float32 array}`, over a trace `(n, frame_len)`.
+/// monitor): `{spec: float32 array}`, over a trace as `Monitor.run` takes it.
 #[pyfunction]
 #[pyo3(signature = (source_or_path, trace, dir = None))]
 fn evaluate<'py>(
@@ -341,7 +399,11 @@ fn evaluate<'py>(
     let (src, name, dir) = spec_source(source_or_path, dir)?;
     let program = etl_compiler::check_source(&src, &dir).map_err(|d| SpecError::new_err(render(&name, &src, &d)))?;
     let frame_len = program.frame_len().max(1);
-    let data = floats(trace)?;
+    // The frame layout the lowered table gives the same program.
+    let words = etl_compiler::lower::lower(&program).map_err(|d| SpecError::new_err(render(&name, &src, &d)))?;
+    let table =
+        MonitorTable::from_bytes(bytemuck::cast_slice(&words)).map_err(|e| TableError::new_err(e.to_string()))?.0;
+    let data = trace_floats(&table, trace)?;
     if !data.len().is_multiple_of(frame_len) {
         return Err(FrameError::new_err(format!("{} floats are not whole frames of {frame_len}", data.len())));
     }

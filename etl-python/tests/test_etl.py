@@ -152,3 +152,22 @@ def test_a_million_steps_hold_no_memory():
     assert monitor.stats == (1_100_000, 0)
     # The peak resident size grew by less than 2 MiB over a million steps.
     assert rss_kib() - before < 2048
+
+
+def test_a_trace_can_be_given_by_input_name():
+    table = etl.compile(str(BIKES / "visit.etl"))
+    trace = np.load(BIKES / "trace.npy")
+    by_name = etl.Monitor(table).run({"z": trace})
+    whole = etl.Monitor(table).run(trace)
+    assert all(np.array_equal(by_name[s], whole[s]) for s in table.specs)
+    spec = "input p: f32\ninput q: f32\nspec s = (p > 0) U[0, 3] (q > 0)"
+    p, q = np.linspace(-1, 1, 40, dtype=np.float32), np.cos(np.arange(40, dtype=np.float32))
+    stacked = etl.Monitor(etl.compile(spec)).run(np.stack([p, q], axis=1))["s"]
+    assert np.array_equal(etl.Monitor(etl.compile(spec)).run({"q": q, "p": p})["s"], stacked)
+    assert np.array_equal(etl.evaluate(spec, {"p": p, "q": q})["s"], stacked)
+    with pytest.raises(ValueError, match="no array for input `q`"):
+        etl.Monitor(etl.compile(spec)).run({"p": p})
+    with pytest.raises(ValueError, match="no input `r`"):
+        etl.Monitor(etl.compile(spec)).run({"p": p, "q": q, "r": q})
+    with pytest.raises(ValueError, match="rows"):
+        etl.Monitor(etl.compile(spec)).run({"p": p, "q": q[:10]})
