@@ -416,6 +416,54 @@ fn evaluate<'py>(
     Ok(out)
 }
 
+/// Why `ρ(spec, t)` has its value (the reference evaluator's explanation,
+/// as `etlc explain --json` gives it): a dict with `spec`, `t`, `rho`,
+/// `verdict`, `path` (the chain of sub-formulas), `witness` (the predicate
+/// and frame at its end, or `None` with `no_witness` saying why) and `text`
+/// (the chain as `etlc explain` prints it). Every spec's if `spec` is `None`.
+#[pyfunction]
+#[pyo3(signature = (source_or_path, trace, t = 0, spec = None, dir = None))]
+fn explain<'py>(
+    py: Python<'py>,
+    source_or_path: &str,
+    trace: &Bound<'py, PyAny>,
+    t: usize,
+    spec: Option<&str>,
+    dir: Option<PathBuf>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let (src, name, dir) = spec_source(source_or_path, dir)?;
+    let program = etl_compiler::check_source(&src, &dir).map_err(|d| SpecError::new_err(render(&name, &src, &d)))?;
+    let words = etl_compiler::lower::lower(&program).map_err(|d| SpecError::new_err(render(&name, &src, &d)))?;
+    let table =
+        MonitorTable::from_bytes(bytemuck::cast_slice(&words)).map_err(|e| TableError::new_err(e.to_string()))?.0;
+    let trace = etl_compiler::trace::Trace::from_frames(program.frame_len().max(1), trace_floats(&table, trace)?);
+    let explanations = match spec {
+        Some(wanted) => {
+            let index = program
+                .specs
+                .iter()
+                .position(|s| s.name == wanted)
+                .ok_or_else(|| PyValueError::new_err(format!("no spec `{wanted}`")))?;
+            vec![etl_compiler::reference::explain::explain(&program, index, &trace, t).map_err(PyValueError::new_err)?]
+        }
+        None => etl_compiler::reference::explain::explain_all(&program, &trace, t).map_err(PyValueError::new_err)?,
+    };
+    let json = py.import("json")?;
+    let mut dicts = explanations
+        .iter()
+        .map(|e| {
+            let form = serde_json::to_string(e).map_err(|x| PyValueError::new_err(x.to_string()))?;
+            let d = json.call_method1("loads", (form,))?;
+            d.set_item("text", e.to_string())?;
+            Ok(d)
+        })
+        .collect::<PyResult<Vec<_>>>()?;
+    match (spec, dicts.pop()) {
+        (Some(_), Some(one)) => Ok(one),
+        (_, last) => Ok(pyo3::types::PyList::new(py, dicts.into_iter().chain(last))?.into_any()),
+    }
+}
+
 #[pymodule]
 fn _etl(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Table>()?;
@@ -423,6 +471,7 @@ fn _etl(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Verdict>()?;
     m.add_function(wrap_pyfunction!(compile, m)?)?;
     m.add_function(wrap_pyfunction!(evaluate, m)?)?;
+    m.add_function(wrap_pyfunction!(explain, m)?)?;
     let py = m.py();
     m.add("SpecError", py.get_type::<SpecError>())?;
     m.add("TableError", py.get_type::<TableError>())?;

@@ -171,3 +171,20 @@ def test_a_trace_can_be_given_by_input_name():
         etl.Monitor(etl.compile(spec)).run({"p": p, "q": q, "r": q})
     with pytest.raises(ValueError, match="rows"):
         etl.Monitor(etl.compile(spec)).run({"p": p, "q": q[:10]})
+
+
+def test_an_explanation_ends_at_the_monitors_witness():
+    spec = "input x: f32\nspec s = G[0, 2] (x > 0)\nspec u = F[0, 1] (x > 2)"
+    trace = np.array([1.0, 2.0, -1.0, 3.0], dtype=np.float32)
+    one = etl.explain(spec, trace, t=1, spec="s")
+    assert one["spec"] == "s" and one["verdict"] == "violated" and one["rho"] == -1.0
+    assert one["witness"]["frame"] == 2 and one["witness"]["robustness"] == one["rho"]
+    assert "witness: x" in one["text"] and "at frame 2" in one["text"]
+    monitor = etl.Monitor(etl.compile(spec), witnesses=True)
+    verdicts = [v for x in trace for v in monitor.step([x])] + monitor.finish()
+    by_time = {(v.spec, v.t): v.witness_frame for v in verdicts}
+    assert by_time[("s", 1)] == one["witness"]["frame"]
+    both = etl.explain(spec, trace, t=0)
+    assert [e["spec"] for e in both] == ["s", "u"]
+    with pytest.raises(ValueError, match="no spec"):
+        etl.explain(spec, trace, spec="nope")

@@ -22,6 +22,7 @@ from ._etl import (
     Verdict,
     compile,
     evaluate,
+    explain,
 )
 
 __all__ = [
@@ -33,4 +34,5 @@ __all__ = [
     "Verdict",
     "compile",
     "evaluate",
+    "explain",
 ]
