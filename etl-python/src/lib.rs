@@ -464,6 +464,100 @@ fn explain<'py>(
     }
 }
 
+/// An array's shape and floats ([`contiguous`]).
+fn shaped(array: &Bound<'_, PyAny>) -> PyResult<(Vec<usize>, Vec<f32>)> {
+    let a = contiguous(array)?;
+    Ok((a.shape().to_vec(), a.as_slice()?.to_vec()))
+}
+
+/// Samples `(n, ...)` of `name`, one per row.
+fn samples(name: &str, array: &Bound<'_, PyAny>) -> PyResult<etl_calibrate::Samples> {
+    let (shape, data) = shaped(array)?;
+    let len: usize = shape.iter().skip(1).product();
+    if shape.len() < 2 || len == 0 {
+        return Err(PyValueError::new_err(format!("{name}: expected an array (n, d) or (n, m, d), got {shape:?}")));
+    }
+    etl_calibrate::Samples::new(len, data).map_err(|e| PyValueError::new_err(format!("{name}: {e}")))
+}
+
+/// A predicate's threshold by split conformal prediction, as `etlc
+/// calibrate` computes it (docs/CALIBRATION.md): the calibration as a dict
+/// (the JSON file's fields: `epsilon`, `alpha`, `guarantee`, the held-out
+/// `report`, …), also written to `output` if given, for a spec's
+/// `calibrated("file.json")`.
+///
+/// `target` is `(d,)` or a set `(m, d)` (patch sets under `chamfer`: `(m, d)`
+/// or `(k, m, d)`); `positives` and `negatives` one sample per row; `holdout`
+/// a fraction of each set kept for the report (whole runs of `block` rows).
+#[pyfunction]
+#[pyo3(signature = (target, positives, *, negatives = None, metric = "l2", alpha = 0.1, mode = "recall", family = 1, holdout = None, block = 1, seed = 1, output = None))]
+#[allow(clippy::too_many_arguments)]
+fn calibrate<'py>(
+    py: Python<'py>,
+    target: &Bound<'py, PyAny>,
+    positives: &Bound<'py, PyAny>,
+    negatives: Option<&Bound<'py, PyAny>>,
+    metric: &str,
+    alpha: f64,
+    mode: &str,
+    family: u32,
+    holdout: Option<f64>,
+    block: usize,
+    seed: u64,
+    output: Option<PathBuf>,
+) -> PyResult<Bound<'py, PyAny>> {
+    use etl_calibrate::{Holdout, Mode, Request};
+    let metric = etl_runtime::table::Metric::from_name(metric).ok_or_else(|| {
+        let names: Vec<&str> = etl_runtime::table::Metric::ALL.iter().map(|m| m.name()).collect();
+        PyValueError::new_err(format!("unknown metric `{metric}` (one of {})", names.join(", ")))
+    })?;
+    let mode = match mode {
+        "recall" => Mode::Recall,
+        "false-accept" => Mode::FalseAccept,
+        other => return Err(PyValueError::new_err(format!("unknown mode `{other}` (recall or false-accept)"))),
+    };
+    let (shape, data) = shaped(target)?;
+    let (members, cols) = match (metric.reads_patch_sets(), shape.as_slice()) {
+        (false, [d]) => (1, *d),
+        (false, [m, d]) => (*m, *d),
+        (true, [_, d]) => (1, *d),
+        (true, [k, _, d]) => (*k, *d),
+        _ => {
+            return Err(PyValueError::new_err(format!(
+                "a target of shape {shape:?} cannot be read under {} (vectors: (d,) or (m, d); patch sets: (m, d) or (k, m, d))",
+                metric.name()
+            )));
+        }
+    };
+    if cols == 0 {
+        return Err(PyValueError::new_err("the target is empty"));
+    }
+    let target = etl_calibrate::Samples::new(data.len() / members.max(1), data)
+        .map_err(|e| PyValueError::new_err(format!("target: {e}")))?;
+    let positives = samples("positives", positives)?;
+    let negatives = negatives.map(|n| samples("negatives", n)).transpose()?;
+    let request = Request {
+        target: &target,
+        target_members: members,
+        cols,
+        metric,
+        alpha,
+        family,
+        mode,
+        positives: &positives,
+        negatives: negatives.as_ref(),
+        holdout: holdout.map_or(Holdout::None, Holdout::Fraction),
+        seed,
+        block,
+    };
+    let c = etl_calibrate::calibrate(&request).map_err(|e| PyValueError::new_err(e.to_string()))?;
+    let json = etl_calibrate::to_json(&c);
+    if let Some(path) = output {
+        std::fs::write(&path, &json).map_err(|e| PyOSError::new_err(format!("{}: {e}", path.display())))?;
+    }
+    py.import("json")?.call_method1("loads", (json,))
+}
+
 #[pymodule]
 fn _etl(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Table>()?;
@@ -472,6 +566,7 @@ fn _etl(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(compile, m)?)?;
     m.add_function(wrap_pyfunction!(evaluate, m)?)?;
     m.add_function(wrap_pyfunction!(explain, m)?)?;
+    m.add_function(wrap_pyfunction!(calibrate, m)?)?;
     let py = m.py();
     m.add("SpecError", py.get_type::<SpecError>())?;
     m.add("TableError", py.get_type::<TableError>())?;

@@ -188,3 +188,31 @@ def test_an_explanation_ends_at_the_monitors_witness():
     assert [e["spec"] for e in both] == ["s", "u"]
     with pytest.raises(ValueError, match="no spec"):
         etl.explain(spec, trace, spec="nope")
+
+
+def test_calibrate_is_etlc_calibrate(tmp_path):
+    rng = np.random.default_rng(7)
+    target = np.zeros(8, dtype=np.float32)
+    positives = rng.normal(0, 0.1, (300, 8)).astype(np.float32)
+    negatives = rng.normal(1.0, 0.1, (200, 8)).astype(np.float32)
+    for name, array in [("t", target), ("p", positives), ("n", negatives)]:
+        np.save(tmp_path / f"{name}.npy", array)
+    ours = etl.calibrate(target, positives, negatives=negatives, alpha=0.1, output=tmp_path / "ours.json")
+    subprocess.run(
+        [etlc(), "calibrate", "--target", str(tmp_path / "t.npy"), "--positives", str(tmp_path / "p.npy"),
+         "--negatives", str(tmp_path / "n.npy"), "--alpha", "0.1", "-o", str(tmp_path / "theirs.json")],
+        check=True, capture_output=True,
+    )
+    import json
+
+    theirs = json.loads((tmp_path / "theirs.json").read_text())
+    for key in ("epsilon", "alpha", "metric", "mode", "n_positives", "n_negatives", "target_sha256", "data_sha256"):
+        assert ours[key] == theirs[key], key
+    assert json.loads((tmp_path / "ours.json").read_text()) == ours
+    # The spec reads it as a threshold.
+    np.save(tmp_path / "goal.npy", target)
+    spec = tmp_path / "s.etl"
+    spec.write_text('input z: f32[8]\ntarget goal = "goal.npy"\nspec near = dist(z, goal) <= calibrated("ours.json")\n')
+    assert etl.compile(str(spec)).specs == ["near"]
+    with pytest.raises(ValueError, match="unknown metric"):
+        etl.calibrate(target, positives, metric="nope")

@@ -66,3 +66,17 @@ def evaluate(source_or_path: str, trace: _Floats, dir: Optional[_Path] = None) -
 def explain(
     source_or_path: str, trace: _Floats, t: int = 0, spec: Optional[str] = None, dir: Optional[_Path] = None
 ) -> Union[dict, list[dict]]: ...
+def calibrate(
+    target: _Floats,
+    positives: _Floats,
+    *,
+    negatives: Optional[_Floats] = None,
+    metric: str = "l2",
+    alpha: float = 0.1,
+    mode: str = "recall",
+    family: int = 1,
+    holdout: Optional[float] = None,
+    block: int = 1,
+    seed: int = 1,
+    output: Optional[_Path] = None,
+) -> dict: ...
