@@ -168,6 +168,32 @@ pub enum Holdout<'a> {
     },
 }
 
+/// How a target of `shape` is read under `metric`: `(members, cols)` — the
+/// members of a target set (1 for one embedding or one patch set) and the
+/// floats per row ([`Request::target_members`], [`Request::cols`]). Vectors
+/// are `(d,)` or a set `(m, d)`; patch sets `(m, d)` or a set `(k, m, d)`.
+///
+/// # Errors
+/// A message for another shape or an empty target.
+pub fn target_layout(metric: Metric, shape: &[usize]) -> Result<(usize, usize), String> {
+    let (members, cols) = match (metric.reads_patch_sets(), shape) {
+        (false, [d]) => (1, *d),
+        (false, [m, d]) => (*m, *d),
+        (true, [_, d]) => (1, *d),
+        (true, [k, _, d]) => (*k, *d),
+        _ => {
+            return Err(format!(
+                "a target of shape {shape:?} cannot be read under {} (vectors: (d,) or (m, d); patch sets: (m, d) or (k, m, d))",
+                metric.name()
+            ));
+        }
+    };
+    if cols == 0 || members == 0 {
+        return Err("the target is empty".into());
+    }
+    Ok((members, cols))
+}
+
 /// A calibration to run.
 #[derive(Clone, Debug)]
 pub struct Request<'a> {

@@ -517,21 +517,7 @@ fn calibrate<'py>(
         other => return Err(PyValueError::new_err(format!("unknown mode `{other}` (recall or false-accept)"))),
     };
     let (shape, data) = shaped(target)?;
-    let (members, cols) = match (metric.reads_patch_sets(), shape.as_slice()) {
-        (false, [d]) => (1, *d),
-        (false, [m, d]) => (*m, *d),
-        (true, [_, d]) => (1, *d),
-        (true, [k, _, d]) => (*k, *d),
-        _ => {
-            return Err(PyValueError::new_err(format!(
-                "a target of shape {shape:?} cannot be read under {} (vectors: (d,) or (m, d); patch sets: (m, d) or (k, m, d))",
-                metric.name()
-            )));
-        }
-    };
-    if cols == 0 {
-        return Err(PyValueError::new_err("the target is empty"));
-    }
+    let (members, cols) = etl_calibrate::target_layout(metric, &shape).map_err(PyValueError::new_err)?;
     let target = etl_calibrate::Samples::new(data.len() / members.max(1), data)
         .map_err(|e| PyValueError::new_err(format!("target: {e}")))?;
     let positives = samples("positives", positives)?;

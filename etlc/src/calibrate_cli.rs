@@ -170,23 +170,7 @@ pub fn run(out: &mut dyn Write, args: &CalibrateArgs) -> Result<(), String> {
         (None, None) => return Err("give --positives, or --trace with --labels".into()),
     };
     // The target's layout as the metric reads it, from its shape.
-    let d = *target.shape.last().unwrap_or(&0);
-    let (members, cols) = match (metric.reads_patch_sets(), target.shape.as_slice()) {
-        (false, [d]) => (1, *d),
-        (false, [m, d]) => (*m, *d),
-        (true, [_, d]) => (1, *d),
-        (true, [k, _, d]) => (*k, *d),
-        _ => {
-            return Err(format!(
-                "target {} cannot be read under {} (vectors: (d,) or (m, d); patch sets: (m, d) or (k, m, d))",
-                target.shape_text(),
-                metric.name()
-            ));
-        }
-    };
-    if d == 0 {
-        return Err("the target is empty".into());
-    }
+    let (members, cols) = etl_calibrate::target_layout(metric, &target.shape)?;
     let target = Samples::new(target.data.len() / members.max(1), target.data).map_err(|e| format!("target: {e}"))?;
     let holdout_p = args.holdout_positives.as_deref().map(samples).transpose()?.map(|s| s.0);
     let holdout_n = args.holdout_negatives.as_deref().map(samples).transpose()?.map(|s| s.0);
