@@ -393,6 +393,8 @@ impl<'t> Monitor<'t, '_> {
     /// Bounds on `ρ(spec, t)` given the frames seen so far, for a time whose
     /// window is still open (or closed so recently that its ring still holds
     /// it, then `lo == hi`); `None` for other times or without early verdicts.
+    /// O(1): the interval pass keeps every open time's bounds in the spec
+    /// root's ring, and this reads its slot.
     pub fn interval(&self, spec: SpecId, t: u64) -> Option<Range> {
         if !self.early || spec.index() >= self.plan.table.spec_count() || self.end.is_some() {
             return None;
