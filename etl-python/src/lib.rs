@@ -13,7 +13,7 @@ use ouroboros::self_referencing;
 use pyo3::create_exception;
 use pyo3::exceptions::{PyOSError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyDict, PyString};
 use std::path::{Path, PathBuf};
 
 create_exception!(
@@ -127,10 +127,9 @@ impl Table {
 
 /// One verdict: `ρ(spec, t)` if final, else bounds `[lo, hi]` whose sign is already certain.
 #[pyclass(frozen, get_all, module = "etl")]
-#[derive(Clone)]
 struct Verdict {
-    /// The spec's name.
-    spec: String,
+    /// The spec's name (one string object per spec, shared by its verdicts).
+    spec: Py<PyString>,
     /// The time the verdict is about.
     t: u64,
     /// The frame after which it was given.
@@ -153,7 +152,8 @@ impl Verdict {
 
     fn __repr__(&self) -> String {
         let kind = if self.is_final { "final" } else { "early" };
-        format!("<etl.Verdict {} t={} frame={} {kind} [{}, {}]>", self.spec, self.t, self.frame, self.lo, self.hi)
+        let spec = Python::attach(|py| self.spec.bind(py).to_string());
+        format!("<etl.Verdict {spec} t={} frame={} {kind} [{}, {}]>", self.t, self.frame, self.lo, self.hi)
     }
 }
 
@@ -173,13 +173,19 @@ struct Running {
 struct Monitor {
     running: Running,
     names: Vec<String>,
+    /// The names as Python strings, made once.
+    spec_names: Vec<Py<PyString>>,
     frame_len: usize,
 }
 
 impl Monitor {
-    fn verdict(&self, v: etl_runtime::Verdict) -> Verdict {
+    fn verdict(&self, py: Python<'_>, v: etl_runtime::Verdict) -> Verdict {
+        let spec = match self.spec_names.get(v.spec.index()) {
+            Some(name) => name.clone_ref(py),
+            None => PyString::new(py, "").unbind(),
+        };
         Verdict {
-            spec: self.names.get(v.spec.index()).cloned().unwrap_or_default(),
+            spec,
             t: v.t,
             frame: v.frame,
             lo: v.lo,
@@ -282,7 +288,8 @@ impl Monitor {
             },
         }
         .try_build()?;
-        Ok(Monitor { running, names: table.names.clone(), frame_len })
+        let spec_names = Python::attach(|py| table.names.iter().map(|n| PyString::new(py, n).unbind()).collect());
+        Ok(Monitor { running, names: table.names.clone(), spec_names, frame_len })
     }
 
     /// Feeds one frame (every input's floats, in declaration order); returns
@@ -291,18 +298,19 @@ impl Monitor {
     /// Raises `FrameError` for a frame the monitor rejects; it is counted in
     /// `stats` and the monitor's state is as it was.
     fn step(&mut self, frame: &Bound<'_, PyAny>) -> PyResult<Vec<Verdict>> {
+        let py = frame.py();
         let frame = contiguous(frame)?;
         let frame = frame.as_slice()?;
         let got: Result<Vec<etl_runtime::Verdict>, String> =
             self.running.with_monitor_mut(|m| m.step(frame).map(|v| v.collect()).map_err(|e| e.to_string()));
         let got = got.map_err(FrameError::new_err)?;
-        Ok(got.into_iter().map(|v| self.verdict(v)).collect())
+        Ok(got.into_iter().map(|v| self.verdict(py, v)).collect())
     }
 
     /// Ends the trace: the remaining final verdicts.
-    fn finish(&mut self) -> Vec<Verdict> {
+    fn finish(&mut self, py: Python<'_>) -> Vec<Verdict> {
         let got: Vec<etl_runtime::Verdict> = self.running.with_monitor_mut(|m| m.finish().collect());
-        got.into_iter().map(|v| self.verdict(v)).collect()
+        got.into_iter().map(|v| self.verdict(py, v)).collect()
     }
 
     /// Back to the start of a trace (after `finish`, or to drop the frames so far).
