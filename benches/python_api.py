@@ -56,12 +56,14 @@ def samples(n):
 
 
 def etl_step(formula, frames):
+    # Rows as Python lists, as the peers get them (a numpy row works too).
     monitor = etl.Monitor(etl.compile(f"input p: f32\ninput q: f32\nspec s = {formula}"))
+    rows = frames.tolist()
     start = time.perf_counter()
-    for frame in frames:
-        for v in monitor.step(frame):
+    for row in rows:
+        for v in monitor.step(row):
             v.lo
-    return len(frames) / (time.perf_counter() - start)
+    return len(rows) / (time.perf_counter() - start)
 
 
 def etl_run(formula, frames):

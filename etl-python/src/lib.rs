@@ -13,7 +13,7 @@ use ouroboros::self_referencing;
 use pyo3::create_exception;
 use pyo3::exceptions::{PyOSError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyString};
+use pyo3::types::{PyDict, PyList, PyString, PyTuple};
 use std::path::{Path, PathBuf};
 
 create_exception!(
@@ -299,8 +299,20 @@ impl Monitor {
     /// `stats` and the monitor's state is as it was.
     fn step(&mut self, frame: &Bound<'_, PyAny>) -> PyResult<Vec<Verdict>> {
         let py = frame.py();
-        let frame = contiguous(frame)?;
-        let frame = frame.as_slice()?;
+        // A list or tuple of floats as it is (no numpy round trip), else an array.
+        let listed: Option<Vec<f32>> = if frame.is_instance_of::<PyList>() || frame.is_instance_of::<PyTuple>() {
+            frame.extract().ok()
+        } else {
+            None
+        };
+        let array;
+        let frame = match &listed {
+            Some(floats) => floats.as_slice(),
+            None => {
+                array = contiguous(frame)?;
+                array.as_slice()?
+            }
+        };
         let got: Result<Vec<etl_runtime::Verdict>, String> =
             self.running.with_monitor_mut(|m| m.step(frame).map(|v| v.collect()).map_err(|e| e.to_string()));
         let got = got.map_err(FrameError::new_err)?;
