@@ -106,6 +106,26 @@ impl Table {
         self.view().frame_len()
     }
 
+    /// The inputs in frame order: `(name, shape)` — `()` for a scalar,
+    /// `(dims,)` for an embedding, `(patches, dims)` for a patch set — the
+    /// keys and row shapes `Monitor.run` takes in a dict.
+    #[getter]
+    fn inputs(&self) -> Vec<(String, Vec<u32>)> {
+        use etl_runtime::table::InputKind;
+        let t = self.view();
+        (0..t.input_count())
+            .map(|i| {
+                let input = t.input(etl_runtime::table::InputId(i as u32));
+                let shape = match input.kind {
+                    InputKind::Scalar => vec![],
+                    InputKind::Vector { dims } => vec![dims],
+                    InputKind::Patches { patches, dims } => vec![patches, dims],
+                };
+                (input.name.to_string(), shape)
+            })
+            .collect()
+    }
+
     /// Each spec's delay: frames after `t` at which `ρ(spec, t)` is final.
     #[getter]
     fn delays(&self) -> Vec<u32> {
@@ -328,6 +348,18 @@ impl Monitor {
     /// Back to the start of a trace (after `finish`, or to drop the frames so far).
     fn reset(&mut self) {
         self.running.with_monitor_mut(|m| m.reset());
+    }
+
+    /// With `early`: the bounds `(lo, hi)` on `ρ(spec, t)` given the frames
+    /// so far, for a time whose window is still open (or just closed: then
+    /// `lo == hi`); `None` for other times, or without early verdicts.
+    fn interval(&self, spec: &str, t: u64) -> PyResult<Option<(f32, f32)>> {
+        let s = self
+            .names
+            .iter()
+            .position(|n| n == spec)
+            .ok_or_else(|| PyValueError::new_err(format!("no spec `{spec}`")))?;
+        Ok(self.running.with_monitor(|m| m.interval(SpecId(s as u32), t)).map(|r| (r.lo, r.hi)))
     }
 
     /// `(frames accepted, frames rejected)`.

@@ -216,3 +216,18 @@ def test_calibrate_is_etlc_calibrate(tmp_path):
     assert etl.compile(str(spec)).specs == ["near"]
     with pytest.raises(ValueError, match="unknown metric"):
         etl.calibrate(target, positives, metric="nope")
+
+
+def test_inputs_and_intervals():
+    table = etl.compile("input p: f32\ninput z: f32[3]\nspec s = G[0, 3] (p > 0)")
+    assert table.inputs == [("p", []), ("z", [3])]
+    monitor = etl.Monitor(table, early=True)
+    monitor.step([1.0, 0.0, 0.0, 1.0])
+    lo, hi = monitor.interval("s", 0)
+    assert lo <= 1.0 <= hi and hi == 1.0
+    monitor.step([-2.0, 0.0, 0.0, 1.0])
+    assert monitor.interval("s", 0)[1] == -2.0  # violated before its window closes
+    assert monitor.interval("s", 5) is None
+    assert etl.Monitor(table).interval("s", 0) is None  # no early verdicts
+    with pytest.raises(ValueError, match="no spec"):
+        monitor.interval("nope", 0)
