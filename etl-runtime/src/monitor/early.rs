@@ -12,6 +12,7 @@
 
 use super::{Monitor, Verdict};
 use crate::robustness::{BOTTOM, TOP, and, not, or};
+use crate::table::{NodeId, Op, Opcode, Range, SLOT_WORDS, SpecId};
 use crate::witness::{Witness, Witnessed};
 
 /// Words of a time's witness keys in an early-witness ring: `lo`'s key, then
@@ -117,7 +118,7 @@ impl Bound for Witnessed {
         is_final: bool,
     ) {
         m.write(c.slot_at(slot), lo.rho, hi.rho, fresh, is_final);
-        let at = c.witness_ring + slot * WITNESS_SLOT_WORDS;
+        let at = c.witness_slot_at(slot);
         if let Some(words) = m.state.get_mut(at..at + WITNESS_SLOT_WORDS) {
             words.copy_from_slice(&[
                 lo.witness.0 as u32,
@@ -139,7 +140,6 @@ impl Bound for Witnessed {
         Witnessed::store(self, words)
     }
 }
-use crate::table::{NodeId, Op, Opcode, Range, SLOT_WORDS, SpecId};
 
 /// The interval rings of a monitor's state (and their witness keys), read
 /// apart from the rest of the state: a window sweep reads its operands'
@@ -148,7 +148,7 @@ struct Rings<'a, 't> {
     table: &'a crate::MonitorTable<'t>,
     /// The state up to the sweeps' scratch.
     state: &'a [u32],
-    witness_base: usize,
+    layout: crate::table::StateLayout,
 }
 
 impl Rings<'_, '_> {
@@ -160,9 +160,7 @@ impl Rings<'_, '_> {
         let slots = self.table.node_ring_offset(n) / SLOT_WORDS as usize;
         Cursor {
             ring: self.table.state_words() + self.table.node_ring_offset(n),
-            witness_ring: self.witness_base
-                + super::witness_pass::SCALE * self.table.state_words()
-                + slots * WITNESS_SLOT_WORDS,
+            witness_ring: self.layout.early_witness + slots * WITNESS_SLOT_WORDS,
             cap,
             f,
             anchor: f % cap,
@@ -223,9 +221,12 @@ impl Cursor {
         if i == 0 { (self.cap as usize).saturating_sub(1) } else { i - 1 }
     }
 
-    /// Index of the witness keys of the slot for time `k`.
+    /// Index of the witness keys of the slot for time `k`, and of ring slot `i`.
     fn witness_slot(&self, k: u64) -> usize {
-        self.witness_ring + self.index(k) * WITNESS_SLOT_WORDS
+        self.witness_slot_at(self.index(k))
+    }
+    fn witness_slot_at(&self, i: usize) -> usize {
+        self.witness_ring + i * WITNESS_SLOT_WORDS
     }
 }
 
@@ -237,7 +238,7 @@ const NEW: u32 = 2;
 impl<'t> Monitor<'t, '_> {
     /// The interval rings, to read.
     fn rings(&self) -> Rings<'_, 't> {
-        Rings { table: &self.plan.table, state: self.state, witness_base: self.witness_base() }
+        Rings { table: &self.plan.table, state: self.state, layout: self.layout }
     }
 
     /// `[lo, hi]` of operand `x` at time `k ≤ f` (through delay lines).
@@ -283,70 +284,106 @@ impl<'t> Monitor<'t, '_> {
                     let v = Witnessed::load(self.state.get(at..).unwrap_or(&[]));
                     Bound::write(self, &own, own.index(t), (v, v), t == f, true);
                 } else {
-                    let v = f32::from_bits(self.state[i]);
+                    let v = f32::from_bits(self.state.get(i).copied().unwrap_or(0));
                     self.write(own.slot(t), v, v, t == f, true);
                 }
             }
             let first_open = (f + 1).saturating_sub(d);
             if self.witnesses {
-                self.open_times::<Witnessed>(n, first_open, f);
+                self.open_times::<Witnessed>(n, &own, first_open, f);
             } else {
-                self.open_times::<f32>(n, first_open, f);
+                self.open_times::<f32>(n, &own, first_open, f);
             }
         }
     }
 
-    /// Recomputes `[lo, hi]` of node `n` for its open times `first..=f`.
-    fn open_times<B: Bound>(&mut self, n: NodeId, first: u64, f: u64) {
+    /// Recomputes `[lo, hi]` of node `n` (its ring `own`) for its open times
+    /// `first..=f`: a windowed node in one sweep ([`Monitor::windowed`]), the
+    /// others time by time.
+    fn open_times<B: Bound>(&mut self, n: NodeId, own: &Cursor, first: u64, f: u64) {
         if first > f {
             return;
         }
         let op = self.plan.table.node(n);
-        let own = self.rings().cursor(n, f);
-        let operands = op.operands();
-        let mut cursors = [own; 2];
-        for (c, x) in cursors.iter_mut().zip(operands) {
+        match op {
+            Op::Eventually { x, window } => self.windowed::<B, MaxFold, true>(own, op, [x, x], window, first, f),
+            Op::Always { x, window } => self.windowed::<B, MinFold, true>(own, op, [x, x], window, first, f),
+            Op::Once { x, window } => self.windowed::<B, MaxFold, false>(own, op, [x, x], window, first, f),
+            Op::Historically { x, window } => self.windowed::<B, MinFold, false>(own, op, [x, x], window, first, f),
+            Op::Until { phi, psi, window } => {
+                self.windowed::<B, UntilFold, true>(own, op, [psi, phi], window, first, f)
+            }
+            Op::Since { phi, psi, window } => {
+                self.windowed::<B, SinceFold, false>(own, op, [psi, phi], window, first, f)
+            }
+            Op::Not { .. }
+            | Op::And { .. }
+            | Op::Or { .. }
+            | Op::OnceUnbounded { .. }
+            | Op::HistoricallyUnbounded { .. }
+            | Op::SinceUnbounded { .. } => self.time_by_time::<B>(n, own, op, first, f),
+            // Delay 0 (no open times), or no ring.
+            Op::Const { .. } | Op::Cmp { .. } | Op::Input { .. } | Op::Dist { .. } | Op::Delay { .. } => {}
+        }
+    }
+
+    /// [`Monitor::open_times`] for a node without a bounded window: each open
+    /// time from its operands' bounds at that time (and the running aggregate
+    /// of the unbounded past operators).
+    fn time_by_time<B: Bound>(&mut self, n: NodeId, own: &Cursor, op: Op, first: u64, f: u64) {
+        let mut cursors = [*own; 2];
+        for (c, x) in cursors.iter_mut().zip(op.operands()) {
             *c = self.rings().operand(x, f);
         }
+        // Operands in order: `x`, `y`; φ, then ψ.
         let [cx, cy] = cursors;
         // Running aggregates for the unbounded past operators, from the main
         // pass's state (all final operand values folded in).
         let mut run = (B::running(self, n), B::running(self, n));
         for t in first..=f {
+            let read = |c: &Cursor| B::read(&self.rings(), c, t);
             let (lo, hi): (B, B) = match op {
                 Op::Not { .. } => {
-                    let (l, h) = B::read(&self.rings(), &cx, t);
+                    let (l, h) = read(&cx);
                     (h.negated(), l.negated())
                 }
-                Op::And { .. } | Op::Or { .. } => {
-                    let ((a, b), (c, e)) = (B::read(&self.rings(), &cx, t), B::read(&self.rings(), &cy, t));
-                    if matches!(op, Op::And { .. }) { (a.min(c), b.min(e)) } else { (a.max(c), b.max(e)) }
+                Op::And { .. } => {
+                    let ((a, b), (c, e)) = (read(&cx), read(&cy));
+                    (a.min(c), b.min(e))
                 }
+                Op::Or { .. } => {
+                    let ((a, b), (c, e)) = (read(&cx), read(&cy));
+                    (a.max(c), b.max(e))
+                }
+                Op::OnceUnbounded { .. } => {
+                    let (l, h) = read(&cx);
+                    run = (run.0.max(l), run.1.max(h));
+                    run
+                }
+                Op::HistoricallyUnbounded { .. } => {
+                    let (l, h) = read(&cx);
+                    run = (run.0.min(l), run.1.min(h));
+                    run
+                }
+                Op::SinceUnbounded { .. } => {
+                    let ((pl, ph), (ql, qh)) = (read(&cx), read(&cy));
+                    run = (ql.max(pl.min(run.0)), qh.max(ph.min(run.1)));
+                    run
+                }
+                // Folded in one sweep, or without open times: `open_times` routes them.
                 Op::Eventually { .. }
                 | Op::Always { .. }
                 | Op::Once { .. }
                 | Op::Historically { .. }
                 | Op::Until { .. }
-                | Op::Since { .. } => return self.windowed::<B>(n, op, first, f),
-                Op::OnceUnbounded { .. } | Op::HistoricallyUnbounded { .. } => {
-                    let (l, h) = B::read(&self.rings(), &cx, t);
-                    run = if matches!(op, Op::OnceUnbounded { .. }) {
-                        (run.0.max(l), run.1.max(h))
-                    } else {
-                        (run.0.min(l), run.1.min(h))
-                    };
-                    run
-                }
-                // Operands in order: φ, then ψ.
-                Op::SinceUnbounded { .. } => {
-                    let ((pl, ph), (ql, qh)) = (B::read(&self.rings(), &cx, t), B::read(&self.rings(), &cy, t));
-                    run = (ql.max(pl.min(run.0)), qh.max(ph.min(run.1)));
-                    run
-                }
-                // Delay 0: no open times.
-                Op::Const { .. } | Op::Cmp { .. } | Op::Input { .. } | Op::Dist { .. } | Op::Delay { .. } => return,
+                | Op::Since { .. }
+                | Op::Const { .. }
+                | Op::Cmp { .. }
+                | Op::Input { .. }
+                | Op::Dist { .. }
+                | Op::Delay { .. } => return,
             };
-            B::write(self, &own, own.index(t), (lo, hi), t == f, false);
+            B::write(self, own, own.index(t), (lo, hi), t == f, false);
         }
     }
 
@@ -553,44 +590,18 @@ fn sweep<B: Bound, F: Fold, const AHEAD: bool>(
 }
 
 impl Monitor<'_, '_> {
-    /// [`Monitor::open_times`] for a node with a bounded window: one sweep
+    /// [`Monitor::open_times`] for a node with a bounded window (its ring `own`): one sweep
     /// over the operand times its open windows cover (see [`sweep`]), then
     /// each open time's bounds from its window's aggregate and, for a window
     /// reaching past `f`, what the unseen frames may add. The same bounds,
     /// bit for bit, as folding each window: `min` and `max` over values
     /// without NaN or `−0.0` (and witnesses in one total order) give the same
     /// result in any bracketing.
-    fn windowed<B: Bound>(&mut self, n: NodeId, op: Op, first: u64, f: u64) {
-        match op {
-            Op::Eventually { x, window } => self.windowed_with::<B, MaxFold, true>(n, op, [x, x], window, first, f),
-            Op::Always { x, window } => self.windowed_with::<B, MinFold, true>(n, op, [x, x], window, first, f),
-            Op::Once { x, window } => self.windowed_with::<B, MaxFold, false>(n, op, [x, x], window, first, f),
-            Op::Historically { x, window } => self.windowed_with::<B, MinFold, false>(n, op, [x, x], window, first, f),
-            Op::Until { phi, psi, window } => {
-                self.windowed_with::<B, UntilFold, true>(n, op, [psi, phi], window, first, f)
-            }
-            Op::Since { phi, psi, window } => {
-                self.windowed_with::<B, SinceFold, false>(n, op, [psi, phi], window, first, f)
-            }
-            Op::Input { .. }
-            | Op::Dist { .. }
-            | Op::Const { .. }
-            | Op::Cmp { .. }
-            | Op::Not { .. }
-            | Op::And { .. }
-            | Op::Or { .. }
-            | Op::Delay { .. }
-            | Op::OnceUnbounded { .. }
-            | Op::HistoricallyUnbounded { .. }
-            | Op::SinceUnbounded { .. } => {}
-        }
-    }
-
-    /// [`Monitor::windowed`] for one fold and direction; `operands` are the
+    /// `F` is the window's fold, `AHEAD` its direction, `operands` the
     /// element's (`x` twice, or `ψ` then `φ`).
-    fn windowed_with<B: Bound, F: Fold, const AHEAD: bool>(
+    fn windowed<B: Bound, F: Fold, const AHEAD: bool>(
         &mut self,
-        n: NodeId,
+        own: &Cursor,
         op: Op,
         operands: [NodeId; 2],
         window: crate::table::Window,
@@ -615,8 +626,8 @@ impl Monitor<'_, '_> {
         let count = open.min(len);
         let words = F::BOUNDS * B::WORDS;
         {
-            let (head, scratch) = self.state.split_at_mut(self.scratch_base.min(self.state.len()));
-            let rings = Rings { table: &self.plan.table, state: head, witness_base: self.witness_base };
+            let (head, scratch) = self.state.split_at_mut(self.layout.scratch.min(self.state.len()));
+            let rings = Rings { table: &self.plan.table, state: head, layout: self.layout };
             let cursors = operands.map(|x| rings.operand(x, f));
             let value = |i: usize| {
                 let k = if AHEAD { origin + i as u64 } else { origin - i as u64 };
@@ -631,14 +642,13 @@ impl Monitor<'_, '_> {
             sweep::<B, F, AHEAD>(scratch, len, window.width() as usize, count, value);
         }
         let range = |x: NodeId| table.node_range(x);
-        let own = self.rings().cursor(n, f);
         // The ring slot of each time written, stepped rather than divided for.
         let mut slot = own.index(if AHEAD { first } else { f });
         for j in 0..open {
             // Open time `t`'s window starts at position `j`.
             let t = if AHEAD { first + j as u64 } else { f - j as u64 };
             let e = if j < count {
-                Elem::<B>::load::<F>(self.state.get(self.scratch_base + j * words..).unwrap_or(&[]))
+                Elem::<B>::load::<F>(self.state.get(self.layout.scratch + j * words..).unwrap_or(&[]))
             } else {
                 F::identity()
             };
@@ -651,7 +661,7 @@ impl Monitor<'_, '_> {
                 Op::Until { psi, .. } if unseen => (e.lo.0, e.hi.0.max(B::unseen(range(psi).hi).min(e.hi.1))),
                 _ => (e.lo.0, e.hi.0),
             };
-            B::write(self, &own, slot, (lo, hi), t == f, false);
+            B::write(self, own, slot, (lo, hi), t == f, false);
             slot = if AHEAD { own.next(slot) } else { own.previous(slot) };
         }
     }

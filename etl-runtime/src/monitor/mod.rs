@@ -26,7 +26,7 @@ use plan::Plan;
 
 use crate::compiled::{self, CompiledMismatch, CompiledPass};
 use crate::robustness;
-use crate::table::{MonitorTable, NodeId, NodeRecord, Op, SpecId, SpecRecord};
+use crate::table::{MonitorTable, NodeId, NodeRecord, Op, SpecId, SpecRecord, StateLayout};
 use crate::window::{Blocks, Max, Min, Since, Until};
 use core::fmt;
 
@@ -66,11 +66,9 @@ pub struct Monitor<'t, 's> {
     witnesses: bool,
     /// What a steady tick of [`Monitor::step`] runs (one test per frame).
     steady: SteadyPath,
-    /// Where the witness state starts: after the node state and the interval
-    /// rings (computed once: the witness pass asks every tick).
-    witness_base: usize,
-    /// Where the interval pass's scratch starts: the last words of the state.
-    scratch_base: usize,
+    /// Where the parts of the state start (computed once: the witness and
+    /// interval passes ask every tick).
+    layout: StateLayout,
     /// During the flush: the next spec whose verdict for the last tick is still
     /// to be returned (kept here so a dropped [`Finish`] loses nothing).
     flush_next: usize,
@@ -181,9 +179,7 @@ impl<'t, 's> Monitor<'t, 's> {
                 Options { early: false, witnesses: true } => SteadyPath::Witnesses,
                 Options { early: true, .. } => SteadyPath::WithEarly,
             },
-            witness_base: table.state_words_for(Options { early: options.early, witnesses: false })
-                - table.early_scratch_words(Options { early: options.early, witnesses: false }),
-            scratch_base: needed - table.early_scratch_words(options),
+            layout: table.state_layout(options),
             flush_next: 0,
             early_next: (0, 0),
             stats: Stats::default(),
@@ -230,8 +226,7 @@ impl<'t, 's> Monitor<'t, 's> {
             early: self.early,
             witnesses: self.witnesses,
             steady: self.steady,
-            witness_base: self.witness_base,
-            scratch_base: self.scratch_base,
+            layout: self.layout,
             flush_next: self.flush_next,
             early_next: self.early_next,
             stats: self.stats,
@@ -311,7 +306,7 @@ impl<'t, 's> Monitor<'t, 's> {
 
     /// Where the witness state starts: after the node state and the interval rings.
     fn witness_base(&self) -> usize {
-        self.witness_base
+        self.layout.witness
     }
 
     /// The witness pass of the tick about to be counted (`self.tick`), in
@@ -435,8 +430,6 @@ impl<'t, 's> Monitor<'t, 's> {
         self.tick += 1;
     }
 
-    /// A tick in the steady state (a frame came, the trace goes on, every
-    /// node emits): the compiled pass if there is one, else the interpreter's.
     /// The steady tick of a monitor with witnesses: the witness pass in
     /// place of the value pass (it writes the values too, into the value
     /// slots if `VALUE_SLOTS`: early verdicts read them there). Out of line:
@@ -451,6 +444,8 @@ impl<'t, 's> Monitor<'t, 's> {
         self.tick += 1;
     }
 
+    /// A tick in the steady state (a frame came, the trace goes on, every
+    /// node emits): the compiled pass if there is one, else the interpreter's.
     #[inline(always)]
     fn steady_tick(&mut self) {
         let (vals, regions) = self.state.split_at_mut(self.plan.table.node_count());

@@ -139,13 +139,12 @@ pub(super) fn run_witnesses_steady<const VALUE_SLOTS: bool>(
     // pass: no dispatch, and every one a leaf of this frame.
     let (cmps, rest) = formula.split_at(comparisons.min(formula.len()));
     for (k, r) in cmps.iter().map(NodeRecord::new).enumerate() {
-        let s = f32::from_bits(plain.get(r.signal().index()).copied().unwrap_or(0));
-        let rho = if r.is_below() { robustness::pred(r.threshold(), s) } else { robustness::pred(s, r.threshold()) };
+        let leaf = comparison(r, plain, tick);
         if let Some(slot) = vals.get_mut(SCALE * (signals + k)..) {
-            Key::leaf(rho, tick, r.atom_rank()).store(slot);
+            leaf.store(slot);
         }
         if let (true, Some(slot)) = (VALUE_SLOTS, plain.get_mut(signals + k)) {
-            *slot = rho.to_bits();
+            *slot = leaf.rho().to_bits();
         }
     }
     let signals = signals + cmps.len();
@@ -161,12 +160,7 @@ pub(super) fn run_witnesses_steady<const VALUE_SLOTS: bool>(
         }
         let out = match r.opcode() {
             Some(Opcode::Const) => Key::constant(f32::from_bits(r.const_bits())),
-            Some(Opcode::Cmp) => {
-                let s = f32::from_bits(plain.get(r.signal().index()).copied().unwrap_or(0));
-                let rho =
-                    if r.is_below() { robustness::pred(r.threshold(), s) } else { robustness::pred(s, r.threshold()) };
-                Key::leaf(rho, tick, r.atom_rank())
-            }
+            Some(Opcode::Cmp) => comparison(r, plain, tick),
             Some(Opcode::Not) => value(r.x()).negated(),
             Some(Opcode::And) => value(r.x()).min(value(r.y())),
             Some(Opcode::Or) => value(r.x()).max(value(r.y())),
@@ -208,6 +202,15 @@ pub(super) fn run_witnesses_steady<const VALUE_SLOTS: bool>(
             *slot = out.rho().to_bits();
         }
     }
+}
+
+/// A comparison's witnessed value at `tick`: its signal's value slot against
+/// its threshold, the comparison itself at this frame the witness.
+#[inline(always)]
+fn comparison(r: crate::table::NodeRecord<'_>, plain: &[u32], tick: u64) -> Key {
+    let s = f32::from_bits(plain.get(r.signal().index()).copied().unwrap_or(0));
+    let rho = if r.is_below() { robustness::pred(r.threshold(), s) } else { robustness::pred(s, r.threshold()) };
+    Key::leaf(rho, tick, r.atom_rank())
 }
 
 /// A delay line of `ticks` witnessed values (the value pass's ring, three

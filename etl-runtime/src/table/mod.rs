@@ -180,6 +180,19 @@ pub struct Spec<'a> {
     pub delay: u32,
 }
 
+/// Word offsets of the parts of a monitor's state ([`MonitorTable::state_layout`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct StateLayout {
+    /// The witness state (with witnesses), after the node state and the interval rings.
+    pub witness: usize,
+    /// The early-witness rings (with both), after the witness state.
+    pub early_witness: usize,
+    /// The interval pass's scratch (with early verdicts), last.
+    pub scratch: usize,
+    /// The whole state.
+    pub total: usize,
+}
+
 /// A validated monitor table, borrowing the bytes it was loaded from.
 ///
 /// ```
@@ -239,17 +252,27 @@ impl<'a> MonitorTable<'a> {
     /// keys of its two ends (four words), so that an early verdict names the
     /// comparison and frame that decided it.
     pub fn state_words_for(&self, options: crate::Options) -> usize {
-        let early = if options.early { self.layout.early_words } else { 0 };
-        let witnesses = if options.witnesses { crate::witness::Witnessed::WORDS * self.layout.state_words } else { 0 };
-        let early_witnesses =
-            if options.early && options.witnesses { self.layout.early_words / SLOT_WORDS as usize * 4 } else { 0 };
-        self.layout.state_words + early + witnesses + early_witnesses + self.early_scratch_words(options)
+        self.state_layout(options).total
     }
-    /// Words of the interval pass's scratch, the last of the state: a bound
-    /// is one word, or three with witnesses (a [`crate::witness::Witnessed`]).
-    pub(crate) fn early_scratch_words(&self, options: crate::Options) -> usize {
-        let words = if options.witnesses { crate::witness::Witnessed::WORDS } else { 1 };
-        if options.early { self.layout.early_scratch_bounds.saturating_mul(words) } else { 0 }
+    /// Where each part of a monitor's state starts under `options`
+    /// (docs/FORMAT.md): the node state, the interval rings, the witness
+    /// state, the early-witness rings, the interval pass's scratch. Sizes
+    /// saturate: on a 32-bit target a table too big for memory asks for
+    /// storage no caller has, rather than overflowing.
+    pub(crate) fn state_layout(&self, options: crate::Options) -> StateLayout {
+        let (early, witnesses) = (options.early, options.witnesses);
+        let words = crate::witness::Witnessed::WORDS;
+        let rings = if early { self.layout.early_words } else { 0 };
+        let witness = self.layout.state_words.saturating_add(rings);
+        let witness_words = if witnesses { self.layout.state_words.saturating_mul(words) } else { 0 };
+        let early_witness = witness.saturating_add(witness_words);
+        let early_witness_words =
+            if early && witnesses { self.layout.early_words / SLOT_WORDS as usize * 4 } else { 0 };
+        let scratch = early_witness.saturating_add(early_witness_words);
+        // A bound is one word, or three with witnesses (a `Witnessed`).
+        let scratch_words =
+            if early { self.layout.early_scratch_bounds.saturating_mul(if witnesses { words } else { 1 }) } else { 0 };
+        StateLayout { witness, early_witness, scratch, total: scratch.saturating_add(scratch_words) }
     }
     /// Bytes of caller-supplied state, `4 × state_words()`.
     pub fn state_bytes(&self) -> usize {
