@@ -16,6 +16,7 @@ import time
 import numpy as np
 
 import etl
+from peers import rtamt_rate  # the suite's RTAMT measurement, on the same samples
 
 N = int(sys.argv[1]) if len(sys.argv) > 1 else 20000
 
@@ -49,10 +50,10 @@ FORMULAS = {
 
 
 def samples(n):
-    i = np.arange(n, dtype=np.int64)
-    return np.stack([((i * 7919) % 1000) / 500.0 - 1.0, ((i * 104729) % 1000) / 500.0 - 1.0], axis=1).astype(
-        np.float32
-    )
+    """benches/peers.py's samples, as an `(n, 2)` float32 array."""
+    from peers import samples as rows
+
+    return np.array([(p, q) for _, p, q in rows(n)], dtype=np.float32)
 
 
 def etl_step(formula, frames):
@@ -71,22 +72,6 @@ def etl_run(formula, frames):
     start = time.perf_counter()
     monitor.run(frames)
     return len(frames) / (time.perf_counter() - start)
-
-
-def rtamt_update(formula, frames):
-    import rtamt
-
-    spec = rtamt.StlDiscreteTimeOnlineSpecification()
-    spec.declare_var("p", "float")
-    spec.declare_var("q", "float")
-    spec.spec = formula
-    spec.parse()
-    spec.pastify()
-    rows = frames.tolist()
-    start = time.perf_counter()
-    for i, (p, q) in enumerate(rows):
-        spec.update(i, [("p", p), ("q", q)])
-    return len(rows) / (time.perf_counter() - start)
 
 
 def mstlo_update(formula, frames):
@@ -110,7 +95,7 @@ def main():
         for _ in range(3):
             best["etl-step"] = max(best["etl-step"], etl_step(ours, frames))
             best["etl-run"] = max(best["etl-run"], etl_run(ours, frames))
-            best["rtamt"] = max(best["rtamt"], rtamt_update(rt, frames[: N // 4]))
+            best["rtamt"] = max(best["rtamt"], rtamt_rate(rt, N // 4))
             if ms:
                 best["mstlo"] = max(best["mstlo"], mstlo_update(ms, frames))
         for tool, rate in best.items():

@@ -134,23 +134,34 @@ fn per_frame_compiled(words: &[u32], pass: &CompiledPass, frames: &[f32], reps: 
     (interpreted * 1e9 / n as f64, compiled * 1e9 / n as f64)
 }
 
-fn window_flatness(quick: bool) {
-    println!("\n## Per-frame cost of one temporal node against its window (scalar inputs)");
-    println!(
+/// One temporal node over predicates, `W` its window: `(operator, spec)`.
+const WINDOW_SHAPES: [(&str, &str); 6] = [
+    ("F", "F[0, W] (p > 0)"),
+    ("G", "G[0, W] (p > 0)"),
+    ("O", "O[0, W] (p > 0)"),
+    ("H", "H[0, W] (p > 0)"),
+    ("U", "(p > -0.9) U[0, W] (q > 0.9)"),
+    ("S", "(p > -0.9) S[0, W] (q > 0.9)"),
+];
+
+/// The window tables' header, and a row of ns per frame at w = 10 … 10000.
+fn window_header() -> String {
+    format!(
         "{:<12} {:>10} {:>10} {:>10} {:>10} {:>16}",
         "operator", "w=10", "w=100", "w=1000", "w=10000", "w=10000 / w=10"
-    );
+    )
+}
+fn window_row(name: &str, ns: [f64; 4]) -> String {
+    format!("{:<12} {:>8.1}ns {:>8.1}ns {:>8.1}ns {:>8.1}ns {:>15.2}×", name, ns[0], ns[1], ns[2], ns[3], ns[3] / ns[0])
+}
+
+fn window_flatness(quick: bool) {
+    println!("\n## Per-frame cost of one temporal node against its window (scalar inputs)");
+    println!("{}", window_header());
     let n = if quick { 20_000 } else { 400_000 };
     let mut rng = Rng(1);
     let frames: Vec<f32> = rng.vec(2 * n);
-    for (name, shape) in [
-        ("F", "F[0, W] (p > 0)"),
-        ("G", "G[0, W] (p > 0)"),
-        ("O", "O[0, W] (p > 0)"),
-        ("H", "H[0, W] (p > 0)"),
-        ("U", "(p > -0.9) U[0, W] (q > 0.9)"),
-        ("S", "(p > -0.9) S[0, W] (q > 0.9)"),
-    ] {
+    for (name, shape) in WINDOW_SHAPES {
         let tables: Vec<Vec<u32>> = [10, 100, 1000, 10_000]
             .iter()
             .map(|w| {
@@ -168,15 +179,7 @@ fn window_flatness(quick: bool) {
                 *best = best.min(per_frame(words, &frames, 1));
             }
         }
-        println!(
-            "{:<12} {:>8.1}ns {:>8.1}ns {:>8.1}ns {:>8.1}ns {:>15.2}×",
-            name,
-            ns[0],
-            ns[1],
-            ns[2],
-            ns[3],
-            ns[3] / ns[0]
-        );
+        println!("{}", window_row(name, ns));
     }
 }
 
@@ -209,19 +212,9 @@ fn per_frame_early(words: &[u32], frames: &[f32], skip: usize, reps: usize) -> f
 /// not yet flat (issue 15's goal is w = 10000 within 1.5× of w = 10).
 fn early_flatness(quick: bool) {
     println!("\n## Early verdicts: per-frame cost of one temporal node against its window (scalar inputs)");
-    println!(
-        "{:<12} {:>10} {:>10} {:>10} {:>10} {:>16}",
-        "operator", "w=10", "w=100", "w=1000", "w=10000", "w=10000 / w=10"
-    );
+    println!("{}", window_header());
     let mut rng = Rng(1);
-    for (name, shape) in [
-        ("F", "F[0, W] (p > 0)"),
-        ("G", "G[0, W] (p > 0)"),
-        ("O", "O[0, W] (p > 0)"),
-        ("H", "H[0, W] (p > 0)"),
-        ("U", "(p > -0.9) U[0, W] (q > 0.9)"),
-        ("S", "(p > -0.9) S[0, W] (q > 0.9)"),
-    ] {
+    for (name, shape) in WINDOW_SHAPES {
         let mut ns = [0.0; 4];
         for (best, w) in ns.iter_mut().zip([10usize, 100, 1000, 10_000]) {
             let words = table(
@@ -233,15 +226,7 @@ fn early_flatness(quick: bool) {
             let frames: Vec<f32> = rng.vec(2 * n);
             *best = per_frame_early(&words, &frames, skip, if quick { 1 } else { 2 });
         }
-        println!(
-            "{:<12} {:>8.1}ns {:>8.1}ns {:>8.1}ns {:>8.1}ns {:>15.2}×",
-            name,
-            ns[0],
-            ns[1],
-            ns[2],
-            ns[3],
-            ns[3] / ns[0]
-        );
+        println!("{}", window_row(name, ns));
     }
 }
 

@@ -36,25 +36,39 @@ struct Table {
     words: Vec<u32>,
     /// Spec names, in table order.
     names: Vec<String>,
+    /// What the getters report, read once when the table was validated.
+    frame_len: usize,
+    delays: Vec<u32>,
+    inputs: Vec<(String, Vec<u32>)>,
+    state_words: (usize, usize),
 }
 
 impl Table {
+    /// Validates `words` and reads what the getters report.
     fn from_words(words: Vec<u32>) -> PyResult<Table> {
-        let names = {
-            let (t, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&words))
-                .map_err(|e| TableError::new_err(e.to_string()))?;
-            (0..t.spec_count()).map(|s| t.spec(SpecId(s as u32)).name.to_string()).collect()
-        };
-        Ok(Table { words, names })
+        use etl_runtime::table::{InputId, InputKind};
+        let t = Table::validated(&words)?;
+        let specs = (0..t.spec_count()).map(|s| t.spec(SpecId(s as u32)));
+        let (names, delays) = specs.map(|spec| (spec.name.to_string(), spec.delay)).unzip();
+        let inputs = (0..t.input_count())
+            .map(|i| {
+                let input = t.input(InputId(i as u32));
+                let shape = match input.kind {
+                    InputKind::Scalar => vec![],
+                    InputKind::Vector { dims } => vec![dims],
+                    InputKind::Patches { patches, dims } => vec![patches, dims],
+                };
+                (input.name.to_string(), shape)
+            })
+            .collect();
+        let (frame_len, state_words) = (t.frame_len(), (t.state_words(), t.state_words_with_early()));
+        Ok(Table { names, delays, inputs, frame_len, state_words, words })
     }
 
-    /// The validated view (validated once in `from_words`; cheap to redo for
-    /// the infrequent calls that need it).
-    fn view(&self) -> MonitorTable<'_> {
-        match MonitorTable::from_bytes(bytemuck::cast_slice(&self.words)) {
-            Ok((t, _)) => t,
-            Err(e) => unreachable!("a table validated at construction: {e}"),
-        }
+    fn validated(words: &[u32]) -> PyResult<MonitorTable<'_>> {
+        let (t, _) =
+            MonitorTable::from_bytes(bytemuck::cast_slice(words)).map_err(|e| TableError::new_err(e.to_string()))?;
+        Ok(t)
     }
 }
 
@@ -90,8 +104,8 @@ impl Table {
     }
 
     /// What `etlc dump` prints.
-    fn dump(&self) -> String {
-        etl_compiler::dump::dump(&self.view())
+    fn dump(&self) -> PyResult<String> {
+        Ok(etl_compiler::dump::dump(&Table::validated(&self.words)?))
     }
 
     /// Spec names, in table order.
@@ -103,7 +117,7 @@ impl Table {
     /// Floats per frame.
     #[getter]
     fn frame_len(&self) -> usize {
-        self.view().frame_len()
+        self.frame_len
     }
 
     /// The inputs in frame order: `(name, shape)` — `()` for a scalar,
@@ -111,37 +125,23 @@ impl Table {
     /// keys and row shapes `Monitor.run` takes in a dict.
     #[getter]
     fn inputs(&self) -> Vec<(String, Vec<u32>)> {
-        use etl_runtime::table::InputKind;
-        let t = self.view();
-        (0..t.input_count())
-            .map(|i| {
-                let input = t.input(etl_runtime::table::InputId(i as u32));
-                let shape = match input.kind {
-                    InputKind::Scalar => vec![],
-                    InputKind::Vector { dims } => vec![dims],
-                    InputKind::Patches { patches, dims } => vec![patches, dims],
-                };
-                (input.name.to_string(), shape)
-            })
-            .collect()
+        self.inputs.clone()
     }
 
     /// Each spec's delay: frames after `t` at which `ρ(spec, t)` is final.
     #[getter]
     fn delays(&self) -> Vec<u32> {
-        let t = self.view();
-        (0..t.spec_count()).map(|s| t.spec(SpecId(s as u32)).delay).collect()
+        self.delays.clone()
     }
 
     /// Words of monitor state, without and with early verdicts.
     #[getter]
     fn state_words(&self) -> (usize, usize) {
-        let t = self.view();
-        (t.state_words(), t.state_words_with_early())
+        self.state_words
     }
 
     fn __repr__(&self) -> String {
-        format!("<etl.Table specs={:?} frame_len={}>", self.names, self.frame_len())
+        format!("<etl.Table specs={:?} frame_len={}>", self.names, self.frame_len)
     }
 }
 
@@ -294,10 +294,9 @@ impl Monitor {
     #[new]
     #[pyo3(signature = (table, early = false, witnesses = false))]
     fn new(table: &Table, early: bool, witnesses: bool) -> PyResult<Monitor> {
-        let view = table.view();
         let options = Options { early, witnesses };
-        let frame_len = view.frame_len();
-        let state = vec![0u32; view.state_words_for(options)];
+        let frame_len = table.frame_len;
+        let state = vec![0u32; Table::validated(&table.words)?.state_words_for(options)];
         let running = RunningTryBuilder {
             words: table.words.clone(),
             state,
@@ -438,6 +437,24 @@ fn compile(source_or_path: &str, dir: Option<PathBuf>) -> PyResult<Table> {
     Table::from_words(words)
 }
 
+/// The checked program of a spec and a trace in its frame layout (the one
+/// the lowered table gives it), for the reference evaluator.
+fn program_and_trace(
+    source_or_path: &str,
+    trace: &Bound<'_, PyAny>,
+    dir: Option<PathBuf>,
+) -> PyResult<(etl_compiler::hir::Program, etl_compiler::trace::Trace)> {
+    let (src, name, dir) = spec_source(source_or_path, dir)?;
+    let program = etl_compiler::check_source(&src, &dir).map_err(|d| SpecError::new_err(render(&name, &src, &d)))?;
+    let words = etl_compiler::lower::lower(&program).map_err(|d| SpecError::new_err(render(&name, &src, &d)))?;
+    let data = trace_floats(&Table::validated(&words)?, trace)?;
+    let frame_len = program.frame_len().max(1);
+    if !data.len().is_multiple_of(frame_len) {
+        return Err(FrameError::new_err(format!("{} floats are not whole frames of {frame_len}", data.len())));
+    }
+    Ok((program, etl_compiler::trace::Trace::from_frames(frame_len, data)))
+}
+
 /// Every `ρ(spec, t)` by the reference evaluator (the definitions, not the
 /// monitor): `{spec: float32 array}`, over a trace as `Monitor.run` takes it.
 #[pyfunction]
@@ -448,18 +465,7 @@ fn evaluate<'py>(
     trace: &Bound<'py, PyAny>,
     dir: Option<PathBuf>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let (src, name, dir) = spec_source(source_or_path, dir)?;
-    let program = etl_compiler::check_source(&src, &dir).map_err(|d| SpecError::new_err(render(&name, &src, &d)))?;
-    let frame_len = program.frame_len().max(1);
-    // The frame layout the lowered table gives the same program.
-    let words = etl_compiler::lower::lower(&program).map_err(|d| SpecError::new_err(render(&name, &src, &d)))?;
-    let table =
-        MonitorTable::from_bytes(bytemuck::cast_slice(&words)).map_err(|e| TableError::new_err(e.to_string()))?.0;
-    let data = trace_floats(&table, trace)?;
-    if !data.len().is_multiple_of(frame_len) {
-        return Err(FrameError::new_err(format!("{} floats are not whole frames of {frame_len}", data.len())));
-    }
-    let trace = etl_compiler::trace::Trace::from_frames(frame_len, data);
+    let (program, trace) = program_and_trace(source_or_path, trace, dir)?;
     let values = etl_compiler::reference::evaluate_all(&program, &trace);
     let out = PyDict::new(py);
     for (spec, column) in program.specs.iter().zip(values) {
@@ -483,12 +489,7 @@ fn explain<'py>(
     spec: Option<&str>,
     dir: Option<PathBuf>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let (src, name, dir) = spec_source(source_or_path, dir)?;
-    let program = etl_compiler::check_source(&src, &dir).map_err(|d| SpecError::new_err(render(&name, &src, &d)))?;
-    let words = etl_compiler::lower::lower(&program).map_err(|d| SpecError::new_err(render(&name, &src, &d)))?;
-    let table =
-        MonitorTable::from_bytes(bytemuck::cast_slice(&words)).map_err(|e| TableError::new_err(e.to_string()))?.0;
-    let trace = etl_compiler::trace::Trace::from_frames(program.frame_len().max(1), trace_floats(&table, trace)?);
+    let (program, trace) = program_and_trace(source_or_path, trace, dir)?;
     let explanations = match spec {
         Some(wanted) => {
             let index = program

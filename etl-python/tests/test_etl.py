@@ -188,6 +188,10 @@ def test_an_explanation_ends_at_the_monitors_witness():
     assert [e["spec"] for e in both] == ["s", "u"]
     with pytest.raises(ValueError, match="no spec"):
         etl.explain(spec, trace, spec="nope")
+    two = "input p: f32\ninput q: f32\nspec s = G[0, 1] (p > 0)"
+    for call in (etl.explain, etl.evaluate):
+        with pytest.raises(etl.FrameError, match="not whole frames"):
+            call(two, np.zeros(3, dtype=np.float32))
 
 
 def test_calibrate_is_etlc_calibrate(tmp_path):
