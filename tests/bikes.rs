@@ -37,7 +37,7 @@ fn program() -> etl::compiler::hir::Program {
 
 fn load_trace(program: &etl::compiler::hir::Program) -> trace::Trace {
     let inputs: Vec<_> = program.inputs.iter().map(|i| (i.name.clone(), i.kind)).collect();
-    trace::load(Path::new(&bikes("trace.npy")), &inputs).unwrap()
+    trace::load(Path::new(&bikes("trace.npy")), &inputs, None).unwrap()
 }
 
 #[test]

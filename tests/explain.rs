@@ -162,7 +162,7 @@ fn the_bikes_violation_is_explained_down_to_the_frame() {
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/bikes");
     let program = etl::compiler::check_source(&std::fs::read_to_string(dir.join("visit.etl")).unwrap(), &dir).unwrap();
     let inputs: Vec<_> = program.inputs.iter().map(|i| (i.name.clone(), i.kind)).collect();
-    let trace = etl::compiler::trace::load(&dir.join("trace.npy"), &inputs).unwrap();
+    let trace = etl::compiler::trace::load(&dir.join("trace.npy"), &inputs, None).unwrap();
     let spec = program.specs.iter().position(|s| s.name == "no_pedestrian").unwrap();
     let e = explain::explain(&program, spec, &trace, 0).unwrap();
     let leaf = e.witness.as_ref().unwrap();

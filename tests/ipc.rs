@@ -190,7 +190,7 @@ fn the_monitor_gives_each_final_verdict_its_witness() {
     let program =
         etl::compiler::check_source(&std::fs::read_to_string(&spec).unwrap(), Path::new(&example(""))).unwrap();
     let inputs: Vec<_> = program.inputs.iter().map(|i| (i.name.clone(), i.kind)).collect();
-    let trace = etl::compiler::trace::load(Path::new(&example("trace.npy")), &inputs).unwrap();
+    let trace = etl::compiler::trace::load(Path::new(&example("trace.npy")), &inputs, None).unwrap();
     let explained = etl::compiler::reference::explain::explain_all(&program, &trace, 0).unwrap();
     let mut seen = 0;
     for line in out.lines().filter(|l| l.starts_with("final,") || l.starts_with("truncated,")) {

@@ -14,6 +14,7 @@ mod explain;
 mod hostile;
 #[cfg(feature = "iceoryx2")]
 mod ipc;
+mod mcap;
 mod naive;
 mod planning;
 mod python;

@@ -357,6 +357,11 @@ pub fn replay(trace: &Trace, opts: &ReplayOptions, progress: &mut dyn Write) -> 
     let start = Instant::now();
     let clock = std::time::SystemTime::now();
     for (k, values) in trace.frames().enumerate() {
+        if trace.is_missing(k) {
+            // Missing from the log: its sequence number is skipped, so the
+            // monitor sees the frames as dropped.
+            continue;
+        }
         if opts.rate > 0.0 {
             let due = start + Duration::from_secs_f64(k as f64 / opts.rate);
             if let Some(wait) = due.checked_duration_since(Instant::now()) {

@@ -35,6 +35,8 @@ pub enum BadFrame {
         /// The distance, as written in a spec: `cos(z, kitchen)`.
         distance: String,
     },
+    /// Not in the log at all: an MCAP log's gap at the spec's rate.
+    Missing,
     /// Anything else the runtime refuses (its own words).
     Other(String),
 }
@@ -52,6 +54,7 @@ impl std::fmt::Display for BadFrame {
             BadFrame::Overflow { distance } => {
                 write!(f, "{distance} is not finite: the values overflow f32 arithmetic")
             }
+            BadFrame::Missing => f.write_str("missing from the log (its times skip it at the spec's rate)"),
             BadFrame::Other(why) => f.write_str(why),
         }
     }

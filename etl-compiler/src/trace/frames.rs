@@ -26,17 +26,23 @@ enum Source {
     /// Already in memory.
     Memory(Trace),
     Csv(Box<CsvRows>),
+    /// An MCAP log, its topics read as they go.
+    #[cfg(feature = "mcap")]
+    Mcap(Box<super::mcap::McapFrames>),
 }
 
 impl Frames {
     /// Opens `path` for inputs `(name, kind)` (declaration order), choosing
     /// the format by extension: `.npy` (one input), `.npz` (one array per
-    /// input name; others ignored) or `.csv` (scalar inputs by column name).
+    /// input name; others ignored), `.csv` (scalar inputs by column name) or
+    /// `.mcap` (one topic per input, see [`super::mcap`]; needs the `mcap`
+    /// feature). `rate_hz` is the spec's `rate`: an MCAP log's times are
+    /// placed on it ([`Frames::missing_before`]); other formats have no times.
     ///
     /// # Errors
     /// A message saying which input is missing or has the wrong shape, or why
     /// the file could not be read.
-    pub fn open(path: &Path, inputs: &[(String, InputKind)]) -> Result<Frames, String> {
+    pub fn open(path: &Path, inputs: &[(String, InputKind)], rate_hz: Option<f64>) -> Result<Frames, String> {
         if inputs.is_empty() {
             return Err("the spec declares no inputs, so no trace can feed it".into());
         }
@@ -46,8 +52,14 @@ impl Frames {
             "npy" => npy_source(path, inputs)?,
             "npz" => Source::Memory(npz_trace(path, inputs, frame_len)?),
             "csv" => Source::Csv(Box::new(CsvRows::open(path, inputs)?)),
-            _ => return Err(format!("unknown trace format `.{ext}`: expected .npy, .npz or .csv")),
+            #[cfg(feature = "mcap")]
+            "mcap" => Source::Mcap(Box::new(super::mcap::McapFrames::open(path, inputs, rate_hz)?)),
+            #[cfg(not(feature = "mcap"))]
+            "mcap" => return Err("this build reads no .mcap traces (etl-compiler's `mcap` feature is off)".into()),
+            _ => return Err(format!("unknown trace format `.{ext}`: expected .npy, .npz, .csv or .mcap")),
         };
+        // Only an MCAP log has times to place on the rate.
+        let _ = rate_hz;
         Ok(Frames { source, frame_len, read: 0 })
     }
 
@@ -56,12 +68,34 @@ impl Frames {
         self.frame_len
     }
 
-    /// Frames in the file, when its header says (not for CSV).
+    /// Frames in the file, when its header says (not for CSV or MCAP).
     pub fn len(&self) -> Option<usize> {
         match &self.source {
             Source::Npy { frames, .. } => Some(*frames),
             Source::Memory(trace) => Some(trace.len()),
             Source::Csv(_) => None,
+            #[cfg(feature = "mcap")]
+            Source::Mcap(_) => None,
+        }
+    }
+
+    /// Frames missing just before the frame read last: an MCAP log's gap of
+    /// more than one period of the spec's rate (see [`super::mcap`]); 0 for
+    /// every other format.
+    pub fn missing_before(&self) -> u64 {
+        match &self.source {
+            Source::Npy { .. } | Source::Memory(_) | Source::Csv(_) => 0,
+            #[cfg(feature = "mcap")]
+            Source::Mcap(log) => log.missing_before(),
+        }
+    }
+
+    /// The log time of the frame read last in nanoseconds, for an MCAP trace.
+    pub fn time_ns(&self) -> Option<u64> {
+        match &self.source {
+            Source::Npy { .. } | Source::Memory(_) | Source::Csv(_) => None,
+            #[cfg(feature = "mcap")]
+            Source::Mcap(log) => log.time_ns(),
         }
     }
 
@@ -91,6 +125,8 @@ impl Frames {
                 true
             }
             Source::Csv(rows) => rows.next_row(out)?,
+            #[cfg(feature = "mcap")]
+            Source::Mcap(log) => log.next_frame(out)?,
         };
         self.read += usize::from(more);
         Ok(more)
@@ -101,6 +137,8 @@ impl Frames {
         match &self.source {
             Source::Csv(rows) => rows.line(),
             Source::Npy { .. } | Source::Memory(_) => None,
+            #[cfg(feature = "mcap")]
+            Source::Mcap(_) => None,
         }
     }
 }

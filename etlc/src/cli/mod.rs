@@ -292,11 +292,12 @@ impl Io<'_> {
         let EvalArgs { spec, out } = args;
         let (_, program) = self.checked(&spec)?;
         let inputs: Vec<(String, InputKind)> = program.inputs.iter().map(|i| (i.name.clone(), i.kind)).collect();
-        let trace = self.trace(&out.trace, &inputs)?;
+        let trace = self.trace(&out.trace, &inputs, program.rate_hz)?;
         let mut rejected = Rejections::default();
         let mut accepted = Vec::with_capacity(trace.len());
         for (t, frame) in trace.frames().enumerate() {
-            let verdict = trace::check_frame(&program, frame);
+            let verdict =
+                if trace.is_missing(t) { Err(trace::BadFrame::Missing) } else { trace::check_frame(&program, frame) };
             if let Err(why) = &verdict {
                 rejected.note(&mut *self.err, trace.source_line(t), t, why, &out).map_err(|e| self.fail(e))?;
             }
@@ -316,7 +317,8 @@ impl Io<'_> {
         let table = self.load_table(&file, &bytes)?;
         let inputs: Vec<(String, InputKind)> = table.inputs().map(|i| (i.name.to_string(), i.kind)).collect();
         self.read.push(out.trace.clone());
-        let mut frames = trace::Frames::open(&out.trace, &inputs)
+        let rate_hz = table.rate_millihz().map(|m| f64::from(m) / 1000.0);
+        let mut frames = trace::Frames::open(&out.trace, &inputs, rate_hz)
             .map_err(|e| self.fail(format_args!("{}: {e}", out.trace.display())))?;
         self.stream(table, &mut frames, Options { early, witnesses: explain }, &out)
     }
@@ -445,14 +447,15 @@ impl Io<'_> {
     /// `etlc replay`.
     fn shm_replay(&mut self, args: ReplayArgs) -> Result<u8, Reported> {
         let ReplayArgs { trace: path, spec, rate, service, buffer, linger } = args;
-        let (inputs, layout) = match &spec {
+        let (inputs, layout, rate_hz) = match &spec {
             Some(file) => {
                 let bytes = self.table_bytes(file)?;
                 let table = self.load_table(file, &bytes)?;
                 let inputs: Vec<(String, InputKind)> = table.inputs().map(|i| (i.name.to_string(), i.kind)).collect();
-                (inputs, etl_runtime::transport::layout_fingerprint(&table))
+                let rate_hz = table.rate_millihz().map(|m| f64::from(m) / 1000.0);
+                (inputs, etl_runtime::transport::layout_fingerprint(&table), rate_hz)
             }
-            None => (vec![], 0),
+            None => (vec![], 0, None),
         };
         let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
         if spec.is_none() && ext != "npy" {
@@ -466,7 +469,7 @@ impl Io<'_> {
             let frame_len = a.shape.iter().skip(1).product::<usize>().max(1);
             trace::Trace::from_frames(frame_len, a.data)
         } else {
-            self.trace(&path, &inputs)?
+            self.trace(&path, &inputs, rate_hz)?
         };
         let opts = crate::ipc::ReplayOptions {
             prefix: service,
@@ -481,9 +484,14 @@ impl Io<'_> {
         Ok(EXIT_OK)
     }
 
-    fn trace(&mut self, path: &Path, inputs: &[(String, InputKind)]) -> Result<trace::Trace, Reported> {
+    fn trace(
+        &mut self,
+        path: &Path,
+        inputs: &[(String, InputKind)],
+        rate_hz: Option<f64>,
+    ) -> Result<trace::Trace, Reported> {
         self.read.push(path.to_path_buf());
-        trace::load(path, inputs).map_err(|e| self.fail(format_args!("{}: {e}", path.display())))
+        trace::load(path, inputs, rate_hz).map_err(|e| self.fail(format_args!("{}: {e}", path.display())))
     }
 
     /// A trace for `program`'s inputs whose every frame the monitor accepts
@@ -492,9 +500,11 @@ impl Io<'_> {
     /// The trace for `what` (a plot, an explanation), which needs every frame.
     fn checked_trace(&mut self, program: &hir::Program, path: &Path, what: &str) -> Result<trace::Trace, Reported> {
         let inputs: Vec<(String, InputKind)> = program.inputs.iter().map(|i| (i.name.clone(), i.kind)).collect();
-        let trace = self.trace(path, &inputs)?;
+        let trace = self.trace(path, &inputs, program.rate_hz)?;
         for (t, frame) in trace.frames().enumerate() {
-            if let Err(why) = trace::check_frame(program, frame) {
+            let verdict =
+                if trace.is_missing(t) { Err(trace::BadFrame::Missing) } else { trace::check_frame(program, frame) };
+            if let Err(why) = verdict {
                 let line = trace.source_line(t).map_or(String::new(), |l| format!(" (line {l})"));
                 return Err(self.fail(format_args!(
                     "{}: frame {t}{line}: {why}; {what} needs every frame (`etlc eval` treats rejected frames as missing)",
@@ -583,6 +593,21 @@ impl Io<'_> {
                     failure = Some(format!("{}: {e}", out.trace.display()));
                     break;
                 }
+            }
+            let missing = frames.missing_before();
+            if missing > 0 {
+                // Frames an MCAP log skipped: missing, as rejected frames are.
+                let t = csv.rows();
+                let noted = (0..missing as usize)
+                    .try_for_each(|i| rejected.note(err, None, t + i, &trace::BadFrame::Missing, out));
+                if let Err(message) = noted {
+                    failure = Some(message);
+                    break;
+                }
+                monitor.finish().for_each(|v| put(&mut csv, err, base, v));
+                monitor.reset();
+                (0..missing).for_each(|_| csv.missing_row());
+                base = csv.rows();
             }
             let t = csv.rows();
             match monitor.step(&frame) {
