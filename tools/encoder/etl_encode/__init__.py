@@ -8,6 +8,7 @@ The perception side of the project. Each module has one job:
 - ``image``: runs any ONNX image model (size and normalisation configurable) on
   frames, and decodes videos and image folders into frames;
 - ``text``: MiniLM-L6 sentence embeddings through ONNX Runtime;
+- ``rosbag``: camera frames out of MCAP robot logs, embeddings back into them;
 - ``npy``: writes ``.npy`` files the way ``etlc`` reads them.
 
 ``encode.py`` next to this package is the command line.
