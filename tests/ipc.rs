@@ -174,6 +174,40 @@ fn replay_to_monitor_equals_eval() {
     }
 }
 
+#[test]
+fn an_mcap_log_replays_with_the_frames_it_dropped_as_gaps() {
+    let service = prefix("mcap");
+    let spec = example("spec.etl");
+    let trace = etl::compiler::npy::load_npy(Path::new(&example("trace.npy"))).unwrap();
+    let log = temp_dir("mcap").join("dropped.mcap");
+    // 30 Hz, as the spec's rate; frames 60..64 never reached the log.
+    crate::mcap::write_log(&log, &trace.data, 32, 60..64, "/etl/z", 33_333_333);
+    let log = log.display().to_string();
+    let monitor = start_monitor(&service, "512", &["--exit-after-idle", "2"]);
+    let replay = start_replay(&log, Some(&spec), &service, "0", "512");
+    let (code, _, err) = finish(replay);
+    assert_eq!(code, 0, "replay: {err}");
+    assert!(err.contains("published 146 frames"), "{err}");
+    let (code, out, err) = finish(monitor);
+    assert_eq!(code, 0, "monitor: {err}");
+    assert!(err.contains("146 frames") && err.contains("1 gaps"), "{err}");
+    // What the monitor saw is what `etlc eval` computes on the log: the
+    // frames before the gap clipped at it, those after it a segment of their own.
+    let (code, eval, _) = crate::cli::etlc(&["eval", &spec, "--trace", &log, "--quiet"]);
+    assert_eq!(code, 0);
+    let mut lines = eval.lines();
+    let names: Vec<&str> = lines.next().unwrap().split(',').skip(1).collect();
+    let cells: Vec<Vec<&str>> = lines.map(|l| l.split(',').skip(1).collect()).collect();
+    let got = rows(&out);
+    let values: Vec<_> = got.iter().filter(|r| r.0 != "early").collect();
+    assert_eq!(values.len(), 3 * 146, "one value per spec and frame received:\n{out}");
+    for (kind, spec, t, lo) in values {
+        assert!(!(60..64).contains(t), "{kind} {spec} t={t}: a dropped frame has no value");
+        let s = names.iter().position(|n| n == spec).unwrap();
+        assert_eq!(cells[*t as usize][s].parse::<f32>().unwrap().to_bits(), lo.to_bits(), "{kind} {spec} t={t}");
+    }
+}
+
 /// `etlc monitor --explain`: every final row ends with its witness (frame
 /// and comparison), the same frame the reference's explanation ends at.
 #[test]

@@ -6,25 +6,26 @@ use crate::cli::etlc;
 use etl::compiler::npy;
 use etl::compiler::trace::ros2::float32_multi_array;
 use std::collections::BTreeMap;
+use std::ops::Range;
 use std::path::{Path, PathBuf};
 
 fn bikes(file: &str) -> String {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/bikes").join(file).display().to_string()
 }
 
-/// The bikes frames (1280 floats each) with frames `drop` left out, at 25 Hz
-/// (the spec's rate) on `topic`, after a fake camera topic: the log
-/// `tools/encoder` writes, in the frames' times.
-fn bikes_log(path: &Path, frames: &[f32], drop: std::ops::Range<usize>, topic: &str) {
+/// A camera log: `frames` (of `frame_len` floats) on `topic`, frames `drop`
+/// left out, `period_ns` apart with a little jitter, after a fake camera
+/// topic: the log `tools/encoder` writes, at the frames' times.
+pub fn write_log(path: &Path, frames: &[f32], frame_len: usize, drop: Range<usize>, topic: &str, period_ns: u64) {
     let file = std::io::BufWriter::new(std::fs::File::create(path).unwrap());
     let mut w = mcap::Writer::new(file).unwrap();
     let image = w.add_schema("sensor_msgs/msg/Image", "ros2msg", b"uint32 height").unwrap();
     let camera = w.add_channel(image, "/camera/image_raw", "cdr", &BTreeMap::new()).unwrap();
     let array = w.add_schema("std_msgs/msg/Float32MultiArray", "ros2msg", b"float32[] data").unwrap();
     let z = w.add_channel(array, topic, "cdr", &BTreeMap::new()).unwrap();
-    for (t, frame) in frames.chunks_exact(1280).enumerate() {
-        // 40 ms apart from 12 s on, with a little jitter.
-        let time = 12_000_000_000 + t as u64 * 40_000_000 + (t as u64 % 3) * 1_000_000;
+    for (t, frame) in frames.chunks_exact(frame_len).enumerate() {
+        // From 12 s on, with up to 2 ms of jitter.
+        let time = 12_000_000_000 + t as u64 * period_ns + (t as u64 % 3) * 1_000_000;
         let header = |channel_id| mcap::records::MessageHeader {
             channel_id,
             sequence: t as u32,
@@ -33,10 +34,15 @@ fn bikes_log(path: &Path, frames: &[f32], drop: std::ops::Range<usize>, topic: &
         };
         w.write_to_known_channel(&header(camera), &[0, 1, 0, 0, 1, 2, 3, 4]).unwrap();
         if !drop.contains(&t) {
-            w.write_to_known_channel(&header(z), &float32_multi_array(&[1280], frame)).unwrap();
+            w.write_to_known_channel(&header(z), &float32_multi_array(&[frame_len as u32], frame)).unwrap();
         }
     }
     w.finish().unwrap();
+}
+
+/// The bikes frames at the spec's 25 Hz.
+fn bikes_log(path: &Path, frames: &[f32], drop: Range<usize>, topic: &str) {
+    write_log(path, frames, 1280, drop, topic, 40_000_000);
 }
 
 fn dir() -> PathBuf {

@@ -339,7 +339,9 @@ pub struct ReplayOptions {
     pub show_progress: bool,
 }
 
-/// Publishes `trace` frame by frame, waking subscribers after each.
+/// Publishes `trace` frame by frame, waking subscribers after each; frames
+/// missing from a log are skipped (with their sequence numbers). Returns the
+/// frames published.
 ///
 /// # Errors
 /// iceoryx2 failures.
@@ -356,12 +358,14 @@ pub fn replay(trace: &Trace, opts: &ReplayOptions, progress: &mut dyn Write) -> 
     let id = (u64::from(std::process::id()) << 40) ^ now;
     let start = Instant::now();
     let clock = std::time::SystemTime::now();
+    let mut published = 0;
     for (k, values) in trace.frames().enumerate() {
         if trace.is_missing(k) {
             // Missing from the log: its sequence number is skipped, so the
             // monitor sees the frames as dropped.
             continue;
         }
+        published += 1;
         if opts.rate > 0.0 {
             let due = start + Duration::from_secs_f64(k as f64 / opts.rate);
             if let Some(wait) = due.checked_duration_since(Instant::now()) {
@@ -389,5 +393,5 @@ pub fn replay(trace: &Trace, opts: &ReplayOptions, progress: &mut dyn Write) -> 
         let _ = writeln!(progress);
     }
     std::thread::sleep(opts.linger);
-    Ok(trace.len() as u64)
+    Ok(published)
 }
