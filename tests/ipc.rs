@@ -385,22 +385,18 @@ fn ctrl_c_stops_the_monitor_with_a_summary() {
 fn the_python_publisher_reaches_the_rust_monitor() {
     let python = crate::python::require(
         "the_python_publisher_reaches_the_rust_monitor",
-        &["iceoryx2", "numpy"],
-        "examples/python/requirements.txt",
+        &["iceoryx2", "numpy", "etl"],
+        "examples/python/requirements.txt and ./etl-python",
     );
     let service = prefix("python");
     let spec = example("spec.etl");
     let monitor = start_monitor(&service, "512", &["--exit-after-idle", "3"]);
     let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/python/publish_frames.py");
-    // The layout fingerprint of the spec, as `etlc dump` prints it.
-    let words =
-        etl::compiler::compile_source(&std::fs::read_to_string(&spec).unwrap(), Path::new(&spec).parent().unwrap())
-            .unwrap();
-    let (table, _) = etl::runtime::MonitorTable::from_bytes(bytemuck::cast_slice(&words)).unwrap();
-    let layout = format!("{:#x}", table.layout_fingerprint());
+    // The publisher takes the layout fingerprint from the etl package; the
+    // monitor would reject (and count) every frame if it differed from its own.
     let out = Command::new(&python)
         .arg(&script)
-        .args([&example("trace.npy"), "--service", &service, "--rate", "0", "--buffer", "512", "--layout", &layout])
+        .args([&example("trace.npy"), "--service", &service, "--rate", "0", "--buffer", "512", "--spec", &spec])
         .output()
         .unwrap();
     assert!(out.status.success(), "python publisher: {}", String::from_utf8_lossy(&out.stderr));
@@ -423,8 +419,8 @@ fn the_python_publisher_reaches_the_rust_monitor() {
 fn the_python_subscriber_reads_verdicts_with_their_witnesses() {
     let python = crate::python::require(
         "the_python_subscriber_reads_verdicts_with_their_witnesses",
-        &["iceoryx2"],
-        "examples/python/requirements.txt",
+        &["iceoryx2", "etl"],
+        "examples/python/requirements.txt and ./etl-python",
     );
     let service = prefix("py-verdicts");
     let spec = example("spec.etl");
@@ -435,7 +431,7 @@ fn the_python_subscriber_reads_verdicts_with_their_witnesses() {
     let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/python/subscribe_verdicts.py");
     let mut subscriber = Command::new(&python)
         .arg(&script)
-        .args(["--service", &service, "--exit-after-idle", "7"])
+        .args(["--service", &service, "--exit-after-idle", "7", "--spec", &spec])
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
         .spawn()
@@ -452,22 +448,17 @@ fn the_python_subscriber_reads_verdicts_with_their_witnesses() {
     let out = subscriber.wait_with_output().unwrap();
     assert!(out.status.success());
     let got = String::from_utf8(out.stdout).unwrap();
-    // The monitor's rows, with its spec names and comparison texts swapped for
-    // the record's spec index and node (what travels in shared memory).
-    let (table_words, names) = {
-        let words =
-            etl::compiler::compile_source(&std::fs::read_to_string(&spec).unwrap(), Path::new(&example(""))).unwrap();
-        let (table, _) = etl::runtime::MonitorTable::from_bytes(bytemuck::cast_slice(&words)).unwrap();
-        let names: Vec<String> = table.specs().map(|s| s.name.to_string()).collect();
-        (words.len(), names)
-    };
-    assert!(table_words > 0);
+    assert_eq!(got.lines().next(), Some("kind,spec,t,frame,lo,hi,witness_frame,witness_node,witness"));
     let mut finals = 0;
     for row in csv.lines().filter(|l| l.starts_with("final,") || l.starts_with("truncated,")) {
+        // The monitor's row: kind,spec,t,frame,lo,hi,witness_frame,"comparison".
+        // The subscriber has only the record (the spec's index, the node) and
+        // names both through the etl package: the same spec, the same text.
         let c: Vec<&str> = row.splitn(8, ',').collect();
-        let spec = names.iter().position(|n| n == c[1]).unwrap();
-        let prefix = format!("{},{spec},{},{},{},{},{},", c[0], c[2], c[3], c[4], c[5], c[6]);
-        assert!(got.lines().any(|l| l.starts_with(&prefix)), "no record for {row} ({prefix}) in\n{got}");
+        let prefix = format!("{},{},{},{},{},{},{},", c[0], c[1], c[2], c[3], c[4], c[5], c[6]);
+        let line = got.lines().find(|l| l.starts_with(&prefix));
+        let line = line.unwrap_or_else(|| panic!("no record for {row} ({prefix}) in\n{got}"));
+        assert!(line.ends_with(&format!(",{}", c[7])), "{line} vs {row}");
         finals += 1;
     }
     assert_eq!(finals, 3 * 150, "{csv}");
@@ -480,11 +471,11 @@ fn the_python_subscriber_reads_verdicts_with_their_witnesses() {
 #[ignore = "needs the perception side's Python venv (ETL_PYTHON); .ci/run runs it with --ignored"]
 fn the_live_bikes_demo_reports_verdicts_as_the_video_plays() {
     let mut modules = crate::python::ENCODER.to_vec();
-    modules.push("iceoryx2");
+    modules.extend(["iceoryx2", "etl"]);
     let python = crate::python::require(
         "the_live_bikes_demo_reports_verdicts_as_the_video_plays",
         &modules,
-        "tools/encoder/requirements.txt",
+        "tools/encoder/requirements.txt and ./etl-python",
     );
     let bikes = |f: &str| Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/bikes").join(f).display().to_string();
     let service = prefix("live");
@@ -517,4 +508,14 @@ fn the_live_bikes_demo_reports_verdicts_as_the_video_plays() {
     for (_, _, t, rho) in finals {
         assert!((rho - want[*t as usize]).abs() < 1e-3, "taxi_soon t={t}: {rho} live, {} recorded", want[*t as usize]);
     }
+}
+
+#[test]
+fn the_payloads_register_under_the_names_python_reads() {
+    use etl::runtime::transport::{FRAME_HEADER_TYPE_NAME, FrameHeader, VERDICT_TYPE_NAME, VerdictRecord};
+    use iceoryx2::prelude::ZeroCopySend;
+    // SAFETY: `type_name` returns the derive's `type_name("...")` string; the
+    // trait marks it unsafe only because implementers promise more than that.
+    let names = unsafe { (<FrameHeader as ZeroCopySend>::type_name(), <VerdictRecord as ZeroCopySend>::type_name()) };
+    assert_eq!(names, (FRAME_HEADER_TYPE_NAME, VERDICT_TYPE_NAME));
 }

@@ -41,6 +41,7 @@ struct Table {
     delays: Vec<u32>,
     inputs: Vec<(String, Vec<u32>)>,
     state_words: (usize, usize),
+    layout_fingerprint: u32,
 }
 
 impl Table {
@@ -62,7 +63,8 @@ impl Table {
             })
             .collect();
         let (frame_len, state_words) = (t.frame_len(), (t.state_words(), t.state_words_with_early()));
-        Ok(Table { names, delays, inputs, frame_len, state_words, words })
+        let layout_fingerprint = t.layout_fingerprint();
+        Ok(Table { names, delays, inputs, frame_len, state_words, layout_fingerprint, words })
     }
 
     fn validated(words: &[u32]) -> PyResult<MonitorTable<'_>> {
@@ -138,6 +140,24 @@ impl Table {
     #[getter]
     fn state_words(&self) -> (usize, usize) {
         self.state_words
+    }
+
+    /// The inputs' layout fingerprint (docs/TRANSPORT.md): what a publisher
+    /// puts in each `FrameHeader.layout` so the monitor refuses frames
+    /// encoded for another spec; `etlc dump` prints it.
+    #[getter]
+    fn layout_fingerprint(&self) -> u32 {
+        self.layout_fingerprint
+    }
+
+    /// The comparison node `node` as a spec writes it (`cos(z, taxi) <= 0.25`):
+    /// what a `VerdictRecord.witness_node` names. `None` if `node` is not a
+    /// comparison of this table.
+    fn comparison(&self, node: u32) -> PyResult<Option<String>> {
+        use etl_runtime::table::{NodeId, Op};
+        let t = Table::validated(&self.words)?;
+        let is_comparison = (node as usize) < t.node_count() && matches!(t.node(NodeId(node)), Op::Cmp { .. });
+        Ok(is_comparison.then(|| etl_compiler::dump::comparison_text(&t, NodeId(node))))
     }
 
     fn __repr__(&self) -> String {
@@ -597,6 +617,54 @@ fn calibrate<'py>(
     py.import("json")?.call_method1("loads", (json,))
 }
 
+/// The shared-memory payloads' layouts, from the Rust types themselves
+/// (`etl_runtime::transport`): `etl.transport` checks its ctypes mirror
+/// against them at import.
+#[pyfunction]
+fn _transport_layout(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+    use etl_runtime::transport::{self, FrameHeader, VerdictRecord, flags};
+    use std::mem::{align_of, offset_of, size_of};
+    let layout = PyDict::new(py);
+    let frame = [
+        ("sequence", offset_of!(FrameHeader, sequence)),
+        ("timestamp_ns", offset_of!(FrameHeader, timestamp_ns)),
+        ("publisher", offset_of!(FrameHeader, publisher)),
+        ("frame_len", offset_of!(FrameHeader, frame_len)),
+        ("layout", offset_of!(FrameHeader, layout)),
+    ];
+    let verdict = [
+        ("spec", offset_of!(VerdictRecord, spec)),
+        ("flags", offset_of!(VerdictRecord, flags)),
+        ("t", offset_of!(VerdictRecord, t)),
+        ("frame", offset_of!(VerdictRecord, frame)),
+        ("lo", offset_of!(VerdictRecord, lo)),
+        ("hi", offset_of!(VerdictRecord, hi)),
+        ("witness_frame", offset_of!(VerdictRecord, witness_frame)),
+        ("witness_node", offset_of!(VerdictRecord, witness_node)),
+        ("reserved", offset_of!(VerdictRecord, reserved)),
+    ];
+    layout.set_item(
+        "FrameHeader",
+        (transport::FRAME_HEADER_TYPE_NAME, size_of::<FrameHeader>(), align_of::<FrameHeader>(), frame.to_vec()),
+    )?;
+    layout.set_item(
+        "VerdictRecord",
+        (transport::VERDICT_TYPE_NAME, size_of::<VerdictRecord>(), align_of::<VerdictRecord>(), verdict.to_vec()),
+    )?;
+    let bits = [
+        ("FINAL", flags::FINAL),
+        ("EARLY", flags::EARLY),
+        ("VIOLATED", flags::VIOLATED),
+        ("SATISFIED", flags::SATISFIED),
+        ("TRUNCATED", flags::TRUNCATED),
+        ("WITNESS", flags::WITNESS),
+    ];
+    layout.set_item("flags", bits.to_vec())?;
+    layout.set_item("no_witness_frame", VerdictRecord::NONE)?;
+    layout.set_item("default_prefix", transport::DEFAULT_PREFIX)?;
+    Ok(layout)
+}
+
 #[pymodule]
 fn _etl(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Table>()?;
@@ -606,6 +674,7 @@ fn _etl(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(evaluate, m)?)?;
     m.add_function(wrap_pyfunction!(explain, m)?)?;
     m.add_function(wrap_pyfunction!(calibrate, m)?)?;
+    m.add_function(wrap_pyfunction!(_transport_layout, m)?)?;
     let py = m.py();
     m.add("SpecError", py.get_type::<SpecError>())?;
     m.add("TableError", py.get_type::<TableError>())?;

@@ -235,3 +235,41 @@ def test_inputs_and_intervals():
     assert etl.Monitor(table).interval("s", 0) is None  # no early verdicts
     with pytest.raises(ValueError, match="no spec"):
         monitor.interval("nope", 0)
+
+
+def test_the_layout_fingerprint_is_the_one_etlc_dump_prints():
+    table = etl.compile(str(BIKES / "visit.etl"))
+    dump = subprocess.run([etlc(), "dump", str(BIKES / "visit.etl")], capture_output=True, text=True, check=True)
+    assert f"layout fingerprint {table.layout_fingerprint:#010x}" in dump.stdout
+    # Another input name, the same shape: another layout.
+    other = "input y: f32[1280] normalized\ntarget t = \"taxi.npy\"\nspec s = dist(y, t) <= 0.25"
+    assert table.layout_fingerprint != etl.compile(other, dir=str(BIKES)).layout_fingerprint
+
+
+def test_the_transport_payloads_mirror_the_rust_types():
+    import ctypes
+
+    from etl.transport import FLAGS, FrameHeader, VerdictRecord, frames_service
+
+    assert (ctypes.sizeof(FrameHeader), ctypes.sizeof(VerdictRecord)) == (32, 48)
+    assert (FrameHeader.type_name(), VerdictRecord.type_name()) == ("EtlFrameHeader", "EtlVerdict")
+    assert frames_service() == "etl/frames"
+    table = etl.compile("input x: f32\nspec a = x > 1\nspec s = G[0, 2] (x > 0)")
+    comparisons = {n: table.comparison(n) for n in range(64) if table.comparison(n)}
+    assert sorted(comparisons.values()) == ["x >= 0", "x >= 1"]
+    node = next(n for n, text in comparisons.items() if text == "x >= 0")
+    record = VerdictRecord(spec=1, flags=FLAGS["FINAL"] | FLAGS["VIOLATED"] | FLAGS["WITNESS"], t=4, frame=6)
+    record.lo = record.hi = -1.0
+    record.witness_frame, record.witness_node = 5, node
+    assert record.describe(table) == {
+        "kind": "final",
+        "spec": "s",
+        "t": 4,
+        "frame": 6,
+        "lo": -1.0,
+        "hi": -1.0,
+        "witness_frame": 5,
+        "witness": "x >= 0",
+    }
+    early = VerdictRecord(spec=0, flags=FLAGS["EARLY"] | FLAGS["SATISFIED"])
+    assert early.kind() == "early" and early.witness() is None and early.describe()["spec"] == 0

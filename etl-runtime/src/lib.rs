@@ -63,7 +63,6 @@ pub mod distance;
 mod monitor;
 pub mod robustness;
 pub mod table;
-#[cfg(feature = "iceoryx2")]
 pub mod transport;
 mod window;
 pub mod witness;

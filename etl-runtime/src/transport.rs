@@ -1,17 +1,22 @@
-//! Shared-memory payloads (feature `iceoryx2`): what the perception process
-//! publishes per camera frame, what the monitor publishes per verdict, and how
-//! the monitor tells a dropped frame from a restarted publisher.
+//! Shared-memory payloads: what the perception process publishes per camera
+//! frame, what the monitor publishes per verdict, and how the monitor tells a
+//! dropped frame from a restarted publisher.
 //!
-//! The byte layouts, for publishers written in other languages, are in
-//! `docs/TRANSPORT.md`.
+//! The types are plain `repr(C)` data in every build (the Python package
+//! mirrors their layouts from them, a C publisher from `docs/TRANSPORT.md`);
+//! with the `iceoryx2` feature they are also iceoryx2 payloads, and the service
+//! names are there.
 // The derive implements iceoryx2's unsafe marker trait `ZeroCopySend`; sound
 // here because both types are `repr(C)`, `Copy`, and hold no pointers.
-#![allow(unsafe_code)]
+#![cfg_attr(feature = "iceoryx2", allow(unsafe_code))]
 
 use crate::Verdict;
 use crate::table::MonitorTable;
+#[cfg(feature = "iceoryx2")]
 use iceoryx2::prelude::ZeroCopySend;
+#[cfg(feature = "iceoryx2")]
 use std::format;
+#[cfg(feature = "iceoryx2")]
 use std::string::String;
 
 /// Default service-name prefix: services are `etl/frames` and `etl/verdicts`.
@@ -19,20 +24,22 @@ pub const DEFAULT_PREFIX: &str = "etl";
 
 /// The frames service under `prefix` (publish-subscribe of `[f32]` with a
 /// [`FrameHeader`], and an event service of the same name to wake the monitor).
+#[cfg(feature = "iceoryx2")]
 pub fn frames_service(prefix: &str) -> String {
     format!("{prefix}/frames")
 }
 
 /// The verdicts service under `prefix` (publish-subscribe of [`VerdictRecord`]).
+#[cfg(feature = "iceoryx2")]
 pub fn verdicts_service(prefix: &str) -> String {
     format!("{prefix}/verdicts")
 }
 
 /// The user header of every frame sample. The payload is the frame: every
 /// input's floats in declaration order, `frame_len` of them.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, ZeroCopySend)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "iceoryx2", derive(ZeroCopySend), type_name("EtlFrameHeader"))]
 #[repr(C)]
-#[type_name("EtlFrameHeader")]
 pub struct FrameHeader {
     /// Consecutive from 0 for each publisher; a jump is a dropped frame.
     pub sequence: u64,
@@ -48,9 +55,9 @@ pub struct FrameHeader {
 }
 
 /// One verdict, as published on the verdicts service.
-#[derive(Debug, Clone, Copy, Default, PartialEq, ZeroCopySend)]
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+#[cfg_attr(feature = "iceoryx2", derive(ZeroCopySend), type_name("EtlVerdict"))]
 #[repr(C)]
-#[type_name("EtlVerdict")]
 pub struct VerdictRecord {
     /// Index of the spec in the table.
     pub spec: u32,
@@ -74,8 +81,15 @@ pub struct VerdictRecord {
     pub reserved: u32,
 }
 
-// docs/TRANSPORT.md's layout, and the Python mirror's (examples/python/subscribe_verdicts.py).
+// docs/TRANSPORT.md's layouts, which the Python package's ctypes mirror
+// (etl-python/python/etl/transport.py) checks field by field at import.
 const _: () = assert!(core::mem::size_of::<VerdictRecord>() == 48 && core::mem::align_of::<VerdictRecord>() == 8);
+const _: () = assert!(core::mem::size_of::<FrameHeader>() == 32 && core::mem::align_of::<FrameHeader>() == 8);
+
+/// The names each payload is registered under in iceoryx2 (its `type_name`).
+pub const FRAME_HEADER_TYPE_NAME: &str = "EtlFrameHeader";
+/// See [`FRAME_HEADER_TYPE_NAME`].
+pub const VERDICT_TYPE_NAME: &str = "EtlVerdict";
 
 /// Bits of [`VerdictRecord::flags`].
 pub mod flags {

@@ -9,7 +9,9 @@ Start the monitor first (it waits for frames), then this:
 
 The monitor prints early verdicts as soon as a spec's sign is certain (the man in
 the suit breaks `no_pedestrian` at frame 30, 1.2 s into the video) and final
-values as their windows close. Requirements: tools/encoder/requirements.txt.
+values as their windows close. Requirements: tools/encoder/requirements.txt and
+the etl package (`pip install ./etl-python`), which gives the spec's layout
+fingerprint.
 """
 
 import argparse
@@ -21,8 +23,9 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.join(HERE, "..", "..", "tools", "encoder"))
 sys.path.insert(0, os.path.join(HERE, "..", "python"))
 
+import etl  # noqa: E402
 from etl_encode import image  # noqa: E402
-from publish_frames import Frames, layout_fingerprint  # noqa: E402
+from publish_frames import Frames  # noqa: E402
 
 
 def main() -> int:
@@ -32,7 +35,9 @@ def main() -> int:
     parser.add_argument("--rate", type=float, help="frames per second (default: the video's; 0: as fast as possible)")
     parser.add_argument("--service", default="etl", help="service-name prefix (as the monitor's --service)")
     parser.add_argument("--buffer", type=int, default=64, help="frames service queue size (as the monitor's)")
-    parser.add_argument("--input", default="z", help="the spec's input name, for the layout fingerprint")
+    parser.add_argument(
+        "--spec", default=os.path.join(HERE, "visit.etl"), help="the monitor's spec: its layout fingerprint goes in each frame"
+    )
     parser.add_argument("--linger", type=float, default=0.5, help="seconds to stay alive after the last frame")
     args = parser.parse_args()
 
@@ -41,7 +46,11 @@ def main() -> int:
     rate = info["fps"] if args.rate is None else args.rate
     encoder = image.ImageEncoder()
     dim = encoder.encode(next(image.video_frames(path, 0, 1))).shape[0]
-    out = Frames(dim, args.service, args.buffer, layout_fingerprint([(args.input, "vector", 1, dim)]))
+    table = etl.compile(args.spec)
+    if table.frame_len != dim:
+        print(f"error: the encoder makes {dim} floats a frame, {args.spec} takes {table.frame_len}", file=sys.stderr)
+        return 1
+    out = Frames(dim, args.service, args.buffer, table.layout_fingerprint)
     print(f"{os.path.basename(path)}: {info['frames']} frames at {rate:g} fps -> {args.service}/frames", file=sys.stderr)
 
     start = time.monotonic()

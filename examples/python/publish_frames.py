@@ -3,14 +3,18 @@
 
 Each frame is one sample on the `<prefix>/frames` service: a `[f32]` payload
 (every input's floats, in the spec's declaration order) and the `FrameHeader`
-below (docs/TRANSPORT.md). After each send it notifies the `<prefix>/frames`
-event service, which wakes the monitor.
+of the `etl` package (`etl.transport`, docs/TRANSPORT.md). After each send it
+notifies the `<prefix>/frames` event service, which wakes the monitor. With
+`--spec`, each header carries the spec's layout fingerprint
+(`etl.compile(spec).layout_fingerprint`), so the monitor refuses frames encoded
+for another spec.
 
-    python examples/python/publish_frames.py examples/reach_avoid/trace.npy --rate 30
+    python examples/python/publish_frames.py examples/reach_avoid/trace.npy --spec examples/reach_avoid/spec.etl --rate 30
 
 A real perception process would call `Frames.publish(embedding)` once per
 camera frame; this script replays a recorded `.npy` trace (n × floats).
-Requirements: examples/python/requirements.txt.
+Requirements: examples/python/requirements.txt and the etl package
+(`pip install ./etl-python`).
 """
 
 import argparse
@@ -21,34 +25,7 @@ import time
 
 import iceoryx2 as iox2
 import numpy as np
-
-
-class FrameHeader(ctypes.Structure):
-    """Matches `etl_runtime::transport::FrameHeader` (repr(C), 32 bytes)."""
-
-    _fields_ = [
-        ("sequence", ctypes.c_uint64),
-        ("timestamp_ns", ctypes.c_uint64),
-        ("publisher", ctypes.c_uint64),
-        ("frame_len", ctypes.c_uint32),
-        ("layout", ctypes.c_uint32),
-    ]
-
-    @staticmethod
-    def type_name() -> str:
-        """The name the Rust side registers the header under."""
-        return "EtlFrameHeader"
-
-
-def layout_fingerprint(inputs) -> int:
-    """The spec's layout fingerprint (docs/TRANSPORT.md) from its inputs in order:
-    `(name, kind, rows, cols)` with kind `scalar` (1, 1), `vector` (1, d) or `patches` (n, d).
-    Equal to `MonitorTable::layout_fingerprint()` and to what `etlc dump` prints."""
-    h = 0x811C9DC5
-    for name, kind, rows, cols in inputs:
-        for byte in f"{name}:{kind}:{rows}:{cols};".encode():
-            h = ((h ^ byte) * 0x01000193) & 0xFFFFFFFF
-    return h or 1
+from etl.transport import FrameHeader, frames_service
 
 
 class Frames:
@@ -57,7 +34,7 @@ class Frames:
     def __init__(self, frame_len: int, prefix: str = "etl", buffer: int = 64, layout: int = 0):
         iox2.set_log_level_from_env_or(iox2.LogLevel.Error)
         self.node = iox2.NodeBuilder.new().create(iox2.ServiceType.Ipc)
-        name = iox2.ServiceName.new(f"{prefix}/frames")
+        name = iox2.ServiceName.new(frames_service(prefix))
         # Must match the monitor's settings (etlc/src/ipc.rs).
         service = (
             self.node.service_builder(name)
@@ -104,13 +81,23 @@ def main() -> int:
     parser.add_argument("--rate", type=float, default=30.0, help="frames per second (0: as fast as possible)")
     parser.add_argument("--service", default="etl", help="service-name prefix")
     parser.add_argument("--buffer", type=int, default=64, help="frames service queue size (as the monitor's)")
-    parser.add_argument("--layout", type=lambda s: int(s, 0), default=0, help="layout fingerprint (etlc dump prints it)")
+    parser.add_argument("--spec", help="the spec (or table) the frames are for: its layout fingerprint goes in each header")
+    parser.add_argument("--layout", type=lambda s: int(s, 0), default=0, help="or the fingerprint itself (etlc dump prints it)")
     parser.add_argument("--linger", type=float, default=0.5, help="seconds to stay alive after the last frame")
     args = parser.parse_args()
 
     trace = np.load(args.trace).astype(np.float32)
     frames = trace.reshape(trace.shape[0], -1)
-    out = Frames(frames.shape[1], args.service, args.buffer, args.layout)
+    layout = args.layout
+    if args.spec:
+        import etl
+
+        table = etl.Table.load(args.spec) if args.spec.endswith(".etlm") else etl.compile(args.spec)
+        if table.frame_len != frames.shape[1]:
+            print(f"error: the trace's frames have {frames.shape[1]} floats, the spec's {table.frame_len}", file=sys.stderr)
+            return 1
+        layout = table.layout_fingerprint
+    out = Frames(frames.shape[1], args.service, args.buffer, layout)
     start = time.monotonic()
     for k, frame in enumerate(frames):
         if args.rate > 0:
