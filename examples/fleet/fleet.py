@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """A fleet's recorded episodes scored against ETL specs on Ray.
 
+    python examples/fleet/fleet.py run target/fleet                 # make the fleet if absent, score it, plot it
     python examples/fleet/fleet.py make -o target/fleet             # 300 episodes, one Parquet file each
     python examples/fleet/fleet.py score target/fleet -o target/fleet/scores.parquet --plot target/fleet/scores.png
     python examples/fleet/fleet.py bench target/fleet               # episodes/s and frames/s: no Ray, 1 and 2 workers
@@ -338,6 +339,14 @@ def cmd_score(args):
         print(f"wrote {args.plot}")
 
 
+def cmd_run(args):
+    """The whole job: the fleet made (unless the folder has one), scored, plotted."""
+    if not os.path.exists(os.path.join(args.fleet, "fleet.json")):
+        cmd_make(argparse.Namespace(out=args.fleet, episodes=300, seed=0))
+    out = os.path.join(args.fleet, "scores.parquet")
+    cmd_score(argparse.Namespace(fleet=args.fleet, out=out, plot=os.path.join(args.fleet, "scores.png"), workers=args.workers, address=args.address))
+
+
 def cmd_bench(args):
     """Episodes/s and frames/s: one process without Ray, then Ray Data with 1
     and 2 workers, on the fleet repeated ``--scale`` times (the same files
@@ -395,6 +404,11 @@ def etlc_run_time(etlc, manifest, items):
 def main(argv=None):
     parser = argparse.ArgumentParser(prog="fleet.py", description=__doc__.split("\n\n")[0])
     sub = parser.add_subparsers(dest="command", required=True)
+    p = sub.add_parser("run", help="make the fleet in FOLDER (unless it is there), score it on Ray, plot the scores")
+    p.add_argument("fleet", help="the folder: fleet.json and the episodes; scores.parquet and scores.png go there")
+    p.add_argument("--workers", type=int, default=2, help="Ray actors scoring episodes (default 2)")
+    p.add_argument("--address", default=os.environ.get("RAY_ADDRESS"), help="a running cluster (`auto`); default: start one")
+    p.set_defaults(func=cmd_run)
     p = sub.add_parser("make", help="write the fleet: episodes from the bikes trace and the planner's world")
     p.add_argument("-o", "--out", required=True)
     p.add_argument("--episodes", type=int, default=300)
