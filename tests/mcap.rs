@@ -106,3 +106,77 @@ fn a_log_without_the_inputs_topic_says_what_it_has() {
     assert_eq!(code, 2);
     assert!(err.contains("no topic for input `z`") && err.contains("/camera/image_raw"), "{err}");
 }
+
+/// `(topic, log time, value)` of every message of an MCAP file of Float32s.
+fn float32_messages(path: &Path) -> Vec<(String, u64, f32)> {
+    let bytes = std::fs::read(path).unwrap();
+    mcap::MessageStream::new(&bytes)
+        .unwrap()
+        .map(|m| {
+            let m = m.unwrap();
+            assert_eq!(m.channel.schema.as_ref().unwrap().name, "std_msgs/msg/Float32");
+            assert_eq!(&m.data[..4], &[0, 1, 0, 0], "little-endian CDR");
+            (m.channel.topic.clone(), m.log_time, f32::from_le_bytes(m.data[4..8].try_into().unwrap()))
+        })
+        .collect()
+}
+
+#[test]
+fn the_values_go_out_as_a_log_of_their_own_at_the_frames_times() {
+    let trace = npy::load_npy(Path::new(&bikes("trace.npy"))).unwrap();
+    let dir = dir();
+    let log = dir.join("values-in.mcap");
+    bikes_log(&log, &trace.data, 100..103, "/etl/z");
+    let values = dir.join("values.mcap");
+    let spec = bikes("visit.etl");
+    let (code, csv, err) =
+        etlc(&["run", &spec, "--trace", &log.display().to_string(), "--mcap-out", &values.display().to_string()]);
+    assert_eq!(code, 0, "{err}");
+    let messages = float32_messages(&values);
+    let mut lines = csv.lines();
+    let names: Vec<String> = lines.next().unwrap().split(',').skip(1).map(String::from).collect();
+    let mut expected = vec![];
+    for (t, line) in lines.enumerate() {
+        for (name, cell) in names.iter().zip(line.split(',').skip(1)) {
+            if !cell.is_empty() {
+                // The frame's log time, as bikes_log wrote it.
+                let time = 12_000_000_000 + t as u64 * 40_000_000 + (t as u64 % 3) * 1_000_000;
+                expected.push((format!("/etl/rho/{name}"), time, cell.parse::<f32>().unwrap()));
+            }
+        }
+    }
+    let mut got = messages.clone();
+    got.sort_by(|a, b| (&a.0, a.1).cmp(&(&b.0, b.1)));
+    expected.sort_by(|a, b| (&a.0, a.1).cmp(&(&b.0, b.1)));
+    assert_eq!(got.len(), 5 * 247, "five specs, every frame but the three dropped");
+    assert!(got.iter().zip(&expected).all(|(g, e)| g.0 == e.0 && g.1 == e.1 && g.2.to_bits() == e.2.to_bits()));
+
+    // From a .npy the times come from the spec's rate (25 Hz: 40 ms a frame).
+    let from_npy = dir.join("values-npy.mcap");
+    let (code, _, err) =
+        etlc(&["run", &spec, "--trace", &bikes("trace.npy"), "--mcap-out", &from_npy.display().to_string()]);
+    assert_eq!(code, 0, "{err}");
+    let times: Vec<u64> = float32_messages(&from_npy).iter().filter(|m| m.0 == "/etl/rho/visit").map(|m| m.1).collect();
+    assert_eq!(times, (0..250).map(|t| t * 40_000_000).collect::<Vec<u64>>());
+
+    // Without times there is no log to write; nor over the trace it reads.
+    let rateless = dir.join("rateless.etl");
+    std::fs::write(&rateless, "input x: f32\nspec s = x > 0\n").unwrap();
+    let scalars = dir.join("x.csv");
+    std::fs::write(&scalars, "x\n1\n2\n").unwrap();
+    let (code, _, err) = etlc(&[
+        "run",
+        &rateless.display().to_string(),
+        "--trace",
+        &scalars.display().to_string(),
+        "--mcap-out",
+        &dir.join("no.mcap").display().to_string(),
+    ]);
+    assert_eq!(code, 2);
+    assert!(err.contains("--mcap-out needs frame times"), "{err}");
+    assert!(!dir.join("no.mcap").exists());
+    let (code, _, err) =
+        etlc(&["run", &spec, "--trace", &log.display().to_string(), "--mcap-out", &log.display().to_string()]);
+    assert_eq!(code, 2);
+    assert!(err.contains("would destroy the input"), "{err}");
+}

@@ -21,3 +21,4 @@ pub mod plan_cli;
 pub mod plot;
 pub mod report;
 pub mod scores;
+pub mod verdict_log;

@@ -64,7 +64,7 @@ pub fn write_bytes(output: &Path, bytes: &[u8]) -> Result<(), String> {
 
 /// `.<name>.etlc-<pid>.tmp` beside `output`; the extension is kept at the
 /// end for writers that choose a format by it (plots: `.png`, `.svg`).
-fn temporary_beside(output: &Path) -> PathBuf {
+pub(crate) fn temporary_beside(output: &Path) -> PathBuf {
     let name = output.file_name().map_or_else(|| "output".into(), |n| n.to_string_lossy().into_owned());
     let (stem, ext) = match name.rsplit_once('.') {
         Some((stem, ext)) if !stem.is_empty() => (stem.to_string(), format!(".{ext}")),

@@ -138,6 +138,11 @@ pub(super) struct RunArgs {
     /// that decided it.
     #[arg(long)]
     pub(super) explain: bool,
+    /// Also write each spec's final ρ(t) as an MCAP log (`std_msgs/msg/Float32`
+    /// on `/etl/rho/<spec>`, at frame t's time: an MCAP trace's log time, else
+    /// t / rate), to open beside the robot's own log.
+    #[arg(long, value_name = "FILE.mcap")]
+    pub(super) mcap_out: Option<PathBuf>,
     #[command(flatten)]
     pub(super) out: Output,
 }
@@ -212,7 +217,8 @@ pub(super) struct ReplayArgs {
 
 #[derive(clap::Args)]
 pub(super) struct Output {
-    /// The trace: .npy (one input, n × dims), .npz (one array per input name) or .csv (scalar inputs by column).
+    /// The trace: .npy (one input, n × dims), .npz (one array per input name), .csv (scalar inputs by column)
+    /// or .mcap (a robot log: one topic per input, named like it).
     #[arg(long, value_name = "FILE")]
     pub(super) trace: PathBuf,
     /// Exit with status 1 if any spec's satisfaction score ρ(0) is negative

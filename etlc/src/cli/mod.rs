@@ -12,6 +12,7 @@ mod args;
 mod rejected;
 
 use crate::scores::ScoreCsv;
+use crate::verdict_log;
 #[cfg(feature = "plot")]
 use args::PlotArgs;
 use args::{CheckArgs, Cli, Command, CompileArgs, DumpArgs, EvalArgs, Output, RunArgs, RustArgs};
@@ -312,7 +313,7 @@ impl Io<'_> {
 
     /// `etlc run`.
     fn run_trace(&mut self, args: RunArgs) -> Result<u8, Reported> {
-        let RunArgs { file, early, explain, out } = args;
+        let RunArgs { file, early, explain, mcap_out, out } = args;
         let bytes = self.table_bytes(&file)?;
         let table = self.load_table(&file, &bytes)?;
         let inputs: Vec<(String, InputKind)> = table.inputs().map(|i| (i.name.to_string(), i.kind)).collect();
@@ -320,7 +321,27 @@ impl Io<'_> {
         let rate_hz = table.rate_millihz().map(|m| f64::from(m) / 1000.0);
         let mut frames = trace::Frames::open(&out.trace, &inputs, rate_hz)
             .map_err(|e| self.fail(format_args!("{}: {e}", out.trace.display())))?;
-        self.stream(table, &mut frames, Options { early, witnesses: explain }, &out)
+        let log = match &mcap_out {
+            None => None,
+            Some(path) => {
+                self.check_output(path)?;
+                let is_log = out.trace.extension().is_some_and(|e| e.eq_ignore_ascii_case("mcap"));
+                let clock = match (is_log, table.rate_millihz()) {
+                    (true, _) => verdict_log::Clock::Log,
+                    (false, Some(millihz)) => verdict_log::Clock::RateMillihz(millihz),
+                    (false, None) => {
+                        return Err(self.fail(format_args!(
+                            "--mcap-out needs frame times: an .mcap trace, or a `rate` in the spec (`{}` has none)",
+                            file.display()
+                        )));
+                    }
+                };
+                let names: Vec<&str> = table.specs().map(|s| s.name).collect();
+                let max_delay = table.max_delay() as usize;
+                Some(verdict_log::VerdictLog::create(path, &names, clock, max_delay).map_err(|e| self.fail(e))?)
+            }
+        };
+        self.stream(table, &mut frames, Options { early, witnesses: explain }, &out, log)
     }
 
     /// `etlc explain`.
@@ -524,7 +545,11 @@ impl Io<'_> {
         frames: &mut trace::Frames,
         options: Options,
         out: &Output,
+        log: Option<verdict_log::VerdictLog>,
     ) -> Result<u8, Reported> {
+        // The values' MCAP log (`--mcap-out`), and its first failure.
+        let log = std::cell::RefCell::new(log);
+        let log_failure = std::cell::RefCell::new(None::<String>);
         let mut state = self.state_for(&table, options)?;
         let mut monitor = Monitor::with_options(table, &mut state, options).map_err(|e| self.fail(e))?;
         let names: Vec<&str> = table.specs().map(|s| s.name).collect();
@@ -561,6 +586,11 @@ impl Io<'_> {
                             "explain: `{}` violated at t = {t} (ρ = {rho}): {why}",
                             names[v.spec.index()]
                         );
+                    }
+                    if let Some(log) = log.borrow_mut().as_mut()
+                        && let Err(e) = log.value(v.spec.index(), t, rho)
+                    {
+                        log_failure.borrow_mut().get_or_insert(e);
                     }
                     csv.set(v.spec.index(), t, rho)
                 }
@@ -610,6 +640,9 @@ impl Io<'_> {
                 base = csv.rows();
             }
             let t = csv.rows();
+            if let Some(log) = log.borrow_mut().as_mut() {
+                log.frame(t, frames.time_ns());
+            }
             match monitor.step(&frame) {
                 Ok(verdicts) => {
                     csv.open_row();
@@ -636,8 +669,16 @@ impl Io<'_> {
             monitor.finish().for_each(|v| put(&mut csv, err, base, v));
         }
         let written = csv.finish();
+        let failure = failure.or(log_failure.into_inner());
+        let log = log.into_inner();
         if let Some(message) = failure {
+            if let Some(log) = log {
+                log.abandon();
+            }
             return Err(self.fail(message));
+        }
+        if let Some(log) = log {
+            log.finish().map_err(|e| self.fail(e))?;
         }
         let (rows, first) = written.map_err(|e| self.fail(format_args!("cannot write the output: {e}")))?;
         rejected.summary(&mut *self.err, rows);
