@@ -380,10 +380,16 @@ impl<'t, 's> Monitor<'t, 's> {
         self.not_finished()?;
         if self.plan.frame_is_signals {
             check_frame(&self.plan.table, frame)?;
-            // `check_frame` made sure the frame has every input.
+            // `check_frame` made sure the frame has every input. One or two
+            // scalars are stored by hand: a call to memcpy for four or eight
+            // bytes cost 14 instructions a frame (callgrind), more than a
+            // window's tick.
             let n = self.plan.signals.len();
-            if let (Some(slots), Some(values)) = (self.state.get_mut(..n), frame.get(..n)) {
-                slots.copy_from_slice(bytemuck::cast_slice(values));
+            match (self.state.get_mut(..n), frame.get(..n)) {
+                (Some([slot]), Some([x])) => *slot = x.to_bits(),
+                (Some([a, b]), Some([x, y])) => (*a, *b) = (x.to_bits(), y.to_bits()),
+                (Some(slots), Some(values)) => slots.copy_from_slice(bytemuck::cast_slice(values)),
+                _ => {}
             }
             return Ok(());
         }
