@@ -230,6 +230,38 @@ fn early_flatness(quick: bool) {
     }
 }
 
+/// The real patch-set example (examples/bikes/patches: 16 regions × 32
+/// dimensions a frame, five chamfer distances to target sets, five specs):
+/// the whole monitor step against the distances alone, in turns.
+fn patch_frame(quick: bool) {
+    println!("\n## The bikes video as patch sets (16 × 32, 5 chamfer targets, 5 specs) against its distances alone");
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/bikes/patches");
+    let words = table(&std::fs::read_to_string(dir.join("patches.etl")).unwrap(), &dir);
+    let (t, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&words)).unwrap();
+    let trace = etl::compiler::npy::load_npy(&dir.join("patches.npy")).unwrap();
+    // The 250 frames cycled: one pass over the video is too short to time.
+    let frames = trace.data.repeat(if quick { 1 } else { 40 });
+    let n = frames.len() / t.frame_len();
+    let targets: Vec<_> = (0..t.target_count()).map(|i| t.embeddings(TargetId(i as u32))).collect();
+    let mut out = vec![0f32; targets.len()];
+    let mut state = vec![0u32; t.state_words()];
+    let [monitor_s, distances_s] = time_turns(
+        if quick { 3 } else { 15 },
+        [&mut || monitor_run(t, None, &mut state, &frames), &mut || {
+            for frame in frames.chunks_exact(t.frame_len()) {
+                distance::to_targets(etl::runtime::table::Metric::Chamfer, frame, &targets, &mut out);
+                black_box(&out);
+            }
+        }],
+    );
+    let (monitor_ns, distances_ns) = (monitor_s * 1e9 / n as f64, distances_s * 1e9 / n as f64);
+    println!(
+        "monitor: {monitor_ns:.0} ns/frame; the {} chamfer distances alone: {distances_ns:.0} ns/frame; ratio {:.3}×",
+        targets.len(),
+        monitor_ns / distances_ns
+    );
+}
+
 fn whole_frame(quick: bool, dir: &Path) {
     let mut sink = 0;
     println!("\n## A whole frame (d = 768, 16 targets, 10 formula nodes) against its 16 distances alone");
@@ -533,6 +565,7 @@ fn main() {
     }
     if run("frame") {
         whole_frame(quick, &dir);
+        patch_frame(quick);
     }
     if run("chamfer") {
         chamfer_vs_sgemm(quick);

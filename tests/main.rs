@@ -16,6 +16,7 @@ mod hostile;
 mod ipc;
 mod mcap;
 mod naive;
+mod patches;
 mod planning;
 mod python;
 mod table_loader;

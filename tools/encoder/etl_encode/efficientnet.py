@@ -8,7 +8,7 @@ TensorFlow "SAME" padding (asymmetric for stride 2: the extra row and column go
 after) and BatchNorm epsilon 1e-3. BatchNorm is folded into the convolutions, so
 the graph is Conv, Clip, Add, GlobalAveragePool and one Gemm.
 
-Outputs: ``embedding`` (N × 1280, the global-average-pooled features before the
+Outputs: ``features`` (N × 1280 × 7 × 7, the head's feature map), ``embedding`` (N × 1280, the global-average-pooled features before the
 classifier) and ``logits`` (N × 1000, ImageNet classes, for the sanity check).
 Input: ``image``, N × 3 × size × size, RGB, already normalised as ``(x − 127) / 128``.
 """
@@ -115,6 +115,9 @@ def build(path=None, size=INPUT_SIZE):
             x = y
         s = s2
     x, s = g.conv_bn(x, s, "_conv_head", "_bn1", stride=1)
+    # The head's feature map before pooling (N × 1280 × 7 × 7 at 224 px): one
+    # 1280-d feature per image region, what `patches` makes patch sets from.
+    g.nodes.append(helper.make_node("Identity", [x], ["features"]))
     pooled = g.fresh("pool")
     g.nodes.append(helper.make_node("GlobalAveragePool", [x], [pooled]))
     g.nodes.append(helper.make_node("Flatten", [pooled], ["embedding"], axis=1))
@@ -128,6 +131,7 @@ def build(path=None, size=INPUT_SIZE):
         [
             helper.make_tensor_value_info("embedding", TensorProto.FLOAT, ["N", 1280]),
             helper.make_tensor_value_info("logits", TensorProto.FLOAT, ["N", 1000]),
+            helper.make_tensor_value_info("features", TensorProto.FLOAT, ["N", 1280, s, s]),
         ],
         g.inits,
     )
