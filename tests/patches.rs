@@ -38,12 +38,12 @@ fn chamfer_on_the_real_trace_is_the_f64_computation_within_f32_rounding() {
     let z = npy::load_npy(Path::new(&patches("patches.npy"))).unwrap();
     assert_eq!(z.shape, [250, 16, 32]);
     for target in ["taxi", "elsewhere"] {
-        let t = npy::load_npy(Path::new(&patches(&format!("{target}.npy")))).unwrap();
+        let file = patches(&format!("{target}.npz"));
+        let t = npy::load_npz_arrays(Path::new(&file), &["target"]).unwrap().remove(0).1;
         // One predicate alone: ρ(t) = 30 − chamfer(z_t, target), the set's nearest member.
         let spec = dir.join(format!("{target}.etl"));
         let source = format!(
-            "metric chamfer\ninput z: f32[16][32] normalized\ntarget t = \"{}\"\nspec s = dist(z, t) <= 30\n",
-            patches(&format!("{target}.npy"))
+            "metric chamfer\ninput z: f32[16][32] normalized\ntarget t = \"{file}\"\nspec s = dist(z, t) <= 30\n"
         );
         std::fs::write(&spec, source).unwrap();
         let (code, csv, err) =
@@ -58,4 +58,32 @@ fn chamfer_on_the_real_trace_is_the_f64_computation_within_f32_rounding() {
             assert!((rho - (30.0 - nearest)).abs() < 1e-3, "{target} t={k}: ρ {rho} vs 30 − {nearest}");
         }
     }
+}
+
+#[test]
+fn targets_through_another_projection_are_refused_where_they_are_compared() {
+    let dir = crate::scratch_dir("patches", "projection");
+    let taxi = npy::load_npz_arrays(Path::new(&patches("taxi.npz")), &["target"]).unwrap().remove(0).1;
+    let hash = npy::load_npz_bytes(Path::new(&patches("taxi.npz")), "projection_sha256", 32).unwrap().unwrap();
+    assert_eq!(hash.len(), 32, "the encoder records the projection's SHA-256");
+    let mut other: [u8; 32] = hash.clone().try_into().unwrap();
+    other[0] ^= 0xff;
+    npy::write_target_npz(&dir.join("same.npz"), &taxi.shape, &taxi.data, Some(&hash.try_into().unwrap())).unwrap();
+    npy::write_target_npz(&dir.join("other.npz"), &taxi.shape, &taxi.data, Some(&other)).unwrap();
+    npy::write_target_npz(&dir.join("plain.npz"), &taxi.shape, &taxi.data, None).unwrap();
+    let spec = |second: &str| {
+        let source = format!(
+            "metric chamfer\ninput z: f32[16][32] normalized\ntarget a = \"same.npz\"\ntarget b = \"{second}\"\nspec s = dist(z, a) <= 15 && dist(z, b) <= 15\n"
+        );
+        let path = dir.join("s.etl");
+        std::fs::write(&path, source).unwrap();
+        etlc(&["check", &path.display().to_string()])
+    };
+    let (code, _, err) = spec("other.npz");
+    assert_eq!(code, 2);
+    assert!(err.contains("target `b` was made through projection") && err.contains("target `a` through"), "{err}");
+    assert!(err.contains("s.etl:5:"), "located at the distance: {err}");
+    // The same projection, or a target that records none, is fine.
+    assert_eq!(spec("same.npz").0, 0);
+    assert_eq!(spec("plain.npz").0, 0);
 }

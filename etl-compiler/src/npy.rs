@@ -335,6 +335,25 @@ pub fn load_npz_arrays(path: &Path, names: &[&str]) -> Result<Vec<(String, Array
     Ok(out)
 }
 
+/// The bytes of a `uint8` array `name` of a `.npz` file (a hash it records),
+/// or `None` if it has no such array.
+///
+/// # Errors
+/// A message if the file is not a readable `.npz`, or the array is not a
+/// one-dimensional `uint8` array of at most `max` bytes.
+pub fn load_npz_bytes(path: &Path, name: &str, max: usize) -> Result<Option<Vec<u8>>, String> {
+    let mut archive = open_npz(path)?;
+    let member = npyz::npz::file_name_from_array_name(name);
+    let Ok(file) = archive.zip_archive().by_name(&member) else { return Ok(None) };
+    let len = file.size();
+    let npy = open(file, Some(len)).map_err(|e| format!("array `{name}`: {e}"))?;
+    if npy.dtype().descr() != "'|u1'" || npy.shape().len() != 1 || npy.shape()[0] > max as u64 {
+        let (shape, dtype) = (npy.shape().to_vec(), npy.dtype().descr());
+        return Err(format!("array `{name}` must be one axis of at most {max} uint8, not {shape:?} of {dtype}"));
+    }
+    values::<u8, _>(npy).map(Some).map_err(|e| format!("array `{name}`: {e}"))
+}
+
 /// Writes an `f32` array as `.npy` (C order).
 ///
 /// # Errors
@@ -357,6 +376,32 @@ pub fn write_npz(path: &Path, arrays: &[(&str, &[usize], &[f32])]) -> io::Result
         let shape: Vec<u64> = shape.iter().map(|&d| d as u64).collect();
         let mut w = npz.array::<f32>(name, Default::default())?.default_dtype().shape(&shape).begin_nd()?;
         w.extend(data.iter().copied())?;
+        w.finish()?;
+    }
+    Ok(())
+}
+
+/// Writes a target `.npz` as `encode.py` does: the array `target` and, for a
+/// patch-set target, the SHA-256 of the projection it was made through
+/// (`projection_sha256`, 32 `uint8`), which the compiler checks.
+///
+/// # Errors
+/// I/O errors.
+pub fn write_target_npz(
+    path: &Path,
+    shape: &[usize],
+    data: &[f32],
+    projection_sha256: Option<&[u8; 32]>,
+) -> io::Result<()> {
+    let mut npz = npyz::npz::NpzWriter::create(path)?;
+    let shape: Vec<u64> = shape.iter().map(|&d| d as u64).collect();
+    let mut w = npz.array::<f32>("target", Default::default())?.default_dtype().shape(&shape).begin_nd()?;
+    w.extend(data.iter().copied())?;
+    w.finish()?;
+    if let Some(hash) = projection_sha256 {
+        let mut w =
+            npz.array::<u8>("projection_sha256", Default::default())?.default_dtype().shape(&[32]).begin_nd()?;
+        w.extend(hash.iter().copied())?;
         w.finish()?;
     }
     Ok(())

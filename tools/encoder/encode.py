@@ -70,6 +70,23 @@ def save(path, array):
     print(f"wrote {path}: float32 {array.shape}", file=sys.stderr)
 
 
+def save_patch_target(path, array, projection):
+    """A patch-set target: as ``.npz`` it records the projection it was made
+    through (``target`` and ``projection_sha256``), which the compiler checks
+    against the other targets of the same input; as ``.npy``, the array alone."""
+    if path.lower().endswith(".npz"):
+        array = np.ascontiguousarray(array, dtype=np.float32)
+        if not np.all(np.isfinite(array)):
+            raise ValueError("refusing to write non-finite embeddings")
+        os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
+        digest = np.frombuffer(bytes.fromhex(projection.sha256), dtype=np.uint8)
+        np.savez(path, target=array, projection_sha256=digest)
+        print(f"wrote {path}: float32 {array.shape}, projection sha256 {projection.sha256[:16]}…", file=sys.stderr)
+    else:
+        save(path, array)
+        print("(an .npz target would record the projection, and the compiler check it)", file=sys.stderr)
+
+
 def progress(total):
     def report(done):
         if sys.stderr.isatty():
@@ -167,8 +184,7 @@ def cmd_images(args):
         sets = np.stack([projection.apply(patches.frame_regions(enc, image.load_image(p), args.grid)) for p in paths])
         if len(sets) > 1 and not args.set:
             raise ValueError("a patch-set target is one image's patches: give one image, or --set for a target set")
-        save(args.out, sets if args.set else sets[0])
-        print(f"projection sha256 {projection.sha256}", file=sys.stderr)
+        save_patch_target(args.out, sets if args.set else sets[0], projection)
         return
     rows = np.stack([enc.encode(image.load_image(p)) for p in paths])
     save(args.out, combine(rows, args.set, not args.raw))
@@ -206,7 +222,15 @@ def cmd_frames(args):
         # A patch trace: a target is one frame's patch set, or (--set) a set of them.
         if len(rows) > 1 and not args.set:
             raise ValueError("a patch-set target is one frame's patches: give one frame, or --set for a target set")
-        save(args.out, rows if args.set else rows[0])
+        target = rows if args.set else rows[0]
+        if args.pca:
+            from etl_encode import patches
+
+            save_patch_target(args.out, target, patches.Projection.load(args.pca))
+        elif args.out.lower().endswith(".npz"):
+            raise ValueError("an .npz patch target records its projection: give --pca, the trace's")
+        else:
+            save(args.out, target)
         return
     save(args.out, combine(rows, args.set, not args.raw))
 
@@ -325,6 +349,7 @@ def main(argv=None):
     p.add_argument("-o", "--out", required=True)
     p.add_argument("--set", action="store_true", help="keep one row per frame: a target set")
     p.add_argument("--raw", action="store_true", help="do not unit-normalise the mean")
+    p.add_argument("--pca", help="a patch trace's projection (.npz): recorded in an .npz target")
     p.set_defaults(func=cmd_frames)
 
     p = sub.add_parser("text", help="sentences -> a text target (384-d MiniLM), or a caption trace with --file")

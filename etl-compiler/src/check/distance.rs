@@ -65,7 +65,47 @@ impl Checker<'_> {
             self.nonzero_rows(metric, target, target_id, layout.2)?;
         }
         self.record_layout(target, target_id, layout, span)?;
+        self.same_projection(input, input_id, target, target_id, span)?;
         Some(Signal::Dist { metric, input: input_id, target: target_id })
+    }
+
+    /// Targets compared with one input must come through one projection
+    /// (patch sets made by a PCA: `encode.py` records its SHA-256 in each
+    /// `.npz` target): the first target that records one fixes the input's.
+    fn same_projection(
+        &mut self,
+        input: &Ident,
+        input_id: InputId,
+        target: &Ident,
+        target_id: TargetId,
+        span: Span,
+    ) -> Option<()> {
+        let Some(hash) = self.targets[target_id.index()].projection.clone() else { return Some(()) };
+        match self.projections.get(&input_id) {
+            None => {
+                self.projections.insert(input_id, (hash, target.name.clone(), span));
+                Some(())
+            }
+            Some((first, _, _)) if *first == hash => Some(()),
+            Some((first, other, at)) => {
+                let hex = |h: &[u8]| h.iter().take(4).map(|b| format!("{b:02x}")).collect::<String>();
+                let d = Diagnostic::error(
+                    format!(
+                        "target `{}` was made through projection {}…, target `{other}` through {}…",
+                        target.name,
+                        hex(&hash),
+                        hex(first)
+                    ),
+                    span,
+                    format!("compared with `{}` here", input.name),
+                )
+                .with_label(*at, format!("`{other}` compared with `{}` here", input.name))
+                .with_note("patch sets through different PCAs live in different spaces: their distances mean nothing")
+                .with_note("hint: make every target with `encode.py … --pca` of the trace's projection");
+                self.error(d);
+                None
+            }
+        }
     }
 
     /// The input a distance reads, or an error at its name.

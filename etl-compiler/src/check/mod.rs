@@ -50,6 +50,9 @@ struct TargetSlot {
     array: npy::Array,
     /// (members, rows, cols) fixed by the first use.
     layout: Option<(u32, u32, u32, Span)>,
+    /// The SHA-256 of the projection a patch target was made through (an
+    /// `.npz` target's `projection_sha256`), if its file records one.
+    projection: Option<Vec<u8>>,
 }
 
 struct Checker<'c> {
@@ -60,6 +63,9 @@ struct Checker<'c> {
     names: HashMap<String, (Name, Span)>,
     inputs: Vec<Input>,
     targets: Vec<TargetSlot>,
+    /// Each input's projection (see `same_projection`): its hash, and the
+    /// target and distance that fixed it.
+    projections: std::collections::HashMap<InputId, (Vec<u8>, String, Span)>,
     specs: Vec<Spec>,
     lets: Vec<Let>,
     spec_names: HashMap<String, Span>,
@@ -81,6 +87,7 @@ pub fn check(file: &ast::File, ctx: &Context) -> (Program, Vec<Diagnostic>) {
         names: HashMap::new(),
         inputs: vec![],
         targets: vec![],
+        projections: std::collections::HashMap::new(),
         specs: vec![],
         lets: Vec::new(),
         spec_names: HashMap::new(),
@@ -248,7 +255,8 @@ impl Checker<'_> {
         }
     }
 
-    /// `target name = "file.npy"`: the array, checked.
+    /// `target name = "file.npy"` (or an `.npz` with arrays `target` and,
+    /// for patch sets, `projection_sha256`): the array, checked.
     fn target_item(&mut self, name: &Ident, path: &str, path_span: &Span) {
         let full = self.ctx.base_dir.join(path);
         // A FIFO or a device would block the compiler or feed it forever.
@@ -256,7 +264,18 @@ impl Checker<'_> {
             Ok(m) if !m.is_file() => Err(format!("`{}` is not a regular file", full.display())),
             _ => Ok(()),
         };
-        let array = match regular.and_then(|()| npy::load_npy(&full)) {
+        let npz = full.extension().is_some_and(|e| e.eq_ignore_ascii_case("npz"));
+        let mut projection = None;
+        let loaded = regular.and_then(|()| {
+            if !npz {
+                return npy::load_npy(&full);
+            }
+            projection = npy::load_npz_bytes(&full, "projection_sha256", 32)?;
+            let mut arrays = npy::load_npz_arrays(&full, &["target"])
+                .map_err(|e| format!("{e} (a target .npz holds `target` and, optionally, `projection_sha256`)"))?;
+            Ok(arrays.remove(0).1)
+        });
+        let array = match loaded {
             Ok(a) => Some(a),
             Err(e) => {
                 self.error(Diagnostic::error(format!("cannot load target `{}`", name.name), *path_span, e).with_note(
@@ -267,7 +286,9 @@ impl Checker<'_> {
         };
         let array = array.and_then(|a| self.check_target_array(name, *path_span, a));
         let id = array.map(|array| {
-            self.targets.push(TargetSlot { name: name.name.clone(), path: full, span: name.span, array, layout: None });
+            let slot =
+                TargetSlot { name: name.name.clone(), path: full, span: name.span, array, layout: None, projection };
+            self.targets.push(slot);
             TargetId(self.targets.len() as u32 - 1)
         });
         self.declare(name, Name::Target { id });
