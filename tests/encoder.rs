@@ -165,6 +165,22 @@ fn any_onnx_image_model_plugs_in_through_the_model_options() {
     );
     assert!(ok, "{err}");
     assert_eq!(load(Path::new(&path("builtin.npy"))).data, load(Path::new(&path("file.npy"))).data);
+    // Patch sets come from any model's feature-map output the same way.
+    let pca = root().join("examples/bikes/patches/pca.npz").display().to_string();
+    for (out, model) in [("builtin.npz", None), ("file.npz", Some(path("lite0.onnx")))] {
+        let mut args = vec!["images", "skimage:chelsea", "--patches", "--pca", &pca, "--features", "features"];
+        if let Some(model) = &model {
+            args.extend(["--model", model, "--mean", "127", "127", "127", "--std", "128"]);
+        }
+        let target = path(out);
+        args.extend(["-o", &target]);
+        let (ok, _, err) = encode(&python, &args);
+        assert!(ok, "{err}");
+    }
+    let patches = |name: &str| etl::compiler::npy::load_npz_arrays(Path::new(&path(name)), &["target"]).unwrap();
+    let (builtin, file) = (patches("builtin.npz").remove(0).1, patches("file.npz").remove(0).1);
+    assert_eq!(builtin.shape, [16, 32]);
+    assert_eq!(builtin.data, file.data);
     // The model's other output, its 1000 logits, unnormalised: the options reach the model.
     let (ok, _, err) = encode(
         &python,

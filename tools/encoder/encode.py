@@ -181,7 +181,8 @@ def cmd_images(args):
         if args.patches_pca is None:
             raise ValueError("--patches needs --pca IN.npz: the projection of the patch trace these targets are for")
         projection = patches.Projection.load(args.patches_pca)
-        sets = np.stack([projection.apply(patches.frame_regions(enc, image.load_image(p), args.grid)) for p in paths])
+        regions = [patches.frame_regions(enc, image.load_image(p), args.grid, args.features) for p in paths]
+        sets = np.stack([projection.apply(r) for r in regions])
         if len(sets) > 1 and not args.set:
             raise ValueError("a patch-set target is one image's patches: give one image, or --set for a target set")
         save_patch_target(args.out, sets if args.set else sets[0], projection)
@@ -340,6 +341,7 @@ def main(argv=None):
     p.add_argument("--patches", action="store_true", help="patch sets (grid², dims) instead of one embedding")
     p.add_argument("--pca", dest="patches_pca", help="with --patches: the projection (.npz) of the patch trace")
     p.add_argument("--grid", type=int, default=4, help="with --patches: regions per side (default 4)")
+    p.add_argument("--features", default="features", help="with --patches: the model output holding the feature map")
     add_model_options(p)
     p.set_defaults(func=cmd_images)
 
