@@ -113,8 +113,10 @@ def cmd_mcap(args):
 
     enc = image_encoder(args)
     to_mcap = args.out.lower().endswith(".mcap")
-    if not to_mcap and not args.out.lower().endswith(".npy"):
-        raise ValueError(f"{args.out}: write a .mcap (the log with the embeddings) or a .npy (the trace alone)")
+    if not to_mcap and not args.out.lower().endswith((".npy", ".npz")):
+        raise ValueError(
+            f"{args.out}: write a .mcap (the log with the embeddings), a .npz (the trace and its times) or a .npy (the trace)"
+        )
     if to_mcap and os.path.abspath(args.out) == os.path.abspath(args.log):
         raise ValueError("the output would overwrite the log it reads: name another file")
     out_mcap = args.out if to_mcap else None
@@ -132,6 +134,13 @@ def cmd_mcap(args):
         print(file=sys.stderr)
     if to_mcap:
         print(f"wrote {args.out}: the log with {len(trace)} embeddings {trace.shape[1:]} on {args.out_topic}", file=sys.stderr)
+    elif args.out.lower().endswith(".npz"):
+        # The input's array (named as the embeddings' topic ends) and each
+        # frame's log time: etlc reads the first, a notebook both.
+        name = args.out_topic.rstrip("/").rsplit("/", 1)[-1] or "z"
+        os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
+        np.savez(args.out, **{name: trace, "log_time_ns": times.astype(np.int64)})
+        print(f"wrote {args.out}: {name} float32 {trace.shape}, log_time_ns int64 ({len(times)},)", file=sys.stderr)
     else:
         save(args.out, trace)
     print(f"{topic}: {rosbag.timing(times)}", file=sys.stderr)
@@ -313,7 +322,9 @@ def main(argv=None):
 
     p = sub.add_parser("mcap", help="an MCAP log's image topic -> the log with an embedding topic (or a .npy trace)")
     p.add_argument("log", help="an MCAP file (ROS 2 bag) with a sensor_msgs Image or CompressedImage topic")
-    p.add_argument("-o", "--out", required=True, help="OUT.mcap: the whole log plus the embeddings; OUT.npy: the trace")
+    p.add_argument(
+        "-o", "--out", required=True, help="OUT.mcap: the log plus the embeddings; OUT.npz: the trace and its log times; OUT.npy: the trace"
+    )
     p.add_argument("--topic", help="the image topic (default: the log's only one)")
     p.add_argument("--out-topic", default="/etl/z", help="the embeddings' topic (default /etl/z: input `z` reads it)")
     p.add_argument("--every", type=int, default=1, help="keep every n-th image (match the spec's rate)")

@@ -35,6 +35,8 @@ const MAX_QUEUED: usize = 4096;
 const MAX_RECORD: usize = 256 << 20;
 /// The most bytes read from the file at once.
 const READ_SIZE: usize = 1 << 20;
+/// The most topics an error lists.
+const MAX_TOPICS_LISTED: usize = 32;
 
 /// One input's topic and the messages read from it but not yet framed.
 struct Stream {
@@ -207,7 +209,8 @@ impl McapFrames {
     /// number of messages.
     fn end(&self) -> Result<bool, String> {
         if let Some(s) = self.inputs.iter().find(|s| s.topic.is_none()) {
-            let topics = if self.topics.is_empty() { "none".to_string() } else { self.topics.join(", ") };
+            let more = if self.topics.len() == MAX_TOPICS_LISTED { ", ..." } else { "" };
+            let topics = if self.topics.is_empty() { "none".to_string() } else { self.topics.join(", ") + more };
             return Err(format!(
                 "no topic for input `{}` (a topic `{0}`, `/{0}` or ending in `/{0}`); the log's topics: {topics}",
                 s.name
@@ -298,7 +301,10 @@ impl McapFrames {
     /// A channel: if its topic names an input, that input reads it.
     fn channel(&mut self, channel: mcap::records::Channel) -> Result<(), String> {
         let topic = channel.topic;
-        if !self.topics.contains(&topic) {
+        // For the error that lists them: the first few distinct topics (a
+        // crafted log may hold a channel record per message; a list scanned
+        // per record would cost its square).
+        if self.topics.len() < MAX_TOPICS_LISTED && !self.topics.contains(&topic) {
             self.topics.push(topic.clone());
         }
         let Some(input) = self.inputs.iter().position(|s| names_input(&topic, &s.name)) else { return Ok(()) };

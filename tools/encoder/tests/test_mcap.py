@@ -128,6 +128,14 @@ def test_a_camera_log_becomes_embeddings_beside_its_images(tmp_path, frames):
     # The same frames as the committed trace (re-encoded: within 1e-3, as tests/encoder.rs allows).
     assert np.abs(trace - committed).max() < 1e-3
 
+    # As .npz the trace keeps its frames' log times (and etlc reads the input's array).
+    npz = tmp_path / "raw.npz"
+    code, err = encode("mcap", str(log), "--topic", "/camera/image_raw", "-o", str(npz))
+    assert code == 0, err
+    with np.load(npz) as f:
+        assert np.array_equal(f["z"], trace)
+        assert f["log_time_ns"].tolist() == [START_NS + t * PERIOD_NS for t in range(FRAMES)]
+
     # PNG is lossless: the compressed topic gives the same embeddings, bit for bit.
     out = tmp_path / "camera+etl.mcap"
     code, err = encode("mcap", str(log), "--topic", "/camera/image/compressed", "-o", str(out))
