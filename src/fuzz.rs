@@ -287,3 +287,26 @@ impl Grammar<'_> {
         }
     }
 }
+
+/// Reads `bytes` as an MCAP robot log (`etlc run --trace log.mcap`) for a
+/// vector input and a scalar one, with and without a `rate`, frame by frame
+/// to the end or the first error. Must never panic, whatever the bytes.
+pub fn mcap_trace(bytes: &[u8]) {
+    use crate::compiler::trace::mcap::McapFrames;
+    use crate::runtime::table::InputKind;
+    let inputs = [("z".to_string(), InputKind::Vector { dims: 2 }), ("x".to_string(), InputKind::Scalar)];
+    for (inputs, rate) in [(&inputs[..1], None), (&inputs[..], Some(10.0))] {
+        let mut log = McapFrames::from_reader(Box::new(std::io::Cursor::new(bytes.to_vec())), inputs, rate);
+        let mut frame = [0.0f32; 3];
+        let frame = &mut frame[..inputs.iter().map(|(_, k)| k.len()).sum::<usize>()];
+        // A log of n messages is at most n frames; the cap only bounds a bug.
+        for _ in 0..100_000 {
+            match log.next_frame(frame) {
+                Ok(true) => {
+                    let _ = (log.missing_before(), log.time_ns());
+                }
+                Ok(false) | Err(_) => break,
+            }
+        }
+    }
+}

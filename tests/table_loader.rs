@@ -95,7 +95,13 @@ fn saved_fuzz_inputs_replay() {
         etl::fuzz::spec_in(etl::fuzz::grammar_spec(bytes).as_bytes(), etl::fuzz::FIXTURES.as_ref());
     }
     type Target = fn(&[u8]);
-    for (folder, run) in [("table", table as Target), ("spec", etl::fuzz::spec), ("spec_grammar", grammar)] {
+    let folders = [
+        ("table", table as Target),
+        ("spec", etl::fuzz::spec),
+        ("spec_grammar", grammar),
+        ("mcap", etl::fuzz::mcap_trace),
+    ];
+    for (folder, run) in folders {
         let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fuzz-inputs").join(folder);
         let mut n = 0;
         for entry in std::fs::read_dir(&dir).expect("fuzz input folder") {

@@ -50,9 +50,9 @@ struct Stream {
     queue: VecDeque<(u64, Vec<f32>)>,
 }
 
-/// An MCAP file's frames for the inputs, a frame at a time.
-pub(super) struct McapFrames {
-    file: File,
+/// An MCAP log's frames for the inputs, a frame at a time.
+pub struct McapFrames {
+    file: Box<dyn Read>,
     reader: LinearReader,
     /// True once the reader has seen the file's end.
     ended: bool,
@@ -77,12 +77,19 @@ pub(super) struct McapFrames {
 }
 
 impl McapFrames {
-    pub(super) fn open(
-        path: &Path,
-        inputs: &[(String, InputKind)],
-        rate_hz: Option<f64>,
-    ) -> Result<McapFrames, String> {
+    /// The log at `path`, for inputs `(name, kind)` (declaration order) and
+    /// the spec's `rate`.
+    ///
+    /// # Errors
+    /// The file cannot be opened.
+    pub fn open(path: &Path, inputs: &[(String, InputKind)], rate_hz: Option<f64>) -> Result<McapFrames, String> {
         let file = File::open(path).map_err(|e| format!("cannot open: {e}"))?;
+        Ok(McapFrames::from_reader(Box::new(file), inputs, rate_hz))
+    }
+
+    /// The log read from `reader` (a file, a pipe, bytes in memory).
+    pub fn from_reader(reader: Box<dyn Read>, inputs: &[(String, InputKind)], rate_hz: Option<f64>) -> McapFrames {
+        let file = reader;
         // Chunks whole: `unpack` reads their records (see the Cargo.toml).
         let options = LinearReaderOptions::default().with_emit_chunks(true).with_record_length_limit(MAX_RECORD);
         let mut offset = 0;
@@ -99,7 +106,7 @@ impl McapFrames {
                 }
             })
             .collect();
-        Ok(McapFrames {
+        McapFrames {
             file,
             reader: LinearReader::new_with_options(options),
             ended: false,
@@ -114,21 +121,26 @@ impl McapFrames {
             received: 0,
             missing_total: 0,
             missing: 0,
-        })
+        }
     }
 
     /// Frames missing from the log just before the frame read last.
-    pub(super) fn missing_before(&self) -> u64 {
+    pub fn missing_before(&self) -> u64 {
         self.missing
     }
 
     /// The log time of the frame read last, in nanoseconds.
-    pub(super) fn time_ns(&self) -> Option<u64> {
+    pub fn time_ns(&self) -> Option<u64> {
         self.last_time
     }
 
-    /// Reads the next frame into `out`: `false` at the end of the file.
-    pub(super) fn next_frame(&mut self, out: &mut [f32]) -> Result<bool, String> {
+    /// Reads the next frame into `out` (the inputs' floats, in order): `false`
+    /// at the end of the log.
+    ///
+    /// # Errors
+    /// Why the log cannot be read as frames (see the module's doc), located
+    /// by frame, topic or message.
+    pub fn next_frame(&mut self, out: &mut [f32]) -> Result<bool, String> {
         loop {
             if self.inputs.iter().all(|s| !s.queue.is_empty()) {
                 return self.frame(out).map(|()| true);
