@@ -196,14 +196,15 @@ pub(super) struct MonitorArgs {
 #[cfg(feature = "iceoryx2")]
 #[derive(clap::Args)]
 pub(super) struct ReplayArgs {
-    /// The trace (.npy, .npz or .csv).
+    /// The trace (.npy, .npz, .csv or .mcap).
     pub(super) trace: PathBuf,
-    /// The spec or table the frames are for (their layout; required for .npz and .csv).
+    /// The spec or table the frames are for (their layout; required for .npz, .csv and .mcap).
     #[arg(long)]
     pub(super) spec: Option<PathBuf>,
-    /// Frames per second (0: as fast as possible).
-    #[arg(long, default_value_t = 30.0)]
-    pub(super) rate: f64,
+    /// Frames per second (0: as fast as possible). Default: the spec's `rate`
+    /// (so an MCAP log plays at its own pace, its dropped frames as gaps), else 30.
+    #[arg(long)]
+    pub(super) rate: Option<f64>,
     /// Service-name prefix.
     #[arg(long, default_value = etl_runtime::transport::DEFAULT_PREFIX)]
     pub(super) service: String,

@@ -494,7 +494,7 @@ impl Io<'_> {
         };
         let opts = crate::ipc::ReplayOptions {
             prefix: service,
-            rate,
+            rate: rate.or(rate_hz).unwrap_or(30.0),
             layout,
             buffer,
             linger: std::time::Duration::from_secs_f64(linger.max(0.0)),
