@@ -18,6 +18,7 @@
 //! frame). A gap of more than [`MAX_GAP`] frames, or more frames missing than
 //! received, is an error: such a log is not one recording at the spec's rate.
 
+use super::mcap_records as records;
 use super::ros2::Message;
 use etl_runtime::table::InputKind;
 use mcap::sans_io::linear_reader::{LinearReadEvent, LinearReader, LinearReaderOptions};
@@ -262,12 +263,8 @@ impl McapFrames {
                 self.reader.notify_read(n);
                 Ok(())
             }
-            LinearReadEvent::Record { opcode: mcap::records::op::CHUNK, data } => {
-                let record = mcap::parse_record(mcap::records::op::CHUNK, data);
-                let Ok(mcap::records::Record::Chunk { header, data }) = record else {
-                    return Err("a malformed chunk record".into());
-                };
-                self.chunk = unpack(&header, &data)?;
+            LinearReadEvent::Record { opcode: records::CHUNK, data } => {
+                self.chunk = unpack(&records::chunk(data)?)?;
                 self.chunk_at = 0;
                 Ok(())
             }
@@ -280,21 +277,22 @@ impl McapFrames {
 
     /// Handles one record outside or inside a chunk.
     fn record(&mut self, opcode: u8, body: &[u8]) -> Result<(), String> {
-        let record = mcap::parse_record(opcode, body).map_err(|e| format!("a malformed record: {e}"))?;
-        match record {
-            mcap::records::Record::Schema { header, .. } => {
-                let message = Message::from_schema(&header.name).ok_or(header.name);
-                self.schemas.insert(header.id, message);
+        match opcode {
+            records::SCHEMA => {
+                let schema = records::schema(body)?;
+                let message = Message::from_schema(schema.name).ok_or_else(|| schema.name.to_string());
+                self.schemas.insert(schema.id, message);
             }
-            mcap::records::Record::Channel(channel) => self.channel(channel)?,
-            mcap::records::Record::Message { header, data } => {
-                let Some(&(input, message)) = self.channels.get(&header.channel_id) else { return Ok(()) };
+            records::CHANNEL => self.channel(&records::channel(body)?)?,
+            records::MESSAGE => {
+                let m = records::message(body)?;
+                let Some(&(input, message)) = self.channels.get(&m.channel_id) else { return Ok(()) };
                 let s = &mut self.inputs[input];
                 let mut values = vec![0.0; s.kind.len()];
-                message.decode(&data, s.kind, &mut values).map_err(|e| {
-                    format!("message {} on topic {}: {e}", header.sequence, s.topic.as_deref().unwrap_or("?"))
+                message.decode(m.data, s.kind, &mut values).map_err(|e| {
+                    format!("message {} on topic {}: {e}", m.sequence, s.topic.as_deref().unwrap_or("?"))
                 })?;
-                s.queue.push_back((header.log_time, values));
+                s.queue.push_back((m.log_time, values));
                 if s.queue.len() > MAX_QUEUED {
                     return Err(format!(
                         "input `{}` has {MAX_QUEUED} messages with none of another input at the same time: the inputs' topics do not line up",
@@ -302,17 +300,17 @@ impl McapFrames {
                     ));
                 }
             }
-            mcap::records::Record::Chunk { .. } => return Err("a chunk inside a chunk".into()),
+            records::CHUNK => return Err("a chunk inside a chunk".into()),
             // Everything else (the header, index and summary records,
-            // attachments, metadata) says nothing about the frames.
+            // attachments, metadata) says nothing about the frames: not parsed.
             _ => {}
         }
         Ok(())
     }
 
     /// A channel: if its topic names an input, that input reads it.
-    fn channel(&mut self, channel: mcap::records::Channel) -> Result<(), String> {
-        let topic = channel.topic;
+    fn channel(&mut self, channel: &records::Channel<'_>) -> Result<(), String> {
+        let topic = channel.topic.to_string();
         // For the error that lists them: the first few distinct topics (a
         // crafted log may hold a channel record per message; a list scanned
         // per record would cost its square).
@@ -357,10 +355,11 @@ impl McapFrames {
 
 /// A chunk's records, decompressed and checked against the sizes and the
 /// checksum its header gives (at most [`MAX_RECORD`] bytes).
-fn unpack(header: &mcap::records::ChunkHeader, data: &[u8]) -> Result<Vec<u8>, String> {
+fn unpack(chunk: &records::Chunk<'_>) -> Result<Vec<u8>, String> {
+    let (header, data) = (chunk, chunk.records);
     let size = usize::try_from(header.uncompressed_size).ok().filter(|&n| n <= MAX_RECORD);
     let size = size.ok_or_else(|| format!("a chunk of {} bytes (at most {MAX_RECORD})", header.uncompressed_size))?;
-    let records = match header.compression.as_str() {
+    let records = match header.compression {
         "" => data.to_vec(),
         "zstd" => zstd::bulk::decompress(data, size).map_err(|e| format!("a chunk that does not decompress: {e}"))?,
         "lz4" => {

@@ -9,6 +9,8 @@ mod csv;
 mod frames;
 #[cfg(feature = "mcap")]
 pub mod mcap;
+#[cfg(feature = "mcap")]
+mod mcap_records;
 pub mod ros2;
 
 pub use check::{BadFrame, check_frame, input_at};
