@@ -80,6 +80,16 @@ impl BadFrame {
     }
 }
 
+/// [`check_frame`] for frame `t` of a loaded trace: a frame missing from its
+/// log (an MCAP log's gap, [`super::Trace::is_missing`]) is refused as
+/// [`BadFrame::Missing`] before its (NaN) values are looked at.
+///
+/// # Errors
+/// Why the frame is refused.
+pub fn check_trace_frame(program: &crate::hir::Program, trace: &super::Trace, t: usize) -> Result<(), BadFrame> {
+    if trace.is_missing(t) { Err(BadFrame::Missing) } else { check_frame(program, trace.frame(t)) }
+}
+
 /// What the streaming monitor would say of `frame` for `program`: `Ok` if it
 /// accepts it, else why not — the same checks in the same order as
 /// [`etl_runtime::check_frame`] and the monitor's distances: every value

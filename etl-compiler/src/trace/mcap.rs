@@ -61,13 +61,9 @@ pub struct McapFrames {
     /// next one starts.
     chunk: Vec<u8>,
     chunk_at: usize,
-    inputs: Vec<Stream>,
-    /// Schema id → its message type, if it is one an input can read.
-    schemas: HashMap<u16, Result<Message, String>>,
-    /// Channel id → the input it feeds and the message it carries.
-    channels: HashMap<u16, (usize, Message)>,
-    /// Every topic seen, for the error when an input has none.
-    topics: Vec<String>,
+    /// What the records said so far (a field of its own, so that a record can
+    /// be handled while it is still borrowed from the reader or the chunk).
+    log: Topics,
     rate_hz: Option<f64>,
     /// The log time of the frame read last.
     last_time: Option<u64>,
@@ -75,6 +71,18 @@ pub struct McapFrames {
     received: u64,
     missing_total: u64,
     missing: u64,
+}
+
+/// The inputs' streams and what the log's schema and channel records bound
+/// them to.
+struct Topics {
+    inputs: Vec<Stream>,
+    /// Schema id → its message type, if it is one an input can read.
+    schemas: HashMap<u16, Result<Message, String>>,
+    /// Channel id → the input it feeds and the message it carries.
+    channels: HashMap<u16, (usize, Message)>,
+    /// The first topics seen, for the error when an input has none.
+    seen: Vec<String>,
 }
 
 impl McapFrames {
@@ -90,7 +98,6 @@ impl McapFrames {
 
     /// The log read from `reader` (a file, a pipe, bytes in memory).
     pub fn from_reader(reader: Box<dyn Read>, inputs: &[(String, InputKind)], rate_hz: Option<f64>) -> McapFrames {
-        let file = reader;
         // Chunks whole: `unpack` reads their records (see the Cargo.toml).
         let options = LinearReaderOptions::default().with_emit_chunks(true).with_record_length_limit(MAX_RECORD);
         let mut offset = 0;
@@ -108,15 +115,12 @@ impl McapFrames {
             })
             .collect();
         McapFrames {
-            file,
+            file: reader,
             reader: LinearReader::new_with_options(options),
             ended: false,
             chunk: vec![],
             chunk_at: 0,
-            inputs,
-            schemas: HashMap::new(),
-            channels: HashMap::new(),
-            topics: vec![],
+            log: Topics { inputs, schemas: HashMap::new(), channels: HashMap::new(), seen: vec![] },
             rate_hz: rate_hz.filter(|r| r.is_finite() && *r > 0.0),
             last_time: None,
             received: 0,
@@ -143,7 +147,7 @@ impl McapFrames {
     /// by frame, topic or message.
     pub fn next_frame(&mut self, out: &mut [f32]) -> Result<bool, String> {
         loop {
-            if self.inputs.iter().all(|s| !s.queue.is_empty()) {
+            if self.log.inputs.iter().all(|s| !s.queue.is_empty()) {
                 return self.frame(out).map(|()| true);
             }
             if self.ended {
@@ -157,7 +161,7 @@ impl McapFrames {
     fn frame(&mut self, out: &mut [f32]) -> Result<(), String> {
         let t = self.received;
         let mut time = None;
-        for s in &mut self.inputs {
+        for s in &mut self.log.inputs {
             let Some((at, values)) = s.queue.pop_front() else { continue };
             match time {
                 Some((first, ref name)) if first != at => {
@@ -221,15 +225,15 @@ impl McapFrames {
     /// At the file's end: every input must have had a topic, and all the same
     /// number of messages.
     fn end(&self) -> Result<bool, String> {
-        if let Some(s) = self.inputs.iter().find(|s| s.topic.is_none()) {
-            let more = if self.topics.len() == MAX_TOPICS_LISTED { ", ..." } else { "" };
-            let topics = if self.topics.is_empty() { "none".to_string() } else { self.topics.join(", ") + more };
+        if let Some(s) = self.log.inputs.iter().find(|s| s.topic.is_none()) {
+            let more = if self.log.seen.len() == MAX_TOPICS_LISTED { ", ..." } else { "" };
+            let topics = if self.log.seen.is_empty() { "none".to_string() } else { self.log.seen.join(", ") + more };
             return Err(format!(
                 "no topic for input `{}` (a topic `{0}`, `/{0}` or ending in `/{0}`); the log's topics: {topics}",
                 s.name
             ));
         }
-        if let Some(s) = self.inputs.iter().find(|s| !s.queue.is_empty()) {
+        if let Some(s) = self.log.inputs.iter().find(|s| !s.queue.is_empty()) {
             return Err(format!(
                 "input `{}` has {} more message(s) than another input: after frame {} the inputs' topics do not line up",
                 s.name,
@@ -243,11 +247,8 @@ impl McapFrames {
     /// Reads and handles one record (or more of the file).
     fn read_record(&mut self) -> Result<(), String> {
         if self.chunk_at < self.chunk.len() {
-            let chunk = std::mem::take(&mut self.chunk);
-            let handled =
-                next_in_chunk(&chunk, &mut self.chunk_at).and_then(|(opcode, body)| self.record(opcode, body));
-            self.chunk = chunk;
-            return handled;
+            let (opcode, body) = next_in_chunk(&self.chunk, &mut self.chunk_at)?;
+            return self.log.record(opcode, body);
         }
         let event = match self.reader.next_event() {
             None => {
@@ -268,13 +269,12 @@ impl McapFrames {
                 self.chunk_at = 0;
                 Ok(())
             }
-            LinearReadEvent::Record { opcode, data } => {
-                let data = data.to_vec();
-                self.record(opcode, &data)
-            }
+            LinearReadEvent::Record { opcode, data } => self.log.record(opcode, data),
         }
     }
+}
 
+impl Topics {
     /// Handles one record outside or inside a chunk.
     fn record(&mut self, opcode: u8, body: &[u8]) -> Result<(), String> {
         match opcode {
@@ -314,8 +314,8 @@ impl McapFrames {
         // For the error that lists them: the first few distinct topics (a
         // crafted log may hold a channel record per message; a list scanned
         // per record would cost its square).
-        if self.topics.len() < MAX_TOPICS_LISTED && !self.topics.contains(&topic) {
-            self.topics.push(topic.clone());
+        if self.seen.len() < MAX_TOPICS_LISTED && !self.seen.contains(&topic) {
+            self.seen.push(topic.clone());
         }
         let Some(input) = self.inputs.iter().position(|s| names_input(&topic, &s.name)) else { return Ok(()) };
         let s = &mut self.inputs[input];

@@ -13,7 +13,7 @@ pub mod mcap;
 mod mcap_records;
 pub mod ros2;
 
-pub use check::{BadFrame, check_frame, input_at};
+pub use check::{BadFrame, check_frame, check_trace_frame, input_at};
 pub use frames::Frames;
 
 use etl_runtime::table::InputKind;

@@ -464,10 +464,8 @@ impl Io<'_> {
     fn checked_trace(&mut self, program: &hir::Program, path: &Path, what: &str) -> Result<trace::Trace, Reported> {
         let inputs: Vec<(String, InputKind)> = program.inputs.iter().map(|i| (i.name.clone(), i.kind)).collect();
         let trace = self.trace(path, &inputs, program.rate_hz)?;
-        for (t, frame) in trace.frames().enumerate() {
-            let verdict =
-                if trace.is_missing(t) { Err(trace::BadFrame::Missing) } else { trace::check_frame(program, frame) };
-            if let Err(why) = verdict {
+        for t in 0..trace.len() {
+            if let Err(why) = trace::check_trace_frame(program, &trace, t) {
                 let line = trace.source_line(t).map_or(String::new(), |l| format!(" (line {l})"));
                 return Err(self.fail(format_args!(
                     "{}: frame {t}{line}: {why}; {what} needs every frame (`etlc eval` treats rejected frames as missing)",

@@ -22,9 +22,8 @@ impl Io<'_> {
         let trace = self.trace(&out.trace, &inputs, program.rate_hz)?;
         let mut rejected = Rejections::default();
         let mut accepted = Vec::with_capacity(trace.len());
-        for (t, frame) in trace.frames().enumerate() {
-            let verdict =
-                if trace.is_missing(t) { Err(trace::BadFrame::Missing) } else { trace::check_frame(&program, frame) };
+        for t in 0..trace.len() {
+            let verdict = trace::check_trace_frame(&program, &trace, t);
             if let Err(why) = &verdict {
                 rejected.note(&mut *self.err, trace.source_line(t), t, why, &out).map_err(|e| self.fail(e))?;
             }
