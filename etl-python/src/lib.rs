@@ -42,6 +42,9 @@ struct Table {
     inputs: Vec<(String, Vec<u32>)>,
     state_words: (usize, usize),
     layout_fingerprint: u32,
+    /// Each node's text if it is a comparison (`Table.comparison`, asked
+    /// once per verdict record by a subscriber).
+    comparisons: Vec<Option<String>>,
 }
 
 impl Table {
@@ -64,7 +67,14 @@ impl Table {
             .collect();
         let (frame_len, state_words) = (t.frame_len(), (t.state_words(), t.state_words_with_early()));
         let layout_fingerprint = t.layout_fingerprint();
-        Ok(Table { names, delays, inputs, frame_len, state_words, layout_fingerprint, words })
+        let comparisons = (0..t.node_count() as u32)
+            .map(etl_runtime::table::NodeId)
+            .map(|n| {
+                matches!(t.node(n), etl_runtime::table::Op::Cmp { .. })
+                    .then(|| etl_compiler::dump::comparison_text(&t, n))
+            })
+            .collect();
+        Ok(Table { names, delays, inputs, frame_len, state_words, layout_fingerprint, comparisons, words })
     }
 
     fn validated(words: &[u32]) -> PyResult<MonitorTable<'_>> {
@@ -153,11 +163,8 @@ impl Table {
     /// The comparison node `node` as a spec writes it (`cos(z, taxi) <= 0.25`):
     /// what a `VerdictRecord.witness_node` names. `None` if `node` is not a
     /// comparison of this table.
-    fn comparison(&self, node: u32) -> PyResult<Option<String>> {
-        use etl_runtime::table::{NodeId, Op};
-        let t = Table::validated(&self.words)?;
-        let is_comparison = (node as usize) < t.node_count() && matches!(t.node(NodeId(node)), Op::Cmp { .. });
-        Ok(is_comparison.then(|| etl_compiler::dump::comparison_text(&t, NodeId(node))))
+    fn comparison(&self, node: u32) -> Option<String> {
+        self.comparisons.get(node as usize).cloned().flatten()
     }
 
     fn __repr__(&self) -> String {
