@@ -167,10 +167,7 @@ impl Io<'_> {
                     failure = Some(message);
                     break;
                 }
-                monitor.finish().for_each(|v| put(&mut csv, err, base, v));
-                monitor.reset();
-                (0..missing).for_each(|_| csv.missing_row());
-                base = csv.rows();
+                base = end_segment(&mut monitor, &mut csv, err, base, missing as usize, &put);
             }
             let t = csv.rows();
             if let Some(log) = log.borrow_mut().as_mut() {
@@ -189,10 +186,7 @@ impl Io<'_> {
                         failure = Some(message);
                         break;
                     }
-                    monitor.finish().for_each(|v| put(&mut csv, err, base, v));
-                    monitor.reset();
-                    csv.missing_row();
-                    base = t + 1;
+                    base = end_segment(&mut monitor, &mut csv, err, base, 1, &put);
                 }
             }
         }
@@ -266,4 +260,22 @@ impl Io<'_> {
         }
         if violated && out.fail_on_violation { EXIT_VIOLATION } else { EXIT_OK }
     }
+}
+
+/// Ends the monitor's segment before `rows` missing rows (a rejected frame,
+/// or frames a log skipped), as `etlc monitor` does at a gap: the values still
+/// pending are flushed with their windows clipped there, the monitor starts
+/// afresh, and the rows stay empty. Returns the frame the next segment starts at.
+fn end_segment<'o>(
+    monitor: &mut Monitor<'_, '_>,
+    csv: &mut ScoreCsv<'o>,
+    err: &mut dyn Write,
+    base: usize,
+    rows: usize,
+    put: &impl Fn(&mut ScoreCsv<'o>, &mut dyn Write, usize, etl_runtime::Verdict),
+) -> usize {
+    monitor.finish().for_each(|v| put(csv, err, base, v));
+    monitor.reset();
+    (0..rows).for_each(|_| csv.missing_row());
+    csv.rows()
 }
