@@ -497,41 +497,67 @@ fn peer_formulas(quick: bool) {
     }
 }
 
+/// `Monitor::step` under `options` over `frames`, every verdict (and
+/// witness) used.
+fn run_with(words: &[u32], frames: &[f32], options: etl::runtime::Options) {
+    let (t, _) = MonitorTable::from_bytes(bytemuck::cast_slice(words)).unwrap();
+    let mut state = vec![0u32; t.state_words_for(options)];
+    let mut m = Monitor::with_options(t, &mut state, options).unwrap();
+    let mut sink = 0;
+    for frame in frames.chunks_exact(t.frame_len()) {
+        for v in m.step(frame).unwrap() {
+            consume(&mut sink, v);
+            sink ^= v.witness.map_or(0, |w| w.0 as u32);
+        }
+    }
+    black_box(sink);
+}
+
+/// Two scalar inputs on both sides of 0, `n` frames.
+fn peer_frames(n: usize) -> Vec<f32> {
+    (0..n as u64)
+        .flat_map(|i| [((i * 7919) % 1000) as f32 / 500.0 - 1.0, ((i * 104_729) % 1000) as f32 / 500.0 - 1.0])
+        .collect()
+}
+
+/// What a monitor option costs on the peers' scalar formulas: the step
+/// with `options` against the plain step, in turns.
+fn option_cost(quick: bool, what: &str, options: etl::runtime::Options, goal: f64) {
+    let n = if quick { 20_000 } else { 200_000 };
+    let frames = peer_frames(n);
+    let reps = if quick { 2 } else { 5 };
+    let plain = etl::runtime::Options::default();
+    for (id, formula) in specs::PEER_FORMULAS {
+        let words = table(&specs::peer_spec(formula), ".".as_ref());
+        let (base, with) = time_pair(reps, || run_with(&words, &frames, plain), || run_with(&words, &frames, options));
+        let per = |s: f64| s * 1e9 / n as f64;
+        println!(
+            "{what} {id} plain {:.1} ns, with {what} {:.1} ns: {:.2}× (goal ≤ {goal}×)",
+            per(base),
+            per(with),
+            with / base
+        );
+    }
+}
+
+/// What early verdicts cost: `Monitor::step` with `Options::early` against
+/// the plain step, in turns (issue 15's goal: ≤ 3×).
+fn early_cost(quick: bool) {
+    println!("\n## Early verdicts (Options::early) against the plain step, ns/frame, in turns");
+    option_cost(quick, "early", etl::runtime::Options { early: true, witnesses: false }, 3.0);
+}
+
 /// What witnesses cost: `Monitor::step` with `Options::witnesses` against the
 /// plain step, in turns, on the peers' scalar formulas and the bikes spec's
 /// 1280-float embeddings.
 fn witness_cost(quick: bool, dir: &Path) {
     println!("\n## Witnesses (Options::witnesses) against the plain step, ns/frame, in turns");
-    let n = if quick { 20_000 } else { 200_000 };
-    let frames: Vec<f32> = (0..n as u64)
-        .flat_map(|i| [((i * 7919) % 1000) as f32 / 500.0 - 1.0, ((i * 104_729) % 1000) as f32 / 500.0 - 1.0])
-        .collect();
-    let run = |words: &[u32], frames: &[f32], witnesses: bool| {
-        let (t, _) = MonitorTable::from_bytes(bytemuck::cast_slice(words)).unwrap();
-        let options = etl::runtime::Options { early: false, witnesses };
-        let mut state = vec![0u32; t.state_words_for(options)];
-        let mut m = Monitor::with_options(t, &mut state, options).unwrap();
-        let mut sink = 0;
-        for frame in frames.chunks_exact(t.frame_len()) {
-            for v in m.step(frame).unwrap() {
-                consume(&mut sink, v);
-                sink ^= v.witness.map_or(0, |w| w.0 as u32);
-            }
-        }
-        black_box(sink);
-    };
     let reps = if quick { 2 } else { 5 };
-    for (id, formula) in specs::PEER_FORMULAS {
-        let words = table(&specs::peer_spec(formula), ".".as_ref());
-        let (plain, witnessed) = time_pair(reps, || run(&words, &frames, false), || run(&words, &frames, true));
-        let per = |s: f64| s * 1e9 / n as f64;
-        println!(
-            "witness {id} plain {:.1} ns, with witnesses {:.1} ns: {:.2}× (goal ≤ 1.5×)",
-            per(plain),
-            per(witnessed),
-            witnessed / plain
-        );
-    }
+    let with_witnesses = etl::runtime::Options { early: false, witnesses: true };
+    option_cost(quick, "witnesses", with_witnesses, 1.5);
+    let run = |words: &[u32], frames: &[f32], witnesses: bool| {
+        run_with(words, frames, etl::runtime::Options { early: false, witnesses })
+    };
     let bikes = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/bikes");
     let program_src = std::fs::read_to_string(bikes.join("visit.etl")).unwrap();
     let words = table(&program_src, &bikes);
@@ -562,6 +588,7 @@ fn main() {
     }
     if run("early") {
         early_flatness(quick);
+        early_cost(quick);
     }
     if run("frame") {
         whole_frame(quick, &dir);

@@ -13,7 +13,7 @@ use etl::compiler::hir::Formula;
 use etl::compiler::lower;
 use etl::compiler::trace::Trace;
 use etl::runtime::table::{NodeId, Op, SpecId};
-use etl::runtime::{Monitor, MonitorTable};
+use etl::runtime::{Monitor, MonitorTable, Options};
 use proptest::prelude::*;
 use std::collections::HashSet;
 
@@ -225,7 +225,12 @@ enum Event {
 fn run(formulas: Vec<Formula>, trace: &Trace, events: &[Event]) {
     let program = constrained(formulas);
     let words = lower::lower(&program).unwrap_or_else(|d| panic!("{d:?}"));
-    let (table, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&words)).unwrap();
+    run_table(&words, trace, events);
+}
+
+/// [`run`] over a compiled table.
+fn run_table(words: &[u32], trace: &Trace, events: &[Event]) {
+    let (table, _) = MonitorTable::from_bytes(bytemuck::cast_slice(words)).unwrap();
     let size = table.state_words_with_early();
     // Each fork takes storage of its own for the rest of the case (leaked:
     // a few small buffers per case).
@@ -234,6 +239,12 @@ fn run(formulas: Vec<Formula>, trace: &Trace, events: &[Event]) {
     let mut oracle = OldPass::new(table);
     let frames: Vec<&[f32]> = trace.frames().collect();
     let mut m = Monitor::with_early_verdicts(table, storage()).unwrap();
+    // With witnesses too: the same records, each naming what decided it
+    // (tests/explain.rs checks what the witnesses say).
+    let with_witnesses = Options { early: true, witnesses: true };
+    let witness_size = table.state_words_for(with_witnesses);
+    let witness_storage = || -> &'static mut [u32] { Box::leak(vec![0u32; witness_size].into_boxed_slice()) };
+    let mut w = Monitor::with_options(table, witness_storage(), with_witnesses).unwrap();
     let mut f = 0u64;
     for event in events {
         match *event {
@@ -248,6 +259,14 @@ fn run(formulas: Vec<Formula>, trace: &Trace, events: &[Event]) {
                 m.fork_into(&mut snapshot).unwrap();
                 let want = oracle.frame(f, &snapshot[..table.node_count()]);
                 assert_eq!(got, want, "early verdicts of frame {f}");
+                let witnessed: Vec<Record> = w
+                    .step(frame)
+                    .expect("a valid frame")
+                    .filter(|v| !v.is_final)
+                    .inspect(|v| assert!(v.witness.is_some(), "{v:?} names no witness"))
+                    .map(|v| (v.spec.index(), v.t, v.frame, v.lo.to_bits(), v.hi.to_bits()))
+                    .collect();
+                assert_eq!(witnessed, want, "early verdicts with witnesses of frame {f}");
                 for s in 0..table.spec_count() {
                     let d = table.spec(SpecId(s as u32)).delay as u64 + 2;
                     for t in f.saturating_sub(d)..=f + 1 {
@@ -264,12 +283,18 @@ fn run(formulas: Vec<Formula>, trace: &Trace, events: &[Event]) {
                     *x = f32::NAN;
                 }
                 assert!(m.step(&bad).is_err(), "a NaN frame is rejected");
+                assert!(w.step(&bad).is_err(), "a NaN frame is rejected");
             }
-            Event::Fork => m = m.fork_into(storage()).unwrap(),
+            Event::Fork => {
+                m = m.fork_into(storage()).unwrap();
+                w = w.fork_into(witness_storage()).unwrap();
+            }
             Event::FinishAndReset => {
                 assert!(m.finish().all(|v| v.is_final), "no early verdicts in the flush");
                 assert!(m.interval(SpecId(0), f.saturating_sub(1)).is_none(), "no intervals once finished");
                 m.reset();
+                assert!(w.finish().all(|v| v.is_final), "no early verdicts in the flush");
+                w.reset();
                 oracle = OldPass::new(table);
                 f = 0;
             }
@@ -298,4 +323,27 @@ proptest! {
     ) {
         run(formulas, &trace, &events);
     }
+}
+
+/// Windows whose operand ranges end exactly at 0, or on one side of it (the
+/// closed windows' "decided as it opens" rule and its boundary), on every
+/// operator, against the old pass: random traces rarely land there.
+#[test]
+fn windows_over_ranges_ending_at_zero_are_the_old_passes() {
+    let src = "input x: f32 in [0, 1]\n\
+               input y: f32 in [-1, 1]\n\
+               spec g_zero = G[0, 3] (x >= 0)\n\
+               spec g_above = G[1, 3] (x >= -0.5)\n\
+               spec f_zero = F[0, 3] (x <= 0)\n\
+               spec f_below = F[1, 4] (x <= -0.5)\n\
+               spec u_zero = (y > 0) U[0, 3] (x <= 0)\n\
+               spec u_below = (y > 0) U[1, 3] (x <= -0.5)\n\
+               spec u_mixed = (x >= 0.5) U[0, 4] (y > 0.25)\n";
+    let words = etl::compiler::compile_source(src, ".".as_ref()).unwrap_or_else(|d| panic!("{}", d[0].message));
+    let values = [0.0f32, 0.5, 1.0, 0.25, 0.0, 0.75, 1.0, 0.0];
+    let frames: Vec<f32> = (0..40).flat_map(|i| [values[i % 8], values[(i * 3 + 1) % 8] * 2.0 - 1.0]).collect();
+    let trace = Trace::from_frames(2, frames);
+    let events: Vec<Event> =
+        (0..40).map(Event::Frame).chain([Event::FinishAndReset]).chain((0..12).map(Event::Frame)).collect();
+    run_table(&words, &trace, &events);
 }

@@ -12,7 +12,7 @@
 
 use super::{Monitor, Verdict};
 use crate::robustness::{BOTTOM, TOP, and, not, or};
-use crate::table::{NodeId, Op, Opcode, Range, SLOT_WORDS, SpecId};
+use crate::table::{NodeId, NodeRecord, Op, Opcode, Range, SLOT_WORDS, SpecId};
 use crate::witness::{Witness, Witnessed};
 
 /// Words of a time's witness keys in an early-witness ring: `lo`'s key, then
@@ -23,7 +23,7 @@ const WITNESS_SLOT_WORDS: usize = 4;
 /// witness of each end ([`crate::Options::witnesses`]: an early verdict names
 /// the comparison and frame its deciding bound comes from). The pass is
 /// written once, over this.
-trait Bound: Copy {
+pub(super) trait Bound: Copy {
     const TOP: Self;
     const BOTTOM: Self;
     fn min(self, other: Self) -> Self;
@@ -38,6 +38,9 @@ trait Bound: Copy {
     fn write(m: &mut Monitor<'_, '_>, c: &Cursor, slot: usize, b: (Self, Self), fresh: bool, is_final: bool);
     /// The running aggregate an unbounded past node's main pass keeps.
     fn running(m: &Monitor<'_, '_>, n: NodeId) -> Self;
+    /// Node `n`'s value at the tick just run (its value slot, or its
+    /// witnessed value in the witness state).
+    fn current(m: &Monitor<'_, '_>, n: NodeId) -> Self;
     /// Words of one bound in the sweeps' scratch.
     const WORDS: usize;
     fn load(words: &[u32]) -> Self;
@@ -73,6 +76,10 @@ impl Bound for f32 {
     fn running(m: &Monitor<'_, '_>, n: NodeId) -> f32 {
         let at = m.plan.table.node_state_offset(n);
         f32::from_bits(m.state.get(at).copied().unwrap_or(0))
+    }
+    #[inline]
+    fn current(m: &Monitor<'_, '_>, n: NodeId) -> f32 {
+        f32::from_bits(m.state.get(n.index()).copied().unwrap_or(0))
     }
     const WORDS: usize = 1;
     fn load(words: &[u32]) -> f32 {
@@ -132,6 +139,10 @@ impl Bound for Witnessed {
         let at = m.witness_base() + super::witness_pass::SCALE * m.plan.table.node_state_offset(n);
         Witnessed::load(m.state.get(at..).unwrap_or(&[]))
     }
+    fn current(m: &Monitor<'_, '_>, n: NodeId) -> Witnessed {
+        let at = m.witness_base() + super::witness_pass::SCALE * n.index();
+        Witnessed::load(m.state.get(at..).unwrap_or(&[]))
+    }
     const WORDS: usize = Witnessed::WORDS;
     fn load(words: &[u32]) -> Witnessed {
         Witnessed::load(words)
@@ -144,22 +155,28 @@ impl Bound for Witnessed {
 /// The interval rings of a monitor's state (and their witness keys), read
 /// apart from the rest of the state: a window sweep reads its operands'
 /// rings while it writes its scratch.
-struct Rings<'a, 't> {
-    table: &'a crate::MonitorTable<'t>,
+pub(super) struct Rings<'a, 't> {
+    pub(super) table: &'a crate::MonitorTable<'t>,
     /// The state up to the sweeps' scratch.
-    state: &'a [u32],
-    layout: crate::table::StateLayout,
+    pub(super) state: &'a [u32],
+    pub(super) layout: crate::table::StateLayout,
 }
 
 impl Rings<'_, '_> {
     /// Node `n`'s ring (a base, not a delay line) around frame `f`.
-    fn cursor(&self, n: NodeId, f: u64) -> Cursor {
+    pub(super) fn cursor(&self, n: NodeId, f: u64) -> Cursor {
+        self.cursor_at(self.table.node_ring_offset(n), self.table.node_ring_capacity(n) as u64, f)
+    }
+
+    /// The ring at `offset` in the early state, of `cap` slots, around frame `f`.
+    #[inline]
+    pub(super) fn cursor_at(&self, offset: usize, cap: u64, f: u64) -> Cursor {
         // Validated tables give every ring read here a capacity ≥ 1; `max`
         // keeps even a broken invariant from dividing by zero.
-        let cap = (self.table.node_ring_capacity(n) as u64).max(1);
-        let slots = self.table.node_ring_offset(n) / SLOT_WORDS as usize;
+        let cap = cap.max(1);
+        let slots = offset / SLOT_WORDS as usize;
         Cursor {
-            ring: self.table.state_words() + self.table.node_ring_offset(n),
+            ring: self.table.state_words() + offset,
             witness_ring: self.layout.early_witness + slots * WITNESS_SLOT_WORDS,
             cap,
             f,
@@ -168,7 +185,7 @@ impl Rings<'_, '_> {
     }
 
     /// Operand `x`'s ring (through delay lines) around frame `f`.
-    fn operand(&self, x: NodeId, f: u64) -> Cursor {
+    pub(super) fn operand(&self, x: NodeId, f: u64) -> Cursor {
         self.cursor(self.table.base(x), f)
     }
 }
@@ -176,7 +193,7 @@ impl Rings<'_, '_> {
 /// Where a node's ring slot for a time near frame `f` is, without a division
 /// for each: the slot of `k` is `k mod cap`, and that of `f` is computed once.
 #[derive(Clone, Copy, Debug)]
-struct Cursor {
+pub(super) struct Cursor {
     /// The ring's first word.
     ring: usize,
     /// The first word of its slots' witness keys (early-witness rings: they
@@ -237,7 +254,7 @@ const NEW: u32 = 2;
 
 impl<'t> Monitor<'t, '_> {
     /// The interval rings, to read.
-    fn rings(&self) -> Rings<'_, 't> {
+    pub(super) fn rings(&self) -> Rings<'_, 't> {
         Rings { table: &self.plan.table, state: self.state, layout: self.layout }
     }
 
@@ -270,14 +287,17 @@ impl<'t> Monitor<'t, '_> {
     /// The interval pass after frame `f = tick − 1`.
     pub(super) fn interval_pass(&mut self) {
         let f = self.tick - 1;
-        let table = self.plan.table;
-        for i in table.signal_count()..table.node_count() {
-            let n = NodeId(i as u32);
-            if table.node_ring_capacity(n) == 0 || table.node_opcode(n) == Some(Opcode::Delay) {
+        let signals = self.plan.table.signal_count();
+        // Each record's words read once (no table accessor per field).
+        for (k, r) in self.plan.formula.iter().map(NodeRecord::new).enumerate() {
+            let cap = r.ring_capacity() as u64;
+            if cap == 0 || r.opcode() == Some(Opcode::Delay) {
                 continue;
             }
-            let d = table.node_delay(n) as u64;
-            let own = self.rings().cursor(n, f);
+            let i = signals + k;
+            let n = NodeId(i as u32);
+            let d = r.delay() as u64;
+            let own = self.rings().cursor_at(r.ring_offset(), cap, f);
             if let Some(t) = f.checked_sub(d) {
                 if self.witnesses {
                     let at = self.witness_base() + super::witness_pass::SCALE * i;
@@ -288,6 +308,10 @@ impl<'t> Monitor<'t, '_> {
                     self.write(own.slot(t), v, v, t == f, true);
                 }
             }
+            // Delay 0: no open times. A closed spec's root keeps its own.
+            if d == 0 || self.is_closed_root(n) {
+                continue;
+            }
             let first_open = (f + 1).saturating_sub(d);
             if self.witnesses {
                 self.open_times::<Witnessed>(n, &own, first_open, f);
@@ -295,6 +319,7 @@ impl<'t> Monitor<'t, '_> {
                 self.open_times::<f32>(n, &own, first_open, f);
             }
         }
+        self.closed_pass(f);
     }
 
     /// Recomputes `[lo, hi]` of node `n` (its ring `own`) for its open times
@@ -395,15 +420,29 @@ impl<'t> Monitor<'t, '_> {
         let f = self.tick.checked_sub(1)?;
         while self.early_next.0 < self.plan.table.spec_count() {
             let (s, offset) = self.early_next;
+            if let Some(base) = self.closed_base(s) {
+                // A closed window: this frame's run of decided times.
+                if let Some(v) = self.closed_verdict(s, base, offset) {
+                    self.early_next.1 = offset + 1;
+                    return Some(v);
+                }
+                self.early_next = (s + 1, 0);
+                continue;
+            }
             let (root, delay) = self.plan.table.spec_slot(SpecId(s as u32));
             let d = delay as u64;
+            if d == 0 {
+                // Final at once: nothing to decide early.
+                self.early_next = (s + 1, 0);
+                continue;
+            }
             let first = (f + 1).saturating_sub(d);
             // This spec's open times from `first + offset` on, slot by slot
             // (one division for the spec, none per time).
             let cursor = self.rings().cursor(root, f);
             let mut found = None;
             let mut t = first + offset;
-            while d > 0 && t <= f {
+            while t <= f {
                 let at = cursor.slot(t);
                 t += 1;
                 if self.state.get(at + 2).is_some_and(|flags| flags & NEW != 0) {
@@ -430,20 +469,23 @@ impl<'t> Monitor<'t, '_> {
     /// Bounds on `ρ(spec, t)` given the frames seen so far, for a time whose
     /// window is still open (or closed so recently that its ring still holds
     /// it, then `lo == hi`); `None` for other times or without early verdicts.
-    /// O(1): the interval pass keeps every open time's bounds in the spec
-    /// root's ring, and this reads its slot.
+    /// O(1) for most specs: the interval pass keeps every open time's bounds
+    /// in the spec root's ring, and this reads its slot. A spec with a closed
+    /// window ([`crate::MonitorTable::closed_specs`]) keeps them implicitly:
+    /// an open time's bounds are folded from its window then, O(b − a).
     pub fn interval(&self, spec: SpecId, t: u64) -> Option<Range> {
         if !self.early || spec.index() >= self.plan.table.spec_count() || self.end.is_some() {
             return None;
         }
         let f = self.tick.checked_sub(1)?;
-        let (root, _) = self.plan.table.spec_slot(spec);
+        let (root, delay) = self.plan.table.spec_slot(spec);
         let cap = self.plan.table.node_ring_capacity(root) as u64;
         if t > f || t + cap <= f || cap == 0 {
             // Delay-0 specs keep no ring unless something reads them.
             return None;
         }
-        let (lo, hi) = self.bounds(root, t);
+        let closed = if t + (delay as u64) > f { self.closed_interval(spec.index(), t, f) } else { None };
+        let (lo, hi) = closed.unwrap_or_else(|| self.bounds(root, t));
         Some(Range { lo, hi })
     }
 }

@@ -7,6 +7,7 @@
 //! early verdicts; [`verdict`] and [`error`] are what it reports.
 
 mod batch;
+mod closed;
 mod early;
 mod error;
 mod frame;
@@ -16,6 +17,7 @@ mod plan;
 mod verdict;
 mod witness_pass;
 
+pub(crate) use closed::{CLOSED_WORDS, Window as ClosedWindow};
 pub use error::{BatchError, FrameError, StorageError};
 pub use frame::check_frame;
 pub use verdict::{Finish, Stats, Verdict, Verdicts};
@@ -298,6 +300,7 @@ impl<'t, 's> Monitor<'t, 's> {
                 }
             }
         }
+        self.init_closed();
         self.tick = 0;
         self.end = None;
         self.flush_next = 0;

@@ -34,6 +34,9 @@ pub(crate) struct Layout {
     /// (the node that reads the most, [`super::range::sweep_bounds`]).
     pub early_scratch_bounds: usize,
     pub max_delay: u32,
+    /// The specs (of the first 64) whose early verdicts come from their
+    /// root's closed window ([`super::MonitorTable::closed_specs`]), a bit each.
+    pub closed_specs: u64,
     pub rate_millihz: u32,
     pub total_words: usize,
     /// Whether any input is declared normalized or bounded (frames then need checking).

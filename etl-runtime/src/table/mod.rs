@@ -187,8 +187,12 @@ pub(crate) struct StateLayout {
     pub witness: usize,
     /// The early-witness rings (with both), after the witness state.
     pub early_witness: usize,
-    /// The interval pass's scratch (with early verdicts), last.
+    /// The interval pass's scratch (with early verdicts).
     pub scratch: usize,
+    /// The closed windows' states (early verdicts, if any spec has one):
+    /// [`crate::monitor::CLOSED_WORDS`] a closed spec, then a bit per node
+    /// marking their roots. Last.
+    pub closed: usize,
     /// The whole state.
     pub total: usize,
 }
@@ -272,7 +276,46 @@ impl<'a> MonitorTable<'a> {
         // A bound is one word, or three with witnesses (a `Witnessed`).
         let scratch_words =
             if early { self.layout.early_scratch_bounds.saturating_mul(if witnesses { words } else { 1 }) } else { 0 };
-        StateLayout { witness, early_witness, scratch, total: scratch.saturating_add(scratch_words) }
+        let closed = scratch.saturating_add(scratch_words);
+        let closed_words = if early { self.closed_state_words() } else { 0 };
+        StateLayout { witness, early_witness, scratch, closed, total: closed.saturating_add(closed_words) }
+    }
+    /// Words of the closed windows' states: one per closed spec, and a bit
+    /// per node for their roots (none without a closed spec).
+    fn closed_state_words(&self) -> usize {
+        match self.layout.closed_specs.count_ones() as usize {
+            0 => 0,
+            n => n * crate::monitor::CLOSED_WORDS + self.node_count().div_ceil(32),
+        }
+    }
+    /// The specs, of the first 64, whose early verdicts come from a *closed
+    /// window* (a bit each; see `monitor::closed`): the root is `F`, `G` or
+    /// `U` with a delay, over operands of delay 0 (final when their frame
+    /// comes), and no node reads the root and no other spec shares it — its
+    /// open times' bounds are then needed by nobody but the spec itself, so
+    /// the interval pass keeps them implicitly, in constant time per frame.
+    pub fn closed_specs(&self) -> u64 {
+        self.layout.closed_specs
+    }
+    /// The index of spec `s`'s closed-window state, if it has one.
+    pub(crate) fn closed_slot(&self, s: usize) -> Option<usize> {
+        let mask = self.layout.closed_specs;
+        (s < 64 && mask >> s & 1 == 1).then(|| (mask & ((1u64 << s) - 1)).count_ones() as usize)
+    }
+    /// Computes [`MonitorTable::closed_specs`] (at load time, once).
+    pub(crate) fn find_closed_specs(&self) -> u64 {
+        let mut mask = 0u64;
+        for s in 0..self.spec_count().min(64) {
+            let (root, delay) = self.spec_slot(SpecId(s as u32));
+            let closed_window = crate::monitor::ClosedWindow::of(self.node(root))
+                .is_some_and(|w| delay > 0 && self.node_delay(w.psi) == 0 && self.node_delay(w.phi) == 0);
+            let read = (0..self.node_count()).any(|i| self.node(NodeId(i as u32)).operands().any(|x| x == root));
+            let shared = (0..self.spec_count()).any(|o| o != s && self.spec_slot(SpecId(o as u32)).0 == root);
+            if closed_window && !read && !shared {
+                mask |= 1 << s;
+            }
+        }
+        mask
     }
     /// Bytes of caller-supplied state, `4 × state_words()`.
     pub fn state_bytes(&self) -> usize {
@@ -480,13 +523,6 @@ impl<'a> MonitorTable<'a> {
             i = r.x();
         }
         i
-    }
-
-    /// Node `i`'s opcode, without decoding the rest of its record (`None`
-    /// past the last node).
-    #[inline]
-    pub(crate) fn node_opcode(&self, i: NodeId) -> Option<Opcode> {
-        self.node_record(i).and_then(|r| NodeRecord::new(r).opcode())
     }
 
     /// Spec `i`.

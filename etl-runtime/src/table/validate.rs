@@ -228,6 +228,7 @@ impl<'a> MonitorTable<'a> {
         let table = MonitorTable { words, layout };
         layout.max_delay = table.validate_specs()?;
         check_header("max delay", h[11], layout.max_delay as usize)?;
+        layout.closed_specs = MonitorTable { words, layout }.find_closed_specs();
         table.validate_calibrations()?;
         Ok((MonitorTable { words, layout }, needed))
     }

@@ -1,0 +1,443 @@
+//! Early verdicts of a *closed window*, in constant time per frame: a spec
+//! whose root is `F[a,b] x`, `G[a,b] x` or `φ U[a,b] ψ` over operands that
+//! are final when their frame comes (comparisons, their boolean combinations,
+//! past operators over them) and that no other node reads
+//! ([`crate::MonitorTable::closed_specs`]).
+//!
+//! At frame `f`, an open time `t ∈ (f − b, f]` has seen the positions
+//! `[s, f]` of its window, `s = t + a`, and the rest of the window may be
+//! absent or hold anything in the operand's range. Its bounds (those of
+//! [`super::early`]'s window sweep, bit for bit) are folds over `[s, f]`:
+//!
+//! - `F`: `lo = max x[s, f]`, `hi = max(lo, range(x).hi)`;
+//! - `G`: `hi = min x[s, f]`, `lo = min(hi, range(x).lo)`;
+//! - `U`: `(u, m)`, the until summary of `(ψ, φ)` over `[s, f]`; `lo = u`,
+//!   `hi = max(u, min(range(ψ).hi, m))`.
+//!
+//! Keeping them for every open time costs `b` writes a frame. They are not
+//! kept: which open times become decided at frame `f` — the only thing an
+//! early verdict needs — follows from the newest values and the last
+//! position at which an operand had each sign, and those times form one
+//! contiguous run:
+//!
+//! - `F` (range hi ≥ 0): if `x(f) > 0`, every open `t` with no positive `x`
+//!   in `[s, f − 1]`, i.e. `s` after the last positive position, becomes
+//!   satisfied, with `lo = x(f)` (the only positive value of its window).
+//!   With `range(x).hi < 0` every time is violated when it opens.
+//! - `G`: the same with the signs swapped.
+//! - `U` (range(ψ).hi ≥ 0): if `ψ(f) > 0`, the `s` after the last `φ ≤ 0`
+//!   and the last `ψ > 0` become satisfied, `lo = min(min φ[s, f−1], ψ(f))`;
+//!   if `ψ(f) < 0` and `φ(f) < 0`, the `s` after the last `φ < 0` and the
+//!   last `ψ ≥ 0` become violated, `lo = max ψ[s, f]`. With
+//!   `range(ψ).hi < 0` every time is violated when it opens. (A time not
+//!   in the run is either decided already or stays undecided: the module's
+//!   tests and `tests/early_oracle.rs` check every record against the
+//!   window sweep.)
+//!
+//! So a frame costs O(1) for the spec, and each early verdict O(1) to emit
+//! (the until run's values are suffix folds, computed newest first into the
+//! interval pass's scratch once per frame, then emitted oldest first).
+//! [`Monitor::interval`] folds the window on demand, O(b − a) for such a
+//! spec's open times.
+
+use super::Monitor;
+use super::early::Bound;
+use crate::table::{NodeId, Op, SpecId};
+use crate::witness::Witnessed;
+
+/// Words of a closed spec's state (word offsets below).
+pub(crate) const CLOSED_WORDS: usize = 25;
+
+/// Four last positions, each a `u64` (the position plus one, 0 for none:
+/// two words, low first): which sign of which operand each is the last of.
+/// `F` and `G` keep the first (`x > 0`, `x < 0`); `U` all four.
+const LAST_PSI_POSITIVE: usize = 0;
+const LAST_PHI_NOT_POSITIVE: usize = 1;
+const LAST_PSI_NOT_NEGATIVE: usize = 2;
+const LAST_PHI_NEGATIVE: usize = 3;
+/// This frame's run of decided times: its first time and length (`u64`s),
+/// and what decided it ([`Run`]).
+const RUN_FIRST: usize = 8;
+const RUN_LEN: usize = 10;
+const RUN_KIND: usize = 12;
+/// The root, as the monitor was built: its [`Shape`], its operands (`x`, or
+/// `ψ` then `φ`), its window's first offset, its delay, and the range end
+/// of its operand that bounds the unseen frames (`F`: `range(x).hi`, `G`:
+/// `range(x).lo`, `U`: `range(ψ).hi`) — read every frame, decoded once.
+const SHAPE: usize = 13;
+const OPERANDS: usize = 14;
+const WINDOW_LO: usize = 16;
+const DELAY: usize = 17;
+const RANGE_END: usize = 18;
+/// The run's bounds, the same for each of its times (a run decided by its
+/// newest value, or as it opens), or `ψ(f)` and `φ(f)` (until's runs):
+/// two bounds of up to three words ([`Witnessed`]).
+const RUN_BOUNDS: usize = 19;
+
+/// A future window over its operands: what a closed spec's root must be
+/// (its operands also of delay 0: [`crate::MonitorTable::closed_specs`]).
+pub(crate) struct Window {
+    shape: Shape,
+    /// `x` (`F`, `G`) or `ψ` (`U`).
+    pub(crate) psi: NodeId,
+    /// `φ` (`U`; `x` again otherwise).
+    pub(crate) phi: NodeId,
+    window: crate::table::Window,
+}
+
+impl Window {
+    /// `op` as a future window, if it is one (`F`, `G`, `U`).
+    pub(crate) fn of(op: Op) -> Option<Window> {
+        let (shape, psi, phi, window) = match op {
+            Op::Eventually { x, window } => (Shape::Eventually, x, x, window),
+            Op::Always { x, window } => (Shape::Always, x, x, window),
+            Op::Until { phi, psi, window } => (Shape::Until, psi, phi, window),
+            Op::Input { .. }
+            | Op::Dist { .. }
+            | Op::Const { .. }
+            | Op::Cmp { .. }
+            | Op::Not { .. }
+            | Op::And { .. }
+            | Op::Or { .. }
+            | Op::Delay { .. }
+            | Op::Once { .. }
+            | Op::Historically { .. }
+            | Op::OnceUnbounded { .. }
+            | Op::HistoricallyUnbounded { .. }
+            | Op::SinceUnbounded { .. }
+            | Op::Since { .. } => return None,
+        };
+        Some(Window { shape, psi, phi, window })
+    }
+}
+
+/// A closed root's operator.
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+enum Shape {
+    Eventually = 1,
+    Always = 2,
+    Until = 3,
+}
+
+/// What decided this frame's run of times, which says how their bounds are
+/// computed.
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+enum Run {
+    /// The newest time alone, as it opens: a range end's sign decides it (its
+    /// window holds at most the newest value).
+    Opening = 1,
+    /// `F` or `G`: the newest value, the only one of its sign in each window.
+    Newest = 2,
+    /// `U` satisfied by `ψ(f)`: `lo = min(min φ[s, f − 1], ψ(f))`.
+    UntilHolds = 3,
+    /// `U` violated by `ψ(f)` and `φ(f)`: `lo = max ψ[s, f]`.
+    UntilFails = 4,
+}
+
+impl Run {
+    fn from_word(w: u32) -> Option<Run> {
+        [Run::Opening, Run::Newest, Run::UntilHolds, Run::UntilFails].into_iter().find(|r| *r as u32 == w)
+    }
+}
+
+/// A closed root's parameters, from its state words.
+#[derive(Clone, Copy)]
+struct Root {
+    shape: Shape,
+    /// `x` (`F`, `G`) or `ψ` (`U`).
+    psi: NodeId,
+    /// `φ` (`U`; `x` again otherwise).
+    phi: NodeId,
+    window_lo: u64,
+    delay: u64,
+    range_end: f32,
+}
+
+impl Root {
+    /// From a closed spec's state words.
+    #[inline]
+    fn of(w: &[u32; CLOSED_WORDS]) -> Option<Root> {
+        let shape = match w[SHAPE] {
+            1 => Shape::Eventually,
+            2 => Shape::Always,
+            3 => Shape::Until,
+            _ => return None,
+        };
+        Some(Root {
+            shape,
+            psi: NodeId(w[OPERANDS]),
+            phi: NodeId(w[OPERANDS + 1]),
+            window_lo: u64::from(w[WINDOW_LO]),
+            delay: u64::from(w[DELAY]),
+            range_end: f32::from_bits(w[RANGE_END]),
+        })
+    }
+}
+
+impl<'t> Monitor<'t, '_> {
+    /// The first word of spec `s`'s closed state, if it has one.
+    #[inline]
+    pub(super) fn closed_base(&self, s: usize) -> Option<usize> {
+        self.plan.table.closed_slot(s).map(|i| self.layout.closed + i * CLOSED_WORDS)
+    }
+
+    /// The word and bit marking node `n` as a closed spec's root.
+    fn closed_bit(&self, n: NodeId) -> (usize, u32) {
+        let slots = self.plan.table.closed_specs().count_ones() as usize;
+        (self.layout.closed + slots * CLOSED_WORDS + n.index() / 32, 1 << (n.index() % 32))
+    }
+
+    /// Whether node `n` is a closed spec's root (its open times are not kept).
+    #[inline]
+    pub(super) fn is_closed_root(&self, n: NodeId) -> bool {
+        if self.plan.table.closed_specs() == 0 {
+            return false;
+        }
+        let (at, bit) = self.closed_bit(n);
+        self.state.get(at).is_some_and(|w| w & bit != 0)
+    }
+
+    /// Sets up the closed specs' states after the state was zeroed: each
+    /// root's parameters, and its bit.
+    pub(super) fn init_closed(&mut self) {
+        if !self.early {
+            return;
+        }
+        let table = self.plan.table;
+        let mut mask = table.closed_specs();
+        while mask != 0 {
+            let s = mask.trailing_zeros() as usize;
+            mask &= mask - 1;
+            let (root, delay) = table.spec_slot(SpecId(s as u32));
+            let (at, bit) = self.closed_bit(root);
+            if let Some(w) = self.state.get_mut(at) {
+                *w |= bit;
+            }
+            let Some(Window { shape, psi, phi, window }) = Window::of(table.node(root)) else { continue };
+            let range_end = match shape {
+                Shape::Eventually | Shape::Until => table.node_range(psi).hi,
+                Shape::Always => table.node_range(psi).lo,
+            };
+            let Some(base) = self.closed_base(s) else { continue };
+            let params = [
+                (SHAPE, shape as u32),
+                (OPERANDS, psi.0),
+                (OPERANDS + 1, phi.0),
+                (WINDOW_LO, window.lo),
+                (DELAY, delay),
+                (RANGE_END, range_end.to_bits()),
+            ];
+            for (at, word) in params {
+                if let Some(w) = self.state.get_mut(base + at) {
+                    *w = word;
+                }
+            }
+        }
+    }
+
+    /// The parameters of the closed root whose state starts at `base`.
+    #[inline]
+    fn closed_root(&self, base: usize) -> Option<Root> {
+        self.state.get(base..base + CLOSED_WORDS).and_then(|w| w.try_into().ok()).and_then(Root::of)
+    }
+
+    #[inline]
+    fn closed_word(&self, at: usize) -> u64 {
+        match self.state.get(at..at + 2) {
+            Some(&[lo, hi]) => u64::from(lo) | (u64::from(hi) << 32),
+            _ => 0,
+        }
+    }
+
+    /// The interval pass of every closed spec after frame `f` (after the
+    /// other nodes': an opening time's bounds read its operands' rings at `f`).
+    pub(super) fn closed_pass(&mut self, f: u64) {
+        let mut mask = self.plan.table.closed_specs();
+        let mut base = self.layout.closed;
+        while mask != 0 {
+            mask &= mask - 1;
+            if self.witnesses {
+                self.closed_tick::<Witnessed>(base, f);
+            } else {
+                self.closed_tick::<f32>(base, f);
+            }
+            base += CLOSED_WORDS;
+        }
+    }
+
+    /// The run of times decided at frame `f` of the closed spec whose state
+    /// starts at `base`, and what its verdicts' bounds need; then its last
+    /// positions moved on to `f`.
+    #[inline]
+    fn closed_tick<B: Bound>(&mut self, base: usize, f: u64) {
+        let Some(root) = self.closed_root(base) else { return };
+        let value = |x: NodeId| f32::from_bits(self.state.get(x.index()).copied().unwrap_or(0));
+        let (q, p) = (value(root.psi), value(root.phi));
+        let Some(w) = self.state.get_mut(base..base + CLOSED_WORDS) else { return };
+        let last = |w: &[u32], i: usize| u64::from(w[2 * i]) | (u64::from(w[2 * i + 1]) << 32);
+        let r = root.range_end;
+        let (run, after, moved) = match root.shape {
+            Shape::Eventually if r < 0.0 => (Some(Run::Opening), 0, [q > 0.0, false, false, false]),
+            Shape::Eventually => {
+                ((q > 0.0).then_some(Run::Newest), last(w, LAST_PSI_POSITIVE), [q > 0.0, false, false, false])
+            }
+            Shape::Always if r > 0.0 => (Some(Run::Opening), 0, [q < 0.0, false, false, false]),
+            Shape::Always => {
+                ((q < 0.0).then_some(Run::Newest), last(w, LAST_PSI_POSITIVE), [q < 0.0, false, false, false])
+            }
+            Shape::Until => {
+                let moved = [q > 0.0, p <= 0.0, q >= 0.0, p < 0.0];
+                if r < 0.0 {
+                    (Some(Run::Opening), 0, moved)
+                } else if q > 0.0 {
+                    (Some(Run::UntilHolds), last(w, LAST_PSI_POSITIVE).max(last(w, LAST_PHI_NOT_POSITIVE)), moved)
+                } else if q < 0.0 && p < 0.0 {
+                    (Some(Run::UntilFails), last(w, LAST_PSI_NOT_NEGATIVE).max(last(w, LAST_PHI_NEGATIVE)), moved)
+                } else {
+                    (None, 0, moved)
+                }
+            }
+        };
+        // Open times are `(f − delay, f]`, their windows' seen parts start at
+        // `s = t + a`. The run: `t = f` alone as it opens, or the times whose
+        // `s` lies in `[max(first + a, after), f]` (`after` is a last
+        // position plus one: no earlier `s` is still undecided).
+        let first = (f + 1).saturating_sub(root.delay);
+        let (run_first, run_len) = match run {
+            Some(Run::Opening) => (f, 1),
+            Some(Run::Newest | Run::UntilHolds | Run::UntilFails) => {
+                let from = (first + root.window_lo).max(after);
+                if from > f { (0, 0) } else { (from - root.window_lo, f - from + 1) }
+            }
+            None => (0, 0),
+        };
+        let split = |v: u64| [v as u32, (v >> 32) as u32];
+        w[RUN_FIRST..RUN_FIRST + 2].copy_from_slice(&split(run_first));
+        w[RUN_LEN..RUN_LEN + 2].copy_from_slice(&split(run_len));
+        w[RUN_KIND] = run.map_or(0, |r| r as u32);
+        for (i, moved) in moved.into_iter().enumerate() {
+            if moved {
+                w[2 * i..2 * i + 2].copy_from_slice(&split(f + 1));
+            }
+        }
+        if run_len == 0 {
+            return;
+        }
+        let unseen = B::unseen(r);
+        let bounds: (B, B) = match (run, root.shape) {
+            (Some(Run::Newest), Shape::Eventually) => {
+                let v = B::current(self, root.psi);
+                (v, v.max(unseen))
+            }
+            (Some(Run::Newest), Shape::Always) => {
+                let v = B::current(self, root.psi);
+                (v.min(unseen), v)
+            }
+            (Some(Run::UntilHolds | Run::UntilFails), _) => (B::current(self, root.psi), B::current(self, root.phi)),
+            // As the time opens, its window's seen part is at most the newest value.
+            _ => self.closed_fold::<B>(root, f, f),
+        };
+        if let Some(words) = self.state.get_mut(base + RUN_BOUNDS..base + CLOSED_WORDS) {
+            let (lo, hi) = words.split_at_mut(B::WORDS);
+            bounds.0.store(lo);
+            bounds.1.store(hi);
+        }
+    }
+
+    /// The early verdict at `offset` in closed spec `s`'s run of this frame
+    /// (its state at `base`); `None` past its end.
+    #[inline]
+    pub(super) fn closed_verdict(&mut self, s: usize, base: usize, offset: u64) -> Option<super::Verdict> {
+        let len = self.closed_word(base + RUN_LEN);
+        if offset >= len {
+            return None;
+        }
+        let f = self.tick.checked_sub(1)?;
+        let t = self.closed_word(base + RUN_FIRST) + offset;
+        let (lo, hi, witness) = if self.witnesses {
+            let (l, h) = self.closed_run_bounds::<Witnessed>(base, t, f, offset, len)?;
+            // The bound that decided it: `hi` of a violation, `lo` of a satisfaction.
+            (l.rho, h.rho, Some(if h.rho < 0.0 { h.witness } else { l.witness }))
+        } else {
+            let (l, h) = self.closed_run_bounds::<f32>(base, t, f, offset, len)?;
+            (l, h, None)
+        };
+        Some(super::Verdict { spec: SpecId(s as u32), t, frame: f, lo, hi, is_final: false, witness })
+    }
+
+    /// Bounds of time `t`, the `offset`-th of this frame's run of `len`.
+    #[inline]
+    fn closed_run_bounds<B: Bound>(&mut self, base: usize, t: u64, f: u64, offset: u64, len: u64) -> Option<(B, B)> {
+        let run = Run::from_word(*self.state.get(base + RUN_KIND)?)?;
+        let words = |at: usize| self.state.get(base + RUN_BOUNDS + at..).unwrap_or(&[]);
+        let (a, b) = (B::load(words(0)), B::load(words(B::WORDS)));
+        let holds = match run {
+            Run::Opening | Run::Newest => return Some((a, b)),
+            Run::UntilHolds => true,
+            Run::UntilFails => false,
+        };
+        let root = self.closed_root(base)?;
+        let (q, p) = (a, b);
+        let scratch = self.layout.scratch;
+        if offset == 0 {
+            // The run's suffix folds over `[s, f]`, newest first, into the
+            // scratch at its first verdict; then read back oldest first.
+            let (head, tail) = self.state.split_at_mut(scratch.min(self.state.len()));
+            let rings = super::early::Rings { table: &self.plan.table, state: head, layout: self.layout };
+            let read = rings.operand(if holds { root.phi } else { root.psi }, f);
+            let mut acc = if holds { B::TOP } else { B::BOTTOM };
+            for j in (0..len).rev() {
+                let k = t + j + root.window_lo;
+                acc = match holds {
+                    // min φ[s, f − 1]: φ(f) is not in it.
+                    true if k < f => acc.min(B::read(&rings, &read, k).0),
+                    true => acc,
+                    // max ψ[s, f].
+                    false => acc.max(B::read(&rings, &read, k).0),
+                };
+                if let Some(words) = tail.get_mut(j as usize * B::WORDS..) {
+                    acc.store(words);
+                }
+            }
+        }
+        let acc = B::load(self.state.get(scratch + offset as usize * B::WORDS..).unwrap_or(&[]));
+        let r = B::unseen(root.range_end);
+        Some(if holds {
+            let lo = acc.min(q);
+            (lo, lo.max(r.min(acc.min(p))))
+        } else {
+            (acc, acc.max(r.min(p)))
+        })
+    }
+
+    /// Bounds of spec `s`'s closed root at open time `t` after frame `f`.
+    pub(super) fn closed_interval(&self, s: usize, t: u64, f: u64) -> Option<(f32, f32)> {
+        let root = self.closed_root(self.closed_base(s)?)?;
+        Some(self.closed_fold::<f32>(root, t, f))
+    }
+
+    /// Bounds of closed root `root` at open time `t` after frame `f`, by
+    /// folding its window's seen part `[t + a, f]`: O(b − a).
+    fn closed_fold<B: Bound>(&self, root: Root, t: u64, f: u64) -> (B, B) {
+        let rings = self.rings();
+        let (psi, phi) = (rings.operand(root.psi, f), rings.operand(root.phi, f));
+        let seen = (t + root.window_lo)..=f;
+        let unseen = B::unseen(root.range_end);
+        let read = |c, k| B::read(&rings, c, k).0;
+        match root.shape {
+            Shape::Eventually => {
+                let lo = seen.fold(B::BOTTOM, |acc, k| acc.max(read(&psi, k)));
+                (lo, lo.max(unseen))
+            }
+            Shape::Always => {
+                let hi = seen.fold(B::TOP, |acc, k| acc.min(read(&psi, k)));
+                (hi.min(unseen), hi)
+            }
+            Shape::Until => {
+                let (u, m) =
+                    seen.fold((B::BOTTOM, B::TOP), |(u, m), k| (u.max(m.min(read(&psi, k))), m.min(read(&phi, k))));
+                (u, u.max(unseen.min(m)))
+            }
+        }
+    }
+}
