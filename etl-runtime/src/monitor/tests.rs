@@ -298,3 +298,75 @@ fn witnesses_name_a_comparison_whose_value_is_the_verdicts() {
     }
     assert!(leaves > got.len() / 2, "{leaves} of {} verdicts come from a comparison", got.len());
 }
+
+/// Future windows over comparisons, as closed specs (`closed`) or with each
+/// root also read by a node of its own (so the window sweep keeps their
+/// bounds): ranges on both sides of 0 and at it, so that every closed rule
+/// runs.
+fn window_table(closed: bool) -> Vec<u32> {
+    let mut b = TableBuilder::new();
+    let bounds = crate::table::Range { lo: -1.0, hi: 1.0 };
+    let s = b.constrained_input("s", InputKind::Scalar, false, bounds).unwrap();
+    let r = b.constrained_input("r", InputKind::Scalar, false, bounds).unwrap();
+    let (s, r) = (b.node(Op::Input { input: s }).unwrap(), b.node(Op::Input { input: r }).unwrap());
+    let mut cmp = |signal, sense, threshold| b.node(Op::Cmp { signal, sense, threshold }).unwrap();
+    let p = cmp(s, Sense::Above, 0.0);
+    let q = cmp(r, Sense::Above, 0.25);
+    let always_true = cmp(s, Sense::Above, -2.0);
+    let never_true = cmp(r, Sense::Below, -2.0);
+    let at_zero = cmp(s, Sense::Above, -1.0);
+    let roots = [
+        Op::Eventually { x: p, window: Window { lo: 0, hi: 3 } },
+        Op::Always { x: q, window: Window { lo: 1, hi: 4 } },
+        Op::Until { phi: p, psi: q, window: Window { lo: 0, hi: 3 } },
+        Op::Until { phi: q, psi: p, window: Window { lo: 2, hi: 5 } },
+        Op::Always { x: always_true, window: Window { lo: 0, hi: 2 } },
+        Op::Eventually { x: never_true, window: Window { lo: 1, hi: 3 } },
+        Op::Until { phi: p, psi: never_true, window: Window { lo: 0, hi: 2 } },
+        Op::Always { x: at_zero, window: Window { lo: 0, hi: 3 } },
+    ];
+    for (i, op) in roots.into_iter().enumerate() {
+        let root = b.node(op).unwrap();
+        if !closed {
+            b.node(Op::Not { x: root }).unwrap();
+        }
+        b.spec(&alloc::format!("w{i}"), root);
+    }
+    b.finish().unwrap()
+}
+
+/// A closed spec's early verdicts (values, frames, witnesses) and intervals
+/// are the window sweep's, bit for bit (Miri runs this over both).
+#[test]
+fn closed_windows_decide_as_the_window_sweep_does() {
+    let (closed, swept) = (window_table(true), window_table(false));
+    let (closed, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&closed)).unwrap();
+    let (swept, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&swept)).unwrap();
+    assert_eq!(closed.closed_specs(), 0xff, "every spec's root is a closed window");
+    assert_eq!(swept.closed_specs(), 0, "a root read by another node is not closed");
+    let values = [0.0f32, 0.5, -0.75, 1.0, 0.25, -1.0, 0.3, -0.2, 0.0, 0.9, -0.5, 0.25];
+    let frames = if cfg!(miri) { 16 } else { 200 };
+    for witnesses in [false, true] {
+        let options = Options { early: true, witnesses };
+        let mut a_state = vec![0u32; closed.state_words_for(options)];
+        let mut b_state = vec![0u32; swept.state_words_for(options)];
+        let mut a = Monitor::with_options(closed, &mut a_state, options).unwrap();
+        let mut b = Monitor::with_options(swept, &mut b_state, options).unwrap();
+        let mut early = 0;
+        for i in 0..frames {
+            let frame = [values[i % values.len()], values[(i * 5 + 3) % values.len()]];
+            let got: Vec<Verdict> = a.step(&frame).unwrap().collect();
+            let want: Vec<Verdict> = b.step(&frame).unwrap().collect();
+            assert_eq!(got, want, "frame {i}, witnesses {witnesses}");
+            early += got.iter().filter(|v| !v.is_final).count();
+            for s in 0..closed.spec_count() {
+                for t in (i as u64).saturating_sub(7)..=i as u64 + 1 {
+                    let spec = SpecId(s as u32);
+                    assert_eq!(a.interval(spec, t), b.interval(spec, t), "interval({s}, {t}) after frame {i}");
+                }
+            }
+        }
+        assert!(early > frames / 2, "{early} early verdicts");
+        assert_eq!(a.finish().collect::<Vec<_>>(), b.finish().collect::<Vec<_>>());
+    }
+}
