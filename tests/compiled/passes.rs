@@ -113,7 +113,7 @@ pub mod f1 {
     pub const STATE_WORDS: usize = 73;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 350;
+    pub const STATE_WORDS_WITH_EARLY: usize = 379;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 292;
@@ -570,7 +570,7 @@ pub mod f4 {
     pub const STATE_WORDS: usize = 146;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 286;
+    pub const STATE_WORDS_WITH_EARLY: usize = 315;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 584;
@@ -781,7 +781,7 @@ pub mod f5 {
     pub const STATE_WORDS: usize = 175;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 877;
+    pub const STATE_WORDS_WITH_EARLY: usize = 932;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 700;
@@ -1588,7 +1588,7 @@ pub mod f12 {
     pub const STATE_WORDS: usize = 24;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 133;
+    pub const STATE_WORDS_WITH_EARLY: usize = 188;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 96;
@@ -2314,7 +2314,7 @@ pub mod f18 {
     pub const STATE_WORDS: usize = 139;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 570;
+    pub const STATE_WORDS_WITH_EARLY: usize = 626;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 556;
@@ -2475,7 +2475,7 @@ pub mod f19 {
     pub const STATE_WORDS: usize = 19;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 56;
+    pub const STATE_WORDS_WITH_EARLY: usize = 111;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 76;
@@ -3584,7 +3584,7 @@ pub mod f27 {
     pub const STATE_WORDS: usize = 71;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 236;
+    pub const STATE_WORDS_WITH_EARLY: usize = 265;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 284;
@@ -4490,7 +4490,7 @@ pub mod f34 {
     pub const STATE_WORDS: usize = 78;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 268;
+    pub const STATE_WORDS_WITH_EARLY: usize = 297;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 312;
@@ -4694,7 +4694,7 @@ pub mod f36 {
     pub const STATE_WORDS: usize = 15;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 100;
+    pub const STATE_WORDS_WITH_EARLY: usize = 129;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 60;
@@ -5062,7 +5062,7 @@ pub mod f38 {
     pub const STATE_WORDS: usize = 86;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 272;
+    pub const STATE_WORDS_WITH_EARLY: usize = 301;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 344;
@@ -5198,7 +5198,7 @@ pub mod f39 {
     pub const STATE_WORDS: usize = 43;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 218;
+    pub const STATE_WORDS_WITH_EARLY: usize = 273;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 172;

@@ -45,34 +45,39 @@ use super::early::Bound;
 use crate::table::{NodeId, Op, SpecId};
 use crate::witness::Witnessed;
 
-/// Words of a closed spec's state (word offsets below).
-pub(crate) const CLOSED_WORDS: usize = 25;
+/// Words of a closed spec's state (word offsets below; a combination of
+/// windows has a layout of its own, [`super::closed_tree`]).
+pub(crate) const CLOSED_WORDS: usize = super::closed_tree::TREE_WORDS;
 
+/// The root, as the monitor was built: its [`Shape`] (every layout's first
+/// word), its operands (`x`, or `ψ` then `φ`), its window's first offset,
+/// its delay, and the range end of its operand that bounds the unseen frames
+/// (`F`: `range(x).hi`, `G`: `range(x).lo`, `U`: `range(ψ).hi`) — read every
+/// frame, decoded once.
+pub(super) const SHAPE: usize = 0;
+const OPERANDS: usize = 1;
+const WINDOW_LO: usize = 3;
+pub(super) const DELAY: usize = 4;
+const RANGE_END: usize = 5;
 /// Four last positions, each a `u64` (the position plus one, 0 for none:
 /// two words, low first): which sign of which operand each is the last of.
 /// `F` and `G` keep the first (`x > 0`, `x < 0`); `U` all four.
+const LAST: usize = 6;
 const LAST_PSI_POSITIVE: usize = 0;
 const LAST_PHI_NOT_POSITIVE: usize = 1;
 const LAST_PSI_NOT_NEGATIVE: usize = 2;
 const LAST_PHI_NEGATIVE: usize = 3;
 /// This frame's run of decided times: its first time and length (`u64`s),
 /// and what decided it ([`Run`]).
-const RUN_FIRST: usize = 8;
-const RUN_LEN: usize = 10;
-const RUN_KIND: usize = 12;
-/// The root, as the monitor was built: its [`Shape`], its operands (`x`, or
-/// `ψ` then `φ`), its window's first offset, its delay, and the range end
-/// of its operand that bounds the unseen frames (`F`: `range(x).hi`, `G`:
-/// `range(x).lo`, `U`: `range(ψ).hi`) — read every frame, decoded once.
-const SHAPE: usize = 13;
-const OPERANDS: usize = 14;
-const WINDOW_LO: usize = 16;
-const DELAY: usize = 17;
-const RANGE_END: usize = 18;
+const RUN_FIRST: usize = 14;
+const RUN_LEN: usize = 16;
+const RUN_KIND: usize = 18;
 /// The run's bounds, the same for each of its times (a run decided by its
 /// newest value, or as it opens), or `ψ(f)` and `φ(f)` (until's runs):
 /// two bounds of up to three words ([`Witnessed`]).
 const RUN_BOUNDS: usize = 19;
+/// Words of a single window's state.
+pub(super) const WINDOW_WORDS: usize = RUN_BOUNDS + 2 * Witnessed::WORDS;
 
 /// A future window over its operands: what a closed spec's root must be
 /// (its operands also of delay 0: [`crate::MonitorTable::closed_specs`]).
@@ -111,13 +116,16 @@ impl Window {
     }
 }
 
-/// A closed root's operator.
+/// A closed window's operator.
 #[derive(Clone, Copy, PartialEq, Eq, Debug)]
-enum Shape {
+pub(super) enum Shape {
     Eventually = 1,
     Always = 2,
     Until = 3,
 }
+
+/// The [`SHAPE`] word of a combination of windows ([`super::closed_tree`]).
+pub(super) const TREE: u32 = 4;
 
 /// What decided this frame's run of times, which says how their bounds are
 /// computed.
@@ -142,15 +150,15 @@ impl Run {
 
 /// A closed root's parameters, from its state words.
 #[derive(Clone, Copy)]
-struct Root {
-    shape: Shape,
+pub(super) struct Root {
+    pub(super) shape: Shape,
     /// `x` (`F`, `G`) or `ψ` (`U`).
-    psi: NodeId,
+    pub(super) psi: NodeId,
     /// `φ` (`U`; `x` again otherwise).
-    phi: NodeId,
-    window_lo: u64,
-    delay: u64,
-    range_end: f32,
+    pub(super) phi: NodeId,
+    pub(super) window_lo: u64,
+    pub(super) delay: u64,
+    pub(super) range_end: f32,
 }
 
 impl Root {
@@ -161,6 +169,7 @@ impl Root {
             1 => Shape::Eventually,
             2 => Shape::Always,
             3 => Shape::Until,
+            // A combination's layout ([`super::closed_tree`]), or none.
             _ => return None,
         };
         Some(Root {
@@ -209,16 +218,22 @@ impl<'t> Monitor<'t, '_> {
             let s = mask.trailing_zeros() as usize;
             mask &= mask - 1;
             let (root, delay) = table.spec_slot(SpecId(s as u32));
-            let (at, bit) = self.closed_bit(root);
-            if let Some(w) = self.state.get_mut(at) {
-                *w |= bit;
-            }
-            let Some(Window { shape, psi, phi, window }) = Window::of(table.node(root)) else { continue };
+            let Some(base) = self.closed_base(s) else { continue };
+            let mut mark = |m: &mut Self, n: NodeId| {
+                let (at, bit) = m.closed_bit(n);
+                if let Some(w) = m.state.get_mut(at) {
+                    *w |= bit;
+                }
+            };
+            let Some(Window { shape, psi, phi, window }) = Window::of(table.node(root)) else {
+                self.init_tree(base, root, delay, &mut mark);
+                continue;
+            };
+            mark(self, root);
             let range_end = match shape {
                 Shape::Eventually | Shape::Until => table.node_range(psi).hi,
                 Shape::Always => table.node_range(psi).lo,
             };
-            let Some(base) = self.closed_base(s) else { continue };
             let params = [
                 (SHAPE, shape as u32),
                 (OPERANDS, psi.0),
@@ -256,7 +271,9 @@ impl<'t> Monitor<'t, '_> {
         let mut base = self.layout.closed;
         while mask != 0 {
             mask &= mask - 1;
-            if self.witnesses {
+            if self.state.get(base + SHAPE) == Some(&TREE) {
+                self.tree_tick(base, f);
+            } else if self.witnesses {
                 self.closed_tick::<Witnessed>(base, f);
             } else {
                 self.closed_tick::<f32>(base, f);
@@ -274,7 +291,7 @@ impl<'t> Monitor<'t, '_> {
         let value = |x: NodeId| f32::from_bits(self.state.get(x.index()).copied().unwrap_or(0));
         let (q, p) = (value(root.psi), value(root.phi));
         let Some(w) = self.state.get_mut(base..base + CLOSED_WORDS) else { return };
-        let last = |w: &[u32], i: usize| u64::from(w[2 * i]) | (u64::from(w[2 * i + 1]) << 32);
+        let last = |w: &[u32], i: usize| u64::from(w[LAST + 2 * i]) | (u64::from(w[LAST + 2 * i + 1]) << 32);
         let r = root.range_end;
         let (run, after, moved) = match root.shape {
             Shape::Eventually if r < 0.0 => (Some(Run::Opening), 0, [q > 0.0, false, false, false]),
@@ -317,7 +334,7 @@ impl<'t> Monitor<'t, '_> {
         w[RUN_KIND] = run.map_or(0, |r| r as u32);
         for (i, moved) in moved.into_iter().enumerate() {
             if moved {
-                w[2 * i..2 * i + 2].copy_from_slice(&split(f + 1));
+                w[LAST + 2 * i..LAST + 2 * i + 2].copy_from_slice(&split(f + 1));
             }
         }
         if run_len == 0 {
@@ -347,7 +364,10 @@ impl<'t> Monitor<'t, '_> {
     /// The early verdict at `offset` in closed spec `s`'s run of this frame
     /// (its state at `base`); `None` past its end.
     #[inline]
-    pub(super) fn closed_verdict(&mut self, s: usize, base: usize, offset: u64) -> Option<super::Verdict> {
+    pub(super) fn closed_verdict(&mut self, s: usize, base: usize, offset: u64) -> Option<(super::Verdict, u64)> {
+        if self.state.get(base + SHAPE) == Some(&TREE) {
+            return self.tree_verdict(s, base, offset);
+        }
         let len = self.closed_word(base + RUN_LEN);
         if offset >= len {
             return None;
@@ -362,7 +382,7 @@ impl<'t> Monitor<'t, '_> {
             let (l, h) = self.closed_run_bounds::<f32>(base, t, f, offset, len)?;
             (l, h, None)
         };
-        Some(super::Verdict { spec: SpecId(s as u32), t, frame: f, lo, hi, is_final: false, witness })
+        Some((super::Verdict { spec: SpecId(s as u32), t, frame: f, lo, hi, is_final: false, witness }, offset + 1))
     }
 
     /// Bounds of time `t`, the `offset`-th of this frame's run of `len`.
@@ -412,13 +432,16 @@ impl<'t> Monitor<'t, '_> {
 
     /// Bounds of spec `s`'s closed root at open time `t` after frame `f`.
     pub(super) fn closed_interval(&self, s: usize, t: u64, f: u64) -> Option<(f32, f32)> {
-        let root = self.closed_root(self.closed_base(s)?)?;
-        Some(self.closed_fold::<f32>(root, t, f))
+        let base = self.closed_base(s)?;
+        match self.closed_root(base) {
+            Some(root) => Some(self.closed_fold::<f32>(root, t, f)),
+            None => self.tree_interval(base, t, f),
+        }
     }
 
     /// Bounds of closed root `root` at open time `t` after frame `f`, by
     /// folding its window's seen part `[t + a, f]`: O(b − a).
-    fn closed_fold<B: Bound>(&self, root: Root, t: u64, f: u64) -> (B, B) {
+    pub(super) fn closed_fold<B: Bound>(&self, root: Root, t: u64, f: u64) -> (B, B) {
         let rings = self.rings();
         let (psi, phi) = (rings.operand(root.psi, f), rings.operand(root.phi, f));
         let seen = (t + root.window_lo)..=f;

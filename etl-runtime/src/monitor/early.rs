@@ -221,7 +221,7 @@ impl Cursor {
     }
 
     /// Index of the ring slot (three words) for time `k`.
-    fn slot(&self, k: u64) -> usize {
+    pub(super) fn slot(&self, k: u64) -> usize {
         self.slot_at(self.index(k))
     }
 
@@ -247,8 +247,10 @@ impl Cursor {
     }
 }
 
+/// Word of a ring slot's flags.
+pub(super) const FLAGS: usize = 2;
 /// Slot flag: an early verdict was emitted for this time.
-const DECIDED: u32 = 1;
+pub(super) const DECIDED: u32 = 1;
 /// Slot flag: ... at this frame.
 const NEW: u32 = 2;
 
@@ -422,8 +424,8 @@ impl<'t> Monitor<'t, '_> {
             let (s, offset) = self.early_next;
             if let Some(base) = self.closed_base(s) {
                 // A closed window: this frame's run of decided times.
-                if let Some(v) = self.closed_verdict(s, base, offset) {
-                    self.early_next.1 = offset + 1;
+                if let Some((v, next)) = self.closed_verdict(s, base, offset) {
+                    self.early_next.1 = next;
                     return Some(v);
                 }
                 self.early_next = (s + 1, 0);

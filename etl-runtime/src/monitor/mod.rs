@@ -8,6 +8,7 @@
 
 mod batch;
 mod closed;
+mod closed_tree;
 mod early;
 mod error;
 mod frame;
@@ -18,6 +19,7 @@ mod verdict;
 mod witness_pass;
 
 pub(crate) use closed::{CLOSED_WORDS, Window as ClosedWindow};
+pub(crate) use closed_tree::Tree as ClosedTree;
 pub use error::{BatchError, FrameError, StorageError};
 pub use frame::check_frame;
 pub use verdict::{Finish, Stats, Verdict, Verdicts};

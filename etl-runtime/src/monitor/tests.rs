@@ -299,10 +299,10 @@ fn witnesses_name_a_comparison_whose_value_is_the_verdicts() {
     assert!(leaves > got.len() / 2, "{leaves} of {} verdicts come from a comparison", got.len());
 }
 
-/// Future windows over comparisons, as closed specs (`closed`) or with each
-/// root also read by a node of its own (so the window sweep keeps their
-/// bounds): ranges on both sides of 0 and at it, so that every closed rule
-/// runs.
+/// Future windows over comparisons and combinations of them, as closed
+/// specs (`closed`) or with each root also read by a node of its own (so
+/// the window sweep keeps their bounds): ranges on both sides of 0 and at
+/// it, so that every closed rule runs.
 fn window_table(closed: bool) -> Vec<u32> {
     let mut b = TableBuilder::new();
     let bounds = crate::table::Range { lo: -1.0, hi: 1.0 };
@@ -325,8 +325,20 @@ fn window_table(closed: bool) -> Vec<u32> {
         Op::Until { phi: p, psi: never_true, window: Window { lo: 0, hi: 2 } },
         Op::Always { x: at_zero, window: Window { lo: 0, hi: 3 } },
     ];
-    for (i, op) in roots.into_iter().enumerate() {
-        let root = b.node(op).unwrap();
+    let mut roots: Vec<NodeId> = roots.into_iter().map(|op| b.node(op).unwrap()).collect();
+    // Combinations of windows (`closed_tree`), built over windows of their own.
+    let f = b.node(Op::Eventually { x: p, window: Window { lo: 0, hi: 2 } }).unwrap();
+    let g = b.node(Op::Always { x: q, window: Window { lo: 1, hi: 5 } }).unwrap();
+    let f = b.align(f, 5).unwrap();
+    let reach_avoid = b.node(Op::And { x: f, y: g }).unwrap();
+    let g2 = b.node(Op::Always { x: at_zero, window: Window { lo: 1, hi: 3 } }).unwrap();
+    let now = b.align(q, 3).unwrap();
+    let either = b.node(Op::Or { x: g2, y: now }).unwrap();
+    let f2 = b.node(Op::Eventually { x: never_true, window: Window { lo: 0, hi: 3 } }).unwrap();
+    let neither = b.node(Op::Or { x: f2, y: either }).unwrap();
+    let neither = b.node(Op::Not { x: neither }).unwrap();
+    roots.extend([reach_avoid, neither]);
+    for (i, &root) in roots.iter().enumerate() {
         if !closed {
             b.node(Op::Not { x: root }).unwrap();
         }
@@ -342,7 +354,7 @@ fn closed_windows_decide_as_the_window_sweep_does() {
     let (closed, swept) = (window_table(true), window_table(false));
     let (closed, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&closed)).unwrap();
     let (swept, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&swept)).unwrap();
-    assert_eq!(closed.closed_specs(), 0xff, "every spec's root is a closed window");
+    assert_eq!(closed.closed_specs(), 0x3ff, "every spec's root is a closed window or combination");
     assert_eq!(swept.closed_specs(), 0, "a root read by another node is not closed");
     let values = [0.0f32, 0.5, -0.75, 1.0, 0.25, -1.0, 0.3, -0.2, 0.0, 0.9, -0.5, 0.25];
     let frames = if cfg!(miri) { 16 } else { 200 };

@@ -290,10 +290,13 @@ impl<'a> MonitorTable<'a> {
     }
     /// The specs, of the first 64, whose early verdicts come from a *closed
     /// window* (a bit each; see `monitor::closed`): the root is `F`, `G` or
-    /// `U` with a delay, over operands of delay 0 (final when their frame
-    /// comes), and no node reads the root and no other spec shares it — its
-    /// open times' bounds are then needed by nobody but the spec itself, so
-    /// the interval pass keeps them implicitly, in constant time per frame.
+    /// `U` with a delay over operands of delay 0 (final when their frame
+    /// comes), or combines with `∧`, `∨`, `¬` up to four `F`/`G` windows
+    /// over such operands and nodes of delay 0 (`monitor::closed_tree`);
+    /// and no node outside reads the root or the combination's nodes, and no
+    /// other spec's root is among them — their open times' bounds are then
+    /// needed by nobody but the spec itself, so the interval pass keeps them
+    /// implicitly, in constant amortized time per frame.
     pub fn closed_specs(&self) -> u64 {
         self.layout.closed_specs
     }
@@ -309,9 +312,19 @@ impl<'a> MonitorTable<'a> {
             let (root, delay) = self.spec_slot(SpecId(s as u32));
             let closed_window = crate::monitor::ClosedWindow::of(self.node(root))
                 .is_some_and(|w| delay > 0 && self.node_delay(w.psi) == 0 && self.node_delay(w.phi) == 0);
-            let read = (0..self.node_count()).any(|i| self.node(NodeId(i as u32)).operands().any(|x| x == root));
-            let shared = (0..self.spec_count()).any(|o| o != s && self.spec_slot(SpecId(o as u32)).0 == root);
-            if closed_window && !read && !shared {
+            // The nodes whose open bounds the spec keeps itself: the root, or
+            // a combination's (their other readers would need them).
+            let tree = if closed_window { None } else { crate::monitor::ClosedTree::of(self, root) };
+            let kept: &[NodeId] = match &tree {
+                Some(tree) => &tree.nodes[..tree.node_count],
+                None if closed_window => core::slice::from_ref(&root),
+                None => continue,
+            };
+            let read_outside = (0..self.node_count())
+                .map(|i| NodeId(i as u32))
+                .any(|m| !kept.contains(&m) && self.node(m).operands().any(|x| kept.contains(&x)));
+            let shared = (0..self.spec_count()).any(|o| o != s && kept.contains(&self.spec_slot(SpecId(o as u32)).0));
+            if !read_outside && !shared {
                 mask |= 1 << s;
             }
         }

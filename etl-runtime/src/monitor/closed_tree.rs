@@ -1,0 +1,417 @@
+//! Early verdicts of a *closed combination*: a spec whose root combines,
+//! with `∧`, `∨` and `¬` (through delay lines), up to [`MAX_LEAVES`] future
+//! windows `F[a,b] x` / `G[a,b] x` over operands of delay 0, and any nodes of
+//! delay 0 — `F[0,20] p ∧ G[0,50] q`, reach-avoid — none of its nodes read
+//! from outside it ([`crate::MonitorTable::closed_specs`]).
+//!
+//! As for a single window ([`super::closed`]), the windows' open bounds are
+//! not kept: each window keeps the last position its operand had the sign
+//! that decides it, and the run of times a frame decides for it. The
+//! combination's sign at a time is a function of its leaves' signs (`min`
+//! and `max` are monotone), so a time can become decided at frame `f` only
+//! where a leaf's sign changed: in a window's run, at the time a window's
+//! value becomes final (`f − delay`), or at the newest time `f`. Those
+//! *candidates* are visited in time order and each is checked once, from
+//! the leaves' signs; one found decided gets its bounds — the window sweep's,
+//! bit for bit — from its leaves (a window's open bound folds its seen part,
+//! O(b − a), only for a verdict), and a flag in the root's ring slot so that
+//! no later frame reports it again. A frame costs O(leaves) plus its runs,
+//! which each window's times enter once: constant amortized time per frame.
+
+use super::Monitor;
+use super::closed::{DELAY, Root, SHAPE, Shape, TREE};
+use super::early::{Bound, DECIDED, FLAGS};
+use crate::MonitorTable;
+use crate::table::{NodeId, NodeRecord, Op, Opcode, SpecId};
+use crate::witness::Witnessed;
+
+/// Windows a closed combination may have, and nodes (its `∧`, `∨`, `¬`,
+/// delay lines and windows; not its leaves of delay 0).
+pub(crate) const MAX_LEAVES: usize = 4;
+const MAX_NODES: usize = 16;
+
+/// A combination's state: [`TREE`] at [`SHAPE`], its root, how
+/// many windows, its delay at [`DELAY`]; then each window's.
+const ROOT: usize = 1;
+const LEAF_COUNT: usize = 2;
+const LEAVES: usize = 6;
+/// A window's words: its node, shape, operand, first window offset, delay,
+/// the range end its unseen frames take (`F`: `range(x).hi`, `G`:
+/// `range(x).lo`), the last position (plus one) whose value decides it (`F`:
+/// `x > 0`, `G`: `x < 0`), and this frame's run (first time, length).
+const LEAF_WORDS: usize = 12;
+const L_NODE: usize = 0;
+const L_SHAPE: usize = 1;
+const L_X: usize = 2;
+const L_WINDOW_LO: usize = 3;
+const L_DELAY: usize = 4;
+const L_RANGE_END: usize = 5;
+const L_LAST: usize = 6;
+const L_RUN_FIRST: usize = 8;
+const L_RUN_LEN: usize = 10;
+
+/// Words of a closed spec's state: a combination's, the larger layout.
+pub(crate) const TREE_WORDS: usize = {
+    let tree = LEAVES + MAX_LEAVES * LEAF_WORDS;
+    if tree > super::closed::WINDOW_WORDS { tree } else { super::closed::WINDOW_WORDS }
+};
+
+/// A closed combination's nodes, found from its root.
+pub(crate) struct Tree {
+    /// Its `∧`, `∨`, `¬`, delay lines and windows (not its leaves of delay 0).
+    pub(crate) nodes: [NodeId; MAX_NODES],
+    pub(crate) node_count: usize,
+    /// Its windows.
+    leaves: [NodeId; MAX_LEAVES],
+    leaf_count: usize,
+}
+
+impl Tree {
+    /// The combination rooted at `root`, if it is one: `∧`, `∨`, `¬` (and
+    /// delay lines) down to windows over operands of delay 0, and nodes of
+    /// delay 0; at most [`MAX_LEAVES`] windows and [`MAX_NODES`] nodes.
+    pub(crate) fn of(table: &MonitorTable<'_>, root: NodeId) -> Option<Tree> {
+        if !matches!(table.node(root), Op::And { .. } | Op::Or { .. } | Op::Not { .. }) || table.node_delay(root) == 0 {
+            return None;
+        }
+        let mut tree =
+            Tree { nodes: [NodeId(0); MAX_NODES], node_count: 0, leaves: [NodeId(0); MAX_LEAVES], leaf_count: 0 };
+        let mut stack = [NodeId(0); MAX_NODES];
+        let mut depth = 1;
+        stack[0] = root;
+        while depth > 0 {
+            depth -= 1;
+            let n = stack[depth];
+            if table.node_delay(n) == 0 || tree.nodes[..tree.node_count].contains(&n) {
+                // A leaf of delay 0, or a node met before (shared inside).
+                continue;
+            }
+            *tree.nodes.get_mut(tree.node_count)? = n;
+            tree.node_count += 1;
+            let op = table.node(n);
+            match op {
+                Op::And { x, y } | Op::Or { x, y } => {
+                    *stack.get_mut(depth)? = x;
+                    *stack.get_mut(depth + 1)? = y;
+                    depth += 2;
+                }
+                Op::Not { x } | Op::Delay { x, .. } => {
+                    *stack.get_mut(depth)? = x;
+                    depth += 1;
+                }
+                Op::Eventually { x, .. } | Op::Always { x, .. } if table.node_delay(x) == 0 => {
+                    *tree.leaves.get_mut(tree.leaf_count)? = n;
+                    tree.leaf_count += 1;
+                }
+                // Windows over open operands, until, past windows over open
+                // operands: their bounds are kept by the window sweep.
+                Op::Eventually { .. }
+                | Op::Always { .. }
+                | Op::Until { .. }
+                | Op::Since { .. }
+                | Op::Once { .. }
+                | Op::Historically { .. }
+                | Op::OnceUnbounded { .. }
+                | Op::HistoricallyUnbounded { .. }
+                | Op::SinceUnbounded { .. }
+                | Op::Input { .. }
+                | Op::Dist { .. }
+                | Op::Const { .. }
+                | Op::Cmp { .. } => return None,
+            }
+        }
+        Some(tree)
+    }
+}
+
+/// A window of a combination, from its words.
+#[derive(Clone, Copy)]
+struct Leaf {
+    node: NodeId,
+    eventually: bool,
+    x: NodeId,
+    window_lo: u64,
+    delay: u64,
+    range_end: f32,
+    last: u64,
+    run_first: u64,
+    run_len: u64,
+}
+
+impl Leaf {
+    /// As a closed window of its own (for its bounds).
+    fn as_window(self) -> Root {
+        let shape = if self.eventually { Shape::Eventually } else { Shape::Always };
+        Root {
+            shape,
+            psi: self.x,
+            phi: self.x,
+            window_lo: self.window_lo,
+            delay: self.delay,
+            range_end: self.range_end,
+        }
+    }
+
+    fn of(w: &[u32]) -> Option<Leaf> {
+        let long = |at: usize| Some(u64::from(*w.get(at)?) | (u64::from(*w.get(at + 1)?) << 32));
+        Some(Leaf {
+            node: NodeId(*w.get(L_NODE)?),
+            eventually: *w.get(L_SHAPE)? == Shape::Eventually as u32,
+            x: NodeId(*w.get(L_X)?),
+            window_lo: u64::from(*w.get(L_WINDOW_LO)?),
+            delay: u64::from(*w.get(L_DELAY)?),
+            range_end: f32::from_bits(*w.get(L_RANGE_END)?),
+            last: long(L_LAST)?,
+            run_first: long(L_RUN_FIRST)?,
+            run_len: long(L_RUN_LEN)?,
+        })
+    }
+}
+
+/// A time's sign as far as the frames seen tell: `lo > 0`, `hi < 0`.
+#[derive(Clone, Copy)]
+struct Sign {
+    holds: bool,
+    fails: bool,
+}
+
+impl Sign {
+    fn decided(self) -> bool {
+        self.holds || self.fails
+    }
+}
+
+impl<'t> Monitor<'t, '_> {
+    /// Writes a combination's state at `base` (its words zeroed) and marks
+    /// its nodes as kept here.
+    pub(super) fn init_tree(
+        &mut self,
+        base: usize,
+        root: NodeId,
+        delay: u32,
+        mark: &mut impl FnMut(&mut Self, NodeId),
+    ) {
+        let table = self.plan.table;
+        let Some(tree) = Tree::of(&table, root) else { return };
+        for &n in &tree.nodes[..tree.node_count] {
+            mark(self, n);
+        }
+        let put = |m: &mut Self, at: usize, v: u32| {
+            if let Some(w) = m.state.get_mut(base + at) {
+                *w = v;
+            }
+        };
+        put(self, SHAPE, TREE);
+        put(self, ROOT, root.0);
+        put(self, LEAF_COUNT, tree.leaf_count as u32);
+        put(self, DELAY, delay);
+        for (i, &n) in tree.leaves[..tree.leaf_count].iter().enumerate() {
+            let (eventually, x, window) = match table.node(n) {
+                Op::Eventually { x, window } => (true, x, window),
+                Op::Always { x, window } => (false, x, window),
+                _ => continue,
+            };
+            let range = table.node_range(x);
+            let at = LEAVES + i * LEAF_WORDS;
+            let shape = if eventually { Shape::Eventually } else { Shape::Always };
+            put(self, at + L_NODE, n.0);
+            put(self, at + L_SHAPE, shape as u32);
+            put(self, at + L_X, x.0);
+            put(self, at + L_WINDOW_LO, window.lo);
+            put(self, at + L_DELAY, table.node_delay(n));
+            put(self, at + L_RANGE_END, if eventually { range.hi } else { range.lo }.to_bits());
+        }
+    }
+
+    fn tree_leaves(&self, base: usize) -> impl Iterator<Item = Leaf> + '_ {
+        let count = self.state.get(base + LEAF_COUNT).map_or(0, |&c| (c as usize).min(MAX_LEAVES));
+        (0..count).filter_map(move |i| {
+            let at = base + LEAVES + i * LEAF_WORDS;
+            Leaf::of(self.state.get(at..at + LEAF_WORDS)?)
+        })
+    }
+
+    fn tree_root(&self, base: usize) -> Option<(NodeId, u64)> {
+        Some((NodeId(*self.state.get(base + ROOT)?), u64::from(*self.state.get(base + DELAY)?)))
+    }
+
+    /// A combination's frame `f`: each window's run and last position, and
+    /// the newest time's flag cleared in the root's ring.
+    pub(super) fn tree_tick(&mut self, base: usize, f: u64) {
+        let count = self.state.get(base + LEAF_COUNT).map_or(0, |&c| (c as usize).min(MAX_LEAVES));
+        for i in 0..count {
+            let at = base + LEAVES + i * LEAF_WORDS;
+            let Some(leaf) = self.state.get(at..at + LEAF_WORDS).and_then(Leaf::of) else { continue };
+            let v = f32::from_bits(self.state.get(leaf.x.index()).copied().unwrap_or(0));
+            // The newest value decides the window's open times after the
+            // last one of its sign (see `closed`): `x > 0` for `F`, `x < 0` for `G`.
+            let decides = if leaf.eventually { v > 0.0 } else { v < 0.0 };
+            let first = (f + 1).saturating_sub(leaf.delay);
+            let from = (first + leaf.window_lo).max(leaf.last);
+            let (run_first, run_len) =
+                if decides && from <= f { (from - leaf.window_lo, f - from + 1) } else { (0, 0) };
+            let split = |v: u64| [v as u32, (v >> 32) as u32];
+            if let Some(w) = self.state.get_mut(at..at + LEAF_WORDS) {
+                w[L_RUN_FIRST..L_RUN_FIRST + 2].copy_from_slice(&split(run_first));
+                w[L_RUN_LEN..L_RUN_LEN + 2].copy_from_slice(&split(run_len));
+                if decides {
+                    w[L_LAST..L_LAST + 2].copy_from_slice(&split(f + 1));
+                }
+            }
+        }
+        let Some((root, _)) = self.tree_root(base) else { return };
+        let at = self.rings().cursor(root, f).slot(f) + FLAGS;
+        if let Some(flags) = self.state.get_mut(at) {
+            *flags = 0;
+        }
+    }
+
+    /// The next early verdict of combination `s` (state at `base`) from time
+    /// `first + offset` on, and the offset to go on from.
+    pub(super) fn tree_verdict(&mut self, s: usize, base: usize, offset: u64) -> Option<(super::Verdict, u64)> {
+        let f = self.tick.checked_sub(1)?;
+        let (root, delay) = self.tree_root(base)?;
+        let first = (f + 1).saturating_sub(delay);
+        let mut t = first + offset;
+        loop {
+            t = self.next_candidate(base, t, f)?;
+            let flags = self.rings().cursor(root, f).slot(t) + FLAGS;
+            let decided = self.state.get(flags).is_some_and(|w| w & DECIDED != 0);
+            if !decided && self.tree_sign(base, root, t, f).decided() {
+                if let Some(w) = self.state.get_mut(flags) {
+                    *w |= DECIDED;
+                }
+                let (lo, hi, witness) = if self.witnesses {
+                    let (l, h) = self.tree_bounds::<Witnessed>(base, root, t, f);
+                    (l.rho, h.rho, Some(if h.rho < 0.0 { h.witness } else { l.witness }))
+                } else {
+                    let (l, h) = self.tree_bounds::<f32>(base, root, t, f);
+                    (l, h, None)
+                };
+                let v = super::Verdict { spec: SpecId(s as u32), t, frame: f, lo, hi, is_final: false, witness };
+                return Some((v, t + 1 - first));
+            }
+            t += 1;
+        }
+    }
+
+    /// The first candidate time `≥ t` (and `≤ f`): in a window's run, a
+    /// window's newly final time, or `f`.
+    fn next_candidate(&self, base: usize, t: u64, f: u64) -> Option<u64> {
+        if t > f {
+            return None;
+        }
+        let mut next = f;
+        for leaf in self.tree_leaves(base) {
+            if leaf.run_len > 0 && t < leaf.run_first + leaf.run_len {
+                next = next.min(t.max(leaf.run_first));
+            }
+            if let Some(done) = f.checked_sub(leaf.delay)
+                && done >= t
+            {
+                next = next.min(done);
+            }
+        }
+        Some(next)
+    }
+
+    /// The window leaf of the combination at `base` that node `n` is.
+    fn leaf_of(&self, base: usize, n: NodeId) -> Option<Leaf> {
+        self.tree_leaves(base).find(|l| l.node == n)
+    }
+
+    /// Node `n` through delay lines, and its record.
+    #[inline]
+    fn tree_record(&self, mut n: NodeId) -> Option<(NodeId, NodeRecord<'t>)> {
+        let records = self.plan.table.node_records();
+        // A delay line's operand comes before it: at most one step per node.
+        for _ in 0..records.len() {
+            let r = NodeRecord::new(records.get(n.index())?);
+            if r.opcode() != Some(Opcode::Delay) {
+                return Some((n, r));
+            }
+            n = r.x();
+        }
+        None
+    }
+
+    /// Node `n`'s bounds at `t` if they are final after frame `f` (from its ring).
+    #[inline]
+    fn tree_final<B: Bound>(&self, r: NodeRecord<'_>, t: u64, f: u64) -> Option<(B, B)> {
+        (t + u64::from(r.delay()) <= f).then(|| {
+            let rings = self.rings();
+            B::read(&rings, &rings.cursor_at(r.ring_offset(), r.ring_capacity() as u64, f), t)
+        })
+    }
+
+    /// Node `n`'s sign at time `t` after frame `f`, from its leaves'.
+    fn tree_sign(&self, base: usize, n: NodeId, t: u64, f: u64) -> Sign {
+        let unknown = Sign { holds: false, fails: false };
+        let Some((n, r)) = self.tree_record(n) else { return unknown };
+        if let Some((v, _)) = self.tree_final::<f32>(r, t, f) {
+            return Sign { holds: v > 0.0, fails: v < 0.0 };
+        }
+        match r.opcode() {
+            Some(Opcode::And) => {
+                let (a, b) = (self.tree_sign(base, r.x(), t, f), self.tree_sign(base, r.y(), t, f));
+                Sign { holds: a.holds && b.holds, fails: a.fails || b.fails }
+            }
+            Some(Opcode::Or) => {
+                let (a, b) = (self.tree_sign(base, r.x(), t, f), self.tree_sign(base, r.y(), t, f));
+                Sign { holds: a.holds || b.holds, fails: a.fails && b.fails }
+            }
+            Some(Opcode::Not) => {
+                let a = self.tree_sign(base, r.x(), t, f);
+                Sign { holds: a.fails, fails: a.holds }
+            }
+            _ => match self.leaf_of(base, n) {
+                // The last position of the deciding sign inside the seen part `[t + a, f]`.
+                Some(leaf) => {
+                    let inside = leaf.last > t + leaf.window_lo;
+                    if leaf.eventually {
+                        Sign { holds: inside, fails: leaf.range_end < 0.0 }
+                    } else {
+                        Sign { holds: leaf.range_end > 0.0, fails: inside }
+                    }
+                }
+                None => unknown,
+            },
+        }
+    }
+
+    /// Node `n`'s bounds at time `t` after frame `f` (the window sweep's).
+    fn tree_bounds<B: Bound>(&self, base: usize, n: NodeId, t: u64, f: u64) -> (B, B) {
+        let unknown = (B::BOTTOM, B::TOP);
+        let Some((n, r)) = self.tree_record(n) else { return unknown };
+        if let Some(bounds) = self.tree_final::<B>(r, t, f) {
+            return bounds;
+        }
+        match r.opcode() {
+            Some(Opcode::And) => {
+                let ((a, b), (c, d)) =
+                    (self.tree_bounds::<B>(base, r.x(), t, f), self.tree_bounds::<B>(base, r.y(), t, f));
+                (a.min(c), b.min(d))
+            }
+            Some(Opcode::Or) => {
+                let ((a, b), (c, d)) =
+                    (self.tree_bounds::<B>(base, r.x(), t, f), self.tree_bounds::<B>(base, r.y(), t, f));
+                (a.max(c), b.max(d))
+            }
+            Some(Opcode::Not) => {
+                let (a, b) = self.tree_bounds::<B>(base, r.x(), t, f);
+                (b.negated(), a.negated())
+            }
+            _ => match self.leaf_of(base, n) {
+                // An open window: its seen part folded, O(b − a).
+                Some(leaf) => self.closed_fold::<B>(leaf.as_window(), t, f),
+                None => unknown,
+            },
+        }
+    }
+
+    /// Bounds of combination `s` (state at `base`) at open time `t`.
+    pub(super) fn tree_interval(&self, base: usize, t: u64, f: u64) -> Option<(f32, f32)> {
+        let (root, _) = self.tree_root(base)?;
+        Some(self.tree_bounds::<f32>(base, root, t, f))
+    }
+}
