@@ -36,10 +36,16 @@ pub fn memory_report(table: &MonitorTable<'_>) -> String {
         table.state_words_with_early()
     );
     let _ = writeln!(s, "frame: {} floats ({} bytes)", table.frame_len(), table.frame_len() * 4);
-    for spec in table.specs() {
+    for (i, spec) in table.specs().enumerate() {
+        // How the interval pass keeps this spec's open times (docs/PERFORMANCE.md, "Early verdicts").
+        let early = match (spec.delay, i < 64 && table.closed_specs() >> i & 1 == 1) {
+            (0, _) => "",
+            (_, true) => "; early verdicts in constant time a frame (a closed window)",
+            (_, false) => "; early verdicts by the window sweep (time linear in the delay a frame)",
+        };
         let _ = writeln!(
             s,
-            "spec `{}`: delay {} frames (ρ(t) is final after frame t+{})",
+            "spec `{}`: delay {} frames (ρ(t) is final after frame t+{}){early}",
             spec.name, spec.delay, spec.delay
         );
     }
