@@ -30,7 +30,7 @@
 //!   if `ψ(f) < 0` and `φ(f) < 0`, the `s` after the last `φ < 0` and the
 //!   last `ψ ≥ 0` become violated, `lo = max ψ[s, f]`. With
 //!   `range(ψ).hi < 0` every time is violated when it opens. (A time not
-//!   in the run is either decided already or stays undecided: the module's
+//!   in the run is either decided already or stays undecided: the monitor's
 //!   tests and `tests/early_oracle.rs` check every record against the
 //!   window sweep.)
 //!
@@ -190,15 +190,16 @@ impl<'t> Monitor<'t, '_> {
         self.plan.table.closed_slot(s).map(|i| self.layout.closed + i * CLOSED_WORDS)
     }
 
-    /// The word and bit marking node `n` as a closed spec's root.
+    /// The word and bit marking node `n` as kept by a closed spec.
     fn closed_bit(&self, n: NodeId) -> (usize, u32) {
         let slots = self.plan.table.closed_specs().count_ones() as usize;
         (self.layout.closed + slots * CLOSED_WORDS + n.index() / 32, 1 << (n.index() % 32))
     }
 
-    /// Whether node `n` is a closed spec's root (its open times are not kept).
+    /// Whether a closed spec keeps node `n`'s open bounds (its root, or a
+    /// node of its combination): the window sweep then leaves it alone.
     #[inline]
-    pub(super) fn is_closed_root(&self, n: NodeId) -> bool {
+    pub(super) fn kept_by_closed_spec(&self, n: NodeId) -> bool {
         if self.plan.table.closed_specs() == 0 {
             return false;
         }
@@ -207,7 +208,8 @@ impl<'t> Monitor<'t, '_> {
     }
 
     /// Sets up the closed specs' states after the state was zeroed: each
-    /// root's parameters, and its bit.
+    /// root's parameters (a combination's: [`Monitor::init_tree`]), and the
+    /// bits of the nodes they keep.
     pub(super) fn init_closed(&mut self) {
         if !self.early {
             return;

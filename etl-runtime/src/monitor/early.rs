@@ -310,8 +310,8 @@ impl<'t> Monitor<'t, '_> {
                     self.write(own.slot(t), v, v, t == f, true);
                 }
             }
-            // Delay 0: no open times. A closed spec's root keeps its own.
-            if d == 0 || self.is_closed_root(n) {
+            // Delay 0: no open times. A closed spec keeps its nodes' own.
+            if d == 0 || self.kept_by_closed_spec(n) {
                 continue;
             }
             let first_open = (f + 1).saturating_sub(d);
