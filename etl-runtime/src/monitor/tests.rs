@@ -225,35 +225,40 @@ fn storage_must_have_the_stated_size() {
 
 #[test]
 fn every_truncation_and_single_word_edit_is_handled() {
-    let words = every_op_table();
-    let bytes: &[u8] = bytemuck::cast_slice(&words);
-    for len in (0..bytes.len()).step_by(4) {
-        assert!(MonitorTable::from_bytes(&bytes[..len]).is_err());
-    }
+    // Every operator; and closed windows and combinations, whose state the
+    // monitor derives from the table when it is built.
     // Under Miri every word's edit costs a checksum of the whole table,
     // interpreted: a sample of the words there, all of them natively.
-    let step = if cfg!(miri) { 7 } else { 1 };
-    for i in (0..words.len()).step_by(step) {
-        let mut w = words.clone();
-        w[i] = w[i].wrapping_add(1);
-        // The checksum refuses every edit; resealed, the edit must meet the
-        // checks behind it (or step without panicking).
-        assert!(MonitorTable::from_bytes(bytemuck::cast_slice(&w)).is_err(), "word {i} edited, checksum unchanged");
-        crate::table::seal(&mut w);
-        if let Ok((table, _)) = MonitorTable::from_bytes(bytemuck::cast_slice(&w)) {
-            // Both modes: final verdicts only, and with the interval pass.
-            let mut state = vec![0u32; table.state_words_with_early()];
-            let mut m = Monitor::new(table, &mut state[..table.state_words()]).unwrap();
-            for _ in 0..6 {
-                let _ = m.step(&[0.5, 0.5, 0.5]).map(Iterator::count);
+    for (words, miri_step) in [(every_op_table(), 7), (window_table(true), 61)] {
+        let step = if cfg!(miri) { miri_step } else { 1 };
+        let frame_len = MonitorTable::from_bytes(bytemuck::cast_slice(&words)).unwrap().0.frame_len();
+        let frame = vec![0.5f32; frame_len];
+        let bytes: &[u8] = bytemuck::cast_slice(&words);
+        for len in (0..bytes.len()).step_by(4 * step) {
+            assert!(MonitorTable::from_bytes(&bytes[..len]).is_err());
+        }
+        for i in (0..words.len()).step_by(step) {
+            let mut w = words.clone();
+            w[i] = w[i].wrapping_add(1);
+            // The checksum refuses every edit; resealed, the edit must meet the
+            // checks behind it (or step without panicking).
+            assert!(MonitorTable::from_bytes(bytemuck::cast_slice(&w)).is_err(), "word {i} edited, checksum unchanged");
+            crate::table::seal(&mut w);
+            if let Ok((table, _)) = MonitorTable::from_bytes(bytemuck::cast_slice(&w)) {
+                // Both modes: final verdicts only, and with the interval pass.
+                let mut state = vec![0u32; table.state_words_with_early()];
+                let mut m = Monitor::new(table, &mut state[..table.state_words()]).unwrap();
+                for _ in 0..6 {
+                    let _ = m.step(&frame).map(Iterator::count);
+                }
+                let _ = m.finish().count();
+                let mut m = Monitor::with_early_verdicts(table, &mut state).unwrap();
+                for k in 0..6 {
+                    let _ = m.step(&frame).map(Iterator::count);
+                    let _ = m.interval(SpecId(0), k);
+                }
+                let _ = m.finish().count();
             }
-            let _ = m.finish().count();
-            let mut m = Monitor::with_early_verdicts(table, &mut state).unwrap();
-            for k in 0..6 {
-                let _ = m.step(&[0.5, 0.5, 0.5]).map(Iterator::count);
-                let _ = m.interval(SpecId(0), k);
-            }
-            let _ = m.finish().count();
         }
     }
 }
