@@ -87,3 +87,81 @@ fn targets_through_another_projection_are_refused_where_they_are_compared() {
     assert_eq!(spec("same.npz").0, 0);
     assert_eq!(spec("plain.npz").0, 0);
 }
+
+/// Over `normalized` patch sets, chamfer has a finite range (docs/LANGUAGE.md):
+/// `[0, p·(1 + tol + min‖b‖)² + Σ_b (1 + tol + ‖b‖)²]` to a patch set, the
+/// least of those over a set's members. The monitor's distances stay inside it
+/// on random unit patches, on patches at the norm tolerance's edge and on the
+/// worst case (every patch opposite the target's one row), and the bound is
+/// what the table states; early verdicts then bound ρ by finite values.
+#[test]
+fn chamfer_over_normalized_patches_stays_in_its_stated_range() {
+    use etl::runtime::table::{NodeId, Op, TargetId};
+    use etl::runtime::{Monitor, MonitorTable, distance};
+    let dir = crate::scratch_dir("patches", "range");
+    let (p, d) = (5usize, 3usize);
+    // A target set of two patch sets of 2 rows, and a one-row target.
+    let rows: Vec<f32> = vec![0.6, 0.8, 0.0, 0.0, 1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.5];
+    npy::write_npy(&dir.join("set.npy"), &[2, 2, d], &rows).unwrap();
+    npy::write_npy(&dir.join("one.npy"), &[1, d], &[0.0, 0.0, 1.0]).unwrap();
+    let source = format!(
+        "metric chamfer\ninput z: f32[{p}][{d}] normalized\ntarget set = \"set.npy\"\ntarget one = \"one.npy\"\n\
+         spec leaves_set = F[0, 3] (dist(z, set) > 12)\nspec stays_near_one = G[0, 3] (dist(z, one) <= 15)\n"
+    );
+    let words = etl::compiler::compile_source(&source, &dir).unwrap_or_else(|e| panic!("{}", e[0].message));
+    let (table, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&words)).unwrap();
+    let tol = f64::from(etl::runtime::table::NORM_TOLERANCE);
+    let far = |n: f64| (1.0 + tol + n).powi(2);
+    let bound = |norms: &[f64]| {
+        p as f64 * far(norms.iter().copied().fold(f64::INFINITY, f64::min)) + norms.iter().map(|&n| far(n)).sum::<f64>()
+    };
+    let stated: Vec<(u32, f64)> = (0..table.node_count())
+        .filter_map(|i| match table.node(NodeId(i as u32)) {
+            Op::Dist { target, .. } => Some((target.0, f64::from(table.node_range(NodeId(i as u32)).hi))),
+            _ => None,
+        })
+        .collect();
+    let set_bound = bound(&[1.0, 1.0]).min(bound(&[1.0, 1.5]));
+    for &(target, hi) in &stated {
+        let exact = if target == 0 { set_bound } else { bound(&[1.0]) };
+        assert!(hi >= exact && hi <= exact * 1.001 + 1e-5, "target {target}: stated {hi}, the bound {exact}");
+    }
+    let targets: Vec<_> = (0..table.target_count()).map(|i| table.embeddings(TargetId(i as u32))).collect();
+    let mut out = vec![0f32; targets.len()];
+    let mut x = 0x9e37_79b9_u32;
+    let mut unit = |scale: f32| -> Vec<f32> {
+        let mut v: Vec<f32> = (0..d)
+            .map(|_| {
+                x ^= x << 13;
+                x ^= x >> 17;
+                x ^= x << 5;
+                (x % 2001) as f32 / 1000.0 - 1.0
+            })
+            .collect();
+        let n = v.iter().map(|a| a * a).sum::<f32>().sqrt().max(1e-3);
+        v.iter_mut().for_each(|a| *a *= scale / n);
+        v
+    };
+    let mut frames: Vec<Vec<f32>> =
+        (0..200).map(|k| (0..p).flat_map(|_| unit(if k % 2 == 0 { 1.0 } else { 1.0009 })).collect()).collect();
+    // The worst case for the one-row target: every patch opposite it, at the tolerance's edge.
+    frames.push((0..p).flat_map(|_| [0.0, 0.0, -1.0009]).collect());
+    for frame in &frames {
+        distance::to_targets(etl::runtime::table::Metric::Chamfer, frame, &targets, &mut out);
+        for (&(target, hi), &got) in stated.iter().zip(&out) {
+            assert!(f64::from(got) <= hi && got >= 0.0, "target {target}: chamfer {got} outside [0, {hi}]");
+        }
+    }
+    // Early verdicts of a monitor over them carry finite bounds (with `[0, ∞)`
+    // a satisfied `F (dist > c)` had `hi = ∞`, a violated `G (dist <= c)` `lo = −∞`).
+    let mut state = vec![0u32; table.state_words_with_early()];
+    let mut m = Monitor::with_early_verdicts(table, &mut state).unwrap();
+    let mut early = 0;
+    for frame in &frames {
+        for v in m.step(frame).unwrap() {
+            assert!(v.lo.is_finite() && v.hi.is_finite(), "{v:?}");
+            early += usize::from(!v.is_final);
+        }
+    }
+    assert!(early > 0, "some early verdicts");
+}

@@ -223,7 +223,7 @@ fn every_single_bit_flip_is_rejected() {
 #[test]
 fn an_old_table_is_reported_as_old() {
     let supported = etl::runtime::table::VERSION;
-    for found in [3, 4] {
+    for found in [3, 4, 5] {
         let aligned = etl::compiler::AlignedBytes::new(&fixture(&format!("old/scalar-v{found}.etlm")));
         let e = MonitorTable::from_bytes(aligned.bytes()).unwrap_err();
         assert_eq!(e, TableError::UnsupportedVersion { found, supported });

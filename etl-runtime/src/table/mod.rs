@@ -31,7 +31,7 @@ pub const LABEL: [u8; 8] = *b"ETLTABLE";
 /// Written as a native `u32`; reads back as this value only in little-endian order.
 pub const ENDIANNESS_CHECK: u32 = 0x0000_FEFF;
 /// The format version this crate reads and writes. Bumped on every format change.
-pub const VERSION: u32 = 5;
+pub const VERSION: u32 = 6;
 /// The longest name (input, target, spec) a table may hold, in bytes.
 pub const MAX_NAME_BYTES: usize = 128;
 

@@ -70,7 +70,23 @@ fn dist_range(metric: Metric, input: InputInfo, target: &TargetInfo<'_>) -> Rang
     match metric {
         Metric::Cos => Range { lo: 0.0, hi: 2.0 },
         Metric::CosSim => Range { lo: -1.0, hi: 1.0 },
-        Metric::Chamfer => Range { lo: 0.0, hi: TOP },
+        Metric::Chamfer => match input.kind {
+            InputKind::Patches { patches, .. } if input.normalized && target.rows > 0 => {
+                // Each ‖a − b‖ ≤ ‖a‖ + ‖b‖ ≤ 1 + tol + ‖b‖: a patch's nearest
+                // row is no farther than the target's smallest row, and each
+                // row's nearest patch no farther than that bound for the row.
+                // The distance to a set is the minimum over its members.
+                let per_member = |rows: &[f32]| {
+                    let far = |n: f32| (1.0 + NORM_TOLERANCE + n) * (1.0 + NORM_TOLERANCE + n);
+                    let nearest = rows.iter().copied().fold(TOP, and);
+                    let both_ways = patches as f32 * far(nearest) + rows.iter().map(|&n| far(n)).sum::<f32>();
+                    slack_up(both_ways)
+                };
+                let hi = target.norms.chunks(target.rows as usize).map(per_member).fold(TOP, and);
+                Range { lo: 0.0, hi }
+            }
+            InputKind::Scalar | InputKind::Vector { .. } | InputKind::Patches { .. } => Range { lo: 0.0, hi: TOP },
+        },
         Metric::L1 | Metric::L2 if input.normalized && target.rows == 1 => {
             // The distance to a set is the minimum over its members.
             target
