@@ -4,7 +4,9 @@
 //! the flush); [`plan`] what it derives from the table once, [`frame`] checks
 //! a frame and computes its signals, [`pass`] runs the formula nodes (their
 //! per-frame steps in [`node`]), [`batch`] many frames per pass, [`early`] the
-//! early verdicts; [`verdict`] and [`error`] are what it reports.
+//! early verdicts (its window sweep in [`sweep`]; closed windows and
+//! combinations, kept in constant time, in [`closed`] and [`closed_tree`]);
+//! [`verdict`] and [`error`] are what it reports.
 
 mod batch;
 mod closed;
@@ -15,6 +17,7 @@ mod frame;
 pub(crate) mod node;
 mod pass;
 mod plan;
+mod sweep;
 mod verdict;
 mod witness_pass;
 
