@@ -131,7 +131,7 @@ impl<'a> NodeRecord<'a> {
         NodeId(self.0[1])
     }
 
-    /// Whether a comparison holds below its threshold ([`Sense::Below`]).
+    /// Whether a comparison holds below its threshold ([`super::Sense::Below`]).
     #[inline(always)]
     pub(crate) const fn is_below(self) -> bool {
         self.0[2] == 0
