@@ -267,7 +267,9 @@ impl<'t> Monitor<'t, '_> {
     }
 
     /// The next early verdict of combination `s` (state at `base`) from time
-    /// `first + offset` on, and the offset to go on from.
+    /// `first + offset` on, and the offset to go on from (out of line: a
+    /// single window's verdicts do not pay for its frame).
+    #[inline(never)]
     pub(super) fn tree_verdict(&mut self, s: usize, base: usize, offset: u64) -> Option<(super::Verdict, u64)> {
         let f = self.tick.checked_sub(1)?;
         let (root, delay) = self.tree_root(base)?;

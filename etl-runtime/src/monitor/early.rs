@@ -328,6 +328,7 @@ impl<'t> Monitor<'t, '_> {
     /// Recomputes `[lo, hi]` of node `n` (its ring `own`) for its open times
     /// `first..=f`: a windowed node in one sweep ([`Monitor::windowed`]), the
     /// others time by time.
+    #[inline(never)]
     fn open_times<B: Bound>(&mut self, n: NodeId, own: &Cursor, first: u64, f: u64) {
         if first > f {
             return;
@@ -432,41 +433,39 @@ impl<'t> Monitor<'t, '_> {
                 self.early_next = (s + 1, 0);
                 continue;
             }
-            let (root, delay) = self.plan.table.spec_slot(SpecId(s as u32));
-            let d = delay as u64;
-            if d == 0 {
-                // Final at once: nothing to decide early.
-                self.early_next = (s + 1, 0);
-                continue;
+            // A spec on the window sweep: its flagged open times.
+            if let Some((v, next)) = self.swept_verdict(s, offset, f) {
+                self.early_next.1 = next;
+                return Some(v);
             }
-            let first = (f + 1).saturating_sub(d);
-            // This spec's open times from `first + offset` on, slot by slot
-            // (one division for the spec, none per time).
-            let cursor = self.rings().cursor(root, f);
-            let mut found = None;
-            let mut t = first + offset;
-            while t <= f {
-                let at = cursor.slot(t);
-                t += 1;
-                if self.state.get(at + 2).is_some_and(|flags| flags & NEW != 0) {
-                    found = Some(t - 1);
-                    break;
-                }
-            }
-            let Some(t) = found else {
-                self.early_next = (s + 1, 0);
-                continue;
-            };
-            self.early_next.1 = t + 1 - first;
-            let (lo, hi) = self.bounds(root, t);
-            // The bound that decided it: `hi` of a violation, `lo` of a satisfaction.
-            let witness = self.witnesses.then(|| {
-                let (l, h) = self.witnessed_bounds(root, t);
-                if hi < 0.0 { h.witness } else { l.witness }
-            });
-            return Some(Verdict { spec: SpecId(s as u32), t, frame: f, lo, hi, is_final: false, witness });
+            self.early_next = (s + 1, 0);
         }
         None
+    }
+
+    /// The next early verdict of spec `s` (on the window sweep) at frame `f`,
+    /// from its open time `first + offset` on, and the offset to go on from.
+    /// Out of line: a closed spec's verdicts do not pay for its frame.
+    #[inline(never)]
+    fn swept_verdict(&self, s: usize, offset: u64, f: u64) -> Option<(Verdict, u64)> {
+        let (root, delay) = self.plan.table.spec_slot(SpecId(s as u32));
+        let d = delay as u64;
+        if d == 0 {
+            // Final at once: nothing to decide early.
+            return None;
+        }
+        let first = (f + 1).saturating_sub(d);
+        // This spec's open times from `first + offset` on, slot by slot
+        // (one division for the spec, none per time).
+        let cursor = self.rings().cursor(root, f);
+        let t = (first + offset..=f).find(|&t| self.state.get(cursor.slot(t) + FLAGS).is_some_and(|w| w & NEW != 0))?;
+        let (lo, hi) = self.bounds(root, t);
+        // The bound that decided it: `hi` of a violation, `lo` of a satisfaction.
+        let witness = self.witnesses.then(|| {
+            let (l, h) = self.witnessed_bounds(root, t);
+            if hi < 0.0 { h.witness } else { l.witness }
+        });
+        Some((Verdict { spec: SpecId(s as u32), t, frame: f, lo, hi, is_final: false, witness }, t + 1 - first))
     }
 
     /// Bounds on `ρ(spec, t)` given the frames seen so far, for a time whose
