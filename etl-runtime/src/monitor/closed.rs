@@ -82,12 +82,12 @@ pub(super) const WINDOW_WORDS: usize = RUN_BOUNDS + 2 * Witnessed::WORDS;
 /// A future window over its operands: what a closed spec's root must be
 /// (its operands also of delay 0: [`crate::MonitorTable::closed_specs`]).
 pub(crate) struct Window {
-    shape: Shape,
+    pub(super) shape: Shape,
     /// `x` (`F`, `G`) or `ψ` (`U`).
     pub(crate) psi: NodeId,
     /// `φ` (`U`; `x` again otherwise).
     pub(crate) phi: NodeId,
-    window: crate::table::Window,
+    pub(super) window: crate::table::Window,
 }
 
 impl Window {
@@ -122,6 +122,34 @@ pub(super) enum Shape {
     Eventually = 1,
     Always = 2,
     Until = 3,
+}
+
+impl Shape {
+    /// The end of its operand's range that unseen frames may reach: `F`
+    /// and `U` can only gain from them (`range(x).hi`, `range(ψ).hi`), `G`
+    /// only lose (`range(x).lo`).
+    pub(super) fn range_end(self, table: &crate::MonitorTable<'_>, psi: NodeId) -> f32 {
+        match self {
+            Shape::Eventually | Shape::Until => table.node_range(psi).hi,
+            Shape::Always => table.node_range(psi).lo,
+        }
+    }
+
+    /// An open time's bounds from its window's seen part, when the window
+    /// reaches past the newest frame: the seen part's fold `(lo, hi)` (for
+    /// `U`, the summary's `u` of each bound, and `m_hi`, `min φ` of the upper
+    /// bound), and the unseen frames at their range end — which may also be
+    /// absent. The one rule the window sweep and the closed windows share.
+    #[inline(always)]
+    pub(super) fn with_unseen<B: Bound>(self, lo: B, hi: B, m_hi: B, range_end: f32) -> (B, B) {
+        let unseen = B::unseen(range_end);
+        match self {
+            Shape::Eventually => (lo, hi.max(unseen)),
+            Shape::Always => (lo.min(unseen), hi),
+            // The best witness past `f` is `f + 1`: φ needs to hold only up to `f`.
+            Shape::Until => (lo, hi.max(unseen.min(m_hi))),
+        }
+    }
 }
 
 /// The [`SHAPE`] word of a combination of windows ([`super::closed_tree`]).
@@ -192,8 +220,7 @@ impl<'t> Monitor<'t, '_> {
 
     /// The word and bit marking node `n` as kept by a closed spec.
     fn closed_bit(&self, n: NodeId) -> (usize, u32) {
-        let slots = self.plan.table.closed_specs().count_ones() as usize;
-        (self.layout.closed + slots * CLOSED_WORDS + n.index() / 32, 1 << (n.index() % 32))
+        (self.layout.closed_marks + n.index() / 32, 1 << (n.index() % 32))
     }
 
     /// Whether a closed spec keeps node `n`'s open bounds (its root, or a
@@ -232,10 +259,7 @@ impl<'t> Monitor<'t, '_> {
                 continue;
             };
             mark(self, root);
-            let range_end = match shape {
-                Shape::Eventually | Shape::Until => table.node_range(psi).hi,
-                Shape::Always => table.node_range(psi).lo,
-            };
+            let range_end = shape.range_end(&table, psi);
             let params = [
                 (SHAPE, shape as u32),
                 (OPERANDS, psi.0),
@@ -342,15 +366,11 @@ impl<'t> Monitor<'t, '_> {
         if run_len == 0 {
             return;
         }
-        let unseen = B::unseen(r);
         let bounds: (B, B) = match (run, root.shape) {
-            (Some(Run::Newest), Shape::Eventually) => {
+            // The newest value decides the run: it is every run time's fold.
+            (Some(Run::Newest), shape) => {
                 let v = B::current(self, root.psi);
-                (v, v.max(unseen))
-            }
-            (Some(Run::Newest), Shape::Always) => {
-                let v = B::current(self, root.psi);
-                (v.min(unseen), v)
+                shape.with_unseen(v, v, B::TOP, r)
             }
             (Some(Run::UntilHolds | Run::UntilFails), _) => (B::current(self, root.psi), B::current(self, root.phi)),
             // As the time opens, its window's seen part is at most the newest value.
@@ -447,22 +467,22 @@ impl<'t> Monitor<'t, '_> {
         let rings = self.rings();
         let (psi, phi) = (rings.operand(root.psi, f), rings.operand(root.phi, f));
         let seen = (t + root.window_lo)..=f;
-        let unseen = B::unseen(root.range_end);
         let read = |c, k| B::read(&rings, c, k).0;
-        match root.shape {
+        let (lo, hi, m) = match root.shape {
             Shape::Eventually => {
                 let lo = seen.fold(B::BOTTOM, |acc, k| acc.max(read(&psi, k)));
-                (lo, lo.max(unseen))
+                (lo, lo, B::TOP)
             }
             Shape::Always => {
                 let hi = seen.fold(B::TOP, |acc, k| acc.min(read(&psi, k)));
-                (hi.min(unseen), hi)
+                (hi, hi, B::TOP)
             }
             Shape::Until => {
                 let (u, m) =
                     seen.fold((B::BOTTOM, B::TOP), |(u, m), k| (u.max(m.min(read(&psi, k))), m.min(read(&phi, k))));
-                (u, u.max(unseen.min(m)))
+                (u, u, m)
             }
-        }
+        };
+        root.shape.with_unseen(lo, hi, m, root.range_end)
     }
 }

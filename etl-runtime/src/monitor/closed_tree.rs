@@ -206,20 +206,18 @@ impl<'t> Monitor<'t, '_> {
         put(self, LEAF_COUNT, tree.leaf_count as u32);
         put(self, DELAY, delay);
         for (i, &n) in tree.leaves[..tree.leaf_count].iter().enumerate() {
-            let (eventually, x, window) = match table.node(n) {
-                Op::Eventually { x, window } => (true, x, window),
-                Op::Always { x, window } => (false, x, window),
-                _ => continue,
+            // `Tree::of` admits `F` and `G` windows as leaves.
+            let Some(super::closed::Window { shape, psi: x, window, .. }) = super::closed::Window::of(table.node(n))
+            else {
+                continue;
             };
-            let range = table.node_range(x);
             let at = LEAVES + i * LEAF_WORDS;
-            let shape = if eventually { Shape::Eventually } else { Shape::Always };
             put(self, at + L_NODE, n.0);
             put(self, at + L_SHAPE, shape as u32);
             put(self, at + L_X, x.0);
             put(self, at + L_WINDOW_LO, window.lo);
             put(self, at + L_DELAY, table.node_delay(n));
-            put(self, at + L_RANGE_END, if eventually { range.hi } else { range.lo }.to_bits());
+            put(self, at + L_RANGE_END, shape.range_end(&table, x).to_bits());
         }
     }
 

@@ -199,7 +199,10 @@ impl Monitor<'_, '_> {
             };
             sweep::<B, F, AHEAD>(scratch, len, window.width() as usize, count, value);
         }
-        let range = |x: NodeId| table.node_range(x);
+        // Positions past `f` may be absent, or hold anything in the range:
+        // a future window's operand range end, looked up once.
+        let ahead = if AHEAD { super::closed::Window::of(op) } else { None };
+        let unseen = ahead.map(|w| (w.shape, w.shape.range_end(&table, w.psi)));
         // The ring slot of each time written, stepped rather than divided for.
         let mut slot = own.index(if AHEAD { first } else { f });
         for j in 0..open {
@@ -210,13 +213,8 @@ impl Monitor<'_, '_> {
             } else {
                 F::identity()
             };
-            // Positions past `f` may be absent, or hold anything in the range.
-            let unseen = AHEAD && t + b > f;
-            let (lo, hi) = match op {
-                Op::Eventually { x, .. } if unseen => (e.lo.0, e.hi.0.max(B::unseen(range(x).hi))),
-                Op::Always { x, .. } if unseen => (e.lo.0.min(B::unseen(range(x).lo)), e.hi.0),
-                // The best witness past `f` is `f + 1`: φ needs to hold only up to `f`.
-                Op::Until { psi, .. } if unseen => (e.lo.0, e.hi.0.max(B::unseen(range(psi).hi).min(e.hi.1))),
+            let (lo, hi) = match unseen {
+                Some((shape, end)) if t + b > f => shape.with_unseen(e.lo.0, e.hi.0, e.hi.1, end),
                 _ => (e.lo.0, e.hi.0),
             };
             B::write(self, own, slot, (lo, hi), t == f, false);

@@ -190,9 +190,10 @@ pub(crate) struct StateLayout {
     /// The interval pass's scratch (with early verdicts).
     pub scratch: usize,
     /// The closed windows' states (early verdicts, if any spec has one):
-    /// [`crate::monitor::CLOSED_WORDS`] a closed spec, then a bit per node
-    /// marking their roots. Last.
+    /// [`crate::monitor::CLOSED_WORDS`] a closed spec, then (`closed_marks`)
+    /// a bit per node marking the nodes they keep. Last.
     pub closed: usize,
+    pub closed_marks: usize,
     /// The whole state.
     pub total: usize,
 }
@@ -277,16 +278,11 @@ impl<'a> MonitorTable<'a> {
         let scratch_words =
             if early { self.layout.early_scratch_bounds.saturating_mul(if witnesses { words } else { 1 }) } else { 0 };
         let closed = scratch.saturating_add(scratch_words);
-        let closed_words = if early { self.closed_state_words() } else { 0 };
-        StateLayout { witness, early_witness, scratch, closed, total: closed.saturating_add(closed_words) }
-    }
-    /// Words of the closed windows' states: one per closed spec, and a bit
-    /// per node for their roots (none without a closed spec).
-    fn closed_state_words(&self) -> usize {
-        match self.layout.closed_specs.count_ones() as usize {
-            0 => 0,
-            n => n * crate::monitor::CLOSED_WORDS + self.node_count().div_ceil(32),
-        }
+        let closed_count = self.layout.closed_specs.count_ones() as usize;
+        let closed_marks = closed.saturating_add(closed_count.saturating_mul(crate::monitor::CLOSED_WORDS));
+        let marks = if early && closed_count > 0 { self.node_count().div_ceil(32) } else { 0 };
+        let total = if early { closed_marks.saturating_add(marks) } else { closed };
+        StateLayout { witness, early_witness, scratch, closed, closed_marks, total }
     }
     /// The specs, of the first 64, whose early verdicts come from a *closed
     /// window* (a bit each; see `monitor::closed`): the root is `F`, `G` or
