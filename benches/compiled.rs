@@ -37,7 +37,7 @@ pub mod peer0 {
     pub const STATE_WORDS_WITH_EARLY: usize = 516;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_WITNESSES: usize = 232;
+    pub const STATE_WORDS_WITH_WITNESSES: usize = 174;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 3 value slots (signals filled in), `regions` the 55 words of node state;
@@ -100,7 +100,7 @@ pub mod peer1 {
     pub const STATE_WORDS_WITH_EARLY: usize = 937;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_WITNESSES: usize = 476;
+    pub const STATE_WORDS_WITH_WITNESSES: usize = 357;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 8 value slots (signals filled in), `regions` the 111 words of node state;
@@ -176,7 +176,7 @@ pub mod peer2 {
     pub const STATE_WORDS_WITH_EARLY: usize = 482;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_WITNESSES: usize = 276;
+    pub const STATE_WORDS_WITH_WITNESSES: usize = 207;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 8 value slots (signals filled in), `regions` the 61 words of node state;
@@ -249,7 +249,7 @@ pub mod peer3 {
     pub const STATE_WORDS_WITH_EARLY: usize = 371;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_WITNESSES: usize = 212;
+    pub const STATE_WORDS_WITH_WITNESSES: usize = 159;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 5 value slots (signals filled in), `regions` the 48 words of node state;
@@ -311,7 +311,7 @@ pub mod peer4 {
     pub const STATE_WORDS_WITH_EARLY: usize = 208;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_WITNESSES: usize = 232;
+    pub const STATE_WORDS_WITH_WITNESSES: usize = 174;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 3 value slots (signals filled in), `regions` the 55 words of node state;
@@ -373,7 +373,7 @@ pub mod peer5 {
     pub const STATE_WORDS_WITH_EARLY: usize = 297;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_WITNESSES: usize = 348;
+    pub const STATE_WORDS_WITH_WITNESSES: usize = 261;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 7 value slots (signals filled in), `regions` the 80 words of node state;
@@ -445,7 +445,7 @@ pub mod peer6 {
     pub const STATE_WORDS_WITH_EARLY: usize = 177;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_WITNESSES: usize = 228;
+    pub const STATE_WORDS_WITH_WITNESSES: usize = 171;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 7 value slots (signals filled in), `regions` the 50 words of node state;
@@ -515,7 +515,7 @@ pub mod peer7 {
     pub const STATE_WORDS_WITH_EARLY: usize = 173;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_WITNESSES: usize = 212;
+    pub const STATE_WORDS_WITH_WITNESSES: usize = 159;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 5 value slots (signals filled in), `regions` the 48 words of node state;
@@ -565,7 +565,7 @@ pub mod frame {
     pub const STATE_WORDS_WITH_EARLY: usize = 3150;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_WITNESSES: usize = 2328;
+    pub const STATE_WORDS_WITH_WITNESSES: usize = 1746;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 56 value slots (signals filled in), `regions` the 526 words of node state;

@@ -104,8 +104,9 @@ macro_rules! summary_monoid {
 summary_monoid!(Until, |o, n| or(o.u, and(o.m, n.u)));
 summary_monoid!(Since, |o, n| or(and(o.u, n.m), n.u));
 
-/// Header words: `[pos, sealed]`, then the prefix (`WORDS`).
-const HEADER: usize = 2;
+/// Header words: `[pos, sealed]`, then the prefix (`WORDS`) and the slots —
+/// every word after the header holds values.
+pub(crate) const HEADER: usize = 2;
 
 /// State words of a [`Blocks`] over `width` frames: the header, the prefix,
 /// and `width + 1` slots — the last holds the identity for ever, so a full

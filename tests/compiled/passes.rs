@@ -39,7 +39,7 @@ pub mod f0 {
     pub const STATE_WORDS_WITH_EARLY: usize = 3;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_WITNESSES: usize = 12;
+    pub const STATE_WORDS_WITH_WITNESSES: usize = 9;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 3 value slots (signals filled in), `regions` the 0 words of node state;
@@ -1163,7 +1163,7 @@ pub mod f8 {
     pub const STATE_WORDS_WITH_EARLY: usize = 4;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_WITNESSES: usize = 16;
+    pub const STATE_WORDS_WITH_WITNESSES: usize = 12;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 4 value slots (signals filled in), `regions` the 0 words of node state;
@@ -1227,7 +1227,7 @@ pub mod f9 {
     pub const STATE_WORDS_WITH_EARLY: usize = 28;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_WITNESSES: usize = 64;
+    pub const STATE_WORDS_WITH_WITNESSES: usize = 48;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 6 value slots (signals filled in), `regions` the 10 words of node state;
@@ -1306,7 +1306,7 @@ pub mod f10 {
     pub const STATE_WORDS_WITH_EARLY: usize = 202;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_WITNESSES: usize = 180;
+    pub const STATE_WORDS_WITH_WITNESSES: usize = 135;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 15 value slots (signals filled in), `regions` the 30 words of node state;
@@ -1591,7 +1591,7 @@ pub mod f12 {
     pub const STATE_WORDS_WITH_EARLY: usize = 188;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_WITNESSES: usize = 96;
+    pub const STATE_WORDS_WITH_WITNESSES: usize = 72;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 11 value slots (signals filled in), `regions` the 13 words of node state;
@@ -1851,7 +1851,7 @@ pub mod f14 {
     pub const STATE_WORDS_WITH_EARLY: usize = 2;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_WITNESSES: usize = 8;
+    pub const STATE_WORDS_WITH_WITNESSES: usize = 6;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 2 value slots (signals filled in), `regions` the 0 words of node state;
@@ -3809,7 +3809,7 @@ pub mod f29 {
     pub const STATE_WORDS_WITH_EARLY: usize = 2;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_WITNESSES: usize = 8;
+    pub const STATE_WORDS_WITH_WITNESSES: usize = 6;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 2 value slots (signals filled in), `regions` the 0 words of node state;
@@ -4415,7 +4415,7 @@ pub mod f33 {
     pub const STATE_WORDS_WITH_EARLY: usize = 2;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_WITNESSES: usize = 8;
+    pub const STATE_WORDS_WITH_WITNESSES: usize = 6;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 2 value slots (signals filled in), `regions` the 0 words of node state;
@@ -4616,7 +4616,7 @@ pub mod f35 {
     pub const STATE_WORDS_WITH_EARLY: usize = 11;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_WITNESSES: usize = 44;
+    pub const STATE_WORDS_WITH_WITNESSES: usize = 33;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 11 value slots (signals filled in), `regions` the 0 words of node state;
@@ -4697,7 +4697,7 @@ pub mod f36 {
     pub const STATE_WORDS_WITH_EARLY: usize = 129;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_WITNESSES: usize = 60;
+    pub const STATE_WORDS_WITH_WITNESSES: usize = 45;
 
     /// Every formula node's value for one frame in the steady state: `vals` are the
     /// 3 value slots (signals filled in), `regions` the 12 words of node state;

@@ -137,12 +137,10 @@ impl Bound for Witnessed {
         }
     }
     fn running(m: &Monitor<'_, '_>, n: NodeId) -> Witnessed {
-        let at = m.witness_base() + super::witness_pass::SCALE * m.plan.table.node_state_offset(n);
-        Witnessed::load(m.state.get(at..).unwrap_or(&[]))
+        m.witnessed_at(m.plan.table.node_state_offset(n))
     }
     fn current(m: &Monitor<'_, '_>, n: NodeId) -> Witnessed {
-        let at = m.witness_base() + super::witness_pass::SCALE * n.index();
-        Witnessed::load(m.state.get(at..).unwrap_or(&[]))
+        m.witnessed_at(n.index())
     }
     const WORDS: usize = Witnessed::WORDS;
     fn load(words: &[u32]) -> Witnessed {
@@ -303,8 +301,7 @@ impl<'t> Monitor<'t, '_> {
             let own = self.rings().cursor_at(r.ring_offset(), cap, f);
             if let Some(t) = f.checked_sub(d) {
                 if self.witnesses {
-                    let at = self.witness_base() + super::witness_pass::SCALE * i;
-                    let v = Witnessed::load(self.state.get(at..).unwrap_or(&[]));
+                    let v = self.witnessed_at(i);
                     Bound::write(self, &own, own.index(t), (v, v), t == f, true);
                 } else {
                     let v = f32::from_bits(self.state.get(i).copied().unwrap_or(0));

@@ -20,6 +20,7 @@ mod plan;
 mod sweep;
 mod verdict;
 mod witness_pass;
+mod witnesses;
 
 pub(crate) use closed::{CLOSED_WORDS, Window as ClosedWindow};
 pub(crate) use closed_tree::Tree as ClosedTree;
@@ -71,6 +72,8 @@ pub struct Monitor<'t, 's> {
     early: bool,
     /// Whether the witness pass runs (the storage then ends with its state).
     witnesses: bool,
+    /// Where the witness state's narrow keys count their frames from.
+    epoch: witnesses::Epoch,
     /// What a steady tick of [`Monitor::step`] runs (one test per frame).
     steady: SteadyPath,
     /// Where the parts of the state start (computed once: the witness and
@@ -113,8 +116,11 @@ pub struct Options {
     pub early: bool,
     /// A witness with every final verdict ([`Verdict::witness`]): the
     /// comparison and frame whose value the verdict's is — why it holds or
-    /// fails. Costs a second pass over `(value, witness)` pairs per frame and
-    /// three words of state for every word of [`MonitorTable::state_words`].
+    /// fails. Runs the witness pass over `(value, witness)` keys in place of
+    /// the value pass (docs/PERFORMANCE.md: 1.2–1.4× its time) and takes
+    /// two words of state for every word of [`MonitorTable::state_words`]
+    /// (three for a table with an unbounded past operator or windows too
+    /// long for 32-bit witness keys: docs/FORMAT.md).
     pub witnesses: bool,
 }
 
@@ -181,6 +187,7 @@ impl<'t, 's> Monitor<'t, 's> {
             end: None,
             early: options.early,
             witnesses: options.witnesses,
+            epoch: witnesses::Epoch::start(table.witness_keys()),
             steady: match options {
                 Options { early: false, witnesses: false } => SteadyPath::Values,
                 Options { early: false, witnesses: true } => SteadyPath::Witnesses,
@@ -232,6 +239,7 @@ impl<'t, 's> Monitor<'t, 's> {
             end: self.end,
             early: self.early,
             witnesses: self.witnesses,
+            epoch: self.epoch,
             steady: self.steady,
             layout: self.layout,
             flush_next: self.flush_next,
@@ -293,38 +301,13 @@ impl<'t, 's> Monitor<'t, 's> {
             }
         }
         if self.witnesses {
-            let table = self.plan.table;
-            let (nodes, scale) = (table.node_count(), witness_pass::SCALE);
-            let base = self.witness_base();
-            for i in 0..nodes {
-                let id = NodeId(i as u32);
-                let at = base + scale * table.node_state_offset(id);
-                let words = scale * table.node_state_words(id);
-                if let Some(region) = self.state.get_mut(at..at + words) {
-                    witness_pass::reset_region(table.node(id), region);
-                }
-            }
+            self.reset_witnesses();
         }
         self.init_closed();
         self.tick = 0;
         self.end = None;
         self.flush_next = 0;
         self.stats = Stats::default();
-    }
-
-    /// Where the witness state starts: after the node state and the interval rings.
-    fn witness_base(&self) -> usize {
-        self.layout.witness
-    }
-
-    /// The witness pass of the tick about to be counted (`self.tick`), in
-    /// place of the value pass.
-    fn witness_tick(&mut self, has_frame: bool) {
-        let base = self.witness_base();
-        let nodes = self.plan.table.node_count();
-        let (plain, witness) = self.state.split_at_mut(base);
-        let pass = Pass { table: &self.plan.table, tick0: self.tick, end: self.end, count: 1, has_frame, stride: 1 };
-        pass.run_witnesses(&mut plain[..nodes], witness);
     }
 
     /// The table this monitor runs.
@@ -444,20 +427,6 @@ impl<'t, 's> Monitor<'t, 's> {
         self.tick += 1;
     }
 
-    /// The steady tick of a monitor with witnesses: the witness pass in
-    /// place of the value pass (it writes the values too, into the value
-    /// slots if `VALUE_SLOTS`: early verdicts read them there). Out of line:
-    /// the plain steady path keeps its registers.
-    #[inline(never)]
-    fn witness_steady_tick<const VALUE_SLOTS: bool>(&mut self) {
-        let base = self.witness_base();
-        let signals = self.plan.signals.len();
-        let (plain, witness) = self.state.split_at_mut(base);
-        let (formula, comparisons, tick) = (self.plan.formula, self.plan.comparisons, self.tick);
-        witness_pass::run_witnesses_steady::<VALUE_SLOTS>(formula, comparisons, signals, tick, plain, witness);
-        self.tick += 1;
-    }
-
     /// A tick in the steady state (a frame came, the trace goes on, every
     /// node emits): the compiled pass if there is one, else the interpreter's.
     #[inline(always)]
@@ -477,14 +446,6 @@ impl<'t, 's> Monitor<'t, 's> {
             None => run_steady(self.plan.formula, self.plan.comparisons, self.plan.signals.len(), vals, regions),
         }
         self.tick += 1;
-    }
-
-    /// Node `root`'s value and witness at the tick just run, from the witness
-    /// state (out of line: the plain monitor's verdicts do not pay for it).
-    #[inline(never)]
-    fn root_witnessed(&self, root: NodeId) -> crate::witness::Witnessed {
-        let at = self.witness_base() + witness_pass::SCALE * root.index();
-        crate::witness::Witnessed::load(self.state.get(at..).unwrap_or(&[]))
     }
 
     /// The verdict of spec `s` at the tick just run, if it emitted one.

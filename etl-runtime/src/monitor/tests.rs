@@ -387,3 +387,99 @@ fn closed_windows_decide_as_the_window_sweep_does() {
         assert_eq!(a.finish().collect::<Vec<_>>(), b.finish().collect::<Vec<_>>());
     }
 }
+
+/// Small windows of every bounded kind, aligned by delays: a table whose
+/// witness state holds narrow keys with a short horizon.
+fn bounded_table() -> Vec<u32> {
+    let mut b = TableBuilder::new();
+    let s = b.input("s", InputKind::Scalar);
+    let r = b.input("r", InputKind::Scalar);
+    let (s, r) = (b.node(Op::Input { input: s }).unwrap(), b.node(Op::Input { input: r }).unwrap());
+    let p = b.node(Op::Cmp { signal: s, sense: Sense::Above, threshold: 0.0 }).unwrap();
+    let q = b.node(Op::Cmp { signal: r, sense: Sense::Above, threshold: 0.25 }).unwrap();
+    let w = |lo, hi| Window { lo, hi };
+    let f = b.node(Op::Eventually { x: p, window: w(0, 2) }).unwrap();
+    let g = b.node(Op::Always { x: q, window: w(1, 3) }).unwrap();
+    let u = b.node(Op::Until { phi: p, psi: q, window: w(0, 2) }).unwrap();
+    let o = b.node(Op::Once { x: p, window: w(0, 2) }).unwrap();
+    let h = b.node(Op::Historically { x: q, window: w(0, 2) }).unwrap();
+    let si = b.node(Op::Since { phi: q, psi: p, window: w(0, 3) }).unwrap();
+    let f = b.align(f, 3).unwrap();
+    let fg = b.node(Op::And { x: f, y: g }).unwrap();
+    let past = b.node(Op::Or { x: o, y: h }).unwrap();
+    let past = b.node(Op::Not { x: past }).unwrap();
+    let past = b.node(Op::And { x: past, y: si }).unwrap();
+    let nested = b.node(Op::Always { x: past, window: w(0, 2) }).unwrap();
+    b.spec("fg", fg);
+    b.spec("u", u);
+    b.spec("nested", nested);
+    b.finish().unwrap()
+}
+
+/// The witness state's two key widths, and narrow keys whose epoch moves
+/// every other frame or at other phases, give the same verdicts, witnesses
+/// and intervals (Miri runs this over both widths and the epoch's moves).
+#[test]
+fn narrow_keys_at_any_epoch_witness_as_wide_keys_do() {
+    use crate::witness::KeyWidth;
+    let every = every_op_table();
+    let (every, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&every)).unwrap();
+    assert_eq!(every.witness_keys(), KeyWidth::Wide, "unbounded past operators keep witnesses for ever");
+    let words = bounded_table();
+    let (narrow, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&words)).unwrap();
+    let KeyWidth::Narrow { horizon, .. } = narrow.witness_keys() else { panic!("{:?}", narrow.witness_keys()) };
+    let wide = narrow.with_witness_keys(KeyWidth::Wide);
+    // A window of 2²⁷ frames leaves no room for four horizons in 31 bits.
+    let mut b = TableBuilder::new();
+    let s = b.input("s", InputKind::Scalar);
+    let s = b.node(Op::Input { input: s }).unwrap();
+    let p = b.node(Op::Cmp { signal: s, sense: Sense::Above, threshold: 0.0 }).unwrap();
+    let q = b.node(Op::Cmp { signal: s, sense: Sense::Below, threshold: 0.5 }).unwrap();
+    let g = b.node(Op::Always { x: p, window: Window { lo: 0, hi: 1 << 27 } }).unwrap();
+    let q = b.align(q, 1 << 27).unwrap();
+    let g = b.node(Op::And { x: g, y: q }).unwrap();
+    b.spec("long", g);
+    let long = b.finish().unwrap();
+    let (long, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&long)).unwrap();
+    assert_eq!(long.witness_keys(), KeyWidth::Wide);
+    let values = [0.0f32, 0.5, -0.75, 1.0, 0.25, -1.0, 0.3, -0.2, 0.0, 0.9, -0.5, 0.25, 0.25];
+    let frames = horizon as usize + if cfg!(miri) { 12 } else { 400 };
+    let caps: &[u64] = if cfg!(miri) { &[horizon + 2] } else { &[horizon + 2, horizon + 7, 3 * horizon + 1] };
+    for early in [false, true] {
+        let options = Options { early, witnesses: true };
+        assert!(narrow.state_words_for(options) < wide.state_words_for(options));
+        let mut wide_state = vec![0u32; wide.state_words_for(options)];
+        let mut want = Monitor::with_options(wide, &mut wide_state, options).unwrap();
+        let mut states: Vec<Vec<u32>> = (0..=caps.len()).map(|_| vec![0u32; narrow.state_words_for(options)]).collect();
+        let mut monitors: Vec<Monitor<'_, '_>> =
+            states.iter_mut().map(|state| Monitor::with_options(narrow, state, options).unwrap()).collect();
+        for (m, &cap) in monitors.iter_mut().skip(1).zip(caps) {
+            m.lower_epoch_cap(cap);
+        }
+        let mut seen = 0;
+        for i in 0..frames {
+            let frame = [values[i % values.len()], values[(i * 5 + 3) % values.len()]];
+            let expected: Vec<Verdict> = want.step(&frame).unwrap().collect();
+            seen += expected.iter().filter(|v| v.witness.and_then(|w| w.frame()).is_some()).count();
+            for (k, m) in monitors.iter_mut().enumerate() {
+                let got: Vec<Verdict> = m.step(&frame).unwrap().collect();
+                assert_eq!(got, expected, "frame {i}, early {early}, monitor {k} at epoch {}", m.epoch.frames.epoch);
+                if early {
+                    for s in 0..narrow.spec_count() {
+                        let (spec, t) = (SpecId(s as u32), i as u64);
+                        assert_eq!(m.interval(spec, t), want.interval(spec, t), "interval({s}, {t}), monitor {k}");
+                    }
+                }
+            }
+        }
+        assert!(seen > frames, "{seen} verdicts name a frame");
+        let tail: Vec<Verdict> = want.finish().collect();
+        for (k, m) in monitors.iter_mut().enumerate() {
+            assert!(k == 0 || m.epoch.frames.epoch > 0, "monitor {k}'s epoch moved");
+            let mut fork_state = vec![0u32; narrow.state_words_for(options)];
+            let mut fork = m.fork_into(&mut fork_state).unwrap();
+            assert_eq!(fork.finish().collect::<Vec<_>>(), tail, "a fork of monitor {k}");
+            assert_eq!(m.finish().collect::<Vec<_>>(), tail, "monitor {k}");
+        }
+    }
+}

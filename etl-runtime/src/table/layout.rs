@@ -37,6 +37,8 @@ pub(crate) struct Layout {
     /// The specs (of the first 64) whose early verdicts come from their
     /// root's closed window ([`super::MonitorTable::closed_specs`]), a bit each.
     pub closed_specs: u64,
+    /// The witness state's keys ([`crate::witness::KeyWidth::of`]).
+    pub witness_keys: crate::witness::KeyWidth,
     pub rate_millihz: u32,
     pub total_words: usize,
     /// Whether any input is declared normalized or bounded (frames then need checking).

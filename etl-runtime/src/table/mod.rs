@@ -250,8 +250,9 @@ impl<'a> MonitorTable<'a> {
     }
     /// Words of caller-supplied state [`crate::Monitor::with_options`] needs:
     /// [`MonitorTable::state_words`], plus the interval rings for early
-    /// verdicts, plus three words for every state word for witnesses (each
-    /// value becomes a value and its 64-bit witness).
+    /// verdicts, plus two or three words for every state word for witnesses
+    /// (each value becomes a value and its witness: a 32-bit one counted from
+    /// a moving epoch where the table's windows leave room, else 64 bits).
     ///
     /// With both, each interval-ring slot (three words) also gets the witness
     /// keys of its two ends (four words), so that an early verdict names the
@@ -269,7 +270,8 @@ impl<'a> MonitorTable<'a> {
         let words = crate::witness::Witnessed::WORDS;
         let rings = if early { self.layout.early_words } else { 0 };
         let witness = self.layout.state_words.saturating_add(rings);
-        let witness_words = if witnesses { self.layout.state_words.saturating_mul(words) } else { 0 };
+        let key_words = self.layout.witness_keys.words();
+        let witness_words = if witnesses { self.layout.state_words.saturating_mul(key_words) } else { 0 };
         let early_witness = witness.saturating_add(witness_words);
         let early_witness_words =
             if early && witnesses { self.layout.early_words / SLOT_WORDS as usize * 4 } else { 0 };
@@ -283,6 +285,17 @@ impl<'a> MonitorTable<'a> {
         let marks = if early && closed_count > 0 { self.node_count().div_ceil(32) } else { 0 };
         let total = if early { closed_marks.saturating_add(marks) } else { closed };
         StateLayout { witness, early_witness, scratch, closed, closed_marks, total }
+    }
+    /// This table with other witness keys (tests compare the two widths).
+    #[cfg(test)]
+    pub(crate) fn with_witness_keys(mut self, keys: crate::witness::KeyWidth) -> Self {
+        self.layout.witness_keys = keys;
+        self
+    }
+    /// The keys of this table's witness state, two or three words for every
+    /// word of the value pass's state (computed at load time).
+    pub(crate) fn witness_keys(&self) -> crate::witness::KeyWidth {
+        self.layout.witness_keys
     }
     /// The specs, of the first 64, whose early verdicts come from a *closed
     /// window* (a bit each; see `monitor::closed`): the root is `F`, `G` or

@@ -229,6 +229,7 @@ impl<'a> MonitorTable<'a> {
         layout.max_delay = table.validate_specs()?;
         check_header("max delay", h[11], layout.max_delay as usize)?;
         layout.closed_specs = MonitorTable { words, layout }.find_closed_specs();
+        layout.witness_keys = crate::witness::KeyWidth::of(&MonitorTable { words, layout });
         table.validate_calibrations()?;
         Ok((MonitorTable { words, layout }, needed))
     }

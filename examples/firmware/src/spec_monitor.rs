@@ -23,7 +23,7 @@ pub const STATE_WORDS: usize = 78;
 pub const STATE_WORDS_WITH_EARLY: usize = 566;
 /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
 #[allow(dead_code)]
-pub const STATE_WORDS_WITH_WITNESSES: usize = 312;
+pub const STATE_WORDS_WITH_WITNESSES: usize = 234;
 
 /// Every formula node's value for one frame in the steady state: `vals` are the
 /// 8 value slots (signals filled in), `regions` the 70 words of node state;
