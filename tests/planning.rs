@@ -33,6 +33,21 @@ fn small_world() -> GridWorld {
     GridWorld::new(grid, 9, 9, (20.0, 20.0), 20.0, 20.0).unwrap()
 }
 
+/// The same world's views as sets of two unit patches of 3 floats: the
+/// small world's vector, and the one at the mirrored position.
+fn small_patch_world() -> GridWorld {
+    let plain = small_world();
+    let mut grid = Vec::new();
+    for r in 0..9 {
+        for c in 0..9 {
+            let at = |r: usize, c: usize| plain.observe((20.0 + 20.0 * c as f32, 20.0 + 20.0 * r as f32));
+            grid.extend(at(r, c));
+            grid.extend(at(c, 8 - r));
+        }
+    }
+    GridWorld::new(grid, 9, 9, (20.0, 20.0), 20.0, 20.0).unwrap().with_patch_len(3).unwrap()
+}
+
 fn target_file(dir: &Path, name: &str, z: &[f32]) {
     etl::compiler::npy::write_npy(&dir.join(format!("{name}.npy")), &[z.len()], z).unwrap();
 }
@@ -53,7 +68,7 @@ fn on_a_small_world_the_planner_reaches_the_goal_and_keeps_out_of_the_avoid_set(
     let (table, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&words)).unwrap();
     let runs = random_rollouts(&world, 200, 15, 7);
     let data = transitions(&world, &runs);
-    let cfg = MlpTraining { hidden: 32, epochs: 15, batch: 16, learning_rate: 3e-3, seed: 7 };
+    let cfg = MlpTraining { hidden: 32, epochs: 15, batch: 16, learning_rate: 3e-3, seed: 7, patch: 0 };
     let model = MlpModel::train(&data, cfg, |_, _| {}).unwrap();
     let held_out = random_rollouts(&world, 20, 15, 8);
     let e = prediction_error(&model, &world, &held_out, 5);
@@ -84,6 +99,39 @@ fn on_a_small_world_the_planner_reaches_the_goal_and_keeps_out_of_the_avoid_set(
     std::fs::remove_dir_all(dir).ok();
 }
 
+/// The same task in chamfer over patch sets (the paper's manipulation
+/// metric): a world model that predicts patch sets, CEM over it.
+#[test]
+fn on_a_patch_world_the_planner_reaches_and_avoids_in_chamfer() {
+    let world = small_patch_world();
+    assert_eq!((world.dims(), world.patch_len(), world.patches()), (6, 3, 2));
+    let dir = crate::scratch_dir("planning", "chamfer");
+    let patches = |p| world.observe(p);
+    etl::compiler::npy::write_npy(&dir.join("goal.npy"), &[2, 3], &patches((170.0, 170.0))).unwrap();
+    etl::compiler::npy::write_npy(&dir.join("pit.npy"), &[2, 3], &patches((100.0, 100.0))).unwrap();
+    let goal = tasks::distance_in(Metric::Chamfer, &patches((150.0, 170.0)), &patches((170.0, 170.0)), 3);
+    let src = format!(
+        "metric chamfer\ninput z: f32[2][3] normalized\ntarget goal = \"goal.npy\"\ntarget pit = \"pit.npy\"\n\
+         spec reach_avoid = F[0, 20] (dist(z, goal) <= {goal}) && G[0, 20] (dist(z, pit) > {goal})\n"
+    );
+    let words = compile(&src, &dir);
+    let (table, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&words)).unwrap();
+    let data = transitions(&world, &random_rollouts(&world, 200, 15, 7));
+    let cfg = MlpTraining { hidden: 32, epochs: 15, batch: 16, learning_rate: 3e-3, seed: 7, patch: world.patch_len() };
+    let model = MlpModel::train(&data, cfg, |_, _| {}).unwrap();
+    let e = prediction_error(&model, &world, &random_rollouts(&world, 20, 15, 8), 5);
+    assert!(e.one_step < 0.5 * e.one_step_persistence, "the model learned the dynamics: {e:?}");
+    let mut reached = 0;
+    for seed in 0..4 {
+        let mut policy = PolicyKind::Cem.policy(8, world.dims(), seed);
+        let ep =
+            run_episode(&world, table, SpecId(0), &model, &mut policy, (25.0, 170.0 - 30.0 * seed as f32), 20).unwrap();
+        reached += usize::from(ep.final_rho > 0.0);
+    }
+    assert!(reached >= 3, "CEM satisfied reach-avoid in chamfer from {reached} of 4 starts");
+    std::fs::remove_dir_all(dir).ok();
+}
+
 #[test]
 fn a_seed_gives_the_same_plan_twice_and_another_seed_another() {
     let world = small_world();
@@ -92,7 +140,8 @@ fn a_seed_gives_the_same_plan_twice_and_another_seed_another() {
     let words =
         compile("input z: f32[3]\ntarget goal = \"goal.npy\"\nspec reach = F[0, 12] (l2(z, goal) <= 0.05)", &dir);
     let (table, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&words)).unwrap();
-    let model = RidgeModel::train(&transitions(&world, &random_rollouts(&world, 50, 10, 1)), 1e-4).unwrap();
+    let model =
+        RidgeModel::train(&transitions(&world, &random_rollouts(&world, 50, 10, 1)), 1e-4, world.patch_len()).unwrap();
     let episode = |seed| {
         let mut policy = PolicyKind::Shooting.policy(6, 3, seed);
         run_episode(&world, table, SpecId(0), &model, &mut policy, (30.0, 170.0), 12).unwrap()

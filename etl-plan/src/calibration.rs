@@ -115,7 +115,8 @@ fn calibrate_one(
     let request = Request {
         target,
         target_members: members,
-        cols: 0,
+        // Chamfer's rows are the patches; the other metrics read a view whole.
+        cols: if metric == Metric::Chamfer { world.patch_len() } else { 0 },
         metric,
         alpha: ALPHA,
         family: 1,
@@ -156,9 +157,17 @@ fn calibrate_one(
 /// A target that cannot be read, or a calibration that cannot be made.
 pub fn calibrate_world(world: &GridWorld, metric: Metric, dir: &Path) -> Result<Vec<WorldCalibration>, String> {
     let load = |name: &str| -> Result<(Samples, usize), String> {
-        let path = dir.join(format!("targets/{name}.npy"));
-        let a = etl_compiler::npy::load_npy(&path).map_err(|e| format!("{}: {e}", path.display()))?;
-        let members = if a.shape.len() == 2 { a.shape[0] } else { 1 };
+        let path = dir.join(tasks::target_path(metric, name));
+        let a = if metric == Metric::Chamfer {
+            let arrays = etl_compiler::npy::load_npz_arrays(&path, &["target"]);
+            arrays.and_then(|a| a.into_iter().next().map(|(_, a)| a).ok_or_else(|| "no array `target`".into()))
+        } else {
+            etl_compiler::npy::load_npy(&path)
+        };
+        let a = a.map_err(|e| format!("{}: {e}", path.display()))?;
+        // A set of views is one dimension more than one view: (k, d) or (k, p, d).
+        let one = if world.patches() == 1 { 1 } else { 2 };
+        let members = if a.shape.len() > one { a.shape[0] } else { 1 };
         Ok((Samples::new(world.dims(), a.data).map_err(|e| e.to_string())?, members))
     };
     let mut out = Vec::new();

@@ -37,6 +37,21 @@ impl PolicyKind {
         }
     }
 
+    /// Its short name on command lines: `cem`, `shooting`, `greedy`, `random`.
+    pub fn key(self) -> &'static str {
+        match self {
+            PolicyKind::Cem => "cem",
+            PolicyKind::Shooting => "shooting",
+            PolicyKind::Greedy => "greedy",
+            PolicyKind::Random => "random",
+        }
+    }
+
+    /// The policy of short name `key` ([`PolicyKind::key`]).
+    pub fn from_key(key: &str) -> Option<PolicyKind> {
+        PolicyKind::ALL.into_iter().find(|p| p.key() == key)
+    }
+
     /// The policy for one episode (seeded by `seed`).
     pub fn policy(self, horizon: usize, dims: usize, seed: u64) -> Policy {
         let plan = |config| Policy::Plan(Box::new(Planner::new(config, dims)));
@@ -75,6 +90,9 @@ pub struct EvalConfig {
     pub policies: Vec<PolicyKind>,
     /// Threads.
     pub threads: usize,
+    /// The world model's name, for the table: `""` for the learned model,
+    /// else a column of its own (`"oracle model"`).
+    pub model: &'static str,
 }
 
 /// The start position of seed `s`: the left column of the world.
@@ -93,6 +111,8 @@ pub struct Cell {
     pub metric: Metric,
     /// The policy.
     pub policy: PolicyKind,
+    /// The world model's name ([`EvalConfig::model`]).
+    pub model: &'static str,
     /// One episode per seed.
     pub episodes: Vec<Episode>,
 }
@@ -169,18 +189,28 @@ fn run_cell<M: WorldModel>(
         let mut p = policy.policy(config.horizon, world.dims(), seed);
         episodes.push(run_episode(world, table, SpecId(spec as u32), model, &mut p, start(world, seed), config.steps)?);
     }
-    Ok(Cell { task, metric, policy, episodes })
+    Ok(Cell { task, metric, policy, model: config.model, episodes })
 }
 
 /// The results as a Markdown table: one row per task and metric, one column
-/// per policy, each `mean ρ (success %)`.
-pub fn table(cells: &[Cell], policies: &[PolicyKind]) -> String {
+/// per policy and world model (in the order the cells come), each `mean ρ
+/// (success %)`.
+pub fn table(cells: &[Cell]) -> String {
+    let mut columns: Vec<(PolicyKind, &str)> = Vec::new();
+    for c in cells {
+        if !columns.contains(&(c.policy, c.model)) {
+            columns.push((c.policy, c.model));
+        }
+    }
     let mut out = String::from("| task | metric |");
-    for p in policies {
-        out.push_str(&format!(" {} |", p.name()));
+    for (p, model) in &columns {
+        match *model {
+            "" => out.push_str(&format!(" {} |", p.name())),
+            model => out.push_str(&format!(" {}, {model} |", p.name())),
+        }
     }
     out.push_str("\n|---|---|");
-    out.push_str(&"---|".repeat(policies.len()));
+    out.push_str(&"---|".repeat(columns.len()));
     out.push('\n');
     let mut rows: Vec<(usize, Metric)> = cells.iter().map(|c| (c.task, c.metric)).collect();
     rows.dedup();
@@ -192,8 +222,8 @@ pub fn table(cells: &[Cell], policies: &[PolicyKind]) -> String {
         seen.push(row);
         let t = &TASKS[row.0];
         out.push_str(&format!("| {} {} | {} |", t.name, t.description, row.1.name()));
-        for &p in policies {
-            match cells.iter().find(|c| (c.task, c.metric, c.policy) == (row.0, row.1, p)) {
+        for &(p, model) in &columns {
+            match cells.iter().find(|c| (c.task, c.metric, c.policy, c.model) == (row.0, row.1, p, model)) {
                 Some(c) => out.push_str(&format!(" {:+.3} ({:.0} %) |", c.mean_rho(), 100.0 * c.success())),
                 None => out.push_str(" – |"),
             }

@@ -5,7 +5,8 @@
 //!   [`GridWorld`](world::GridWorld), a camera over a large real image whose
 //!   observations are real encoder embeddings;
 //! - [`model`]: a world model learned from random rollouts (ridge regression on
-//!   bilinear features), with its prediction error;
+//!   bilinear features), with its prediction error; [`mlp`]: the neural one
+//!   the evaluation uses; [`oracle`]: the world itself, the evaluation's ceiling;
 //! - [`scorer`]: `ρ(spec, 0)` of history + prediction for many candidates, by
 //!   forking one monitor;
 //! - [`planner`]: random shooting and the cross-entropy method;
@@ -48,6 +49,7 @@ pub mod episode;
 pub mod eval;
 pub mod mlp;
 pub mod model;
+pub mod oracle;
 pub mod planner;
 pub mod rng;
 pub mod scorer;

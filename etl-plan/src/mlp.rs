@@ -7,9 +7,9 @@
 //! the squared error of `z_t + W₂ h + b₂` against `z_{t+1}`. Deterministic: the
 //! initial weights and the sample order come from the seed.
 
-use super::model::Transition;
+use super::model::{Transition, transitions};
 use super::rng::Rng;
-use super::world::{ACTION_DIMS, Action, WorldModel};
+use super::world::{ACTION_DIMS, Action, GridWorld, Position, WorldModel, normalise_patches};
 use etl_compiler::npy;
 use std::path::Path;
 
@@ -17,6 +17,8 @@ use std::path::Path;
 #[derive(Clone, Debug, PartialEq)]
 pub struct MlpModel {
     dims: usize,
+    /// Floats per patch, each normalised on its own (`dims`: one embedding).
+    patch: usize,
     hidden: usize,
     /// `hidden × (dims + 2)`, row-major.
     w1: Vec<f32>,
@@ -39,11 +41,26 @@ pub struct MlpTraining {
     pub learning_rate: f32,
     /// Seeds the initial weights and the sample order.
     pub seed: u64,
+    /// Floats per patch of the embeddings, each patch normalised on its own
+    /// in the predictions (the world's [`crate::world::GridWorld::patch_len`]);
+    /// 0 for one embedding.
+    pub patch: usize,
+}
+
+/// How [`MlpModel::train_on_own_predictions`] feeds the model its own predictions.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MultiStep {
+    /// Rounds of rollouts and retraining.
+    pub rounds: usize,
+    /// Steps of each open-loop rollout.
+    pub horizon: usize,
+    /// A rollout starts at every `stride`-th step of a run.
+    pub stride: usize,
 }
 
 impl Default for MlpTraining {
     fn default() -> MlpTraining {
-        MlpTraining { hidden: 128, epochs: 30, batch: 32, learning_rate: 1e-3, seed: 1 }
+        MlpTraining { hidden: 128, epochs: 30, batch: 32, learning_rate: 1e-3, seed: 1, patch: 0 }
     }
 }
 
@@ -81,6 +98,10 @@ impl MlpModel {
         if data.iter().any(|t| t.z.len() != dims || t.next.len() != dims) {
             return Err("transitions of different embedding sizes".into());
         }
+        let patch = if cfg.patch == 0 { dims } else { cfg.patch };
+        if !dims.is_multiple_of(patch) {
+            return Err(format!("embeddings of {dims} floats are not patches of {patch}"));
+        }
         let (h, inputs) = (cfg.hidden, dims + ACTION_DIMS);
         let mut rng = Rng::new(cfg.seed);
         let mut uniform = |n: usize, fan_in: usize| -> Vec<f32> {
@@ -89,12 +110,23 @@ impl MlpModel {
         };
         let mut m = MlpModel {
             dims,
+            patch,
             hidden: h,
             w1: uniform(h * inputs, inputs),
             b1: vec![0.0; h],
             w2: uniform(dims * h, h).into_iter().map(|w| w * 0.1).collect(),
             b2: vec![0.0; dims],
         };
+        m.fit(data, cfg, &mut report);
+        Ok(m)
+    }
+
+    /// Trains this model further on `data` (its weights as the start, a fresh
+    /// Adam state): `cfg`'s epochs, batch, learning rate and sample order.
+    fn fit(&mut self, data: &[Transition], cfg: MlpTraining, report: &mut impl FnMut(usize, f64)) {
+        let (dims, h) = (self.dims, self.hidden);
+        let inputs = dims + ACTION_DIMS;
+        let m = self;
         let (mut g1, mut gb1, mut g2, mut gb2) =
             (vec![0.0; h * inputs], vec![0.0; h], vec![0.0; dims * h], vec![0.0; dims]);
         let (mut a1, mut ab1, mut a2, mut ab2) =
@@ -154,7 +186,56 @@ impl MlpModel {
             }
             report(epoch, loss / (data.len() * dims) as f64);
         }
-        Ok(m)
+    }
+
+    /// Trains this model (trained one step ahead on `runs`' transitions) on
+    /// its own multi-step predictions too (Venkatraman, Hebert, Bagnell,
+    /// "Improving multi-step prediction of learned time series models", AAAI
+    /// 2015: *data as demonstrator*): each of `steps.rounds` rounds rolls the
+    /// model out open loop from every `stride`-th step of each run for up to
+    /// `horizon` steps, adds, for each predicted embedding, the transition
+    /// from it under the true action to the true next embedding — so that
+    /// the model learns to come back from its own errors instead of
+    /// compounding them — and trains on the union for `cfg.epochs` more
+    /// epochs. The planner rolls out 15 steps open loop: this is what its
+    /// predictions need.
+    pub fn train_on_own_predictions(
+        &mut self,
+        world: &GridWorld,
+        runs: &[Vec<(Position, Action)>],
+        cfg: MlpTraining,
+        steps: MultiStep,
+        mut report: impl FnMut(usize, usize, f64),
+    ) {
+        let m = self;
+        let mut data = transitions(world, runs);
+        // Each run's views: before every step, and after the last.
+        let observed: Vec<Vec<Vec<f32>>> = runs
+            .iter()
+            .map(|run| {
+                let after = run.last().map(|&(p, a)| world.observe(world.step(p, a)));
+                run.iter().map(|&(p, _)| world.observe(p)).chain(after).collect()
+            })
+            .collect();
+        let original = data.len();
+        for round in 0..steps.rounds {
+            data.truncate(original);
+            for (run, views) in runs.iter().zip(&observed) {
+                for start in (0..run.len()).step_by(steps.stride.max(1)) {
+                    let mut z = views[start].clone();
+                    for j in start..run.len().min(start + steps.horizon) {
+                        let a = run[j].1;
+                        let next = m.predict(&z, a);
+                        if j > start {
+                            data.push(Transition { z: z.clone(), a, next: views[j + 1].clone() });
+                        }
+                        z = next;
+                    }
+                }
+            }
+            let cfg = MlpTraining { seed: cfg.seed.wrapping_add(round as u64 + 1), ..cfg };
+            m.fit(&data, cfg, &mut |epoch, loss| report(round, epoch, loss));
+        }
     }
 
     /// The change `W₂ h + b₂` for `(z, a)`, with the activations left in the buffers.
@@ -175,10 +256,7 @@ impl MlpModel {
         let (x, hid) = scratch.split_at_mut(self.dims + ACTION_DIMS);
         self.forward(z, a, x, &mut hid[..self.hidden], out);
         out.iter_mut().zip(z).for_each(|(o, zi)| *o += zi);
-        let norm = out.iter().map(|v| v * v).sum::<f32>().sqrt();
-        if norm > 0.0 {
-            out.iter_mut().for_each(|v| *v /= norm);
-        }
+        normalise_patches(out, self.patch);
     }
 
     /// One prediction (allocates its scratch; the planner uses [`WorldModel::rollout`]).
@@ -194,7 +272,8 @@ impl MlpModel {
         self.dims + ACTION_DIMS + self.hidden
     }
 
-    /// Saves the weights as `.npz` (`w1`, `b1`, `w2`, `b2`).
+    /// Saves the weights as `.npz` (`w1`, `b1`, `w2`, `b2`, and `patch`: the
+    /// floats per patch).
     ///
     /// # Errors
     /// An I/O failure.
@@ -207,6 +286,7 @@ impl MlpModel {
                 ("b1", &[h], &self.b1),
                 ("w2", &[d, h], &self.w2),
                 ("b2", &[d], &self.b2),
+                ("patch", &[1], &[self.patch as f32]),
             ],
         )
     }
@@ -229,6 +309,11 @@ impl MlpModel {
         if b1.shape != [h] || w2.shape != [dims, h] || b2.shape != [dims] {
             return Err("the layers' shapes do not fit together".into());
         }
+        // Files from before patch worlds have no `patch`: one embedding.
+        let patch = get("patch").ok().and_then(|p| p.data.first()).map_or(dims, |&p| p as usize);
+        if patch == 0 || !dims.is_multiple_of(patch) {
+            return Err(format!("`patch` = {patch} does not divide the {dims} dimensions"));
+        }
         let weights = [("w1", w1), ("b1", b1), ("w2", w2), ("b2", b2)];
         if let Some((name, i)) =
             weights.iter().find_map(|(name, a)| a.data.iter().position(|v| !v.is_finite()).map(|i| (name, i)))
@@ -237,6 +322,7 @@ impl MlpModel {
         }
         Ok(MlpModel {
             dims,
+            patch,
             hidden: h,
             w1: w1.data.clone(),
             b1: b1.data.clone(),

@@ -8,7 +8,7 @@
 //! `(ΦᵀΦ + λI) W = Φᵀ ΔZ` (Cholesky, f64, nalgebra).
 
 use super::rng::Rng;
-use super::world::{Action, GridWorld, Position, WorldModel};
+use super::world::{Action, GridWorld, Position, WorldModel, normalise_patches};
 use etl_compiler::npy;
 use std::path::Path;
 
@@ -19,6 +19,8 @@ const FIXED: usize = 6;
 #[derive(Clone, Debug, PartialEq)]
 pub struct RidgeModel {
     dims: usize,
+    /// Floats per patch, each normalised on its own (`dims`: one embedding).
+    patch: usize,
     /// `features × dims`, row-major: `FIXED` rows, then `dims` rows for `z`,
     /// `dims` for `a₀z` and `dims` for `a₁z`.
     w: Vec<f32>,
@@ -72,14 +74,20 @@ fn fixed_features(a: Action) -> [f32; FIXED] {
 }
 
 impl RidgeModel {
-    /// Fits the model to `data` with regulariser `lambda`.
+    /// Fits the model to `data` with regulariser `lambda`; its predictions
+    /// are normalised in pieces of `patch` floats (the world's
+    /// [`GridWorld::patch_len`]; the embedding's size for one embedding).
     ///
     /// # Errors
-    /// A message if there is no data, the embeddings differ in size, or the system is singular.
-    pub fn train(data: &[Transition], lambda: f64) -> Result<RidgeModel, String> {
+    /// A message if there is no data, the embeddings differ in size or are not
+    /// whole patches, or the system is singular.
+    pub fn train(data: &[Transition], lambda: f64, patch: usize) -> Result<RidgeModel, String> {
         let dims = data.first().map(|t| t.z.len()).ok_or("no transitions to learn from")?;
         if data.iter().any(|t| t.z.len() != dims || t.next.len() != dims) {
             return Err("transitions of different embedding sizes".into());
+        }
+        if patch == 0 || !dims.is_multiple_of(patch) {
+            return Err(format!("embeddings of {dims} floats are not patches of {patch}"));
         }
         let f = FIXED + 3 * dims;
         let mut gram = nalgebra::DMatrix::<f64>::zeros(f, f);
@@ -111,7 +119,7 @@ impl RidgeModel {
         let chol = gram.cholesky().ok_or("the normal equations are singular (raise lambda)")?;
         let w = chol.solve(&rhs);
         let w = (0..f).flat_map(|i| (0..dims).map(move |j| (i, j))).map(|(i, j)| w[(i, j)] as f32).collect();
-        Ok(RidgeModel { dims, w, lambda })
+        Ok(RidgeModel { dims, patch, w, lambda })
     }
 
     /// One prediction: the embedding after `a` from `z`, into `out`.
@@ -133,13 +141,10 @@ impl RidgeModel {
             }
         }
         out.iter_mut().zip(z).for_each(|(o, zi)| *o += zi);
-        let norm = out.iter().map(|v| v * v).sum::<f32>().sqrt();
-        if norm > 0.0 {
-            out.iter_mut().for_each(|v| *v /= norm);
-        }
+        normalise_patches(out, self.patch);
     }
 
-    /// Saves the model as `.npz` (arrays `w` and `meta` = [lambda, dims]).
+    /// Saves the model as `.npz` (arrays `w` and `meta` = [lambda, dims, patch]).
     ///
     /// # Errors
     /// An I/O failure.
@@ -147,7 +152,10 @@ impl RidgeModel {
         let f = FIXED + 3 * self.dims;
         npy::write_npz(
             path,
-            &[("w", &[f, self.dims], &self.w), ("meta", &[2], &[self.lambda as f32, self.dims as f32])],
+            &[
+                ("w", &[f, self.dims], &self.w),
+                ("meta", &[3], &[self.lambda as f32, self.dims as f32, self.patch as f32]),
+            ],
         )
     }
 
@@ -162,10 +170,15 @@ impl RidgeModel {
         };
         let (w, meta) = (get("w")?, get("meta")?);
         let dims = *w.shape.get(1).ok_or("`w` must be features × dims")?;
-        if w.shape != [FIXED + 3 * dims, dims] || meta.data.len() != 2 {
+        if w.shape != [FIXED + 3 * dims, dims] || !(2..=3).contains(&meta.data.len()) {
             return Err(format!("`w` has shape {}, not a ridge model's", w.shape_text()));
         }
-        Ok(RidgeModel { dims, w: w.data.clone(), lambda: f64::from(meta.data[0]) })
+        // Files from before patch worlds have no patch: one embedding.
+        let patch = meta.data.get(2).map_or(dims, |&p| p as usize);
+        if patch == 0 || !dims.is_multiple_of(patch) {
+            return Err(format!("`meta` patch = {patch} does not divide the {dims} dimensions"));
+        }
+        Ok(RidgeModel { dims, patch, w: w.data.clone(), lambda: f64::from(meta.data[0]) })
     }
 }
 

@@ -65,14 +65,33 @@ pub const TASKS: [Task; 6] = [
     },
 ];
 
-/// The metrics the evaluation compares.
+/// The metrics the evaluation compares over the world's pooled embeddings
+/// (`world.npz`).
 pub const METRICS: [Metric; 3] = [Metric::L1, Metric::L2, Metric::Cos];
+
+/// Where the target `name` lives, relative to examples/world: one embedding
+/// (`targets/*.npy`), or for chamfer a patch set of the patch world
+/// (`targets/patches/*.npz`, with its projection's SHA-256).
+pub fn target_path(metric: Metric, name: &str) -> String {
+    match metric {
+        Metric::Chamfer => format!("targets/patches/{name}.npz"),
+        Metric::L1 | Metric::L2 | Metric::Cos | Metric::CosSim => format!("targets/{name}.npy"),
+    }
+}
 
 /// `metric(a, b)` as the monitor computes it.
 pub fn distance(metric: Metric, a: &[f32], b: &[f32]) -> f32 {
-    // One target of one embedding: every metric, through the monitor's own function.
-    let norms = [distance::norm(b)];
-    let target = distance::Embeddings { members: 1, rows: 1, cols: b.len() as u32, data: b, norms: &norms };
+    distance_in(metric, a, b, b.len())
+}
+
+/// `metric(a, b)` as the monitor computes it, `a` and `b` sets of patches of
+/// `patch` floats (chamfer; `b.len()` for one embedding).
+pub fn distance_in(metric: Metric, a: &[f32], b: &[f32], patch: usize) -> f32 {
+    // One target: every metric, through the monitor's own function.
+    let norms: Vec<f32> = b.chunks(patch.max(1)).map(distance::norm).collect();
+    let rows = norms.len() as u32;
+    let target =
+        distance::Embeddings { members: 1, rows, cols: (b.len() as u32) / rows.max(1), data: b, norms: &norms };
     distance::to_target(metric, a, &target)
 }
 
@@ -86,19 +105,23 @@ pub fn heuristic_threshold(world: &GridWorld, metric: Metric, p: Position) -> f3
         .map(|i| {
             let angle = i as f32 * std::f32::consts::FRAC_PI_4;
             let q = (p.0 + RADIUS * angle.cos(), p.1 + RADIUS * angle.sin());
-            distance(metric, &world.observe(q), &center)
+            distance_in(metric, &world.observe(q), &center, world.patch_len())
         })
         .sum();
     ring / 8.0
 }
 
 /// The spec file for all six tasks in `metric`, windows of `steps` steps;
-/// targets are read from `targets/` beside it (examples/world/targets).
+/// targets are read from `targets/` beside it (examples/world/targets). A
+/// patch world's input is its patch set, declared `normalized`.
 pub fn spec_source(world: &GridWorld, metric: Metric, steps: usize) -> String {
+    let input = match world.patches() {
+        1 => format!("f32[{}]", world.dims()),
+        p => format!("f32[{p}][{}] normalized", world.patch_len()),
+    };
     let mut s = format!(
-        "// The planning tasks on examples/world, metric {m}: \"at a place\" is within\n// {RADIUS} px of it, with thresholds calibrated so that 90 % of the views that\n// near satisfy it (etl_plan::calibration). Made by etl_plan::tasks::spec_source.\nmetric {m}\ninput z: f32[{d}]\n\n",
+        "// The planning tasks on examples/world, metric {m}: \"at a place\" is within\n// {RADIUS} px of it, with thresholds calibrated so that 90 % of the views that\n// near satisfy it (etl_plan::calibration). Made by etl_plan::tasks::spec_source.\nmetric {m}\ninput z: {input}\n\n",
         m = metric.name(),
-        d = world.dims()
     );
     // Only the places some task visits: the others would be unused declarations.
     let used: Vec<(&str, Position)> = PLACES
@@ -106,9 +129,9 @@ pub fn spec_source(world: &GridWorld, metric: Metric, steps: usize) -> String {
         .filter(|(name, _)| TASKS.iter().any(|t| t.formula.contains(&format!("at_{name}"))))
         .collect();
     for (name, _) in &used {
-        s.push_str(&format!("target {name} = \"targets/{name}.npy\"\n"));
+        s.push_str(&format!("target {name} = \"{}\"\n", target_path(metric, name)));
     }
-    s.push_str("target hazards = \"targets/hazards.npy\"\n\n");
+    s.push_str(&format!("target hazards = \"{}\"\n\n", target_path(metric, "hazards")));
     for &(name, _) in &used {
         let file = crate::calibration::path(metric, name);
         s.push_str(&format!("let at_{name} = dist(z, {name}) <= calibrated(\"{file}\")\n"));

@@ -29,13 +29,16 @@ pub trait WorldModel {
 
 /// A camera over a large image: position `(x, y)` in pixels, the view a crop
 /// centred there. Observations come from a grid of encoded views, bilinearly
-/// interpolated and unit-normalised.
+/// interpolated and unit-normalised — one embedding, or a set of patches
+/// (examples/world/patches.npz), each patch normalised on its own.
 #[derive(Clone, Debug)]
 pub struct GridWorld {
     grid: Vec<f32>,
     cols: usize,
     rows: usize,
     dims: usize,
+    /// Floats per patch (`dims` for one embedding a view).
+    patch: usize,
     x0: f32,
     y0: f32,
     step: f32,
@@ -70,10 +73,40 @@ impl GridWorld {
         }
         let dims = grid.len() / (rows * cols);
         let size = (origin.0 * 2.0 + step * (cols - 1) as f32, origin.1 * 2.0 + step * (rows - 1) as f32);
-        Ok(GridWorld { grid, rows, cols, dims, x0: origin.0, y0: origin.1, step, speed, size, crop: origin.0 * 2.0 })
+        Ok(GridWorld {
+            grid,
+            rows,
+            cols,
+            dims,
+            patch: dims,
+            x0: origin.0,
+            y0: origin.1,
+            step,
+            speed,
+            size,
+            crop: origin.0 * 2.0,
+        })
     }
 
-    /// Loads `world.npz` (arrays `grid`: rows × cols × dims, `meta`: x0, y0, step, crop, width, height, …).
+    /// This world's views read as sets of patches of `patch` floats each,
+    /// every patch normalised on its own (as chamfer's `normalized` patch
+    /// sets are).
+    ///
+    /// # Errors
+    /// A message unless `patch` divides the views' size.
+    pub fn with_patch_len(mut self, patch: usize) -> Result<GridWorld, String> {
+        if patch == 0 || !self.dims.is_multiple_of(patch) {
+            return Err(format!("views of {} floats are not patches of {patch}", self.dims));
+        }
+        self.patch = patch;
+        for view in self.grid.chunks_exact_mut(self.dims) {
+            normalise_patches(view, patch);
+        }
+        Ok(self)
+    }
+
+    /// Loads `world.npz` (arrays `grid`: rows × cols × dims, or rows × cols ×
+    /// patches × dims for patch sets; `meta`: x0, y0, step, crop, width, height, …).
     ///
     /// # Errors
     /// A message for a missing or malformed file.
@@ -84,9 +117,17 @@ impl GridWorld {
         };
         let grid = get("grid")?;
         let meta = get("meta")?;
-        let [rows, cols, dims] = grid.shape[..] else {
-            return Err(format!("`grid` must be rows × cols × dims, not {}", grid.shape_text()));
+        let (rows, cols, patches, patch) = match grid.shape[..] {
+            [rows, cols, dims] => (rows, cols, 1, dims),
+            [rows, cols, patches, dims] => (rows, cols, patches, dims),
+            _ => {
+                return Err(format!(
+                    "`grid` must be rows × cols × dims or rows × cols × patches × dims, not {}",
+                    grid.shape_text()
+                ));
+            }
         };
+        let dims = patches * patch;
         if meta.data.len() < 6 || rows < 2 || cols < 2 || dims == 0 {
             return Err("`meta` needs x0, y0, step, crop, width, height, and the grid 2 × 2 views at least".into());
         }
@@ -106,6 +147,7 @@ impl GridWorld {
             rows,
             cols,
             dims,
+            patch,
             x0: m[0],
             y0: m[1],
             step: m[2],
@@ -115,22 +157,37 @@ impl GridWorld {
         })
     }
 
-    /// The same world seen through its first `dims` components (renormalised).
-    /// With the bundled world these are the leading principal components, so
-    /// this is the world in a smaller embedding space.
+    /// The same world seen through the first `dims` components of each patch
+    /// (renormalised). With the bundled worlds these are the leading principal
+    /// components, so this is the world in a smaller embedding space.
     pub fn truncated(&self, dims: usize) -> GridWorld {
-        let dims = dims.clamp(1, self.dims);
-        let mut grid = Vec::with_capacity(self.rows * self.cols * dims);
-        for view in self.grid.chunks_exact(self.dims) {
-            let norm = view[..dims].iter().map(|v| v * v).sum::<f32>().sqrt();
-            grid.extend(view[..dims].iter().map(|v| v / norm));
+        let keep = dims.clamp(1, self.patch);
+        let mut grid = Vec::with_capacity(self.grid.len() / self.patch * keep);
+        for patch in self.grid.chunks_exact(self.patch) {
+            let norm = patch[..keep].iter().map(|v| v * v).sum::<f32>().sqrt();
+            grid.extend(patch[..keep].iter().map(|v| v / norm));
         }
-        GridWorld { grid, dims, ..self.clone() }
+        GridWorld { grid, dims: self.patches() * keep, patch: keep, ..self.clone() }
     }
 
     /// Floats per observation.
     pub fn dims(&self) -> usize {
         self.dims
+    }
+
+    /// Pixels between the grid's views.
+    pub fn grid_step(&self) -> f32 {
+        self.step
+    }
+
+    /// Floats per patch: [`GridWorld::dims`] for one embedding a view.
+    pub fn patch_len(&self) -> usize {
+        self.patch
+    }
+
+    /// Patches per view (1 for one embedding).
+    pub fn patches(&self) -> usize {
+        self.dims / self.patch
     }
 
     /// The positions the camera can take: `[x_min, x_max] × [y_min, y_max]`.
@@ -162,8 +219,7 @@ impl GridWorld {
             let bottom = c[i] + (d[i] - c[i]) * fx;
             out[i] = top + (bottom - top) * fy;
         }
-        let norm = out.iter().map(|v| v * v).sum::<f32>().sqrt();
-        out.iter_mut().for_each(|v| *v /= norm);
+        normalise_patches(out, self.patch);
     }
 
     /// The embedding the camera sees at `p`.
@@ -171,6 +227,16 @@ impl GridWorld {
         let mut z = vec![0.0; self.dims];
         self.observe_into(p, &mut z);
         z
+    }
+}
+
+/// Scales each `patch` floats of `z` to unit norm (a zero patch stays zero).
+pub fn normalise_patches(z: &mut [f32], patch: usize) {
+    for p in z.chunks_mut(patch.max(1)) {
+        let norm = p.iter().map(|v| v * v).sum::<f32>().sqrt();
+        if norm > 0.0 {
+            p.iter_mut().for_each(|v| *v /= norm);
+        }
     }
 }
 
@@ -192,6 +258,7 @@ pub(crate) mod tests {
             rows: 3,
             cols: 3,
             dims: 2,
+            patch: 2,
             x0: 0.0,
             y0: 0.0,
             step: 10.0,

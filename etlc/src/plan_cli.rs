@@ -2,7 +2,7 @@
 
 use etl_plan::episode::{Policy, run_episode};
 use etl_plan::eval::PolicyKind;
-use etl_plan::mlp::{MlpModel, MlpTraining};
+use etl_plan::mlp::{MlpModel, MlpTraining, MultiStep};
 use etl_plan::model::{RidgeModel, prediction_error, random_rollouts, transitions};
 use etl_plan::world::GridWorld;
 use etl_runtime::MonitorTable;
@@ -34,6 +34,18 @@ pub struct TrainArgs {
     /// Seeds the rollouts, the weights and the sample order.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
+    /// Rounds of training on the model's own open-loop predictions after the
+    /// one-step training (*data as demonstrator*; 0: one-step training only).
+    /// Each round rolls the model out `--own-horizon` steps from every
+    /// `--own-stride`-th step of each rollout and trains `--epochs` more.
+    #[arg(long, default_value_t = 0)]
+    pub own_rounds: usize,
+    /// Steps of those open-loop rollouts.
+    #[arg(long, default_value_t = 15)]
+    pub own_horizon: usize,
+    /// One open-loop rollout from every this many steps of a rollout.
+    #[arg(long, default_value_t = 5)]
+    pub own_stride: usize,
 }
 
 /// `etlc train-world`: learns the MLP (and a ridge model to compare), reports both.
@@ -41,36 +53,59 @@ pub struct TrainArgs {
 /// # Errors
 /// A message for an unreadable world or an unwritable model.
 pub fn train(out: &mut dyn Write, args: &TrainArgs) -> Result<(), String> {
-    let TrainArgs { world, output, rollouts, steps, hidden, epochs, seed } = args;
+    let TrainArgs { world, output, rollouts, steps, hidden, epochs, seed, own_rounds, own_horizon, own_stride } = args;
     let (rollouts, steps, hidden, epochs, seed) = (*rollouts, *steps, *hidden, *epochs, *seed);
+    let own = MultiStep { rounds: *own_rounds, horizon: *own_horizon, stride: *own_stride };
     within("--rollouts", rollouts, 1, 1_000_000)?;
     within("--steps", steps, 1, 10_000)?;
     within("--hidden", hidden, 1, 16_384)?;
     within("--epochs", epochs, 1, 100_000)?;
     within("--rollouts × --steps", rollouts.saturating_mul(steps), 1, 10_000_000)?;
+    within("--own-rounds", own.rounds, 0, 100)?;
+    within("--own-horizon", own.horizon, 1, 10_000)?;
+    within("--own-stride", own.stride, 1, 10_000)?;
+    // What the rounds add: a transition per predicted step.
+    let added = rollouts.saturating_mul(steps.div_ceil(own.stride)).saturating_mul(own.horizon.min(steps));
+    within("--rollouts × the open-loop steps of a round", added, 0, 20_000_000)?;
     let world = GridWorld::load(world).map_err(|e| format!("{}: {e}", world.display()))?;
     let runs = random_rollouts(&world, rollouts, steps, seed);
     let held_out = random_rollouts(&world, (rollouts / 20).max(4), steps, seed ^ 0xdead_beef);
     let data = transitions(&world, &runs);
     let _ = writeln!(out, "{} transitions from {rollouts} random rollouts of {steps} steps", data.len());
     let started = std::time::Instant::now();
-    let cfg = MlpTraining { hidden, epochs, seed, ..MlpTraining::default() };
-    let model = MlpModel::train(&data, cfg, |epoch, loss| {
+    let cfg = MlpTraining { hidden, epochs, seed, patch: world.patch_len(), ..MlpTraining::default() };
+    let one_step = MlpModel::train(&data, cfg, |epoch, loss| {
         if epoch % 5 == 4 || epoch + 1 == epochs {
             let _ = writeln!(out, "epoch {:>3}: training loss {loss:.6}", epoch + 1);
         }
     })?;
+    let mut model = one_step.clone();
+    model.train_on_own_predictions(&world, &runs, cfg, own, |round, epoch, loss| {
+        if epoch % 5 == 4 || epoch + 1 == epochs {
+            let _ = writeln!(out, "round {}, epoch {:>3}: training loss {loss:.6}", round + 1, epoch + 1);
+        }
+    });
     let _ = writeln!(out, "trained in {:.1} s", started.elapsed().as_secs_f64());
     crate::output::write_atomically(output, |tmp| {
         model.save(tmp).map_err(|e| format!("cannot write `{}`: {e}", output.display()))
     })?;
-    let ridge = RidgeModel::train(&data, 1e-5)?;
+    let ridge = RidgeModel::train(&data, 1e-5, world.patch_len())?;
     let k = 10;
     let _ =
         writeln!(out, "\nprediction error on {} held-out rollouts (mean L2 between unit embeddings):", held_out.len());
     let _ = writeln!(out, "| model | 1 step | {k} steps (open loop) |\n|---|---|---|");
     let e = prediction_error(&model, &world, &held_out, k);
-    let _ = writeln!(out, "| MLP, {hidden} hidden (written) | {:.3} | {:.3} |", e.one_step, e.k_step);
+    if own.rounds > 0 {
+        let _ = writeln!(
+            out,
+            "| MLP, {hidden} hidden, + {} rounds on its own {}-step predictions (written) | {:.3} | {:.3} |",
+            own.rounds, own.horizon, e.one_step, e.k_step
+        );
+        let o = prediction_error(&one_step, &world, &held_out, k);
+        let _ = writeln!(out, "| MLP, {hidden} hidden, one-step training only | {:.3} | {:.3} |", o.one_step, o.k_step);
+    } else {
+        let _ = writeln!(out, "| MLP, {hidden} hidden (written) | {:.3} | {:.3} |", e.one_step, e.k_step);
+    }
     let r = prediction_error(&ridge, &world, &held_out, k);
     let _ = writeln!(out, "| ridge, bilinear features | {:.3} | {:.3} |", r.one_step, r.k_step);
     let _ =

@@ -62,20 +62,32 @@ def mosaic():
     return np.vstack(rows)
 
 
+def grid_positions(world):
+    """The camera positions of the grid: xs, ys (pixels, STEP apart)."""
+    height, width = world.shape[:2]
+    half = CROP // 2
+    return np.arange(half, width - half + 1, STEP), np.arange(half, height - half + 1, STEP)
+
+
+def crops(world):
+    """Every grid view as (row, col, crop), row by row, with progress on stderr."""
+    xs, ys = grid_positions(world)
+    half = CROP // 2
+    for i, y in enumerate(ys):
+        for j, x in enumerate(xs):
+            yield i, j, world[y - half : y + half, x - half : x + half]
+        print(f"\rrow {i + 1}/{len(ys)}", end="", file=sys.stderr, flush=True)
+    print(file=sys.stderr)
+
+
 def main():
     world = mosaic()
     height, width = world.shape[:2]
-    half = CROP // 2
-    xs = np.arange(half, width - half + 1, STEP)
-    ys = np.arange(half, height - half + 1, STEP)
+    xs, ys = grid_positions(world)
     encoder = image.ImageEncoder(unit=True)
     feats = np.zeros((len(ys), len(xs), 1280), dtype=np.float64)
-    for i, y in enumerate(ys):
-        for j, x in enumerate(xs):
-            crop = world[y - half : y + half, x - half : x + half]
-            feats[i, j] = encoder.encode(crop)
-        print(f"\rrow {i + 1}/{len(ys)}", end="", file=sys.stderr, flush=True)
-    print(file=sys.stderr)
+    for i, j, crop in crops(world):
+        feats[i, j] = encoder.encode(crop)
     flat = feats.reshape(-1, 1280)
     mean = flat.mean(axis=0)
     # Principal axes by SVD (deterministic up to sign; fix the sign by the largest entry).
