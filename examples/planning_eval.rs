@@ -13,7 +13,7 @@
 //! To compare models or look at part of the table: `--model FILE` (the
 //! pooled world's MLP, default examples/world/model.npz), `--patch-model FILE`
 //! (the patch world's, default model-patches.npz), `--metrics l2,chamfer`,
-//! `--policies cem,shooting,greedy,random`, `--no-oracle`.
+//! `--policies cem,shooting,greedy,random`, `--tasks phi1,psi3`, `--no-oracle`.
 
 use etl::plan::episode::Episode;
 use etl::plan::eval::{EvalConfig, PolicyKind, evaluate, start, table};
@@ -68,7 +68,7 @@ fn main() -> Result<(), String> {
             (None, true) => vec![Metric::L2],
             (None, false) => METRICS.to_vec(),
         },
-        tasks: (0..TASKS.len()).collect(),
+        tasks: args.tasks.clone().unwrap_or_else(|| (0..TASKS.len()).collect()),
         policies: args.policies.clone().unwrap_or_else(|| PolicyKind::ALL.to_vec()),
         threads: std::thread::available_parallelism().map_or(1, |n| n.get()),
         model: "",
@@ -129,13 +129,14 @@ struct Args {
     patch_model: Option<String>,
     metrics: Option<Vec<Metric>>,
     policies: Option<Vec<PolicyKind>>,
+    tasks: Option<Vec<usize>>,
 }
 
 impl Args {
     /// The arguments, or `None` after printing the usage (`--help`).
     fn parse(args: impl Iterator<Item = String>) -> Result<Option<Args>, String> {
         let usage = "usage: planning_eval [--quick | --write-specs | --plot-only] [--model FILE] [--patch-model FILE] \
-                     [--metrics l1,l2,cos,chamfer] [--policies cem,shooting,greedy,random] [--no-oracle] \
+                     [--metrics l1,l2,cos,chamfer] [--policies cem,shooting,greedy,random] [--tasks phi1,..,psi3] [--no-oracle] \
                      (see docs/PLANNING.md)";
         let mut out = Args::default();
         let mut args = args.peekable();
@@ -152,6 +153,13 @@ impl Args {
                     let list = value()?;
                     let parse = |m: &str| Metric::from_name(m).ok_or_else(|| format!("no metric `{m}`; {usage}"));
                     out.metrics = Some(list.split(',').map(parse).collect::<Result<_, _>>()?);
+                }
+                "--tasks" => {
+                    let list = value()?;
+                    let parse = |t: &str| {
+                        TASKS.iter().position(|k| k.name == t).ok_or_else(|| format!("no task `{t}`; {usage}"))
+                    };
+                    out.tasks = Some(list.split(',').map(parse).collect::<Result<_, _>>()?);
                 }
                 "--policies" => {
                     let list = value()?;

@@ -168,7 +168,9 @@ fn a_planning_step_allocates_nothing() {
     let frames = world.observe((30.0, 170.0));
     history.step(&frames).unwrap().for_each(drop);
     let mut scorer = BatchScorer::new(&table, SpecId(0));
-    for sampler in [Sampler::RandomShooting, Sampler::Cem { iterations: 3, elites: 4, init_std: 0.5 }] {
+    for sampler in
+        [Sampler::RandomShooting, Sampler::Cem { iterations: 3, elites: 4, init_std: 0.5, correlation: 0.9, keep: 2 }]
+    {
         let mut planner = Planner::new(PlannerConfig { horizon: 10, samples: 32, sampler, seed: 1 }, 3);
         planner.plan(&model, &frames, &history, &mut scorer); // warm
         let before = crate::allocations();

@@ -59,7 +59,7 @@ impl PolicyKind {
             PolicyKind::Cem => plan(PlannerConfig {
                 horizon,
                 samples: 64,
-                sampler: Sampler::Cem { iterations: 4, elites: 8, init_std: 0.7 },
+                sampler: Sampler::Cem { iterations: 4, elites: 8, init_std: 0.7, correlation: 0.9, keep: 4 },
                 seed,
             }),
             PolicyKind::Shooting => {

@@ -244,10 +244,10 @@ impl MlpModel {
         x[..d].copy_from_slice(z);
         x[d..].copy_from_slice(&a);
         for ((hk, row), b) in hid[..h].iter_mut().zip(self.w1.chunks_exact(inputs)).zip(&self.b1) {
-            *hk = (row.iter().zip(&*x).map(|(w, v)| w * v).sum::<f32>() + b).max(0.0);
+            *hk = (dot(row, x) + b).max(0.0);
         }
         for ((oj, row), b) in out[..d].iter_mut().zip(self.w2.chunks_exact(h)).zip(&self.b2) {
-            *oj = row.iter().zip(&*hid).map(|(w, v)| w * v).sum::<f32>() + b;
+            *oj = dot(row, hid) + b;
         }
     }
 
@@ -330,6 +330,24 @@ impl MlpModel {
             b2: b2.data.clone(),
         })
     }
+}
+
+/// `Σ aᵢbᵢ` in eight running sums, added up at the end: a fixed order the
+/// compiler turns into vector instructions (a single running sum it may not
+/// reorder). The forward pass is most of a planning evaluation's time.
+#[inline]
+fn dot(a: &[f32], b: &[f32]) -> f32 {
+    let n = a.len().min(b.len());
+    let (a, b) = (&a[..n], &b[..n]);
+    let mut acc = [0f32; 8];
+    for (x, y) in a.chunks_exact(8).zip(b.chunks_exact(8)) {
+        for i in 0..8 {
+            acc[i] += x[i] * y[i];
+        }
+    }
+    let tail = n - n % 8;
+    let rest: f32 = a[tail..].iter().zip(&b[tail..]).map(|(x, y)| x * y).sum();
+    ((acc[0] + acc[4]) + (acc[1] + acc[5])) + ((acc[2] + acc[6]) + (acc[3] + acc[7])) + rest
 }
 
 impl WorldModel for MlpModel {

@@ -32,6 +32,17 @@ pub enum Sampler {
         elites: usize,
         /// The standard deviation a step starts from.
         init_std: f32,
+        /// How much each step's noise follows the step before's, in `[0, 1)`:
+        /// `n_k = β n_{k−1} + √(1 − β²) ε_k` (0: white noise, each step
+        /// drawn apart). Correlated noise draws sequences that keep a heading
+        /// and so travel far — the places are many steps away, and white
+        /// noise's random walks seldom get there (Pinneri et al., "Sample-
+        /// efficient cross-entropy method for real-time planning", CoRL 2020,
+        /// iCEM: coloured noise and elites kept from one round to the next).
+        correlation: f32,
+        /// The best candidates of one round carried into the next (iCEM), so
+        /// that refitting never loses them: at most `elites`.
+        keep: usize,
     },
 }
 
@@ -82,6 +93,18 @@ pub struct Planner {
     mean: Vec<Action>,
     std: Vec<Action>,
     best: Vec<Action>,
+    /// CEM's candidates kept from one round to the next (`keep × horizon`).
+    kept: Vec<Action>,
+}
+
+impl Sampler {
+    /// Candidates kept from one CEM round to the next.
+    fn kept(self) -> usize {
+        match self {
+            Sampler::RandomShooting => 0,
+            Sampler::Cem { keep, .. } => keep,
+        }
+    }
 }
 
 /// `J = max(0, −ρ)`.
@@ -103,8 +126,13 @@ impl Planner {
     /// If `horizon` or `samples` is 0, or CEM's `elites` is 0 or more than `samples`.
     pub fn new(config: PlannerConfig, dims: usize) -> Planner {
         assert!(config.horizon > 0 && config.samples > 0, "a planner needs a horizon and samples");
-        if let Sampler::Cem { elites, .. } = config.sampler {
+        if let Sampler::Cem { elites, correlation, keep, .. } = config.sampler {
             assert!(elites > 0 && elites <= config.samples, "CEM needs 1..=samples elites");
+            assert!((0.0..1.0).contains(&correlation), "CEM's correlation must be in [0, 1)");
+            assert!(
+                keep <= elites && keep < config.samples,
+                "CEM keeps at most its elites, and fewer than its samples"
+            );
         }
         let (n, k) = (config.samples, config.horizon);
         let mut p = Planner {
@@ -118,6 +146,7 @@ impl Planner {
             mean: vec![[0.0; ACTION_DIMS]; k],
             std: vec![[0.0; ACTION_DIMS]; k],
             best: vec![[0.0; ACTION_DIMS]; k],
+            kept: vec![[0.0; ACTION_DIMS]; k * config.sampler.kept()],
         };
         p.reset();
         p
@@ -158,23 +187,25 @@ impl Planner {
                 }
                 best_score = self.evaluate(model, frames, history, scorer, best_score);
             }
-            Sampler::Cem { iterations, elites, init_std } => {
+            Sampler::Cem { iterations, elites, init_std, correlation, keep } => {
                 // Warm start: the previous plan, shifted by the step just taken.
                 self.mean.rotate_left(1);
                 let last = self.mean.len() - 1;
                 self.mean[last] = [0.0; ACTION_DIMS];
                 self.std.iter_mut().for_each(|s| *s = [init_std; ACTION_DIMS]);
-                for _ in 0..iterations {
-                    for (i, a) in self.actions.iter_mut().enumerate() {
-                        let (m, s) = (self.mean[i % k], self.std[i % k]);
-                        for d in 0..ACTION_DIMS {
-                            *a.get_mut(d).unwrap() = (m[d] + s[d] * self.rng.normal() as f32).clamp(-1.0, 1.0);
-                        }
-                    }
+                for round in 0..iterations {
+                    self.draw(correlation);
                     // The first candidate is the current mean itself, so a good
-                    // plan is never lost to sampling noise.
+                    // plan is never lost to sampling noise; then the best of the
+                    // round before.
                     self.actions[..k].copy_from_slice(&self.mean);
+                    if round > 0 {
+                        self.actions[k..k * (1 + keep)].copy_from_slice(&self.kept);
+                    }
                     best_score = self.evaluate(model, frames, history, scorer, best_score);
+                    for (j, &c) in self.order[..keep].iter().enumerate() {
+                        self.kept[j * k..(j + 1) * k].copy_from_slice(&self.actions[c * k..(c + 1) * k]);
+                    }
                     self.refit(elites);
                 }
             }
@@ -217,6 +248,26 @@ impl Planner {
     }
 
     /// CEM: the mean and spread of the elites become the next round's distribution.
+    /// Fills the candidates from the sampling distribution: each step's noise
+    /// `n_k = β n_{k−1} + √(1 − β²) ε_k` (`β = correlation`), so every step
+    /// is `N(mean, std²)` and steps `j` apart correlate by `β^j`; clipped to
+    /// the action range.
+    fn draw(&mut self, correlation: f32) {
+        let k = self.config.horizon;
+        let fresh = (1.0 - correlation * correlation).sqrt();
+        for seq in self.actions.chunks_exact_mut(k) {
+            let mut noise = [0.0f32; ACTION_DIMS];
+            for (step, a) in seq.iter_mut().enumerate() {
+                let (m, s) = (self.mean[step], self.std[step]);
+                for d in 0..ACTION_DIMS {
+                    let e = self.rng.normal() as f32;
+                    noise[d] = if step == 0 { e } else { correlation * noise[d] + fresh * e };
+                    a[d] = (m[d] + s[d] * noise[d]).clamp(-1.0, 1.0);
+                }
+            }
+        }
+    }
+
     fn refit(&mut self, elites: usize) {
         let k = self.config.horizon;
         for step in 0..k {
@@ -231,16 +282,49 @@ impl Planner {
     }
 
     /// Bytes of the buffers made at setup (actions, predictions, scores, the
-    /// sampling distribution): all a planning step uses besides the model's own
-    /// weights and the scorer's one monitor state.
+    /// sampling distribution, CEM's kept candidates): all a planning step uses
+    /// besides the model's own weights and the scorer's one monitor state.
     pub fn buffer_bytes(&self) -> usize {
         use std::mem::size_of;
-        let actions = (self.actions.len() + self.mean.len() + self.std.len() + self.best.len()) * size_of::<Action>();
+        let sequences = self.actions.len() + self.mean.len() + self.std.len() + self.best.len() + self.kept.len();
+        let actions = sequences * size_of::<Action>();
         actions + (self.predictions.len() + self.scores.len()) * 4 + self.order.len() * size_of::<usize>()
     }
 
     /// Floats per embedding this planner was made for.
     pub fn dims(&self) -> usize {
         self.dims
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The lag-1 correlation of the drawn steps, and their spread.
+    fn drawn(correlation: f32) -> (f64, f64) {
+        let sampler = Sampler::Cem { iterations: 1, elites: 1, init_std: 0.3, correlation, keep: 0 };
+        let mut p = Planner::new(PlannerConfig { horizon: 10, samples: 2000, sampler, seed: 3 }, 1);
+        p.std.iter_mut().for_each(|s| *s = [0.3; ACTION_DIMS]);
+        p.draw(correlation);
+        let k = p.config.horizon;
+        let (mut xy, mut xx, mut n) = (0.0, 0.0, 0.0);
+        for seq in p.actions.chunks_exact(k) {
+            for w in seq.windows(2) {
+                let (a, b) = (f64::from(w[0][0]), f64::from(w[1][0]));
+                (xy, xx, n) = (xy + a * b, xx + a * a, n + 1.0);
+            }
+        }
+        (xy / xx, (xx / n).sqrt())
+    }
+
+    #[test]
+    fn correlated_noise_keeps_a_heading_and_white_noise_does_not() {
+        let (white, white_spread) = drawn(0.0);
+        let (red, red_spread) = drawn(0.9);
+        assert!(white.abs() < 0.05, "white noise's steps correlate by {white}");
+        assert!((red - 0.9).abs() < 0.05, "β = 0.9, measured {red}");
+        // Every step keeps the same spread (σ = 0.3, hardly clipped).
+        assert!((white_spread - 0.3).abs() < 0.02 && (red_spread - 0.3).abs() < 0.02, "{white_spread} {red_spread}");
     }
 }
