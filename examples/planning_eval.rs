@@ -13,11 +13,13 @@
 //! To compare models or look at part of the table: `--model FILE` (the
 //! pooled world's MLP, default examples/world/model.npz), `--patch-model FILE`
 //! (the patch world's, default model-patches.npz), `--metrics l2,chamfer`,
-//! `--policies cem,shooting,greedy,random`, `--tasks phi1,psi3`, `--no-oracle`.
+//! `--policies cem,shooting,greedy,random`, `--tasks phi1,psi3`, `--no-ensemble`
+//! (the column of CEM over three MLPs: model.npz, model-2.npz, model-3.npz, and
+//! their patch-world twins), `--no-oracle`.
 
 use etl::plan::episode::Episode;
 use etl::plan::eval::{EvalConfig, PolicyKind, evaluate, start, table};
-use etl::plan::mlp::MlpModel;
+use etl::plan::mlp::{MlpEnsemble, MlpModel};
 use etl::plan::oracle::OracleModel;
 use etl::plan::tasks::{self, METRICS, TASKS};
 use etl::plan::world::GridWorld;
@@ -59,6 +61,12 @@ fn main() -> Result<(), String> {
         MlpModel::load(&path).map_err(|e| format!("{}: {e}", path.display()))
     };
     let (model, patch_model) = (load(&args.model, "model.npz")?, load(&args.patch_model, "model-patches.npz")?);
+    // The ensembles: the model and two more trained the same way from other seeds.
+    let ensemble = |first: &MlpModel, stem: &str| -> Result<MlpEnsemble, String> {
+        let more = (2..=3).map(|k| load(&None, &format!("{stem}-{k}.npz"))).collect::<Result<Vec<_>, _>>()?;
+        MlpEnsemble::new([first.clone()].into_iter().chain(more).collect())
+    };
+    let (ensemble, patch_ensemble) = (ensemble(&model, "model")?, ensemble(&patch_model, "model-patches")?);
     let config = EvalConfig {
         seeds: if quick { 2 } else { 20 },
         steps: if quick { 20 } else { steps },
@@ -90,6 +98,22 @@ fn main() -> Result<(), String> {
     let patches = EvalConfig { metrics: vec![Metric::Chamfer], ..config.clone() };
     if chamfer {
         cells.extend(evaluate(&patch_world, &patch_model, &dir, &patches)?);
+    }
+    // CEM over the ensembles, in L2 and chamfer (not in the quick run).
+    if !quick && !args.no_ensemble {
+        let over = EvalConfig { policies: vec![PolicyKind::Cem], model: "ensemble of 3", ..config.clone() };
+        if config.metrics.contains(&Metric::L2) {
+            let l2 = EvalConfig { metrics: vec![Metric::L2], ..over.clone() };
+            cells.extend(evaluate(&world, &ensemble, &dir, &l2)?);
+        }
+        if chamfer {
+            cells.extend(evaluate(
+                &patch_world,
+                &patch_ensemble,
+                &dir,
+                &EvalConfig { metrics: vec![Metric::Chamfer], ..over },
+            )?);
+        }
     }
     // The ceiling: CEM over the world itself (not in the quick run).
     if !quick && !args.no_oracle {
@@ -130,13 +154,14 @@ struct Args {
     metrics: Option<Vec<Metric>>,
     policies: Option<Vec<PolicyKind>>,
     tasks: Option<Vec<usize>>,
+    no_ensemble: bool,
 }
 
 impl Args {
     /// The arguments, or `None` after printing the usage (`--help`).
     fn parse(args: impl Iterator<Item = String>) -> Result<Option<Args>, String> {
         let usage = "usage: planning_eval [--quick | --write-specs | --plot-only] [--model FILE] [--patch-model FILE] \
-                     [--metrics l1,l2,cos,chamfer] [--policies cem,shooting,greedy,random] [--tasks phi1,..,psi3] [--no-oracle] \
+                     [--metrics l1,l2,cos,chamfer] [--policies cem,shooting,greedy,random] [--tasks phi1,..,psi3] [--no-ensemble] [--no-oracle] \
                      (see docs/PLANNING.md)";
         let mut out = Args::default();
         let mut args = args.peekable();
@@ -148,6 +173,7 @@ impl Args {
                 "--plot-only" => out.plot_only = true,
                 "--no-oracle" => out.no_oracle = true,
                 "--model" => out.model = Some(value()?),
+                "--no-ensemble" => out.no_ensemble = true,
                 "--patch-model" => out.patch_model = Some(value()?),
                 "--metrics" => {
                     let list = value()?;

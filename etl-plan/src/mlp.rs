@@ -377,3 +377,102 @@ impl WorldModel for MlpModel {
         }
     }
 }
+
+/// Several MLPs as one model: each step's prediction is the members' mean
+/// (patch by patch renormalised), fed back as the next step's input — the
+/// members' errors partly cancel.
+#[derive(Clone, Debug)]
+pub struct MlpEnsemble {
+    members: Vec<MlpModel>,
+}
+
+impl MlpEnsemble {
+    /// The ensemble of `members` (one at least, all of one world).
+    ///
+    /// # Errors
+    /// A message for no member, or members of different sizes.
+    pub fn new(members: Vec<MlpModel>) -> Result<MlpEnsemble, String> {
+        let first = members.first().ok_or("an ensemble needs a member")?;
+        if members.iter().any(|m| m.dims != first.dims || m.patch != first.patch) {
+            return Err("the ensemble's members were trained on different worlds".into());
+        }
+        Ok(MlpEnsemble { members })
+    }
+
+    fn predict_with(&self, z: &[f32], a: Action, scratch: &mut [f32], one: &mut [f32], out: &mut [f32]) {
+        out.fill(0.0);
+        for m in &self.members {
+            m.predict_with(z, a, scratch, one);
+            out.iter_mut().zip(&*one).for_each(|(o, v)| *o += v);
+        }
+        normalise_patches(out, self.members[0].patch);
+    }
+}
+
+impl WorldModel for MlpEnsemble {
+    fn dims(&self) -> usize {
+        self.members[0].dims
+    }
+
+    fn rollout(&self, history: &[f32], actions: &[Action], horizon: usize, out: &mut [f32]) {
+        let d = self.dims();
+        let scratch_len = self.members.iter().map(MlpModel::scratch_len).max().unwrap_or(0) + d;
+        let mut stack = [0f32; 1024];
+        let mut heap = Vec::new();
+        let scratch: &mut [f32] = if scratch_len <= stack.len() {
+            &mut stack[..scratch_len]
+        } else {
+            heap.resize(scratch_len, 0.0);
+            &mut heap
+        };
+        let (one, scratch) = scratch.split_at_mut(d);
+        let last = &history[history.len() - d..];
+        for (seq, block) in actions.chunks_exact(horizon).zip(out.chunks_exact_mut(horizon * d)) {
+            self.predict_with(last, seq[0], scratch, one, &mut block[..d]);
+            for k in 1..horizon {
+                let (done, todo) = block.split_at_mut(k * d);
+                self.predict_with(&done[(k - 1) * d..], seq[k], scratch, one, &mut todo[..d]);
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::random_rollouts;
+
+    #[test]
+    fn an_ensemble_predicts_its_members_normalised_mean() {
+        let world = crate::world::tests::tiny();
+        let data = transitions(&world, &random_rollouts(&world, 20, 5, 1));
+        let member = |seed| {
+            MlpModel::train(&data, MlpTraining { hidden: 8, epochs: 2, seed, ..Default::default() }, |_, _| {}).unwrap()
+        };
+        let (a, b) = (member(1), member(2));
+        let z = world.observe((5.0, 5.0));
+        let actions = [[0.5, -0.2], [1.0, 0.3]];
+        // One member, or the same member twice: that member's rollout.
+        let mut alone = [0.0; 4];
+        a.rollout(&z, &actions, 2, &mut alone);
+        for members in [vec![a.clone()], vec![a.clone(), a.clone()]] {
+            let mut out = [0.0; 4];
+            MlpEnsemble::new(members).unwrap().rollout(&z, &actions, 2, &mut out);
+            assert!(out.iter().zip(&alone).all(|(x, y)| (x - y).abs() < 1e-6), "{out:?} {alone:?}");
+        }
+        // Two members: each step the normalised mean, fed back.
+        let mut out = [0.0; 4];
+        MlpEnsemble::new(vec![a.clone(), b.clone()]).unwrap().rollout(&z, &actions, 2, &mut out);
+        let mean = |x: &[f32], y: &[f32]| {
+            let mut m: Vec<f32> = x.iter().zip(y).map(|(p, q)| p + q).collect();
+            let whole = m.len();
+            normalise_patches(&mut m, whole);
+            m
+        };
+        let first = mean(&a.predict(&z, actions[0]), &b.predict(&z, actions[0]));
+        let second = mean(&a.predict(&first, actions[1]), &b.predict(&first, actions[1]));
+        let want: Vec<f32> = first.into_iter().chain(second).collect();
+        assert!(out.iter().zip(&want).all(|(x, y)| (x - y).abs() < 1e-6), "{out:?} {want:?}");
+        assert!(MlpEnsemble::new(vec![]).is_err());
+    }
+}
