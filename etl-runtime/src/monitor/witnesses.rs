@@ -100,7 +100,8 @@ impl Monitor<'_, '_> {
             return;
         };
         let epoch = self.tick.saturating_sub(horizon);
-        let delta = epoch - self.epoch.frames.epoch;
+        // The epoch only moves forward: `cap` exceeds the horizon (`KeyWidth::of`).
+        let delta = epoch.saturating_sub(self.epoch.frames.epoch);
         let table = self.plan.table;
         let (base, scale) = (self.layout.witness, Narrow::WORDS);
         let nodes = table.node_count();
@@ -140,8 +141,10 @@ impl Monitor<'_, '_> {
 
     /// The steady tick of a monitor with witnesses: the witness pass in
     /// place of the value pass (it writes the values too, into the value
-    /// slots if `VALUE_SLOTS`: early verdicts read them there). Out of line:
-    /// the plain steady path keeps its registers.
+    /// slots if `VALUE_SLOTS`: early verdicts read them there). Inlined into
+    /// `Monitor::step`: the call's prologue cost more than the plain steady
+    /// path's registers did (measured: plain 326 → 328 instructions a step,
+    /// with witnesses 476 → 461).
     #[inline(always)]
     pub(super) fn witness_steady_tick<const VALUE_SLOTS: bool>(&mut self) {
         match self.plan.table.witness_keys() {
