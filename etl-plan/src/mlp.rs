@@ -9,7 +9,9 @@
 
 use super::model::{Transition, transitions};
 use super::rng::Rng;
-use super::world::{ACTION_DIMS, Action, GridWorld, Position, WorldModel, normalise_patches};
+use super::world::{
+    ACTION_DIMS, Action, GridWorld, Position, STACK_SCRATCH, WorldModel, normalise_patches, open_loop, scratch,
+};
 use etl_compiler::npy;
 use std::path::Path;
 
@@ -356,25 +358,10 @@ impl WorldModel for MlpModel {
     }
 
     fn rollout(&self, history: &[f32], actions: &[Action], horizon: usize, out: &mut [f32]) {
-        let d = self.dims;
         // Activations on the stack for the usual sizes; no allocation per call.
-        let mut stack = [0f32; 1024];
-        let mut heap = Vec::new();
-        let scratch: &mut [f32] = if self.scratch_len() <= stack.len() {
-            &mut stack[..self.scratch_len()]
-        } else {
-            heap.resize(self.scratch_len(), 0.0);
-            &mut heap
-        };
-        let last = &history[history.len() - d..];
-        for (c, seq) in actions.chunks_exact(horizon).enumerate() {
-            let block = &mut out[c * horizon * d..(c + 1) * horizon * d];
-            self.predict_with(last, seq[0], scratch, &mut block[..d]);
-            for k in 1..horizon {
-                let (done, todo) = block.split_at_mut(k * d);
-                self.predict_with(&done[(k - 1) * d..], seq[k], scratch, &mut todo[..d]);
-            }
-        }
+        let (mut stack, mut heap) = ([0f32; STACK_SCRATCH], Vec::new());
+        let scratch = scratch(&mut stack, &mut heap, self.scratch_len());
+        open_loop(history, actions, horizon, self.dims, out, |z, a, next| self.predict_with(z, a, scratch, next));
     }
 }
 
@@ -416,24 +403,10 @@ impl WorldModel for MlpEnsemble {
 
     fn rollout(&self, history: &[f32], actions: &[Action], horizon: usize, out: &mut [f32]) {
         let d = self.dims();
-        let scratch_len = self.members.iter().map(MlpModel::scratch_len).max().unwrap_or(0) + d;
-        let mut stack = [0f32; 1024];
-        let mut heap = Vec::new();
-        let scratch: &mut [f32] = if scratch_len <= stack.len() {
-            &mut stack[..scratch_len]
-        } else {
-            heap.resize(scratch_len, 0.0);
-            &mut heap
-        };
-        let (one, scratch) = scratch.split_at_mut(d);
-        let last = &history[history.len() - d..];
-        for (seq, block) in actions.chunks_exact(horizon).zip(out.chunks_exact_mut(horizon * d)) {
-            self.predict_with(last, seq[0], scratch, one, &mut block[..d]);
-            for k in 1..horizon {
-                let (done, todo) = block.split_at_mut(k * d);
-                self.predict_with(&done[(k - 1) * d..], seq[k], scratch, one, &mut todo[..d]);
-            }
-        }
+        let len = self.members.iter().map(MlpModel::scratch_len).max().unwrap_or(0) + d;
+        let (mut stack, mut heap) = ([0f32; STACK_SCRATCH], Vec::new());
+        let (one, scratch) = scratch(&mut stack, &mut heap, len).split_at_mut(d);
+        open_loop(history, actions, horizon, d, out, |z, a, next| self.predict_with(z, a, scratch, one, next));
     }
 }
 

@@ -8,7 +8,7 @@
 //! `(ΦᵀΦ + λI) W = Φᵀ ΔZ` (Cholesky, f64, nalgebra).
 
 use super::rng::Rng;
-use super::world::{Action, GridWorld, Position, WorldModel, normalise_patches};
+use super::world::{Action, GridWorld, Position, WorldModel, normalise_patches, open_loop};
 use etl_compiler::npy;
 use std::path::Path;
 
@@ -201,17 +201,7 @@ impl WorldModel for RidgeModel {
     }
 
     fn rollout(&self, history: &[f32], actions: &[Action], horizon: usize, out: &mut [f32]) {
-        let d = self.dims;
-        let last = &history[history.len() - d..];
-        for (c, seq) in actions.chunks_exact(horizon).enumerate() {
-            let block = &mut out[c * horizon * d..(c + 1) * horizon * d];
-            let (first, _) = block.split_at_mut(d);
-            self.predict_into(last, seq[0], first);
-            for k in 1..horizon {
-                let (done, todo) = block.split_at_mut(k * d);
-                self.predict_into(&done[(k - 1) * d..], seq[k], &mut todo[..d]);
-            }
-        }
+        open_loop(history, actions, horizon, self.dims, out, |z, a, next| self.predict_into(z, a, next));
     }
 }
 

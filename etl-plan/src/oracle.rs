@@ -8,16 +8,13 @@
 //! spec's thresholds), so docs/PLANNING.md puts its figures beside the
 //! learned models' as what a perfect model would give.
 
-use super::world::{Action, GridWorld, Position, WorldModel};
+use super::world::{Action, GridWorld, Position, STACK_SCRATCH, WorldModel, scratch};
 
 /// The real world as a world model (see the module docs).
 #[derive(Clone, Copy, Debug)]
 pub struct OracleModel<'w> {
     world: &'w GridWorld,
 }
-
-/// Views compared while locating are held on the stack up to this size.
-const STACK: usize = 1024;
 
 impl<'w> OracleModel<'w> {
     /// The oracle of `world`.
@@ -30,14 +27,8 @@ impl<'w> OracleModel<'w> {
     /// hundredth of a pixel. Allocates nothing for views up to 1024 floats.
     pub fn locate(&self, z: &[f32]) -> Position {
         let w = self.world;
-        let mut stack = [0f32; STACK];
-        let mut heap = Vec::new();
-        let view: &mut [f32] = if w.dims() <= STACK {
-            &mut stack[..w.dims()]
-        } else {
-            heap.resize(w.dims(), 0.0);
-            &mut heap
-        };
+        let (mut stack, mut heap) = ([0f32; STACK_SCRATCH], Vec::new());
+        let view = scratch(&mut stack, &mut heap, w.dims());
         let gap = |p: Position, view: &mut [f32]| {
             w.observe_into(p, view);
             view.iter().zip(z).map(|(a, b)| (a - b) * (a - b)).sum::<f32>()

@@ -230,6 +230,41 @@ impl GridWorld {
     }
 }
 
+/// The open loop every learned model rolls out: for each candidate sequence
+/// of `horizon` actions, `step(z, a, out)` from the history's last embedding,
+/// then from each prediction in turn (the [`WorldModel::rollout`] contract).
+pub fn open_loop(
+    history: &[f32],
+    actions: &[Action],
+    horizon: usize,
+    dims: usize,
+    out: &mut [f32],
+    mut step: impl FnMut(&[f32], Action, &mut [f32]),
+) {
+    let last = &history[history.len() - dims..];
+    for (seq, block) in actions.chunks_exact(horizon).zip(out.chunks_exact_mut(horizon * dims)) {
+        step(last, seq[0], &mut block[..dims]);
+        for k in 1..horizon {
+            let (done, todo) = block.split_at_mut(k * dims);
+            step(&done[(k - 1) * dims..], seq[k], &mut todo[..dims]);
+        }
+    }
+}
+
+/// Floats of scratch a model keeps on the stack ([`scratch`]).
+pub const STACK_SCRATCH: usize = 1024;
+
+/// `len` floats of scratch: in `stack` for the usual sizes, else in `heap`
+/// (grown once) — so that a rollout allocates nothing in the usual case.
+pub fn scratch<'a>(stack: &'a mut [f32; STACK_SCRATCH], heap: &'a mut Vec<f32>, len: usize) -> &'a mut [f32] {
+    if len <= STACK_SCRATCH {
+        &mut stack[..len]
+    } else {
+        heap.resize(len, 0.0);
+        heap
+    }
+}
+
 /// Scales each `patch` floats of `z` to unit norm (a zero patch stays zero).
 pub fn normalise_patches(z: &mut [f32], patch: usize) {
     for p in z.chunks_mut(patch.max(1)) {
