@@ -146,50 +146,62 @@ pub fn evaluate<M: WorldModel + Sync>(
             .map_err(|d| format!("the {} task specs do not compile: {}", metric.name(), d[0].message))?;
         tables.push((metric, words));
     }
-    let mut jobs = Vec::new();
+    let mut cells = Vec::new();
     for (mi, &(metric, _)) in tables.iter().enumerate() {
         for &task in &config.tasks {
             for &policy in &config.policies {
-                jobs.push((mi, metric, task, policy));
+                cells.push((mi, metric, task, policy));
             }
         }
     }
+    // One job per episode, not per cell: a run of few cells (one task, or
+    // the oracle's columns) still keeps every thread busy to the end.
+    let seeds = config.seeds;
     let next = std::sync::atomic::AtomicUsize::new(0);
     let results = std::sync::Mutex::new(Vec::new());
     std::thread::scope(|scope| {
         for _ in 0..config.threads.max(1) {
             scope.spawn(|| {
                 loop {
-                    let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-                    let Some(&(mi, metric, task, policy)) = jobs.get(i) else { break };
-                    let cell = run_cell(world, model, &tables[mi].1, metric, task, policy, config);
-                    results.lock().unwrap().push((i, cell));
+                    let job = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                    if job >= cells.len() * seeds {
+                        break;
+                    }
+                    let (mi, _, task, policy) = cells[job / seeds];
+                    let seed = (job % seeds) as u64;
+                    let episode = run_seed(world, model, &tables[mi].1, task, policy, seed, config);
+                    results.lock().unwrap().push((job, episode));
                 }
             });
         }
     });
     let mut results = results.into_inner().unwrap();
-    results.sort_by_key(|(i, _)| *i);
-    results.into_iter().map(|(_, c)| c).collect()
+    results.sort_by_key(|(job, _)| *job);
+    let mut episodes = results.into_iter().map(|(_, e)| e);
+    cells
+        .iter()
+        .map(|&(_, metric, task, policy)| {
+            let episodes = episodes.by_ref().take(seeds).collect::<Result<_, _>>()?;
+            Ok(Cell { task, metric, policy, model: config.model, episodes })
+        })
+        .collect()
 }
 
-fn run_cell<M: WorldModel>(
+/// The episode of `seed` on one task and policy (`words`: the compiled
+/// specs of one metric).
+fn run_seed<M: WorldModel>(
     world: &GridWorld,
     model: &M,
     words: &[u32],
-    metric: Metric,
     task: usize,
     policy: PolicyKind,
+    seed: u64,
     config: &EvalConfig,
-) -> Result<Cell, String> {
+) -> Result<Episode, String> {
     let (table, _) = MonitorTable::from_bytes(bytemuck::cast_slice(words)).map_err(|e| e.to_string())?;
     let spec = table.specs().position(|s| s.name == TASKS[task].name).ok_or("missing task spec")?;
-    let mut episodes = Vec::new();
-    for seed in 0..config.seeds as u64 {
-        let mut p = policy.policy(config.horizon, world.dims(), seed);
-        episodes.push(run_episode(world, table, SpecId(spec as u32), model, &mut p, start(world, seed), config.steps)?);
-    }
-    Ok(Cell { task, metric, policy, model: config.model, episodes })
+    let mut p = policy.policy(config.horizon, world.dims(), seed);
+    run_episode(world, table, SpecId(spec as u32), model, &mut p, start(world, seed), config.steps)
 }
 
 /// The results as a Markdown table: one row per task and metric, one column

@@ -245,12 +245,12 @@ impl MlpModel {
         let (d, h, inputs) = (self.dims, self.hidden, self.dims + ACTION_DIMS);
         x[..d].copy_from_slice(z);
         x[d..].copy_from_slice(&a);
-        for ((hk, row), b) in hid[..h].iter_mut().zip(self.w1.chunks_exact(inputs)).zip(&self.b1) {
-            *hk = (dot(row, x) + b).max(0.0);
-        }
-        for ((oj, row), b) in out[..d].iter_mut().zip(self.w2.chunks_exact(h)).zip(&self.b2) {
-            *oj = dot(row, hid) + b;
-        }
+        let x = &x[..inputs];
+        rows_dot(&self.w1, x, &mut hid[..h]);
+        hid[..h].iter_mut().zip(&self.b1).for_each(|(hk, b)| *hk = (*hk + b).max(0.0));
+        let hid = &hid[..h];
+        rows_dot(&self.w2, hid, &mut out[..d]);
+        out[..d].iter_mut().zip(&self.b2).for_each(|(oj, b)| *oj += b);
     }
 
     /// One prediction into `out`, using `scratch` (`dims + 2 + hidden` floats) for activations.
@@ -352,6 +352,45 @@ fn dot(a: &[f32], b: &[f32]) -> f32 {
     ((acc[0] + acc[4]) + (acc[1] + acc[5])) + ((acc[2] + acc[6]) + (acc[3] + acc[7])) + rest
 }
 
+/// `out[k] = dot(row k of w, x)` for each row (`w` row-major, rows as long
+/// as `x`): four rows at a time, so that eight chains of additions run side
+/// by side where two waited on their last — each row's sums are [`dot`]'s,
+/// bit for bit (lanes 0–3 and 4–7 of its eight, as two 4-lane vectors;
+/// a multiply, then an add, never fused).
+fn rows_dot(w: &[f32], x: &[f32], out: &mut [f32]) {
+    use wide::f32x4;
+    let n = x.len();
+    if n == 0 {
+        out.fill(0.0);
+        return;
+    }
+    let (xc, x_rest) = x.as_chunks::<8>();
+    let halves = |c: &[f32; 8]| (f32x4::from([c[0], c[1], c[2], c[3]]), f32x4::from([c[4], c[5], c[6], c[7]]));
+    let mut quads = out.chunks_exact_mut(4);
+    let mut rows = w.chunks_exact(n);
+    for quad in &mut quads {
+        let r: [&[f32]; 4] = std::array::from_fn(|_| rows.next().unwrap_or(&[]));
+        let [(r0, t0), (r1, t1), (r2, t2), (r3, t3)] = r.map(|r| r.as_chunks::<8>());
+        let mut acc = [(f32x4::ZERO, f32x4::ZERO); 4];
+        for ((((x, v0), v1), v2), v3) in xc.iter().zip(r0).zip(r1).zip(r2).zip(r3) {
+            let (xl, xh) = halves(x);
+            for (a, v) in acc.iter_mut().zip([v0, v1, v2, v3]) {
+                let (vl, vh) = halves(v);
+                *a = (a.0 + vl * xl, a.1 + vh * xh);
+            }
+        }
+        let lanes = |(lo, hi): (f32x4, f32x4), t: &[f32]| {
+            let (l, h) = (lo.to_array(), hi.to_array());
+            let rest: f32 = t.iter().zip(x_rest).map(|(p, q)| p * q).sum();
+            ((l[0] + h[0]) + (l[1] + h[1])) + ((l[2] + h[2]) + (l[3] + h[3])) + rest
+        };
+        quad.copy_from_slice(&[lanes(acc[0], t0), lanes(acc[1], t1), lanes(acc[2], t2), lanes(acc[3], t3)]);
+    }
+    for (o, row) in quads.into_remainder().iter_mut().zip(rows) {
+        *o = dot(row, x);
+    }
+}
+
 impl WorldModel for MlpModel {
     fn dims(&self) -> usize {
         self.dims
@@ -414,6 +453,27 @@ impl WorldModel for MlpEnsemble {
 mod tests {
     use super::*;
     use crate::model::random_rollouts;
+
+    /// Four rows at a time against one [`dot`] per row (the forward pass
+    /// before `rows_dot`): the same sums, bit for bit, for row lengths with
+    /// and without a tail of fewer than eight and row counts that leave
+    /// rows over.
+    #[test]
+    fn rows_dot_sums_each_row_as_dot_does() {
+        let mut rng = Rng::new(3);
+        for (rows, n) in [(256, 66), (64, 256), (7, 13), (5, 8), (3, 5), (4, 1), (9, 0)] {
+            let w: Vec<f32> = (0..rows * n).map(|_| rng.range(-2.0, 2.0) as f32).collect();
+            let x: Vec<f32> = (0..n).map(|_| rng.range(-3.0, 3.0) as f32).collect();
+            let mut out = vec![f32::NAN; rows];
+            rows_dot(&w, &x, &mut out);
+            let one: Vec<f32> = (0..rows).map(|k| if n == 0 { 0.0 } else { dot(&w[k * n..(k + 1) * n], &x) }).collect();
+            assert_eq!(
+                out.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+                one.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+                "{rows} rows of {n}"
+            );
+        }
+    }
 
     #[test]
     fn an_ensemble_predicts_its_members_normalised_mean() {
