@@ -419,23 +419,23 @@ impl<'t> Monitor<'t, '_> {
             return None;
         }
         let f = self.tick.checked_sub(1)?;
-        while self.early_next.0 < self.plan.table.spec_count() {
-            let (s, offset) = self.early_next;
-            if let Some(base) = self.closed_base(s) {
+        while self.early_next.spec < self.plan.table.spec_count() {
+            let super::EarlyCursor { spec: s, offset, closed_before } = self.early_next;
+            let closed = self.plan.table.is_closed(s);
+            let found = if closed {
                 // A closed window: this frame's run of decided times.
-                if let Some((v, next)) = self.closed_verdict(s, base, offset) {
-                    self.early_next.1 = next;
-                    return Some(v);
-                }
-                self.early_next = (s + 1, 0);
-                continue;
-            }
-            // A spec on the window sweep: its flagged open times.
-            if let Some((v, next)) = self.swept_verdict(s, offset, f) {
-                self.early_next.1 = next;
+                let base = self.layout.closed + closed_before * super::closed::CLOSED_WORDS;
+                self.closed_verdict(s, base, offset)
+            } else {
+                // A spec on the window sweep: its flagged open times.
+                self.swept_verdict(s, offset, f)
+            };
+            if let Some((v, next)) = found {
+                self.early_next.offset = next;
                 return Some(v);
             }
-            self.early_next = (s + 1, 0);
+            let closed_before = closed_before + usize::from(closed);
+            self.early_next = super::EarlyCursor { spec: s + 1, offset: 0, closed_before };
         }
         None
     }

@@ -82,9 +82,24 @@ pub struct Monitor<'t, 's> {
     /// During the flush: the next spec whose verdict for the last tick is still
     /// to be returned (kept here so a dropped [`Finish`] loses nothing).
     flush_next: usize,
-    /// Where [`Verdicts`] stands in the early verdicts: (spec, time offset).
-    early_next: (usize, u64),
+    /// Where [`Verdicts`] stands in the early verdicts.
+    early_next: EarlyCursor,
     stats: Stats,
+}
+
+/// Where [`Verdicts`] stands in a frame's early verdicts: the spec, the
+/// offset of the next open time to look at, and how many closed specs come
+/// before the spec (their states are in spec order: the next one's is at
+/// that index, counted as the specs go by rather than from the mask).
+#[derive(Clone, Copy, Debug)]
+pub(super) struct EarlyCursor {
+    pub(super) spec: usize,
+    pub(super) offset: u64,
+    pub(super) closed_before: usize,
+}
+
+impl EarlyCursor {
+    const START: EarlyCursor = EarlyCursor { spec: 0, offset: 0, closed_before: 0 };
 }
 
 /// What a steady tick runs, fixed at build from the [`Options`].
@@ -195,7 +210,7 @@ impl<'t, 's> Monitor<'t, 's> {
             },
             layout: table.state_layout(options),
             flush_next: 0,
-            early_next: (0, 0),
+            early_next: EarlyCursor::START,
             stats: Stats::default(),
         };
         m.reset();
@@ -341,7 +356,7 @@ impl<'t, 's> Monitor<'t, 's> {
             SteadyPath::Values | SteadyPath::Witnesses | SteadyPath::WithEarly => self.first_or_early_tick(),
         }
         self.stats.frames += 1;
-        self.early_next = (0, 0);
+        self.early_next = EarlyCursor::START;
         Ok(Verdicts { monitor: self, next: 0 })
     }
 

@@ -312,7 +312,12 @@ impl<'a> MonitorTable<'a> {
     /// The index of spec `s`'s closed-window state, if it has one.
     pub(crate) fn closed_slot(&self, s: usize) -> Option<usize> {
         let mask = self.layout.closed_specs;
-        (s < 64 && mask >> s & 1 == 1).then(|| (mask & ((1u64 << s) - 1)).count_ones() as usize)
+        self.is_closed(s).then(|| (mask & ((1u64 << s) - 1)).count_ones() as usize)
+    }
+    /// Whether spec `s` is closed ([`MonitorTable::closed_specs`]).
+    #[inline]
+    pub(crate) fn is_closed(&self, s: usize) -> bool {
+        s < 64 && self.layout.closed_specs >> s & 1 == 1
     }
     /// Computes [`MonitorTable::closed_specs`] (at load time, once).
     pub(crate) fn find_closed_specs(&self) -> u64 {
