@@ -33,7 +33,12 @@ pub(super) trait Bound: Copy {
     /// A node's range end: what an unseen frame may hold (no witness).
     fn unseen(v: f32) -> Self;
     /// `[lo, hi]` at time `k` of the node whose ring `c` is (a base, not a delay line).
-    fn read(r: &Rings<'_, '_>, c: &Cursor, k: u64) -> (Self, Self);
+    #[inline]
+    fn read(r: &Rings<'_, '_>, c: &Cursor, k: u64) -> (Self, Self) {
+        Self::read_at(r, c, c.index(k))
+    }
+    /// [`Bound::read`] from ring slot `i` ([`Cursor::index`]; a sweep steps it).
+    fn read_at(r: &Rings<'_, '_>, c: &Cursor, i: usize) -> (Self, Self);
     /// Writes `[lo, hi]` (the plain ring through [`Monitor::write`]).
     /// `slot` is the ring index ([`Cursor::index`]) of the time written.
     fn write(m: &mut Monitor<'_, '_>, c: &Cursor, slot: usize, b: (Self, Self), fresh: bool, is_final: bool);
@@ -64,8 +69,8 @@ impl Bound for f32 {
         v
     }
     #[inline]
-    fn read(r: &Rings<'_, '_>, c: &Cursor, k: u64) -> (f32, f32) {
-        let at = c.slot(k);
+    fn read_at(r: &Rings<'_, '_>, c: &Cursor, i: usize) -> (f32, f32) {
+        let at = c.slot_at(i);
         match r.state.get(at..at + 2) {
             Some(&[lo, hi]) => (f32::from_bits(lo), f32::from_bits(hi)),
             _ => (0.0, 0.0),
@@ -108,9 +113,9 @@ impl Bound for Witnessed {
     fn unseen(v: f32) -> Witnessed {
         Witnessed { rho: v, witness: Witness::HIGH }
     }
-    fn read(r: &Rings<'_, '_>, c: &Cursor, k: u64) -> (Witnessed, Witnessed) {
-        let (lo, hi) = <f32 as Bound>::read(r, c, k);
-        let at = c.witness_slot(k);
+    fn read_at(r: &Rings<'_, '_>, c: &Cursor, i: usize) -> (Witnessed, Witnessed) {
+        let (lo, hi) = <f32 as Bound>::read_at(r, c, i);
+        let at = c.witness_slot_at(i);
         let key = |i: usize| {
             let w = |j: usize| u64::from(r.state.get(at + j).copied().unwrap_or(0));
             Witness(w(i) | (w(i + 1) << 32))
@@ -237,12 +242,41 @@ impl Cursor {
         if i == 0 { (self.cap as usize).saturating_sub(1) } else { i - 1 }
     }
 
-    /// Index of the witness keys of the slot for time `k`, and of ring slot `i`.
-    fn witness_slot(&self, k: u64) -> usize {
-        self.witness_slot_at(self.index(k))
-    }
+    /// Index of the witness keys of ring slot `i`.
     fn witness_slot_at(&self, i: usize) -> usize {
         self.witness_ring + i * WITNESS_SLOT_WORDS
+    }
+}
+
+/// A [`Cursor`] that remembers the last time it found: a sweep reads
+/// consecutive times, so the next slot is one step from the last instead of
+/// [`Cursor::index`]'s comparisons.
+#[derive(Clone, Copy)]
+pub(super) struct Stepper {
+    cursor: Cursor,
+    last: Option<(u64, usize)>,
+}
+
+impl Stepper {
+    pub(super) fn new(cursor: Cursor) -> Stepper {
+        Stepper { cursor, last: None }
+    }
+
+    pub(super) fn cursor(&self) -> &Cursor {
+        &self.cursor
+    }
+
+    /// The ring index of time `k`.
+    #[inline(always)]
+    pub(super) fn index(&mut self, k: u64) -> usize {
+        let i = match self.last {
+            Some((last, i)) if k == last.wrapping_add(1) => self.cursor.next(i),
+            Some((last, i)) if k.wrapping_add(1) == last => self.cursor.previous(i),
+            Some((last, i)) if k == last => i,
+            _ => self.cursor.index(k),
+        };
+        self.last = Some((k, i));
+        i
     }
 }
 
@@ -453,9 +487,14 @@ impl<'t> Monitor<'t, '_> {
         }
         let first = (f + 1).saturating_sub(d);
         // This spec's open times from `first + offset` on, slot by slot
-        // (one division for the spec, none per time).
+        // (one division for the spec, none per time: the slots are stepped).
         let cursor = self.rings().cursor(root, f);
-        let t = (first + offset..=f).find(|&t| self.state.get(cursor.slot(t) + FLAGS).is_some_and(|w| w & NEW != 0))?;
+        let mut slot = cursor.index(first + offset);
+        let t = (first + offset..=f).find(|_| {
+            let flagged = self.state.get(cursor.slot_at(slot) + FLAGS).is_some_and(|w| w & NEW != 0);
+            slot = cursor.next(slot);
+            flagged
+        })?;
         let (lo, hi) = self.bounds(root, t);
         // The bound that decided it: `hi` of a violation, `lo` of a satisfaction.
         let witness = self.witnesses.then(|| {

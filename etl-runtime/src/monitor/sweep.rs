@@ -3,7 +3,7 @@
 //! Gil-Werman blocks in the scratch — for the nodes no closed spec keeps.
 
 use super::Monitor;
-use super::early::{Bound, Cursor, Rings};
+use super::early::{Bound, Cursor, Rings, Stepper};
 use crate::table::{NodeId, Op};
 
 /// What a windowed node's bounds fold over its window: the maximum (`F`,
@@ -112,7 +112,7 @@ fn sweep<B: Bound, F: Fold, const AHEAD: bool>(
     len: usize,
     w: usize,
     count: usize,
-    value: impl Fn(usize) -> Elem<B>,
+    mut value: impl FnMut(usize) -> Elem<B>,
 ) {
     let words = F::BOUNDS * B::WORDS;
     let combine = |p: Elem<B>, q: Elem<B>| if AHEAD { F::combine(p, q) } else { F::combine(q, p) };
@@ -186,14 +186,19 @@ impl Monitor<'_, '_> {
         {
             let (head, scratch) = self.state.split_at_mut(self.layout.scratch.min(self.state.len()));
             let rings = Rings { table: &self.plan.table, state: head, layout: self.layout };
-            let cursors = operands.map(|x| rings.operand(x, f));
+            // Each pass reads consecutive times: the slots are stepped.
+            let mut cursors = operands.map(|x| Stepper::new(rings.operand(x, f)));
             let value = |i: usize| {
                 let k = if AHEAD { origin + i as u64 } else { origin - i as u64 };
-                let (l0, h0) = B::read(&rings, &cursors[0], k);
+                let read = |s: &mut Stepper| {
+                    let at = s.index(k);
+                    B::read_at(&rings, s.cursor(), at)
+                };
+                let (l0, h0) = read(&mut cursors[0]);
                 if F::BOUNDS == 2 {
                     Elem { lo: (l0, B::TOP), hi: (h0, B::TOP) }
                 } else {
-                    let (l1, h1) = B::read(&rings, &cursors[1], k);
+                    let (l1, h1) = read(&mut cursors[1]);
                     Elem { lo: (l0, l1), hi: (h0, h1) }
                 }
             };
