@@ -139,18 +139,21 @@ pub fn evaluate<M: WorldModel + Sync>(
     targets_dir: &Path,
     config: &EvalConfig,
 ) -> Result<Vec<Cell>, String> {
-    let mut tables = Vec::new();
+    let mut compiled = Vec::new();
     for &metric in &config.metrics {
         let src = tasks::spec_source(world, metric, config.steps);
         let words = etl_compiler::compile_source(&src, targets_dir)
             .map_err(|d| format!("the {} task specs do not compile: {}", metric.name(), d[0].message))?;
-        tables.push((metric, words));
+        compiled.push((metric, words));
     }
+    // Each table loaded once, each cell's spec found once; the episodes share them.
     let mut cells = Vec::new();
-    for (mi, &(metric, _)) in tables.iter().enumerate() {
+    for (metric, words) in &compiled {
+        let (table, _) = MonitorTable::from_bytes(bytemuck::cast_slice(words)).map_err(|e| e.to_string())?;
         for &task in &config.tasks {
+            let spec = table.specs().position(|s| s.name == TASKS[task].name).ok_or("missing task spec")?;
             for &policy in &config.policies {
-                cells.push((mi, metric, task, policy));
+                cells.push((table, SpecId(spec as u32), *metric, task, policy));
             }
         }
     }
@@ -167,9 +170,10 @@ pub fn evaluate<M: WorldModel + Sync>(
                     if job >= cells.len() * seeds {
                         break;
                     }
-                    let (mi, _, task, policy) = cells[job / seeds];
+                    let (table, spec, _, _, policy) = cells[job / seeds];
                     let seed = (job % seeds) as u64;
-                    let episode = run_seed(world, model, &tables[mi].1, task, policy, seed, config);
+                    let mut p = policy.policy(config.horizon, world.dims(), seed);
+                    let episode = run_episode(world, table, spec, model, &mut p, start(world, seed), config.steps);
                     results.lock().unwrap().push((job, episode));
                 }
             });
@@ -180,28 +184,11 @@ pub fn evaluate<M: WorldModel + Sync>(
     let mut episodes = results.into_iter().map(|(_, e)| e);
     cells
         .iter()
-        .map(|&(_, metric, task, policy)| {
+        .map(|&(_, _, metric, task, policy)| {
             let episodes = episodes.by_ref().take(seeds).collect::<Result<_, _>>()?;
             Ok(Cell { task, metric, policy, model: config.model, episodes })
         })
         .collect()
-}
-
-/// The episode of `seed` on one task and policy (`words`: the compiled
-/// specs of one metric).
-fn run_seed<M: WorldModel>(
-    world: &GridWorld,
-    model: &M,
-    words: &[u32],
-    task: usize,
-    policy: PolicyKind,
-    seed: u64,
-    config: &EvalConfig,
-) -> Result<Episode, String> {
-    let (table, _) = MonitorTable::from_bytes(bytemuck::cast_slice(words)).map_err(|e| e.to_string())?;
-    let spec = table.specs().position(|s| s.name == TASKS[task].name).ok_or("missing task spec")?;
-    let mut p = policy.policy(config.horizon, world.dims(), seed);
-    run_episode(world, table, SpecId(spec as u32), model, &mut p, start(world, seed), config.steps)
 }
 
 /// The results as a Markdown table: one row per task and metric, one column
