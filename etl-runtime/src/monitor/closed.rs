@@ -384,11 +384,17 @@ impl<'t> Monitor<'t, '_> {
     }
 
     /// The early verdict at `offset` in closed spec `s`'s run of this frame
-    /// (its state at `base`); `None` past its end.
+    /// (its state at `base`) and the offset to go on from, `None` after the
+    /// run's last; `None` past its end.
     #[inline]
-    pub(super) fn closed_verdict(&mut self, s: usize, base: usize, offset: u64) -> Option<(super::Verdict, u64)> {
+    pub(super) fn closed_verdict(
+        &mut self,
+        s: usize,
+        base: usize,
+        offset: u64,
+    ) -> Option<(super::Verdict, Option<u64>)> {
         if self.state.get(base + SHAPE) == Some(&TREE) {
-            return self.tree_verdict(s, base, offset);
+            return self.tree_verdict(s, base, offset).map(|(v, next)| (v, Some(next)));
         }
         let len = self.closed_word(base + RUN_LEN);
         if offset >= len {
@@ -404,7 +410,8 @@ impl<'t> Monitor<'t, '_> {
             let (l, h) = self.closed_run_bounds::<f32>(base, t, f, offset, len)?;
             (l, h, None)
         };
-        Some((super::Verdict { spec: SpecId(s as u32), t, frame: f, lo, hi, is_final: false, witness }, offset + 1))
+        let next = (offset + 1 < len).then_some(offset + 1);
+        Some((super::Verdict { spec: SpecId(s as u32), t, frame: f, lo, hi, is_final: false, witness }, next))
     }
 
     /// Bounds of time `t`, the `offset`-th of this frame's run of `len`.

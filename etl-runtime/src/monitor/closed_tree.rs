@@ -168,6 +168,12 @@ impl Leaf {
     }
 }
 
+// Opcode words the sign and bound walks compare with (a record's opcode
+// word compared, not decoded: the walks run for every candidate time).
+const AND: u32 = Opcode::And.word();
+const OR: u32 = Opcode::Or.word();
+const NOT: u32 = Opcode::Not.word();
+
 /// A time's sign as far as the frames seen tell: `lo > 0`, `hi < 0`.
 #[derive(Clone, Copy)]
 struct Sign {
@@ -272,10 +278,11 @@ impl<'t> Monitor<'t, '_> {
         let f = self.tick.checked_sub(1)?;
         let (root, delay) = self.tree_root(base)?;
         let first = (f + 1).saturating_sub(delay);
+        let flags_of = self.rings().cursor(root, f);
         let mut t = first + offset;
         loop {
             t = self.next_candidate(base, t, f)?;
-            let flags = self.rings().cursor(root, f).slot(t) + FLAGS;
+            let flags = flags_of.slot(t) + FLAGS;
             let decided = self.state.get(flags).is_some_and(|w| w & DECIDED != 0);
             if !decided && self.tree_sign(base, root, t, f).decided() {
                 if let Some(w) = self.state.get_mut(flags) {
@@ -327,7 +334,7 @@ impl<'t> Monitor<'t, '_> {
         // A delay line's operand comes before it: at most one step per node.
         for _ in 0..records.len() {
             let r = NodeRecord::new(records.get(n.index())?);
-            if r.opcode() != Some(Opcode::Delay) {
+            if !r.is_delay() {
                 return Some((n, r));
             }
             n = r.x();
@@ -351,16 +358,16 @@ impl<'t> Monitor<'t, '_> {
         if let Some((v, _)) = self.tree_final::<f32>(r, t, f) {
             return Sign { holds: v > 0.0, fails: v < 0.0 };
         }
-        match r.opcode() {
-            Some(Opcode::And) => {
+        match r.opcode_word() {
+            AND => {
                 let (a, b) = (self.tree_sign(base, r.x(), t, f), self.tree_sign(base, r.y(), t, f));
                 Sign { holds: a.holds && b.holds, fails: a.fails || b.fails }
             }
-            Some(Opcode::Or) => {
+            OR => {
                 let (a, b) = (self.tree_sign(base, r.x(), t, f), self.tree_sign(base, r.y(), t, f));
                 Sign { holds: a.holds || b.holds, fails: a.fails && b.fails }
             }
-            Some(Opcode::Not) => {
+            NOT => {
                 let a = self.tree_sign(base, r.x(), t, f);
                 Sign { holds: a.fails, fails: a.holds }
             }
@@ -386,18 +393,18 @@ impl<'t> Monitor<'t, '_> {
         if let Some(bounds) = self.tree_final::<B>(r, t, f) {
             return bounds;
         }
-        match r.opcode() {
-            Some(Opcode::And) => {
+        match r.opcode_word() {
+            AND => {
                 let ((a, b), (c, d)) =
                     (self.tree_bounds::<B>(base, r.x(), t, f), self.tree_bounds::<B>(base, r.y(), t, f));
                 (a.min(c), b.min(d))
             }
-            Some(Opcode::Or) => {
+            OR => {
                 let ((a, b), (c, d)) =
                     (self.tree_bounds::<B>(base, r.x(), t, f), self.tree_bounds::<B>(base, r.y(), t, f));
                 (a.max(c), b.max(d))
             }
-            Some(Opcode::Not) => {
+            NOT => {
                 let (a, b) = self.tree_bounds::<B>(base, r.x(), t, f);
                 (b.negated(), a.negated())
             }

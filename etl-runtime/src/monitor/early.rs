@@ -13,7 +13,7 @@
 use super::sweep::{MaxFold, MinFold, SinceFold, UntilFold};
 use super::{Monitor, Verdict};
 use crate::robustness::{BOTTOM, TOP, and, not, or};
-use crate::table::{NodeId, NodeRecord, Op, Opcode, Range, SLOT_WORDS, SpecId};
+use crate::table::{NodeId, NodeRecord, Op, Range, SLOT_WORDS, SpecId};
 use crate::witness::{Witness, Witnessed};
 
 /// Words of a time's witness keys in an early-witness ring: `lo`'s key, then
@@ -326,7 +326,7 @@ impl<'t> Monitor<'t, '_> {
         // Each record's words read once (no table accessor per field).
         for (k, r) in self.plan.formula.iter().map(NodeRecord::new).enumerate() {
             let cap = r.ring_capacity() as u64;
-            if cap == 0 || r.opcode() == Some(Opcode::Delay) {
+            if cap == 0 || r.is_delay() {
                 continue;
             }
             let i = signals + k;
@@ -447,6 +447,12 @@ impl<'t> Monitor<'t, '_> {
         }
     }
 
+    /// Whether [`Monitor::next_early_verdict`] may find one more this frame.
+    #[inline(always)]
+    pub(super) fn early_verdicts_left(&self) -> bool {
+        self.early && self.early_next.spec < self.plan.table.spec_count()
+    }
+
     /// The next early verdict of this frame, for [`crate::Verdicts`].
     pub(super) fn next_early_verdict(&mut self) -> Option<Verdict> {
         if self.end.is_some() {
@@ -464,12 +470,22 @@ impl<'t> Monitor<'t, '_> {
                 // A spec on the window sweep: its flagged open times.
                 self.swept_verdict(s, offset, f)
             };
-            if let Some((v, next)) = found {
-                self.early_next.offset = next;
-                return Some(v);
+            let closed_before_next = closed_before + usize::from(closed);
+            let past = super::EarlyCursor { spec: s + 1, offset: 0, closed_before: closed_before_next };
+            match found {
+                // More of this spec's times may follow.
+                Some((v, Some(next))) => {
+                    self.early_next.offset = next;
+                    return Some(v);
+                }
+                // Its last this frame: the next call starts at the next spec
+                // (and `Verdicts` sees the end without a call).
+                Some((v, None)) => {
+                    self.early_next = past;
+                    return Some(v);
+                }
+                None => self.early_next = past,
             }
-            let closed_before = closed_before + usize::from(closed);
-            self.early_next = super::EarlyCursor { spec: s + 1, offset: 0, closed_before };
         }
         None
     }
@@ -478,7 +494,7 @@ impl<'t> Monitor<'t, '_> {
     /// from its open time `first + offset` on, and the offset to go on from.
     /// Out of line: a closed spec's verdicts do not pay for its frame.
     #[inline(never)]
-    fn swept_verdict(&self, s: usize, offset: u64, f: u64) -> Option<(Verdict, u64)> {
+    fn swept_verdict(&self, s: usize, offset: u64, f: u64) -> Option<(Verdict, Option<u64>)> {
         let (root, delay) = self.plan.table.spec_slot(SpecId(s as u32));
         let d = delay as u64;
         if d == 0 {
@@ -501,7 +517,7 @@ impl<'t> Monitor<'t, '_> {
             let (l, h) = self.witnessed_bounds(root, t);
             if hi < 0.0 { h.witness } else { l.witness }
         });
-        Some((Verdict { spec: SpecId(s as u32), t, frame: f, lo, hi, is_final: false, witness }, t + 1 - first))
+        Some((Verdict { spec: SpecId(s as u32), t, frame: f, lo, hi, is_final: false, witness }, Some(t + 1 - first)))
     }
 
     /// Bounds on `ρ(spec, t)` given the frames seen so far, for a time whose

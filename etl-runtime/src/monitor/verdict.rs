@@ -72,7 +72,7 @@ impl Iterator for Verdicts<'_, '_, '_> {
                 return Some(v);
             }
         }
-        if self.monitor.early { self.monitor.next_early_verdict() } else { None }
+        if self.monitor.early_verdicts_left() { self.monitor.next_early_verdict() } else { None }
     }
 }
 

@@ -545,7 +545,7 @@ impl<'a> MonitorTable<'a> {
     #[inline]
     pub(crate) fn base(&self, mut i: NodeId) -> NodeId {
         while let Some(r) = self.node_record(i).map(NodeRecord::new)
-            && r.opcode() == Some(Opcode::Delay)
+            && r.is_delay()
         {
             i = r.x();
         }

@@ -92,6 +92,20 @@ impl<'a> NodeRecord<'a> {
         Opcode::from_word(self.0[0])
     }
 
+    /// The opcode's word, undecoded: [`NodeRecord::opcode`]'s decoding is
+    /// a search over the opcodes, where a caller that looks for a few
+    /// compares the word with theirs ([`Opcode::word`]).
+    #[inline(always)]
+    pub(crate) const fn opcode_word(self) -> u32 {
+        self.0[0]
+    }
+
+    /// Whether the node's opcode is `op`.
+    #[inline(always)]
+    pub(crate) const fn is(self, op: Opcode) -> bool {
+        self.0[0] == op.word()
+    }
+
     /// Whether the node is a comparison ([`super::Op::Cmp`]).
     #[inline(always)]
     pub(crate) const fn is_cmp(self) -> bool {
@@ -102,6 +116,12 @@ impl<'a> NodeRecord<'a> {
     #[inline(always)]
     pub(crate) const fn is_input(self) -> bool {
         self.0[0] == Opcode::Input.word()
+    }
+
+    /// Whether the node is a delay line ([`super::Op::Delay`]).
+    #[inline(always)]
+    pub(crate) const fn is_delay(self) -> bool {
+        self.is(Opcode::Delay)
     }
 
     /// Whether the node is a distance ([`super::Op::Dist`]).
