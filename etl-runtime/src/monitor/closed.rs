@@ -472,7 +472,7 @@ impl<'t> Monitor<'t, '_> {
     /// folding its window's seen part `[t + a, f]`: O(b − a).
     pub(super) fn closed_fold<B: Bound>(&self, root: Root, t: u64, f: u64) -> (B, B) {
         let rings = self.rings();
-        let (psi, phi) = (rings.operand(root.psi, f), rings.operand(root.phi, f));
+        let psi = rings.operand(root.psi, f);
         let seen = (t + root.window_lo)..=f;
         let read = |c, k| B::read(&rings, c, k).0;
         let (lo, hi, m) = match root.shape {
@@ -485,6 +485,7 @@ impl<'t> Monitor<'t, '_> {
                 (hi, hi, B::TOP)
             }
             Shape::Until => {
+                let phi = rings.operand(root.phi, f);
                 let (u, m) =
                     seen.fold((B::BOTTOM, B::TOP), |(u, m), k| (u.max(m.min(read(&psi, k))), m.min(read(&phi, k))));
                 (u, u, m)

@@ -410,6 +410,12 @@ impl<'t> Monitor<'t, '_> {
             }
             _ => match self.leaf_of(base, n) {
                 // An open window: its seen part folded, O(b − a).
+                // In the window's run of this frame, the newest value is the
+                // only one of its sign in the seen part: it is the fold.
+                Some(leaf) if t >= leaf.run_first && t - leaf.run_first < leaf.run_len => {
+                    let v = B::current(self, leaf.x);
+                    leaf.as_window().shape.with_unseen(v, v, B::TOP, leaf.range_end)
+                }
                 Some(leaf) => self.closed_fold::<B>(leaf.as_window(), t, f),
                 None => unknown,
             },
