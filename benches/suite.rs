@@ -500,9 +500,23 @@ fn peer_formulas(quick: bool) {
 /// `Monitor::step` under `options` over `frames`, every verdict (and
 /// witness) used.
 fn run_with(words: &[u32], frames: &[f32], options: etl::runtime::Options) {
+    run_compiled_with(words, None, frames, options);
+}
+
+/// [`run_with`], with the steady pass compiled to Rust if `pass` is given;
+/// a digest of every verdict it saw.
+fn run_compiled_with(
+    words: &[u32],
+    pass: Option<&CompiledPass>,
+    frames: &[f32],
+    options: etl::runtime::Options,
+) -> u32 {
     let (t, _) = MonitorTable::from_bytes(bytemuck::cast_slice(words)).unwrap();
     let mut state = vec![0u32; t.state_words_for(options)];
     let mut m = Monitor::with_options(t, &mut state, options).unwrap();
+    if let Some(pass) = pass {
+        m.use_compiled(pass).unwrap();
+    }
     let mut sink = 0;
     for frame in frames.chunks_exact(t.frame_len()) {
         for v in m.step(frame).unwrap() {
@@ -510,7 +524,7 @@ fn run_with(words: &[u32], frames: &[f32], options: etl::runtime::Options) {
             sink ^= v.witness.map_or(0, |w| w.0 as u32);
         }
     }
-    black_box(sink);
+    black_box(sink)
 }
 
 /// Two scalar inputs on both sides of 0, `n` frames.
@@ -545,6 +559,51 @@ fn option_cost(quick: bool, what: &str, options: etl::runtime::Options, goal: f6
 fn early_cost(quick: bool) {
     println!("\n## Early verdicts (Options::early) against the plain step, ns/frame, in turns");
     option_cost(quick, "early", etl::runtime::Options { early: true, witnesses: false }, 3.0);
+}
+
+/// The compiled pass (`Monitor::use_compiled`) under early verdicts: what it
+/// saves on the early step against what it saves on the plain one, all four
+/// in turns (issue 15: early monitors take the compiled pass "as fast as
+/// without"; the interval pass after it stays interpreted).
+fn early_compiled(quick: bool) {
+    println!("\n## Early verdicts with the compiled pass (Monitor::use_compiled), ns/frame, in turns");
+    let n = if quick { 20_000 } else { 200_000 };
+    let frames = peer_frames(n);
+    let reps = if quick { 2 } else { 5 };
+    let (plain, early) = (etl::runtime::Options::default(), etl::runtime::Options { early: true, witnesses: false });
+    for ((id, formula), pass) in specs::PEER_FORMULAS.into_iter().zip(&compiled::PEERS) {
+        let words = table(&specs::peer_spec(formula), ".".as_ref());
+        let run = |pass: Option<&CompiledPass>, options| run_compiled_with(&words, pass, &frames, options);
+        // The same verdicts, or the comparison means nothing.
+        assert_eq!(run(None, early), run(Some(pass), early), "{id}: early verdicts with the compiled pass");
+        let [p, pc, e, ec] = time_turns(
+            reps,
+            [
+                &mut || {
+                    run(None, plain);
+                },
+                &mut || {
+                    run(Some(pass), plain);
+                },
+                &mut || {
+                    run(None, early);
+                },
+                &mut || {
+                    run(Some(pass), early);
+                },
+            ],
+        );
+        let per = |s: f64| s * 1e9 / n as f64;
+        println!(
+            "early-compiled {id} plain {:.1} -> {:.1} ns compiled (saves {:.1}); early {:.1} -> {:.1} ns compiled (saves {:.1})",
+            per(p),
+            per(pc),
+            per(p - pc),
+            per(e),
+            per(ec),
+            per(e - ec)
+        );
+    }
 }
 
 /// What witnesses cost: `Monitor::step` with `Options::witnesses` against the
@@ -589,6 +648,7 @@ fn main() {
     if run("early") {
         early_flatness(quick);
         early_cost(quick);
+        early_compiled(quick);
     }
     if run("frame") {
         whole_frame(quick, &dir);
