@@ -25,6 +25,9 @@ const WITNESS_SLOT_WORDS: usize = 4;
 /// the comparison and frame its deciding bound comes from). The pass is
 /// written once, over this.
 pub(super) trait Bound: Copy {
+    /// Whether the bounds are plain floats (no witnesses): a window sweep of
+    /// `min` or `max` then takes [`Monitor::lattice_sweep`], over the words.
+    const PLAIN: bool;
     const TOP: Self;
     const BOTTOM: Self;
     fn min(self, other: Self) -> Self;
@@ -54,6 +57,7 @@ pub(super) trait Bound: Copy {
 }
 
 impl Bound for f32 {
+    const PLAIN: bool = true;
     const TOP: f32 = TOP;
     const BOTTOM: f32 = BOTTOM;
     fn min(self, other: f32) -> f32 {
@@ -99,6 +103,7 @@ impl Bound for f32 {
 }
 
 impl Bound for Witnessed {
+    const PLAIN: bool = false;
     const TOP: Witnessed = Witnessed::TOP;
     const BOTTOM: Witnessed = Witnessed::BOTTOM;
     fn min(self, other: Witnessed) -> Witnessed {
@@ -230,7 +235,7 @@ impl Cursor {
     }
 
     /// Index of ring slot `i`'s first word.
-    fn slot_at(&self, i: usize) -> usize {
+    pub(super) fn slot_at(&self, i: usize) -> usize {
         self.ring + i * SLOT_WORDS as usize
     }
 
@@ -280,6 +285,18 @@ impl Stepper {
     }
 }
 
+/// Writes `[lo, hi]` into a ring slot, with its flags: an open time whose
+/// sign became certain is flagged decided, and new at this frame, once.
+#[inline(always)]
+pub(super) fn write_slot([l, h, flags]: &mut [u32; 3], lo: f32, hi: f32, fresh: bool, is_final: bool) {
+    let mut kept = if fresh { 0 } else { *flags & DECIDED };
+    let decided = lo > 0.0 || hi < 0.0;
+    if decided && kept & DECIDED == 0 && !is_final {
+        kept = DECIDED | NEW;
+    }
+    (*l, *h, *flags) = (lo.to_bits(), hi.to_bits(), kept);
+}
+
 /// Word of a ring slot's flags.
 pub(super) const FLAGS: usize = 2;
 /// Slot flag: an early verdict was emitted for this time.
@@ -308,15 +325,9 @@ impl<'t> Monitor<'t, '_> {
     /// Writes `[lo, hi]` into the ring slot at word `at`, with its flags.
     #[inline]
     fn write(&mut self, at: usize, lo: f32, hi: f32, fresh: bool, is_final: bool) {
-        let Some([l, h, flags]) = self.state.get_mut(at..at + 3).and_then(|s| <&mut [u32; 3]>::try_from(s).ok()) else {
-            return;
-        };
-        let mut kept = if fresh { 0 } else { *flags & DECIDED };
-        let decided = lo > 0.0 || hi < 0.0;
-        if decided && kept & DECIDED == 0 && !is_final {
-            kept = DECIDED | NEW;
+        if let Some(slot) = self.state.get_mut(at..at + 3).and_then(|s| <&mut [u32; 3]>::try_from(s).ok()) {
+            write_slot(slot, lo, hi, fresh, is_final);
         }
-        (*l, *h, *flags) = (lo.to_bits(), hi.to_bits(), kept);
     }
 
     /// The interval pass after frame `f = tick − 1`.
@@ -366,6 +377,12 @@ impl<'t> Monitor<'t, '_> {
         }
         let op = self.plan.table.node(n);
         match op {
+            Op::Eventually { x, window } if B::PLAIN => self.lattice_sweep::<true, true>(own, op, x, window, first, f),
+            Op::Always { x, window } if B::PLAIN => self.lattice_sweep::<false, true>(own, op, x, window, first, f),
+            Op::Once { x, window } if B::PLAIN => self.lattice_sweep::<true, false>(own, op, x, window, first, f),
+            Op::Historically { x, window } if B::PLAIN => {
+                self.lattice_sweep::<false, false>(own, op, x, window, first, f)
+            }
             Op::Eventually { x, window } => self.windowed::<B, MaxFold, true>(own, op, [x, x], window, first, f),
             Op::Always { x, window } => self.windowed::<B, MinFold, true>(own, op, [x, x], window, first, f),
             Op::Once { x, window } => self.windowed::<B, MaxFold, false>(own, op, [x, x], window, first, f),

@@ -4,6 +4,7 @@
 
 use super::Monitor;
 use super::early::{Bound, Cursor, Rings, Stepper};
+use crate::robustness::{and, or};
 use crate::table::{NodeId, Op};
 
 /// What a windowed node's bounds fold over its window: the maximum (`F`,
@@ -147,6 +148,38 @@ fn sweep<B: Bound, F: Fold, const AHEAD: bool>(
     }
 }
 
+/// The operand positions a windowed node's sweep reads at frame `f`, its
+/// open times being `first..=f`.
+struct Positions {
+    /// Positions read: position `i` is time `origin + i` ahead, `origin − i`
+    /// behind — future windows from the first open time's start on, past
+    /// windows from the newest end back.
+    len: usize,
+    origin: u64,
+    /// Open times, and how many of them have a window with a seen position
+    /// (the first `count` of them, in the sweep's order).
+    open: usize,
+    count: usize,
+}
+
+impl Positions {
+    #[inline(always)]
+    fn of<const AHEAD: bool>(window: crate::table::Window, first: u64, f: u64) -> Positions {
+        let (a, b) = (window.lo as u64, window.hi as u64);
+        let (len, origin) = if AHEAD {
+            let start = first + a;
+            (if start > f { 0 } else { (f - start + 1) as usize }, start)
+        } else {
+            match f.checked_sub(a) {
+                Some(e) if e >= first.saturating_sub(b) => ((e - first.saturating_sub(b) + 1) as usize, e),
+                _ => (0, 0),
+            }
+        };
+        let open = (f + 1 - first) as usize;
+        Positions { len, origin, open, count: open.min(len) }
+    }
+}
+
 impl Monitor<'_, '_> {
     /// [`Monitor::open_times`] for a node with a bounded window (its ring `own`): one sweep
     /// over the operand times its open windows cover (see [`sweep`]), then
@@ -167,21 +200,8 @@ impl Monitor<'_, '_> {
         f: u64,
     ) {
         let table = self.plan.table;
-        let (a, b) = (window.lo as u64, window.hi as u64);
-        // Position `i` is time `origin + i` ahead, `origin − i` behind:
-        // future windows from the first open time's start on, past windows
-        // from the newest end back.
-        let (len, origin) = if AHEAD {
-            let start = first + a;
-            (if start > f { 0 } else { (f - start + 1) as usize }, start)
-        } else {
-            match f.checked_sub(a) {
-                Some(e) if e >= first.saturating_sub(b) => ((e - first.saturating_sub(b) + 1) as usize, e),
-                _ => (0, 0),
-            }
-        };
-        let open = (f + 1 - first) as usize;
-        let count = open.min(len);
+        let b = window.hi as u64;
+        let Positions { len, origin, open, count } = Positions::of::<AHEAD>(window, first, f);
         let words = F::BOUNDS * B::WORDS;
         {
             let (head, scratch) = self.state.split_at_mut(self.layout.scratch.min(self.state.len()));
@@ -224,6 +244,106 @@ impl Monitor<'_, '_> {
             };
             B::write(self, own, slot, (lo, hi), t == f, false);
             slot = if AHEAD { own.next(slot) } else { own.previous(slot) };
+        }
+    }
+
+    /// [`Monitor::windowed`] for `min` (`MAX = false`) or `max` over plain
+    /// bounds: the same blocks, the same combines in the same order (so the
+    /// same bits), over the ring words themselves — the operand's slots
+    /// stepped in both passes, the results written to the node's ring as the
+    /// forward pass makes them, no window element built or stored twice.
+    pub(super) fn lattice_sweep<const MAX: bool, const AHEAD: bool>(
+        &mut self,
+        own: &Cursor,
+        op: Op,
+        x: NodeId,
+        window: crate::table::Window,
+        first: u64,
+        f: u64,
+    ) {
+        let combine = |p: f32, q: f32| if MAX { or(p, q) } else { and(p, q) };
+        let identity = if MAX { <f32 as Bound>::BOTTOM } else { <f32 as Bound>::TOP };
+        let b = window.hi as u64;
+        let Positions { len, origin, open, count } = Positions::of::<AHEAD>(window, first, f);
+        let w = (window.width() as usize).max(1);
+        let unseen = if AHEAD { super::closed::Window::of(op) } else { None }
+            .map(|win| (win.shape, win.shape.range_end(&self.plan.table, win.psi)));
+        let cx = self.rings().operand(x, f);
+        let scratch_at = self.layout.scratch;
+        let (head, scratch) = self.state.split_at_mut(scratch_at.min(self.state.len()));
+        // Position `i` (time `origin ± i`) one slot on from position `i − 1`:
+        // later in time ahead, earlier behind.
+        let later = |i: usize| if AHEAD { cx.next(i) } else { cx.previous(i) };
+        let earlier = |i: usize| if AHEAD { cx.previous(i) } else { cx.next(i) };
+        let read = |head: &[u32], i: usize| match head.get(cx.slot_at(i)..cx.slot_at(i) + 2) {
+            Some(&[lo, hi]) => (f32::from_bits(lo), f32::from_bits(hi)),
+            _ => (0.0, 0.0),
+        };
+        // Backward: each position's fold to the end of its block, kept for
+        // the first `count` positions (`lo`, `hi` words in the scratch).
+        if len > 0 {
+            let mut slot = cx.index(if AHEAD { origin + (len as u64 - 1) } else { origin - (len as u64 - 1) });
+            let mut offset = (len - 1) % w;
+            let mut acc = (identity, identity);
+            for i in (0..len).rev() {
+                let v = read(head, slot);
+                acc = if offset == w - 1 || i + 1 == len {
+                    v
+                } else if AHEAD {
+                    (combine(v.0, acc.0), combine(v.1, acc.1))
+                } else {
+                    (combine(acc.0, v.0), combine(acc.1, v.1))
+                };
+                if let Some([l, h]) = scratch.get_mut(2 * i..2 * i + 2) {
+                    (*l, *h) = (acc.0.to_bits(), acc.1.to_bits());
+                }
+                offset = if offset == 0 { w - 1 } else { offset - 1 };
+                slot = earlier(slot);
+            }
+        }
+        // Forward: the running prefix of the next block up to each window's
+        // end, combined with the suffix, is the window's fold; then what the
+        // unseen frames may add, written to the node's ring.
+        let mut prefix = (identity, identity);
+        let mut ahead_slot = cx.index(if AHEAD { origin + (w as u64 - 1) } else { origin.wrapping_sub(w as u64 - 1) });
+        let mut own_slot = own.index(if AHEAD { first } else { f });
+        let mut offset = 0;
+        for j in 0..open {
+            let t = if AHEAD { first + j as u64 } else { f - j as u64 };
+            let e = if j < count {
+                if offset == 0 {
+                    prefix = (identity, identity);
+                } else if j + w - 1 < len {
+                    let v = read(head, ahead_slot);
+                    prefix = if AHEAD {
+                        (combine(prefix.0, v.0), combine(prefix.1, v.1))
+                    } else {
+                        (combine(v.0, prefix.0), combine(v.1, prefix.1))
+                    };
+                }
+                let s = match scratch.get(2 * j..2 * j + 2) {
+                    Some(&[l, h]) => (f32::from_bits(l), f32::from_bits(h)),
+                    _ => (identity, identity),
+                };
+                if AHEAD {
+                    (combine(s.0, prefix.0), combine(s.1, prefix.1))
+                } else {
+                    (combine(prefix.0, s.0), combine(prefix.1, s.1))
+                }
+            } else {
+                (identity, identity)
+            };
+            offset = if offset + 1 == w { 0 } else { offset + 1 };
+            ahead_slot = later(ahead_slot);
+            let (lo, hi) = match unseen {
+                Some((shape, end)) if t + b > f => shape.with_unseen(e.0, e.1, <f32 as Bound>::TOP, end),
+                _ => e,
+            };
+            let at = own.slot_at(own_slot);
+            if let Some(slot) = head.get_mut(at..at + 3).and_then(|s| <&mut [u32; 3]>::try_from(s).ok()) {
+                super::early::write_slot(slot, lo, hi, t == f, false);
+            }
+            own_slot = if AHEAD { own.next(own_slot) } else { own.previous(own_slot) };
         }
     }
 }
