@@ -409,13 +409,13 @@ impl<'t> Monitor<'t, '_> {
                 (b.negated(), a.negated())
             }
             _ => match self.leaf_of(base, n) {
-                // An open window: its seen part folded, O(b − a).
-                // In the window's run of this frame, the newest value is the
-                // only one of its sign in the seen part: it is the fold.
+                // An open window in its run of this frame: the newest value is
+                // the only one of its sign in the seen part, so it is the fold.
                 Some(leaf) if t >= leaf.run_first && t - leaf.run_first < leaf.run_len => {
                     let v = B::current(self, leaf.x);
                     leaf.as_window().shape.with_unseen(v, v, B::TOP, leaf.range_end)
                 }
+                // Any other open window: its seen part folded, O(b − a).
                 Some(leaf) => self.closed_fold::<B>(leaf.as_window(), t, f),
                 None => unknown,
             },
