@@ -100,22 +100,22 @@ impl<'a> NodeRecord<'a> {
         self.0[0]
     }
 
-    /// Whether the node's opcode is `op`.
+    /// Whether the node's opcode is `op` (its word compared, not decoded).
     #[inline(always)]
     pub(crate) const fn is(self, op: Opcode) -> bool {
-        self.0[0] == op.word()
+        self.opcode_word() == op.word()
     }
 
     /// Whether the node is a comparison ([`super::Op::Cmp`]).
     #[inline(always)]
     pub(crate) const fn is_cmp(self) -> bool {
-        self.0[0] == Opcode::Cmp.word()
+        self.is(Opcode::Cmp)
     }
 
     /// Whether the node is a scalar input ([`super::Op::Input`]).
     #[inline(always)]
     pub(crate) const fn is_input(self) -> bool {
-        self.0[0] == Opcode::Input.word()
+        self.is(Opcode::Input)
     }
 
     /// Whether the node is a delay line ([`super::Op::Delay`]).
@@ -127,7 +127,7 @@ impl<'a> NodeRecord<'a> {
     /// Whether the node is a distance ([`super::Op::Dist`]).
     #[inline(always)]
     pub(crate) const fn is_dist(self) -> bool {
-        self.0[0] == Opcode::Dist.word()
+        self.is(Opcode::Dist)
     }
 
     // Operands. `x` is a unary node's operand and a binary node's left one
