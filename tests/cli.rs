@@ -199,7 +199,9 @@ fn the_memory_report_is_what_the_monitor_takes() {
     let spec_line = |name: &str| out.lines().find(|l| l.starts_with(&format!("spec `{name}`"))).unwrap().to_string();
     assert!(spec_line("reach_avoid").ends_with("early verdicts in constant time a frame (a closed window)"), "{out}");
     assert!(
-        spec_line("settle").ends_with("early verdicts by the window sweep (time linear in the delay a frame)"),
+        spec_line("settle").ends_with(
+            "early verdicts from its operand's (a window over open times: the window sweep keeps the operand's only)"
+        ),
         "{out}"
     );
     assert!(spec_line("safe_arrival").ends_with("final after frame t+0)"), "{out}");
@@ -207,7 +209,11 @@ fn the_memory_report_is_what_the_monitor_takes() {
     let (table, _) = etl::runtime::MonitorTable::from_bytes(bytes.bytes()).unwrap();
     assert_eq!(state, table.state_bytes());
     assert_eq!(early, 4 * table.state_words_with_early());
-    assert_eq!(table.closed_specs(), 0b001, "reach_avoid is closed; settle nests a window; safe_arrival has no delay");
+    assert_eq!(
+        table.closed_specs(),
+        0b011,
+        "reach_avoid is closed, settle a window over one; safe_arrival has no delay"
+    );
     let mut words = vec![0u32; state / 4];
     assert!(etl::runtime::Monitor::new(table, &mut words).is_ok(), "exactly the reported size works");
     assert!(etl::runtime::Monitor::new(table, &mut words[1..]).is_err(), "one word less is refused");

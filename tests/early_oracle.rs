@@ -347,3 +347,29 @@ fn windows_over_ranges_ending_at_zero_are_the_old_passes() {
         (0..40).map(Event::Frame).chain([Event::FinishAndReset]).chain((0..12).map(Event::Frame)).collect();
     run_table(&words, &trace, &events);
 }
+
+/// Windows over operands with open times (each root a nested closed spec:
+/// `monitor/closed_nested.rs`) — a response, `F` over `G`, `G` whose unseen
+/// frames hold (with `a > 0` and `a = 0`), windows three deep, `F` over
+/// until — on ranges ending at 0 or on one side of it, against the old pass.
+#[test]
+fn windows_over_open_operands_are_the_old_passes() {
+    let src = "input x: f32 in [0, 1]\n\
+               input y: f32 in [-1, 1]\n\
+               spec response = G[0, 4] ((y > 0) -> F[0, 2] (x >= 0.5))\n\
+               spec holds_open = G[1, 3] (F[0, 2] (x >= -0.5))\n\
+               spec holds_now = G[0, 3] (F[0, 2] (x >= -0.5))\n\
+               spec f_over_g = F[0, 3] (G[0, 2] (x >= 0))\n\
+               spec f_over_g_below = F[1, 3] (G[1, 2] (x <= -0.5))\n\
+               spec deep = G[0, 2] (F[0, 2] (G[0, 1] (y > 0)))\n\
+               spec over_until = F[0, 2] ((y > 0) U[0, 2] (x >= 0.5))\n";
+    let words = etl::compiler::compile_source(src, ".".as_ref()).unwrap_or_else(|d| panic!("{}", d[0].message));
+    let (table, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&words)).unwrap();
+    assert_eq!(table.closed_specs(), 0x7f, "every root is a window over an operand with open times");
+    let values = [0.0f32, 0.5, 1.0, 0.25, 0.0, 0.75, 1.0, 0.0, 0.6, 0.1];
+    let frames: Vec<f32> = (0..60).flat_map(|i| [values[i % 10], values[(i * 3 + 1) % 10] * 2.0 - 1.0]).collect();
+    let trace = Trace::from_frames(2, frames);
+    let events: Vec<Event> =
+        (0..60).map(Event::Frame).chain([Event::FinishAndReset]).chain((0..12).map(Event::Frame)).collect();
+    run_table(&words, &trace, &events);
+}

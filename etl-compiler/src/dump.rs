@@ -38,10 +38,15 @@ pub fn memory_report(table: &MonitorTable<'_>) -> String {
     let _ = writeln!(s, "frame: {} floats ({} bytes)", table.frame_len(), table.frame_len() * 4);
     for (i, spec) in table.specs().enumerate() {
         // How the interval pass keeps this spec's open times (docs/PERFORMANCE.md, "Early verdicts").
-        let early = match (spec.delay, i < 64 && table.closed_specs() >> i & 1 == 1) {
-            (0, _) => "",
-            (_, true) => "; early verdicts in constant time a frame (a closed window)",
-            (_, false) => "; early verdicts by the window sweep (time linear in the delay a frame)",
+        let closed = i < 64 && table.closed_specs() >> i & 1 == 1;
+        let nested = table.is_nested_closed(etl_runtime::table::SpecId(i as u32));
+        let early = match (spec.delay, closed, nested) {
+            (0, _, _) => "",
+            (_, true, true) => {
+                "; early verdicts from its operand's (a window over open times: the window sweep keeps the operand's only)"
+            }
+            (_, true, false) => "; early verdicts in constant time a frame (a closed window)",
+            (_, false, _) => "; early verdicts by the window sweep (time linear in the delay a frame)",
         };
         let _ = writeln!(
             s,

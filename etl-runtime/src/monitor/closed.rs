@@ -47,7 +47,11 @@ use crate::witness::Witnessed;
 
 /// Words of a closed spec's state (word offsets below; a combination of
 /// windows has a layout of its own, [`super::closed_tree`]).
-pub(crate) const CLOSED_WORDS: usize = super::closed_tree::TREE_WORDS;
+pub(crate) const CLOSED_WORDS: usize = {
+    let (tree, nested) = (super::closed_tree::TREE_WORDS, super::closed_nested::NESTED_WORDS);
+    let most = if tree > WINDOW_WORDS { tree } else { WINDOW_WORDS };
+    if nested > most { nested } else { most }
+};
 
 /// The root, as the monitor was built: its [`Shape`] (every layout's first
 /// word), its operands (`x`, or `ψ` then `φ`), its window's first offset,
@@ -154,6 +158,8 @@ impl Shape {
 
 /// The [`SHAPE`] word of a combination of windows ([`super::closed_tree`]).
 pub(super) const TREE: u32 = 4;
+/// The [`SHAPE`] word of a window over an operand with open times ([`super::closed_nested`]).
+pub(super) const NESTED: u32 = 5;
 
 /// What decided this frame's run of times, which says how their bounds are
 /// computed.
@@ -259,6 +265,10 @@ impl<'t> Monitor<'t, '_> {
                 continue;
             };
             mark(self, root);
+            if super::closed_nested::is_nested(&table, root) {
+                self.init_nested(base, root, delay);
+                continue;
+            }
             let range_end = shape.range_end(&table, psi);
             let params = [
                 (SHAPE, shape as u32),
@@ -296,9 +306,13 @@ impl<'t> Monitor<'t, '_> {
         let mut mask = self.plan.table.closed_specs();
         let mut base = self.layout.closed;
         while mask != 0 {
+            let s = mask.trailing_zeros() as usize;
             mask &= mask - 1;
-            if self.state.get(base + SHAPE) == Some(&TREE) {
+            let shape = self.state.get(base + SHAPE).copied();
+            if shape == Some(TREE) {
                 self.tree_tick(base, f);
+            } else if shape == Some(NESTED) {
+                self.nested_tick(s, base, f);
             } else if self.witnesses {
                 self.closed_tick::<Witnessed>(base, f);
             } else {
@@ -393,8 +407,10 @@ impl<'t> Monitor<'t, '_> {
         base: usize,
         offset: u64,
     ) -> Option<(super::Verdict, Option<u64>)> {
-        if self.state.get(base + SHAPE) == Some(&TREE) {
-            return self.tree_verdict(s, base, offset).map(|(v, next)| (v, Some(next)));
+        match self.state.get(base + SHAPE).copied() {
+            Some(TREE) => return self.tree_verdict(s, base, offset).map(|(v, next)| (v, Some(next))),
+            Some(NESTED) => return self.nested_verdict(s, base, offset).map(|(v, next)| (v, Some(next))),
+            _ => {}
         }
         let len = self.closed_word(base + RUN_LEN);
         if offset >= len {
@@ -462,6 +478,9 @@ impl<'t> Monitor<'t, '_> {
     /// Bounds of spec `s`'s closed root at open time `t` after frame `f`.
     pub(super) fn closed_interval(&self, s: usize, t: u64, f: u64) -> Option<(f32, f32)> {
         let base = self.closed_base(s)?;
+        if self.state.get(base + SHAPE) == Some(&NESTED) {
+            return self.nested_interval(s, base, t, f);
+        }
         match self.closed_root(base) {
             Some(root) => Some(self.closed_fold::<f32>(root, t, f)),
             None => self.tree_interval(base, t, f),

@@ -302,7 +302,7 @@ pub(super) const FLAGS: usize = 2;
 /// Slot flag: an early verdict was emitted for this time.
 pub(super) const DECIDED: u32 = 1;
 /// Slot flag: ... at this frame.
-const NEW: u32 = 2;
+pub(super) const NEW: u32 = 2;
 
 impl<'t> Monitor<'t, '_> {
     /// The interval rings, to read.
@@ -417,33 +417,35 @@ impl<'t> Monitor<'t, '_> {
         // Running aggregates for the unbounded past operators, from the main
         // pass's state (all final operand values folded in).
         let mut run = (B::running(self, n), B::running(self, n));
+        // Consecutive times: each ring's slot stepped, not found.
+        let (mut sx, mut sy, mut so) = (cx.index(first), cy.index(first), own.index(first));
         for t in first..=f {
-            let read = |c: &Cursor| B::read(&self.rings(), c, t);
+            let read = |c: &Cursor, i: usize| B::read_at(&self.rings(), c, i);
             let (lo, hi): (B, B) = match op {
                 Op::Not { .. } => {
-                    let (l, h) = read(&cx);
+                    let (l, h) = read(&cx, sx);
                     (h.negated(), l.negated())
                 }
                 Op::And { .. } => {
-                    let ((a, b), (c, e)) = (read(&cx), read(&cy));
+                    let ((a, b), (c, e)) = (read(&cx, sx), read(&cy, sy));
                     (a.min(c), b.min(e))
                 }
                 Op::Or { .. } => {
-                    let ((a, b), (c, e)) = (read(&cx), read(&cy));
+                    let ((a, b), (c, e)) = (read(&cx, sx), read(&cy, sy));
                     (a.max(c), b.max(e))
                 }
                 Op::OnceUnbounded { .. } => {
-                    let (l, h) = read(&cx);
+                    let (l, h) = read(&cx, sx);
                     run = (run.0.max(l), run.1.max(h));
                     run
                 }
                 Op::HistoricallyUnbounded { .. } => {
-                    let (l, h) = read(&cx);
+                    let (l, h) = read(&cx, sx);
                     run = (run.0.min(l), run.1.min(h));
                     run
                 }
                 Op::SinceUnbounded { .. } => {
-                    let ((pl, ph), (ql, qh)) = (read(&cx), read(&cy));
+                    let ((pl, ph), (ql, qh)) = (read(&cx, sx), read(&cy, sy));
                     run = (ql.max(pl.min(run.0)), qh.max(ph.min(run.1)));
                     run
                 }
@@ -460,7 +462,8 @@ impl<'t> Monitor<'t, '_> {
                 | Op::Dist { .. }
                 | Op::Delay { .. } => return,
             };
-            B::write(self, own, own.index(t), (lo, hi), t == f, false);
+            B::write(self, own, so, (lo, hi), t == f, false);
+            (sx, sy, so) = (cx.next(sx), cy.next(sy), own.next(so));
         }
     }
 

@@ -343,6 +343,23 @@ fn window_table(closed: bool) -> Vec<u32> {
     let neither = b.node(Op::Or { x: f2, y: either }).unwrap();
     let neither = b.node(Op::Not { x: neither }).unwrap();
     roots.extend([reach_avoid, neither]);
+    // Windows over operands with open times (`closed_nested`): a response,
+    // `F` over `G` on a range ending at zero, `G` whose unseen frames hold,
+    // `F` over until.
+    let later = b.node(Op::Eventually { x: q, window: Window { lo: 0, hi: 2 } }).unwrap();
+    let now = b.align(p, 2).unwrap();
+    let response = b.node(Op::Or { x: now, y: later }).unwrap();
+    let at_zero_always = b.node(Op::Always { x: at_zero, window: Window { lo: 0, hi: 2 } }).unwrap();
+    let holds_later = b.node(Op::Eventually { x: always_true, window: Window { lo: 0, hi: 2 } }).unwrap();
+    let until = b.node(Op::Until { phi: p, psi: q, window: Window { lo: 0, hi: 2 } }).unwrap();
+    let nested = [
+        Op::Always { x: response, window: Window { lo: 0, hi: 4 } },
+        Op::Eventually { x: at_zero_always, window: Window { lo: 1, hi: 3 } },
+        Op::Always { x: holds_later, window: Window { lo: 1, hi: 3 } },
+        Op::Always { x: holds_later, window: Window { lo: 0, hi: 3 } },
+        Op::Eventually { x: until, window: Window { lo: 0, hi: 2 } },
+    ];
+    roots.extend(nested.into_iter().map(|op| b.node(op).unwrap()));
     for (i, &root) in roots.iter().enumerate() {
         if !closed {
             b.node(Op::Not { x: root }).unwrap();
@@ -359,7 +376,7 @@ fn closed_windows_decide_as_the_window_sweep_does() {
     let (closed, swept) = (window_table(true), window_table(false));
     let (closed, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&closed)).unwrap();
     let (swept, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&swept)).unwrap();
-    assert_eq!(closed.closed_specs(), 0x3ff, "every spec's root is a closed window or combination");
+    assert_eq!(closed.closed_specs(), 0x7fff, "every spec's root is a closed window, combination or nested window");
     assert_eq!(swept.closed_specs(), 0, "a root read by another node is not closed");
     let values = [0.0f32, 0.5, -0.75, 1.0, 0.25, -1.0, 0.3, -0.2, 0.0, 0.9, -0.5, 0.25];
     let frames = if cfg!(miri) { 16 } else { 200 };

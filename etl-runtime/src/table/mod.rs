@@ -309,6 +309,14 @@ impl<'a> MonitorTable<'a> {
     pub fn closed_specs(&self) -> u64 {
         self.layout.closed_specs
     }
+    /// Whether spec `s` is closed ([`MonitorTable::closed_specs`]) with a
+    /// root `F` or `G` over an operand that has open times itself
+    /// (`G[0,30](p → F[0,10] q)`): the window sweep keeps the operand's
+    /// bounds, and the root's decisions follow from the operand's
+    /// (`monitor::closed_nested`) instead of a sweep of its own.
+    pub fn is_nested_closed(&self, s: SpecId) -> bool {
+        self.is_closed(s.index()) && crate::monitor::is_nested(self, self.spec_slot(s).0)
+    }
     /// The index of spec `s`'s closed-window state, if it has one.
     pub(crate) fn closed_slot(&self, s: usize) -> Option<usize> {
         let mask = self.layout.closed_specs;
@@ -329,9 +337,11 @@ impl<'a> MonitorTable<'a> {
             // The nodes whose open bounds the spec keeps itself: the root, or
             // a combination's (their other readers would need them).
             let tree = if closed_window { None } else { crate::monitor::ClosedTree::of(self, root) };
+            // A window over an operand with open times keeps its own only.
+            let nested = crate::monitor::is_nested(self, root);
             let kept: &[NodeId] = match &tree {
                 Some(tree) => &tree.nodes[..tree.node_count],
-                None if closed_window => core::slice::from_ref(&root),
+                None if closed_window || nested => core::slice::from_ref(&root),
                 None => continue,
             };
             let read_outside = (0..self.node_count())

@@ -1,0 +1,326 @@
+//! Early verdicts of a *window over an open operand*: a spec whose root is
+//! `F[a,b] x` or `G[a,b] x` where `x` has open times itself —
+//! `G[0,30](p → F[0,10] q)`, a response pattern, or any nesting — and no
+//! other node reads the root ([`crate::MonitorTable::closed_specs`]).
+//!
+//! The window sweep keeps `x`'s bounds at its open times as before (its ring
+//! holds them, and flags each time whose sign became certain this frame); it
+//! no longer sweeps the root's window over them at every frame. Only the
+//! root's signs decide anything, and those follow from two sets of `x`'s
+//! positions that only grow: `N`, where `hi_x < 0`, and `P`, where
+//! `lo_x > 0` (bounds only narrow as frames come). For `G`, an open time `t`
+//! with seen part `S(t) = [t + a, min(t + b, f)]` is violated once `S(t)`
+//! meets `N` (its `hi` is the minimum of `hi_x` over `S(t)`), satisfied once
+//! `S(t) ⊆ P` and either its window is wholly seen (`t + b ≤ f`) or
+//! `range(x).lo > 0` (its `lo` takes that range end for the unseen part).
+//! `F` is the same with `N` and `P` swapped and `range(x).hi`. Call the set
+//! that decides by meeting `D` and the other `A`.
+//!
+//! A frame's new members are `x`'s positions flagged new in its ring, and
+//! the position that became final with a sign it had not had before. Taken
+//! oldest first, a new member `k` of `D` decides every open `t` whose seen
+//! part holds it and no older member of `D` (found by looking back from `k`,
+//! at most the window); one of `A` decides the `t` whose seen part holds it,
+//! no older new member, and lies in the run of `A` around it. (The time
+//! whose window became wholly seen this frame has `f` in it, which is new
+//! wherever it is decided: it is one of those.) The newest time is checked
+//! as it opens, with nothing of its window seen. Those decided get a flag in the root's ring slot
+//! (decided, new this frame), and the span of them is kept: the frame's
+//! verdicts are read from it, and its flags cleared at the next frame. Only
+//! a verdict folds its seen part for its bounds — the sweep's, bit for bit:
+//! `min` or `max` of `x`'s bounds over `S(t)`, then the unseen frames' range
+//! end.
+//!
+//! A frame costs a look at each of `x`'s open times (as `x`'s own sweep
+//! does), the look back from each new member of `D` to the one before (in
+//! total the positions between, when members come in time order, as they
+//! do for a response), and the runs of `A` around new members — each bounded
+//! by the window; a verdict, and a [`Monitor::interval`] query, `O(b − a)`.
+
+use super::Monitor;
+use super::closed::{NESTED, SHAPE, Shape};
+use super::early::{Bound, Cursor, DECIDED, FLAGS, NEW};
+use crate::table::{NodeId, Op, SpecId};
+use crate::witness::Witnessed;
+
+/// A nested spec's words after [`SHAPE`]: the operand `x` (its base, not a
+/// delay line), whether the root is `F`, its window, its delay (the
+/// spec's), the range end of `x` its unseen frames take (`F`:
+/// `range(x).hi`, `G`: `range(x).lo`), and the span of times this frame
+/// decided (first, end; `u64`s).
+const X: usize = 1;
+const EVENTUALLY: usize = 2;
+const WINDOW_LO: usize = 3;
+const WINDOW_HI: usize = 4;
+const DELAY: usize = 5;
+const RANGE_END: usize = 6;
+const SPAN_FIRST: usize = 7;
+const SPAN_END: usize = 9;
+/// Words of a nested spec's state.
+pub(super) const NESTED_WORDS: usize = 11;
+
+/// A nested spec's window, at a frame.
+struct Outer {
+    /// `F` (else `G`).
+    eventually: bool,
+    a: u64,
+    b: u64,
+    delay: u64,
+    range_end: f32,
+    /// `x`'s delay.
+    x_delay: u64,
+    /// The frame, and the rings of the root and of `x` around it.
+    f: u64,
+    own: Cursor,
+    xs: Cursor,
+}
+
+impl Outer {
+    /// Whether the unseen frames' range end alone puts them on `A`'s side
+    /// (`G`: `range(x).lo > 0`, `F`: `range(x).hi < 0`).
+    fn unseen_agrees(&self) -> bool {
+        if self.eventually { self.range_end < 0.0 } else { self.range_end > 0.0 }
+    }
+
+    /// The window's fold: its identity and combine (`max` for `F`, `min` for `G`).
+    fn fold<B: Bound>(&self) -> (B, impl Fn(B, B) -> B + use<B>) {
+        let eventually = self.eventually;
+        (if eventually { B::BOTTOM } else { B::TOP }, move |p: B, q: B| if eventually { p.max(q) } else { p.min(q) })
+    }
+}
+
+/// Whether `root` is a window over an operand with open times (its own
+/// delay then > 0).
+pub(crate) fn is_nested(table: &crate::MonitorTable<'_>, root: NodeId) -> bool {
+    match table.node(root) {
+        Op::Eventually { x, .. } | Op::Always { x, .. } => table.node_delay(table.base(x)) > 0,
+        _ => false,
+    }
+}
+
+impl<'t> Monitor<'t, '_> {
+    /// Writes a nested spec's state at `base` (its words zeroed).
+    pub(super) fn init_nested(&mut self, base: usize, root: NodeId, delay: u32) {
+        let table = self.plan.table;
+        let Some(super::closed::Window { shape, psi: x, window, .. }) = super::closed::Window::of(table.node(root))
+        else {
+            return;
+        };
+        let params = [
+            (SHAPE, NESTED),
+            (X, table.base(x).0),
+            (EVENTUALLY, u32::from(shape == Shape::Eventually)),
+            (WINDOW_LO, window.lo),
+            (WINDOW_HI, window.hi),
+            (DELAY, delay),
+            (RANGE_END, shape.range_end(&table, x).to_bits()),
+        ];
+        for (at, word) in params {
+            if let Some(w) = self.state.get_mut(base + at) {
+                *w = word;
+            }
+        }
+    }
+
+    /// The window of the nested spec `s` (state at `base`) after frame `f`.
+    fn outer(&self, s: usize, base: usize, f: u64) -> Option<Outer> {
+        let w = |at: usize| self.state.get(base + at).copied();
+        let x = NodeId(w(X)?);
+        let (root, _) = self.plan.table.spec_slot(SpecId(s as u32));
+        let rings = self.rings();
+        Some(Outer {
+            eventually: w(EVENTUALLY)? != 0,
+            a: u64::from(w(WINDOW_LO)?),
+            b: u64::from(w(WINDOW_HI)?),
+            delay: u64::from(w(DELAY)?),
+            range_end: f32::from_bits(w(RANGE_END)?),
+            x_delay: u64::from(self.plan.table.node_delay(x)),
+            f,
+            own: rings.cursor(root, f),
+            xs: rings.cursor(x, f),
+        })
+    }
+
+    fn nested_word(&self, at: usize) -> u64 {
+        match self.state.get(at..at + 2) {
+            Some(&[lo, hi]) => u64::from(lo) | (u64::from(hi) << 32),
+            _ => 0,
+        }
+    }
+
+    fn set_nested_word(&mut self, at: usize, v: u64) {
+        if let Some(w) = self.state.get_mut(at..at + 2) {
+            w.copy_from_slice(&[v as u32, (v >> 32) as u32]);
+        }
+    }
+
+    /// Whether `x`'s position in ring slot `i` is in `P` (`holds`) or `N`.
+    #[inline]
+    fn member_at(&self, o: &Outer, i: usize, holds: bool) -> bool {
+        let (lo, hi) = <f32 as Bound>::read_at(&self.rings(), &o.xs, i);
+        if holds { lo > 0.0 } else { hi < 0.0 }
+    }
+
+    /// A nested spec's frame `f` (after the sweep wrote `x`'s bounds): the
+    /// open times it decides, flagged in the root's ring.
+    pub(super) fn nested_tick(&mut self, s: usize, base: usize, f: u64) {
+        let Some(o) = self.outer(s, base, f) else { return };
+        let first = (f + 1).saturating_sub(o.delay);
+        // Last frame's verdicts are no longer new (the one of them now final
+        // was rewritten by the interval pass); the newest time opens undecided.
+        let (span_first, span_end) = (self.nested_word(base + SPAN_FIRST), self.nested_word(base + SPAN_END));
+        for t in span_first.max(first)..span_end.min(f) {
+            if let Some(w) = self.state.get_mut(o.own.slot(t) + FLAGS) {
+                *w &= !NEW;
+            }
+        }
+        if let Some(w) = self.state.get_mut(o.own.slot(f) + FLAGS) {
+            *w = 0;
+        }
+        let mut span = (u64::MAX, 0);
+        // `x`'s new members in the open times' seen parts, oldest first: its
+        // open times flagged new, and the one final now with a sign.
+        let final_now = f.checked_sub(o.x_delay);
+        let lowest = (first + o.a).max(final_now.unwrap_or(0));
+        let mut previous_a = None;
+        let mut slot = o.xs.index(lowest);
+        for k in lowest..=f {
+            let at = o.xs.slot_at(slot);
+            slot = o.xs.next(slot);
+            let Some(&[lo, hi, flags]) = self.state.get(at..at + 3) else { continue };
+            let (lo, hi) = (f32::from_bits(lo), f32::from_bits(hi));
+            let new = if Some(k) == final_now { flags & DECIDED == 0 } else { flags & NEW != 0 };
+            if !new || !(lo > 0.0 || hi < 0.0) {
+                continue;
+            }
+            // `D` is `P` for `F`, `N` for `G`.
+            if (lo > 0.0) == o.eventually {
+                self.nested_meets(&o, k, first, &mut span);
+            } else {
+                self.nested_run(&o, k, first, &mut previous_a, &mut span);
+            }
+        }
+        // The newest time, as it opens with nothing of its window seen.
+        if o.a > 0 && o.unseen_agrees() {
+            self.nested_decide(&o, f, &mut span);
+        }
+        let (span_first, span_end) = if span.0 < span.1 { span } else { (0, 0) };
+        self.set_nested_word(base + SPAN_FIRST, span_first);
+        self.set_nested_word(base + SPAN_END, span_end);
+    }
+
+    /// `k` new in `D`: every open `t` (from `first` on) whose seen part holds
+    /// it is decided; those whose window also holds an older member of `D`
+    /// already were, or are by that member this frame.
+    fn nested_meets(&mut self, o: &Outer, k: u64, first: u64, span: &mut (u64, u64)) {
+        let Some(last) = k.checked_sub(o.a).map(|t| t.min(o.f)) else { return };
+        let mut from = k.saturating_sub(o.b).max(first);
+        let (mut j, mut i) = (k, o.xs.index(k));
+        while j > from + o.a {
+            j -= 1;
+            i = o.xs.previous(i);
+            if self.member_at(o, i, o.eventually) {
+                from = j - o.a + 1;
+                break;
+            }
+        }
+        for t in from..=last {
+            self.nested_decide(o, t, span);
+        }
+    }
+
+    /// `k` new in `A`: the open `t` (from `first` on) whose seen part holds
+    /// it and not `previous`, this frame's new member of `A` before it, and
+    /// lies in `A`'s run around `k`, are decided.
+    fn nested_run(&mut self, o: &Outer, k: u64, first: u64, previous: &mut Option<u64>, span: &mut (u64, u64)) {
+        let f = o.f;
+        let below = previous.replace(k).map_or(0, |p| p + 1);
+        let Some(last) = k.checked_sub(o.a).map(|t| t.min(f)) else { return };
+        let from = k.saturating_sub(o.b).max(first).max(below.saturating_sub(o.a));
+        if from > last {
+            return;
+        }
+        let a_side = !o.eventually;
+        // The run `[l, r]` of `A` around `k`, as far as those seen parts reach.
+        let at = o.xs.index(k);
+        let (mut l, mut i) = (k, o.xs.previous(at));
+        while l > from + o.a && self.member_at(o, i, a_side) {
+            l -= 1;
+            i = o.xs.previous(i);
+        }
+        let reach = (k + (o.b - o.a)).min(f);
+        let (mut r, mut i) = (k, o.xs.next(at));
+        while r < reach && self.member_at(o, i, a_side) {
+            r += 1;
+            i = o.xs.next(i);
+        }
+        let from = from.max(l - o.a);
+        // Windows wholly seen inside the run, then those still reaching past
+        // `f` if the unseen frames agree.
+        if let Some(complete) = r.checked_sub(o.b) {
+            for t in from..=last.min(complete) {
+                self.nested_decide(o, t, span);
+            }
+        }
+        if r == f && o.unseen_agrees() {
+            for t in from.max((f + 1).saturating_sub(o.b))..=last {
+                self.nested_decide(o, t, span);
+            }
+        }
+    }
+
+    /// Open time `t` is decided: flagged, unless it was before.
+    fn nested_decide(&mut self, o: &Outer, t: u64, span: &mut (u64, u64)) {
+        if let Some(w) = self.state.get_mut(o.own.slot(t) + FLAGS)
+            && *w & DECIDED == 0
+        {
+            *w = DECIDED | NEW;
+            *span = (span.0.min(t), span.1.max(t + 1));
+        }
+    }
+
+    /// The next early verdict of nested spec `s` (state at `base`) from the
+    /// `offset`-th time of this frame's span on, and the offset to go on from.
+    #[inline(never)]
+    pub(super) fn nested_verdict(&self, s: usize, base: usize, offset: u64) -> Option<(super::Verdict, u64)> {
+        let (first, end) = (self.nested_word(base + SPAN_FIRST), self.nested_word(base + SPAN_END));
+        if first + offset >= end {
+            return None;
+        }
+        let f = self.tick.checked_sub(1)?;
+        let o = self.outer(s, base, f)?;
+        let t = (first + offset..end).find(|&t| self.state.get(o.own.slot(t) + FLAGS).is_some_and(|w| w & NEW != 0))?;
+        let (lo, hi, witness) = if self.witnesses {
+            let (l, h) = self.nested_bounds::<Witnessed>(&o, t);
+            // The bound that decided it: `hi` of a violation, `lo` of a satisfaction.
+            (l.rho, h.rho, Some(if h.rho < 0.0 { h.witness } else { l.witness }))
+        } else {
+            let (l, h) = self.nested_bounds::<f32>(&o, t);
+            (l, h, None)
+        };
+        let v = super::Verdict { spec: SpecId(s as u32), t, frame: f, lo, hi, is_final: false, witness };
+        Some((v, t + 1 - first))
+    }
+
+    /// Bounds of the root at open time `t`: its seen part's fold of `x`'s
+    /// bounds (from `x`'s ring), then the unseen frames' range end. O(b − a).
+    fn nested_bounds<B: Bound>(&self, o: &Outer, t: u64) -> (B, B) {
+        let (identity, combine) = o.fold::<B>();
+        let rings = self.rings();
+        let seen = t + o.a..=(t + o.b).min(o.f);
+        let mut i = o.xs.index(*seen.start());
+        let (lo, hi) = seen.fold((identity, identity), |(lo, hi), _| {
+            let (l, h) = B::read_at(&rings, &o.xs, i);
+            i = o.xs.next(i);
+            (combine(lo, l), combine(hi, h))
+        });
+        let shape = if o.eventually { Shape::Eventually } else { Shape::Always };
+        if t + o.b > o.f { shape.with_unseen(lo, hi, B::TOP, o.range_end) } else { (lo, hi) }
+    }
+
+    /// Bounds of nested spec `s` (state at `base`) at open time `t`.
+    pub(super) fn nested_interval(&self, s: usize, base: usize, t: u64, f: u64) -> Option<(f32, f32)> {
+        let o = self.outer(s, base, f)?;
+        Some(self.nested_bounds::<f32>(&o, t))
+    }
+}
