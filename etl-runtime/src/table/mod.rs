@@ -301,11 +301,14 @@ impl<'a> MonitorTable<'a> {
     /// window* (a bit each; see `monitor::closed`): the root is `F`, `G` or
     /// `U` with a delay over operands of delay 0 (final when their frame
     /// comes), or combines with `∧`, `∨`, `¬` up to four `F`/`G` windows
-    /// over such operands and nodes of delay 0 (`monitor::closed_tree`);
-    /// and no node outside reads the root or the combination's nodes, and no
+    /// over such operands and nodes of delay 0 (`monitor::closed_tree`), or
+    /// is `F` or `G` over an operand with open times of its own
+    /// (`monitor::closed_nested`: [`MonitorTable::is_nested_closed`]); and
+    /// no node outside reads the root or the combination's nodes, and no
     /// other spec's root is among them — their open times' bounds are then
     /// needed by nobody but the spec itself, so the interval pass keeps them
-    /// implicitly, in constant amortized time per frame.
+    /// implicitly: in constant amortized time per frame, or (a window over an
+    /// open operand) from the operand's, which the sweep keeps.
     pub fn closed_specs(&self) -> u64 {
         self.layout.closed_specs
     }
