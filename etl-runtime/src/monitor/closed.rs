@@ -492,7 +492,7 @@ impl<'t> Monitor<'t, '_> {
     pub(super) fn closed_fold<B: Bound>(&self, root: Root, t: u64, f: u64) -> (B, B) {
         let rings = self.rings();
         let psi = rings.operand(root.psi, f);
-        let seen = (t + root.window_lo)..=f;
+        let seen = (t + root.window_lo)..f + 1;
         let read = |c, k| B::read(&rings, c, k).0;
         let (lo, hi, m) = match root.shape {
             Shape::Eventually => {

@@ -184,7 +184,7 @@ impl<'t> Monitor<'t, '_> {
         let lowest = (first + o.a).max(final_now.unwrap_or(0));
         let mut previous_a = None;
         let mut slot = o.xs.index(lowest);
-        for k in lowest..=f {
+        for k in lowest..f + 1 {
             let at = o.xs.slot_at(slot);
             slot = o.xs.next(slot);
             let Some(&[lo, hi, flags]) = self.state.get(at..at + 3) else { continue };
@@ -224,7 +224,7 @@ impl<'t> Monitor<'t, '_> {
                 break;
             }
         }
-        for t in from..=last {
+        for t in from..last + 1 {
             self.nested_decide(o, t, span);
         }
     }
@@ -258,12 +258,12 @@ impl<'t> Monitor<'t, '_> {
         // Windows wholly seen inside the run, then those still reaching past
         // `f` if the unseen frames agree.
         if let Some(complete) = r.checked_sub(o.b) {
-            for t in from..=last.min(complete) {
+            for t in from..last.min(complete) + 1 {
                 self.nested_decide(o, t, span);
             }
         }
         if r == f && o.unseen_agrees() {
-            for t in from.max((f + 1).saturating_sub(o.b))..=last {
+            for t in from.max((f + 1).saturating_sub(o.b))..last + 1 {
                 self.nested_decide(o, t, span);
             }
         }
@@ -307,8 +307,8 @@ impl<'t> Monitor<'t, '_> {
     fn nested_bounds<B: Bound>(&self, o: &Outer, t: u64) -> (B, B) {
         let (identity, combine) = o.fold::<B>();
         let rings = self.rings();
-        let seen = t + o.a..=(t + o.b).min(o.f);
-        let mut i = o.xs.index(*seen.start());
+        let seen = t + o.a..(t + o.b).min(o.f) + 1;
+        let mut i = o.xs.index(seen.start);
         let (lo, hi) = seen.fold((identity, identity), |(lo, hi), _| {
             let (l, h) = B::read_at(&rings, &o.xs, i);
             i = o.xs.next(i);

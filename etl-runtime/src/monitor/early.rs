@@ -419,7 +419,7 @@ impl<'t> Monitor<'t, '_> {
         let mut run = (B::running(self, n), B::running(self, n));
         // Consecutive times: each ring's slot stepped, not found.
         let (mut sx, mut sy, mut so) = (cx.index(first), cy.index(first), own.index(first));
-        for t in first..=f {
+        for t in first..f + 1 {
             let read = |c: &Cursor, i: usize| B::read_at(&self.rings(), c, i);
             let (lo, hi): (B, B) = match op {
                 Op::Not { .. } => {
@@ -526,7 +526,7 @@ impl<'t> Monitor<'t, '_> {
         // (one division for the spec, none per time: the slots are stepped).
         let cursor = self.rings().cursor(root, f);
         let mut slot = cursor.index(first + offset);
-        let t = (first + offset..=f).find(|_| {
+        let t = (first + offset..f + 1).find(|_| {
             let flagged = self.state.get(cursor.slot_at(slot) + FLAGS).is_some_and(|w| w & NEW != 0);
             slot = cursor.next(slot);
             flagged

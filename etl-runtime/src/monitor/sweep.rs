@@ -279,6 +279,30 @@ impl Monitor<'_, '_> {
             Some(&[lo, hi]) => (f32::from_bits(lo), f32::from_bits(hi)),
             _ => (0.0, 0.0),
         };
+        // Every open window reaching past `f` (the operand has no open times
+        // of its own): each is the suffix `[t + a, f]`, so one pass back from
+        // the newest time folds them all, a position gained per time.
+        if AHEAD && first + b > f {
+            let a = u64::from(window.lo);
+            let (mut acc, mut slot, mut own_slot) = ((identity, identity), cx.index(f), own.index(f));
+            for t in (first..f + 1).rev() {
+                if t + a <= f {
+                    let v = read(head, slot);
+                    acc = (combine(v.0, acc.0), combine(v.1, acc.1));
+                    slot = cx.previous(slot);
+                }
+                let (lo, hi) = match unseen {
+                    Some((shape, end)) => shape.with_unseen(acc.0, acc.1, <f32 as Bound>::TOP, end),
+                    None => acc,
+                };
+                let at = own.slot_at(own_slot);
+                if let Some(slot) = head.get_mut(at..at + 3).and_then(|s| <&mut [u32; 3]>::try_from(s).ok()) {
+                    super::early::write_slot(slot, lo, hi, t == f, false);
+                }
+                own_slot = own.previous(own_slot);
+            }
+            return;
+        }
         // Backward: each position's fold to the end of its block, kept for
         // the first `count` positions (`lo`, `hi` words in the scratch).
         if len > 0 {
