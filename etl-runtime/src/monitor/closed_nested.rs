@@ -40,7 +40,7 @@
 use super::Monitor;
 use super::closed::{NESTED, SHAPE, Shape};
 use super::early::{Bound, Cursor, DECIDED, FLAGS, NEW};
-use crate::table::{NodeId, Op, SpecId};
+use crate::table::{NodeId, Op, SLOT_WORDS, SpecId};
 use crate::witness::Witnessed;
 
 /// A nested spec's words after [`SHAPE`]: the operand `x` (its base, not a
@@ -295,7 +295,7 @@ impl<'t> Monitor<'t, '_> {
             // The bound that decided it: `hi` of a violation, `lo` of a satisfaction.
             (l.rho, h.rho, Some(if h.rho < 0.0 { h.witness } else { l.witness }))
         } else {
-            let (l, h) = self.nested_bounds::<f32>(&o, t);
+            let (l, h) = self.nested_bounds_plain(&o, t);
             (l, h, None)
         };
         let v = super::Verdict { spec: SpecId(s as u32), t, frame: f, lo, hi, is_final: false, witness };
@@ -318,9 +318,31 @@ impl<'t> Monitor<'t, '_> {
         if t + o.b > o.f { shape.with_unseen(lo, hi, B::TOP, o.range_end) } else { (lo, hi) }
     }
 
+    /// [`Monitor::nested_bounds`] over plain bounds: the seen part's ring
+    /// slots read as at most two runs of words (it may wrap), the same
+    /// combines in the same order.
+    fn nested_bounds_plain(&self, o: &Outer, t: u64) -> (f32, f32) {
+        let (identity, combine) = o.fold::<f32>();
+        let seen = t + o.a..(t + o.b).min(o.f) + 1;
+        let len = seen.end.saturating_sub(seen.start) as usize;
+        let mut acc = (identity, identity);
+        if len > 0 {
+            let start = o.xs.index(seen.start);
+            let before_wrap = len.min(o.xs.capacity().saturating_sub(start));
+            for (from, n) in [(start, before_wrap), (0, len - before_wrap)] {
+                let at = o.xs.slot_at(from);
+                for slot in self.state.get(at..at + SLOT_WORDS as usize * n).unwrap_or(&[]).chunks_exact(3) {
+                    acc = (combine(acc.0, f32::from_bits(slot[0])), combine(acc.1, f32::from_bits(slot[1])));
+                }
+            }
+        }
+        let shape = if o.eventually { Shape::Eventually } else { Shape::Always };
+        if t + o.b > o.f { shape.with_unseen(acc.0, acc.1, f32::TOP, o.range_end) } else { acc }
+    }
+
     /// Bounds of nested spec `s` (state at `base`) at open time `t`.
     pub(super) fn nested_interval(&self, s: usize, base: usize, t: u64, f: u64) -> Option<(f32, f32)> {
         let o = self.outer(s, base, f)?;
-        Some(self.nested_bounds::<f32>(&o, t))
+        Some(self.nested_bounds_plain(&o, t))
     }
 }

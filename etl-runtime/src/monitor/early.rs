@@ -229,6 +229,11 @@ impl Cursor {
         }
     }
 
+    /// Slots in the ring.
+    pub(super) fn capacity(&self) -> usize {
+        self.cap as usize
+    }
+
     /// Index of the ring slot (three words) for time `k`.
     pub(super) fn slot(&self, k: u64) -> usize {
         self.slot_at(self.index(k))
