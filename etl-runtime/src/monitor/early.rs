@@ -422,52 +422,57 @@ impl<'t> Monitor<'t, '_> {
         // Running aggregates for the unbounded past operators, from the main
         // pass's state (all final operand values folded in).
         let mut run = (B::running(self, n), B::running(self, n));
-        // Consecutive times: each ring's slot stepped, not found.
+        let rings = [cx, cy];
+        // One loop per operator (the match outside it).
+        match op {
+            Op::Not { .. } => self.pointwise::<B>(own, rings, first, f, |(l, h), _| (h.negated(), l.negated())),
+            Op::And { .. } => self.pointwise::<B>(own, rings, first, f, |(a, b), (c, e)| (a.min(c), b.min(e))),
+            Op::Or { .. } => self.pointwise::<B>(own, rings, first, f, |(a, b), (c, e)| (a.max(c), b.max(e))),
+            Op::OnceUnbounded { .. } => self.pointwise::<B>(own, rings, first, f, |(l, h), _| {
+                run = (run.0.max(l), run.1.max(h));
+                run
+            }),
+            Op::HistoricallyUnbounded { .. } => self.pointwise::<B>(own, rings, first, f, |(l, h), _| {
+                run = (run.0.min(l), run.1.min(h));
+                run
+            }),
+            Op::SinceUnbounded { .. } => self.pointwise::<B>(own, rings, first, f, |(pl, ph), (ql, qh)| {
+                run = (ql.max(pl.min(run.0)), qh.max(ph.min(run.1)));
+                run
+            }),
+            // Folded in one sweep, or without open times: `open_times` routes them.
+            Op::Eventually { .. }
+            | Op::Always { .. }
+            | Op::Once { .. }
+            | Op::Historically { .. }
+            | Op::Until { .. }
+            | Op::Since { .. }
+            | Op::Const { .. }
+            | Op::Cmp { .. }
+            | Op::Input { .. }
+            | Op::Dist { .. }
+            | Op::Delay { .. } => {}
+        }
+    }
+
+    /// Writes each open time `first..=f` of ring `own` from the bounds of
+    /// its operands' rings at that time (`combine`; a single operand's
+    /// second is the first's ring again), each ring's slot stepped.
+    #[inline(always)]
+    fn pointwise<B: Bound>(
+        &mut self,
+        own: &Cursor,
+        [cx, cy]: [Cursor; 2],
+        first: u64,
+        f: u64,
+        mut combine: impl FnMut((B, B), (B, B)) -> (B, B),
+    ) {
         let (mut sx, mut sy, mut so) = (cx.index(first), cy.index(first), own.index(first));
         for t in first..f + 1 {
-            let read = |c: &Cursor, i: usize| B::read_at(&self.rings(), c, i);
-            let (lo, hi): (B, B) = match op {
-                Op::Not { .. } => {
-                    let (l, h) = read(&cx, sx);
-                    (h.negated(), l.negated())
-                }
-                Op::And { .. } => {
-                    let ((a, b), (c, e)) = (read(&cx, sx), read(&cy, sy));
-                    (a.min(c), b.min(e))
-                }
-                Op::Or { .. } => {
-                    let ((a, b), (c, e)) = (read(&cx, sx), read(&cy, sy));
-                    (a.max(c), b.max(e))
-                }
-                Op::OnceUnbounded { .. } => {
-                    let (l, h) = read(&cx, sx);
-                    run = (run.0.max(l), run.1.max(h));
-                    run
-                }
-                Op::HistoricallyUnbounded { .. } => {
-                    let (l, h) = read(&cx, sx);
-                    run = (run.0.min(l), run.1.min(h));
-                    run
-                }
-                Op::SinceUnbounded { .. } => {
-                    let ((pl, ph), (ql, qh)) = (read(&cx, sx), read(&cy, sy));
-                    run = (ql.max(pl.min(run.0)), qh.max(ph.min(run.1)));
-                    run
-                }
-                // Folded in one sweep, or without open times: `open_times` routes them.
-                Op::Eventually { .. }
-                | Op::Always { .. }
-                | Op::Once { .. }
-                | Op::Historically { .. }
-                | Op::Until { .. }
-                | Op::Since { .. }
-                | Op::Const { .. }
-                | Op::Cmp { .. }
-                | Op::Input { .. }
-                | Op::Dist { .. }
-                | Op::Delay { .. } => return,
-            };
-            B::write(self, own, so, (lo, hi), t == f, false);
+            let rings = self.rings();
+            let (x, y) = (B::read_at(&rings, &cx, sx), B::read_at(&rings, &cy, sy));
+            let bounds = combine(x, y);
+            B::write(self, own, so, bounds, t == f, false);
             (sx, sy, so) = (cx.next(sx), cy.next(sy), own.next(so));
         }
     }
