@@ -43,7 +43,7 @@ pub fn memory_report(table: &MonitorTable<'_>) -> String {
         let early = match (spec.delay, closed, nested) {
             (0, _, _) => "",
             (_, true, true) => {
-                "; early verdicts from its operand's (a window over open times: the window sweep keeps the operand's only)"
+                "; early verdicts from its operand's (a window over an operand with open times: only the operand is swept)"
             }
             (_, true, false) => "; early verdicts in constant time a frame (a closed window)",
             (_, false, _) => "; early verdicts by the window sweep (time linear in the delay a frame)",

@@ -46,7 +46,8 @@ use crate::table::{NodeId, Op, SpecId};
 use crate::witness::Witnessed;
 
 /// Words of a closed spec's state (word offsets below; a combination of
-/// windows has a layout of its own, [`super::closed_tree`]).
+/// windows and a window over an operand with open times have layouts of
+/// their own, [`super::closed_tree`], [`super::closed_nested`]).
 pub(crate) const CLOSED_WORDS: usize = {
     let (tree, nested) = (super::closed_tree::TREE_WORDS, super::closed_nested::NESTED_WORDS);
     let most = if tree > WINDOW_WORDS { tree } else { WINDOW_WORDS };
