@@ -134,14 +134,17 @@ fn per_frame_compiled(words: &[u32], pass: &CompiledPass, frames: &[f32], reps: 
     (interpreted * 1e9 / n as f64, compiled * 1e9 / n as f64)
 }
 
-/// One temporal node over predicates, `W` its window: `(operator, spec)`.
-const WINDOW_SHAPES: [(&str, &str); 6] = [
+/// One temporal node over predicates, `W` its window: `(operator, spec)`;
+/// last, a window `W` over a response of its own (a window over an operand
+/// with open times).
+const WINDOW_SHAPES: [(&str, &str); 7] = [
     ("F", "F[0, W] (p > 0)"),
     ("G", "G[0, W] (p > 0)"),
     ("O", "O[0, W] (p > 0)"),
     ("H", "H[0, W] (p > 0)"),
     ("U", "(p > -0.9) U[0, W] (q > 0.9)"),
     ("S", "(p > -0.9) S[0, W] (q > 0.9)"),
+    ("G(p→F10q)", "G[0, W] ((p > 0) -> F[0, 10] (q > 0))"),
 ];
 
 /// The window tables' header, and a row of ns per frame at w = 10 … 10000.
@@ -207,9 +210,9 @@ fn per_frame_early(words: &[u32], frames: &[f32], skip: usize, reps: usize) -> f
     best * 1e9 / (timed.len() / t.frame_len()).max(1) as f64
 }
 
-/// [`window_flatness`] with early verdicts: the interval pass folds each
-/// node's open windows in one sweep, O(delay + window) per node and frame —
-/// not yet flat (issue 15's goal is w = 10000 within 1.5× of w = 10).
+/// [`window_flatness`] with early verdicts (issue 15's goal: w = 10000
+/// within 1.5× of w = 10). Each row's spec is closed: its open bounds are
+/// kept implicitly (monitor/closed*.rs), not swept.
 fn early_flatness(quick: bool) {
     println!("\n## Early verdicts: per-frame cost of one temporal node against its window (scalar inputs)");
     println!("{}", window_header());

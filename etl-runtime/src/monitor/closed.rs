@@ -250,6 +250,8 @@ impl<'t> Monitor<'t, '_> {
         }
         let table = self.plan.table;
         let mut mask = table.closed_specs();
+        // Windows over open operands' extrema, in spec order after the marks.
+        let mut extrema = self.layout.nested;
         while mask != 0 {
             let s = mask.trailing_zeros() as usize;
             mask &= mask - 1;
@@ -267,7 +269,8 @@ impl<'t> Monitor<'t, '_> {
             };
             mark(self, root);
             if super::closed_nested::is_nested(&table, root) {
-                self.init_nested(base, root, delay);
+                self.init_nested(base, root, delay, extrema);
+                extrema += super::closed_nested::nested_words(&table, root);
                 continue;
             }
             let range_end = shape.range_end(&table, psi);

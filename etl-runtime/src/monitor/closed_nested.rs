@@ -34,8 +34,15 @@
 //! A frame costs a look at each of `x`'s open times (as `x`'s own sweep
 //! does), the look back from each new member of `D` to the one before (in
 //! total the positions between, when members come in time order, as they
-//! do for a response), and the runs of `A` around new members — each bounded
-//! by the window; a verdict, and a [`Monitor::interval`] query, `O(b − a)`.
+//! do for a response), and the runs of `A` around new members: a look back
+//! jumps over the two runs of `A` kept from before (a run's positions stay
+//! in `A`), so in time order it is constant amortized too; each is bounded
+//! by the window. A verdict's bounds fold the final part of its seen part
+//! from the *extrema* (the final positions that beat all after them: a
+//! bisection) and the open part, at most `x`'s delay, from `x`'s ring, as
+//! does a [`Monitor::interval`] query; with witnesses a verdict folds the
+//! whole seen part, `O(b − a)`. `cargo bench --bench suite -- early` times
+//! a window over a response at w = 10 … 10000.
 
 use super::Monitor;
 use super::closed::{NESTED, SHAPE, Shape};
@@ -46,8 +53,10 @@ use crate::witness::Witnessed;
 /// A nested spec's words after [`SHAPE`]: the operand `x` (its base, not a
 /// delay line), whether the root is `F`, its window, its delay (the
 /// spec's), the range end of `x` its unseen frames take (`F`:
-/// `range(x).hi`, `G`: `range(x).lo`), and the span of times this frame
-/// decided (first, end; `u64`s).
+/// `range(x).hi`, `G`: `range(x).lo`), the span of times this frame
+/// decided (first, end; `u64`s), where its extrema are (a `u64`), and two
+/// runs of `A` it found (first, end each: positions all in `A`, which stay
+/// there — a later look back through them jumps over them).
 const X: usize = 1;
 const EVENTUALLY: usize = 2;
 const WINDOW_LO: usize = 3;
@@ -56,8 +65,33 @@ const DELAY: usize = 5;
 const RANGE_END: usize = 6;
 const SPAN_FIRST: usize = 7;
 const SPAN_END: usize = 9;
+const EXTREMA: usize = 11;
+const RUNS: usize = 13;
 /// Words of a nested spec's state.
-pub(super) const NESTED_WORDS: usize = 11;
+pub(super) const NESTED_WORDS: usize = RUNS + 8;
+
+/// The *extrema* of a nested spec (after the closed states, [`nested_words`]
+/// words each): the final positions of `x` inside the open times' seen
+/// parts whose value is below (`G`; above for `F`) every final value after
+/// it, oldest first — so the fold of `x`'s final values over `[j, f − D_x]`
+/// is the value of the first kept position `≥ j`, found by bisection. A ring
+/// of `b − a + 1` positions (`u64`s) after its first slot and length; each
+/// frame drops the positions no open time sees and pushes the newly final
+/// one over those it beats: constant amortized time.
+const EXTREMA_HEAD: usize = 0;
+const EXTREMA_LEN: usize = 1;
+const EXTREMA_RING: usize = 2;
+
+/// Words of the extrema of spec root `root`, if it is a window over an
+/// operand with open times ([`is_nested`]); else 0.
+pub(crate) fn nested_words(table: &crate::MonitorTable<'_>, root: NodeId) -> usize {
+    match table.node(root) {
+        Op::Eventually { window, .. } | Op::Always { window, .. } if is_nested(table, root) => {
+            EXTREMA_RING + 2 * (window.width() as usize)
+        }
+        _ => 0,
+    }
+}
 
 /// A nested spec's window, at a frame.
 struct Outer {
@@ -73,6 +107,9 @@ struct Outer {
     f: u64,
     own: Cursor,
     xs: Cursor,
+    /// The extrema's first word, and the spec's state's.
+    extrema: usize,
+    base: usize,
 }
 
 impl Outer {
@@ -99,8 +136,9 @@ pub(crate) fn is_nested(table: &crate::MonitorTable<'_>, root: NodeId) -> bool {
 }
 
 impl<'t> Monitor<'t, '_> {
-    /// Writes a nested spec's state at `base` (its words zeroed).
-    pub(super) fn init_nested(&mut self, base: usize, root: NodeId, delay: u32) {
+    /// Writes a nested spec's state at `base` (its words zeroed), its
+    /// extrema at `extrema`.
+    pub(super) fn init_nested(&mut self, base: usize, root: NodeId, delay: u32, extrema: usize) {
         let table = self.plan.table;
         let Some(super::closed::Window { shape, psi: x, window, .. }) = super::closed::Window::of(table.node(root))
         else {
@@ -120,6 +158,7 @@ impl<'t> Monitor<'t, '_> {
                 *w = word;
             }
         }
+        self.set_nested_word(base + EXTREMA, extrema as u64);
     }
 
     /// The window of the nested spec `s` (state at `base`) after frame `f`.
@@ -138,7 +177,72 @@ impl<'t> Monitor<'t, '_> {
             f,
             own: rings.cursor(root, f),
             xs: rings.cursor(x, f),
+            extrema: usize::try_from(self.nested_word(base + EXTREMA)).ok()?,
+            base,
         })
+    }
+
+    /// `x`'s final value at position `k` (its ring's `lo`).
+    fn final_value(&self, o: &Outer, k: u64) -> f32 {
+        f32::from_bits(self.state.get(o.xs.slot(k)).copied().unwrap_or(0))
+    }
+
+    /// The state word of the extrema's `i`-th kept position (from the first).
+    fn extremum_at(&self, o: &Outer, head: usize, i: usize) -> usize {
+        let width = (o.b - o.a + 1) as usize;
+        let slot = head + i;
+        o.extrema + EXTREMA_RING + 2 * if slot >= width { slot - width } else { slot }
+    }
+
+    /// The extrema after frame `f`: positions before `lowest` (no open time
+    /// sees them) dropped, then `x`'s newly final position pushed over the
+    /// kept ones it beats or equals.
+    fn nested_extrema_tick(&mut self, o: &Outer, lowest: u64, final_now: Option<u64>) {
+        let width = (o.b - o.a + 1) as usize;
+        let word = |m: &Self, at: usize| m.state.get(at).copied().unwrap_or(0) as usize;
+        let (mut head, mut len) = (word(self, o.extrema + EXTREMA_HEAD), word(self, o.extrema + EXTREMA_LEN));
+        let position = |m: &Self, head: usize, i: usize| m.nested_word(m.extremum_at(o, head, i));
+        while len > 0 && position(self, head, 0) < lowest {
+            head = if head + 1 >= width { 0 } else { head + 1 };
+            len -= 1;
+        }
+        if let Some(k) = final_now {
+            let v = self.final_value(o, k);
+            // `G` keeps the minimum of what follows, `F` the maximum.
+            let beaten = |u: f32| if o.eventually { u <= v } else { u >= v };
+            while len > 0 && beaten(self.final_value(o, position(self, head, len - 1))) {
+                len -= 1;
+            }
+            if len == width {
+                // Cannot happen (the seen parts hold `b − a` final positions):
+                // drop the oldest rather than overrun.
+                head = if head + 1 >= width { 0 } else { head + 1 };
+                len -= 1;
+            }
+            let at = self.extremum_at(o, head, len);
+            self.set_nested_word(at, k);
+            len += 1;
+        }
+        for (at, v) in [(EXTREMA_HEAD, head), (EXTREMA_LEN, len)] {
+            if let Some(w) = self.state.get_mut(o.extrema + at) {
+                *w = v as u32;
+            }
+        }
+    }
+
+    /// The fold of `x`'s final values over `[j, f − D_x]` (`j` in an open
+    /// time's seen part): the value of the first kept position `≥ j`.
+    fn final_extremum(&self, o: &Outer, j: u64) -> Option<f32> {
+        let word = |at: usize| self.state.get(at).copied().unwrap_or(0) as usize;
+        let (head, len) = (word(o.extrema + EXTREMA_HEAD), word(o.extrema + EXTREMA_LEN));
+        let position = |i: usize| self.nested_word(self.extremum_at(o, head, i));
+        // Positions increase from the first: the first one `≥ j`.
+        let (mut lo, mut hi) = (0, len);
+        while lo < hi {
+            let mid = lo + (hi - lo) / 2;
+            if position(mid) < j { lo = mid + 1 } else { hi = mid }
+        }
+        (lo < len).then(|| self.final_value(o, position(lo)))
     }
 
     fn nested_word(&self, at: usize) -> u64 {
@@ -178,9 +282,10 @@ impl<'t> Monitor<'t, '_> {
             *w = 0;
         }
         let mut span = (u64::MAX, 0);
+        let final_now = f.checked_sub(o.x_delay);
+        self.nested_extrema_tick(&o, first + o.a, final_now);
         // `x`'s new members in the open times' seen parts, oldest first: its
         // open times flagged new, and the one final now with a sign.
-        let final_now = f.checked_sub(o.x_delay);
         let lowest = (first + o.a).max(final_now.unwrap_or(0));
         let mut previous_a = None;
         let mut slot = o.xs.index(lowest);
@@ -244,8 +349,14 @@ impl<'t> Monitor<'t, '_> {
         // The run `[l, r]` of `A` around `k`, as far as those seen parts reach.
         let at = o.xs.index(k);
         let (mut l, mut i) = (k, o.xs.previous(at));
+        let known = self.nested_runs(o);
         while l > from + o.a && self.member_at(o, i, a_side) {
             l -= 1;
+            if let Some(&(first, _)) = known.iter().find(|&&(first, end)| first < l && l < end) {
+                // Inside a run found before: all of it is in `A` still.
+                l = first.max(from + o.a);
+                i = o.xs.index(l);
+            }
             i = o.xs.previous(i);
         }
         let reach = (k + (o.b - o.a)).min(f);
@@ -254,6 +365,7 @@ impl<'t> Monitor<'t, '_> {
             r += 1;
             i = o.xs.next(i);
         }
+        self.nested_keep_run(o, known, (l, r + 1));
         let from = from.max(l - o.a);
         // Windows wholly seen inside the run, then those still reaching past
         // `f` if the unseen frames agree.
@@ -266,6 +378,40 @@ impl<'t> Monitor<'t, '_> {
             for t in from.max((f + 1).saturating_sub(o.b))..last + 1 {
                 self.nested_decide(o, t, span);
             }
+        }
+    }
+
+    /// The two runs of `A` kept (first, end; empty if `first ≥ end`).
+    fn nested_runs(&self, o: &Outer) -> [(u64, u64); 2] {
+        let at = |i: usize| self.nested_word(o.base + RUNS + 2 * i);
+        [(at(0), at(1)), (at(2), at(3))]
+    }
+
+    /// Keeps `run` (all in `A`): joined to the kept runs it touches, else in
+    /// place of an empty one or of the older.
+    fn nested_keep_run(&mut self, o: &Outer, mut kept: [(u64, u64); 2], mut run: (u64, u64)) {
+        let touches = |(first, end): (u64, u64), run: (u64, u64)| first < end && run.0 <= end && first <= run.1;
+        let [t0, t1] = [touches(kept[0], run), touches(kept[1], run)];
+        for (k, t) in kept.iter().zip([t0, t1]) {
+            if t {
+                run = (run.0.min(k.0), run.1.max(k.1));
+            }
+        }
+        let empty = |(first, end): (u64, u64)| first >= end;
+        let slot = match (t0, t1) {
+            (true, _) => 0,
+            (false, true) => 1,
+            (false, false) if empty(kept[0]) => 0,
+            (false, false) if empty(kept[1]) => 1,
+            (false, false) => usize::from(kept[1].1 < kept[0].1),
+        };
+        kept[slot] = run;
+        if t0 && t1 {
+            kept[1] = (0, 0);
+        }
+        for (i, (first, end)) in kept.into_iter().enumerate() {
+            self.set_nested_word(o.base + RUNS + 4 * i, first);
+            self.set_nested_word(o.base + RUNS + 4 * i + 2, end);
         }
     }
 
@@ -323,9 +469,17 @@ impl<'t> Monitor<'t, '_> {
     /// combines in the same order.
     fn nested_bounds_plain(&self, o: &Outer, t: u64) -> (f32, f32) {
         let (identity, combine) = o.fold::<f32>();
-        let seen = t + o.a..(t + o.b).min(o.f) + 1;
-        let len = seen.end.saturating_sub(seen.start) as usize;
+        // The final part of the seen part from the extrema, the open part
+        // (at most `x`'s delay) folded.
+        let open = (o.f + 1).saturating_sub(o.x_delay);
         let mut acc = (identity, identity);
+        if t + o.a < open
+            && let Some(v) = self.final_extremum(o, t + o.a)
+        {
+            acc = (v, v);
+        }
+        let seen = (t + o.a).max(open)..(t + o.b).min(o.f) + 1;
+        let len = seen.end.saturating_sub(seen.start) as usize;
         if len > 0 {
             let start = o.xs.index(seen.start);
             let before_wrap = len.min(o.xs.capacity().saturating_sub(start));
@@ -340,7 +494,8 @@ impl<'t> Monitor<'t, '_> {
         if t + o.b > o.f { shape.with_unseen(acc.0, acc.1, f32::TOP, o.range_end) } else { acc }
     }
 
-    /// Bounds of nested spec `s` (state at `base`) at open time `t`.
+    /// Bounds of nested spec `s` (state at `base`) at open time `t`: a
+    /// bisection of the extrema, and the open part of its seen part folded.
     pub(super) fn nested_interval(&self, s: usize, base: usize, t: u64, f: u64) -> Option<(f32, f32)> {
         let o = self.outer(s, base, f)?;
         Some(self.nested_bounds_plain(&o, t))

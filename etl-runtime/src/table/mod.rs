@@ -194,6 +194,9 @@ pub(crate) struct StateLayout {
     /// a bit per node marking the nodes they keep. Last.
     pub closed: usize,
     pub closed_marks: usize,
+    /// After the marks, each window over an open operand's extrema of its
+    /// operand's final values ([`crate::monitor::nested_words`]), in spec order.
+    pub nested: usize,
     /// The whole state.
     pub total: usize,
 }
@@ -283,8 +286,10 @@ impl<'a> MonitorTable<'a> {
         let closed_count = self.layout.closed_specs.count_ones() as usize;
         let closed_marks = closed.saturating_add(closed_count.saturating_mul(crate::monitor::CLOSED_WORDS));
         let marks = if early && closed_count > 0 { self.node_count().div_ceil(32) } else { 0 };
-        let total = if early { closed_marks.saturating_add(marks) } else { closed };
-        StateLayout { witness, early_witness, scratch, closed, closed_marks, total }
+        let nested = closed_marks.saturating_add(marks);
+        let nested_words = if early { self.nested_words() } else { 0 };
+        let total = if early { nested.saturating_add(nested_words) } else { closed };
+        StateLayout { witness, early_witness, scratch, closed, closed_marks, nested, total }
     }
     /// This table with other witness keys (tests compare the two widths).
     #[cfg(test)]
@@ -319,6 +324,18 @@ impl<'a> MonitorTable<'a> {
     /// (`monitor::closed_nested`) instead of a sweep of its own.
     pub fn is_nested_closed(&self, s: SpecId) -> bool {
         self.is_closed(s.index()) && crate::monitor::is_nested(self, self.spec_slot(s).0)
+    }
+    /// Words of the closed specs' windows over open operands' extrema
+    /// ([`crate::monitor::nested_words`] each).
+    fn nested_words(&self) -> usize {
+        let mut mask = self.layout.closed_specs;
+        let mut words = 0usize;
+        while mask != 0 {
+            let s = mask.trailing_zeros();
+            mask &= mask - 1;
+            words = words.saturating_add(crate::monitor::nested_words(self, self.spec_slot(SpecId(s)).0));
+        }
+        words
     }
     /// The index of spec `s`'s closed-window state, if it has one.
     pub(crate) fn closed_slot(&self, s: usize) -> Option<usize> {
