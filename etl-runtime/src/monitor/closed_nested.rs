@@ -119,6 +119,11 @@ impl Outer {
         if self.eventually { self.range_end < 0.0 } else { self.range_end > 0.0 }
     }
 
+    /// The window's width, `b − a + 1` (`a ≤ b`: the loader checked it).
+    fn width(&self) -> usize {
+        (self.b.saturating_sub(self.a) + 1) as usize
+    }
+
     /// The window's fold: its identity and combine (`max` for `F`, `min` for `G`).
     fn fold<B: Bound>(&self) -> (B, impl Fn(B, B) -> B + use<B>) {
         let eventually = self.eventually;
@@ -189,7 +194,7 @@ impl<'t> Monitor<'t, '_> {
 
     /// The state word of the extrema's `i`-th kept position (from the first).
     fn extremum_at(&self, o: &Outer, head: usize, i: usize) -> usize {
-        let width = (o.b - o.a + 1) as usize;
+        let width = o.width();
         let slot = head + i;
         o.extrema + EXTREMA_RING + 2 * if slot >= width { slot - width } else { slot }
     }
@@ -198,7 +203,7 @@ impl<'t> Monitor<'t, '_> {
     /// sees them) dropped, then `x`'s newly final position pushed over the
     /// kept ones it beats or equals.
     fn nested_extrema_tick(&mut self, o: &Outer, lowest: u64, final_now: Option<u64>) {
-        let width = (o.b - o.a + 1) as usize;
+        let width = o.width();
         let word = |m: &Self, at: usize| m.state.get(at).copied().unwrap_or(0) as usize;
         let (mut head, mut len) = (word(self, o.extrema + EXTREMA_HEAD), word(self, o.extrema + EXTREMA_LEN));
         let position = |m: &Self, head: usize, i: usize| m.nested_word(m.extremum_at(o, head, i));
@@ -359,7 +364,7 @@ impl<'t> Monitor<'t, '_> {
             }
             i = o.xs.previous(i);
         }
-        let reach = (k + (o.b - o.a)).min(f);
+        let reach = (k + o.width() as u64 - 1).min(f);
         let (mut r, mut i) = (k, o.xs.next(at));
         while r < reach && self.member_at(o, i, a_side) {
             r += 1;
