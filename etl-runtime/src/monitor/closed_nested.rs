@@ -24,12 +24,12 @@
 //! no older new member, and lies in the run of `A` around it. (The time
 //! whose window became wholly seen this frame has `f` in it, which is new
 //! wherever it is decided: it is one of those.) The newest time is checked
-//! as it opens, with nothing of its window seen. Those decided get a flag in the root's ring slot
-//! (decided, new this frame), and the span of them is kept: the frame's
-//! verdicts are read from it, and its flags cleared at the next frame. Only
-//! a verdict folds its seen part for its bounds — the sweep's, bit for bit:
-//! `min` or `max` of `x`'s bounds over `S(t)`, then the unseen frames' range
-//! end.
+//! as it opens, with nothing of its window seen. Those decided get a flag
+//! in the root's ring slot (decided, new this frame), and the span of them
+//! is kept: the frame's verdicts are read from it, and its flags cleared at
+//! the next frame. Only a verdict computes its bounds — the sweep's, bit
+//! for bit: `min` or `max` of `x`'s bounds over `S(t)`, then the unseen
+//! frames' range end.
 //!
 //! A frame costs a look at each of `x`'s open times (as `x`'s own sweep
 //! does), the look back from each new member of `D` to the one before (in
