@@ -39,10 +39,10 @@
 //! in `A`), so in time order it is constant amortized too; each is bounded
 //! by the window. A verdict's bounds fold the final part of its seen part
 //! from the *extrema* (the final positions that beat all after them: a
-//! bisection) and the open part, at most `x`'s delay, from `x`'s ring, as
-//! does a [`Monitor::interval`] query; with witnesses a verdict folds the
-//! whole seen part, `O(b − a)`. `cargo bench --bench suite -- early` times
-//! a window over a response at w = 10 … 10000.
+//! bisection; with witnesses they are kept in the witnesses' order) and the
+//! open part, at most `x`'s delay, from `x`'s ring, as does a
+//! [`Monitor::interval`] query. `cargo bench --bench suite -- early` times a
+//! window over a response at w = 10 … 10000.
 
 use super::Monitor;
 use super::closed::{NESTED, SHAPE, Shape};
@@ -187,11 +187,6 @@ impl<'t> Monitor<'t, '_> {
         })
     }
 
-    /// `x`'s final value at position `k` (its ring's `lo`).
-    fn final_value(&self, o: &Outer, k: u64) -> f32 {
-        f32::from_bits(self.state.get(o.xs.slot(k)).copied().unwrap_or(0))
-    }
-
     /// The state word of the extrema's `i`-th kept position (from the first).
     fn extremum_at(&self, o: &Outer, head: usize, i: usize) -> usize {
         let width = o.width();
@@ -202,7 +197,9 @@ impl<'t> Monitor<'t, '_> {
     /// The extrema after frame `f`: positions before `lowest` (no open time
     /// sees them) dropped, then `x`'s newly final position pushed over the
     /// kept ones it beats or equals.
-    fn nested_extrema_tick(&mut self, o: &Outer, lowest: u64, final_now: Option<u64>) {
+    /// With witnesses the order is theirs (`B`): a witnessed verdict takes
+    /// its final part from the extrema too, and a plain query their value.
+    fn nested_extrema_tick<B: Bound + PartialEq>(&mut self, o: &Outer, lowest: u64, final_now: Option<u64>) {
         let width = o.width();
         let word = |m: &Self, at: usize| m.state.get(at).copied().unwrap_or(0) as usize;
         let (mut head, mut len) = (word(self, o.extrema + EXTREMA_HEAD), word(self, o.extrema + EXTREMA_LEN));
@@ -212,10 +209,11 @@ impl<'t> Monitor<'t, '_> {
             len -= 1;
         }
         if let Some(k) = final_now {
-            let v = self.final_value(o, k);
+            let value = |m: &Self, k: u64| B::read(&m.rings(), &o.xs, k).0;
+            let v = value(self, k);
             // `G` keeps the minimum of what follows, `F` the maximum.
-            let beaten = |u: f32| if o.eventually { u <= v } else { u >= v };
-            while len > 0 && beaten(self.final_value(o, position(self, head, len - 1))) {
+            let beaten = |u: B| if o.eventually { u.max(v) == v } else { u.min(v) == v };
+            while len > 0 && beaten(value(self, position(self, head, len - 1))) {
                 len -= 1;
             }
             if len == width {
@@ -237,7 +235,7 @@ impl<'t> Monitor<'t, '_> {
 
     /// The fold of `x`'s final values over `[j, f − D_x]` (`j` in an open
     /// time's seen part): the value of the first kept position `≥ j`.
-    fn final_extremum(&self, o: &Outer, j: u64) -> Option<f32> {
+    fn final_extremum<B: Bound>(&self, o: &Outer, j: u64) -> Option<B> {
         let word = |at: usize| self.state.get(at).copied().unwrap_or(0) as usize;
         let (head, len) = (word(o.extrema + EXTREMA_HEAD), word(o.extrema + EXTREMA_LEN));
         let position = |i: usize| self.nested_word(self.extremum_at(o, head, i));
@@ -247,7 +245,7 @@ impl<'t> Monitor<'t, '_> {
             let mid = lo + (hi - lo) / 2;
             if position(mid) < j { lo = mid + 1 } else { hi = mid }
         }
-        (lo < len).then(|| self.final_value(o, position(lo)))
+        (lo < len).then(|| B::read(&self.rings(), &o.xs, position(lo)).0)
     }
 
     fn nested_word(&self, at: usize) -> u64 {
@@ -288,7 +286,11 @@ impl<'t> Monitor<'t, '_> {
         }
         let mut span = (u64::MAX, 0);
         let final_now = f.checked_sub(o.x_delay);
-        self.nested_extrema_tick(&o, first + o.a, final_now);
+        if self.witnesses {
+            self.nested_extrema_tick::<Witnessed>(&o, first + o.a, final_now);
+        } else {
+            self.nested_extrema_tick::<f32>(&o, first + o.a, final_now);
+        }
         // `x`'s new members in the open times' seen parts, oldest first: its
         // open times flagged new, and the one final now with a sign.
         let lowest = (first + o.a).max(final_now.unwrap_or(0));
@@ -453,14 +455,23 @@ impl<'t> Monitor<'t, '_> {
         Some((v, t + 1 - first))
     }
 
-    /// Bounds of the root at open time `t`: its seen part's fold of `x`'s
-    /// bounds (from `x`'s ring), then the unseen frames' range end. O(b − a).
+    /// Bounds of the root at open time `t` with witnesses: its seen part's
+    /// fold of `x`'s bounds — the final part from the extrema, the open part
+    /// from `x`'s ring — then the unseen frames' range end.
     fn nested_bounds<B: Bound>(&self, o: &Outer, t: u64) -> (B, B) {
         let (identity, combine) = o.fold::<B>();
         let rings = self.rings();
-        let seen = t + o.a..(t + o.b).min(o.f) + 1;
+        // The final part from the extrema (kept in the witnesses' order), the
+        // open part folded.
+        let open = (o.f + 1).saturating_sub(o.x_delay);
+        let start = (identity, identity);
+        let start = match self.final_extremum::<B>(o, t + o.a) {
+            Some(v) if t + o.a < open => (v, v),
+            _ => start,
+        };
+        let seen = (t + o.a).max(open)..(t + o.b).min(o.f) + 1;
         let mut i = o.xs.index(seen.start);
-        let (lo, hi) = seen.fold((identity, identity), |(lo, hi), _| {
+        let (lo, hi) = seen.fold(start, |(lo, hi), _| {
             let (l, h) = B::read_at(&rings, &o.xs, i);
             i = o.xs.next(i);
             (combine(lo, l), combine(hi, h))
@@ -479,7 +490,7 @@ impl<'t> Monitor<'t, '_> {
         let open = (o.f + 1).saturating_sub(o.x_delay);
         let mut acc = (identity, identity);
         if t + o.a < open
-            && let Some(v) = self.final_extremum(o, t + o.a)
+            && let Some(v) = self.final_extremum::<f32>(o, t + o.a)
         {
             acc = (v, v);
         }

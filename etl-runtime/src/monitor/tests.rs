@@ -388,7 +388,10 @@ fn closed_windows_decide_as_the_window_sweep_does() {
         let mut b = Monitor::with_options(swept, &mut b_state, options).unwrap();
         let mut early = 0;
         for i in 0..frames {
-            let frame = [values[i % values.len()], values[(i * 5 + 3) % values.len()]];
+            // Stretches of equal values too: ties, whose witness the order of
+            // the witnesses picks (the oldest for a minimum).
+            let frame =
+                if i % 24 >= 16 { [0.25, 0.5] } else { [values[i % values.len()], values[(i * 5 + 3) % values.len()]] };
             let got: Vec<Verdict> = a.step(&frame).unwrap().collect();
             let want: Vec<Verdict> = b.step(&frame).unwrap().collect();
             assert_eq!(got, want, "frame {i}, witnesses {witnesses}");
