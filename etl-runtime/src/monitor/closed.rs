@@ -296,11 +296,19 @@ impl<'t> Monitor<'t, '_> {
         self.state.get(base..base + CLOSED_WORDS).and_then(|w| w.try_into().ok()).and_then(Root::of)
     }
 
+    /// The `u64` at word `at` of a closed state (two words, low first).
     #[inline]
-    fn closed_word(&self, at: usize) -> u64 {
+    pub(super) fn closed_word(&self, at: usize) -> u64 {
         match self.state.get(at..at + 2) {
             Some(&[lo, hi]) => u64::from(lo) | (u64::from(hi) << 32),
             _ => 0,
+        }
+    }
+
+    /// Writes [`Monitor::closed_word`].
+    pub(super) fn set_closed_word(&mut self, at: usize, v: u64) {
+        if let Some(w) = self.state.get_mut(at..at + 2) {
+            w.copy_from_slice(&[v as u32, (v >> 32) as u32]);
         }
     }
 

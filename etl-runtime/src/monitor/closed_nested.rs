@@ -124,6 +124,14 @@ impl Outer {
         (self.b.saturating_sub(self.a) + 1) as usize
     }
 
+    /// Time `t`'s bounds from its seen part's fold: the unseen frames'
+    /// range end added if its window reaches past the newest frame (the
+    /// sweep's rule, [`Shape::with_unseen`]).
+    fn with_unseen<B: Bound>(&self, t: u64, lo: B, hi: B) -> (B, B) {
+        let shape = if self.eventually { Shape::Eventually } else { Shape::Always };
+        if t + self.b > self.f { shape.with_unseen(lo, hi, B::TOP, self.range_end) } else { (lo, hi) }
+    }
+
     /// The window's fold: its identity and combine (`max` for `F`, `min` for `G`).
     fn fold<B: Bound>(&self) -> (B, impl Fn(B, B) -> B + use<B>) {
         let eventually = self.eventually;
@@ -163,7 +171,7 @@ impl<'t> Monitor<'t, '_> {
                 *w = word;
             }
         }
-        self.set_nested_word(base + EXTREMA, extrema as u64);
+        self.set_closed_word(base + EXTREMA, extrema as u64);
     }
 
     /// The window of the nested spec `s` (state at `base`) after frame `f`.
@@ -182,7 +190,7 @@ impl<'t> Monitor<'t, '_> {
             f,
             own: rings.cursor(root, f),
             xs: rings.cursor(x, f),
-            extrema: usize::try_from(self.nested_word(base + EXTREMA)).ok()?,
+            extrema: usize::try_from(self.closed_word(base + EXTREMA)).ok()?,
             base,
         })
     }
@@ -203,7 +211,7 @@ impl<'t> Monitor<'t, '_> {
         let width = o.width();
         let word = |m: &Self, at: usize| m.state.get(at).copied().unwrap_or(0) as usize;
         let (mut head, mut len) = (word(self, o.extrema + EXTREMA_HEAD), word(self, o.extrema + EXTREMA_LEN));
-        let position = |m: &Self, head: usize, i: usize| m.nested_word(m.extremum_at(o, head, i));
+        let position = |m: &Self, head: usize, i: usize| m.closed_word(m.extremum_at(o, head, i));
         while len > 0 && position(self, head, 0) < lowest {
             head = if head + 1 >= width { 0 } else { head + 1 };
             len -= 1;
@@ -223,7 +231,7 @@ impl<'t> Monitor<'t, '_> {
                 len -= 1;
             }
             let at = self.extremum_at(o, head, len);
-            self.set_nested_word(at, k);
+            self.set_closed_word(at, k);
             len += 1;
         }
         for (at, v) in [(EXTREMA_HEAD, head), (EXTREMA_LEN, len)] {
@@ -238,7 +246,7 @@ impl<'t> Monitor<'t, '_> {
     fn final_extremum<B: Bound>(&self, o: &Outer, j: u64) -> Option<B> {
         let word = |at: usize| self.state.get(at).copied().unwrap_or(0) as usize;
         let (head, len) = (word(o.extrema + EXTREMA_HEAD), word(o.extrema + EXTREMA_LEN));
-        let position = |i: usize| self.nested_word(self.extremum_at(o, head, i));
+        let position = |i: usize| self.closed_word(self.extremum_at(o, head, i));
         // Positions increase from the first: the first one `≥ j`.
         let (mut lo, mut hi) = (0, len);
         while lo < hi {
@@ -246,19 +254,6 @@ impl<'t> Monitor<'t, '_> {
             if position(mid) < j { lo = mid + 1 } else { hi = mid }
         }
         (lo < len).then(|| B::read(&self.rings(), &o.xs, position(lo)).0)
-    }
-
-    fn nested_word(&self, at: usize) -> u64 {
-        match self.state.get(at..at + 2) {
-            Some(&[lo, hi]) => u64::from(lo) | (u64::from(hi) << 32),
-            _ => 0,
-        }
-    }
-
-    fn set_nested_word(&mut self, at: usize, v: u64) {
-        if let Some(w) = self.state.get_mut(at..at + 2) {
-            w.copy_from_slice(&[v as u32, (v >> 32) as u32]);
-        }
     }
 
     /// Whether `x`'s position in ring slot `i` is in `P` (`holds`) or `N`.
@@ -275,7 +270,7 @@ impl<'t> Monitor<'t, '_> {
         let first = (f + 1).saturating_sub(o.delay);
         // Last frame's verdicts are no longer new (the one of them now final
         // was rewritten by the interval pass); the newest time opens undecided.
-        let (span_first, span_end) = (self.nested_word(base + SPAN_FIRST), self.nested_word(base + SPAN_END));
+        let (span_first, span_end) = (self.closed_word(base + SPAN_FIRST), self.closed_word(base + SPAN_END));
         for t in span_first.max(first)..span_end.min(f) {
             if let Some(w) = self.state.get_mut(o.own.slot(t) + FLAGS) {
                 *w &= !NEW;
@@ -317,8 +312,8 @@ impl<'t> Monitor<'t, '_> {
             self.nested_decide(&o, f, &mut span);
         }
         let (span_first, span_end) = if span.0 < span.1 { span } else { (0, 0) };
-        self.set_nested_word(base + SPAN_FIRST, span_first);
-        self.set_nested_word(base + SPAN_END, span_end);
+        self.set_closed_word(base + SPAN_FIRST, span_first);
+        self.set_closed_word(base + SPAN_END, span_end);
     }
 
     /// `k` new in `D`: every open `t` (from `first` on) whose seen part holds
@@ -390,7 +385,7 @@ impl<'t> Monitor<'t, '_> {
 
     /// The two runs of `A` kept (first, end; empty if `first ≥ end`).
     fn nested_runs(&self, o: &Outer) -> [(u64, u64); 2] {
-        let at = |i: usize| self.nested_word(o.base + RUNS + 2 * i);
+        let at = |i: usize| self.closed_word(o.base + RUNS + 2 * i);
         [(at(0), at(1)), (at(2), at(3))]
     }
 
@@ -417,8 +412,8 @@ impl<'t> Monitor<'t, '_> {
             kept[1] = (0, 0);
         }
         for (i, (first, end)) in kept.into_iter().enumerate() {
-            self.set_nested_word(o.base + RUNS + 4 * i, first);
-            self.set_nested_word(o.base + RUNS + 4 * i + 2, end);
+            self.set_closed_word(o.base + RUNS + 4 * i, first);
+            self.set_closed_word(o.base + RUNS + 4 * i + 2, end);
         }
     }
 
@@ -436,7 +431,7 @@ impl<'t> Monitor<'t, '_> {
     /// `offset`-th time of this frame's span on, and the offset to go on from.
     #[inline(never)]
     pub(super) fn nested_verdict(&self, s: usize, base: usize, offset: u64) -> Option<(super::Verdict, u64)> {
-        let (first, end) = (self.nested_word(base + SPAN_FIRST), self.nested_word(base + SPAN_END));
+        let (first, end) = (self.closed_word(base + SPAN_FIRST), self.closed_word(base + SPAN_END));
         if first + offset >= end {
             return None;
         }
@@ -476,8 +471,7 @@ impl<'t> Monitor<'t, '_> {
             i = o.xs.next(i);
             (combine(lo, l), combine(hi, h))
         });
-        let shape = if o.eventually { Shape::Eventually } else { Shape::Always };
-        if t + o.b > o.f { shape.with_unseen(lo, hi, B::TOP, o.range_end) } else { (lo, hi) }
+        o.with_unseen(t, lo, hi)
     }
 
     /// [`Monitor::nested_bounds`] over plain bounds: the seen part's ring
@@ -506,8 +500,7 @@ impl<'t> Monitor<'t, '_> {
                 }
             }
         }
-        let shape = if o.eventually { Shape::Eventually } else { Shape::Always };
-        if t + o.b > o.f { shape.with_unseen(acc.0, acc.1, f32::TOP, o.range_end) } else { acc }
+        o.with_unseen(t, acc.0, acc.1)
     }
 
     /// Bounds of nested spec `s` (state at `base`) at open time `t`: a
