@@ -135,9 +135,10 @@ fn per_frame_compiled(words: &[u32], pass: &CompiledPass, frames: &[f32], reps: 
 }
 
 /// One temporal node over predicates, `W` its window: `(operator, spec)`;
-/// last, a window `W` over a response of its own (a window over an operand
-/// with open times).
-const WINDOW_SHAPES: [(&str, &str); 7] = [
+/// then a window `W` over a response of its own (a window over an operand
+/// with open times), and a window `W` beside a short nested one (a
+/// combination with a swept leaf).
+const WINDOW_SHAPES: [(&str, &str); 8] = [
     ("F", "F[0, W] (p > 0)"),
     ("G", "G[0, W] (p > 0)"),
     ("O", "O[0, W] (p > 0)"),
@@ -145,6 +146,7 @@ const WINDOW_SHAPES: [(&str, &str); 7] = [
     ("U", "(p > -0.9) U[0, W] (q > 0.9)"),
     ("S", "(p > -0.9) S[0, W] (q > 0.9)"),
     ("G(p→F10q)", "G[0, W] ((p > 0) -> F[0, 10] (q > 0))"),
+    ("F∧F10G5", "F[0, W] (p > 0) && F[0, 10] (G[0, 5] (q > 0))"),
 ];
 
 /// The window tables' header, and a row of ns per frame at w = 10 … 10000.

@@ -366,10 +366,44 @@ fn windows_over_open_operands_are_the_old_passes() {
     let words = etl::compiler::compile_source(src, ".".as_ref()).unwrap_or_else(|d| panic!("{}", d[0].message));
     let (table, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&words)).unwrap();
     assert_eq!(table.closed_specs(), 0x7f, "every root is a window over an operand with open times");
+    run_hand_written(&words);
+}
+
+/// Combinations over parts with open times of their own (each root a closed
+/// combination with swept leaves: `monitor/closed_tree.rs`) — a reach with a
+/// settle, a window or an until, a negated response, a combination of
+/// windows and a past window over a future one, `U[a, a]` (lowered with a
+/// witness part) — against the old pass, with and without a second reader
+/// of a swept part (another spec's root, which stays swept).
+#[test]
+fn combinations_over_swept_parts_are_the_old_passes() {
+    let src = "input x: f32 in [0, 1]\n\
+               input y: f32 in [-1, 1]\n\
+               spec reach_settle = F[0, 6] (x >= 0.5) && F[0, 3] (G[0, 2] (y > 0))\n\
+               spec or_until = G[0, 5] (y > -0.5) || ((y > 0) U[0, 3] (x >= 0.5))\n\
+               spec not_response = !(G[0, 3] ((y > 0) -> F[0, 2] (x >= 0.5)))\n\
+               spec mixed = (F[0, 4] (x > 0.2) && G[1, 3] (y < 0.8)) || O[0, 3] (F[1, 2] (y > 0.5))\n\
+               spec until_at = (x >= 0.25) U[2, 2] (y >= 0)\n\
+               spec shared = F[0, 3] (G[0, 2] (y > 0))\n\
+               spec reads_shared = G[0, 4] (x >= 0.5) && F[0, 3] (G[0, 2] (y > 0))\n";
+    let words = etl::compiler::compile_source(src, ".".as_ref()).unwrap_or_else(|d| panic!("{}", d[0].message));
+    let (table, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&words)).unwrap();
+    // `shared` is read by `reads_shared`: swept; the others closed.
+    assert_eq!(table.closed_specs(), 0b101_1111, "the combinations are closed, the shared root is not");
+    for s in [0, 1, 2, 3, 4, 6] {
+        assert!(table.is_partly_swept(SpecId(s)), "spec {s} keeps its combination, its parts with open times swept");
+    }
+    run_hand_written(&words);
+}
+
+/// [`run_table`] over a hand-written table of inputs `x` in `[0, 1]` and `y`
+/// in `[-1, 1]`: 60 frames that touch 0 and both range ends, the trace
+/// finished and the monitor reset, then 12 frames more.
+fn run_hand_written(words: &[u32]) {
     let values = [0.0f32, 0.5, 1.0, 0.25, 0.0, 0.75, 1.0, 0.0, 0.6, 0.1];
     let frames: Vec<f32> = (0..60).flat_map(|i| [values[i % 10], values[(i * 3 + 1) % 10] * 2.0 - 1.0]).collect();
     let trace = Trace::from_frames(2, frames);
     let events: Vec<Event> =
         (0..60).map(Event::Frame).chain([Event::FinishAndReset]).chain((0..12).map(Event::Frame)).collect();
-    run_table(&words, &trace, &events);
+    run_table(words, &trace, &events);
 }

@@ -39,14 +39,18 @@ pub fn memory_report(table: &MonitorTable<'_>) -> String {
     for (i, spec) in table.specs().enumerate() {
         // How the interval pass keeps this spec's open times (docs/PERFORMANCE.md, "Early verdicts").
         let closed = i < 64 && table.closed_specs() >> i & 1 == 1;
-        let nested = table.is_nested_closed(etl_runtime::table::SpecId(i as u32));
-        let early = match (spec.delay, closed, nested) {
-            (0, _, _) => "",
-            (_, true, true) => {
+        let id = etl_runtime::table::SpecId(i as u32);
+        let (nested, partly) = (table.is_nested_closed(id), table.is_partly_swept(id));
+        let early = match (spec.delay, closed, nested, partly) {
+            (0, ..) => "",
+            (_, true, true, _) => {
                 "; early verdicts from its operand's (a window over an operand with open times: only the operand is swept)"
             }
-            (_, true, false) => "; early verdicts in constant time a frame (a closed window)",
-            (_, false, _) => "; early verdicts by the window sweep (time linear in the delay a frame)",
+            (_, true, false, true) => {
+                "; early verdicts from its parts' (a combination over parts with open times: only those parts are swept)"
+            }
+            (_, true, false, false) => "; early verdicts in constant time a frame (a closed window)",
+            (_, false, ..) => "; early verdicts by the window sweep (time linear in the delay a frame)",
         };
         let _ = writeln!(
             s,

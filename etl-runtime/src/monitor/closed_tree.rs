@@ -2,7 +2,13 @@
 //! with `∧`, `∨` and `¬` (through delay lines), up to [`MAX_LEAVES`] future
 //! windows `F[a,b] x` / `G[a,b] x` over operands of delay 0, and any nodes of
 //! delay 0 — `F[0,20] p ∧ G[0,50] q`, reach-avoid — none of its nodes read
-//! from outside it ([`crate::MonitorTable::closed_specs`]).
+//! from outside it ([`crate::MonitorTable::closed_specs`]). Other leaves with
+//! open times (a window over an open operand, until, a past window over a
+//! future one: `F[0,50] p ∧ F[0,10] G[0,5] q`) are *swept*: the window sweep
+//! keeps their open bounds in their rings, with a flag on each time it newly
+//! decided, and the combination reads them there — its own nodes and its
+//! windows over operands of delay 0 are not swept, so a long window beside
+//! a short nested one costs the short one's sweep only.
 //!
 //! As for a single window ([`super::closed`]), the windows' open bounds are
 //! not kept: each window keeps the last position its operand had the sign
@@ -11,7 +17,8 @@
 //! and `max` are monotone), so a time can become decided at frame `f` only
 //! where a leaf's sign changed: in a window's run, at the time a window's
 //! value becomes final (`f − delay`), or at the newest time `f`. Those
-//! *candidates* are visited in time order and each is checked once, from
+//! *candidates* (and a swept leaf's newly decided times) are visited in
+//! time order and each is checked once, from
 //! the leaves' signs; one found decided gets its bounds — the window sweep's,
 //! bit for bit — from its leaves (a window's open bound folds its seen part,
 //! O(b − a), only for a verdict), and a flag in the root's ring slot so that
@@ -20,7 +27,7 @@
 
 use super::Monitor;
 use super::closed::{DELAY, Root, SHAPE, Shape, TREE};
-use super::early::{Bound, DECIDED, FLAGS};
+use super::early::{Bound, DECIDED, FLAGS, NEW};
 use crate::MonitorTable;
 use crate::table::{NodeId, NodeRecord, Op, Opcode, SpecId};
 use crate::witness::Witnessed;
@@ -35,7 +42,8 @@ const MAX_NODES: usize = 16;
 const ROOT: usize = 1;
 const LEAF_COUNT: usize = 2;
 const LEAVES: usize = 6;
-/// A window's words: its node, shape, operand, first window offset, delay,
+/// A leaf's words: its node, shape ([`SWEPT`] for a swept leaf, which has
+/// no more words but its delay), operand, first window offset, delay,
 /// the range end its unseen frames take (`F`: `range(x).hi`, `G`:
 /// `range(x).lo`), the last position (plus one) whose value decides it (`F`:
 /// `x > 0`, `G`: `x < 0`), and this frame's run (first time, length).
@@ -49,6 +57,8 @@ const L_RANGE_END: usize = 5;
 const L_LAST: usize = 6;
 const L_RUN_FIRST: usize = 8;
 const L_RUN_LEN: usize = 10;
+/// The shape word of a swept leaf (not a [`Shape`]).
+const SWEPT: u32 = 0xff;
 
 /// Words of a closed spec's state: a combination's, the larger layout.
 pub(crate) const TREE_WORDS: usize = {
@@ -64,25 +74,35 @@ pub(crate) struct Tree {
     /// Its windows.
     leaves: [NodeId; MAX_LEAVES],
     leaf_count: usize,
+    swept_leaves: usize,
 }
 
 impl Tree {
     /// The combination rooted at `root`, if it is one: `∧`, `∨`, `¬` (and
-    /// delay lines) down to windows over operands of delay 0, and nodes of
-    /// delay 0; at most [`MAX_LEAVES`] windows and [`MAX_NODES`] nodes.
+    /// delay lines) down to windows over operands of delay 0, nodes of delay
+    /// 0 and other temporal nodes (swept leaves); at most [`MAX_LEAVES`]
+    /// leaves with a delay and [`MAX_NODES`] nodes.
     pub(crate) fn of(table: &MonitorTable<'_>, root: NodeId) -> Option<Tree> {
         if !matches!(table.node(root), Op::And { .. } | Op::Or { .. } | Op::Not { .. }) || table.node_delay(root) == 0 {
             return None;
         }
-        let mut tree =
-            Tree { nodes: [NodeId(0); MAX_NODES], node_count: 0, leaves: [NodeId(0); MAX_LEAVES], leaf_count: 0 };
+        let mut tree = Tree {
+            nodes: [NodeId(0); MAX_NODES],
+            node_count: 0,
+            leaves: [NodeId(0); MAX_LEAVES],
+            leaf_count: 0,
+            swept_leaves: 0,
+        };
         let mut stack = [NodeId(0); MAX_NODES];
         let mut depth = 1;
         stack[0] = root;
         while depth > 0 {
             depth -= 1;
             let n = stack[depth];
-            if table.node_delay(n) == 0 || tree.nodes[..tree.node_count].contains(&n) {
+            if table.node_delay(n) == 0
+                || tree.nodes[..tree.node_count].contains(&n)
+                || tree.leaves[..tree.leaf_count].contains(&n)
+            {
                 // A leaf of delay 0, or a node met before (shared inside).
                 continue;
             }
@@ -104,7 +124,8 @@ impl Tree {
                     tree.leaf_count += 1;
                 }
                 // Windows over open operands, until, past windows over open
-                // operands: their bounds are kept by the window sweep.
+                // operands: *swept* leaves, whose open bounds (and flags) the
+                // window sweep keeps in their rings. Not kept here.
                 Op::Eventually { .. }
                 | Op::Always { .. }
                 | Op::Until { .. }
@@ -113,14 +134,28 @@ impl Tree {
                 | Op::Historically { .. }
                 | Op::OnceUnbounded { .. }
                 | Op::HistoricallyUnbounded { .. }
-                | Op::SinceUnbounded { .. }
-                | Op::Input { .. }
-                | Op::Dist { .. }
-                | Op::Const { .. }
-                | Op::Cmp { .. } => return None,
+                | Op::SinceUnbounded { .. } => {
+                    tree.node_count -= 1;
+                    *tree.leaves.get_mut(tree.leaf_count)? = n;
+                    tree.leaf_count += 1;
+                    tree.swept_leaves += 1;
+                }
+                // Of delay 0, met above.
+                Op::Input { .. } | Op::Dist { .. } | Op::Const { .. } | Op::Cmp { .. } => return None,
             }
         }
         Some(tree)
+    }
+
+    /// Whether leaf `n` is swept: all but `F` and `G` over operands of delay 0.
+    fn is_swept(table: &MonitorTable<'_>, n: NodeId) -> bool {
+        !matches!(table.node(n), Op::Eventually { x, .. } | Op::Always { x, .. } if table.node_delay(x) == 0)
+    }
+
+    /// Leaves whose open bounds the window sweep keeps (windows over open
+    /// operands, until, past windows): their delays a frame, not constant time.
+    pub(crate) fn swept_leaves(&self) -> usize {
+        self.swept_leaves
     }
 }
 
@@ -128,6 +163,8 @@ impl Tree {
 #[derive(Clone, Copy)]
 struct Leaf {
     node: NodeId,
+    /// Its open bounds kept by the window sweep, in its ring (no run, no last position).
+    swept: bool,
     eventually: bool,
     x: NodeId,
     window_lo: u64,
@@ -156,6 +193,7 @@ impl Leaf {
         let long = |at: usize| Some(u64::from(*w.get(at)?) | (u64::from(*w.get(at + 1)?) << 32));
         Some(Leaf {
             node: NodeId(*w.get(L_NODE)?),
+            swept: *w.get(L_SHAPE)? == SWEPT,
             eventually: *w.get(L_SHAPE)? == Shape::Eventually as u32,
             x: NodeId(*w.get(L_X)?),
             window_lo: u64::from(*w.get(L_WINDOW_LO)?),
@@ -212,12 +250,16 @@ impl<'t> Monitor<'t, '_> {
         put(self, LEAF_COUNT, tree.leaf_count as u32);
         put(self, DELAY, delay);
         for (i, &n) in tree.leaves[..tree.leaf_count].iter().enumerate() {
-            // `Tree::of` admits `F` and `G` windows as leaves.
-            let Some(super::closed::Window { shape, psi: x, window, .. }) = super::closed::Window::of(table.node(n))
-            else {
+            let at = LEAVES + i * LEAF_WORDS;
+            // `Tree::of` admits `F` and `G` windows over operands of delay 0;
+            // any other leaf is swept.
+            let window = super::closed::Window::of(table.node(n)).filter(|_| !Tree::is_swept(&table, n));
+            let Some(super::closed::Window { shape, psi: x, window, .. }) = window else {
+                put(self, at + L_NODE, n.0);
+                put(self, at + L_SHAPE, SWEPT);
+                put(self, at + L_DELAY, table.node_delay(n));
                 continue;
             };
-            let at = LEAVES + i * LEAF_WORDS;
             put(self, at + L_NODE, n.0);
             put(self, at + L_SHAPE, shape as u32);
             put(self, at + L_X, x.0);
@@ -245,7 +287,9 @@ impl<'t> Monitor<'t, '_> {
         let count = self.state.get(base + LEAF_COUNT).map_or(0, |&c| (c as usize).min(MAX_LEAVES));
         for i in 0..count {
             let at = base + LEAVES + i * LEAF_WORDS;
-            let Some(leaf) = self.state.get(at..at + LEAF_WORDS).and_then(Leaf::of) else { continue };
+            let Some(leaf) = self.state.get(at..at + LEAF_WORDS).and_then(Leaf::of).filter(|l| !l.swept) else {
+                continue;
+            };
             let v = f32::from_bits(self.state.get(leaf.x.index()).copied().unwrap_or(0));
             // The newest value decides the window's open times after the
             // last one of its sign (see `closed`): `x > 0` for `F`, `x < 0` for `G`.
@@ -303,14 +347,21 @@ impl<'t> Monitor<'t, '_> {
     }
 
     /// The first candidate time `≥ t` (and `≤ f`): in a window's run, a
-    /// window's newly final time, or `f`.
+    /// swept leaf's open time newly decided (flagged new in its ring), a
+    /// leaf's newly final time, or `f`.
     fn next_candidate(&self, base: usize, t: u64, f: u64) -> Option<u64> {
         if t > f {
             return None;
         }
         let mut next = f;
         for leaf in self.tree_leaves(base) {
-            if leaf.run_len > 0 && t < leaf.run_first + leaf.run_len {
+            if leaf.swept {
+                // Its open times from `t` on, up to the best found so far.
+                let from = t.max((f + 1).saturating_sub(leaf.delay));
+                if from < next {
+                    next = self.first_new(leaf.node, from, next, f);
+                }
+            } else if leaf.run_len > 0 && t < leaf.run_first + leaf.run_len {
                 next = next.min(t.max(leaf.run_first));
             }
             if let Some(done) = f.checked_sub(leaf.delay)
@@ -320,6 +371,30 @@ impl<'t> Monitor<'t, '_> {
             }
         }
         Some(next)
+    }
+
+    /// A swept leaf `n`'s bounds at `t` after frame `f`, as the window sweep
+    /// keeps them in its ring (out of line: the walks of combinations
+    /// without swept leaves stay small).
+    #[inline(never)]
+    fn swept_bounds<B: Bound>(&self, n: NodeId, t: u64, f: u64) -> (B, B) {
+        let rings = self.rings();
+        B::read(&rings, &rings.cursor(n, f), t)
+    }
+
+    /// The first time in `[from, to)` flagged new in node `n`'s ring after
+    /// frame `f` (an open time of a swept leaf newly decided), else `to`.
+    #[inline(never)]
+    fn first_new(&self, n: NodeId, from: u64, to: u64, f: u64) -> u64 {
+        let ring = self.rings().cursor(n, f);
+        let mut slot = ring.index(from);
+        for k in from..to {
+            if self.state.get(ring.slot_at(slot) + FLAGS).is_some_and(|w| w & NEW != 0) {
+                return k;
+            }
+            slot = ring.next(slot);
+        }
+        to
     }
 
     /// The window leaf of the combination at `base` that node `n` is.
@@ -372,6 +447,11 @@ impl<'t> Monitor<'t, '_> {
                 Sign { holds: a.fails, fails: a.holds }
             }
             _ => match self.leaf_of(base, n) {
+                // Its open bounds, as the window sweep keeps them.
+                Some(leaf) if leaf.swept => {
+                    let (lo, hi) = self.swept_bounds::<f32>(leaf.node, t, f);
+                    Sign { holds: lo > 0.0, fails: hi < 0.0 }
+                }
                 // The last position of the deciding sign inside the seen part `[t + a, f]`.
                 Some(leaf) => {
                     let inside = leaf.last > t + leaf.window_lo;
@@ -409,6 +489,7 @@ impl<'t> Monitor<'t, '_> {
                 (b.negated(), a.negated())
             }
             _ => match self.leaf_of(base, n) {
+                Some(leaf) if leaf.swept => self.swept_bounds::<B>(leaf.node, t, f),
                 // An open window in its run of this frame: the newest value is
                 // the only one of its sign in the seen part, so it is the fold.
                 Some(leaf) if t >= leaf.run_first && t - leaf.run_first < leaf.run_len => {

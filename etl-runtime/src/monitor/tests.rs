@@ -360,6 +360,18 @@ fn window_table(closed: bool) -> Vec<u32> {
         Op::Eventually { x: until, window: Window { lo: 0, hi: 2 } },
     ];
     roots.extend(nested.into_iter().map(|op| b.node(op).unwrap()));
+    // Combinations with swept leaves (`closed_tree`): a reach beside a
+    // settle (`F` over `G`), a window or an until.
+    let far = b.node(Op::Eventually { x: p, window: Window { lo: 0, hi: 4 } }).unwrap();
+    let stays = b.node(Op::Always { x: q, window: Window { lo: 0, hi: 1 } }).unwrap();
+    let settle = b.node(Op::Eventually { x: stays, window: Window { lo: 0, hi: 2 } }).unwrap();
+    let settle = b.align(settle, 4).unwrap();
+    let reach_settle = b.node(Op::And { x: far, y: settle }).unwrap();
+    let g3 = b.node(Op::Always { x: at_zero, window: Window { lo: 0, hi: 4 } }).unwrap();
+    let until2 = b.node(Op::Until { phi: q, psi: p, window: Window { lo: 0, hi: 2 } }).unwrap();
+    let until2 = b.align(until2, 4).unwrap();
+    let or_until = b.node(Op::Or { x: g3, y: until2 }).unwrap();
+    roots.extend([reach_settle, or_until]);
     for (i, &root) in roots.iter().enumerate() {
         if !closed {
             b.node(Op::Not { x: root }).unwrap();
@@ -376,7 +388,7 @@ fn closed_windows_decide_as_the_window_sweep_does() {
     let (closed, swept) = (window_table(true), window_table(false));
     let (closed, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&closed)).unwrap();
     let (swept, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&swept)).unwrap();
-    assert_eq!(closed.closed_specs(), 0x7fff, "every spec's root is a closed window, combination or nested window");
+    assert_eq!(closed.closed_specs(), 0x1_ffff, "every spec's root is a closed window, combination or nested window");
     assert_eq!(swept.closed_specs(), 0, "a root read by another node is not closed");
     let values = [0.0f32, 0.5, -0.75, 1.0, 0.25, -1.0, 0.3, -0.2, 0.0, 0.9, -0.5, 0.25];
     let frames = if cfg!(miri) { 16 } else { 200 };

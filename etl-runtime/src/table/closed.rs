@@ -8,8 +8,10 @@ impl MonitorTable<'_> {
     /// The specs, of the first 64, whose early verdicts come from a *closed
     /// window* (a bit each; see `monitor::closed`): the root is `F`, `G` or
     /// `U` with a delay over operands of delay 0 (final when their frame
-    /// comes), or combines with `∧`, `∨`, `¬` up to four `F`/`G` windows
-    /// over such operands and nodes of delay 0 (`monitor::closed_tree`), or
+    /// comes), or combines with `∧`, `∨`, `¬` up to four leaves with a
+    /// delay — `F`/`G` windows over such operands, or other temporal nodes,
+    /// which the sweep keeps ([`MonitorTable::is_partly_swept`]) — and nodes
+    /// of delay 0 (`monitor::closed_tree`), or
     /// is `F` or `G` over an operand with open times of its own
     /// (`monitor::closed_nested`: [`MonitorTable::is_nested_closed`]); and
     /// no node outside reads the root or the combination's nodes, and no
@@ -27,6 +29,18 @@ impl MonitorTable<'_> {
     /// (`monitor::closed_nested`) instead of a sweep of its own.
     pub fn is_nested_closed(&self, s: SpecId) -> bool {
         self.is_closed(s.index()) && crate::monitor::is_nested(self, self.spec_slot(s).0)
+    }
+    /// Whether spec `s` is closed ([`MonitorTable::closed_specs`]) with parts
+    /// the window sweep still keeps, in time linear in their delays a frame:
+    /// a nested window's operand ([`MonitorTable::is_nested_closed`]), or
+    /// the leaves of a combination that are not windows over operands of
+    /// delay 0 (`F[0,50] p ∧ F[0,10] G[0,5] q`: its `G[0,5] q` and the `F`
+    /// over it; the `∧` and `F[0,50] p` are kept implicitly).
+    pub fn is_partly_swept(&self, s: SpecId) -> bool {
+        let root = self.spec_slot(s).0;
+        self.is_closed(s.index())
+            && (crate::monitor::is_nested(self, root)
+                || crate::monitor::ClosedTree::of(self, root).is_some_and(|t| t.swept_leaves() > 0))
     }
     /// Words of the closed specs' windows over open operands' extrema
     /// ([`crate::monitor::nested_words`] each).
