@@ -41,9 +41,11 @@ const MAX_NODES: usize = 16;
 /// many windows, its delay at [`DELAY`]; then each window's.
 const ROOT: usize = 1;
 const LEAF_COUNT: usize = 2;
+/// How many swept leaves, whose slots follow the windows' (their node and
+/// delay words only).
+const SWEPT_COUNT: usize = 3;
 const LEAVES: usize = 6;
-/// A leaf's words: its node, shape ([`SWEPT`] for a swept leaf, which has
-/// no more words but its delay), operand, first window offset, delay,
+/// A window's words: its node, shape, operand, first window offset, delay,
 /// the range end its unseen frames take (`F`: `range(x).hi`, `G`:
 /// `range(x).lo`), the last position (plus one) whose value decides it (`F`:
 /// `x > 0`, `G`: `x < 0`), and this frame's run (first time, length).
@@ -57,8 +59,6 @@ const L_RANGE_END: usize = 5;
 const L_LAST: usize = 6;
 const L_RUN_FIRST: usize = 8;
 const L_RUN_LEN: usize = 10;
-/// The shape word of a swept leaf (not a [`Shape`]).
-const SWEPT: u32 = 0xff;
 
 /// Words of a closed spec's state: a combination's, the larger layout.
 pub(crate) const TREE_WORDS: usize = {
@@ -71,10 +71,10 @@ pub(crate) struct Tree {
     /// Its `∧`, `∨`, `¬`, delay lines and windows (not its leaves of delay 0).
     pub(crate) nodes: [NodeId; MAX_NODES],
     pub(crate) node_count: usize,
-    /// Its windows.
+    /// Its windows, then its swept leaves (`swept` of them).
     leaves: [NodeId; MAX_LEAVES],
     leaf_count: usize,
-    swept_leaves: usize,
+    swept: usize,
 }
 
 impl Tree {
@@ -91,7 +91,7 @@ impl Tree {
             node_count: 0,
             leaves: [NodeId(0); MAX_LEAVES],
             leaf_count: 0,
-            swept_leaves: 0,
+            swept: 0,
         };
         let mut stack = [NodeId(0); MAX_NODES];
         let mut depth = 1;
@@ -138,11 +138,19 @@ impl Tree {
                     tree.node_count -= 1;
                     *tree.leaves.get_mut(tree.leaf_count)? = n;
                     tree.leaf_count += 1;
-                    tree.swept_leaves += 1;
+                    tree.swept += 1;
                 }
                 // Of delay 0, met above.
                 Op::Input { .. } | Op::Dist { .. } | Op::Const { .. } | Op::Cmp { .. } => return None,
             }
+        }
+        // Windows first, swept leaves after them (the state's order).
+        let leaves = tree.leaves;
+        let in_order = [false, true].into_iter().flat_map(|swept| {
+            leaves[..tree.leaf_count].iter().copied().filter(move |&n| Tree::is_swept(table, n) == swept)
+        });
+        for (slot, n) in tree.leaves.iter_mut().zip(in_order) {
+            *slot = n;
         }
         Some(tree)
     }
@@ -155,7 +163,7 @@ impl Tree {
     /// Leaves whose open bounds the window sweep keeps (windows over open
     /// operands, until, past windows): their delays a frame, not constant time.
     pub(crate) fn swept_leaves(&self) -> usize {
-        self.swept_leaves
+        self.swept
     }
 }
 
@@ -163,8 +171,6 @@ impl Tree {
 #[derive(Clone, Copy)]
 struct Leaf {
     node: NodeId,
-    /// Its open bounds kept by the window sweep, in its ring (no run, no last position).
-    swept: bool,
     eventually: bool,
     x: NodeId,
     window_lo: u64,
@@ -193,7 +199,6 @@ impl Leaf {
         let long = |at: usize| Some(u64::from(*w.get(at)?) | (u64::from(*w.get(at + 1)?) << 32));
         Some(Leaf {
             node: NodeId(*w.get(L_NODE)?),
-            swept: *w.get(L_SHAPE)? == SWEPT,
             eventually: *w.get(L_SHAPE)? == Shape::Eventually as u32,
             x: NodeId(*w.get(L_X)?),
             window_lo: u64::from(*w.get(L_WINDOW_LO)?),
@@ -247,16 +252,16 @@ impl<'t> Monitor<'t, '_> {
         };
         put(self, SHAPE, TREE);
         put(self, ROOT, root.0);
-        put(self, LEAF_COUNT, tree.leaf_count as u32);
+        put(self, LEAF_COUNT, (tree.leaf_count - tree.swept) as u32);
+        put(self, SWEPT_COUNT, tree.swept as u32);
         put(self, DELAY, delay);
         for (i, &n) in tree.leaves[..tree.leaf_count].iter().enumerate() {
             let at = LEAVES + i * LEAF_WORDS;
-            // `Tree::of` admits `F` and `G` windows over operands of delay 0;
-            // any other leaf is swept.
+            // `Tree::of` puts the windows over operands of delay 0 first; any
+            // other leaf is swept.
             let window = super::closed::Window::of(table.node(n)).filter(|_| !Tree::is_swept(&table, n));
             let Some(super::closed::Window { shape, psi: x, window, .. }) = window else {
                 put(self, at + L_NODE, n.0);
-                put(self, at + L_SHAPE, SWEPT);
                 put(self, at + L_DELAY, table.node_delay(n));
                 continue;
             };
@@ -287,9 +292,7 @@ impl<'t> Monitor<'t, '_> {
         let count = self.state.get(base + LEAF_COUNT).map_or(0, |&c| (c as usize).min(MAX_LEAVES));
         for i in 0..count {
             let at = base + LEAVES + i * LEAF_WORDS;
-            let Some(leaf) = self.state.get(at..at + LEAF_WORDS).and_then(Leaf::of).filter(|l| !l.swept) else {
-                continue;
-            };
+            let Some(leaf) = self.state.get(at..at + LEAF_WORDS).and_then(Leaf::of) else { continue };
             let v = f32::from_bits(self.state.get(leaf.x.index()).copied().unwrap_or(0));
             // The newest value decides the window's open times after the
             // last one of its sign (see `closed`): `x > 0` for `F`, `x < 0` for `G`.
@@ -355,13 +358,7 @@ impl<'t> Monitor<'t, '_> {
         }
         let mut next = f;
         for leaf in self.tree_leaves(base) {
-            if leaf.swept {
-                // Its open times from `t` on, up to the best found so far.
-                let from = t.max((f + 1).saturating_sub(leaf.delay));
-                if from < next {
-                    next = self.first_new(leaf.node, from, next, f);
-                }
-            } else if leaf.run_len > 0 && t < leaf.run_first + leaf.run_len {
+            if leaf.run_len > 0 && t < leaf.run_first + leaf.run_len {
                 next = next.min(t.max(leaf.run_first));
             }
             if let Some(done) = f.checked_sub(leaf.delay)
@@ -370,7 +367,35 @@ impl<'t> Monitor<'t, '_> {
                 next = next.min(done);
             }
         }
+        let swept = self.state.get(base + SWEPT_COUNT).map_or(0, |&c| c as usize);
+        if swept > 0 {
+            next = self.next_swept_candidate(base, swept, t, next, f);
+        }
         Some(next)
+    }
+
+    /// [`Monitor::next_candidate`] of the `swept` swept leaves: the first
+    /// time in `[t, next)` one of them flagged new, or became final at; else
+    /// `next` (out of line: combinations of windows alone do not pay for it).
+    #[inline(never)]
+    fn next_swept_candidate(&self, base: usize, swept: usize, t: u64, mut next: u64, f: u64) -> u64 {
+        let windows = self.state.get(base + LEAF_COUNT).map_or(0, |&c| c as usize);
+        for i in windows..(windows + swept).min(MAX_LEAVES) {
+            let at = base + LEAVES + i * LEAF_WORDS;
+            let word = |k: usize| self.state.get(at + k).copied().unwrap_or(0);
+            let (node, delay) = (NodeId(word(L_NODE)), u64::from(word(L_DELAY)));
+            if let Some(done) = f.checked_sub(delay)
+                && done >= t
+            {
+                next = next.min(done);
+            }
+            // Its open times from `t` on, up to the best found so far.
+            let from = t.max((f + 1).saturating_sub(delay));
+            if from < next {
+                next = self.first_new(node, from, next, f);
+            }
+        }
+        next
     }
 
     /// A swept leaf `n`'s bounds at `t` after frame `f`, as the window sweep
@@ -447,11 +472,6 @@ impl<'t> Monitor<'t, '_> {
                 Sign { holds: a.fails, fails: a.holds }
             }
             _ => match self.leaf_of(base, n) {
-                // Its open bounds, as the window sweep keeps them.
-                Some(leaf) if leaf.swept => {
-                    let (lo, hi) = self.swept_bounds::<f32>(leaf.node, t, f);
-                    Sign { holds: lo > 0.0, fails: hi < 0.0 }
-                }
                 // The last position of the deciding sign inside the seen part `[t + a, f]`.
                 Some(leaf) => {
                     let inside = leaf.last > t + leaf.window_lo;
@@ -461,7 +481,12 @@ impl<'t> Monitor<'t, '_> {
                         Sign { holds: leaf.range_end > 0.0, fails: inside }
                     }
                 }
-                None => unknown,
+                // A swept leaf (a node with open times, not a window over an
+                // operand of delay 0): its bounds as the sweep keeps them.
+                None => {
+                    let (lo, hi) = self.swept_bounds::<f32>(n, t, f);
+                    Sign { holds: lo > 0.0, fails: hi < 0.0 }
+                }
             },
         }
     }
@@ -489,7 +514,6 @@ impl<'t> Monitor<'t, '_> {
                 (b.negated(), a.negated())
             }
             _ => match self.leaf_of(base, n) {
-                Some(leaf) if leaf.swept => self.swept_bounds::<B>(leaf.node, t, f),
                 // An open window in its run of this frame: the newest value is
                 // the only one of its sign in the seen part, so it is the fold.
                 Some(leaf) if t >= leaf.run_first && t - leaf.run_first < leaf.run_len => {
@@ -498,7 +522,8 @@ impl<'t> Monitor<'t, '_> {
                 }
                 // Any other open window: its seen part folded, O(b − a).
                 Some(leaf) => self.closed_fold::<B>(leaf.as_window(), t, f),
-                None => unknown,
+                // A swept leaf.
+                None => self.swept_bounds::<B>(n, t, f),
             },
         }
     }
