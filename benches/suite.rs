@@ -136,9 +136,10 @@ fn per_frame_compiled(words: &[u32], pass: &CompiledPass, frames: &[f32], reps: 
 
 /// One temporal node over predicates, `W` its window: `(operator, spec)`;
 /// then a window `W` over a response of its own (a window over an operand
-/// with open times), and a window `W` beside a short nested one (a
-/// combination with a swept leaf).
-const WINDOW_SHAPES: [(&str, &str); 8] = [
+/// with open times), a window `W` beside a short nested one (a combination
+/// with a swept leaf), and a past window `W` over a response (its final
+/// part from extrema: `monitor/past_open.rs`).
+const WINDOW_SHAPES: [(&str, &str); 9] = [
     ("F", "F[0, W] (p > 0)"),
     ("G", "G[0, W] (p > 0)"),
     ("O", "O[0, W] (p > 0)"),
@@ -147,6 +148,7 @@ const WINDOW_SHAPES: [(&str, &str); 8] = [
     ("S", "(p > -0.9) S[0, W] (q > 0.9)"),
     ("G(p→F10q)", "G[0, W] ((p > 0) -> F[0, 10] (q > 0))"),
     ("F∧F10G5", "F[0, W] (p > 0) && F[0, 10] (G[0, 5] (q > 0))"),
+    ("H(p→F10q)", "H[0, W] ((p > 0) -> F[0, 10] (q > 0))"),
 ];
 
 /// The window tables' header, and a row of ns per frame at w = 10 … 10000.
@@ -213,8 +215,10 @@ fn per_frame_early(words: &[u32], frames: &[f32], skip: usize, reps: usize) -> f
 }
 
 /// [`window_flatness`] with early verdicts (issue 15's goal: w = 10000
-/// within 1.5× of w = 10). Each row's spec is closed: its open bounds are
-/// kept implicitly (monitor/closed*.rs), not swept.
+/// within 1.5× of w = 10). Each row's window `w` is kept implicitly (a
+/// closed spec, monitor/closed*.rs) or swept from extrema (a past window
+/// over an open operand, monitor/past_open.rs); only parts of bounded
+/// delay are swept.
 fn early_flatness(quick: bool) {
     println!("\n## Early verdicts: per-frame cost of one temporal node against its window (scalar inputs)");
     println!("{}", window_header());

@@ -396,6 +396,26 @@ fn combinations_over_swept_parts_are_the_old_passes() {
     run_hand_written(&words);
 }
 
+/// Past windows over operands with open times (`monitor/past_open.rs` when
+/// the window reaches back at least the operand's delay; the block sweep
+/// otherwise) — `O`, `H`, with `a > 0`, over a response, over until, a
+/// window shorter than the operand's delay, one inside a combination —
+/// against the old pass.
+#[test]
+fn past_windows_over_open_operands_are_the_old_passes() {
+    let src = "input x: f32 in [0, 1]\n\
+               input y: f32 in [-1, 1]\n\
+               spec once = O[0, 6] (F[0, 2] (x >= 0.75))\n\
+               spec hist = H[0, 5] (G[0, 3] (y > -0.5))\n\
+               spec late = O[2, 7] (F[1, 3] (y > 0.5))\n\
+               spec response = H[0, 8] ((y > 0) -> F[0, 2] (x >= 0.5))\n\
+               spec until = O[0, 4] ((y > 0) U[0, 3] (x >= 0.5))\n\
+               spec short = H[0, 1] (F[0, 4] (x > 0.2))\n\
+               spec inside = G[0, 3] (x > 0.1) && H[0, 6] (F[0, 2] (y > 0))\n";
+    let words = etl::compiler::compile_source(src, ".".as_ref()).unwrap_or_else(|d| panic!("{}", d[0].message));
+    run_hand_written(&words);
+}
+
 /// [`run_table`] over a hand-written table of inputs `x` in `[0, 1]` and `y`
 /// in `[-1, 1]`: 60 frames that touch 0 and both range ends, the trace
 /// finished and the monitor reset, then 12 frames more.

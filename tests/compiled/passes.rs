@@ -781,7 +781,7 @@ pub mod f5 {
     pub const STATE_WORDS: usize = 175;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 986;
+    pub const STATE_WORDS_WITH_EARLY: usize = 1010;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 700;
@@ -2658,7 +2658,7 @@ pub mod f21 {
     pub const STATE_WORDS: usize = 98;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 662;
+    pub const STATE_WORDS_WITH_EARLY: usize = 682;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 392;
@@ -3695,7 +3695,7 @@ pub mod f28 {
     pub const STATE_WORDS: usize = 92;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 235;
+    pub const STATE_WORDS_WITH_EARLY: usize = 265;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 368;

@@ -339,6 +339,8 @@ impl<'t> Monitor<'t, '_> {
     pub(super) fn interval_pass(&mut self) {
         let f = self.tick - 1;
         let signals = self.plan.table.signal_count();
+        // The past windows over open operands' extrema, in node order.
+        let mut past = self.layout.past;
         // Each record's words read once (no table accessor per field).
         for (k, r) in self.plan.formula.iter().map(NodeRecord::new).enumerate() {
             let cap = r.ring_capacity() as u64;
@@ -347,6 +349,8 @@ impl<'t> Monitor<'t, '_> {
             }
             let i = signals + k;
             let n = NodeId(i as u32);
+            let region = past;
+            past += super::past_open::past_words_of(&self.plan.table, r, n);
             let d = r.delay() as u64;
             let own = self.rings().cursor_at(r.ring_offset(), cap, f);
             if let Some(t) = f.checked_sub(d) {
@@ -363,13 +367,33 @@ impl<'t> Monitor<'t, '_> {
                 continue;
             }
             let first_open = (f + 1).saturating_sub(d);
-            if self.witnesses {
+            if past > region {
+                self.past_open_times(n, &own, first_open, f, region);
+            } else if self.witnesses {
                 self.open_times::<Witnessed>(n, &own, first_open, f);
             } else {
                 self.open_times::<f32>(n, &own, first_open, f);
             }
         }
         self.closed_pass(f);
+    }
+
+    /// [`Monitor::open_times`] of a past window over an operand with open
+    /// times whose extrema start at word `region` ([`super::past_open`]).
+    #[inline(never)]
+    fn past_open_times(&mut self, n: NodeId, own: &Cursor, first: u64, f: u64, region: usize) {
+        match (self.plan.table.node(n), self.witnesses) {
+            (Op::Once { x, window }, false) => self.past_open_sweep::<f32, true>(own, x, window, first, f, region),
+            (Op::Once { x, window }, true) => self.past_open_sweep::<Witnessed, true>(own, x, window, first, f, region),
+            (Op::Historically { x, window }, false) => {
+                self.past_open_sweep::<f32, false>(own, x, window, first, f, region)
+            }
+            (Op::Historically { x, window }, true) => {
+                self.past_open_sweep::<Witnessed, false>(own, x, window, first, f, region)
+            }
+            // `past_words` is 0 for any other node.
+            _ => {}
+        }
     }
 
     /// Recomputes `[lo, hi]` of node `n` (its ring `own`) for its open times

@@ -17,6 +17,7 @@ mod error;
 mod frame;
 pub(crate) mod node;
 mod pass;
+mod past_open;
 mod plan;
 mod sweep;
 mod verdict;
@@ -28,6 +29,7 @@ pub(crate) use closed_nested::{is_nested, nested_words};
 pub(crate) use closed_tree::Tree as ClosedTree;
 pub use error::{BatchError, FrameError, StorageError};
 pub use frame::check_frame;
+pub(crate) use past_open::past_words;
 pub use verdict::{Finish, Stats, Verdict, Verdicts};
 
 use frame::accept;

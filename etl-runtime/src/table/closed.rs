@@ -54,6 +54,12 @@ impl MonitorTable<'_> {
         }
         words
     }
+    /// Words of the past windows over open operands' extrema
+    /// ([`crate::monitor::past_words`] each).
+    pub(super) fn past_words(&self) -> usize {
+        (0..self.node_count())
+            .fold(0usize, |words, n| words.saturating_add(crate::monitor::past_words(self, NodeId(n as u32))))
+    }
     /// The index of spec `s`'s closed-window state, if it has one.
     pub(crate) fn closed_slot(&self, s: usize) -> Option<usize> {
         let mask = self.layout.closed_specs;

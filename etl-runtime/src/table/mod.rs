@@ -198,6 +198,9 @@ pub(crate) struct StateLayout {
     /// After the marks, each window over an open operand's extrema of its
     /// operand's final values ([`crate::monitor::nested_words`]), in spec order.
     pub nested: usize,
+    /// After those, each past window over an open operand's extrema
+    /// ([`crate::monitor::past_words`]), in node order.
+    pub past: usize,
     /// The whole state.
     pub total: usize,
 }
@@ -289,8 +292,10 @@ impl<'a> MonitorTable<'a> {
         let marks = if early && closed_count > 0 { self.node_count().div_ceil(32) } else { 0 };
         let nested = closed_marks.saturating_add(marks);
         let nested_words = if early { self.nested_words() } else { 0 };
-        let total = if early { nested.saturating_add(nested_words) } else { closed };
-        StateLayout { witness, early_witness, scratch, closed, closed_marks, nested, total }
+        let past = nested.saturating_add(nested_words);
+        let past_words = if early { self.past_words() } else { 0 };
+        let total = if early { past.saturating_add(past_words) } else { closed };
+        StateLayout { witness, early_witness, scratch, closed, closed_marks, nested, past, total }
     }
     /// This table with other witness keys (tests compare the two widths).
     #[cfg(test)]
