@@ -239,6 +239,39 @@ fn early_flatness(quick: bool) {
     }
 }
 
+/// Shapes whose early step is still linear in a window (issue 15): a node
+/// with a long delay that is neither closed nor a past window over an open
+/// operand, so the sweep rewrites its open bounds every frame — a window
+/// over a long inner window, until over an operand with open times, since
+/// over one. w = 10, 100, 1000 (the sweep at w = 10000 takes minutes).
+const SWEPT_SHAPES: [(&str, &str); 5] = [
+    ("F10(G p)", "F[0, 10] (G[0, W] (p > 0))"),
+    ("G10(F p)", "G[0, 10] (F[0, W] (p > 0))"),
+    ("(F10p)U q", "(F[0, 10] (p > 0)) U[0, W] (q > 0.9)"),
+    ("pU(F5q)", "(p > -0.9) U[0, W] (F[0, 5] (q > 0.9))"),
+    ("pS(F5q)", "(p > -0.9) S[0, W] (F[0, 5] (q > 0.9))"),
+];
+
+/// [`early_flatness`] for [`SWEPT_SHAPES`]: what is left to make flat.
+fn early_swept(quick: bool) {
+    println!("\n## Early verdicts: shapes still swept in time linear in a window (scalar inputs)");
+    println!("{:<12} {:>10} {:>10} {:>10} {:>16}", "shape", "w=10", "w=100", "w=1000", "w=1000 / w=10");
+    let mut rng = Rng(1);
+    for (name, shape) in SWEPT_SHAPES {
+        let mut ns = [0.0; 3];
+        for (best, w) in ns.iter_mut().zip([10usize, 100, 1000]) {
+            let words = table(
+                &format!("input p: f32\ninput q: f32\nspec s = {}", shape.replace('W', &w.to_string())),
+                ".".as_ref(),
+            );
+            let (skip, n) = if quick { (0, 1_000) } else { (w, w + 10_000) };
+            let frames: Vec<f32> = rng.vec(2 * n);
+            *best = per_frame_early(&words, &frames, skip, 1);
+        }
+        println!("{:<12} {:>8.1}ns {:>8.1}ns {:>8.1}ns {:>15.2}×", name, ns[0], ns[1], ns[2], ns[2] / ns[0]);
+    }
+}
+
 /// The real patch-set example (examples/bikes/patches: 16 regions × 32
 /// dimensions a frame, five chamfer distances to target sets, five specs):
 /// the whole monitor step against the distances alone, in turns.
@@ -656,6 +689,7 @@ fn main() {
     }
     if run("early") {
         early_flatness(quick);
+        early_swept(quick);
         early_cost(quick);
         early_compiled(quick);
     }
