@@ -137,9 +137,9 @@ fn per_frame_compiled(words: &[u32], pass: &CompiledPass, frames: &[f32], reps: 
 /// One temporal node over predicates, `W` its window: `(operator, spec)`;
 /// then a window `W` over a response of its own (a window over an operand
 /// with open times), a window `W` beside a short nested one (a combination
-/// with a swept leaf), and a past window `W` over a response (its final
-/// part from extrema: `monitor/past_open.rs`).
-const WINDOW_SHAPES: [(&str, &str); 9] = [
+/// with a swept leaf), a past window `W` over a response and a since `W`
+/// over an open `ψ` (their final parts from extrema: `monitor/past_open.rs`).
+const WINDOW_SHAPES: [(&str, &str); 10] = [
     ("F", "F[0, W] (p > 0)"),
     ("G", "G[0, W] (p > 0)"),
     ("O", "O[0, W] (p > 0)"),
@@ -149,6 +149,7 @@ const WINDOW_SHAPES: [(&str, &str); 9] = [
     ("G(p→F10q)", "G[0, W] ((p > 0) -> F[0, 10] (q > 0))"),
     ("F∧F10G5", "F[0, W] (p > 0) && F[0, 10] (G[0, 5] (q > 0))"),
     ("H(p→F10q)", "H[0, W] ((p > 0) -> F[0, 10] (q > 0))"),
+    ("pS(F5q)", "(p > -0.9) S[0, W] (F[0, 5] (q > 0.9))"),
 ];
 
 /// The window tables' header, and a row of ns per frame at w = 10 … 10000.
@@ -242,14 +243,13 @@ fn early_flatness(quick: bool) {
 /// Shapes whose early step is still linear in a window (issue 15): a node
 /// with a long delay that is neither closed nor a past window over an open
 /// operand, so the sweep rewrites its open bounds every frame — a window
-/// over a long inner window, until over an operand with open times, since
-/// over one. w = 10, 100, 1000 (the sweep at w = 10000 takes minutes).
-const SWEPT_SHAPES: [(&str, &str); 5] = [
+/// over a long inner window, until over an operand with open times.
+/// w = 10, 100, 1000 (the sweep at w = 10000 takes minutes).
+const SWEPT_SHAPES: [(&str, &str); 4] = [
     ("F10(G p)", "F[0, 10] (G[0, W] (p > 0))"),
     ("G10(F p)", "G[0, 10] (F[0, W] (p > 0))"),
     ("(F10p)U q", "(F[0, 10] (p > 0)) U[0, W] (q > 0.9)"),
     ("pU(F5q)", "(p > -0.9) U[0, W] (F[0, 5] (q > 0.9))"),
-    ("pS(F5q)", "(p > -0.9) S[0, W] (F[0, 5] (q > 0.9))"),
 ];
 
 /// [`early_flatness`] for [`SWEPT_SHAPES`]: what is left to make flat.

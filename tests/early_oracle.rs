@@ -399,8 +399,9 @@ fn combinations_over_swept_parts_are_the_old_passes() {
 /// Past windows over operands with open times (`monitor/past_open.rs` when
 /// the window reaches back at least the operand's delay; the block sweep
 /// otherwise) — `O`, `H`, with `a > 0`, over a response, over until, a
-/// window shorter than the operand's delay, one inside a combination —
-/// against the old pass.
+/// window shorter than the operand's delay, one inside a combination; since
+/// over an open `ψ`, over both open, over an open `φ` (the other aligned by
+/// a delay line) — against the old pass.
 #[test]
 fn past_windows_over_open_operands_are_the_old_passes() {
     let src = "input x: f32 in [0, 1]\n\
@@ -411,7 +412,10 @@ fn past_windows_over_open_operands_are_the_old_passes() {
                spec response = H[0, 8] ((y > 0) -> F[0, 2] (x >= 0.5))\n\
                spec until = O[0, 4] ((y > 0) U[0, 3] (x >= 0.5))\n\
                spec short = H[0, 1] (F[0, 4] (x > 0.2))\n\
-               spec inside = G[0, 3] (x > 0.1) && H[0, 6] (F[0, 2] (y > 0))\n";
+               spec inside = G[0, 3] (x > 0.1) && H[0, 6] (F[0, 2] (y > 0))\n\
+               spec since = (y > -0.5) S[0, 6] (F[0, 2] (x >= 0.75))\n\
+               spec since_late = (F[0, 1] (y > -0.75)) S[1, 5] (G[0, 1] (x > 0.2))\n\
+               spec since_open_phi = (G[0, 2] (y > -0.5)) S[0, 4] (x >= 0.5)\n";
     let words = etl::compiler::compile_source(src, ".".as_ref()).unwrap_or_else(|d| panic!("{}", d[0].message));
     run_hand_written(&words);
 }

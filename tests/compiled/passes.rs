@@ -2314,7 +2314,7 @@ pub mod f18 {
     pub const STATE_WORDS: usize = 139;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 680;
+    pub const STATE_WORDS_WITH_EARLY: usize = 717;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 556;
@@ -4812,7 +4812,7 @@ pub mod f37 {
     pub const STATE_WORDS: usize = 378;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 1994;
+    pub const STATE_WORDS_WITH_EARLY: usize = 2056;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 1512;

@@ -382,16 +382,20 @@ impl<'t> Monitor<'t, '_> {
     /// times whose extrema start at word `region` ([`super::past_open`]).
     #[inline(never)]
     fn past_open_times(&mut self, n: NodeId, own: &Cursor, first: u64, f: u64, region: usize) {
-        match (self.plan.table.node(n), self.witnesses) {
-            (Op::Once { x, window }, false) => self.past_open_sweep::<f32, true>(own, x, window, first, f, region),
-            (Op::Once { x, window }, true) => self.past_open_sweep::<Witnessed, true>(own, x, window, first, f, region),
-            (Op::Historically { x, window }, false) => {
-                self.past_open_sweep::<f32, false>(own, x, window, first, f, region)
-            }
-            (Op::Historically { x, window }, true) => {
-                self.past_open_sweep::<Witnessed, false>(own, x, window, first, f, region)
-            }
+        use super::past_open::Sweep;
+        let op = self.plan.table.node(n);
+        let (Op::Once { window, .. } | Op::Historically { window, .. } | Op::Since { window, .. }) = op else {
             // `past_words` is 0 for any other node.
+            return;
+        };
+        let s = Sweep { own: *own, window, first, f, region };
+        match (op, self.witnesses) {
+            (Op::Once { x, .. }, false) => self.past_open_sweep::<f32, true>(x, &s),
+            (Op::Once { x, .. }, true) => self.past_open_sweep::<Witnessed, true>(x, &s),
+            (Op::Historically { x, .. }, false) => self.past_open_sweep::<f32, false>(x, &s),
+            (Op::Historically { x, .. }, true) => self.past_open_sweep::<Witnessed, false>(x, &s),
+            (Op::Since { phi, psi, .. }, false) => self.past_since_sweep::<f32>([psi, phi], &s),
+            (Op::Since { phi, psi, .. }, true) => self.past_since_sweep::<Witnessed>([psi, phi], &s),
             _ => {}
         }
     }

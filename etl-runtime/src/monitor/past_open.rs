@@ -1,7 +1,8 @@
 //! The window sweep of a *past window over an operand with open times*:
 //! `O[a,b] x` or `H[a,b] x` where `x` has a delay of its own
 //! (`H[0,300] F[0,10] p`: every frame of the last 300 saw `p` within 10
-//! frames), its window at least as long as that delay.
+//! frames), or `φ S[a,b] ψ` over such operands, its window at least as long
+//! as that delay.
 //!
 //! Its open times `t ∈ (f − D, f]` (`D = D_x − a`) have windows
 //! `[t − b, t − a]` that start among `x`'s final values (`b ≥ D_x`) and end
@@ -14,7 +15,9 @@
 //! drops the positions no open window sees and pushes the newly final one
 //! over those it beats: constant amortized time. The open part,
 //! `(f − D_x, t − a]`, grows by one position per open time: a running fold.
-//! A frame costs O(D) whatever the window. `min` and `max` over bounds
+//! A frame costs O(D) whatever the window. Since keeps the same positions
+//! with a value each, that of `min(ψ(s), min φ(s, F])` over the final part
+//! ([`Monitor::past_since_sweep`]). `min` and `max` over bounds
 //! without NaN or `−0.0` (and witnesses in one total order) are the block
 //! sweep's in any bracketing, so the bounds are its bounds, bit for bit.
 
@@ -30,19 +33,22 @@ use crate::table::{NodeId, NodeRecord, Op, Opcode, Window};
 const HEAD: usize = 0;
 const LEN: usize = 1;
 const RING: usize = 2;
+/// Words of a kept position: `O`, `H` its position; `S` its position and the
+/// value it holds (a [`crate::witness::Witnessed`]'s words, or a float's).
+const LATTICE_ENTRY: usize = 2;
+const SINCE_ENTRY: usize = 2 + crate::witness::Witnessed::WORDS;
 
-/// Words of node `n`'s extrema, if it is a past window over an operand with
-/// open times that this sweep takes: `O` or `H` with a delay, over a node
-/// that is not a delay line, its window's end `b` at least the operand's
-/// delay. Else 0 (the block sweep takes it, or it has no open times).
+/// Words of node `n`'s extrema, if it is a past window over operands with
+/// open times that this sweep takes: `O`, `H` or `S` with a delay, its
+/// window's end `b` at least the operands' delay. Else 0 (the block sweep
+/// takes it, or it has no open times).
 pub(crate) fn past_words(table: &MonitorTable<'_>, n: NodeId) -> usize {
+    let takes = |x: NodeId, window: Window| table.node_delay(n) > 0 && window.hi >= table.node_delay(x);
     match table.node(n) {
-        Op::Once { x, window } | Op::Historically { x, window } => {
-            let operand = table.node_records().get(x.index()).map(NodeRecord::new);
-            let takes =
-                table.node_delay(n) > 0 && operand.is_some_and(|r| !r.is_delay()) && window.hi >= table.node_delay(x);
-            if takes { RING + 2 * window.width() as usize } else { 0 }
+        Op::Once { x, window } | Op::Historically { x, window } if takes(x, window) => {
+            RING + LATTICE_ENTRY * window.width() as usize
         }
+        Op::Since { psi, window, .. } if takes(psi, window) => RING + SINCE_ENTRY * window.width() as usize,
         _ => 0,
     }
 }
@@ -51,7 +57,26 @@ pub(crate) fn past_words(table: &MonitorTable<'_>, n: NodeId) -> usize {
 /// for every node but a past window with a delay.
 #[inline]
 pub(super) fn past_words_of(table: &MonitorTable<'_>, r: NodeRecord<'_>, n: NodeId) -> usize {
-    if (r.is(Opcode::Once) || r.is(Opcode::Historically)) && r.delay() > 0 { past_words(table, n) } else { 0 }
+    let past = r.is(Opcode::Once) || r.is(Opcode::Historically) || r.is(Opcode::Since);
+    if past && r.delay() > 0 { past_words(table, n) } else { 0 }
+}
+
+/// One frame's sweep of a past window: its ring `own`, its window, its open
+/// times `first..=f`, and the first word of its kept positions.
+#[derive(Clone, Copy)]
+pub(super) struct Sweep {
+    pub(super) own: Cursor,
+    pub(super) window: Window,
+    pub(super) first: u64,
+    pub(super) f: u64,
+    pub(super) region: usize,
+}
+
+impl Sweep {
+    /// `a`, `b`, and the width `b − a + 1` (at least 1).
+    fn window(&self) -> (u64, u64, usize) {
+        (u64::from(self.window.lo), u64::from(self.window.hi), self.window.width().max(1) as usize)
+    }
 }
 
 impl Monitor<'_, '_> {
@@ -59,18 +84,10 @@ impl Monitor<'_, '_> {
     /// `H[a,b] x` whose ring is `own` and whose extrema start at word
     /// `region`: the extrema moved on to frame `f`, then each open time's
     /// bounds from them and the running fold of `x`'s open bounds.
-    pub(super) fn past_open_sweep<B: Bound + PartialEq, const MAX: bool>(
-        &mut self,
-        own: &Cursor,
-        x: NodeId,
-        window: Window,
-        first: u64,
-        f: u64,
-        region: usize,
-    ) {
-        let (a, b) = (u64::from(window.lo), u64::from(window.hi));
-        let width = window.width().max(1) as usize;
-        let xs = self.rings().cursor(x, f);
+    pub(super) fn past_open_sweep<B: Bound + PartialEq, const MAX: bool>(&mut self, x: NodeId, s: &Sweep) {
+        let Sweep { own, first, f, region, .. } = *s;
+        let (a, b, width) = s.window();
+        let xs = self.rings().operand(x, f);
         let combine = |p: B, q: B| if MAX { p.max(q) } else { p.min(q) };
         let identity = if MAX { B::BOTTOM } else { B::TOP };
         // `x`'s newest final position, and the oldest position an open
@@ -78,7 +95,7 @@ impl Monitor<'_, '_> {
         let last_final = f.checked_sub(u64::from(self.plan.table.node_delay(x)));
         let lowest = first.saturating_sub(b);
         let (mut head, mut len) = (self.word(region + HEAD), self.word(region + LEN));
-        let slot = |head: usize, i: usize| region + RING + 2 * wrap(head + i, width);
+        let slot = |head: usize, i: usize| region + RING + LATTICE_ENTRY * wrap(head + i, width);
         while len > 0 && self.closed_word(slot(head, 0)) < lowest {
             head = wrap(head + 1, width);
             len -= 1;
@@ -129,7 +146,103 @@ impl Monitor<'_, '_> {
                     }
                 }
             };
-            B::write(self, own, own_slot, (lo, hi), t == f, false);
+            B::write(self, &own, own_slot, (lo, hi), t == f, false);
+            own_slot = own.next(own_slot);
+        }
+    }
+
+    /// The open times `first..=f` of `φ S[a,b] ψ` (`operands` `[ψ, φ]`)
+    /// whose ring is `own` and whose kept positions start at word `region`.
+    /// A window's summary `u` over its final part `[t − b, F]` (`F` the
+    /// newest final position) is `max over s of g(s) = min(ψ(s), min φ(s, F])`:
+    /// the kept positions are those whose `g` beats every later one, with
+    /// their `g`; a new final position `F'` caps every `g` by `φ(F')` (the
+    /// front, whose values are the largest, collapses to its last) and
+    /// pushes `g(F') = ψ(F')` over those it beats. The open part's summary
+    /// `(u, m)` is folded as the open times go, and a window's
+    /// `u = max(min(u_final, m_open), u_open)`.
+    pub(super) fn past_since_sweep<B: Bound + PartialEq>(&mut self, [psi, phi]: [NodeId; 2], s: &Sweep) {
+        let Sweep { own, first, f, region, .. } = *s;
+        let (a, b, width) = s.window();
+        let (psis, phis) = (self.rings().operand(psi, f), self.rings().operand(phi, f));
+        let last_final = f.checked_sub(u64::from(self.plan.table.node_delay(psi)));
+        let lowest = first.saturating_sub(b);
+        let (mut head, mut len) = (self.word(region + HEAD), self.word(region + LEN));
+        let slot = |head: usize, i: usize| region + RING + SINCE_ENTRY * wrap(head + i, width);
+        let value = |m: &Self, at: usize| B::load(m.state.get(at + 2..).unwrap_or(&[]));
+        while len > 0 && self.closed_word(slot(head, 0)) < lowest {
+            head = wrap(head + 1, width);
+            len -= 1;
+        }
+        if let Some(k) = last_final {
+            let rings = self.rings();
+            let (psi_k, phi_k) = (B::read(&rings, &psis, k).0, B::read(&rings, &phis, k).0);
+            // Every kept `g` capped by `φ(k)`: those at or above it (a prefix:
+            // the values fall from the first) become `φ(k)`, and the last of
+            // them stands for all.
+            let mut capped = 0;
+            while capped < len && value(self, slot(head, capped)).min(phi_k) == phi_k {
+                capped += 1;
+            }
+            if capped > 0 {
+                head = wrap(head + capped - 1, width);
+                len -= capped - 1;
+                if let Some(words) = self.state.get_mut(slot(head, 0) + 2..) {
+                    phi_k.store(words);
+                }
+            }
+            // `g(k) = ψ(k)`, over the kept ones it beats or equals.
+            while len > 0 && value(self, slot(head, len - 1)).max(psi_k) == psi_k {
+                len -= 1;
+            }
+            if len == width {
+                // Cannot happen (the open windows see `b − a` final
+                // positions): drop the oldest rather than overrun.
+                head = wrap(head + 1, width);
+                len -= 1;
+            }
+            let at = slot(head, len);
+            self.set_closed_word(at, k);
+            if let Some(words) = self.state.get_mut(at + 2..) {
+                psi_k.store(words);
+            }
+            len += 1;
+        }
+        for (at, v) in [(HEAD, head), (LEN, len)] {
+            if let Some(w) = self.state.get_mut(region + at) {
+                *w = v as u32;
+            }
+        }
+        // The open part's summaries `(u, m)` of `lo` and of `hi`, in time order.
+        let (mut lo, mut hi) = ((B::BOTTOM, B::TOP), (B::BOTTOM, B::TOP));
+        let mut next_open = last_final.map_or(0, |k| k + 1);
+        let mut own_slot = own.index(first);
+        for t in first..f + 1 {
+            let bounds = match t.checked_sub(a) {
+                // The window before the trace: empty.
+                None => (B::BOTTOM, B::BOTTOM),
+                Some(end) => {
+                    while next_open <= end {
+                        let rings = self.rings();
+                        let ((pl, ph), (fl, fh)) =
+                            (B::read(&rings, &psis, next_open), B::read(&rings, &phis, next_open));
+                        lo = (lo.0.min(fl).max(pl), lo.1.min(fl));
+                        hi = (hi.0.min(fh).max(ph), hi.1.min(fh));
+                        next_open += 1;
+                    }
+                    let start = t.saturating_sub(b);
+                    let head = self.word(region + HEAD);
+                    let kept = last_final
+                        .filter(|&k| start <= k)
+                        .and_then(|_| self.first_kept_at(region, width, SINCE_ENTRY, start))
+                        .map(|i| value(self, slot(head, i)));
+                    match kept {
+                        Some(u) => (u.min(lo.1).max(lo.0), u.min(hi.1).max(hi.0)),
+                        None => (lo.0, hi.0),
+                    }
+                }
+            };
+            B::write(self, &own, own_slot, bounds, t == f, false);
             own_slot = own.next(own_slot);
         }
     }
@@ -137,14 +250,22 @@ impl Monitor<'_, '_> {
     /// The first kept position `≥ start` of the extrema at `region`, by
     /// bisection (positions increase from the first kept).
     fn first_kept(&self, region: usize, width: usize, start: u64) -> Option<u64> {
+        let i = self.first_kept_at(region, width, LATTICE_ENTRY, start)?;
+        let head = self.word(region + HEAD);
+        Some(self.closed_word(region + RING + LATTICE_ENTRY * wrap(head + i, width)))
+    }
+
+    /// The index (from the first kept) of the first kept position `≥ start`
+    /// of the extrema at `region`, whose entries are `entry` words.
+    fn first_kept_at(&self, region: usize, width: usize, entry: usize, start: u64) -> Option<usize> {
         let (head, len) = (self.word(region + HEAD), self.word(region + LEN));
-        let position = |i: usize| self.closed_word(region + RING + 2 * wrap(head + i, width));
+        let position = |i: usize| self.closed_word(region + RING + entry * wrap(head + i, width));
         let (mut lo, mut hi) = (0, len);
         while lo < hi {
             let mid = lo + (hi - lo) / 2;
             if position(mid) < start { lo = mid + 1 } else { hi = mid }
         }
-        (lo < len).then(|| position(lo))
+        (lo < len).then_some(lo)
     }
 
     /// State word `at` as a count (0 past the state).
