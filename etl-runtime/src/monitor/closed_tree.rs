@@ -106,20 +106,27 @@ impl Tree {
                 // A leaf of delay 0, or a node met before (shared inside).
                 continue;
             }
-            *tree.nodes.get_mut(tree.node_count)? = n;
-            tree.node_count += 1;
+            // The nodes kept here: all but the swept leaves.
+            let keep = |tree: &mut Tree| {
+                *tree.nodes.get_mut(tree.node_count)? = n;
+                tree.node_count += 1;
+                Some(())
+            };
             let op = table.node(n);
             match op {
                 Op::And { x, y } | Op::Or { x, y } => {
+                    keep(&mut tree)?;
                     *stack.get_mut(depth)? = x;
                     *stack.get_mut(depth + 1)? = y;
                     depth += 2;
                 }
                 Op::Not { x } | Op::Delay { x, .. } => {
+                    keep(&mut tree)?;
                     *stack.get_mut(depth)? = x;
                     depth += 1;
                 }
                 Op::Eventually { x, .. } | Op::Always { x, .. } if table.node_delay(x) == 0 => {
+                    keep(&mut tree)?;
                     *tree.leaves.get_mut(tree.leaf_count)? = n;
                     tree.leaf_count += 1;
                 }
@@ -135,7 +142,6 @@ impl Tree {
                 | Op::OnceUnbounded { .. }
                 | Op::HistoricallyUnbounded { .. }
                 | Op::SinceUnbounded { .. } => {
-                    tree.node_count -= 1;
                     *tree.leaves.get_mut(tree.leaf_count)? = n;
                     tree.leaf_count += 1;
                     tree.swept += 1;

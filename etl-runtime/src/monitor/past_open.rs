@@ -26,10 +26,10 @@ use super::early::{Bound, Cursor};
 use crate::MonitorTable;
 use crate::table::{NodeId, NodeRecord, Op, Opcode, Window};
 
-/// A node's extrema (after the closed specs' state, [`past_words`] words
-/// each, in node order): the first kept position's index in the ring, how
-/// many are kept, then a ring of `b − a + 1` positions (`u64`s, low word
-/// first).
+/// A node's extrema (the early state's last region, [`past_words`] words
+/// each, in node order): the first kept entry's index in the ring, how
+/// many are kept, then a ring of `b − a + 1` entries, each a position
+/// (`u64`, low word first) and, for since, its value.
 const HEAD: usize = 0;
 const LEN: usize = 1;
 const RING: usize = 2;
