@@ -515,3 +515,77 @@ fn narrow_keys_at_any_epoch_witness_as_wide_keys_do() {
         }
     }
 }
+
+/// Past windows over operands with open times (`past_open`: `O`, `H` and
+/// `S` whose windows reach back past their operands' delay): every early
+/// verdict and interval holds the final value, and intervals only narrow,
+/// with and without witnesses (Miri runs this: the extrema's ring
+/// arithmetic; `tests/early_oracle.rs` checks the bounds bit for bit).
+#[test]
+fn past_windows_over_open_operands_bound_their_final_values() {
+    let mut b = TableBuilder::new();
+    let s = b.input("s", InputKind::Scalar);
+    let r = b.input("r", InputKind::Scalar);
+    let (s, r) = (b.node(Op::Input { input: s }).unwrap(), b.node(Op::Input { input: r }).unwrap());
+    let p = b.node(Op::Cmp { signal: s, sense: Sense::Above, threshold: 0.0 }).unwrap();
+    let q = b.node(Op::Cmp { signal: r, sense: Sense::Above, threshold: 0.25 }).unwrap();
+    let soon = b.node(Op::Eventually { x: p, window: Window { lo: 0, hi: 2 } }).unwrap();
+    let held = b.node(Op::Historically { x: soon, window: Window { lo: 0, hi: 4 } }).unwrap();
+    let once = b.node(Op::Once { x: soon, window: Window { lo: 1, hi: 5 } }).unwrap();
+    let now = b.align(q, 2).unwrap();
+    let since = b.node(Op::Since { phi: now, psi: soon, window: Window { lo: 0, hi: 3 } }).unwrap();
+    for (name, n) in [("held", held), ("once", once), ("since", since)] {
+        b.spec(name, n);
+    }
+    let words = b.finish().unwrap();
+    let (table, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&words)).unwrap();
+    for n in [held, once, since] {
+        assert!(crate::monitor::past_words(&table, n) > 0, "{n:?} takes the past sweep");
+    }
+    let values = [0.0f32, 0.5, -0.75, 1.0, 0.25, -1.0, 0.3, -0.2, 0.0, 0.9, -0.5, 0.25];
+    let frames = if cfg!(miri) { 14 } else { 120 };
+    for witnesses in [false, true] {
+        let options = Options { early: true, witnesses };
+        let mut state = vec![0u32; table.state_words_for(options)];
+        let mut m = Monitor::with_options(table, &mut state, options).unwrap();
+        let mut finals = vec![Vec::new(); 3];
+        let (mut early, mut seen) = (Vec::new(), Vec::new());
+        for i in 0..frames {
+            let frame = [values[i % values.len()], values[(i * 5 + 3) % values.len()]];
+            for v in m.step(&frame).unwrap() {
+                if v.is_final {
+                    finals[v.spec.index()].push(v.lo);
+                } else {
+                    early.push(v);
+                }
+            }
+            for spec in 0..3 {
+                for t in (i as u64).saturating_sub(3)..=i as u64 {
+                    if let Some(range) = m.interval(SpecId(spec as u32), t) {
+                        seen.push((spec, t, range));
+                    }
+                }
+            }
+        }
+        for v in m.finish() {
+            finals[v.spec.index()].push(v.lo);
+        }
+        let rho = |spec: usize, t: u64| finals[spec][t as usize];
+        for v in &early {
+            let value = rho(v.spec.index(), v.t);
+            assert!(v.lo <= value && value <= v.hi, "{v:?} misses {value}");
+            assert!(v.is_violation() || v.is_satisfaction(), "{v:?} decides nothing");
+        }
+        let mut last: Vec<Option<(u64, crate::table::Range)>> = vec![None; 3];
+        for &(spec, t, range) in &seen {
+            assert!(range.lo <= rho(spec, t) && rho(spec, t) <= range.hi, "interval({spec}, {t})");
+            if let Some((pt, prev)) = last[spec]
+                && pt == t
+            {
+                assert!(prev.lo <= range.lo && range.hi <= prev.hi, "interval({spec}, {t}) widened");
+            }
+            last[spec] = Some((t, range));
+        }
+        assert!(!early.is_empty(), "early verdicts, witnesses {witnesses}");
+    }
+}
