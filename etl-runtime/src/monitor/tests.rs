@@ -424,11 +424,7 @@ fn closed_windows_decide_as_the_window_sweep_does() {
 /// witness state holds narrow keys with a short horizon.
 fn bounded_table() -> Vec<u32> {
     let mut b = TableBuilder::new();
-    let s = b.input("s", InputKind::Scalar);
-    let r = b.input("r", InputKind::Scalar);
-    let (s, r) = (b.node(Op::Input { input: s }).unwrap(), b.node(Op::Input { input: r }).unwrap());
-    let p = b.node(Op::Cmp { signal: s, sense: Sense::Above, threshold: 0.0 }).unwrap();
-    let q = b.node(Op::Cmp { signal: r, sense: Sense::Above, threshold: 0.25 }).unwrap();
+    let (p, q) = two_predicates(&mut b);
     let w = |lo, hi| Window { lo, hi };
     let f = b.node(Op::Eventually { x: p, window: w(0, 2) }).unwrap();
     let g = b.node(Op::Always { x: q, window: w(1, 3) }).unwrap();
@@ -524,11 +520,7 @@ fn narrow_keys_at_any_epoch_witness_as_wide_keys_do() {
 #[test]
 fn past_windows_over_open_operands_bound_their_final_values() {
     let mut b = TableBuilder::new();
-    let s = b.input("s", InputKind::Scalar);
-    let r = b.input("r", InputKind::Scalar);
-    let (s, r) = (b.node(Op::Input { input: s }).unwrap(), b.node(Op::Input { input: r }).unwrap());
-    let p = b.node(Op::Cmp { signal: s, sense: Sense::Above, threshold: 0.0 }).unwrap();
-    let q = b.node(Op::Cmp { signal: r, sense: Sense::Above, threshold: 0.25 }).unwrap();
+    let (p, q) = two_predicates(&mut b);
     let soon = b.node(Op::Eventually { x: p, window: Window { lo: 0, hi: 2 } }).unwrap();
     let held = b.node(Op::Historically { x: soon, window: Window { lo: 0, hi: 4 } }).unwrap();
     let once = b.node(Op::Once { x: soon, window: Window { lo: 1, hi: 5 } }).unwrap();
@@ -588,4 +580,14 @@ fn past_windows_over_open_operands_bound_their_final_values() {
         }
         assert!(!early.is_empty(), "early verdicts, witnesses {witnesses}");
     }
+}
+
+/// Scalar inputs `s` and `r`, and the predicates `p = s > 0`, `q = r > 0.25`.
+fn two_predicates(b: &mut TableBuilder) -> (NodeId, NodeId) {
+    let s = b.input("s", InputKind::Scalar);
+    let r = b.input("r", InputKind::Scalar);
+    let (s, r) = (b.node(Op::Input { input: s }).unwrap(), b.node(Op::Input { input: r }).unwrap());
+    let p = b.node(Op::Cmp { signal: s, sense: Sense::Above, threshold: 0.0 }).unwrap();
+    let q = b.node(Op::Cmp { signal: r, sense: Sense::Above, threshold: 0.25 }).unwrap();
+    (p, q)
 }
