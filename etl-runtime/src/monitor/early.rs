@@ -340,7 +340,7 @@ impl<'t> Monitor<'t, '_> {
         let f = self.tick - 1;
         let signals = self.plan.table.signal_count();
         // The past windows over open operands' extrema, in node order.
-        let mut past = self.layout.past;
+        self.past_next = self.layout.past;
         // Each record's words read once (no table accessor per field).
         for (k, r) in self.plan.formula.iter().map(NodeRecord::new).enumerate() {
             let cap = r.ring_capacity() as u64;
@@ -349,8 +349,6 @@ impl<'t> Monitor<'t, '_> {
             }
             let i = signals + k;
             let n = NodeId(i as u32);
-            let region = past;
-            past += super::past_open::past_words_of(&self.plan.table, r, n);
             let d = r.delay() as u64;
             let own = self.rings().cursor_at(r.ring_offset(), cap, f);
             if let Some(t) = f.checked_sub(d) {
@@ -366,10 +364,13 @@ impl<'t> Monitor<'t, '_> {
             if d == 0 || self.kept_by_closed_spec(n) {
                 continue;
             }
+            // Past windows with a delay (and so a ring, and kept by no closed
+            // spec) all come this far: their extrema in node order.
             let first_open = (f + 1).saturating_sub(d);
-            if past > region {
-                self.past_open_times(n, &own, first_open, f, region);
-            } else if self.witnesses {
+            if self.past_open_times(r, n, &own, first_open, f) {
+                continue;
+            }
+            if self.witnesses {
                 self.open_times::<Witnessed>(n, &own, first_open, f);
             } else {
                 self.open_times::<f32>(n, &own, first_open, f);
@@ -378,10 +379,24 @@ impl<'t> Monitor<'t, '_> {
         self.closed_pass(f);
     }
 
-    /// [`Monitor::open_times`] of a past window over an operand with open
-    /// times whose extrema start at word `region` ([`super::past_open`]).
+    /// [`Monitor::open_times`] of node `n` (record `r`) if it is a past
+    /// window over an operand with open times ([`super::past_open`]; its
+    /// extrema at [`Monitor::past_next`], moved past them): whether it was.
+    #[inline]
+    fn past_open_times(&mut self, r: NodeRecord<'_>, n: NodeId, own: &Cursor, first: u64, f: u64) -> bool {
+        let words = super::past_open::past_words_of(&self.plan.table, r, n);
+        if words == 0 {
+            return false;
+        }
+        let region = self.past_next;
+        self.past_next += words;
+        self.past_sweep(n, own, first, f, region);
+        true
+    }
+
+    /// The sweep of past window `n` whose extrema start at word `region`.
     #[inline(never)]
-    fn past_open_times(&mut self, n: NodeId, own: &Cursor, first: u64, f: u64, region: usize) {
+    fn past_sweep(&mut self, n: NodeId, own: &Cursor, first: u64, f: u64, region: usize) {
         use super::past_open::Sweep;
         let op = self.plan.table.node(n);
         let (Op::Once { window, .. } | Op::Historically { window, .. } | Op::Since { window, .. }) = op else {

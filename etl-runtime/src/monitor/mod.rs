@@ -88,6 +88,10 @@ pub struct Monitor<'t, 's> {
     flush_next: usize,
     /// Where [`Verdicts`] stands in the early verdicts.
     early_next: EarlyCursor,
+    /// During the interval pass: where the next past window over an open
+    /// operand keeps its extrema (a field, not a local of the pass's loop:
+    /// the loop over every node then keeps one register less).
+    past_next: usize,
     stats: Stats,
 }
 
@@ -215,6 +219,7 @@ impl<'t, 's> Monitor<'t, 's> {
             layout: table.state_layout(options),
             flush_next: 0,
             early_next: EarlyCursor::START,
+            past_next: 0,
             stats: Stats::default(),
         };
         m.reset();
@@ -263,6 +268,7 @@ impl<'t, 's> Monitor<'t, 's> {
             layout: self.layout,
             flush_next: self.flush_next,
             early_next: self.early_next,
+            past_next: self.past_next,
             stats: self.stats,
         })
     }
