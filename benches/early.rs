@@ -1,0 +1,138 @@
+//! The early-verdict tables of the suite (`cargo bench --bench suite -- early`):
+//! flatness against the window, the shapes still linear in a window, and the
+//! early step against the plain one (issue 15).
+
+use super::*;
+
+/// Nanoseconds per frame of an early-verdict monitor over the frames after
+/// the first `skip` (its interval pass grows with the frames until the
+/// windows are full), every verdict used (the best of `reps` runs).
+fn per_frame_early(words: &[u32], frames: &[f32], skip: usize, reps: usize) -> f64 {
+    let (t, _) = MonitorTable::from_bytes(bytemuck::cast_slice(words)).unwrap();
+    let mut state = vec![0u32; t.state_words_with_early()];
+    let (warm, timed) = frames.split_at((skip * t.frame_len()).min(frames.len()));
+    let mut best = f64::INFINITY;
+    for _ in 0..reps {
+        let mut m = Monitor::with_early_verdicts(t, &mut state).unwrap();
+        let mut sink = 0;
+        for frame in warm.chunks_exact(t.frame_len()) {
+            m.step(frame).unwrap().for_each(|v| consume(&mut sink, v));
+        }
+        let start = Instant::now();
+        for frame in timed.chunks_exact(t.frame_len()) {
+            m.step(frame).unwrap().for_each(|v| consume(&mut sink, v));
+        }
+        best = best.min(start.elapsed().as_secs_f64());
+        black_box(sink);
+    }
+    best * 1e9 / (timed.len() / t.frame_len()).max(1) as f64
+}
+
+/// [`window_flatness`] with early verdicts (issue 15's goal: w = 10000
+/// within 1.5× of w = 10). Each row's window `w` is kept implicitly (a
+/// closed spec, monitor/closed*.rs) or swept from extrema (a past window
+/// over an open operand, monitor/past_open.rs); only parts of bounded
+/// delay are swept.
+pub fn flatness(quick: bool) {
+    println!("\n## Early verdicts: per-frame cost of one temporal node against its window (scalar inputs)");
+    println!("{}", window_header());
+    let mut rng = Rng(1);
+    for (name, shape) in WINDOW_SHAPES {
+        let mut ns = [0.0; 4];
+        for (best, w) in ns.iter_mut().zip([10usize, 100, 1000, 10_000]) {
+            let words = table(
+                &format!("input p: f32\ninput q: f32\nspec s = {}", shape.replace('W', &w.to_string())),
+                ".".as_ref(),
+            );
+            // Past the first `w` frames (the windows full), then as many again.
+            let (skip, n) = if quick { (0, 2_000) } else { (w, w + 20_000) };
+            let frames: Vec<f32> = rng.vec(2 * n);
+            *best = per_frame_early(&words, &frames, skip, if quick { 1 } else { 2 });
+        }
+        println!("{}", window_row(name, ns));
+    }
+}
+
+/// Shapes whose early step is still linear in a window (issue 15): a node
+/// with a long delay that is neither closed nor a past window over an open
+/// operand, so the sweep rewrites its open bounds every frame — a window
+/// over a long inner window, until over an operand with open times.
+/// w = 10, 100, 1000 (the sweep at w = 10000 takes minutes).
+const SWEPT_SHAPES: [(&str, &str); 4] = [
+    ("F10(G p)", "F[0, 10] (G[0, W] (p > 0))"),
+    ("G10(F p)", "G[0, 10] (F[0, W] (p > 0))"),
+    ("(F10p)U q", "(F[0, 10] (p > 0)) U[0, W] (q > 0.9)"),
+    ("pU(F5q)", "(p > -0.9) U[0, W] (F[0, 5] (q > 0.9))"),
+];
+
+/// [`flatness`] for [`SWEPT_SHAPES`]: what is left to make flat.
+pub fn swept(quick: bool) {
+    println!("\n## Early verdicts: shapes still swept in time linear in a window (scalar inputs)");
+    println!("{:<12} {:>10} {:>10} {:>10} {:>16}", "shape", "w=10", "w=100", "w=1000", "w=1000 / w=10");
+    let mut rng = Rng(1);
+    for (name, shape) in SWEPT_SHAPES {
+        let mut ns = [0.0; 3];
+        for (best, w) in ns.iter_mut().zip([10usize, 100, 1000]) {
+            let words = table(
+                &format!("input p: f32\ninput q: f32\nspec s = {}", shape.replace('W', &w.to_string())),
+                ".".as_ref(),
+            );
+            let (skip, n) = if quick { (0, 1_000) } else { (w, w + 10_000) };
+            let frames: Vec<f32> = rng.vec(2 * n);
+            *best = per_frame_early(&words, &frames, skip, 1);
+        }
+        println!("{:<12} {:>8.1}ns {:>8.1}ns {:>8.1}ns {:>15.2}×", name, ns[0], ns[1], ns[2], ns[2] / ns[0]);
+    }
+}
+
+/// What early verdicts cost: `Monitor::step` with `Options::early` against
+/// the plain step, in turns (issue 15's goal: ≤ 3×).
+pub fn cost(quick: bool) {
+    println!("\n## Early verdicts (Options::early) against the plain step, ns/frame, in turns");
+    option_cost(quick, "early", etl::runtime::Options { early: true, witnesses: false }, 3.0);
+}
+
+/// The compiled pass (`Monitor::use_compiled`) under early verdicts: what it
+/// saves on the early step against what it saves on the plain one, all four
+/// in turns (issue 15: early monitors take the compiled pass "as fast as
+/// without"; the interval pass after it stays interpreted).
+pub fn compiled(quick: bool) {
+    println!("\n## Early verdicts with the compiled pass (Monitor::use_compiled), ns/frame, in turns");
+    let n = if quick { 20_000 } else { 200_000 };
+    let frames = peer_frames(n);
+    let reps = if quick { 2 } else { 5 };
+    let (plain, early) = (etl::runtime::Options::default(), etl::runtime::Options { early: true, witnesses: false });
+    for ((id, formula), pass) in specs::PEER_FORMULAS.into_iter().zip(&compiled::PEERS) {
+        let words = table(&specs::peer_spec(formula), ".".as_ref());
+        let run = |pass: Option<&CompiledPass>, options| run_compiled_with(&words, pass, &frames, options);
+        // The same verdicts, or the comparison means nothing.
+        assert_eq!(run(None, early), run(Some(pass), early), "{id}: early verdicts with the compiled pass");
+        let [p, pc, e, ec] = time_turns(
+            reps,
+            [
+                &mut || {
+                    run(None, plain);
+                },
+                &mut || {
+                    run(Some(pass), plain);
+                },
+                &mut || {
+                    run(None, early);
+                },
+                &mut || {
+                    run(Some(pass), early);
+                },
+            ],
+        );
+        let per = |s: f64| s * 1e9 / n as f64;
+        println!(
+            "early-compiled {id} plain {:.1} -> {:.1} ns compiled (saves {:.1}); early {:.1} -> {:.1} ns compiled (saves {:.1})",
+            per(p),
+            per(pc),
+            per(p - pc),
+            per(e),
+            per(ec),
+            per(e - ec)
+        );
+    }
+}
