@@ -30,9 +30,10 @@ fn per_frame_early(words: &[u32], frames: &[f32], skip: usize, reps: usize) -> f
 
 /// [`window_flatness`] with early verdicts (issue 15's goal: w = 10000
 /// within 1.5× of w = 10). Each row's window `w` is kept implicitly (a
-/// closed spec, monitor/closed*.rs) or swept from extrema (a past window
-/// over an open operand, monitor/past_open.rs); only parts of bounded
-/// delay are swept.
+/// closed spec, monitor/closed*.rs, an inner window of one in
+/// monitor/closed_inner.rs) or swept from extrema (a past window over an
+/// open operand, monitor/past_open.rs); only parts of bounded delay are
+/// swept.
 pub fn flatness(quick: bool) {
     println!("\n## Early verdicts: per-frame cost of one temporal node against its window (scalar inputs)");
     println!("{}", window_header());
@@ -54,16 +55,12 @@ pub fn flatness(quick: bool) {
 }
 
 /// Shapes whose early step is still linear in a window (issue 15): a node
-/// with a long delay that is neither closed nor a past window over an open
-/// operand, so the sweep rewrites its open bounds every frame — a window
-/// over a long inner window, until over an operand with open times.
+/// with a long delay that is neither closed, nor a past window over an open
+/// operand, nor an inner window kept implicitly, so the sweep rewrites its
+/// open bounds every frame — until over an operand with open times.
 /// w = 10, 100, 1000 (the sweep at w = 10000 takes minutes).
-const SWEPT_SHAPES: [(&str, &str); 4] = [
-    ("F10(G p)", "F[0, 10] (G[0, W] (p > 0))"),
-    ("G10(F p)", "G[0, 10] (F[0, W] (p > 0))"),
-    ("(F10p)U q", "(F[0, 10] (p > 0)) U[0, W] (q > 0.9)"),
-    ("pU(F5q)", "(p > -0.9) U[0, W] (F[0, 5] (q > 0.9))"),
-];
+const SWEPT_SHAPES: [(&str, &str); 2] =
+    [("(F10p)U q", "(F[0, 10] (p > 0)) U[0, W] (q > 0.9)"), ("pU(F5q)", "(p > -0.9) U[0, W] (F[0, 5] (q > 0.9))")];
 
 /// [`flatness`] for [`SWEPT_SHAPES`]: what is left to make flat.
 pub fn swept(quick: bool) {

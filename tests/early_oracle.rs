@@ -369,6 +369,42 @@ fn windows_over_open_operands_are_the_old_passes() {
     run_hand_written(&words);
 }
 
+/// Windows over windows over operands of delay 0 (the inner window
+/// implicit: `monitor/closed_inner.rs`) — `F` over `G`, `G` over `F`, each
+/// over its own kind, with `a > 0` inside and out, an inner window longer
+/// than the outer, range ends that decide the inner window's open times
+/// (`G` over values all above 0, `F` over values all below) — against the
+/// old pass; and with the inner window read twice, or a spec's root, the
+/// sweep keeps it as before.
+#[test]
+fn windows_over_implicit_inner_windows_are_the_old_passes() {
+    let src = "input x: f32 in [0, 1]\n\
+               input y: f32 in [-1, 1]\n\
+               spec f_g = F[0, 3] (G[0, 9] (y > -0.25))\n\
+               spec g_f = G[0, 2] (F[0, 11] (x >= 0.75))\n\
+               spec g_g = G[1, 4] (G[2, 8] (y < 0.9))\n\
+               spec f_f = F[2, 5] (F[3, 7] (y > 0.6))\n\
+               spec long_inner = F[0, 1] (G[0, 14] (x > 0.05))\n\
+               spec g_holds = F[0, 3] (G[1, 6] (x >= -0.5))\n\
+               spec f_fails = G[0, 3] (F[1, 6] (x <= -0.5))\n\
+               spec f_holds_in = G[2, 4] (F[0, 5] (x >= -0.5))\n\
+               spec twice_a = F[0, 2] (G[0, 5] (x >= 0.5))\n\
+               spec twice_b = G[0, 4] (G[0, 5] (x >= 0.5))\n\
+               spec inner_root = G[0, 6] (y > 0)\n\
+               spec over_root = F[0, 3] (G[0, 6] (y > 0))\n";
+    let words = etl::compiler::compile_source(src, ".".as_ref()).unwrap_or_else(|d| panic!("{}", d[0].message));
+    let (table, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&words)).unwrap();
+    // `inner_root` is read by `over_root`: not closed.
+    assert_eq!(table.closed_specs(), 0b1011_1111_1111, "every root but the shared inner window is closed");
+    for s in 0..8 {
+        assert!(!table.is_partly_swept(SpecId(s)), "spec {s}'s inner window is implicit");
+    }
+    for s in [8, 9, 11] {
+        assert!(table.is_partly_swept(SpecId(s)), "spec {s}'s inner window has another reader: swept");
+    }
+    run_hand_written(&words);
+}
+
 /// Combinations over parts with open times of their own (each root a closed
 /// combination with swept leaves: `monitor/closed_tree.rs`) — a reach with a
 /// settle, a window or an until, a negated response, a combination of

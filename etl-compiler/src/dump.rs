@@ -43,8 +43,11 @@ pub fn memory_report(table: &MonitorTable<'_>) -> String {
         let (nested, partly) = (table.is_nested_closed(id), table.is_partly_swept(id));
         let early = match (spec.delay, closed, nested, partly) {
             (0, ..) => "",
-            (_, true, true, _) => {
+            (_, true, true, true) => {
                 "; early verdicts from its operand's (a window over an operand with open times: only the operand is swept)"
+            }
+            (_, true, true, false) => {
+                "; early verdicts in constant amortized time a frame (a window over a window over values: neither is swept)"
             }
             (_, true, false, true) => {
                 "; early verdicts from its parts' (a combination over parts with open times: only those parts are swept)"

@@ -269,7 +269,7 @@ impl<'t> Monitor<'t, '_> {
             };
             mark(self, root);
             if super::closed_nested::is_nested(&table, root) {
-                self.init_nested(base, root, delay, extrema);
+                self.init_nested(base, root, delay, extrema, &mut mark);
                 extrema += super::closed_nested::nested_words(&table, root);
                 continue;
             }

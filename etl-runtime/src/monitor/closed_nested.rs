@@ -46,7 +46,9 @@
 
 use super::Monitor;
 use super::closed::{NESTED, SHAPE, Shape};
+use super::closed_inner::Inner;
 use super::early::{Bound, Cursor, DECIDED, FLAGS, NEW};
+use super::extrema::{self, Extrema};
 use crate::table::{NodeId, Op, SLOT_WORDS, SpecId};
 use crate::witness::Witnessed;
 
@@ -67,27 +69,26 @@ const SPAN_FIRST: usize = 7;
 const SPAN_END: usize = 9;
 const EXTREMA: usize = 11;
 const RUNS: usize = 13;
+/// 1 if `x` is an implicit inner window ([`super::closed_inner`]: its words
+/// follow the extrema), else 0.
+const INNER: usize = RUNS + 8;
 /// Words of a nested spec's state.
-pub(super) const NESTED_WORDS: usize = RUNS + 8;
+pub(super) const NESTED_WORDS: usize = INNER + 1;
 
-/// The *extrema* of a nested spec (after the closed states, [`nested_words`]
-/// words each): the final positions of `x` inside the open times' seen
-/// parts whose value is below (`G`; above for `F`) every final value after
-/// it, oldest first — so the fold of `x`'s final values over `[j, f − D_x]`
-/// is the value of the first kept position `≥ j`, found by bisection. A ring
-/// of `b − a + 1` positions (`u64`s) after its first slot and length; each
-/// frame drops the positions no open time sees and pushes the newly final
-/// one over those it beats: constant amortized time.
-const EXTREMA_HEAD: usize = 0;
-const EXTREMA_LEN: usize = 1;
-const EXTREMA_RING: usize = 2;
-
-/// Words of the extrema of spec root `root`, if it is a window over an
-/// operand with open times ([`is_nested`]); else 0.
+/// Words of the extrema of spec root `root` (after the closed states), if it
+/// is a window over an operand with open times ([`is_nested`]), and of its
+/// implicit inner window after them; else 0. The extrema
+/// ([`super::extrema`]) are the final positions of `x` inside the open
+/// times' seen parts whose value is below (`G`; above for `F`) every final
+/// value after it, `b − a + 1` entries of a position: the fold of `x`'s
+/// final values over `[j, f − D_x]` is the value of the first kept position
+/// `≥ j`.
 pub(crate) fn nested_words(table: &crate::MonitorTable<'_>, root: NodeId) -> usize {
     match table.node(root) {
         Op::Eventually { window, .. } | Op::Always { window, .. } if is_nested(table, root) => {
-            EXTREMA_RING + 2 * (window.width() as usize)
+            let inner = super::closed_inner::implicit_inner(table, root)
+                .map_or(0, |x| super::closed_inner::inner_words(table, x));
+            extrema::words(window.width() as usize, extrema::POSITION) + inner
         }
         _ => 0,
     }
@@ -110,6 +111,9 @@ struct Outer {
     /// The extrema's first word, and the spec's state's.
     extrema: usize,
     base: usize,
+    /// `x` as an implicit inner window ([`super::closed_inner`]): its open
+    /// bounds are not in its ring.
+    inner: Option<Inner>,
 }
 
 impl Outer {
@@ -132,6 +136,17 @@ impl Outer {
         if t + self.b > self.f { shape.with_unseen(lo, hi, B::TOP, self.range_end) } else { (lo, hi) }
     }
 
+    /// Where `x`'s final values' extrema are.
+    fn extrema(&self) -> Extrema {
+        let (region, width, values) = (self.extrema, self.width(), self.xs);
+        Extrema { region, width, entry: extrema::POSITION, values, max: self.eventually }
+    }
+
+    /// Whether position `k` of `x` is open (its bounds not final).
+    fn is_open(&self, k: u64) -> bool {
+        k + self.x_delay > self.f
+    }
+
     /// The window's fold: its identity and combine (`max` for `F`, `min` for `G`).
     fn fold<B: Bound>(&self) -> (B, impl Fn(B, B) -> B + use<B>) {
         let eventually = self.eventually;
@@ -151,12 +166,24 @@ pub(crate) fn is_nested(table: &crate::MonitorTable<'_>, root: NodeId) -> bool {
 impl<'t> Monitor<'t, '_> {
     /// Writes a nested spec's state at `base` (its words zeroed), its
     /// extrema at `extrema`.
-    pub(super) fn init_nested(&mut self, base: usize, root: NodeId, delay: u32, extrema: usize) {
+    /// An implicit inner window is marked `mark`ed: the sweep leaves it alone.
+    pub(super) fn init_nested(
+        &mut self,
+        base: usize,
+        root: NodeId,
+        delay: u32,
+        extrema: usize,
+        mark: &mut impl FnMut(&mut Self, NodeId),
+    ) {
         let table = self.plan.table;
         let Some(super::closed::Window { shape, psi: x, window, .. }) = super::closed::Window::of(table.node(root))
         else {
             return;
         };
+        let inner = super::closed_inner::implicit_inner(&table, root);
+        if let Some(x) = inner {
+            mark(self, x);
+        }
         let params = [
             (SHAPE, NESTED),
             (X, table.base(x).0),
@@ -165,6 +192,7 @@ impl<'t> Monitor<'t, '_> {
             (WINDOW_HI, window.hi),
             (DELAY, delay),
             (RANGE_END, shape.range_end(&table, x).to_bits()),
+            (INNER, u32::from(inner.is_some())),
         ];
         for (at, word) in params {
             if let Some(w) = self.state.get_mut(base + at) {
@@ -180,85 +208,40 @@ impl<'t> Monitor<'t, '_> {
         let x = NodeId(w(X)?);
         let (root, _) = self.plan.table.spec_slot(SpecId(s as u32));
         let rings = self.rings();
+        let (a, b) = (u64::from(w(WINDOW_LO)?), u64::from(w(WINDOW_HI)?));
+        let extrema = usize::try_from(self.closed_word(base + EXTREMA)).ok()?;
+        let inner = if w(INNER)? == 0 {
+            None
+        } else {
+            // After the extrema of `b − a + 1` entries.
+            let width = (b.saturating_sub(a) + 1) as usize;
+            self.inner(x, extrema + extrema::words(width, extrema::POSITION), f)
+        };
         Some(Outer {
             eventually: w(EVENTUALLY)? != 0,
-            a: u64::from(w(WINDOW_LO)?),
-            b: u64::from(w(WINDOW_HI)?),
+            a,
+            b,
             delay: u64::from(w(DELAY)?),
             range_end: f32::from_bits(w(RANGE_END)?),
             x_delay: u64::from(self.plan.table.node_delay(x)),
             f,
             own: rings.cursor(root, f),
             xs: rings.cursor(x, f),
-            extrema: usize::try_from(self.closed_word(base + EXTREMA)).ok()?,
+            extrema,
             base,
+            inner,
         })
     }
 
-    /// The state word of the extrema's `i`-th kept position (from the first).
-    fn extremum_at(&self, o: &Outer, head: usize, i: usize) -> usize {
-        let width = o.width();
-        let slot = head + i;
-        o.extrema + EXTREMA_RING + 2 * if slot >= width { slot - width } else { slot }
-    }
-
-    /// The extrema after frame `f`: positions before `lowest` (no open time
-    /// sees them) dropped, then `x`'s newly final position pushed over the
-    /// kept ones it beats or equals.
-    /// With witnesses the order is theirs (`B`): a witnessed verdict takes
-    /// its final part from the extrema too, and a plain query their value.
-    fn nested_extrema_tick<B: Bound + PartialEq>(&mut self, o: &Outer, lowest: u64, final_now: Option<u64>) {
-        let width = o.width();
-        let word = |m: &Self, at: usize| m.state.get(at).copied().unwrap_or(0) as usize;
-        let (mut head, mut len) = (word(self, o.extrema + EXTREMA_HEAD), word(self, o.extrema + EXTREMA_LEN));
-        let position = |m: &Self, head: usize, i: usize| m.closed_word(m.extremum_at(o, head, i));
-        while len > 0 && position(self, head, 0) < lowest {
-            head = if head + 1 >= width { 0 } else { head + 1 };
-            len -= 1;
-        }
-        if let Some(k) = final_now {
-            let value = |m: &Self, k: u64| B::read(&m.rings(), &o.xs, k).0;
-            let v = value(self, k);
-            // `G` keeps the minimum of what follows, `F` the maximum.
-            let beaten = |u: B| if o.eventually { u.max(v) == v } else { u.min(v) == v };
-            while len > 0 && beaten(value(self, position(self, head, len - 1))) {
-                len -= 1;
-            }
-            if len == width {
-                // Cannot happen (the seen parts hold `b − a` final positions):
-                // drop the oldest rather than overrun.
-                head = if head + 1 >= width { 0 } else { head + 1 };
-                len -= 1;
-            }
-            let at = self.extremum_at(o, head, len);
-            self.set_closed_word(at, k);
-            len += 1;
-        }
-        for (at, v) in [(EXTREMA_HEAD, head), (EXTREMA_LEN, len)] {
-            if let Some(w) = self.state.get_mut(o.extrema + at) {
-                *w = v as u32;
-            }
-        }
-    }
-
-    /// The fold of `x`'s final values over `[j, f − D_x]` (`j` in an open
-    /// time's seen part): the value of the first kept position `≥ j`.
-    fn final_extremum<B: Bound>(&self, o: &Outer, j: u64) -> Option<B> {
-        let word = |at: usize| self.state.get(at).copied().unwrap_or(0) as usize;
-        let (head, len) = (word(o.extrema + EXTREMA_HEAD), word(o.extrema + EXTREMA_LEN));
-        let position = |i: usize| self.closed_word(self.extremum_at(o, head, i));
-        // Positions increase from the first: the first one `≥ j`.
-        let (mut lo, mut hi) = (0, len);
-        while lo < hi {
-            let mid = lo + (hi - lo) / 2;
-            if position(mid) < j { lo = mid + 1 } else { hi = mid }
-        }
-        (lo < len).then(|| B::read(&self.rings(), &o.xs, position(lo)).0)
-    }
-
-    /// Whether `x`'s position in ring slot `i` is in `P` (`holds`) or `N`.
+    /// Whether `x`'s position `k` (in ring slot `i`) is in `P` (`holds`) or
+    /// `N`: from its bounds, or an implicit inner window's rule.
     #[inline]
-    fn member_at(&self, o: &Outer, i: usize, holds: bool) -> bool {
+    fn member(&self, o: &Outer, k: u64, i: usize, holds: bool) -> bool {
+        if let Some(inner) = &o.inner
+            && o.is_open(k)
+        {
+            return inner.member(k, holds);
+        }
         let (lo, hi) = <f32 as Bound>::read_at(&self.rings(), &o.xs, i);
         if holds { lo > 0.0 } else { hi < 0.0 }
     }
@@ -266,7 +249,8 @@ impl<'t> Monitor<'t, '_> {
     /// A nested spec's frame `f` (after the sweep wrote `x`'s bounds): the
     /// open times it decides, flagged in the root's ring.
     pub(super) fn nested_tick(&mut self, s: usize, base: usize, f: u64) {
-        let Some(o) = self.outer(s, base, f) else { return };
+        let Some(mut o) = self.outer(s, base, f) else { return };
+        o.inner = o.inner.map(|inner| self.inner_tick(inner));
         let first = (f + 1).saturating_sub(o.delay);
         // Last frame's verdicts are no longer new (the one of them now final
         // was rewritten by the interval pass); the newest time opens undecided.
@@ -282,13 +266,17 @@ impl<'t> Monitor<'t, '_> {
         let mut span = (u64::MAX, 0);
         let final_now = f.checked_sub(o.x_delay);
         if self.witnesses {
-            self.nested_extrema_tick::<Witnessed>(&o, first + o.a, final_now);
+            self.extrema_tick::<Witnessed>(&o.extrema(), first + o.a, final_now);
         } else {
-            self.nested_extrema_tick::<f32>(&o, first + o.a, final_now);
+            self.extrema_tick::<f32>(&o.extrema(), first + o.a, final_now);
         }
         // `x`'s new members in the open times' seen parts, oldest first: its
         // open times flagged new, and the one final now with a sign.
         let lowest = (first + o.a).max(final_now.unwrap_or(0));
+        if let Some(inner) = o.inner {
+            self.inner_members(&o, inner, lowest, first, &mut span);
+            return self.nested_span(&o, f, span);
+        }
         let mut previous_a = None;
         let mut slot = o.xs.index(lowest);
         for k in lowest..f + 1 {
@@ -307,13 +295,37 @@ impl<'t> Monitor<'t, '_> {
                 self.nested_run(&o, k, first, &mut previous_a, &mut span);
             }
         }
-        // The newest time, as it opens with nothing of its window seen.
+        self.nested_span(&o, f, span);
+    }
+
+    /// [`Monitor::nested_tick`]'s new members of an implicit inner window
+    /// ([`Inner::new_members`]; the one final now, as the ring scan's).
+    fn inner_members(&mut self, o: &Outer, inner: Inner, lowest: u64, first: u64, span: &mut (u64, u64)) {
+        let mut previous_a = None;
+        let final_now = o.f.checked_sub(o.x_delay).filter(|&k| k >= lowest && !inner.was_decided(k));
+        let final_member = final_now.and_then(|k| {
+            let (lo, hi) = <f32 as Bound>::read(&self.rings(), &o.xs, k);
+            (lo > 0.0 || hi < 0.0).then_some((k, lo > 0.0))
+        });
+        for (k, holds) in final_member.into_iter().chain(inner.new_members(lowest)) {
+            // `D` is `P` for `F`, `N` for `G`.
+            if holds == o.eventually {
+                self.nested_meets(o, k, first, span);
+            } else {
+                self.nested_run(o, k, first, &mut previous_a, span);
+            }
+        }
+    }
+
+    /// The end of [`Monitor::nested_tick`]: the newest time as it opens with
+    /// nothing of its window seen, and the span of this frame's decisions kept.
+    fn nested_span(&mut self, o: &Outer, f: u64, mut span: (u64, u64)) {
         if o.a > 0 && o.unseen_agrees() {
-            self.nested_decide(&o, f, &mut span);
+            self.nested_decide(o, f, &mut span);
         }
         let (span_first, span_end) = if span.0 < span.1 { span } else { (0, 0) };
-        self.set_closed_word(base + SPAN_FIRST, span_first);
-        self.set_closed_word(base + SPAN_END, span_end);
+        self.set_closed_word(o.base + SPAN_FIRST, span_first);
+        self.set_closed_word(o.base + SPAN_END, span_end);
     }
 
     /// `k` new in `D`: every open `t` (from `first` on) whose seen part holds
@@ -326,7 +338,7 @@ impl<'t> Monitor<'t, '_> {
         while j > from + o.a {
             j -= 1;
             i = o.xs.previous(i);
-            if self.member_at(o, i, o.eventually) {
+            if self.member(o, j, i, o.eventually) {
                 from = j - o.a + 1;
                 break;
             }
@@ -352,7 +364,7 @@ impl<'t> Monitor<'t, '_> {
         let at = o.xs.index(k);
         let (mut l, mut i) = (k, o.xs.previous(at));
         let known = self.nested_runs(o);
-        while l > from + o.a && self.member_at(o, i, a_side) {
+        while l > from + o.a && self.member(o, l - 1, i, a_side) {
             l -= 1;
             if let Some(&(first, _)) = known.iter().find(|&&(first, end)| first < l && l < end) {
                 // Inside a run found before: all of it is in `A` still.
@@ -363,7 +375,7 @@ impl<'t> Monitor<'t, '_> {
         }
         let reach = (k + o.width() as u64 - 1).min(f);
         let (mut r, mut i) = (k, o.xs.next(at));
-        while r < reach && self.member_at(o, i, a_side) {
+        while r < reach && self.member(o, r + 1, i, a_side) {
             r += 1;
             i = o.xs.next(i);
         }
@@ -460,11 +472,15 @@ impl<'t> Monitor<'t, '_> {
         // open part folded.
         let open = (o.f + 1).saturating_sub(o.x_delay);
         let start = (identity, identity);
-        let start = match self.final_extremum::<B>(o, t + o.a) {
+        let start = match self.extremum::<B>(&o.extrema(), t + o.a) {
             Some(v) if t + o.a < open => (v, v),
             _ => start,
         };
         let seen = (t + o.a).max(open)..(t + o.b).min(o.f) + 1;
+        if let Some(inner) = &o.inner {
+            let (lo, hi) = self.inner_fold(o, inner, seen, start);
+            return o.with_unseen(t, lo, hi);
+        }
         let mut i = o.xs.index(seen.start);
         let (lo, hi) = seen.fold(start, |(lo, hi), _| {
             let (l, h) = B::read_at(&rings, &o.xs, i);
@@ -484,11 +500,15 @@ impl<'t> Monitor<'t, '_> {
         let open = (o.f + 1).saturating_sub(o.x_delay);
         let mut acc = (identity, identity);
         if t + o.a < open
-            && let Some(v) = self.final_extremum::<f32>(o, t + o.a)
+            && let Some(v) = self.extremum::<f32>(&o.extrema(), t + o.a)
         {
             acc = (v, v);
         }
         let seen = (t + o.a).max(open)..(t + o.b).min(o.f) + 1;
+        if let Some(inner) = &o.inner {
+            let (lo, hi) = self.inner_fold(o, inner, seen, acc);
+            return o.with_unseen(t, lo, hi);
+        }
         let len = seen.end.saturating_sub(seen.start) as usize;
         if len > 0 {
             let start = o.xs.index(seen.start);
@@ -501,6 +521,17 @@ impl<'t> Monitor<'t, '_> {
             }
         }
         o.with_unseen(t, acc.0, acc.1)
+    }
+
+    /// `acc` combined with the fold of an implicit inner window's bounds over
+    /// its open times `seen`: its bound at one end ([`Inner::fold_end`]).
+    fn inner_fold<B: Bound>(&self, o: &Outer, inner: &Inner, seen: core::ops::Range<u64>, acc: (B, B)) -> (B, B) {
+        if seen.is_empty() {
+            return acc;
+        }
+        let (_, combine) = o.fold::<B>();
+        let (l, h) = inner.bounds_at::<B>(self, inner.fold_end(o.eventually, seen.start, seen.end - 1));
+        (combine(acc.0, l), combine(acc.1, h))
     }
 
     /// Bounds of nested spec `s` (state at `base`) at open time `t`: a

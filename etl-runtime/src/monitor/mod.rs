@@ -10,10 +10,12 @@
 
 mod batch;
 mod closed;
+mod closed_inner;
 mod closed_nested;
 mod closed_tree;
 mod early;
 mod error;
+mod extrema;
 mod frame;
 pub(crate) mod node;
 mod pass;
@@ -25,6 +27,7 @@ mod witness_pass;
 mod witnesses;
 
 pub(crate) use closed::{CLOSED_WORDS, Window as ClosedWindow};
+pub(crate) use closed_inner::implicit_inner;
 pub(crate) use closed_nested::{is_nested, nested_words};
 pub(crate) use closed_tree::Tree as ClosedTree;
 pub use error::{BatchError, FrameError, StorageError};

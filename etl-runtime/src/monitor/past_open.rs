@@ -23,20 +23,15 @@
 
 use super::Monitor;
 use super::early::{Bound, Cursor};
+use super::extrema::{self, Extrema, wrap};
 use crate::MonitorTable;
 use crate::table::{NodeId, NodeRecord, Op, Opcode, Window};
 
 /// A node's extrema (the early state's last region, [`past_words`] words
-/// each, in node order): the first kept entry's index in the ring, how
-/// many are kept, then a ring of `b − a + 1` entries, each a position
-/// (`u64`, low word first) and, for since, its value.
-const HEAD: usize = 0;
-const LEN: usize = 1;
-const RING: usize = 2;
-/// Words of a kept position: `O`, `H` its position; `S` its position and the
-/// value it holds (a [`crate::witness::Witnessed`]'s words, or a float's).
-const LATTICE_ENTRY: usize = 2;
-const SINCE_ENTRY: usize = 2 + crate::witness::Witnessed::WORDS;
+/// each, in node order): [`super::extrema`]'s ring of `b − a + 1` entries,
+/// each a position and, for since, its value (a
+/// [`crate::witness::Witnessed`]'s words, or a float's).
+const SINCE_ENTRY: usize = extrema::POSITION + crate::witness::Witnessed::WORDS;
 
 /// Words of node `n`'s extrema, if it is a past window over operands with
 /// open times that this sweep takes: `O`, `H` or `S` with a delay, its
@@ -46,9 +41,9 @@ pub(crate) fn past_words(table: &MonitorTable<'_>, n: NodeId) -> usize {
     let takes = |x: NodeId, window: Window| table.node_delay(n) > 0 && window.hi >= table.node_delay(x);
     match table.node(n) {
         Op::Once { x, window } | Op::Historically { x, window } if takes(x, window) => {
-            RING + LATTICE_ENTRY * window.width() as usize
+            extrema::words(window.width() as usize, extrema::POSITION)
         }
-        Op::Since { psi, window, .. } if takes(psi, window) => RING + SINCE_ENTRY * window.width() as usize,
+        Op::Since { psi, window, .. } if takes(psi, window) => extrema::words(window.width() as usize, SINCE_ENTRY),
         _ => 0,
     }
 }
@@ -94,33 +89,9 @@ impl Monitor<'_, '_> {
         // window still sees.
         let last_final = f.checked_sub(u64::from(self.plan.table.node_delay(x)));
         let lowest = first.saturating_sub(b);
-        let (mut head, mut len) = (self.word(region + HEAD), self.word(region + LEN));
-        let slot = |head: usize, i: usize| region + RING + LATTICE_ENTRY * wrap(head + i, width);
-        while len > 0 && self.closed_word(slot(head, 0)) < lowest {
-            head = wrap(head + 1, width);
-            len -= 1;
-        }
-        if let Some(k) = last_final {
-            let value = |m: &Self, k: u64| B::read(&m.rings(), &xs, k).0;
-            let v = value(self, k);
-            let beaten = |u: B| combine(u, v) == v;
-            while len > 0 && beaten(value(self, self.closed_word(slot(head, len - 1)))) {
-                len -= 1;
-            }
-            if len == width {
-                // Cannot happen (the open windows see `b − a` final
-                // positions): drop the oldest rather than overrun.
-                head = wrap(head + 1, width);
-                len -= 1;
-            }
-            self.set_closed_word(slot(head, len), k);
-            len += 1;
-        }
-        for (at, v) in [(HEAD, head), (LEN, len)] {
-            if let Some(w) = self.state.get_mut(region + at) {
-                *w = v as u32;
-            }
-        }
+        // The open windows see `b − a` final positions.
+        let extrema = Extrema { region, width, entry: extrema::POSITION, values: xs, max: MAX };
+        self.extrema_tick::<B>(&extrema, lowest, last_final);
         // The open part's running fold, from `x`'s first open position.
         let open_from = last_final.map_or(0, |k| k + 1);
         let mut open = (identity, identity);
@@ -137,7 +108,7 @@ impl Monitor<'_, '_> {
                         next_open += 1;
                     }
                     let start = t.saturating_sub(b);
-                    match last_final.filter(|&k| start <= k).and_then(|_| self.first_kept(region, width, start)) {
+                    match last_final.filter(|&k| start <= k).and_then(|_| self.first_kept(&extrema, start)) {
                         Some(k) => {
                             let v = B::read(&self.rings(), &xs, k).0;
                             (combine(v, open.0), combine(v, open.1))
@@ -167,8 +138,9 @@ impl Monitor<'_, '_> {
         let (psis, phis) = (self.rings().operand(psi, f), self.rings().operand(phi, f));
         let last_final = f.checked_sub(u64::from(self.plan.table.node_delay(psi)));
         let lowest = first.saturating_sub(b);
-        let (mut head, mut len) = (self.word(region + HEAD), self.word(region + LEN));
-        let slot = |head: usize, i: usize| region + RING + SINCE_ENTRY * wrap(head + i, width);
+        let kept = Extrema { region, width, entry: SINCE_ENTRY, values: psis, max: true };
+        let (mut head, mut len) = self.extrema_span(&kept);
+        let slot = |head: usize, i: usize| kept.entry_at(head, i);
         let value = |m: &Self, at: usize| B::load(m.state.get(at + 2..).unwrap_or(&[]));
         while len > 0 && self.closed_word(slot(head, 0)) < lowest {
             head = wrap(head + 1, width);
@@ -208,11 +180,7 @@ impl Monitor<'_, '_> {
             }
             len += 1;
         }
-        for (at, v) in [(HEAD, head), (LEN, len)] {
-            if let Some(w) = self.state.get_mut(region + at) {
-                *w = v as u32;
-            }
-        }
+        self.set_extrema_span(&kept, (head, len));
         // The open part's summaries `(u, m)` of `lo` and of `hi`, in time order.
         let (mut lo, mut hi) = ((B::BOTTOM, B::TOP), (B::BOTTOM, B::TOP));
         let mut next_open = last_final.map_or(0, |k| k + 1);
@@ -231,12 +199,12 @@ impl Monitor<'_, '_> {
                         next_open += 1;
                     }
                     let start = t.saturating_sub(b);
-                    let head = self.word(region + HEAD);
-                    let kept = last_final
+                    let head = self.extrema_span(&kept).0;
+                    let found = last_final
                         .filter(|&k| start <= k)
-                        .and_then(|_| self.first_kept_at(region, width, SINCE_ENTRY, start))
+                        .and_then(|_| self.first_kept_at(&kept, start))
                         .map(|i| value(self, slot(head, i)));
-                    match kept {
+                    match found {
                         Some(u) => (u.min(lo.1).max(lo.0), u.min(hi.1).max(hi.0)),
                         None => (lo.0, hi.0),
                     }
@@ -246,36 +214,4 @@ impl Monitor<'_, '_> {
             own_slot = own.next(own_slot);
         }
     }
-
-    /// The first kept position `≥ start` of the extrema at `region`, by
-    /// bisection (positions increase from the first kept).
-    fn first_kept(&self, region: usize, width: usize, start: u64) -> Option<u64> {
-        let i = self.first_kept_at(region, width, LATTICE_ENTRY, start)?;
-        let head = self.word(region + HEAD);
-        Some(self.closed_word(region + RING + LATTICE_ENTRY * wrap(head + i, width)))
-    }
-
-    /// The index (from the first kept) of the first kept position `≥ start`
-    /// of the extrema at `region`, whose entries are `entry` words.
-    fn first_kept_at(&self, region: usize, width: usize, entry: usize, start: u64) -> Option<usize> {
-        let (head, len) = (self.word(region + HEAD), self.word(region + LEN));
-        let position = |i: usize| self.closed_word(region + RING + entry * wrap(head + i, width));
-        let (mut lo, mut hi) = (0, len);
-        while lo < hi {
-            let mid = lo + (hi - lo) / 2;
-            if position(mid) < start { lo = mid + 1 } else { hi = mid }
-        }
-        (lo < len).then_some(lo)
-    }
-
-    /// State word `at` as a count (0 past the state).
-    fn word(&self, at: usize) -> usize {
-        self.state.get(at).copied().unwrap_or(0) as usize
-    }
-}
-
-/// Ring index `i < 2 × width` wrapped once (no division).
-#[inline]
-fn wrap(i: usize, width: usize) -> usize {
-    if i >= width { i - width } else { i }
 }

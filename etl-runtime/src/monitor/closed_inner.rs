@@ -1,0 +1,215 @@
+//! The *implicit inner window* of a window over an open operand: in
+//! `F[0,10] G[0,w] p` the operand `x = G[0,w] p` is itself a window over an
+//! operand of delay 0, read by nothing but the root. The window sweep would
+//! rewrite all `w` of its open times at every frame — a falling `p` lowers
+//! every open `min p[k, f]` — so a frame cost O(w). Here `x` keeps no open
+//! bounds at all: [`super::closed_nested`] asks this module for what it read
+//! from `x`'s ring.
+//!
+//! An open time `k` of `x = W[a,b] y` (`f − b < k ≤ f`) has seen part
+//! `y[k + a, f]` (none if `k + a > f`), whose fold is `S(k + a)`, the fold of
+//! `y` over a suffix of the frames; its bounds are the sweep's
+//! `with_unseen(S, S)` (`G`: `lo = min(S, range(y).lo)`, `hi = S`; `F`:
+//! `lo = S`, `hi = max(S, range(y).hi)`). Their signs follow from two
+//! positions of `y`:
+//! - `k` is decided by meeting (`G`: `hi < 0`, `F`: `lo > 0`) exactly when
+//!   its seen part holds a *hit* (`G`: `y < 0`, `F`: `y > 0`), that is
+//!   `k + a ≤ L`, the last hit;
+//! - it is decided the other way only if the range end agrees (`G`:
+//!   `range(y).lo > 0`, `F`: `range(y).hi < 0`) and its seen part holds no
+//!   *miss* (`G`: `y ≤ 0`, `F`: `y ≥ 0`): `k + a > M`, the last miss.
+//!
+//! So a frame's newly decided open times of `x` are a range (`y(f)` a hit:
+//! those with `L_before < k + a ≤ f`) and, where the range end agrees, the
+//! newest; the one final now was decided before if either rule held for it
+//! a frame ago. Bounds are needed only by a verdict or a query: the fold of
+//! `x`'s bounds over consecutive open times is `x`'s bound at one end of
+//! them (`S` over nested suffixes: the union's fold, or the smallest's), and
+//! `S(j)` comes from the extrema of `y` ([`super::extrema`]) — the same
+//! element, so the same bits, as the sweep's fold.
+
+use super::Monitor;
+use super::closed::Shape;
+use super::early::Bound;
+use super::extrema::{self, Extrema};
+use crate::MonitorTable;
+use crate::table::{NodeId, Op, SpecId};
+
+/// An inner window's words (after its root's extrema): the last hit and the
+/// last miss of `y`, each `1 + position` (`u64`s; 0: none yet), then the
+/// extrema of `y`.
+const HIT: usize = 0;
+const MISS: usize = 2;
+const EXTREMA: usize = 4;
+
+/// Node `x` (spec root `root`'s operand) as an implicit inner window:
+/// `F[a,b] y` or `G[a,b] y` with `y` of delay 0, read by no node but the
+/// root and the root of no spec.
+pub(crate) fn implicit_inner(table: &MonitorTable<'_>, root: NodeId) -> Option<NodeId> {
+    let (Op::Eventually { x, .. } | Op::Always { x, .. }) = table.node(root) else { return None };
+    let (Op::Eventually { x: y, .. } | Op::Always { x: y, .. }) = table.node(x) else { return None };
+    let only_root_reads = (0..table.node_count())
+        .map(|i| NodeId(i as u32))
+        .all(|m| m == root || table.node(m).operands().all(|o| o != x));
+    let no_spec = (0..table.spec_count()).all(|s| table.spec_slot(SpecId(s as u32)).0 != x);
+    (table.node_delay(y) == 0 && table.node_delay(x) > 0 && only_root_reads && no_spec).then_some(x)
+}
+
+/// Words of the implicit inner window `x` ([`implicit_inner`]).
+pub(crate) fn inner_words(table: &MonitorTable<'_>, x: NodeId) -> usize {
+    match table.node(x) {
+        Op::Eventually { window, .. } | Op::Always { window, .. } => {
+            EXTREMA + extrema::words(inner_width(window), extrema::POSITION)
+        }
+        _ => 0,
+    }
+}
+
+/// Entries of `y`'s extrema: the suffixes asked for start in
+/// `(f − b + a, f]`.
+fn inner_width(window: crate::table::Window) -> usize {
+    (window.width() as usize).max(1)
+}
+
+/// An implicit inner window at a frame `f` (after its tick).
+#[derive(Clone, Copy)]
+pub(super) struct Inner {
+    /// `F` (else `G`).
+    pub(super) eventually: bool,
+    a: u64,
+    /// `y`'s range end its unseen frames take, and whether its sign alone
+    /// decides the other way ([`Shape::range_end`]).
+    range_end: f32,
+    agrees: bool,
+    /// `1 + ` the last hit and the last miss of `y` (0: none), after the
+    /// frame and before it.
+    hit: u64,
+    miss: u64,
+    hit_before: u64,
+    miss_before: u64,
+    /// `x`'s delay.
+    delay: u64,
+    f: u64,
+    region: usize,
+    ys: Extrema,
+}
+
+impl Inner {
+    /// Whether open time `k` of `x` is decided by meeting (its seen part
+    /// holds a hit), after the frame (`now`) or a frame before.
+    fn meets(&self, k: u64, now: bool) -> bool {
+        k + self.a < if now { self.hit } else { self.hit_before }
+    }
+    /// Whether it is decided the other way.
+    fn agreed(&self, k: u64, now: bool) -> bool {
+        self.agrees && k + self.a >= if now { self.miss } else { self.miss_before }
+    }
+
+    /// Whether open time `k` is in `P` (`holds`: `lo > 0`) or `N` (`hi < 0`).
+    pub(super) fn member(&self, k: u64, holds: bool) -> bool {
+        // Meeting is `P` for `F`, `N` for `G`.
+        if holds == self.eventually { self.meets(k, true) } else { self.agreed(k, true) }
+    }
+
+    /// Whether position `k` of `x`, final at this frame, was decided while open.
+    pub(super) fn was_decided(&self, k: u64) -> bool {
+        self.meets(k, false) || self.agreed(k, false)
+    }
+
+    /// `x`'s open times from `lowest` on newly decided at this frame, oldest
+    /// first, each with whether it is in `P`: the range newly meeting, then
+    /// the newest time if the range end decides it.
+    pub(super) fn new_members(&self, lowest: u64) -> impl Iterator<Item = (u64, bool)> + use<> {
+        let f = self.f;
+        let open = (f + 1).saturating_sub(self.delay);
+        let meeting = if self.hit > self.hit_before {
+            // `y(f)` is a hit: `k + a` in `(L_before, f]`.
+            let from = self.hit_before.saturating_sub(self.a).max(open).max(lowest);
+            from..f.checked_sub(self.a).map_or(0, |k| k + 1)
+        } else {
+            0..0
+        };
+        let newest = (f >= lowest && self.agreed(f, true) && !self.meets(f, true)).then_some(f);
+        let holds = self.eventually;
+        meeting.map(move |k| (k, holds)).chain(newest.map(move |k| (k, !holds)))
+    }
+
+    /// Bounds of `x` at open time `k`: `with_unseen(S(k + a))`.
+    pub(super) fn bounds_at<B: Bound>(&self, m: &Monitor<'_, '_>, k: u64) -> (B, B) {
+        let identity = if self.eventually { B::BOTTOM } else { B::TOP };
+        let j = k + self.a;
+        let s = if j <= self.f { m.extremum::<B>(&self.ys, j).unwrap_or(identity) } else { identity };
+        let shape = if self.eventually { Shape::Eventually } else { Shape::Always };
+        shape.with_unseen(s, s, B::TOP, self.range_end)
+    }
+
+    /// Which end of consecutive open times `[first, last]` the fold (`max`
+    /// if `outer_max`, else `min`) of their bounds is at: `S` grows with `k`
+    /// under `min` (a shorter suffix) and shrinks under `max`.
+    pub(super) fn fold_end(&self, outer_max: bool, first: u64, last: u64) -> u64 {
+        if outer_max == self.eventually { first } else { last }
+    }
+}
+
+impl Monitor<'_, '_> {
+    /// The implicit inner window `x` of a nested spec at frame `f`, its
+    /// words at `region` (without this frame's tick: [`Monitor::inner_tick`]).
+    pub(super) fn inner(&self, x: NodeId, region: usize, f: u64) -> Option<Inner> {
+        let table = self.plan.table;
+        let (eventually, y, window) = match table.node(x) {
+            Op::Eventually { x: y, window } => (true, y, window),
+            Op::Always { x: y, window } => (false, y, window),
+            _ => return None,
+        };
+        let shape = if eventually { Shape::Eventually } else { Shape::Always };
+        let range_end = shape.range_end(&table, y);
+        let (hit, miss) = (self.closed_word(region + HIT), self.closed_word(region + MISS));
+        let ys = Extrema {
+            region: region + EXTREMA,
+            width: inner_width(window),
+            entry: extrema::POSITION,
+            values: self.rings().operand(y, f),
+            max: eventually,
+        };
+        Some(Inner {
+            eventually,
+            a: u64::from(window.lo),
+            range_end,
+            agrees: if eventually { range_end < 0.0 } else { range_end > 0.0 },
+            hit,
+            miss,
+            hit_before: hit,
+            miss_before: miss,
+            delay: u64::from(table.node_delay(x)),
+            f,
+            region,
+            ys,
+        })
+    }
+
+    /// Frame `f`'s tick of an implicit inner window: `y(f)` a hit or a miss,
+    /// and pushed on its extrema. Returns it after the tick, with the last
+    /// hit and miss of the frame before.
+    pub(super) fn inner_tick(&mut self, mut inner: Inner) -> Inner {
+        let f = inner.f;
+        let (lo, hi) = <f32 as Bound>::read(&self.rings(), &inner.ys.values, f);
+        // No NaN: frames with one are refused.
+        let (hit, miss) = if inner.eventually { (lo > 0.0, hi >= 0.0) } else { (hi < 0.0, lo <= 0.0) };
+        if hit {
+            inner.hit = f + 1;
+            self.set_closed_word(inner.region + HIT, inner.hit);
+        }
+        if miss {
+            inner.miss = f + 1;
+            self.set_closed_word(inner.region + MISS, inner.miss);
+        }
+        // The suffixes asked for start at `x`'s open times plus `a`.
+        let lowest = (f + 1).saturating_sub(inner.delay) + inner.a;
+        if self.witnesses {
+            self.extrema_tick::<crate::witness::Witnessed>(&inner.ys, lowest, Some(f));
+        } else {
+            self.extrema_tick::<f32>(&inner.ys, lowest, Some(f));
+        }
+        inner
+    }
+}
