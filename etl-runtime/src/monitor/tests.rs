@@ -372,6 +372,14 @@ fn window_table(closed: bool) -> Vec<u32> {
     let until2 = b.align(until2, 4).unwrap();
     let or_until = b.node(Op::Or { x: g3, y: until2 }).unwrap();
     roots.extend([reach_settle, or_until]);
+    // Windows over windows over values, the inner one implicit
+    // (`closed_inner`; `at_zero_always` above is one too): `G` over `G`,
+    // `F` over `F` with `a > 0`.
+    let inner_g = b.node(Op::Always { x: q, window: Window { lo: 1, hi: 3 } }).unwrap();
+    let inner_f = b.node(Op::Eventually { x: p, window: Window { lo: 2, hi: 4 } }).unwrap();
+    let g_g = b.node(Op::Always { x: inner_g, window: Window { lo: 0, hi: 2 } }).unwrap();
+    let f_f = b.node(Op::Eventually { x: inner_f, window: Window { lo: 1, hi: 2 } }).unwrap();
+    roots.extend([g_g, f_f]);
     for (i, &root) in roots.iter().enumerate() {
         if !closed {
             b.node(Op::Not { x: root }).unwrap();
@@ -388,7 +396,10 @@ fn closed_windows_decide_as_the_window_sweep_does() {
     let (closed, swept) = (window_table(true), window_table(false));
     let (closed, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&closed)).unwrap();
     let (swept, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&swept)).unwrap();
-    assert_eq!(closed.closed_specs(), 0x1_ffff, "every spec's root is a closed window, combination or nested window");
+    assert_eq!(closed.closed_specs(), 0x7_ffff, "every spec's root is a closed window, combination or nested window");
+    for s in [11, 17, 18] {
+        assert!(!closed.is_partly_swept(SpecId(s)), "spec {s}'s inner window is implicit");
+    }
     assert_eq!(swept.closed_specs(), 0, "a root read by another node is not closed");
     let values = [0.0f32, 0.5, -0.75, 1.0, 0.25, -1.0, 0.3, -0.2, 0.0, 0.9, -0.5, 0.25];
     let frames = if cfg!(miri) { 16 } else { 200 };
