@@ -71,76 +71,74 @@ fn inner_width(window: crate::table::Window) -> usize {
     (window.width() as usize).max(1)
 }
 
-/// An implicit inner window at a frame `f` (after its tick).
+/// An implicit inner window's signs after a frame: what deciding an open
+/// time takes (small: every nested spec's frame carries it).
 #[derive(Clone, Copy)]
 pub(super) struct Inner {
     /// `F` (else `G`).
     pub(super) eventually: bool,
-    a: u64,
-    /// `y`'s range end its unseen frames take, and whether its sign alone
-    /// decides the other way ([`Shape::range_end`]).
-    range_end: f32,
+    /// Whether `y`'s range end alone decides the other way
+    /// ([`Shape::range_end`]: `G` over values all above 0, `F` all below).
     agrees: bool,
-    /// `1 + ` the last hit and the last miss of `y` (0: none), after the
-    /// frame and before it.
+    a: u64,
+    /// `1 + ` the last hit and the last miss of `y` (0: none).
     hit: u64,
     miss: u64,
-    hit_before: u64,
-    miss_before: u64,
-    /// `x`'s delay.
-    delay: u64,
-    f: u64,
+    /// Its words.
     region: usize,
-    ys: Extrema,
+}
+
+/// The last hit and miss of an inner window a frame before ([`Inner`]'s).
+#[derive(Clone, Copy)]
+pub(super) struct Before {
+    hit: u64,
+    miss: u64,
 }
 
 impl Inner {
     /// Whether open time `k` of `x` is decided by meeting (its seen part
-    /// holds a hit), after the frame (`now`) or a frame before.
-    fn meets(&self, k: u64, now: bool) -> bool {
-        k + self.a < if now { self.hit } else { self.hit_before }
+    /// holds a hit), given the last hit.
+    fn meets(&self, k: u64, hit: u64) -> bool {
+        k + self.a < hit
     }
-    /// Whether it is decided the other way.
-    fn agreed(&self, k: u64, now: bool) -> bool {
-        self.agrees && k + self.a >= if now { self.miss } else { self.miss_before }
+    /// Whether it is decided the other way, given the last miss.
+    fn agreed(&self, k: u64, miss: u64) -> bool {
+        self.agrees && k + self.a >= miss
     }
 
     /// Whether open time `k` is in `P` (`holds`: `lo > 0`) or `N` (`hi < 0`).
     pub(super) fn member(&self, k: u64, holds: bool) -> bool {
         // Meeting is `P` for `F`, `N` for `G`.
-        if holds == self.eventually { self.meets(k, true) } else { self.agreed(k, true) }
+        if holds == self.eventually { self.meets(k, self.hit) } else { self.agreed(k, self.miss) }
     }
 
-    /// Whether position `k` of `x`, final at this frame, was decided while open.
-    pub(super) fn was_decided(&self, k: u64) -> bool {
-        self.meets(k, false) || self.agreed(k, false)
+    /// Whether position `k` of `x`, final at this frame, was decided while
+    /// open (at the frame before).
+    pub(super) fn was_decided(&self, before: Before, k: u64) -> bool {
+        self.meets(k, before.hit) || self.agreed(k, before.miss)
     }
 
-    /// `x`'s open times from `lowest` on newly decided at this frame, oldest
-    /// first, each with whether it is in `P`: the range newly meeting, then
-    /// the newest time if the range end decides it.
-    pub(super) fn new_members(&self, lowest: u64) -> impl Iterator<Item = (u64, bool)> + use<> {
-        let f = self.f;
-        let open = (f + 1).saturating_sub(self.delay);
-        let meeting = if self.hit > self.hit_before {
+    /// `x`'s open times from `lowest` on newly decided at frame `f` (`x` of
+    /// delay `delay`), oldest first, each with whether it is in `P`: the
+    /// range newly meeting, then the newest time if the range end decides it.
+    pub(super) fn new_members(
+        &self,
+        before: Before,
+        lowest: u64,
+        f: u64,
+        delay: u64,
+    ) -> impl Iterator<Item = (u64, bool)> + use<> {
+        let open = (f + 1).saturating_sub(delay);
+        let meeting = if self.hit > before.hit {
             // `y(f)` is a hit: `k + a` in `(L_before, f]`.
-            let from = self.hit_before.saturating_sub(self.a).max(open).max(lowest);
+            let from = before.hit.saturating_sub(self.a).max(open).max(lowest);
             from..f.checked_sub(self.a).map_or(0, |k| k + 1)
         } else {
             0..0
         };
-        let newest = (f >= lowest && self.agreed(f, true) && !self.meets(f, true)).then_some(f);
+        let newest = (f >= lowest && self.agreed(f, self.miss) && !self.meets(f, self.hit)).then_some(f);
         let holds = self.eventually;
         meeting.map(move |k| (k, holds)).chain(newest.map(move |k| (k, !holds)))
-    }
-
-    /// Bounds of `x` at open time `k`: `with_unseen(S(k + a))`.
-    pub(super) fn bounds_at<B: Bound>(&self, m: &Monitor<'_, '_>, k: u64) -> (B, B) {
-        let identity = if self.eventually { B::BOTTOM } else { B::TOP };
-        let j = k + self.a;
-        let s = if j <= self.f { m.extremum::<B>(&self.ys, j).unwrap_or(identity) } else { identity };
-        let shape = if self.eventually { Shape::Eventually } else { Shape::Always };
-        shape.with_unseen(s, s, B::TOP, self.range_end)
     }
 
     /// Which end of consecutive open times `[first, last]` the fold (`max`
@@ -151,48 +149,55 @@ impl Inner {
     }
 }
 
+/// What `x = W[a,b] y` is: `F` (else `G`), `y`, its window.
+fn decode(table: &MonitorTable<'_>, x: NodeId) -> Option<(bool, NodeId, crate::table::Window)> {
+    match table.node(x) {
+        Op::Eventually { x: y, window } => Some((true, y, window)),
+        Op::Always { x: y, window } => Some((false, y, window)),
+        _ => None,
+    }
+}
+
+/// The range end of `y` that `x`'s unseen frames take ([`Shape::range_end`]).
+fn range_end(table: &MonitorTable<'_>, eventually: bool, y: NodeId) -> f32 {
+    (if eventually { Shape::Eventually } else { Shape::Always }).range_end(table, y)
+}
+
 impl Monitor<'_, '_> {
-    /// The implicit inner window `x` of a nested spec at frame `f`, its
-    /// words at `region` (without this frame's tick: [`Monitor::inner_tick`]).
-    pub(super) fn inner(&self, x: NodeId, region: usize, f: u64) -> Option<Inner> {
+    /// The implicit inner window `x` of a nested spec, its words at `region`.
+    pub(super) fn inner(&self, x: NodeId, region: usize) -> Option<Inner> {
         let table = self.plan.table;
-        let (eventually, y, window) = match table.node(x) {
-            Op::Eventually { x: y, window } => (true, y, window),
-            Op::Always { x: y, window } => (false, y, window),
-            _ => return None,
-        };
-        let shape = if eventually { Shape::Eventually } else { Shape::Always };
-        let range_end = shape.range_end(&table, y);
-        let (hit, miss) = (self.closed_word(region + HIT), self.closed_word(region + MISS));
-        let ys = Extrema {
-            region: region + EXTREMA,
+        let (eventually, y, window) = decode(&table, x)?;
+        let end = range_end(&table, eventually, y);
+        Some(Inner {
+            eventually,
+            agrees: if eventually { end < 0.0 } else { end > 0.0 },
+            a: u64::from(window.lo),
+            hit: self.closed_word(region + HIT),
+            miss: self.closed_word(region + MISS),
+            region,
+        })
+    }
+
+    /// The extrema of inner window `x`'s operand `y` after frame `f`.
+    fn inner_extrema(&self, x: NodeId, inner: &Inner, f: u64) -> Option<Extrema> {
+        let (eventually, y, window) = decode(&self.plan.table, x)?;
+        Some(Extrema {
+            region: inner.region + EXTREMA,
             width: inner_width(window),
             entry: extrema::POSITION,
             values: self.rings().operand(y, f),
             max: eventually,
-        };
-        Some(Inner {
-            eventually,
-            a: u64::from(window.lo),
-            range_end,
-            agrees: if eventually { range_end < 0.0 } else { range_end > 0.0 },
-            hit,
-            miss,
-            hit_before: hit,
-            miss_before: miss,
-            delay: u64::from(table.node_delay(x)),
-            f,
-            region,
-            ys,
         })
     }
 
-    /// Frame `f`'s tick of an implicit inner window: `y(f)` a hit or a miss,
-    /// and pushed on its extrema. Returns it after the tick, with the last
+    /// Frame `f`'s tick of implicit inner window `x` (of delay `delay`):
+    /// `y(f)` a hit or a miss, and pushed on its extrema. Returns the last
     /// hit and miss of the frame before.
-    pub(super) fn inner_tick(&mut self, mut inner: Inner) -> Inner {
-        let f = inner.f;
-        let (lo, hi) = <f32 as Bound>::read(&self.rings(), &inner.ys.values, f);
+    pub(super) fn inner_tick(&mut self, x: NodeId, inner: &mut Inner, f: u64, delay: u64) -> Before {
+        let before = Before { hit: inner.hit, miss: inner.miss };
+        let Some(ys) = self.inner_extrema(x, inner, f) else { return before };
+        let (lo, hi) = <f32 as Bound>::read(&self.rings(), &ys.values, f);
         // No NaN: frames with one are refused.
         let (hit, miss) = if inner.eventually { (lo > 0.0, hi >= 0.0) } else { (hi < 0.0, lo <= 0.0) };
         if hit {
@@ -204,12 +209,26 @@ impl Monitor<'_, '_> {
             self.set_closed_word(inner.region + MISS, inner.miss);
         }
         // The suffixes asked for start at `x`'s open times plus `a`.
-        let lowest = (f + 1).saturating_sub(inner.delay) + inner.a;
+        let lowest = (f + 1).saturating_sub(delay) + inner.a;
         if self.witnesses {
-            self.extrema_tick::<crate::witness::Witnessed>(&inner.ys, lowest, Some(f));
+            self.extrema_tick::<crate::witness::Witnessed>(&ys, lowest, Some(f));
         } else {
-            self.extrema_tick::<f32>(&inner.ys, lowest, Some(f));
+            self.extrema_tick::<f32>(&ys, lowest, Some(f));
         }
-        inner
+        before
+    }
+
+    /// Bounds of implicit inner window `x` at its open time `k` after frame
+    /// `f`: `with_unseen(S(k + a))`.
+    pub(super) fn inner_bounds<B: Bound>(&self, x: NodeId, inner: &Inner, k: u64, f: u64) -> (B, B) {
+        let identity = if inner.eventually { B::BOTTOM } else { B::TOP };
+        let (Some(ys), Some((eventually, y, _))) = (self.inner_extrema(x, inner, f), decode(&self.plan.table, x))
+        else {
+            return (identity, identity);
+        };
+        let j = k + inner.a;
+        let s = if j <= f { self.extremum::<B>(&ys, j).unwrap_or(identity) } else { identity };
+        let shape = if eventually { Shape::Eventually } else { Shape::Always };
+        shape.with_unseen(s, s, B::TOP, range_end(&self.plan.table, eventually, y))
     }
 }

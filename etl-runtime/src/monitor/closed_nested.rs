@@ -111,8 +111,9 @@ struct Outer {
     /// The extrema's first word, and the spec's state's.
     extrema: usize,
     base: usize,
-    /// `x` as an implicit inner window ([`super::closed_inner`]): its open
-    /// bounds are not in its ring.
+    /// `x`, and its signs if it is an implicit inner window
+    /// ([`super::closed_inner`]): its open bounds are not in its ring.
+    x: NodeId,
     inner: Option<Inner>,
 }
 
@@ -203,6 +204,7 @@ impl<'t> Monitor<'t, '_> {
     }
 
     /// The window of the nested spec `s` (state at `base`) after frame `f`.
+    #[inline(always)]
     fn outer(&self, s: usize, base: usize, f: u64) -> Option<Outer> {
         let w = |at: usize| self.state.get(base + at).copied();
         let x = NodeId(w(X)?);
@@ -215,7 +217,7 @@ impl<'t> Monitor<'t, '_> {
         } else {
             // After the extrema of `b − a + 1` entries.
             let width = (b.saturating_sub(a) + 1) as usize;
-            self.inner(x, extrema + extrema::words(width, extrema::POSITION), f)
+            self.inner(x, extrema + extrema::words(width, extrema::POSITION))
         };
         Some(Outer {
             eventually: w(EVENTUALLY)? != 0,
@@ -229,6 +231,7 @@ impl<'t> Monitor<'t, '_> {
             xs: rings.cursor(x, f),
             extrema,
             base,
+            x,
             inner,
         })
     }
@@ -250,7 +253,10 @@ impl<'t> Monitor<'t, '_> {
     /// open times it decides, flagged in the root's ring.
     pub(super) fn nested_tick(&mut self, s: usize, base: usize, f: u64) {
         let Some(mut o) = self.outer(s, base, f) else { return };
-        o.inner = o.inner.map(|inner| self.inner_tick(inner));
+        let before = match &mut o.inner {
+            Some(inner) => Some(self.inner_tick(o.x, inner, f, o.x_delay)),
+            None => None,
+        };
         let first = (f + 1).saturating_sub(o.delay);
         // Last frame's verdicts are no longer new (the one of them now final
         // was rewritten by the interval pass); the newest time opens undecided.
@@ -273,8 +279,8 @@ impl<'t> Monitor<'t, '_> {
         // `x`'s new members in the open times' seen parts, oldest first: its
         // open times flagged new, and the one final now with a sign.
         let lowest = (first + o.a).max(final_now.unwrap_or(0));
-        if let Some(inner) = o.inner {
-            self.inner_members(&o, inner, lowest, first, &mut span);
+        if let (Some(inner), Some(before)) = (o.inner, before) {
+            self.inner_members(&o, inner, before, lowest, first, &mut span);
             return self.nested_span(&o, f, span);
         }
         let mut previous_a = None;
@@ -300,14 +306,22 @@ impl<'t> Monitor<'t, '_> {
 
     /// [`Monitor::nested_tick`]'s new members of an implicit inner window
     /// ([`Inner::new_members`]; the one final now, as the ring scan's).
-    fn inner_members(&mut self, o: &Outer, inner: Inner, lowest: u64, first: u64, span: &mut (u64, u64)) {
+    fn inner_members(
+        &mut self,
+        o: &Outer,
+        inner: Inner,
+        before: super::closed_inner::Before,
+        lowest: u64,
+        first: u64,
+        span: &mut (u64, u64),
+    ) {
         let mut previous_a = None;
-        let final_now = o.f.checked_sub(o.x_delay).filter(|&k| k >= lowest && !inner.was_decided(k));
+        let final_now = o.f.checked_sub(o.x_delay).filter(|&k| k >= lowest && !inner.was_decided(before, k));
         let final_member = final_now.and_then(|k| {
             let (lo, hi) = <f32 as Bound>::read(&self.rings(), &o.xs, k);
             (lo > 0.0 || hi < 0.0).then_some((k, lo > 0.0))
         });
-        for (k, holds) in final_member.into_iter().chain(inner.new_members(lowest)) {
+        for (k, holds) in final_member.into_iter().chain(inner.new_members(before, lowest, o.f, o.x_delay)) {
             // `D` is `P` for `F`, `N` for `G`.
             if holds == o.eventually {
                 self.nested_meets(o, k, first, span);
@@ -530,7 +544,8 @@ impl<'t> Monitor<'t, '_> {
             return acc;
         }
         let (_, combine) = o.fold::<B>();
-        let (l, h) = inner.bounds_at::<B>(self, inner.fold_end(o.eventually, seen.start, seen.end - 1));
+        let k = inner.fold_end(o.eventually, seen.start, seen.end - 1);
+        let (l, h) = self.inner_bounds::<B>(o.x, inner, k, o.f);
         (combine(acc.0, l), combine(acc.1, h))
     }
 
