@@ -56,11 +56,20 @@ pub fn flatness(quick: bool) {
 
 /// Shapes whose early step is still linear in a window (issue 15): a node
 /// with a long delay that is neither closed, nor a past window over an open
-/// operand, nor an inner window kept implicitly, so the sweep rewrites its
-/// open bounds every frame — until over an operand with open times.
+/// operand reaching back its delay, nor an inner window kept implicitly, so
+/// the sweep rewrites its open bounds every frame — until over an operand
+/// with open times, a window over a long until or a long combination, a
+/// short past window over a long future one.
 /// w = 10, 100, 1000 (the sweep at w = 10000 takes minutes).
-const SWEPT_SHAPES: [(&str, &str); 2] =
-    [("(F10p)U q", "(F[0, 10] (p > 0)) U[0, W] (q > 0.9)"), ("pU(F5q)", "(p > -0.9) U[0, W] (F[0, 5] (q > 0.9))")];
+const SWEPT_SHAPES: [(&str, &str); 7] = [
+    ("(F10p)U q", "(F[0, 10] (p > 0)) U[0, W] (q > 0.9)"),
+    ("pU(F5q)", "(p > -0.9) U[0, W] (F[0, 5] (q > 0.9))"),
+    ("G10(pU q)", "G[0, 10] ((p > 0) U[0, W] (q > 0))"),
+    ("G10(p→Fq)", "G[0, 10] ((p > 0) -> F[0, W] (q > 0))"),
+    ("F10(F∧G)", "F[0, 10] (F[0, W] (p > 0) && G[0, W] (q > 0))"),
+    ("H5(F p)", "H[0, 5] (F[0, W] (p > 0))"),
+    ("(G p)S10 q", "(G[0, W] (p > 0)) S[0, 10] (q > 0)"),
+];
 
 /// [`flatness`] for [`SWEPT_SHAPES`]: what is left to make flat.
 pub fn swept(quick: bool) {
