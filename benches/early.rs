@@ -54,26 +54,28 @@ pub fn flatness(quick: bool) {
     }
 }
 
-/// Shapes whose early step is still linear in a window (issue 15): a node
-/// with a long delay that is neither closed, nor a past window over an open
-/// operand reaching back its delay, nor an inner window kept implicitly, so
-/// the sweep rewrites its open bounds every frame — until over an operand
-/// with open times, a window over a long until or a long combination, a
-/// short past window over a long future one.
+/// Wider shapes (issue 15): a window over a long combination, flat once the
+/// combination is kept implicitly (its delay over twice the root's window:
+/// `monitor/closed_combination.rs`; at w = 10 it is swept, cheaper there),
+/// and the shapes still linear in a window — a node with a long delay that
+/// is neither closed, nor a past window over an open operand reaching back
+/// its delay, nor kept implicitly, so the sweep rewrites its open bounds
+/// every frame: until over an operand with open times, a window over a long
+/// until, a short past window over a long future one.
 /// w = 10, 100, 1000 (the sweep at w = 10000 takes minutes).
 const SWEPT_SHAPES: [(&str, &str); 7] = [
+    ("G10(p→Fq)", "G[0, 10] ((p > 0) -> F[0, W] (q > 0))"),
+    ("F10(F∧G)", "F[0, 10] (F[0, W] (p > 0) && G[0, W] (q > 0))"),
     ("(F10p)U q", "(F[0, 10] (p > 0)) U[0, W] (q > 0.9)"),
     ("pU(F5q)", "(p > -0.9) U[0, W] (F[0, 5] (q > 0.9))"),
     ("G10(pU q)", "G[0, 10] ((p > 0) U[0, W] (q > 0))"),
-    ("G10(p→Fq)", "G[0, 10] ((p > 0) -> F[0, W] (q > 0))"),
-    ("F10(F∧G)", "F[0, 10] (F[0, W] (p > 0) && G[0, W] (q > 0))"),
     ("H5(F p)", "H[0, 5] (F[0, W] (p > 0))"),
     ("(G p)S10 q", "(G[0, W] (p > 0)) S[0, 10] (q > 0)"),
 ];
 
-/// [`flatness`] for [`SWEPT_SHAPES`]: what is left to make flat.
+/// [`flatness`] for [`SWEPT_SHAPES`]: the wider shapes, and what is left to make flat.
 pub fn swept(quick: bool) {
-    println!("\n## Early verdicts: shapes still swept in time linear in a window (scalar inputs)");
+    println!("\n## Early verdicts: wider shapes, and those still swept in time linear in a window (scalar inputs)");
     println!("{:<12} {:>10} {:>10} {:>10} {:>16}", "shape", "w=10", "w=100", "w=1000", "w=1000 / w=10");
     let mut rng = Rng(1);
     for (name, shape) in SWEPT_SHAPES {

@@ -200,7 +200,7 @@ fn the_memory_report_is_what_the_monitor_takes() {
     assert!(spec_line("reach_avoid").ends_with("early verdicts in constant time a frame (a closed window)"), "{out}");
     assert!(
         spec_line("settle").ends_with(
-            "early verdicts in constant amortized time a frame (a window over a window over values: neither is swept)"
+            "early verdicts in constant amortized time a frame (a window over windows over values: nothing is swept)"
         ),
         "{out}"
     );

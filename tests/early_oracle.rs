@@ -369,14 +369,16 @@ fn windows_over_open_operands_are_the_old_passes() {
     run_hand_written(&words);
 }
 
-/// Windows over windows over operands of delay 0 (the inner window
-/// implicit: `monitor/closed_inner.rs`) — `F` over `G`, `G` over `F`, each
-/// over its own kind, with `a > 0` inside and out, an inner window longer
-/// than the outer, range ends that decide the inner window's open times
-/// (`G` over values all above 0, `F` over values all below) — against the
-/// old pass; and with the inner window read twice, a spec's root, or inside
-/// a combination (a response, windows of different delays side by side,
-/// under `¬`), the sweep keeps the operand as before.
+/// Windows over windows over operands of delay 0, or over combinations of
+/// such windows and values (the operand implicit:
+/// `monitor/closed_inner.rs`) — `F` over `G`, `G` over `F`, each over its
+/// own kind, with `a > 0` inside and out, an inner window longer than the
+/// outer, range ends that decide the inner window's open times (`G` over
+/// values all above 0, `F` over values all below), a response, windows of
+/// different delays side by side (the shorter one final while the
+/// combination is open), under `¬` — against the old pass; and with a
+/// combination no longer than twice the root's window, the inner window
+/// read twice, or a spec's root, the sweep keeps it as before.
 #[test]
 fn windows_over_implicit_inner_windows_are_the_old_passes() {
     let src = "input x: f32 in [0, 1]\n\
@@ -389,11 +391,12 @@ fn windows_over_implicit_inner_windows_are_the_old_passes() {
                spec g_holds = F[0, 3] (G[1, 6] (x >= -0.5))\n\
                spec f_fails = G[0, 3] (F[1, 6] (x <= -0.5))\n\
                spec f_holds_in = G[2, 4] (F[0, 5] (x >= -0.5))\n\
-               spec response = G[0, 5] ((y > 0) -> F[0, 3] (x >= 0.5))\n\
-               spec mixed_or = G[0, 3] (F[0, 2] (x >= 0.75) || G[1, 6] (y > -0.5))\n\
-               spec mixed_and = F[1, 4] (G[0, 5] (y > 0) && F[1, 2] (x > 0.5))\n\
-               spec negated = F[0, 2] (!(F[0, 4] (x > 0.6)) || (y < 0))\n\
-               spec three = G[0, 2] (F[0, 1] (x > 0.5) && (G[2, 5] (y > -0.9) || F[0, 3] (y > 0.5)))\n\
+               spec response = G[0, 2] ((y > 0) -> F[0, 8] (x >= 0.5))\n\
+               spec mixed_or = G[0, 1] (F[0, 2] (x >= 0.75) || G[1, 6] (y > -0.5))\n\
+               spec mixed_and = F[1, 2] (G[0, 5] (y > 0) && F[1, 2] (x > 0.5))\n\
+               spec negated = F[0, 1] (!(F[0, 5] (x > 0.6)) || (y < 0))\n\
+               spec three = G[0, 1] (F[0, 1] (x > 0.5) && (G[2, 5] (y > -0.9) || F[0, 3] (y > 0.5)))\n\
+               spec short_response = G[0, 5] ((y > 0) -> F[0, 3] (x >= 0.5))\n\
                spec twice_a = F[0, 2] (G[0, 5] (x >= 0.5))\n\
                spec twice_b = G[0, 4] (G[0, 5] (x >= 0.5))\n\
                spec inner_root = G[0, 6] (y > 0)\n\
@@ -401,12 +404,14 @@ fn windows_over_implicit_inner_windows_are_the_old_passes() {
     let words = etl::compiler::compile_source(src, ".".as_ref()).unwrap_or_else(|d| panic!("{}", d[0].message));
     let (table, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&words)).unwrap();
     // `inner_root` is read by `over_root`: not closed.
-    assert_eq!(table.closed_specs(), 0b1_0111_1111_1111_1111, "every root but the shared inner window is closed");
-    for s in 0..8 {
-        assert!(!table.is_partly_swept(SpecId(s)), "spec {s}'s inner window is implicit");
+    assert_eq!(table.closed_specs(), 0b10_1111_1111_1111_1111, "every root but the shared inner window is closed");
+    for s in 0..13 {
+        assert!(!table.is_partly_swept(SpecId(s)), "spec {s}'s operand is implicit");
     }
-    for s in [8, 9, 10, 11, 12, 13, 14, 16] {
-        assert!(table.is_partly_swept(SpecId(s)), "spec {s}'s operand is a combination or has another reader: swept");
+    // A combination of delay at most twice the root's window is swept
+    // (`closed_inner::implicit_inner`), as are inner windows read twice.
+    for s in [13, 14, 15, 17] {
+        assert!(table.is_partly_swept(SpecId(s)), "spec {s}'s operand is swept");
     }
     run_hand_written(&words);
 }

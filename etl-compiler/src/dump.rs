@@ -47,7 +47,7 @@ pub fn memory_report(table: &MonitorTable<'_>) -> String {
                 "; early verdicts from its operand's (a window over an operand with open times: only the operand is swept)"
             }
             (_, true, true, false) => {
-                "; early verdicts in constant amortized time a frame (a window over a window over values: neither is swept)"
+                "; early verdicts in constant amortized time a frame (a window over windows over values: nothing is swept)"
             }
             (_, true, false, true) => {
                 "; early verdicts from its parts' (a combination over parts with open times: only those parts are swept)"

@@ -35,12 +35,13 @@ use super::extrema::{self, Extrema};
 use crate::MonitorTable;
 use crate::table::{NodeId, Op, SpecId};
 
-/// An inner window's words (after its root's extrema): the last hit and the
-/// last miss of `y`, each `1 + position` (`u64`s; 0: none yet), then the
-/// extrema of `y`.
-const HIT: usize = 0;
-const MISS: usize = 2;
-const EXTREMA: usize = 4;
+/// An inner window's words (after its root's extrema; and each window's of
+/// an implicit combination, [`super::closed_combination`]): the last hit
+/// and the last miss of `y`, each `1 + position` (`u64`s; 0: none yet),
+/// then the extrema of `y`.
+pub(super) const HIT: usize = 0;
+pub(super) const MISS: usize = 2;
+pub(super) const EXTREMA: usize = 4;
 
 /// Node `x` (spec root `root`'s operand) as an implicit inner window:
 /// `F[a,b] y` or `G[a,b] y` with `y` of delay 0, read by no node but the
@@ -58,17 +59,28 @@ pub(crate) fn implicit_inner(table: &MonitorTable<'_>, root: NodeId) -> Option<N
 /// Words of the implicit inner window `x` ([`implicit_inner`]).
 pub(crate) fn inner_words(table: &MonitorTable<'_>, x: NodeId) -> usize {
     match table.node(x) {
-        Op::Eventually { window, .. } | Op::Always { window, .. } => {
-            EXTREMA + extrema::words(inner_width(window), extrema::POSITION)
-        }
+        Op::Eventually { window, .. } | Op::Always { window, .. } => window_words(window),
         _ => 0,
     }
 }
 
+/// Words of a window's state ([`HIT`], [`MISS`], [`EXTREMA`]).
+pub(super) fn window_words(window: crate::table::Window) -> usize {
+    EXTREMA + extrema::words(window_width(window), extrema::POSITION)
+}
+
 /// Entries of `y`'s extrema: the suffixes asked for start in
 /// `(f − b + a, f]`.
-fn inner_width(window: crate::table::Window) -> usize {
+pub(super) fn window_width(window: crate::table::Window) -> usize {
     (window.width() as usize).max(1)
+}
+
+/// A window's bounds at an open time `k` from `S(k + a)` (`s`; none if
+/// `k + a > f`): the sweep's `with_unseen(S, S)`.
+pub(super) fn window_bounds<B: Bound>(eventually: bool, s: Option<B>, range_end: f32) -> (B, B) {
+    let s = s.unwrap_or(if eventually { B::BOTTOM } else { B::TOP });
+    let shape = if eventually { Shape::Eventually } else { Shape::Always };
+    shape.with_unseen(s, s, B::TOP, range_end)
 }
 
 /// An implicit inner window's signs after a frame: what deciding an open
@@ -159,7 +171,7 @@ fn decode(table: &MonitorTable<'_>, x: NodeId) -> Option<(bool, NodeId, crate::t
 }
 
 /// The range end of `y` that `x`'s unseen frames take ([`Shape::range_end`]).
-fn range_end(table: &MonitorTable<'_>, eventually: bool, y: NodeId) -> f32 {
+pub(super) fn range_end(table: &MonitorTable<'_>, eventually: bool, y: NodeId) -> f32 {
     (if eventually { Shape::Eventually } else { Shape::Always }).range_end(table, y)
 }
 
@@ -184,7 +196,7 @@ impl Monitor<'_, '_> {
         let (eventually, y, window) = decode(&self.plan.table, x)?;
         Some(Extrema {
             region: inner.region + EXTREMA,
-            width: inner_width(window),
+            width: window_width(window),
             entry: extrema::POSITION,
             values: self.rings().operand(y, f),
             max: eventually,
@@ -197,38 +209,53 @@ impl Monitor<'_, '_> {
     pub(super) fn inner_tick(&mut self, x: NodeId, inner: &mut Inner, f: u64, delay: u64) -> Before {
         let before = Before { hit: inner.hit, miss: inner.miss };
         let Some(ys) = self.inner_extrema(x, inner, f) else { return before };
-        let (lo, hi) = <f32 as Bound>::read(&self.rings(), &ys.values, f);
-        // No NaN: frames with one are refused.
-        let (hit, miss) = if inner.eventually { (lo > 0.0, hi >= 0.0) } else { (hi < 0.0, lo <= 0.0) };
-        if hit {
-            inner.hit = f + 1;
-            self.set_closed_word(inner.region + HIT, inner.hit);
-        }
-        if miss {
-            inner.miss = f + 1;
-            self.set_closed_word(inner.region + MISS, inner.miss);
-        }
         // The suffixes asked for start at `x`'s open times plus `a`.
         let lowest = (f + 1).saturating_sub(delay) + inner.a;
-        if self.witnesses {
-            self.extrema_tick::<crate::witness::Witnessed>(&ys, lowest, Some(f));
-        } else {
-            self.extrema_tick::<f32>(&ys, lowest, Some(f));
-        }
+        (inner.hit, inner.miss) = self.window_tick(&ys, inner.region, lowest, f, (inner.hit, inner.miss));
         before
+    }
+
+    /// Frame `f`'s tick of a window whose words are at `region` and whose
+    /// operand's extrema are `ys` (`F` if `ys.max`), with last hit and miss
+    /// `last`: `y(f)` a hit or a miss (its words written), then pushed on
+    /// the extrema, the positions below `lowest` dropped. Returns the last
+    /// hit and miss after the frame.
+    pub(super) fn window_tick(
+        &mut self,
+        ys: &Extrema,
+        region: usize,
+        lowest: u64,
+        f: u64,
+        (mut hit, mut miss): (u64, u64),
+    ) -> (u64, u64) {
+        let (lo, hi) = <f32 as Bound>::read(&self.rings(), &ys.values, f);
+        // No NaN: frames with one are refused.
+        let (hits, misses) = if ys.max { (lo > 0.0, hi >= 0.0) } else { (hi < 0.0, lo <= 0.0) };
+        if hits {
+            hit = f + 1;
+            self.set_closed_word(region + HIT, hit);
+        }
+        if misses {
+            miss = f + 1;
+            self.set_closed_word(region + MISS, miss);
+        }
+        if self.witnesses {
+            self.extrema_tick::<crate::witness::Witnessed>(ys, lowest, Some(f));
+        } else {
+            self.extrema_tick::<f32>(ys, lowest, Some(f));
+        }
+        (hit, miss)
     }
 
     /// Bounds of implicit inner window `x` at its open time `k` after frame
     /// `f`: `with_unseen(S(k + a))`.
     pub(super) fn inner_bounds<B: Bound>(&self, x: NodeId, inner: &Inner, k: u64, f: u64) -> (B, B) {
-        let identity = if inner.eventually { B::BOTTOM } else { B::TOP };
         let (Some(ys), Some((eventually, y, _))) = (self.inner_extrema(x, inner, f), decode(&self.plan.table, x))
         else {
-            return (identity, identity);
+            return window_bounds::<B>(inner.eventually, None, 0.0);
         };
         let j = k + inner.a;
-        let s = if j <= f { self.extremum::<B>(&ys, j).unwrap_or(identity) } else { identity };
-        let shape = if eventually { Shape::Eventually } else { Shape::Always };
-        shape.with_unseen(s, s, B::TOP, range_end(&self.plan.table, eventually, y))
+        let s = if j <= f { self.extremum::<B>(&ys, j) } else { None };
+        window_bounds(eventually, s, range_end(&self.plan.table, eventually, y))
     }
 }

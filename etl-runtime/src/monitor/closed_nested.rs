@@ -46,6 +46,7 @@
 
 use super::Monitor;
 use super::closed::{NESTED, SHAPE, Shape};
+use super::closed_combination::Combination;
 use super::closed_inner::Inner;
 use super::early::{Bound, Cursor, DECIDED, FLAGS, NEW};
 use super::extrema::{self, Extrema};
@@ -69,11 +70,24 @@ const SPAN_FIRST: usize = 7;
 const SPAN_END: usize = 9;
 const EXTREMA: usize = 11;
 const RUNS: usize = 13;
-/// 1 if `x` is an implicit inner window ([`super::closed_inner`]: its words
-/// follow the extrema), else 0.
+/// [`IMPLICIT_WINDOW`] if `x` is an implicit inner window
+/// ([`super::closed_inner`]), [`IMPLICIT_COMBINATION`] if an implicit
+/// combination ([`super::closed_combination`]) — their words follow the
+/// extrema — else 0.
 const INNER: usize = RUNS + 8;
 /// Words of a nested spec's state.
 pub(super) const NESTED_WORDS: usize = INNER + 1;
+const IMPLICIT_WINDOW: u32 = 1;
+const IMPLICIT_COMBINATION: u32 = 2;
+
+/// How the nested spec at `root` keeps its operand `x`: implicitly as a
+/// window, as a combination, or in its ring by the sweep (`None`).
+pub(crate) fn implicit_operand(table: &crate::MonitorTable<'_>, root: NodeId) -> Option<(u32, NodeId)> {
+    if let Some(x) = super::closed_inner::implicit_inner(table, root) {
+        return Some((IMPLICIT_WINDOW, x));
+    }
+    super::closed_combination::implicit_combination(table, root).map(|x| (IMPLICIT_COMBINATION, x))
+}
 
 /// Words of the extrema of spec root `root` (after the closed states), if it
 /// is a window over an operand with open times ([`is_nested`]), and of its
@@ -86,8 +100,11 @@ pub(super) const NESTED_WORDS: usize = INNER + 1;
 pub(crate) fn nested_words(table: &crate::MonitorTable<'_>, root: NodeId) -> usize {
     match table.node(root) {
         Op::Eventually { window, .. } | Op::Always { window, .. } if is_nested(table, root) => {
-            let inner = super::closed_inner::implicit_inner(table, root)
-                .map_or(0, |x| super::closed_inner::inner_words(table, x));
+            let inner = match implicit_operand(table, root) {
+                Some((IMPLICIT_WINDOW, x)) => super::closed_inner::inner_words(table, x),
+                Some((_, x)) => super::closed_combination::combination_words(table, x),
+                None => 0,
+            };
             extrema::words(window.width() as usize, extrema::POSITION) + inner
         }
         _ => 0,
@@ -115,6 +132,9 @@ struct Outer {
     /// ([`super::closed_inner`]): its open bounds are not in its ring.
     x: NodeId,
     inner: Option<Inner>,
+    /// Where `x`'s words are if it is an implicit combination
+    /// ([`super::closed_combination`]; loaded where asked: a kilobyte).
+    combination: Option<usize>,
 }
 
 impl Outer {
@@ -167,7 +187,7 @@ pub(crate) fn is_nested(table: &crate::MonitorTable<'_>, root: NodeId) -> bool {
 impl<'t> Monitor<'t, '_> {
     /// Writes a nested spec's state at `base` (its words zeroed), its
     /// extrema at `extrema`.
-    /// An implicit inner window is marked `mark`ed: the sweep leaves it alone.
+    /// An implicit operand's nodes are `mark`ed: the sweep leaves them alone.
     pub(super) fn init_nested(
         &mut self,
         base: usize,
@@ -181,9 +201,19 @@ impl<'t> Monitor<'t, '_> {
         else {
             return;
         };
-        let inner = super::closed_inner::implicit_inner(&table, root);
-        if let Some(x) = inner {
-            mark(self, x);
+        let implicit = implicit_operand(&table, root);
+        let region = extrema + extrema::words(window.width() as usize, extrema::POSITION);
+        match implicit {
+            Some((IMPLICIT_WINDOW, x)) => mark(self, x),
+            Some((_, x)) => {
+                let (nodes, count) = super::closed_combination::operand_nodes(&table, x)
+                    .unwrap_or(([x; super::closed_combination::MAX_NODES], 0));
+                for &n in &nodes[..count] {
+                    mark(self, n);
+                }
+                self.init_combination(x, region);
+            }
+            None => {}
         }
         let params = [
             (SHAPE, NESTED),
@@ -193,7 +223,7 @@ impl<'t> Monitor<'t, '_> {
             (WINDOW_HI, window.hi),
             (DELAY, delay),
             (RANGE_END, shape.range_end(&table, x).to_bits()),
-            (INNER, u32::from(inner.is_some())),
+            (INNER, implicit.map_or(0, |(kind, _)| kind)),
         ];
         for (at, word) in params {
             if let Some(w) = self.state.get_mut(base + at) {
@@ -212,13 +242,11 @@ impl<'t> Monitor<'t, '_> {
         let rings = self.rings();
         let (a, b) = (u64::from(w(WINDOW_LO)?), u64::from(w(WINDOW_HI)?));
         let extrema = usize::try_from(self.closed_word(base + EXTREMA)).ok()?;
-        let inner = if w(INNER)? == 0 {
-            None
-        } else {
-            // After the extrema of `b − a + 1` entries.
-            let width = (b.saturating_sub(a) + 1) as usize;
-            self.inner(x, extrema + extrema::words(width, extrema::POSITION))
-        };
+        // After the extrema of `b − a + 1` entries.
+        let region = extrema + extrema::words((b.saturating_sub(a) + 1) as usize, extrema::POSITION);
+        let kind = w(INNER)?;
+        let inner = if kind == IMPLICIT_WINDOW { self.inner(x, region) } else { None };
+        let combination = (kind == IMPLICIT_COMBINATION).then_some(region);
         Some(Outer {
             eventually: w(EVENTUALLY)? != 0,
             a,
@@ -233,17 +261,22 @@ impl<'t> Monitor<'t, '_> {
             base,
             x,
             inner,
+            combination,
         })
     }
 
     /// Whether `x`'s position `k` (in ring slot `i`) is in `P` (`holds`) or
-    /// `N`: from its bounds, or an implicit inner window's rule.
+    /// `N`: from its bounds, or an implicit operand's rule (`comb`: the
+    /// implicit combination, loaded).
     #[inline]
-    fn member(&self, o: &Outer, k: u64, i: usize, holds: bool) -> bool {
-        if let Some(inner) = &o.inner
-            && o.is_open(k)
-        {
-            return inner.member(k, holds);
+    fn member(&self, o: &Outer, comb: Option<&Combination>, k: u64, i: usize, holds: bool) -> bool {
+        if o.is_open(k) {
+            if let Some(inner) = &o.inner {
+                return inner.member(k, holds);
+            }
+            if let Some(c) = comb {
+                return self.combination_member(c, k, holds);
+            }
         }
         let (lo, hi) = <f32 as Bound>::read_at(&self.rings(), &o.xs, i);
         if holds { lo > 0.0 } else { hi < 0.0 }
@@ -279,6 +312,14 @@ impl<'t> Monitor<'t, '_> {
         // `x`'s new members in the open times' seen parts, oldest first: its
         // open times flagged new, and the one final now with a sign.
         let lowest = (first + o.a).max(final_now.unwrap_or(0));
+        if let Some(region) = o.combination {
+            let mut c = Combination::NONE;
+            if self.load_combination(region, f, &mut c) {
+                self.combination_tick(&mut c);
+                self.combination_members(&o, &c, lowest, first, &mut span);
+            }
+            return self.nested_span(&o, f, span);
+        }
         if let (Some(inner), Some(before)) = (o.inner, before) {
             self.inner_members(&o, inner, before, lowest, first, &mut span);
             return self.nested_span(&o, f, span);
@@ -296,9 +337,9 @@ impl<'t> Monitor<'t, '_> {
             }
             // `D` is `P` for `F`, `N` for `G`.
             if (lo > 0.0) == o.eventually {
-                self.nested_meets(&o, k, first, &mut span);
+                self.nested_meets(&o, None, k, first, &mut span);
             } else {
-                self.nested_run(&o, k, first, &mut previous_a, &mut span);
+                self.nested_run(&o, None, k, first, &mut previous_a, &mut span);
             }
         }
         self.nested_span(&o, f, span);
@@ -324,11 +365,34 @@ impl<'t> Monitor<'t, '_> {
         for (k, holds) in final_member.into_iter().chain(inner.new_members(before, lowest, o.f, o.x_delay)) {
             // `D` is `P` for `F`, `N` for `G`.
             if holds == o.eventually {
-                self.nested_meets(o, k, first, span);
+                self.nested_meets(o, None, k, first, span);
             } else {
-                self.nested_run(o, k, first, &mut previous_a, span);
+                self.nested_run(o, None, k, first, &mut previous_a, span);
             }
         }
+    }
+
+    /// [`Monitor::nested_tick`]'s new members of an implicit combination
+    /// ([`Monitor::combination_new_members`]; the one final now, as the
+    /// ring scan's).
+    fn combination_members(&mut self, o: &Outer, c: &Combination, lowest: u64, first: u64, span: &mut (u64, u64)) {
+        let mut previous_a = None;
+        let mut member = |m: &mut Self, k: u64, holds: bool| {
+            // `D` is `P` for `F`, `N` for `G`.
+            if holds == o.eventually {
+                m.nested_meets(o, Some(c), k, first, span);
+            } else {
+                m.nested_run(o, Some(c), k, first, &mut previous_a, span);
+            }
+        };
+        let final_now = o.f.checked_sub(o.x_delay).filter(|&k| k >= lowest && !self.combination_was_decided(c, k));
+        if let Some(k) = final_now {
+            let (lo, hi) = <f32 as Bound>::read(&self.rings(), &o.xs, k);
+            if lo > 0.0 || hi < 0.0 {
+                member(self, k, lo > 0.0);
+            }
+        }
+        self.combination_new_members(c, lowest, member);
     }
 
     /// The end of [`Monitor::nested_tick`]: the newest time as it opens with
@@ -345,14 +409,14 @@ impl<'t> Monitor<'t, '_> {
     /// `k` new in `D`: every open `t` (from `first` on) whose seen part holds
     /// it is decided; those whose window also holds an older member of `D`
     /// already were, or are by that member this frame.
-    fn nested_meets(&mut self, o: &Outer, k: u64, first: u64, span: &mut (u64, u64)) {
+    fn nested_meets(&mut self, o: &Outer, comb: Option<&Combination>, k: u64, first: u64, span: &mut (u64, u64)) {
         let Some(last) = k.checked_sub(o.a).map(|t| t.min(o.f)) else { return };
         let mut from = k.saturating_sub(o.b).max(first);
         let (mut j, mut i) = (k, o.xs.index(k));
         while j > from + o.a {
             j -= 1;
             i = o.xs.previous(i);
-            if self.member(o, j, i, o.eventually) {
+            if self.member(o, comb, j, i, o.eventually) {
                 from = j - o.a + 1;
                 break;
             }
@@ -365,7 +429,15 @@ impl<'t> Monitor<'t, '_> {
     /// `k` new in `A`: the open `t` (from `first` on) whose seen part holds
     /// it and not `previous`, this frame's new member of `A` before it, and
     /// lies in `A`'s run around `k`, are decided.
-    fn nested_run(&mut self, o: &Outer, k: u64, first: u64, previous: &mut Option<u64>, span: &mut (u64, u64)) {
+    fn nested_run(
+        &mut self,
+        o: &Outer,
+        comb: Option<&Combination>,
+        k: u64,
+        first: u64,
+        previous: &mut Option<u64>,
+        span: &mut (u64, u64),
+    ) {
         let f = o.f;
         let below = previous.replace(k).map_or(0, |p| p + 1);
         let Some(last) = k.checked_sub(o.a).map(|t| t.min(f)) else { return };
@@ -378,7 +450,7 @@ impl<'t> Monitor<'t, '_> {
         let at = o.xs.index(k);
         let (mut l, mut i) = (k, o.xs.previous(at));
         let known = self.nested_runs(o);
-        while l > from + o.a && self.member(o, l - 1, i, a_side) {
+        while l > from + o.a && self.member(o, comb, l - 1, i, a_side) {
             l -= 1;
             if let Some(&(first, _)) = known.iter().find(|&&(first, end)| first < l && l < end) {
                 // Inside a run found before: all of it is in `A` still.
@@ -389,7 +461,7 @@ impl<'t> Monitor<'t, '_> {
         }
         let reach = (k + o.width() as u64 - 1).min(f);
         let (mut r, mut i) = (k, o.xs.next(at));
-        while r < reach && self.member(o, r + 1, i, a_side) {
+        while r < reach && self.member(o, comb, r + 1, i, a_side) {
             r += 1;
             i = o.xs.next(i);
         }
@@ -495,6 +567,15 @@ impl<'t> Monitor<'t, '_> {
             let (lo, hi) = self.inner_fold(o, inner, seen, start);
             return o.with_unseen(t, lo, hi);
         }
+        if let Some(region) = o.combination {
+            let mut c = Combination::NONE;
+            let (lo, hi) = if self.load_combination(region, o.f, &mut c) {
+                self.combination_fold(&c, o.eventually, seen, start)
+            } else {
+                start
+            };
+            return o.with_unseen(t, lo, hi);
+        }
         let mut i = o.xs.index(seen.start);
         let (lo, hi) = seen.fold(start, |(lo, hi), _| {
             let (l, h) = B::read_at(&rings, &o.xs, i);
@@ -521,6 +602,15 @@ impl<'t> Monitor<'t, '_> {
         let seen = (t + o.a).max(open)..(t + o.b).min(o.f) + 1;
         if let Some(inner) = &o.inner {
             let (lo, hi) = self.inner_fold(o, inner, seen, acc);
+            return o.with_unseen(t, lo, hi);
+        }
+        if let Some(region) = o.combination {
+            let mut c = Combination::NONE;
+            let (lo, hi) = if self.load_combination(region, o.f, &mut c) {
+                self.combination_fold(&c, o.eventually, seen, acc)
+            } else {
+                acc
+            };
             return o.with_unseen(t, lo, hi);
         }
         let len = seen.end.saturating_sub(seen.start) as usize;

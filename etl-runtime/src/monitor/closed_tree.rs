@@ -35,7 +35,7 @@ use crate::witness::Witnessed;
 /// Windows a closed combination may have, and nodes (its `∧`, `∨`, `¬`,
 /// delay lines and windows; not its leaves of delay 0).
 pub(crate) const MAX_LEAVES: usize = 4;
-const MAX_NODES: usize = 16;
+pub(crate) const MAX_NODES: usize = 16;
 
 /// A combination's state: [`TREE`] at [`SHAPE`], its root, how
 /// many windows, its delay at [`DELAY`]; then each window's.

@@ -215,6 +215,10 @@ pub(super) struct Cursor {
 }
 
 impl Cursor {
+    /// A cursor over nothing (a placeholder to write over: reads through it
+    /// find slot 0 of an empty ring, and the state's bounds checks hold).
+    pub(super) const NONE: Cursor = Cursor { ring: 0, witness_ring: 0, cap: 1, f: 0, anchor: 0 };
+
     /// `k mod cap`: the rings hold the times in `(f − cap, f]`, which is all the
     /// pass reads (the loader checked the capacities); others take the division.
     #[inline]

@@ -10,6 +10,7 @@
 
 mod batch;
 mod closed;
+mod closed_combination;
 mod closed_inner;
 mod closed_nested;
 mod closed_tree;
@@ -27,7 +28,7 @@ mod witness_pass;
 mod witnesses;
 
 pub(crate) use closed::{CLOSED_WORDS, Window as ClosedWindow};
-pub(crate) use closed_inner::implicit_inner;
+pub(crate) use closed_nested::implicit_operand;
 pub(crate) use closed_nested::{is_nested, nested_words};
 pub(crate) use closed_tree::Tree as ClosedTree;
 pub use error::{BatchError, FrameError, StorageError};

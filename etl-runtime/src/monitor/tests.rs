@@ -379,13 +379,14 @@ fn window_table(closed: bool) -> Vec<u32> {
     let inner_f = b.node(Op::Eventually { x: p, window: Window { lo: 2, hi: 4 } }).unwrap();
     let g_g = b.node(Op::Always { x: inner_g, window: Window { lo: 0, hi: 2 } }).unwrap();
     let f_f = b.node(Op::Eventually { x: inner_f, window: Window { lo: 1, hi: 2 } }).unwrap();
-    // A window over a combination of windows of two delays: the sweep keeps
-    // the combination (as the response above).
+    // A window over a combination of windows of two delays (the shorter
+    // final while the combination is open; the response above is one of a
+    // window and a value).
     let short = b.node(Op::Eventually { x: p, window: Window { lo: 0, hi: 1 } }).unwrap();
     let short = b.align(short, 3).unwrap();
     let long = b.node(Op::Always { x: q, window: Window { lo: 2, hi: 3 } }).unwrap();
     let both = b.node(Op::And { x: short, y: long }).unwrap();
-    let g_both = b.node(Op::Always { x: both, window: Window { lo: 0, hi: 2 } }).unwrap();
+    let g_both = b.node(Op::Always { x: both, window: Window { lo: 1, hi: 1 } }).unwrap();
     roots.extend([g_g, f_f, g_both]);
     for (i, &root) in roots.iter().enumerate() {
         if !closed {
@@ -404,8 +405,9 @@ fn closed_windows_decide_as_the_window_sweep_does() {
     let (closed, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&closed)).unwrap();
     let (swept, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&swept)).unwrap();
     assert_eq!(closed.closed_specs(), 0xf_ffff, "every spec's root is a closed window, combination or nested window");
-    for s in [11, 17, 18] {
-        assert!(!closed.is_partly_swept(SpecId(s)), "spec {s}'s inner window is implicit");
+    // (The response's delay, 2, is within twice its root's window: swept.)
+    for s in [11, 17, 18, 19] {
+        assert!(!closed.is_partly_swept(SpecId(s)), "spec {s}'s operand is implicit");
     }
     assert_eq!(swept.closed_specs(), 0, "a root read by another node is not closed");
     let values = [0.0f32, 0.5, -0.75, 1.0, 0.25, -1.0, 0.3, -0.2, 0.0, 0.9, -0.5, 0.25];

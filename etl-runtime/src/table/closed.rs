@@ -39,7 +39,7 @@ impl MonitorTable<'_> {
     pub fn is_partly_swept(&self, s: SpecId) -> bool {
         let root = self.spec_slot(s).0;
         self.is_closed(s.index())
-            && ((crate::monitor::is_nested(self, root) && crate::monitor::implicit_inner(self, root).is_none())
+            && ((crate::monitor::is_nested(self, root) && crate::monitor::implicit_operand(self, root).is_none())
                 || crate::monitor::ClosedTree::of(self, root).is_some_and(|t| t.swept_leaves() > 0))
     }
     /// Words of the closed specs' windows over open operands' extrema
