@@ -28,8 +28,7 @@ mod witness_pass;
 mod witnesses;
 
 pub(crate) use closed::{CLOSED_WORDS, Window as ClosedWindow};
-pub(crate) use closed_nested::implicit_operand;
-pub(crate) use closed_nested::{is_nested, nested_words};
+pub(crate) use closed_nested::{implicit_operand, is_nested, nested_words};
 pub(crate) use closed_tree::Tree as ClosedTree;
 pub use error::{BatchError, FrameError, StorageError};
 pub use frame::check_frame;

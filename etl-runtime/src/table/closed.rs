@@ -32,7 +32,10 @@ impl MonitorTable<'_> {
     }
     /// Whether spec `s` is closed ([`MonitorTable::closed_specs`]) with parts
     /// the window sweep still keeps, in time linear in their delays a frame:
-    /// a nested window's operand ([`MonitorTable::is_nested_closed`]), or
+    /// a nested window's operand ([`MonitorTable::is_nested_closed`]) unless
+    /// it is kept implicitly (a window over values, or a combination of such
+    /// windows and values longer than twice the root's window:
+    /// `monitor::closed_inner`, `monitor::closed_combination`), or
     /// the leaves of a combination that are not windows over operands of
     /// delay 0 (`F[0,50] p ∧ F[0,10] G[0,5] q`: its `G[0,5] q` and the `F`
     /// over it; the `∧` and `F[0,50] p` are kept implicitly).
