@@ -268,7 +268,7 @@ impl<'t> Monitor<'t, '_> {
     /// Whether `x`'s position `k` (in ring slot `i`) is in `P` (`holds`) or
     /// `N`: from its bounds, or an implicit operand's rule (`comb`: the
     /// implicit combination, loaded).
-    #[inline]
+    #[inline(always)]
     fn member(&self, o: &Outer, comb: Option<&Combination>, k: u64, i: usize, holds: bool) -> bool {
         if o.is_open(k) {
             if let Some(inner) = &o.inner {
