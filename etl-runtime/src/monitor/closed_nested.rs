@@ -70,28 +70,33 @@ const SPAN_FIRST: usize = 7;
 const SPAN_END: usize = 9;
 const EXTREMA: usize = 11;
 const RUNS: usize = 13;
-/// [`IMPLICIT_WINDOW`] if `x` is an implicit inner window
-/// ([`super::closed_inner`]), [`IMPLICIT_COMBINATION`] if an implicit
-/// combination ([`super::closed_combination`]) — their words follow the
-/// extrema — else 0.
+/// How `x` is kept implicitly ([`Implicit`], its words after the extrema),
+/// or 0: in its ring by the sweep.
 const INNER: usize = RUNS + 8;
 /// Words of a nested spec's state.
 pub(super) const NESTED_WORDS: usize = INNER + 1;
-const IMPLICIT_WINDOW: u32 = 1;
-const IMPLICIT_COMBINATION: u32 = 2;
 
-/// How the nested spec at `root` keeps its operand `x`: implicitly as a
-/// window, as a combination, or in its ring by the sweep (`None`).
-pub(crate) fn implicit_operand(table: &crate::MonitorTable<'_>, root: NodeId) -> Option<(u32, NodeId)> {
+/// How a nested spec keeps its operand `x` without the sweep.
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+pub(crate) enum Implicit {
+    /// A window over an operand of delay 0 ([`super::closed_inner`]).
+    Window = 1,
+    /// A combination of such windows and values ([`super::closed_combination`]).
+    Combination = 2,
+}
+
+/// How the nested spec at `root` keeps its operand `x` implicitly, if it
+/// does (else the sweep keeps it in its ring).
+pub(crate) fn implicit_operand(table: &crate::MonitorTable<'_>, root: NodeId) -> Option<(Implicit, NodeId)> {
     if let Some(x) = super::closed_inner::implicit_inner(table, root) {
-        return Some((IMPLICIT_WINDOW, x));
+        return Some((Implicit::Window, x));
     }
-    super::closed_combination::implicit_combination(table, root).map(|x| (IMPLICIT_COMBINATION, x))
+    super::closed_combination::implicit_combination(table, root).map(|x| (Implicit::Combination, x))
 }
 
 /// Words of the extrema of spec root `root` (after the closed states), if it
 /// is a window over an operand with open times ([`is_nested`]), and of its
-/// implicit inner window after them; else 0. The extrema
+/// implicit operand after them ([`implicit_operand`]); else 0. The extrema
 /// ([`super::extrema`]) are the final positions of `x` inside the open
 /// times' seen parts whose value is below (`G`; above for `F`) every final
 /// value after it, `b − a + 1` entries of a position: the fold of `x`'s
@@ -101,8 +106,8 @@ pub(crate) fn nested_words(table: &crate::MonitorTable<'_>, root: NodeId) -> usi
     match table.node(root) {
         Op::Eventually { window, .. } | Op::Always { window, .. } if is_nested(table, root) => {
             let inner = match implicit_operand(table, root) {
-                Some((IMPLICIT_WINDOW, x)) => super::closed_inner::inner_words(table, x),
-                Some((_, x)) => super::closed_combination::combination_words(table, x),
+                Some((Implicit::Window, x)) => super::closed_inner::inner_words(table, x),
+                Some((Implicit::Combination, x)) => super::closed_combination::combination_words(table, x),
                 None => 0,
             };
             extrema::words(window.width() as usize, extrema::POSITION) + inner
@@ -129,7 +134,7 @@ struct Outer {
     extrema: usize,
     base: usize,
     /// `x`, and its signs if it is an implicit inner window
-    /// ([`super::closed_inner`]): its open bounds are not in its ring.
+    /// ([`super::closed_inner`]; its open bounds are not in its ring).
     x: NodeId,
     inner: Option<Inner>,
     /// Where `x`'s words are if it is an implicit combination
@@ -204,8 +209,8 @@ impl<'t> Monitor<'t, '_> {
         let implicit = implicit_operand(&table, root);
         let region = extrema + extrema::words(window.width() as usize, extrema::POSITION);
         match implicit {
-            Some((IMPLICIT_WINDOW, x)) => mark(self, x),
-            Some((_, x)) => {
+            Some((Implicit::Window, x)) => mark(self, x),
+            Some((Implicit::Combination, x)) => {
                 let (nodes, count) = super::closed_combination::operand_nodes(&table, x)
                     .unwrap_or(([x; super::closed_combination::MAX_NODES], 0));
                 for &n in &nodes[..count] {
@@ -223,7 +228,7 @@ impl<'t> Monitor<'t, '_> {
             (WINDOW_HI, window.hi),
             (DELAY, delay),
             (RANGE_END, shape.range_end(&table, x).to_bits()),
-            (INNER, implicit.map_or(0, |(kind, _)| kind)),
+            (INNER, implicit.map_or(0, |(kind, _)| kind as u32)),
         ];
         for (at, word) in params {
             if let Some(w) = self.state.get_mut(base + at) {
@@ -245,8 +250,8 @@ impl<'t> Monitor<'t, '_> {
         // After the extrema of `b − a + 1` entries.
         let region = extrema + extrema::words((b.saturating_sub(a) + 1) as usize, extrema::POSITION);
         let kind = w(INNER)?;
-        let inner = if kind == IMPLICIT_WINDOW { self.inner(x, region) } else { None };
-        let combination = (kind == IMPLICIT_COMBINATION).then_some(region);
+        let inner = if kind == Implicit::Window as u32 { self.inner(x, region) } else { None };
+        let combination = (kind == Implicit::Combination as u32).then_some(region);
         Some(Outer {
             eventually: w(EVENTUALLY)? != 0,
             a,
