@@ -23,6 +23,8 @@
 //! combination's nodes, decoded once at load time into its words.
 
 use super::Monitor;
+use super::closed_inner::{EXTREMA, HIT, MISS, range_end, window_bounds, window_words};
+use super::closed_tree::Sign;
 pub(super) use super::closed_tree::{MAX_LEAVES, MAX_NODES};
 use super::early::{Bound, Cursor};
 use super::extrema::{self, Extrema};
@@ -35,7 +37,7 @@ use crate::table::{NodeId, Op, SpecId};
 const MAX_STEPS: usize = 24;
 const MAX_VALUES: usize = 8;
 
-/// An implicit operand's words (after its root's extrema), written once:
+/// An implicit combination's words (after its root's extrema), written once:
 /// its program — how many steps, the step of `x`, the steps (one word each:
 /// [`Step`]), the nodes of delay 0 it reads — its delay, and its windows'
 /// parameters; then each window's words.
@@ -52,9 +54,7 @@ const LEAVES: usize = LEAF_COUNT + 1;
 /// decides the other way (bit 1), that range end.
 const LEAF_PARAMS: usize = 7;
 const HEADER: usize = LEAVES + LEAF_PARAMS * MAX_LEAVES;
-// Then each window's words, as an inner window's
-// ([`super::closed_inner::HIT`] ...).
-use super::closed_inner::{EXTREMA, HIT, MISS, range_end, window_bounds, window_words};
+// Then each window's words, as an inner window's (`closed_inner::HIT` …).
 
 /// Node `x` (spec root `root`'s operand) if it is an implicit combination:
 /// of windows over operands of delay 0 and nodes of delay 0, with no other
@@ -230,14 +230,14 @@ fn program(table: &MonitorTable<'_>, nodes: &[NodeId]) -> Option<Program> {
     (leaves <= MAX_LEAVES).then_some(p)
 }
 
-/// A window leaf of an implicit operand after a frame `f`.
+/// A window of an implicit combination after a frame `f`.
 #[derive(Clone, Copy)]
 struct Leaf {
     /// `F` (else `G`).
     eventually: bool,
     /// `y`'s range end its unseen frames take, and whether it alone decides
-    /// the other way ([`super::closed::Shape::range_end`]: `G` over values all above 0, `F`
-    /// all below).
+    /// the other way ([`super::closed::Shape::range_end`]: `G` over values
+    /// all above 0, `F` all below).
     range_end: f32,
     agrees: bool,
     a: u64,
@@ -253,22 +253,6 @@ struct Leaf {
     region: usize,
     ring: Cursor,
     ys: Extrema,
-}
-
-/// A time's sign as far as the frames seen tell: `lo > 0`, `hi < 0`.
-#[derive(Clone, Copy, Default)]
-struct Sign {
-    holds: bool,
-    fails: bool,
-}
-
-impl Sign {
-    fn decided(self) -> bool {
-        self.holds || self.fails
-    }
-    fn of(lo: f32, hi: f32) -> Sign {
-        Sign { holds: lo > 0.0, fails: hi < 0.0 }
-    }
 }
 
 impl Leaf {

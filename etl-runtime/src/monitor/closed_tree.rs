@@ -223,16 +223,21 @@ const AND: u32 = Opcode::And.word();
 const OR: u32 = Opcode::Or.word();
 const NOT: u32 = Opcode::Not.word();
 
-/// A time's sign as far as the frames seen tell: `lo > 0`, `hi < 0`.
-#[derive(Clone, Copy)]
-struct Sign {
-    holds: bool,
-    fails: bool,
+/// A time's sign as far as the frames seen tell: `lo > 0`, `hi < 0` (also
+/// an implicit combination's, [`super::closed_combination`]).
+#[derive(Clone, Copy, Default)]
+pub(super) struct Sign {
+    pub(super) holds: bool,
+    pub(super) fails: bool,
 }
 
 impl Sign {
-    fn decided(self) -> bool {
+    pub(super) fn decided(self) -> bool {
         self.holds || self.fails
+    }
+    /// Of bounds `[lo, hi]`.
+    pub(super) fn of(lo: f32, hi: f32) -> Sign {
+        Sign { holds: lo > 0.0, fails: hi < 0.0 }
     }
 }
 
