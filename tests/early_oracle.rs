@@ -397,6 +397,8 @@ fn windows_over_implicit_inner_windows_are_the_old_passes() {
                spec negated = F[0, 1] (!(F[0, 5] (x > 0.6)) || (y < 0))\n\
                spec three = G[0, 1] (F[0, 1] (x > 0.5) && (G[2, 5] (y > -0.9) || F[0, 3] (y > 0.5)))\n\
                spec short_response = G[0, 5] ((y > 0) -> F[0, 3] (x >= 0.5))\n\
+               spec guard = G[0, 1] ((F[1, 6] (x >= 0.9)) -> (y > 0))\n\
+               spec guard_late = F[0, 1] ((G[2, 7] (x < 0.8)) && (y > -0.5))\n\
                spec twice_a = F[0, 2] (G[0, 5] (x >= 0.5))\n\
                spec twice_b = G[0, 4] (G[0, 5] (x >= 0.5))\n\
                spec inner_root = G[0, 6] (y > 0)\n\
@@ -404,13 +406,16 @@ fn windows_over_implicit_inner_windows_are_the_old_passes() {
     let words = etl::compiler::compile_source(src, ".".as_ref()).unwrap_or_else(|d| panic!("{}", d[0].message));
     let (table, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&words)).unwrap();
     // `inner_root` is read by `over_root`: not closed.
-    assert_eq!(table.closed_specs(), 0b10_1111_1111_1111_1111, "every root but the shared inner window is closed");
+    assert_eq!(table.closed_specs(), 0b1011_1111_1111_1111_1111, "every root but the shared inner window is closed");
+    for s in [14, 15] {
+        assert!(!table.is_partly_swept(SpecId(s)), "spec {s}'s operand is implicit");
+    }
     for s in 0..13 {
         assert!(!table.is_partly_swept(SpecId(s)), "spec {s}'s operand is implicit");
     }
     // A combination of delay at most twice the root's window is swept
     // (`closed_inner::implicit_inner`), as are inner windows read twice.
-    for s in [13, 14, 15, 17] {
+    for s in [13, 16, 17, 19] {
         assert!(table.is_partly_swept(SpecId(s)), "spec {s}'s operand is swept");
     }
     run_hand_written(&words);

@@ -26,7 +26,7 @@ use super::Monitor;
 use super::closed_inner::{EXTREMA, HIT, MISS, range_end, window_bounds, window_words};
 use super::closed_tree::Sign;
 pub(super) use super::closed_tree::{MAX_LEAVES, MAX_NODES};
-use super::early::{Bound, Cursor};
+use super::early::{Bound, Cursor, DECIDED, FLAGS};
 use super::extrema::{self, Extrema};
 use crate::MonitorTable;
 use crate::table::{NodeId, Op, SpecId};
@@ -492,22 +492,33 @@ impl Monitor<'_, '_> {
     }
 
     /// Whether `x`'s position `k`, final at this frame, was decided while
-    /// open (at the frame before).
-    pub(super) fn combination_was_decided(&self, inner: &Combination, k: u64) -> bool {
-        self.combination_sign(inner, k, false).decided()
+    /// open: flagged in `x`'s ring `xs` when it was
+    /// ([`Monitor::combination_new_members`]). Its sign a frame before would
+    /// read its values of delay 0 one frame older than their rings keep.
+    pub(super) fn combination_was_decided(&self, xs: &Cursor, k: u64) -> bool {
+        self.state.get(xs.slot(k) + FLAGS).is_some_and(|w| w & DECIDED != 0)
     }
 
     /// Calls `decided(k, holds)` for `x`'s open times from `lowest` on newly
-    /// decided at this frame, oldest first.
+    /// decided at this frame, oldest first, each flagged decided in `x`'s
+    /// ring `xs` (whose slot for the newest time is cleared first: it last
+    /// held a time long final).
     pub(super) fn combination_new_members(
         &mut self,
         inner: &Combination,
+        xs: &Cursor,
         lowest: u64,
         mut decided: impl FnMut(&mut Self, u64, bool),
     ) {
+        if let Some(w) = self.state.get_mut(xs.slot(inner.f) + FLAGS) {
+            *w = 0;
+        }
         for k in inner.candidates(lowest) {
             let now = self.combination_sign(inner, k, true);
             if now.decided() && (k == inner.f || !self.combination_sign(inner, k, false).decided()) {
+                if let Some(w) = self.state.get_mut(xs.slot(k) + FLAGS) {
+                    *w |= DECIDED;
+                }
                 decided(self, k, now.holds);
             }
         }

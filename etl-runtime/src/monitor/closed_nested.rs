@@ -390,14 +390,14 @@ impl<'t> Monitor<'t, '_> {
                 m.nested_run(o, Some(c), k, first, &mut previous_a, span);
             }
         };
-        let final_now = o.f.checked_sub(o.x_delay).filter(|&k| k >= lowest && !self.combination_was_decided(c, k));
+        let final_now = o.f.checked_sub(o.x_delay).filter(|&k| k >= lowest && !self.combination_was_decided(&o.xs, k));
         if let Some(k) = final_now {
             let (lo, hi) = <f32 as Bound>::read(&self.rings(), &o.xs, k);
             if lo > 0.0 || hi < 0.0 {
                 member(self, k, lo > 0.0);
             }
         }
-        self.combination_new_members(c, lowest, member);
+        self.combination_new_members(c, &o.xs, lowest, member);
     }
 
     /// The end of [`Monitor::nested_tick`]: the newest time as it opens with
