@@ -568,17 +568,7 @@ impl<'t> Monitor<'t, '_> {
             _ => start,
         };
         let seen = (t + o.a).max(open)..(t + o.b).min(o.f) + 1;
-        if let Some(inner) = &o.inner {
-            let (lo, hi) = self.inner_fold(o, inner, seen, start);
-            return o.with_unseen(t, lo, hi);
-        }
-        if let Some(region) = o.combination {
-            let mut c = Combination::NONE;
-            let (lo, hi) = if self.load_combination(region, o.f, &mut c) {
-                self.combination_fold(&c, o.eventually, seen, start)
-            } else {
-                start
-            };
+        if let Some((lo, hi)) = self.implicit_fold(o, seen.clone(), start) {
             return o.with_unseen(t, lo, hi);
         }
         let mut i = o.xs.index(seen.start);
@@ -588,6 +578,22 @@ impl<'t> Monitor<'t, '_> {
             (combine(lo, l), combine(hi, h))
         });
         o.with_unseen(t, lo, hi)
+    }
+
+    /// `acc` folded with an implicit operand's bounds over its open times
+    /// `seen` (a window's from its end, a combination's from its leaves), or
+    /// `None` if `x` is in its ring.
+    fn implicit_fold<B: Bound>(&self, o: &Outer, seen: core::ops::Range<u64>, acc: (B, B)) -> Option<(B, B)> {
+        if let Some(inner) = &o.inner {
+            return Some(self.inner_fold(o, inner, seen, acc));
+        }
+        let region = o.combination?;
+        let mut c = Combination::NONE;
+        Some(if self.load_combination(region, o.f, &mut c) {
+            self.combination_fold(&c, o.eventually, seen, acc)
+        } else {
+            acc
+        })
     }
 
     /// [`Monitor::nested_bounds`] over plain bounds: the seen part's ring
@@ -605,17 +611,7 @@ impl<'t> Monitor<'t, '_> {
             acc = (v, v);
         }
         let seen = (t + o.a).max(open)..(t + o.b).min(o.f) + 1;
-        if let Some(inner) = &o.inner {
-            let (lo, hi) = self.inner_fold(o, inner, seen, acc);
-            return o.with_unseen(t, lo, hi);
-        }
-        if let Some(region) = o.combination {
-            let mut c = Combination::NONE;
-            let (lo, hi) = if self.load_combination(region, o.f, &mut c) {
-                self.combination_fold(&c, o.eventually, seen, acc)
-            } else {
-                acc
-            };
+        if let Some((lo, hi)) = self.implicit_fold(o, seen.clone(), acc) {
             return o.with_unseen(t, lo, hi);
         }
         let len = seen.end.saturating_sub(seen.start) as usize;
