@@ -483,3 +483,40 @@ fn run_hand_written(words: &[u32]) {
         (0..60).map(Event::Frame).chain([Event::FinishAndReset]).chain((0..12).map(Event::Frame)).collect();
     run_table(words, &trace, &events);
 }
+
+/// Combinations of windows whose verdicts need only some bounds of a part
+/// (`monitor/closed_tree.rs`'s plain walk: beside `G`'s `lo` of `−∞` over
+/// an unbounded input, `F`'s `lo` is not needed; an open `F` over an
+/// unbounded input has `hi = +∞` without its fold) — parts over declared
+/// ranges, whose range ends are finite, beside parts over unbounded inputs,
+/// under `∧`, `∨` and `¬` — against the old pass.
+#[test]
+fn combinations_needing_some_bounds_are_the_old_passes() {
+    let src = "input x: f32 in [0, 1]\n\
+               input y: f32 in [-1, 1]\n\
+               input z: f32\n\
+               input w: f32\n\
+               spec reach_ranged = F[0, 4] (x >= 0.5) && G[0, 6] (z > 0)\n\
+               spec reach_free = F[0, 4] (z > 0) && G[0, 6] (y > 0)\n\
+               spec avoid_negated = G[0, 5] (w > 0) && !(F[0, 3] (z > 0.5))\n\
+               spec negated_ranged = G[0, 5] (w > 0.2) && !(F[1, 3] (x > 0.6))\n\
+               spec either = F[0, 5] (z > 0) || G[0, 4] (x >= 0.5)\n\
+               spec nested_or = F[0, 3] (w > 0) || (G[0, 5] (z > -0.5) && F[1, 4] (y > 0.25))\n\
+               spec negated_or = !(G[0, 4] (w > 0)) || G[1, 5] (y > -0.5)\n\
+               spec negated_first = !(F[0, 3] (z > 0.25)) && G[0, 5] (w > -0.25)\n\
+               spec negated_under_or = (!(F[0, 3] (z > 0.75)) && G[0, 5] (w > -0.5)) || F[0, 2] (x >= 0.9)\n";
+    let words = etl::compiler::compile_source(src, ".".as_ref()).unwrap_or_else(|d| panic!("{}", d[0].message));
+    let (table, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&words)).unwrap();
+    assert_eq!(table.closed_specs(), 0b1_1111_1111, "every spec is a closed combination: {:b}", table.closed_specs());
+    let values = [0.0f32, 0.5, 1.0, 0.25, 0.0, 0.75, 1.0, 0.0, 0.6, 0.1, 0.9, 0.3];
+    let frames: Vec<f32> = (0..80)
+        .flat_map(|i| {
+            let at = |k: usize| values[(i * k + k / 2) % values.len()];
+            [at(1), at(3) * 2.0 - 1.0, (at(5) - 0.45) * 8.0, (at(7) - 0.2) * 3.0]
+        })
+        .collect();
+    let trace = Trace::from_frames(4, frames);
+    let events: Vec<Event> =
+        (0..80).map(Event::Frame).chain([Event::FinishAndReset]).chain((0..12).map(Event::Frame)).collect();
+    run_table(&words, &trace, &events);
+}

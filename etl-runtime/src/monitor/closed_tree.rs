@@ -29,6 +29,7 @@ use super::Monitor;
 use super::closed::{DELAY, Root, SHAPE, Shape, TREE};
 use super::early::{Bound, DECIDED, FLAGS, NEW};
 use crate::MonitorTable;
+use crate::robustness::{BOTTOM, TOP, and, not, or};
 use crate::table::{NodeId, NodeRecord, Op, Opcode, SpecId};
 use crate::witness::Witnessed;
 
@@ -176,7 +177,6 @@ impl Tree {
 /// A window of a combination, from its words.
 #[derive(Clone, Copy)]
 struct Leaf {
-    node: NodeId,
     eventually: bool,
     x: NodeId,
     window_lo: u64,
@@ -204,7 +204,6 @@ impl Leaf {
     fn of(w: &[u32]) -> Option<Leaf> {
         let long = |at: usize| Some(u64::from(*w.get(at)?) | (u64::from(*w.get(at + 1)?) << 32));
         Some(Leaf {
-            node: NodeId(*w.get(L_NODE)?),
             eventually: *w.get(L_SHAPE)? == Shape::Eventually as u32,
             x: NodeId(*w.get(L_X)?),
             window_lo: u64::from(*w.get(L_WINDOW_LO)?),
@@ -214,6 +213,53 @@ impl Leaf {
             run_first: long(L_RUN_FIRST)?,
             run_len: long(L_RUN_LEN)?,
         })
+    }
+}
+
+/// Which of a node's bounds a walk needs.
+#[derive(Clone, Copy)]
+struct Need {
+    lo: bool,
+    hi: bool,
+}
+
+impl Need {
+    const BOTH: Need = Need { lo: true, hi: true };
+}
+
+/// What the walks over a combination's nodes look up at each node, found
+/// once for a verdict call (which checks several candidate times): the
+/// table's node records, its root and delay, and which nodes its windows
+/// are (a window's other words are read from its state when met).
+struct View<'r> {
+    records: &'r [[u32; crate::table::NODE_WORDS]],
+    root: NodeId,
+    delay: u64,
+    /// The combination's first state word.
+    base: usize,
+    windows: [NodeId; MAX_LEAVES],
+    window_count: usize,
+    swept: usize,
+}
+
+impl View<'_> {
+    /// The first state word of window `i`.
+    fn leaf_at(&self, i: usize) -> usize {
+        self.base + LEAVES + i * LEAF_WORDS
+    }
+
+    /// Node `n` through delay lines, and its record.
+    #[inline]
+    fn record(&self, mut n: NodeId) -> Option<(NodeId, NodeRecord<'_>)> {
+        // A delay line's operand comes before it: at most one step per node.
+        for _ in 0..self.records.len() {
+            let r = NodeRecord::new(self.records.get(n.index())?);
+            if !r.is_delay() {
+                return Some((n, r));
+            }
+            n = r.x();
+        }
+        None
     }
 }
 
@@ -285,14 +331,6 @@ impl<'t> Monitor<'t, '_> {
         }
     }
 
-    fn tree_leaves(&self, base: usize) -> impl Iterator<Item = Leaf> + '_ {
-        let count = self.state.get(base + LEAF_COUNT).map_or(0, |&c| (c as usize).min(MAX_LEAVES));
-        (0..count).filter_map(move |i| {
-            let at = base + LEAVES + i * LEAF_WORDS;
-            Leaf::of(self.state.get(at..at + LEAF_WORDS)?)
-        })
-    }
-
     fn tree_root(&self, base: usize) -> Option<(NodeId, u64)> {
         Some((NodeId(*self.state.get(base + ROOT)?), u64::from(*self.state.get(base + DELAY)?)))
     }
@@ -328,29 +366,51 @@ impl<'t> Monitor<'t, '_> {
         }
     }
 
+    /// The combination at `base`, as the walks look it up.
+    #[inline]
+    fn tree_view(&self, base: usize) -> Option<View<'t>> {
+        let (root, delay) = self.tree_root(base)?;
+        let word = |at: usize| self.state.get(base + at).map_or(0, |&c| c as usize);
+        let window_count = word(LEAF_COUNT).min(MAX_LEAVES);
+        let mut windows = [NodeId(u32::MAX); MAX_LEAVES];
+        for (i, n) in windows.iter_mut().enumerate().take(window_count) {
+            *n = NodeId(word(LEAVES + i * LEAF_WORDS + L_NODE) as u32);
+        }
+        let swept = word(SWEPT_COUNT).min(MAX_LEAVES - window_count);
+        Some(View { records: self.plan.table.node_records(), root, delay, base, windows, window_count, swept })
+    }
+
+    /// Window `n` of `view`, if `n` is one of its windows.
+    #[inline]
+    fn view_leaf(&self, view: &View<'_>, n: NodeId) -> Option<Leaf> {
+        let i = view.windows.iter().take(view.window_count).position(|&w| w == n)?;
+        let at = view.leaf_at(i);
+        Leaf::of(self.state.get(at..at + LEAF_WORDS)?)
+    }
+
     /// The next early verdict of combination `s` (state at `base`) from time
     /// `first + offset` on, and the offset to go on from (out of line: a
     /// single window's verdicts do not pay for its frame).
     #[inline(never)]
     pub(super) fn tree_verdict(&mut self, s: usize, base: usize, offset: u64) -> Option<(super::Verdict, u64)> {
         let f = self.tick.checked_sub(1)?;
-        let (root, delay) = self.tree_root(base)?;
-        let first = (f + 1).saturating_sub(delay);
-        let flags_of = self.rings().cursor(root, f);
+        let view = self.tree_view(base)?;
+        let first = (f + 1).saturating_sub(view.delay);
+        let flags_of = self.rings().cursor(view.root, f);
         let mut t = first + offset;
         loop {
-            t = self.next_candidate(base, t, f)?;
+            t = self.next_candidate(&view, t, f)?;
             let flags = flags_of.slot(t) + FLAGS;
             let decided = self.state.get(flags).is_some_and(|w| w & DECIDED != 0);
-            if !decided && self.tree_sign(base, root, t, f).decided() {
+            if !decided && self.tree_sign(&view, view.root, t, f).decided() {
                 if let Some(w) = self.state.get_mut(flags) {
                     *w |= DECIDED;
                 }
                 let (lo, hi, witness) = if self.witnesses {
-                    let (l, h) = self.tree_bounds::<Witnessed>(base, root, t, f);
+                    let (l, h) = self.tree_bounds::<Witnessed>(&view, view.root, t, f);
                     (l.rho, h.rho, Some(if h.rho < 0.0 { h.witness } else { l.witness }))
                 } else {
-                    let (l, h) = self.tree_bounds::<f32>(base, root, t, f);
+                    let (l, h) = self.tree_bounds_plain(&view, view.root, t, f, Need::BOTH);
                     (l, h, None)
                 };
                 let v = super::Verdict { spec: SpecId(s as u32), t, frame: f, lo, hi, is_final: false, witness };
@@ -363,36 +423,39 @@ impl<'t> Monitor<'t, '_> {
     /// The first candidate time `≥ t` (and `≤ f`): in a window's run, a
     /// swept leaf's open time newly decided (flagged new in its ring), a
     /// leaf's newly final time, or `f`.
-    fn next_candidate(&self, base: usize, t: u64, f: u64) -> Option<u64> {
+    #[inline]
+    fn next_candidate(&self, view: &View<'_>, t: u64, f: u64) -> Option<u64> {
         if t > f {
             return None;
         }
         let mut next = f;
-        for leaf in self.tree_leaves(base) {
-            if leaf.run_len > 0 && t < leaf.run_first + leaf.run_len {
-                next = next.min(t.max(leaf.run_first));
+        for i in 0..view.window_count {
+            let at = view.leaf_at(i);
+            let Some(w) = self.state.get(at..at + LEAF_WORDS) else { continue };
+            let long = |k: usize| u64::from(w[k]) | (u64::from(w[k + 1]) << 32);
+            let (run_first, run_len, delay) = (long(L_RUN_FIRST), long(L_RUN_LEN), u64::from(w[L_DELAY]));
+            if run_len > 0 && t < run_first + run_len {
+                next = next.min(t.max(run_first));
             }
-            if let Some(done) = f.checked_sub(leaf.delay)
+            if let Some(done) = f.checked_sub(delay)
                 && done >= t
             {
                 next = next.min(done);
             }
         }
-        let swept = self.state.get(base + SWEPT_COUNT).map_or(0, |&c| c as usize);
-        if swept > 0 {
-            next = self.next_swept_candidate(base, swept, t, next, f);
+        if view.swept > 0 {
+            next = self.next_swept_candidate(view, t, next, f);
         }
         Some(next)
     }
 
-    /// [`Monitor::next_candidate`] of the `swept` swept leaves: the first
-    /// time in `[t, next)` one of them flagged new, or became final at; else
-    /// `next` (out of line: combinations of windows alone do not pay for it).
+    /// [`Monitor::next_candidate`] of the swept leaves: the first time in
+    /// `[t, next)` one of them flagged new, or became final at; else `next`
+    /// (out of line: combinations of windows alone do not pay for it).
     #[inline(never)]
-    fn next_swept_candidate(&self, base: usize, swept: usize, t: u64, mut next: u64, f: u64) -> u64 {
-        let windows = self.state.get(base + LEAF_COUNT).map_or(0, |&c| c as usize);
-        for i in windows..(windows + swept).min(MAX_LEAVES) {
-            let at = base + LEAVES + i * LEAF_WORDS;
+    fn next_swept_candidate(&self, view: &View<'_>, t: u64, mut next: u64, f: u64) -> u64 {
+        for i in view.window_count..view.window_count + view.swept {
+            let at = view.leaf_at(i);
             let word = |k: usize| self.state.get(at + k).copied().unwrap_or(0);
             let (node, delay) = (NodeId(word(L_NODE)), u64::from(word(L_DELAY)));
             if let Some(done) = f.checked_sub(delay)
@@ -433,26 +496,6 @@ impl<'t> Monitor<'t, '_> {
         to
     }
 
-    /// The window leaf of the combination at `base` that node `n` is.
-    fn leaf_of(&self, base: usize, n: NodeId) -> Option<Leaf> {
-        self.tree_leaves(base).find(|l| l.node == n)
-    }
-
-    /// Node `n` through delay lines, and its record.
-    #[inline]
-    fn tree_record(&self, mut n: NodeId) -> Option<(NodeId, NodeRecord<'t>)> {
-        let records = self.plan.table.node_records();
-        // A delay line's operand comes before it: at most one step per node.
-        for _ in 0..records.len() {
-            let r = NodeRecord::new(records.get(n.index())?);
-            if !r.is_delay() {
-                return Some((n, r));
-            }
-            n = r.x();
-        }
-        None
-    }
-
     /// Node `n`'s bounds at `t` if they are final after frame `f` (from its ring).
     #[inline]
     fn tree_final<B: Bound>(&self, r: NodeRecord<'_>, t: u64, f: u64) -> Option<(B, B)> {
@@ -463,26 +506,26 @@ impl<'t> Monitor<'t, '_> {
     }
 
     /// Node `n`'s sign at time `t` after frame `f`, from its leaves'.
-    fn tree_sign(&self, base: usize, n: NodeId, t: u64, f: u64) -> Sign {
+    fn tree_sign(&self, view: &View<'_>, n: NodeId, t: u64, f: u64) -> Sign {
         let unknown = Sign { holds: false, fails: false };
-        let Some((n, r)) = self.tree_record(n) else { return unknown };
+        let Some((n, r)) = view.record(n) else { return unknown };
         if let Some((v, _)) = self.tree_final::<f32>(r, t, f) {
             return Sign { holds: v > 0.0, fails: v < 0.0 };
         }
         match r.opcode_word() {
             AND => {
-                let (a, b) = (self.tree_sign(base, r.x(), t, f), self.tree_sign(base, r.y(), t, f));
+                let (a, b) = (self.tree_sign(view, r.x(), t, f), self.tree_sign(view, r.y(), t, f));
                 Sign { holds: a.holds && b.holds, fails: a.fails || b.fails }
             }
             OR => {
-                let (a, b) = (self.tree_sign(base, r.x(), t, f), self.tree_sign(base, r.y(), t, f));
+                let (a, b) = (self.tree_sign(view, r.x(), t, f), self.tree_sign(view, r.y(), t, f));
                 Sign { holds: a.holds || b.holds, fails: a.fails && b.fails }
             }
             NOT => {
-                let a = self.tree_sign(base, r.x(), t, f);
+                let a = self.tree_sign(view, r.x(), t, f);
                 Sign { holds: a.fails, fails: a.holds }
             }
-            _ => match self.leaf_of(base, n) {
+            _ => match self.view_leaf(view, n) {
                 // The last position of the deciding sign inside the seen part `[t + a, f]`.
                 Some(leaf) => {
                     let inside = leaf.last > t + leaf.window_lo;
@@ -503,28 +546,28 @@ impl<'t> Monitor<'t, '_> {
     }
 
     /// Node `n`'s bounds at time `t` after frame `f` (the window sweep's).
-    fn tree_bounds<B: Bound>(&self, base: usize, n: NodeId, t: u64, f: u64) -> (B, B) {
+    fn tree_bounds<B: Bound>(&self, view: &View<'_>, n: NodeId, t: u64, f: u64) -> (B, B) {
         let unknown = (B::BOTTOM, B::TOP);
-        let Some((n, r)) = self.tree_record(n) else { return unknown };
+        let Some((n, r)) = view.record(n) else { return unknown };
         if let Some(bounds) = self.tree_final::<B>(r, t, f) {
             return bounds;
         }
         match r.opcode_word() {
             AND => {
                 let ((a, b), (c, d)) =
-                    (self.tree_bounds::<B>(base, r.x(), t, f), self.tree_bounds::<B>(base, r.y(), t, f));
+                    (self.tree_bounds::<B>(view, r.x(), t, f), self.tree_bounds::<B>(view, r.y(), t, f));
                 (a.min(c), b.min(d))
             }
             OR => {
                 let ((a, b), (c, d)) =
-                    (self.tree_bounds::<B>(base, r.x(), t, f), self.tree_bounds::<B>(base, r.y(), t, f));
+                    (self.tree_bounds::<B>(view, r.x(), t, f), self.tree_bounds::<B>(view, r.y(), t, f));
                 (a.max(c), b.max(d))
             }
             NOT => {
-                let (a, b) = self.tree_bounds::<B>(base, r.x(), t, f);
+                let (a, b) = self.tree_bounds::<B>(view, r.x(), t, f);
                 (b.negated(), a.negated())
             }
-            _ => match self.leaf_of(base, n) {
+            _ => match self.view_leaf(view, n) {
                 // An open window in its run of this frame: the newest value is
                 // the only one of its sign in the seen part, so it is the fold.
                 Some(leaf) if t >= leaf.run_first && t - leaf.run_first < leaf.run_len => {
@@ -539,9 +582,61 @@ impl<'t> Monitor<'t, '_> {
         }
     }
 
+    /// [`Monitor::tree_bounds`] over plain bounds, computing only the
+    /// bounds `need` asks for (the others are placeholders): `min(x, −∞)` is
+    /// `−∞` and `max(x, +∞)` is `+∞` for every bound (none is NaN), so an
+    /// operand's bound beside an infinite one is not needed, and an open
+    /// window's bound that its range end makes infinite needs no fold. In
+    /// `F[0,20] p ∧ G[0,50] q` over unbounded inputs, `G`'s `lo` is `−∞` and
+    /// `F`'s `hi` `+∞` while they are open: no verdict folds `F`'s window.
+    /// The same bits as [`Monitor::tree_bounds`] in every needed bound.
+    fn tree_bounds_plain(&self, view: &View<'_>, n: NodeId, t: u64, f: u64, need: Need) -> (f32, f32) {
+        let unknown = (BOTTOM, TOP);
+        let Some((n, r)) = view.record(n) else { return unknown };
+        if let Some(bounds) = self.tree_final::<f32>(r, t, f) {
+            return bounds;
+        }
+        match r.opcode_word() {
+            AND => {
+                let (c, d) = self.tree_bounds_plain(view, r.y(), t, f, need);
+                let need_x = Need { lo: need.lo && c != BOTTOM, hi: need.hi && d != BOTTOM };
+                let (a, b) = self.tree_bounds_plain(view, r.x(), t, f, need_x);
+                (and(a, c), and(b, d))
+            }
+            OR => {
+                let (c, d) = self.tree_bounds_plain(view, r.y(), t, f, need);
+                let need_x = Need { lo: need.lo && c != TOP, hi: need.hi && d != TOP };
+                let (a, b) = self.tree_bounds_plain(view, r.x(), t, f, need_x);
+                (or(a, c), or(b, d))
+            }
+            NOT => {
+                let (a, b) = self.tree_bounds_plain(view, r.x(), t, f, Need { lo: need.hi, hi: need.lo });
+                (not(b), not(a))
+            }
+            _ => match self.view_leaf(view, n) {
+                // In its run of this frame: the newest value is the fold.
+                Some(leaf) if t >= leaf.run_first && t - leaf.run_first < leaf.run_len => {
+                    let v = <f32 as Bound>::current(self, leaf.x);
+                    leaf.as_window().shape.with_unseen(v, v, TOP, leaf.range_end)
+                }
+                // Open: the fold is `lo` and `hi` both, but the unseen frames
+                // make `F`'s `hi` `+∞` (`G`'s `lo` `−∞`) if the range end is.
+                Some(leaf) => {
+                    let folded = if leaf.eventually {
+                        need.lo || (need.hi && leaf.range_end != TOP)
+                    } else {
+                        need.hi || (need.lo && leaf.range_end != BOTTOM)
+                    };
+                    if folded { self.closed_fold::<f32>(leaf.as_window(), t, f) } else { unknown }
+                }
+                None => self.swept_bounds::<f32>(n, t, f),
+            },
+        }
+    }
+
     /// Bounds of combination `s` (state at `base`) at open time `t`.
     pub(super) fn tree_interval(&self, base: usize, t: u64, f: u64) -> Option<(f32, f32)> {
-        let (root, _) = self.tree_root(base)?;
-        Some(self.tree_bounds::<f32>(base, root, t, f))
+        let view = self.tree_view(base)?;
+        Some(self.tree_bounds::<f32>(&view, view.root, t, f))
     }
 }
