@@ -419,9 +419,13 @@ impl<'t> Monitor<'t, '_> {
         base: usize,
         offset: u64,
     ) -> Option<(super::Verdict, Option<u64>)> {
+        // A combination's or a nested window's verdicts come one call each,
+        // in time order: after one at the newest time there is none (and
+        // `Verdicts` sees the end without another call).
+        let last_at_newest = |(v, next): (super::Verdict, u64)| (v, (v.t < v.frame).then_some(next));
         match self.state.get(base + SHAPE).copied() {
-            Some(TREE) => return self.tree_verdict(s, base, offset).map(|(v, next)| (v, Some(next))),
-            Some(NESTED) => return self.nested_verdict(s, base, offset).map(|(v, next)| (v, Some(next))),
+            Some(TREE) => return self.tree_verdict(s, base, offset).map(last_at_newest),
+            Some(NESTED) => return self.nested_verdict(s, base, offset).map(last_at_newest),
             _ => {}
         }
         let len = self.closed_word(base + RUN_LEN);

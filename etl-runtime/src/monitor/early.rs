@@ -594,7 +594,9 @@ impl<'t> Monitor<'t, '_> {
             let (l, h) = self.witnessed_bounds(root, t);
             if hi < 0.0 { h.witness } else { l.witness }
         });
-        Some((Verdict { spec: SpecId(s as u32), t, frame: f, lo, hi, is_final: false, witness }, Some(t + 1 - first)))
+        // After the newest time, none is left this frame.
+        let next = (t < f).then_some(t + 1 - first);
+        Some((Verdict { spec: SpecId(s as u32), t, frame: f, lo, hi, is_final: false, witness }, next))
     }
 
     /// Bounds on `ρ(spec, t)` given the frames seen so far, for a time whose
