@@ -21,8 +21,9 @@
 //! time order and each is checked once, from
 //! the leaves' signs; one found decided gets its bounds — the window sweep's,
 //! bit for bit — from its leaves (a window's open bound folds its seen part,
-//! O(b − a), only for a verdict), and a flag in the root's ring slot so that
-//! no later frame reports it again. A frame costs O(leaves) plus its runs,
+//! O(b − a), only for a verdict, and only if the verdict needs it: beside
+//! an infinite bound, or made infinite by its range end, it does not), and
+//! a flag in the root's ring slot so that no later frame reports it again. A frame costs O(leaves) plus its runs,
 //! which each window's times enter once: constant amortized time per frame.
 
 use super::Monitor;
