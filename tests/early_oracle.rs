@@ -523,3 +523,45 @@ fn combinations_needing_some_bounds_are_the_old_passes() {
         (0..80).map(Event::Frame).chain([Event::FinishAndReset]).chain((0..12).map(Event::Frame)).collect();
     run_table(&words, &trace, &events);
 }
+
+/// Windows over values that the window sweep keeps (each is another spec's
+/// root or operand, so no closed spec keeps it: `monitor/sweep.rs`'s walk
+/// back from the newest time, which rewrites only the times whose bounds
+/// the newest value changes and those flagged new a frame before) — with
+/// `a = 0`, `a = 1` and `a ≥ 2`, over ranges whose end decides a time as it
+/// opens, over unbounded and rising inputs — against the old pass: every
+/// record once, every interval.
+#[test]
+fn swept_windows_over_values_are_the_old_passes() {
+    let src = "input x: f32 in [-1, 1]\n\
+               input z: f32\n\
+               spec f_now = F[0, 6] (z > 0.5)\n\
+               spec over_f_now = G[0, 3] (F[0, 6] (z > 0.5))\n\
+               spec g_late = G[1, 5] (z > -0.5)\n\
+               spec over_g_late = F[0, 2] (G[1, 5] (z > -0.5))\n\
+               spec f_opens_failed = F[2, 6] (x >= 1.5)\n\
+               spec over_f_opens = G[0, 2] (F[2, 6] (x >= 1.5))\n\
+               spec g_opens_held = G[3, 7] (x >= -1.5)\n\
+               spec over_g_opens = F[0, 3] (G[3, 7] (x >= -1.5))\n";
+    let words = etl::compiler::compile_source(src, ".".as_ref()).unwrap_or_else(|d| panic!("{}", d[0].message));
+    let (table, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&words)).unwrap();
+    for s in [0, 2, 4, 6] {
+        assert_eq!(table.closed_specs() >> s & 1, 0, "spec {s} is read by another: swept");
+    }
+    // `z` rising for a stretch (every open time changes), then falling, then
+    // back and forth; `x` over its range.
+    let frames: Vec<f32> = (0..90)
+        .flat_map(|i| {
+            let z = match i {
+                0..30 => i as f32 / 10.0 - 1.0,
+                30..50 => 3.0 - (i - 30) as f32 / 5.0,
+                _ => [0.75, -0.25, 0.25, 1.5, -1.0, 0.6][i % 6],
+            };
+            [[0.0f32, 0.5, 1.0, -0.5, -1.0, 0.25, 0.75][(i * 3) % 7], z]
+        })
+        .collect();
+    let trace = Trace::from_frames(2, frames);
+    let events: Vec<Event> =
+        (0..90).map(Event::Frame).chain([Event::FinishAndReset]).chain((0..15).map(Event::Frame)).collect();
+    run_table(&words, &trace, &events);
+}

@@ -279,9 +279,65 @@ impl Monitor<'_, '_> {
             Some(&[lo, hi]) => (f32::from_bits(lo), f32::from_bits(hi)),
             _ => (0.0, 0.0),
         };
+        let with_unseen = |acc: (f32, f32)| match unseen {
+            Some((shape, end)) => shape.with_unseen(acc.0, acc.1, <f32 as Bound>::TOP, end),
+            None => acc,
+        };
         // Every open window reaching past `f` (the operand has no open times
-        // of its own): each is the suffix `[t + a, f]`, so one pass back from
-        // the newest time folds them all, a position gained per time.
+        // of its own): each is the suffix `[t + a, f]`, last frame's suffix
+        // and `x(f)`. So each open time's bounds are last frame's combined
+        // with `x(f)` (`min` and `max` over values without NaN or `−0.0` are
+        // the same bits in any bracketing; the range end that `with_unseen`
+        // took is combined the same way), and they change only where `x(f)`
+        // beats them: the newest times with a seen value, down to the first
+        // that does not change (older ones folded more, so none of them
+        // changes). A slot not written keeps its flags, so the walk goes on
+        // over last frame's newly decided ones to clear them: one range,
+        // ending at the newest time that had a seen value, and the time that
+        // opened last frame.
+        //
+        // Only if the operand's values are final (in the first frames,
+        // before the node's delay, the windows of a node over an operand
+        // with open times reach past `f` too, and that operand's bounds
+        // change), and every open time has a slot of its own (a ring may
+        // hold fewer times than the node has open, as many as its readers
+        // read): otherwise the one pass back below.
+        let final_operand = self.plan.table.node_delay(x) == 0;
+        if AHEAD && first + b > f && final_operand && (f - first) < own.capacity() as u64 {
+            let a = u64::from(window.lo);
+            let v = read(head, cx.index(f));
+            let write = |head: &mut [u32], t: u64, bounds: (f32, f32), fresh: bool| {
+                let at = own.slot_at(own.index(t));
+                let slot = head.get_mut(at..at + 3).and_then(|s| <&mut [u32; 3]>::try_from(s).ok());
+                if let Some(slot) = slot {
+                    super::early::write_slot(slot, bounds.0, bounds.1, fresh, false);
+                }
+            };
+            // Without a seen value: the newest opens, the one before keeps its bounds.
+            let opening = with_unseen((identity, identity));
+            for t in (first..f + 1).rev().take_while(|&t| t + a > f).take(2) {
+                write(head, t, opening, t == f);
+            }
+            // The newest with a seen value: `x(f)` alone.
+            let Some(newest) = f.checked_sub(a).filter(|&t| t >= first) else { return };
+            write(head, newest, with_unseen((combine(v.0, identity), combine(v.1, identity))), newest == f);
+            let mut own_slot = own.index(newest);
+            for _ in first..newest {
+                own_slot = own.previous(own_slot);
+                let at = own.slot_at(own_slot);
+                let Some(slot) = head.get_mut(at..at + 3).and_then(|s| <&mut [u32; 3]>::try_from(s).ok()) else {
+                    break;
+                };
+                let (lo, hi) = (f32::from_bits(slot[0]), f32::from_bits(slot[1]));
+                let (new_lo, new_hi) = (combine(lo, v.0), combine(hi, v.1));
+                let changed = new_lo.to_bits() != slot[0] || new_hi.to_bits() != slot[1];
+                if !changed && slot[2] & super::early::NEW == 0 {
+                    break;
+                }
+                super::early::write_slot(slot, new_lo, new_hi, false, false);
+            }
+            return;
+        }
         if AHEAD && first + b > f {
             let a = u64::from(window.lo);
             let (mut acc, mut slot, mut own_slot) = ((identity, identity), cx.index(f), own.index(f));
@@ -291,12 +347,9 @@ impl Monitor<'_, '_> {
                     acc = (combine(v.0, acc.0), combine(v.1, acc.1));
                     slot = cx.previous(slot);
                 }
-                let (lo, hi) = match unseen {
-                    Some((shape, end)) => shape.with_unseen(acc.0, acc.1, <f32 as Bound>::TOP, end),
-                    None => acc,
-                };
                 let at = own.slot_at(own_slot);
                 if let Some(slot) = head.get_mut(at..at + 3).and_then(|s| <&mut [u32; 3]>::try_from(s).ok()) {
+                    let (lo, hi) = with_unseen(acc);
                     super::early::write_slot(slot, lo, hi, t == f, false);
                 }
                 own_slot = own.previous(own_slot);
