@@ -342,10 +342,7 @@ fn windows_over_ranges_ending_at_zero_are_the_old_passes() {
     let words = etl::compiler::compile_source(src, ".".as_ref()).unwrap_or_else(|d| panic!("{}", d[0].message));
     let values = [0.0f32, 0.5, 1.0, 0.25, 0.0, 0.75, 1.0, 0.0];
     let frames: Vec<f32> = (0..40).flat_map(|i| [values[i % 8], values[(i * 3 + 1) % 8] * 2.0 - 1.0]).collect();
-    let trace = Trace::from_frames(2, frames);
-    let events: Vec<Event> =
-        (0..40).map(Event::Frame).chain([Event::FinishAndReset]).chain((0..12).map(Event::Frame)).collect();
-    run_table(&words, &trace, &events);
+    run_then_reset(&words, 2, frames, 12);
 }
 
 /// Windows over operands with open times (each root a nested closed spec:
@@ -472,16 +469,24 @@ fn past_windows_over_open_operands_are_the_old_passes() {
     run_hand_written(&words);
 }
 
+/// [`run_table`] over every frame of `frames` (`width` floats each), then
+/// the trace finished and the monitor reset, then its first `again` frames
+/// once more.
+fn run_then_reset(words: &[u32], width: usize, frames: Vec<f32>, again: usize) {
+    let count = frames.len() / width;
+    let trace = Trace::from_frames(width, frames);
+    let events: Vec<Event> =
+        (0..count).map(Event::Frame).chain([Event::FinishAndReset]).chain((0..again).map(Event::Frame)).collect();
+    run_table(words, &trace, &events);
+}
+
 /// [`run_table`] over a hand-written table of inputs `x` in `[0, 1]` and `y`
 /// in `[-1, 1]`: 60 frames that touch 0 and both range ends, the trace
 /// finished and the monitor reset, then 12 frames more.
 fn run_hand_written(words: &[u32]) {
     let values = [0.0f32, 0.5, 1.0, 0.25, 0.0, 0.75, 1.0, 0.0, 0.6, 0.1];
     let frames: Vec<f32> = (0..60).flat_map(|i| [values[i % 10], values[(i * 3 + 1) % 10] * 2.0 - 1.0]).collect();
-    let trace = Trace::from_frames(2, frames);
-    let events: Vec<Event> =
-        (0..60).map(Event::Frame).chain([Event::FinishAndReset]).chain((0..12).map(Event::Frame)).collect();
-    run_table(words, &trace, &events);
+    run_then_reset(words, 2, frames, 12);
 }
 
 /// Combinations of windows whose verdicts need only some bounds of a part
@@ -518,10 +523,7 @@ fn combinations_needing_some_bounds_are_the_old_passes() {
             [at(1), at(3) * 2.0 - 1.0, (at(5) - 0.45) * 8.0, (at(7) - 0.2) * 3.0]
         })
         .collect();
-    let trace = Trace::from_frames(4, frames);
-    let events: Vec<Event> =
-        (0..80).map(Event::Frame).chain([Event::FinishAndReset]).chain((0..12).map(Event::Frame)).collect();
-    run_table(&words, &trace, &events);
+    run_then_reset(&words, 4, frames, 12);
 }
 
 /// Windows over values that the window sweep keeps (each is another spec's
@@ -560,8 +562,5 @@ fn swept_windows_over_values_are_the_old_passes() {
             [[0.0f32, 0.5, 1.0, -0.5, -1.0, 0.25, 0.75][(i * 3) % 7], z]
         })
         .collect();
-    let trace = Trace::from_frames(2, frames);
-    let events: Vec<Event> =
-        (0..90).map(Event::Frame).chain([Event::FinishAndReset]).chain((0..15).map(Event::Frame)).collect();
-    run_table(&words, &trace, &events);
+    run_then_reset(&words, 2, frames, 15);
 }
