@@ -546,7 +546,9 @@ impl<'t> Monitor<'t, '_> {
         }
     }
 
-    /// Node `n`'s bounds at time `t` after frame `f` (the window sweep's).
+    /// Node `n`'s bounds at time `t` after frame `f` (the window sweep's), with
+    /// witnesses (plain bounds take [`Monitor::tree_bounds_plain`]: verdicts
+    /// and queries alike).
     fn tree_bounds<B: Bound>(&self, view: &View<'_>, n: NodeId, t: u64, f: u64) -> (B, B) {
         let unknown = (B::BOTTOM, B::TOP);
         let Some((n, r)) = view.record(n) else { return unknown };
@@ -638,6 +640,6 @@ impl<'t> Monitor<'t, '_> {
     /// Bounds of combination `s` (state at `base`) at open time `t`.
     pub(super) fn tree_interval(&self, base: usize, t: u64, f: u64) -> Option<(f32, f32)> {
         let view = self.tree_view(base)?;
-        Some(self.tree_bounds::<f32>(&view, view.root, t, f))
+        Some(self.tree_bounds_plain(&view, view.root, t, f, Need::BOTH))
     }
 }
