@@ -354,20 +354,25 @@ impl<'t> Monitor<'t, '_> {
             let i = signals + k;
             let n = NodeId(i as u32);
             let d = r.delay() as u64;
-            let own = self.rings().cursor_at(r.ring_offset(), cap, f);
             if let Some(t) = f.checked_sub(d) {
+                // The final value's slot, `t mod cap` (no cursor: most nodes
+                // need none after it).
+                let slot = (t % cap) as usize;
                 if self.witnesses {
                     let v = self.witnessed_at(i);
-                    Bound::write(self, &own, own.index(t), (v, v), t == f, true);
+                    let own = self.rings().cursor_at(r.ring_offset(), cap, f);
+                    Bound::write(self, &own, slot, (v, v), t == f, true);
                 } else {
                     let v = f32::from_bits(self.state.get(i).copied().unwrap_or(0));
-                    self.write(own.slot(t), v, v, t == f, true);
+                    let at = self.plan.table.state_words() + r.ring_offset() + slot * SLOT_WORDS as usize;
+                    self.write(at, v, v, t == f, true);
                 }
             }
             // Delay 0: no open times. A closed spec keeps its nodes' own.
             if d == 0 || self.kept_by_closed_spec(n) {
                 continue;
             }
+            let own = self.rings().cursor_at(r.ring_offset(), cap, f);
             // Past windows with a delay (and so a ring, and kept by no closed
             // spec) all come this far: their extrema in node order.
             let first_open = (f + 1).saturating_sub(d);
