@@ -34,7 +34,7 @@ pub mod peer0 {
     pub const STATE_WORDS: usize = 58;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 516;
+    pub const STATE_WORDS_WITH_EARLY: usize = 512;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 174;
@@ -97,7 +97,7 @@ pub mod peer1 {
     pub const STATE_WORDS: usize = 119;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 937;
+    pub const STATE_WORDS_WITH_EARLY: usize = 933;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 357;
@@ -173,7 +173,7 @@ pub mod peer2 {
     pub const STATE_WORDS: usize = 69;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 601;
+    pub const STATE_WORDS_WITH_EARLY: usize = 597;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 207;
@@ -246,7 +246,7 @@ pub mod peer3 {
     pub const STATE_WORDS: usize = 53;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 371;
+    pub const STATE_WORDS_WITH_EARLY: usize = 367;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 159;
@@ -562,7 +562,7 @@ pub mod frame {
     pub const STATE_WORDS: usize = 582;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 3206;
+    pub const STATE_WORDS_WITH_EARLY: usize = 3202;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 1746;

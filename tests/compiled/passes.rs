@@ -113,7 +113,7 @@ pub mod f1 {
     pub const STATE_WORDS: usize = 73;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 447;
+    pub const STATE_WORDS_WITH_EARLY: usize = 439;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 292;
@@ -262,7 +262,7 @@ pub mod f2 {
     pub const STATE_WORDS: usize = 227;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 1150;
+    pub const STATE_WORDS_WITH_EARLY: usize = 1142;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 908;
@@ -570,7 +570,7 @@ pub mod f4 {
     pub const STATE_WORDS: usize = 146;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 315;
+    pub const STATE_WORDS_WITH_EARLY: usize = 311;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 584;
@@ -781,7 +781,7 @@ pub mod f5 {
     pub const STATE_WORDS: usize = 175;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 1010;
+    pub const STATE_WORDS_WITH_EARLY: usize = 1002;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 700;
@@ -1303,7 +1303,7 @@ pub mod f10 {
     pub const STATE_WORDS: usize = 45;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 257;
+    pub const STATE_WORDS_WITH_EARLY: usize = 253;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 135;
@@ -1429,7 +1429,7 @@ pub mod f11 {
     pub const STATE_WORDS: usize = 204;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 1284;
+    pub const STATE_WORDS_WITH_EARLY: usize = 1280;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 816;
@@ -1588,7 +1588,7 @@ pub mod f12 {
     pub const STATE_WORDS: usize = 24;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 188;
+    pub const STATE_WORDS_WITH_EARLY: usize = 184;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 72;
@@ -1701,7 +1701,7 @@ pub mod f13 {
     pub const STATE_WORDS: usize = 163;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 828;
+    pub const STATE_WORDS_WITH_EARLY: usize = 824;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 652;
@@ -2008,7 +2008,7 @@ pub mod f16 {
     pub const STATE_WORDS: usize = 212;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 1039;
+    pub const STATE_WORDS_WITH_EARLY: usize = 1035;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 848;
@@ -2162,7 +2162,7 @@ pub mod f17 {
     pub const STATE_WORDS: usize = 103;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 583;
+    pub const STATE_WORDS_WITH_EARLY: usize = 579;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 412;
@@ -2314,7 +2314,7 @@ pub mod f18 {
     pub const STATE_WORDS: usize = 139;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 717;
+    pub const STATE_WORDS_WITH_EARLY: usize = 709;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 556;
@@ -2475,7 +2475,7 @@ pub mod f19 {
     pub const STATE_WORDS: usize = 19;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 111;
+    pub const STATE_WORDS_WITH_EARLY: usize = 107;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 76;
@@ -2562,7 +2562,7 @@ pub mod f20 {
     pub const STATE_WORDS: usize = 70;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 390;
+    pub const STATE_WORDS_WITH_EARLY: usize = 386;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 280;
@@ -2774,7 +2774,7 @@ pub mod f22 {
     pub const STATE_WORDS: usize = 166;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 742;
+    pub const STATE_WORDS_WITH_EARLY: usize = 738;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 664;
@@ -2928,7 +2928,7 @@ pub mod f23 {
     pub const STATE_WORDS: usize = 77;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 425;
+    pub const STATE_WORDS_WITH_EARLY: usize = 421;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 308;
@@ -3031,7 +3031,7 @@ pub mod f24 {
     pub const STATE_WORDS: usize = 30;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 204;
+    pub const STATE_WORDS_WITH_EARLY: usize = 200;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 120;
@@ -3463,7 +3463,7 @@ pub mod f26 {
     pub const STATE_WORDS: usize = 58;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 206;
+    pub const STATE_WORDS_WITH_EARLY: usize = 202;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 232;
@@ -3584,7 +3584,7 @@ pub mod f27 {
     pub const STATE_WORDS: usize = 71;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 265;
+    pub const STATE_WORDS_WITH_EARLY: usize = 261;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 284;
@@ -3907,7 +3907,7 @@ pub mod f30 {
     pub const STATE_WORDS: usize = 248;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 1186;
+    pub const STATE_WORDS_WITH_EARLY: usize = 1178;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 992;
@@ -4124,7 +4124,7 @@ pub mod f31 {
     pub const STATE_WORDS: usize = 197;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 729;
+    pub const STATE_WORDS_WITH_EARLY: usize = 725;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 788;
@@ -4490,7 +4490,7 @@ pub mod f34 {
     pub const STATE_WORDS: usize = 78;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 351;
+    pub const STATE_WORDS_WITH_EARLY: usize = 343;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 312;
@@ -4694,7 +4694,7 @@ pub mod f36 {
     pub const STATE_WORDS: usize = 15;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 129;
+    pub const STATE_WORDS_WITH_EARLY: usize = 125;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 45;
@@ -4812,7 +4812,7 @@ pub mod f37 {
     pub const STATE_WORDS: usize = 378;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 2056;
+    pub const STATE_WORDS_WITH_EARLY: usize = 2048;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 1512;
@@ -5062,7 +5062,7 @@ pub mod f38 {
     pub const STATE_WORDS: usize = 86;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 355;
+    pub const STATE_WORDS_WITH_EARLY: usize = 347;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 344;
@@ -5198,7 +5198,7 @@ pub mod f39 {
     pub const STATE_WORDS: usize = 43;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 273;
+    pub const STATE_WORDS_WITH_EARLY: usize = 269;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 172;

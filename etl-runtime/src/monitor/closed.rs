@@ -184,7 +184,7 @@ impl Run {
 }
 
 /// A closed root's parameters, from its state words.
-#[derive(Clone, Copy)]
+#[derive(Clone, Copy, Debug)]
 pub(super) struct Root {
     pub(super) shape: Shape,
     /// `x` (`F`, `G`) or `ψ` (`U`).
@@ -197,6 +197,15 @@ pub(super) struct Root {
 }
 
 impl Root {
+    /// A placeholder (an `F` of nothing).
+    pub(super) const NONE: Root =
+        Root { shape: Shape::Eventually, psi: NodeId(0), phi: NodeId(0), window_lo: 0, delay: 0, range_end: 0.0 };
+
+    /// Whether it is an `F` (else a `G` or `U`).
+    pub(super) fn eventually(self) -> bool {
+        self.shape == Shape::Eventually
+    }
+
     /// From a closed spec's state words.
     #[inline]
     fn of(w: &[u32; CLOSED_WORDS]) -> Option<Root> {
@@ -499,7 +508,7 @@ impl<'t> Monitor<'t, '_> {
         }
         match self.closed_root(base) {
             Some(root) => Some(self.closed_fold::<f32>(root, t, f)),
-            None => self.tree_interval(base, t, f),
+            None => self.tree_interval(s, base, t, f),
         }
     }
 

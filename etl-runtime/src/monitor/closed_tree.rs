@@ -27,11 +27,12 @@
 //! which each window's times enter once: constant amortized time per frame.
 
 use super::Monitor;
-use super::closed::{DELAY, Root, SHAPE, Shape, TREE};
+use super::closed::{DELAY, SHAPE, Shape, TREE};
 use super::early::{Bound, DECIDED, FLAGS, NEW};
+use super::tree_walk::{Kind, MAX_STEPS, Step, TreeWalk};
 use crate::MonitorTable;
 use crate::robustness::{BOTTOM, TOP, and, not, or};
-use crate::table::{NodeId, NodeRecord, Op, Opcode, SpecId};
+use crate::table::{NodeId, Op, SLOT_WORDS, SpecId};
 use crate::witness::Witnessed;
 
 /// Windows a closed combination may have, and nodes (its `∧`, `∨`, `¬`,
@@ -48,19 +49,18 @@ const LEAF_COUNT: usize = 2;
 const SWEPT_COUNT: usize = 3;
 const LEAVES: usize = 6;
 /// A window's words: its node, shape, operand, first window offset, delay,
-/// the range end its unseen frames take (`F`: `range(x).hi`, `G`:
-/// `range(x).lo`), the last position (plus one) whose value decides it (`F`:
-/// `x > 0`, `G`: `x < 0`), and this frame's run (first time, length).
-const LEAF_WORDS: usize = 12;
+/// the last position (plus one) whose value decides it (`F`: `x > 0`, `G`:
+/// `x < 0`), and this frame's run (first time, length). (What else its walks
+/// need, its range end, is the walk's: [`TreeWalk`].)
+const LEAF_WORDS: usize = 11;
 const L_NODE: usize = 0;
 const L_SHAPE: usize = 1;
 const L_X: usize = 2;
 const L_WINDOW_LO: usize = 3;
 const L_DELAY: usize = 4;
-const L_RANGE_END: usize = 5;
-const L_LAST: usize = 6;
-const L_RUN_FIRST: usize = 8;
-const L_RUN_LEN: usize = 10;
+const L_LAST: usize = 5;
+const L_RUN_FIRST: usize = 7;
+const L_RUN_LEN: usize = 9;
 
 /// Words of a closed spec's state: a combination's, the larger layout.
 pub(crate) const TREE_WORDS: usize = {
@@ -173,6 +173,16 @@ impl Tree {
     pub(crate) fn swept_leaves(&self) -> usize {
         self.swept
     }
+
+    /// Its windows over operands of delay 0, in the state's order.
+    pub(super) fn windows(&self) -> &[NodeId] {
+        self.leaves.get(..self.leaf_count - self.swept).unwrap_or(&[])
+    }
+
+    /// Its swept leaves, in the state's order (after the windows).
+    pub(super) fn swept(&self) -> &[NodeId] {
+        self.leaves.get(self.leaf_count - self.swept..self.leaf_count).unwrap_or(&[])
+    }
 }
 
 /// A window of a combination, from its words.
@@ -182,26 +192,10 @@ struct Leaf {
     x: NodeId,
     window_lo: u64,
     delay: u64,
-    range_end: f32,
     last: u64,
-    run_first: u64,
-    run_len: u64,
 }
 
 impl Leaf {
-    /// As a closed window of its own (for its bounds).
-    fn as_window(self) -> Root {
-        let shape = if self.eventually { Shape::Eventually } else { Shape::Always };
-        Root {
-            shape,
-            psi: self.x,
-            phi: self.x,
-            window_lo: self.window_lo,
-            delay: self.delay,
-            range_end: self.range_end,
-        }
-    }
-
     fn of(w: &[u32]) -> Option<Leaf> {
         let long = |at: usize| Some(u64::from(*w.get(at)?) | (u64::from(*w.get(at + 1)?) << 32));
         Some(Leaf {
@@ -209,10 +203,7 @@ impl Leaf {
             x: NodeId(*w.get(L_X)?),
             window_lo: u64::from(*w.get(L_WINDOW_LO)?),
             delay: u64::from(*w.get(L_DELAY)?),
-            range_end: f32::from_bits(*w.get(L_RANGE_END)?),
             last: long(L_LAST)?,
-            run_first: long(L_RUN_FIRST)?,
-            run_len: long(L_RUN_LEN)?,
         })
     }
 }
@@ -227,48 +218,6 @@ struct Need {
 impl Need {
     const BOTH: Need = Need { lo: true, hi: true };
 }
-
-/// What the walks over a combination's nodes look up at each node, found
-/// once for a verdict call (which checks several candidate times): the
-/// table's node records, its root and delay, and which nodes its windows
-/// are (a window's other words are read from its state when met).
-struct View<'r> {
-    records: &'r [[u32; crate::table::NODE_WORDS]],
-    root: NodeId,
-    delay: u64,
-    /// The combination's first state word.
-    base: usize,
-    windows: [NodeId; MAX_LEAVES],
-    window_count: usize,
-    swept: usize,
-}
-
-impl View<'_> {
-    /// The first state word of window `i`.
-    fn leaf_at(&self, i: usize) -> usize {
-        self.base + LEAVES + i * LEAF_WORDS
-    }
-
-    /// Node `n` through delay lines, and its record.
-    #[inline]
-    fn record(&self, mut n: NodeId) -> Option<(NodeId, NodeRecord<'_>)> {
-        // A delay line's operand comes before it: at most one step per node.
-        for _ in 0..self.records.len() {
-            let r = NodeRecord::new(self.records.get(n.index())?);
-            if !r.is_delay() {
-                return Some((n, r));
-            }
-            n = r.x();
-        }
-        None
-    }
-}
-
-// Opcode words the sign and bound walks compare with (a record's opcode
-// word compared, not decoded: the walks run for every candidate time).
-const AND: u32 = Opcode::And.word();
-const OR: u32 = Opcode::Or.word();
-const NOT: u32 = Opcode::Not.word();
 
 /// A time's sign as far as the frames seen tell: `lo > 0`, `hi < 0` (also
 /// an implicit combination's, [`super::closed_combination`]).
@@ -328,7 +277,6 @@ impl<'t> Monitor<'t, '_> {
             put(self, at + L_X, x.0);
             put(self, at + L_WINDOW_LO, window.lo);
             put(self, at + L_DELAY, table.node_delay(n));
-            put(self, at + L_RANGE_END, shape.range_end(&table, x).to_bits());
         }
     }
 
@@ -367,53 +315,35 @@ impl<'t> Monitor<'t, '_> {
         }
     }
 
-    /// The combination at `base`, as the walks look it up.
-    #[inline]
-    fn tree_view(&self, base: usize) -> Option<View<'t>> {
-        let (root, delay) = self.tree_root(base)?;
-        let word = |at: usize| self.state.get(base + at).map_or(0, |&c| c as usize);
-        let window_count = word(LEAF_COUNT).min(MAX_LEAVES);
-        let mut windows = [NodeId(u32::MAX); MAX_LEAVES];
-        for (i, n) in windows.iter_mut().enumerate().take(window_count) {
-            *n = NodeId(word(LEAVES + i * LEAF_WORDS + L_NODE) as u32);
-        }
-        let swept = word(SWEPT_COUNT).min(MAX_LEAVES - window_count);
-        Some(View { records: self.plan.table.node_records(), root, delay, base, windows, window_count, swept })
-    }
-
-    /// Window `n` of `view`, if `n` is one of its windows.
-    #[inline]
-    fn view_leaf(&self, view: &View<'_>, n: NodeId) -> Option<Leaf> {
-        let i = view.windows.iter().take(view.window_count).position(|&w| w == n)?;
-        let at = view.leaf_at(i);
-        Leaf::of(self.state.get(at..at + LEAF_WORDS)?)
-    }
-
     /// The next early verdict of combination `s` (state at `base`) from time
     /// `first + offset` on, and the offset to go on from (out of line: a
     /// single window's verdicts do not pay for its frame).
     #[inline(never)]
     pub(super) fn tree_verdict(&mut self, s: usize, base: usize, offset: u64) -> Option<(super::Verdict, u64)> {
         let f = self.tick.checked_sub(1)?;
-        let view = self.tree_view(base)?;
-        let first = (f + 1).saturating_sub(view.delay);
-        let flags_of = self.rings().cursor(view.root, f);
+        if self.tree_walk.spec != s {
+            let (root, _) = self.plan.table.spec_slot(SpecId(s as u32));
+            self.tree_walk = TreeWalk::of(&self.plan.table, s, root)?;
+        }
+        let w = Walk { plan: &self.tree_walk, base };
+        let root = w.plan.step(w.plan.root);
+        let first = (f + 1).saturating_sub(w.plan.delay);
         let mut t = first + offset;
         loop {
-            t = self.next_candidate(&view, t, f)?;
-            let flags = flags_of.slot(t) + FLAGS;
+            t = self.next_candidate(w, t, f)?;
+            let flags = self.slot_word(root, t) + FLAGS;
             let decided = self.state.get(flags).is_some_and(|w| w & DECIDED != 0);
-            if !decided && self.tree_sign(&view, view.root, t, f).decided() {
+            if !decided && self.tree_sign(w, t, f).decided() {
+                let (lo, hi, witness) = if self.witnesses {
+                    let (l, h) = self.tree_bounds::<Witnessed>(w, w.plan.root, t, f);
+                    (l.rho, h.rho, Some(if h.rho < 0.0 { h.witness } else { l.witness }))
+                } else {
+                    let (l, h) = self.tree_bounds_plain(w, w.plan.root, t, f, Need::BOTH);
+                    (l, h, None)
+                };
                 if let Some(w) = self.state.get_mut(flags) {
                     *w |= DECIDED;
                 }
-                let (lo, hi, witness) = if self.witnesses {
-                    let (l, h) = self.tree_bounds::<Witnessed>(&view, view.root, t, f);
-                    (l.rho, h.rho, Some(if h.rho < 0.0 { h.witness } else { l.witness }))
-                } else {
-                    let (l, h) = self.tree_bounds_plain(&view, view.root, t, f, Need::BOTH);
-                    (l, h, None)
-                };
                 let v = super::Verdict { spec: SpecId(s as u32), t, frame: f, lo, hi, is_final: false, witness };
                 return Some((v, t + 1 - first));
             }
@@ -421,31 +351,59 @@ impl<'t> Monitor<'t, '_> {
         }
     }
 
+    /// The first word of `step`'s ring slot for time `t`.
+    #[inline]
+    fn slot_word(&self, step: Step, t: u64) -> usize {
+        let cap = u64::from(step.cap).max(1);
+        self.plan.table.state_words() + step.ring as usize + (t % cap) as usize * SLOT_WORDS as usize
+    }
+
+    /// `step`'s bounds at `t` in its ring: its final value, or a swept
+    /// leaf's open bounds.
+    #[inline]
+    fn step_bounds<B: Bound>(&self, step: Step, t: u64, f: u64) -> (B, B) {
+        if B::PLAIN {
+            // Plain bounds: the slot's two words, without a cursor.
+            let at = self.slot_word(step, t);
+            let (lo, hi) = match self.state.get(at..at + 2) {
+                Some(&[lo, hi]) => (f32::from_bits(lo), f32::from_bits(hi)),
+                _ => (0.0, 0.0),
+            };
+            (B::unseen(lo), B::unseen(hi))
+        } else {
+            let rings = self.rings();
+            B::read(&rings, &rings.cursor_at(step.ring as usize, u64::from(step.cap), f), t)
+        }
+    }
+
+    /// The `u64` at word `k` of window `i`'s state.
+    #[inline]
+    fn leaf_word(&self, w: Walk<'_>, i: usize, k: usize) -> u64 {
+        self.closed_word(w.base + LEAVES + i * LEAF_WORDS + k)
+    }
+
     /// The first candidate time `≥ t` (and `≤ f`): in a window's run, a
     /// swept leaf's open time newly decided (flagged new in its ring), a
     /// leaf's newly final time, or `f`.
     #[inline]
-    fn next_candidate(&self, view: &View<'_>, t: u64, f: u64) -> Option<u64> {
+    fn next_candidate(&self, w: Walk<'_>, t: u64, f: u64) -> Option<u64> {
         if t > f {
             return None;
         }
         let mut next = f;
-        for i in 0..view.window_count {
-            let at = view.leaf_at(i);
-            let Some(w) = self.state.get(at..at + LEAF_WORDS) else { continue };
-            let long = |k: usize| u64::from(w[k]) | (u64::from(w[k + 1]) << 32);
-            let (run_first, run_len, delay) = (long(L_RUN_FIRST), long(L_RUN_LEN), u64::from(w[L_DELAY]));
+        for (i, leaf) in w.plan.windows().iter().enumerate() {
+            let (run_first, run_len) = (self.leaf_word(w, i, L_RUN_FIRST), self.leaf_word(w, i, L_RUN_LEN));
             if run_len > 0 && t < run_first + run_len {
                 next = next.min(t.max(run_first));
             }
-            if let Some(done) = f.checked_sub(delay)
+            if let Some(done) = f.checked_sub(leaf.delay)
                 && done >= t
             {
                 next = next.min(done);
             }
         }
-        if view.swept > 0 {
-            next = self.next_swept_candidate(view, t, next, f);
+        if !w.plan.swept().is_empty() {
+            next = self.next_swept_candidate(w, t, next, f);
         }
         Some(next)
     }
@@ -454,32 +412,20 @@ impl<'t> Monitor<'t, '_> {
     /// `[t, next)` one of them flagged new, or became final at; else `next`
     /// (out of line: combinations of windows alone do not pay for it).
     #[inline(never)]
-    fn next_swept_candidate(&self, view: &View<'_>, t: u64, mut next: u64, f: u64) -> u64 {
-        for i in view.window_count..view.window_count + view.swept {
-            let at = view.leaf_at(i);
-            let word = |k: usize| self.state.get(at + k).copied().unwrap_or(0);
-            let (node, delay) = (NodeId(word(L_NODE)), u64::from(word(L_DELAY)));
-            if let Some(done) = f.checked_sub(delay)
+    fn next_swept_candidate(&self, w: Walk<'_>, t: u64, mut next: u64, f: u64) -> u64 {
+        for leaf in w.plan.swept() {
+            if let Some(done) = f.checked_sub(leaf.delay)
                 && done >= t
             {
                 next = next.min(done);
             }
             // Its open times from `t` on, up to the best found so far.
-            let from = t.max((f + 1).saturating_sub(delay));
+            let from = t.max((f + 1).saturating_sub(leaf.delay));
             if from < next {
-                next = self.first_new(node, from, next, f);
+                next = self.first_new(leaf.node, from, next, f);
             }
         }
         next
-    }
-
-    /// A swept leaf `n`'s bounds at `t` after frame `f`, as the window sweep
-    /// keeps them in its ring (out of line: the walks of combinations
-    /// without swept leaves stay small).
-    #[inline(never)]
-    fn swept_bounds<B: Bound>(&self, n: NodeId, t: u64, f: u64) -> (B, B) {
-        let rings = self.rings();
-        B::read(&rings, &rings.cursor(n, f), t)
     }
 
     /// The first time in `[from, to)` flagged new in node `n`'s ring after
@@ -497,91 +443,101 @@ impl<'t> Monitor<'t, '_> {
         to
     }
 
-    /// Node `n`'s bounds at `t` if they are final after frame `f` (from its ring).
-    #[inline]
-    fn tree_final<B: Bound>(&self, r: NodeRecord<'_>, t: u64, f: u64) -> Option<(B, B)> {
-        (t + u64::from(r.delay()) <= f).then(|| {
-            let rings = self.rings();
-            B::read(&rings, &rings.cursor_at(r.ring_offset(), r.ring_capacity() as u64, f), t)
-        })
-    }
-
-    /// Node `n`'s sign at time `t` after frame `f`, from its leaves'.
-    fn tree_sign(&self, view: &View<'_>, n: NodeId, t: u64, f: u64) -> Sign {
-        let unknown = Sign { holds: false, fails: false };
-        let Some((n, r)) = view.record(n) else { return unknown };
-        if let Some((v, _)) = self.tree_final::<f32>(r, t, f) {
-            return Sign { holds: v > 0.0, fails: v < 0.0 };
-        }
-        match r.opcode_word() {
-            AND => {
-                let (a, b) = (self.tree_sign(view, r.x(), t, f), self.tree_sign(view, r.y(), t, f));
-                Sign { holds: a.holds && b.holds, fails: a.fails || b.fails }
-            }
-            OR => {
-                let (a, b) = (self.tree_sign(view, r.x(), t, f), self.tree_sign(view, r.y(), t, f));
-                Sign { holds: a.holds || b.holds, fails: a.fails && b.fails }
-            }
-            NOT => {
-                let a = self.tree_sign(view, r.x(), t, f);
-                Sign { holds: a.fails, fails: a.holds }
-            }
-            _ => match self.view_leaf(view, n) {
-                // The last position of the deciding sign inside the seen part `[t + a, f]`.
-                Some(leaf) => {
-                    let inside = leaf.last > t + leaf.window_lo;
-                    if leaf.eventually {
-                        Sign { holds: inside, fails: leaf.range_end < 0.0 }
-                    } else {
-                        Sign { holds: leaf.range_end > 0.0, fails: inside }
+    /// The combination's sign at time `t` after frame `f`, from its leaves':
+    /// every step's in turn (children before parents), without recursion — a
+    /// final step's children are looked at too, for a loop without calls.
+    fn tree_sign(&self, w: Walk<'_>, t: u64, f: u64) -> Sign {
+        let mut signs = [Sign::default(); MAX_STEPS];
+        let sign = |signs: &[Sign; MAX_STEPS], i: u8| signs.get(usize::from(i)).copied().unwrap_or_default();
+        for (i, &step) in w.plan.steps().iter().enumerate() {
+            let s = if t + u64::from(step.delay) <= f {
+                let (v, _) = self.step_bounds::<f32>(step, t, f);
+                Sign { holds: v > 0.0, fails: v < 0.0 }
+            } else {
+                match step.kind {
+                    Kind::And(x, y) => {
+                        let (a, b) = (sign(&signs, x), sign(&signs, y));
+                        Sign { holds: a.holds && b.holds, fails: a.fails || b.fails }
                     }
+                    Kind::Or(x, y) => {
+                        let (a, b) = (sign(&signs, x), sign(&signs, y));
+                        Sign { holds: a.holds || b.holds, fails: a.fails && b.fails }
+                    }
+                    Kind::Not(x) => {
+                        let a = sign(&signs, x);
+                        Sign { holds: a.fails, fails: a.holds }
+                    }
+                    Kind::Window(l) => match w.plan.windows().get(usize::from(l)) {
+                        // The last position of the deciding sign inside the seen part `[t + a, f]`.
+                        Some(leaf) => {
+                            let inside = self.leaf_word(w, l.into(), L_LAST) > t + leaf.window_lo;
+                            if leaf.eventually() {
+                                Sign { holds: inside, fails: leaf.range_end < 0.0 }
+                            } else {
+                                Sign { holds: leaf.range_end > 0.0, fails: inside }
+                            }
+                        }
+                        None => Sign::default(),
+                    },
+                    // A node with open times: its bounds as the sweep keeps them.
+                    Kind::Swept => {
+                        let (lo, hi) = self.step_bounds::<f32>(step, t, f);
+                        Sign::of(lo, hi)
+                    }
+                    // Of delay 0: final above.
+                    Kind::Final => Sign::default(),
                 }
-                // A swept leaf (a node with open times, not a window over an
-                // operand of delay 0): its bounds as the sweep keeps them.
-                None => {
-                    let (lo, hi) = self.swept_bounds::<f32>(n, t, f);
-                    Sign { holds: lo > 0.0, fails: hi < 0.0 }
-                }
-            },
+            };
+            if let Some(slot) = signs.get_mut(i) {
+                *slot = s;
+            }
         }
+        sign(&signs, w.plan.root as u8)
     }
 
-    /// Node `n`'s bounds at time `t` after frame `f` (the window sweep's), with
+    /// Whether window `l` of `w` has time `t` in this frame's run (then the
+    /// newest value, the only one of its sign in its seen part, is its fold).
+    #[inline]
+    fn in_run(&self, w: Walk<'_>, l: usize, t: u64) -> bool {
+        let (run_first, run_len) = (self.leaf_word(w, l, L_RUN_FIRST), self.leaf_word(w, l, L_RUN_LEN));
+        t >= run_first && t - run_first < run_len
+    }
+
+    /// Step `i`'s bounds at time `t` after frame `f` (the window sweep's), with
     /// witnesses (plain bounds take [`Monitor::tree_bounds_plain`]: verdicts
     /// and queries alike).
-    fn tree_bounds<B: Bound>(&self, view: &View<'_>, n: NodeId, t: u64, f: u64) -> (B, B) {
-        let unknown = (B::BOTTOM, B::TOP);
-        let Some((n, r)) = view.record(n) else { return unknown };
-        if let Some(bounds) = self.tree_final::<B>(r, t, f) {
-            return bounds;
+    fn tree_bounds<B: Bound>(&self, w: Walk<'_>, i: usize, t: u64, f: u64) -> (B, B) {
+        let step = w.plan.step(i);
+        if t + u64::from(step.delay) <= f {
+            return self.step_bounds::<B>(step, t, f);
         }
-        match r.opcode_word() {
-            AND => {
+        match step.kind {
+            Kind::And(x, y) => {
                 let ((a, b), (c, d)) =
-                    (self.tree_bounds::<B>(view, r.x(), t, f), self.tree_bounds::<B>(view, r.y(), t, f));
+                    (self.tree_bounds::<B>(w, x.into(), t, f), self.tree_bounds::<B>(w, y.into(), t, f));
                 (a.min(c), b.min(d))
             }
-            OR => {
+            Kind::Or(x, y) => {
                 let ((a, b), (c, d)) =
-                    (self.tree_bounds::<B>(view, r.x(), t, f), self.tree_bounds::<B>(view, r.y(), t, f));
+                    (self.tree_bounds::<B>(w, x.into(), t, f), self.tree_bounds::<B>(w, y.into(), t, f));
                 (a.max(c), b.max(d))
             }
-            NOT => {
-                let (a, b) = self.tree_bounds::<B>(view, r.x(), t, f);
+            Kind::Not(x) => {
+                let (a, b) = self.tree_bounds::<B>(w, x.into(), t, f);
                 (b.negated(), a.negated())
             }
-            _ => match self.view_leaf(view, n) {
-                // An open window in its run of this frame: the newest value is
-                // the only one of its sign in the seen part, so it is the fold.
-                Some(leaf) if t >= leaf.run_first && t - leaf.run_first < leaf.run_len => {
-                    let v = B::current(self, leaf.x);
-                    leaf.as_window().shape.with_unseen(v, v, B::TOP, leaf.range_end)
+            Kind::Window(l) => {
+                let Some(&leaf) = w.plan.windows().get(usize::from(l)) else { return (B::BOTTOM, B::TOP) };
+                if self.in_run(w, l.into(), t) {
+                    let v = B::current(self, leaf.psi);
+                    leaf.shape.with_unseen(v, v, B::TOP, leaf.range_end)
+                } else {
+                    // Any other open window: its seen part folded, O(b − a).
+                    self.closed_fold::<B>(leaf, t, f)
                 }
-                // Any other open window: its seen part folded, O(b − a).
-                Some(leaf) => self.closed_fold::<B>(leaf.as_window(), t, f),
-                // A swept leaf.
-                None => self.swept_bounds::<B>(n, t, f),
-            },
+            }
+            Kind::Swept => self.step_bounds::<B>(step, t, f),
+            Kind::Final => (B::BOTTOM, B::TOP),
         }
     }
 
@@ -593,53 +549,69 @@ impl<'t> Monitor<'t, '_> {
     /// `F[0,20] p ∧ G[0,50] q` over unbounded inputs, `G`'s `lo` is `−∞` and
     /// `F`'s `hi` `+∞` while they are open: no verdict folds `F`'s window.
     /// The same bits as [`Monitor::tree_bounds`] in every needed bound.
-    fn tree_bounds_plain(&self, view: &View<'_>, n: NodeId, t: u64, f: u64, need: Need) -> (f32, f32) {
+    fn tree_bounds_plain(&self, w: Walk<'_>, i: usize, t: u64, f: u64, need: Need) -> (f32, f32) {
         let unknown = (BOTTOM, TOP);
-        let Some((n, r)) = view.record(n) else { return unknown };
-        if let Some(bounds) = self.tree_final::<f32>(r, t, f) {
-            return bounds;
+        let step = w.plan.step(i);
+        if t + u64::from(step.delay) <= f {
+            return self.step_bounds::<f32>(step, t, f);
         }
-        match r.opcode_word() {
-            AND => {
-                let (c, d) = self.tree_bounds_plain(view, r.y(), t, f, need);
+        match step.kind {
+            Kind::And(x, y) => {
+                let (c, d) = self.tree_bounds_plain(w, y.into(), t, f, need);
                 let need_x = Need { lo: need.lo && c != BOTTOM, hi: need.hi && d != BOTTOM };
-                let (a, b) = self.tree_bounds_plain(view, r.x(), t, f, need_x);
+                let (a, b) = self.tree_bounds_plain(w, x.into(), t, f, need_x);
                 (and(a, c), and(b, d))
             }
-            OR => {
-                let (c, d) = self.tree_bounds_plain(view, r.y(), t, f, need);
+            Kind::Or(x, y) => {
+                let (c, d) = self.tree_bounds_plain(w, y.into(), t, f, need);
                 let need_x = Need { lo: need.lo && c != TOP, hi: need.hi && d != TOP };
-                let (a, b) = self.tree_bounds_plain(view, r.x(), t, f, need_x);
+                let (a, b) = self.tree_bounds_plain(w, x.into(), t, f, need_x);
                 (or(a, c), or(b, d))
             }
-            NOT => {
-                let (a, b) = self.tree_bounds_plain(view, r.x(), t, f, Need { lo: need.hi, hi: need.lo });
+            Kind::Not(x) => {
+                let (a, b) = self.tree_bounds_plain(w, x.into(), t, f, Need { lo: need.hi, hi: need.lo });
                 (not(b), not(a))
             }
-            _ => match self.view_leaf(view, n) {
-                // In its run of this frame: the newest value is the fold.
-                Some(leaf) if t >= leaf.run_first && t - leaf.run_first < leaf.run_len => {
-                    let v = <f32 as Bound>::current(self, leaf.x);
-                    leaf.as_window().shape.with_unseen(v, v, TOP, leaf.range_end)
+            Kind::Window(l) => {
+                let Some(&leaf) = w.plan.windows().get(usize::from(l)) else { return unknown };
+                if self.in_run(w, l.into(), t) {
+                    // In its run of this frame: the newest value is the fold.
+                    let v = <f32 as Bound>::current(self, leaf.psi);
+                    return leaf.shape.with_unseen(v, v, TOP, leaf.range_end);
                 }
                 // Open: the fold is `lo` and `hi` both, but the unseen frames
                 // make `F`'s `hi` `+∞` (`G`'s `lo` `−∞`) if the range end is.
-                Some(leaf) => {
-                    let folded = if leaf.eventually {
-                        need.lo || (need.hi && leaf.range_end != TOP)
-                    } else {
-                        need.hi || (need.lo && leaf.range_end != BOTTOM)
-                    };
-                    if folded { self.closed_fold::<f32>(leaf.as_window(), t, f) } else { unknown }
-                }
-                None => self.swept_bounds::<f32>(n, t, f),
-            },
+                let folded = if leaf.eventually() {
+                    need.lo || (need.hi && leaf.range_end != TOP)
+                } else {
+                    need.hi || (need.lo && leaf.range_end != BOTTOM)
+                };
+                if folded { self.closed_fold::<f32>(leaf, t, f) } else { unknown }
+            }
+            Kind::Swept => self.step_bounds::<f32>(step, t, f),
+            Kind::Final => unknown,
         }
     }
 
     /// Bounds of combination `s` (state at `base`) at open time `t`.
-    pub(super) fn tree_interval(&self, base: usize, t: u64, f: u64) -> Option<(f32, f32)> {
-        let view = self.tree_view(base)?;
-        Some(self.tree_bounds_plain(&view, view.root, t, f, Need::BOTH))
+    pub(super) fn tree_interval(&self, s: usize, base: usize, t: u64, f: u64) -> Option<(f32, f32)> {
+        // The kept walk if it is this spec's, else one built for the query.
+        let built;
+        let plan = if self.tree_walk.spec == s {
+            &self.tree_walk
+        } else {
+            let (root, _) = self.plan.table.spec_slot(SpecId(s as u32));
+            built = TreeWalk::of(&self.plan.table, s, root)?;
+            &built
+        };
+        let w = Walk { plan, base };
+        Some(self.tree_bounds_plain(w, plan.root, t, f, Need::BOTH))
     }
+}
+
+/// A combination's walk and where its state starts: what each walk passes down.
+#[derive(Clone, Copy)]
+struct Walk<'w> {
+    plan: &'w TreeWalk,
+    base: usize,
 }

@@ -23,6 +23,7 @@ mod pass;
 mod past_open;
 mod plan;
 mod sweep;
+mod tree_walk;
 mod verdict;
 mod witness_pass;
 mod witnesses;
@@ -91,6 +92,9 @@ pub struct Monitor<'t, 's> {
     flush_next: usize,
     /// Where [`Verdicts`] stands in the early verdicts.
     early_next: EarlyCursor,
+    /// The last closed combination whose early verdicts were asked for, as
+    /// their walks read it (built from the table, [`tree_walk`]).
+    tree_walk: tree_walk::TreeWalk,
     /// During the interval pass: where the next past window over an open
     /// operand keeps its extrema (a field, not a local of the pass's loop:
     /// the loop over every node then keeps one register less).
@@ -222,6 +226,7 @@ impl<'t, 's> Monitor<'t, 's> {
             layout: table.state_layout(options),
             flush_next: 0,
             early_next: EarlyCursor::START,
+            tree_walk: tree_walk::TreeWalk::NONE,
             past_next: 0,
             stats: Stats::default(),
         };
@@ -271,6 +276,7 @@ impl<'t, 's> Monitor<'t, 's> {
             layout: self.layout,
             flush_next: self.flush_next,
             early_next: self.early_next,
+            tree_walk: self.tree_walk,
             past_next: self.past_next,
             stats: self.stats,
         })

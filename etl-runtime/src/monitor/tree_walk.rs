@@ -1,0 +1,200 @@
+//! A closed combination ([`super::closed_tree`]) as its verdict walks read
+//! it: each node's kind, children, delay and ring, decoded from the table
+//! once, in a flat array the walks index.
+//!
+//! A frame's verdict calls check several candidate times, each with a walk
+//! over the combination's nodes (its sign, then a decided time's bounds).
+//! Read from the table, every node of every walk decodes its record, steps
+//! through delay lines and looks its window up among the combination's;
+//! read from a [`TreeWalk`], it is one array element. The walk depends on
+//! the table alone (never on the state), so [`super::Monitor`] keeps the last
+//! one it built: a monitor with one combination builds it once, one with
+//! several once per combination and frame that has verdicts.
+
+use super::closed::{Root, Shape};
+use super::closed_tree::{MAX_LEAVES, MAX_NODES, Tree};
+use crate::MonitorTable;
+use crate::table::{NodeId, NodeRecord, Op};
+
+/// Steps a walk may have: the combination's nodes and, below them, its
+/// leaves of delay 0 (at most one more than its `∧` and `∨` nodes).
+pub(super) const MAX_STEPS: usize = 2 * MAX_NODES + 1;
+
+/// What a step is, with its children's step indices.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum Kind {
+    And(u8, u8),
+    Or(u8, u8),
+    Not(u8),
+    /// `F`/`G` over an operand of delay 0: the combination's window (its
+    /// index among [`TreeWalk::windows`], the state's order).
+    Window(u8),
+    /// A node with open times whose bounds the window sweep keeps in its ring.
+    Swept,
+    /// A node of delay 0: final at once, its value in its ring.
+    Final,
+}
+
+/// One node of the combination (through delay lines: the node whose values
+/// it has).
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Step {
+    pub(super) kind: Kind,
+    /// Its delay: at `t + delay ≤ f` its value is final, in its ring.
+    pub(super) delay: u32,
+    /// Its ring's offset in the early state and its slots.
+    pub(super) ring: u32,
+    pub(super) cap: u32,
+}
+
+impl Step {
+    const NONE: Step = Step { kind: Kind::Final, delay: 0, ring: 0, cap: 0 };
+}
+
+/// A swept leaf: its node (for its ring's flags) and delay.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct SweptLeaf {
+    pub(super) node: NodeId,
+    pub(super) delay: u64,
+}
+
+/// A closed combination, decoded for its walks.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct TreeWalk {
+    /// The spec it is of (`usize::MAX`: none yet).
+    pub(super) spec: usize,
+    steps: [Step; MAX_STEPS],
+    step_count: usize,
+    /// The root's step (the last one built).
+    pub(super) root: usize,
+    /// The spec's delay: its open times are `(f − delay, f]`.
+    pub(super) delay: u64,
+    /// Its windows, each as a closed window of its own (`ψ = φ = x`, its
+    /// operand of delay 0): what their signs and bounds need besides the
+    /// state's words (last position, this frame's run).
+    windows: [Root; MAX_LEAVES],
+    window_count: usize,
+    swept: [SweptLeaf; MAX_LEAVES],
+    swept_count: usize,
+}
+
+impl TreeWalk {
+    /// No combination.
+    pub(super) const NONE: TreeWalk = TreeWalk {
+        spec: usize::MAX,
+        steps: [Step::NONE; MAX_STEPS],
+        step_count: 0,
+        root: 0,
+        delay: 0,
+        windows: [Root::NONE; MAX_LEAVES],
+        window_count: 0,
+        swept: [SweptLeaf { node: NodeId(0), delay: 0 }; MAX_LEAVES],
+        swept_count: 0,
+    };
+
+    /// Spec `spec`'s combination, rooted at `root`, if it is one
+    /// ([`Tree::of`]: its windows and swept leaves in the state's order).
+    pub(super) fn of(table: &MonitorTable<'_>, spec: usize, root: NodeId) -> Option<TreeWalk> {
+        let tree = Tree::of(table, root)?;
+        let delay = u64::from(table.spec_slot(crate::table::SpecId(spec as u32)).1);
+        let mut walk = TreeWalk { spec, delay, ..TreeWalk::NONE };
+        for &n in tree.windows() {
+            let (shape, x, window) = match table.node(n) {
+                Op::Eventually { x, window } => (Shape::Eventually, x, window),
+                Op::Always { x, window } => (Shape::Always, x, window),
+                _ => return None,
+            };
+            *walk.windows.get_mut(walk.window_count)? = Root {
+                shape,
+                psi: x,
+                phi: x,
+                window_lo: u64::from(window.lo),
+                delay: u64::from(table.node_delay(n)),
+                range_end: shape.range_end(table, x),
+            };
+            walk.window_count += 1;
+        }
+        for &n in tree.swept() {
+            *walk.swept.get_mut(walk.swept_count)? = SweptLeaf { node: n, delay: u64::from(table.node_delay(n)) };
+            walk.swept_count += 1;
+        }
+        let mut build = Build { walk, nodes: [NodeId(u32::MAX); MAX_STEPS], table, tree: &tree };
+        build.walk.root = build.add(root, 0)?;
+        Some(build.walk)
+    }
+
+    /// Step `i`.
+    #[inline]
+    pub(super) fn step(&self, i: usize) -> Step {
+        self.steps.get(i).copied().unwrap_or(Step::NONE)
+    }
+
+    /// Its steps, children before parents (the root last).
+    #[inline]
+    pub(super) fn steps(&self) -> &[Step] {
+        self.steps.get(..self.step_count).unwrap_or(&[])
+    }
+
+    /// Its windows, in the state's order.
+    #[inline]
+    pub(super) fn windows(&self) -> &[Root] {
+        self.windows.get(..self.window_count).unwrap_or(&[])
+    }
+
+    /// Its swept leaves.
+    #[inline]
+    pub(super) fn swept(&self) -> &[SweptLeaf] {
+        self.swept.get(..self.swept_count).unwrap_or(&[])
+    }
+}
+
+/// A [`TreeWalk`] being built, with each step's node (a node met twice,
+/// shared inside the combination, is one step).
+struct Build<'a, 't> {
+    walk: TreeWalk,
+    nodes: [NodeId; MAX_STEPS],
+    table: &'a MonitorTable<'t>,
+    tree: &'a Tree,
+}
+
+impl Build<'_, '_> {
+    /// Adds node `n`'s step (and its children's) unless it has one: its index.
+    fn add(&mut self, n: NodeId, depth: usize) -> Option<usize> {
+        let n = self.table.base(n);
+        let built = self.walk.step_count;
+        if let Some(i) = self.nodes[..built].iter().position(|&m| m == n) {
+            return Some(i);
+        }
+        // A path down the combination meets each of its nodes once.
+        if depth > MAX_STEPS {
+            return None;
+        }
+        let r = NodeRecord::new(self.table.node_records().get(n.index())?);
+        let (windows, swept) = (self.tree.windows(), self.tree.swept());
+        let kind = if r.delay() == 0 {
+            Kind::Final
+        } else if let Some(i) = windows.iter().position(|&w| w == n) {
+            Kind::Window(i as u8)
+        } else if swept.contains(&n) {
+            Kind::Swept
+        } else {
+            match self.table.node(n) {
+                Op::And { x, y } => Kind::And(self.child(x, depth)?, self.child(y, depth)?),
+                Op::Or { x, y } => Kind::Or(self.child(x, depth)?, self.child(y, depth)?),
+                Op::Not { x } => Kind::Not(self.child(x, depth)?),
+                // `Tree::of` took every other node with a delay as a leaf.
+                _ => return None,
+            }
+        };
+        let i = self.walk.step_count;
+        *self.walk.steps.get_mut(i)? =
+            Step { kind, delay: r.delay(), ring: r.ring_offset() as u32, cap: r.ring_capacity() as u32 };
+        *self.nodes.get_mut(i)? = n;
+        self.walk.step_count += 1;
+        Some(i)
+    }
+
+    fn child(&mut self, x: NodeId, depth: usize) -> Option<u8> {
+        u8::try_from(self.add(x, depth + 1)?).ok()
+    }
+}
