@@ -476,15 +476,18 @@ impl<'t> Monitor<'t, '_> {
             let rings = super::early::Rings { table: &self.plan.table, state: head, layout: self.layout };
             let read = rings.operand(if holds { root.phi } else { root.psi }, f);
             let mut acc = if holds { B::TOP } else { B::BOTTOM };
+            // The slots of `k = t + j + a`, stepped back from the run's last.
+            let mut slot = read.index(t + len - 1 + root.window_lo);
             for j in (0..len).rev() {
                 let k = t + j + root.window_lo;
                 acc = match holds {
                     // min φ[s, f − 1]: φ(f) is not in it.
-                    true if k < f => acc.min(B::read(&rings, &read, k).0),
+                    true if k < f => acc.min(B::read_at(&rings, &read, slot).0),
                     true => acc,
                     // max ψ[s, f].
-                    false => acc.max(B::read(&rings, &read, k).0),
+                    false => acc.max(B::read_at(&rings, &read, slot).0),
                 };
+                slot = read.previous(slot);
                 if let Some(words) = tail.get_mut(j as usize * B::WORDS..) {
                     acc.store(words);
                 }

@@ -174,7 +174,14 @@ pub(super) struct Rings<'a, 't> {
 impl Rings<'_, '_> {
     /// Node `n`'s ring (a base, not a delay line) around frame `f`.
     pub(super) fn cursor(&self, n: NodeId, f: u64) -> Cursor {
-        self.cursor_at(self.table.node_ring_offset(n), self.table.node_ring_capacity(n) as u64, f)
+        self.record_cursor(self.table.node_record_of(n), f)
+    }
+
+    /// The ring of the node whose record `r` is (none: an empty one).
+    #[inline]
+    fn record_cursor(&self, r: Option<NodeRecord<'_>>, f: u64) -> Cursor {
+        let (offset, cap) = r.map_or((0, 0), |r| (r.ring_offset(), r.ring_capacity() as u64));
+        self.cursor_at(offset, cap, f)
     }
 
     /// The ring at `offset` in the early state, of `cap` slots, around frame `f`.
@@ -195,7 +202,7 @@ impl Rings<'_, '_> {
 
     /// Operand `x`'s ring (through delay lines) around frame `f`.
     pub(super) fn operand(&self, x: NodeId, f: u64) -> Cursor {
-        self.cursor(self.table.base(x), f)
+        self.record_cursor(self.table.base_record(x), f)
     }
 }
 
@@ -379,10 +386,11 @@ impl<'t> Monitor<'t, '_> {
             if self.past_open_times(r, n, &own, first_open, f) {
                 continue;
             }
+            let op = r.op();
             if self.witnesses {
-                self.open_times::<Witnessed>(n, &own, first_open, f);
+                self.open_times::<Witnessed>(n, op, &own, first_open, f);
             } else {
-                self.open_times::<f32>(n, &own, first_open, f);
+                self.open_times::<f32>(n, op, &own, first_open, f);
             }
         }
         self.closed_pass(f);
@@ -399,15 +407,14 @@ impl<'t> Monitor<'t, '_> {
         }
         let region = self.past_next;
         self.past_next += words;
-        self.past_sweep(n, own, first, f, region);
+        self.past_sweep(r.op(), own, first, f, region);
         true
     }
 
     /// The sweep of past window `n` whose extrema start at word `region`.
     #[inline(never)]
-    fn past_sweep(&mut self, n: NodeId, own: &Cursor, first: u64, f: u64, region: usize) {
+    fn past_sweep(&mut self, op: Op, own: &Cursor, first: u64, f: u64, region: usize) {
         use super::past_open::Sweep;
-        let op = self.plan.table.node(n);
         let (Op::Once { window, .. } | Op::Historically { window, .. } | Op::Since { window, .. }) = op else {
             // `past_words` is 0 for any other node.
             return;
@@ -424,15 +431,14 @@ impl<'t> Monitor<'t, '_> {
         }
     }
 
-    /// Recomputes `[lo, hi]` of node `n` (its ring `own`) for its open times
+    /// Recomputes `[lo, hi]` of node `n` (operation `op`, its ring `own`) for its open times
     /// `first..=f`: a windowed node in one sweep ([`Monitor::windowed`]), the
     /// others time by time.
     #[inline(never)]
-    fn open_times<B: Bound>(&mut self, n: NodeId, own: &Cursor, first: u64, f: u64) {
+    fn open_times<B: Bound>(&mut self, n: NodeId, op: Op, own: &Cursor, first: u64, f: u64) {
         if first > f {
             return;
         }
-        let op = self.plan.table.node(n);
         match op {
             Op::Eventually { x, window } if B::PLAIN => self.lattice_sweep::<true, true>(own, op, x, window, first, f),
             Op::Always { x, window } if B::PLAIN => self.lattice_sweep::<false, true>(own, op, x, window, first, f),

@@ -498,11 +498,6 @@ impl<'a> MonitorTable<'a> {
         self.node_record(i).map_or(0, |r| NodeRecord::new(r).ring_capacity())
     }
 
-    /// Offset of node `i`'s interval ring within the early state, in words.
-    pub(crate) fn node_ring_offset(&self, i: NodeId) -> usize {
-        self.node_record(i).map_or(0, |r| NodeRecord::new(r).ring_offset())
-    }
-
     /// The node whose values node `i` has: `i` itself, or for a delay line, its operand's.
     /// The interval pass asks this for every operand bound it reads, so it
     /// reads the opcode word rather than decoding the whole record.
@@ -514,6 +509,27 @@ impl<'a> MonitorTable<'a> {
             i = r.x();
         }
         i
+    }
+
+    /// Node `i`'s record, `None` for a node the table does not have.
+    #[inline]
+    pub(crate) fn node_record_of(&self, i: NodeId) -> Option<NodeRecord<'a>> {
+        self.node_record(i).map(NodeRecord::new)
+    }
+
+    /// The record of [`MonitorTable::base`]`(i)`: the node whose values
+    /// (and interval ring) node `i` has. `None` only for a node the table
+    /// does not have.
+    #[inline]
+    pub(crate) fn base_record(&self, mut i: NodeId) -> Option<NodeRecord<'a>> {
+        loop {
+            let r = NodeRecord::new(self.node_record(i)?);
+            if !r.is_delay() {
+                return Some(r);
+            }
+            // The loader checked that every operand comes before its reader.
+            i = r.x();
+        }
     }
 
     /// Spec `i`.

@@ -86,6 +86,13 @@ impl<'a> NodeRecord<'a> {
         NodeRecord(words)
     }
 
+    /// The operation, decoded without the loader's checks (it made them):
+    /// [`crate::table::Op::decode_loaded`].
+    #[inline(always)]
+    pub(crate) fn op(self) -> crate::table::Op {
+        crate::table::Op::decode_loaded(self.0)
+    }
+
     /// The opcode; `None` only for a record the loader would reject.
     #[inline(always)]
     pub(crate) const fn opcode(self) -> Option<Opcode> {
