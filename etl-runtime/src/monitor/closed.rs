@@ -179,7 +179,13 @@ enum Run {
 
 impl Run {
     fn from_word(w: u32) -> Option<Run> {
-        [Run::Opening, Run::Newest, Run::UntilHolds, Run::UntilFails].into_iter().find(|r| *r as u32 == w)
+        match w {
+            1 => Some(Run::Opening),
+            2 => Some(Run::Newest),
+            3 => Some(Run::UntilHolds),
+            4 => Some(Run::UntilFails),
+            _ => None,
+        }
     }
 }
 
@@ -394,9 +400,9 @@ impl<'t> Monitor<'t, '_> {
         w[RUN_LEN..RUN_LEN + 2].copy_from_slice(&split(run_len));
         w[RUN_KIND] = run.map_or(0, |r| r as u32);
         for (i, moved) in moved.into_iter().enumerate() {
-            if moved {
-                w[LAST + 2 * i..LAST + 2 * i + 2].copy_from_slice(&split(f + 1));
-            }
+            // Written either way: a select, not a branch on the values' signs.
+            let kept = if moved { f + 1 } else { last(w, i) };
+            w[LAST + 2 * i..LAST + 2 * i + 2].copy_from_slice(&split(kept));
         }
         if run_len == 0 {
             return;

@@ -305,7 +305,9 @@ impl Stepper {
 /// sign became certain is flagged decided, and new at this frame, once.
 #[inline(always)]
 pub(super) fn write_slot([l, h, flags]: &mut [u32; 3], lo: f32, hi: f32, fresh: bool, is_final: bool) {
-    let mut kept = if fresh { 0 } else { *flags & DECIDED };
+    // A fresh slot keeps nothing: a mask, not a branch (fresh and not
+    // alternate from node to node within a frame).
+    let mut kept = *flags & DECIDED & u32::from(!fresh).wrapping_neg();
     let decided = lo > 0.0 || hi < 0.0;
     if decided && kept & DECIDED == 0 && !is_final {
         kept = DECIDED | NEW;

@@ -612,10 +612,11 @@ fn two_predicates(b: &mut TableBuilder) -> (NodeId, NodeId) {
     (p, q)
 }
 
-/// A closed combination of the most nodes [`ClosedTree::of`] takes — a
-/// window, seven `∧`/`∨` over it and seven comparisons through delay lines,
-/// and a `¬` — has a walk with a step for each of them: a combination whose
-/// walk could not be built would have no early verdicts.
+/// A closed combination of the most nodes and leaves [`ClosedTree::of`]
+/// takes — four untils (swept leaves), six comparisons through delay lines,
+/// nine `∧`/`∨` and a `¬` — has a walk with a step for each
+/// ([`tree_walk::MAX_STEPS`]): a combination whose walk could not be built
+/// would have no early verdicts. One node more is no combination.
 #[test]
 fn the_largest_combination_has_a_walk() {
     let mut b = TableBuilder::new();
@@ -624,28 +625,35 @@ fn the_largest_combination_has_a_walk() {
     let cmp = |b: &mut TableBuilder, i: usize| {
         b.node(Op::Cmp { signal: s, sense: Sense::Above, threshold: i as f32 / 10.0 }).unwrap()
     };
-    let c0 = cmp(&mut b, 0);
-    let mut n = b.node(Op::Eventually { x: c0, window: Window { lo: 0, hi: 3 } }).unwrap();
-    for i in 1..=7 {
+    let window = Window { lo: 0, hi: 3 };
+    let mut leaves = Vec::new();
+    for i in 0..4 {
+        let (phi, psi) = (cmp(&mut b, 2 * i), cmp(&mut b, 2 * i + 1));
+        leaves.push(b.node(Op::Until { phi, psi, window }).unwrap());
+    }
+    for i in 8..14 {
         let c = cmp(&mut b, i);
-        let y = b.align(c, 3).unwrap();
+        leaves.push(b.align(c, 3).unwrap());
+    }
+    let mut n = leaves[0];
+    for (i, &y) in leaves.iter().enumerate().skip(1) {
         n = b.node(if i % 2 == 0 { Op::And { x: n, y } } else { Op::Or { x: n, y } }).unwrap();
     }
     let root = b.node(Op::Not { x: n }).unwrap();
-    // One node more is not a closed combination.
-    let c8 = cmp(&mut b, 8);
-    let y = b.align(c8, 3).unwrap();
+    let c = cmp(&mut b, 14);
+    let y = b.align(c, 3).unwrap();
     let over = b.node(Op::And { x: root, y }).unwrap();
     b.spec("largest", root);
     b.spec("over", over);
     let words = b.finish().unwrap();
     let (table, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&words)).unwrap();
-    assert_eq!(ClosedTree::of(&table, root).map(|t| t.node_count), Some(closed_tree::MAX_NODES));
+    let tree = ClosedTree::of(&table, root).expect("a closed combination");
+    assert_eq!((tree.node_count, tree.swept_leaves()), (closed_tree::MAX_NODES, closed_tree::MAX_LEAVES));
     assert!(ClosedTree::of(&table, over).is_none());
     let walk = tree_walk::TreeWalk::of(&table, 0, root).expect("a walk of the largest combination");
-    // The window, seven comparisons, seven `∧`/`∨` and the `¬` (the delay
-    // lines are their operands' steps).
-    assert_eq!(walk.steps().len(), 16);
-    assert_eq!(walk.steps().last().map(|s| s.kind), Some(tree_walk::Kind::Not(14)));
-    assert_eq!((walk.windows().len(), walk.swept().len(), walk.delay), (1, 0, 3));
+    // The untils, the comparisons (a delay line is its operand's step), the
+    // `∧`/`∨` and the `¬`.
+    assert_eq!(walk.steps().len(), tree_walk::MAX_STEPS);
+    assert_eq!(walk.steps().last().map(|s| s.kind), Some(tree_walk::Kind::Not(18)));
+    assert_eq!((walk.windows().len(), walk.swept().len(), walk.delay), (0, 4, 3));
 }

@@ -16,9 +16,13 @@ use super::closed_tree::{MAX_LEAVES, MAX_NODES, Tree};
 use crate::MonitorTable;
 use crate::table::{NodeId, NodeRecord, Op};
 
-/// Steps a walk may have: the combination's nodes and, below them, its
-/// leaves of delay 0 (at most one more than its `∧` and `∨` nodes).
-pub(super) const MAX_STEPS: usize = 2 * MAX_NODES + 1;
+/// Steps a walk may have: the combination's nodes but its delay lines, its
+/// swept leaves, and its leaves of delay 0. The loader checked that the
+/// operands of an `∧` or `∨` have one delay, so below a node with a delay a
+/// leaf of delay 0 is reached through a delay line only: at most one such
+/// leaf per delay line, and at most [`MAX_NODES`] kept nodes and
+/// [`MAX_LEAVES`] leaves with a delay in all.
+pub(super) const MAX_STEPS: usize = MAX_NODES + MAX_LEAVES;
 
 /// What a step is, with its children's step indices.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
