@@ -328,36 +328,43 @@ impl<'t> Monitor<'t, '_> {
     }
 
     /// The interval pass of every closed spec after frame `f` (after the
-    /// other nodes': an opening time's bounds read its operands' rings at `f`).
-    pub(super) fn closed_pass(&mut self, f: u64) {
+    /// other nodes': an opening time's bounds read its operands' rings at
+    /// `f`): whether any of them may have an early verdict this frame (a
+    /// single window has one only in its run; a combination's or a nested
+    /// window's are found by looking).
+    pub(super) fn closed_pass(&mut self, f: u64) -> bool {
         let mut mask = self.plan.table.closed_specs();
         let mut base = self.layout.closed;
+        let mut any = false;
         while mask != 0 {
             let s = mask.trailing_zeros() as usize;
             mask &= mask - 1;
             let shape = self.state.get(base + SHAPE).copied();
-            if shape == Some(TREE) {
+            any |= if shape == Some(TREE) {
                 self.tree_tick(base, f);
+                true
             } else if shape == Some(NESTED) {
                 self.nested_tick(s, base, f);
+                true
             } else if self.witnesses {
-                self.closed_tick::<Witnessed>(base, f);
+                self.closed_tick::<Witnessed>(base, f)
             } else {
-                self.closed_tick::<f32>(base, f);
-            }
+                self.closed_tick::<f32>(base, f)
+            };
             base += CLOSED_WORDS;
         }
+        any
     }
 
     /// The run of times decided at frame `f` of the closed spec whose state
     /// starts at `base`, and what its verdicts' bounds need; then its last
-    /// positions moved on to `f`.
+    /// positions moved on to `f`. Whether the run has a time.
     #[inline]
-    fn closed_tick<B: Bound>(&mut self, base: usize, f: u64) {
-        let Some(root) = self.closed_root(base) else { return };
+    fn closed_tick<B: Bound>(&mut self, base: usize, f: u64) -> bool {
+        let Some(root) = self.closed_root(base) else { return false };
         let value = |x: NodeId| f32::from_bits(self.state.get(x.index()).copied().unwrap_or(0));
         let (q, p) = (value(root.psi), value(root.phi));
-        let Some(w) = self.state.get_mut(base..base + CLOSED_WORDS) else { return };
+        let Some(w) = self.state.get_mut(base..base + CLOSED_WORDS) else { return false };
         let last = |w: &[u32], i: usize| u64::from(w[LAST + 2 * i]) | (u64::from(w[LAST + 2 * i + 1]) << 32);
         let r = root.range_end;
         let (run, after, moved) = match root.shape {
@@ -405,7 +412,7 @@ impl<'t> Monitor<'t, '_> {
             w[LAST + 2 * i..LAST + 2 * i + 2].copy_from_slice(&split(kept));
         }
         if run_len == 0 {
-            return;
+            return false;
         }
         let bounds: (B, B) = match (run, root.shape) {
             // The newest value decides the run: it is every run time's fold.
@@ -422,6 +429,7 @@ impl<'t> Monitor<'t, '_> {
             bounds.0.store(lo);
             bounds.1.store(hi);
         }
+        true
     }
 
     /// The early verdict at `offset` in closed spec `s`'s run of this frame

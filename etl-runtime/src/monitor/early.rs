@@ -395,7 +395,14 @@ impl<'t> Monitor<'t, '_> {
                 self.open_times::<f32>(n, op, &own, first_open, f);
             }
         }
-        self.closed_pass(f);
+        let closed_may_decide = self.closed_pass(f);
+        // Where `Verdicts` starts on this frame's early verdicts: nowhere if
+        // only closed specs can have any and none of them may.
+        self.early_next = if closed_may_decide || !self.plan.open_specs_closed {
+            super::EarlyCursor::START
+        } else {
+            super::EarlyCursor::DONE
+        };
     }
 
     /// [`Monitor::open_times`] of node `n` (record `r`) if it is a past

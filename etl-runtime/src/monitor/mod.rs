@@ -115,6 +115,8 @@ pub(super) struct EarlyCursor {
 
 impl EarlyCursor {
     const START: EarlyCursor = EarlyCursor { spec: 0, offset: 0, closed_before: 0 };
+    /// Past every spec: no early verdict this frame.
+    const DONE: EarlyCursor = EarlyCursor { spec: usize::MAX, offset: 0, closed_before: 0 };
 }
 
 /// What a steady tick runs, fixed at build from the [`Options`].
@@ -375,7 +377,7 @@ impl<'t, 's> Monitor<'t, 's> {
             SteadyPath::Values | SteadyPath::Witnesses | SteadyPath::WithEarly => self.first_or_early_tick(),
         }
         self.stats.frames += 1;
-        self.early_next = EarlyCursor::START;
+        // (The interval pass set `early_next` for this frame's early verdicts.)
         Ok(Verdicts { monitor: self, next: 0 })
     }
 

@@ -6,7 +6,7 @@
 
 use super::frame::{FiniteCheck, finite_check};
 use crate::compiled;
-use crate::table::{MonitorTable, NODE_WORDS, NodeId, NodeRecord, SPEC_WORDS};
+use crate::table::{MonitorTable, NODE_WORDS, NodeId, NodeRecord, SPEC_WORDS, SpecId};
 
 /// What [`super::Monitor`] knows of its table before the first frame.
 #[derive(Clone, Copy)]
@@ -32,6 +32,10 @@ pub(super) struct Plan<'t> {
     /// How many formula nodes, from the first, are comparisons (the steady
     /// pass runs them in a loop of their own).
     pub(super) comparisons: usize,
+    /// Whether every spec that can have early verdicts (a delay) is closed
+    /// ([`MonitorTable::closed_specs`]): a frame in which no closed spec
+    /// may have one then has none, and `Verdicts` needs no look for them.
+    pub(super) open_specs_closed: bool,
     /// The steady pass compiled to Rust, if one was given
     /// ([`super::Monitor::use_compiled`]); else the interpreter's.
     pub(super) compiled: Option<compiled::SteadyFn>,
@@ -52,6 +56,8 @@ impl<'t> Plan<'t> {
             formula,
             specs: table.spec_records(),
             comparisons: formula.iter().take_while(|r| NodeRecord::new(r).is_cmp()).count(),
+            open_specs_closed: (0..table.spec_count())
+                .all(|s| table.spec_slot(SpecId(s as u32)).1 == 0 || table.is_closed(s)),
             compiled: None,
         }
     }
