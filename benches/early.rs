@@ -39,19 +39,46 @@ pub fn flatness(quick: bool) {
     println!("{}", window_header());
     let mut rng = Rng(1);
     for (name, shape) in WINDOW_SHAPES {
-        let mut ns = [0.0; 4];
-        for (best, w) in ns.iter_mut().zip([10usize, 100, 1000, 10_000]) {
-            let words = table(
-                &format!("input p: f32\ninput q: f32\nspec s = {}", shape.replace('W', &w.to_string())),
-                ".".as_ref(),
-            );
-            // Past the first `w` frames (the windows full), then as many again.
-            let (skip, n) = if quick { (0, 2_000) } else { (w, w + 20_000) };
-            let frames: Vec<f32> = rng.vec(2 * n);
-            *best = per_frame_early(&words, &frames, skip, if quick { 1 } else { 2 });
-        }
+        // Past the first `w` frames (the windows full), then 20 000 more.
+        let ns = windows_in_turns(
+            &mut rng,
+            shape,
+            [10, 100, 1000, 10_000],
+            |w| {
+                if quick { (0, 2_000) } else { (w, w + 20_000) }
+            },
+            if quick { 1 } else { 3 },
+        );
         println!("{}", window_row(name, ns));
     }
+}
+
+/// [`per_frame_early`] of `shape` at each window `w` (for `W`), the windows
+/// timed in turns — each round times every window once, and each keeps its
+/// best — so that the VM's drift during a row moves all of its columns
+/// alike. `frames(w)` is `(skip, n)`: frames before the timing, and in all.
+fn windows_in_turns<const N: usize>(
+    rng: &mut Rng,
+    shape: &str,
+    windows: [usize; N],
+    frames: impl Fn(usize) -> (usize, usize),
+    rounds: usize,
+) -> [f64; N] {
+    let runs = windows.map(|w| {
+        let words = table(
+            &format!("input p: f32\ninput q: f32\nspec s = {}", shape.replace('W', &w.to_string())),
+            ".".as_ref(),
+        );
+        let (skip, n) = frames(w);
+        (words, rng.vec(2 * n), skip)
+    });
+    let mut best = [f64::INFINITY; N];
+    for _ in 0..rounds {
+        for (b, (words, frames, skip)) in best.iter_mut().zip(&runs) {
+            *b = b.min(per_frame_early(words, frames, *skip, 1));
+        }
+    }
+    best
 }
 
 /// Wider shapes (issue 15): a window over a long combination, flat once the
@@ -79,16 +106,8 @@ pub fn swept(quick: bool) {
     println!("{:<12} {:>10} {:>10} {:>10} {:>16}", "shape", "w=10", "w=100", "w=1000", "w=1000 / w=10");
     let mut rng = Rng(1);
     for (name, shape) in SWEPT_SHAPES {
-        let mut ns = [0.0; 3];
-        for (best, w) in ns.iter_mut().zip([10usize, 100, 1000]) {
-            let words = table(
-                &format!("input p: f32\ninput q: f32\nspec s = {}", shape.replace('W', &w.to_string())),
-                ".".as_ref(),
-            );
-            let (skip, n) = if quick { (0, 1_000) } else { (w, w + 10_000) };
-            let frames: Vec<f32> = rng.vec(2 * n);
-            *best = per_frame_early(&words, &frames, skip, 1);
-        }
+        let ns =
+            windows_in_turns(&mut rng, shape, [10, 100, 1000], |w| if quick { (0, 1_000) } else { (w, w + 10_000) }, 1);
         println!("{:<12} {:>8.1}ns {:>8.1}ns {:>8.1}ns {:>15.2}×", name, ns[0], ns[1], ns[2], ns[2] / ns[0]);
     }
 }
