@@ -25,6 +25,8 @@
 //! an infinite bound, or made infinite by its range end, it does not), and
 //! a flag in the root's ring slot so that no later frame reports it again. A frame costs O(leaves) plus its runs,
 //! which each window's times enter once: constant amortized time per frame.
+//! The walks read the combination's nodes from a [`TreeWalk`]
+//! ([`super::tree_walk`]), decoded from the table once.
 
 use super::Monitor;
 use super::closed::{DELAY, SHAPE, Shape, TREE};
