@@ -480,6 +480,45 @@ fn run_then_reset(words: &[u32], width: usize, frames: Vec<f32>, again: usize) {
     run_table(words, &trace, &events);
 }
 
+/// `¬`, `∧`, `∨` that the window sweep keeps (each another spec's operand),
+/// over a value and a window swept by the part that changed, or over two
+/// windows — they rewrite only the times their operands wrote, and those
+/// flagged new a frame before — against the old pass: every record once,
+/// every interval. Spec roots on the sweep, so a time flagged new twice
+/// would be reported twice.
+#[test]
+fn booleans_over_swept_windows_are_the_old_passes() {
+    let src = "input x: f32 in [-1, 1]\n\
+               input z: f32\n\
+               spec or_now = (x <= 0) || F[0, 5] (z > 0.5)\n\
+               spec over_or = G[0, 3] ((x <= 0) || F[0, 5] (z > 0.5))\n\
+               spec and_now = (x > 0.5) && G[0, 4] (z > -0.5)\n\
+               spec over_and = F[0, 2] ((x > 0.5) && G[0, 4] (z > -0.5))\n\
+               spec not_late = !(F[1, 4] (z > 0.25))\n\
+               spec over_not = G[0, 2] (!(F[1, 4] (z > 0.25)))\n\
+               spec two = F[0, 3] (z > 0) || G[0, 5] (x > -0.5)\n\
+               spec over_two = G[0, 2] (F[0, 3] (z > 0) || G[0, 5] (x > -0.5))\n";
+    let words = etl::compiler::compile_source(src, ".".as_ref()).unwrap_or_else(|d| panic!("{}", d[0].message));
+    let (table, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&words)).unwrap();
+    for s in [0, 2, 4, 6] {
+        assert_eq!(table.closed_specs() >> s & 1, 0, "spec {s} is read by another: swept");
+    }
+    // `z` back and forth (a window's walk stops after a few times while the
+    // boolean above it changes elsewhere), rising for a stretch, falling;
+    // `x` over its range.
+    let frames: Vec<f32> = (0..100)
+        .flat_map(|i| {
+            let z = match i {
+                40..60 => (i - 40) as f32 / 8.0 - 1.0,
+                60..70 => 1.5 - (i - 60) as f32 / 4.0,
+                _ => [0.75, -0.25, 0.3, 1.5, -1.0, 0.6, 0.0, 0.55][(i * 5) % 8],
+            };
+            [[0.0f32, 0.75, 1.0, -0.5, -1.0, 0.25, 0.6][(i * 3) % 7], z]
+        })
+        .collect();
+    run_then_reset(&words, 2, frames, 15);
+}
+
 /// [`run_table`] over a hand-written table of inputs `x` in `[0, 1]` and `y`
 /// in `[-1, 1]`: 60 frames that touch 0 and both range ends, the trace
 /// finished and the monitor reset, then 12 frames more.

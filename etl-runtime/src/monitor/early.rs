@@ -351,6 +351,7 @@ impl<'t> Monitor<'t, '_> {
     /// The interval pass after frame `f = tick − 1`.
     pub(super) fn interval_pass(&mut self) {
         let f = self.tick - 1;
+        self.swept_from = (NodeId(u32::MAX), 0);
         let signals = self.plan.table.signal_count();
         // The past windows over open operands' extrema, in node order.
         self.past_next = self.layout.past;
@@ -448,13 +449,23 @@ impl<'t> Monitor<'t, '_> {
         if first > f {
             return;
         }
-        match op {
+        let written = match op {
             Op::Eventually { x, window } if B::PLAIN => self.lattice_sweep::<true, true>(own, op, x, window, first, f),
             Op::Always { x, window } if B::PLAIN => self.lattice_sweep::<false, true>(own, op, x, window, first, f),
             Op::Once { x, window } if B::PLAIN => self.lattice_sweep::<true, false>(own, op, x, window, first, f),
             Op::Historically { x, window } if B::PLAIN => {
                 self.lattice_sweep::<false, false>(own, op, x, window, first, f)
             }
+            _ => return self.open_times_whole::<B>(n, op, own, first, f),
+        };
+        // Its readers may look at the part written alone.
+        self.swept_from = (n, written);
+    }
+
+    /// [`Monitor::open_times`] of the nodes whose every open time is written.
+    #[inline(always)]
+    fn open_times_whole<B: Bound>(&mut self, n: NodeId, op: Op, own: &Cursor, first: u64, f: u64) {
+        match op {
             Op::Eventually { x, window } => self.windowed::<B, MaxFold, true>(own, op, [x, x], window, first, f),
             Op::Always { x, window } => self.windowed::<B, MinFold, true>(own, op, [x, x], window, first, f),
             Op::Once { x, window } => self.windowed::<B, MaxFold, false>(own, op, [x, x], window, first, f),
@@ -490,20 +501,31 @@ impl<'t> Monitor<'t, '_> {
         // pass's state (all final operand values folded in).
         let mut run = (B::running(self, n), B::running(self, n));
         let rings = [cx, cy];
-        // One loop per operator (the match outside it).
+        // One loop per operator (the match outside it). `¬`, `∧`, `∨` are
+        // time by time: only the times their operands wrote change.
+        let changed = || self.operands_written_from(op, first, f);
         match op {
-            Op::Not { .. } => self.pointwise::<B>(own, rings, first, f, |(l, h), _| (h.negated(), l.negated())),
-            Op::And { .. } => self.pointwise::<B>(own, rings, first, f, |(a, b), (c, e)| (a.min(c), b.min(e))),
-            Op::Or { .. } => self.pointwise::<B>(own, rings, first, f, |(a, b), (c, e)| (a.max(c), b.max(e))),
-            Op::OnceUnbounded { .. } => self.pointwise::<B>(own, rings, first, f, |(l, h), _| {
+            Op::Not { .. } => {
+                let from = changed();
+                self.pointwise::<B>(own, rings, first, from, f, |(l, h), _| (h.negated(), l.negated()))
+            }
+            Op::And { .. } => {
+                let from = changed();
+                self.pointwise::<B>(own, rings, first, from, f, |(a, b), (c, e)| (a.min(c), b.min(e)))
+            }
+            Op::Or { .. } => {
+                let from = changed();
+                self.pointwise::<B>(own, rings, first, from, f, |(a, b), (c, e)| (a.max(c), b.max(e)))
+            }
+            Op::OnceUnbounded { .. } => self.pointwise::<B>(own, rings, first, first, f, |(l, h), _| {
                 run = (run.0.max(l), run.1.max(h));
                 run
             }),
-            Op::HistoricallyUnbounded { .. } => self.pointwise::<B>(own, rings, first, f, |(l, h), _| {
+            Op::HistoricallyUnbounded { .. } => self.pointwise::<B>(own, rings, first, first, f, |(l, h), _| {
                 run = (run.0.min(l), run.1.min(h));
                 run
             }),
-            Op::SinceUnbounded { .. } => self.pointwise::<B>(own, rings, first, f, |(pl, ph), (ql, qh)| {
+            Op::SinceUnbounded { .. } => self.pointwise::<B>(own, rings, first, first, f, |(pl, ph), (ql, qh)| {
                 run = (ql.max(pl.min(run.0)), qh.max(ph.min(run.1)));
                 run
             }),
@@ -522,24 +544,49 @@ impl<'t> Monitor<'t, '_> {
         }
     }
 
-    /// Writes each open time `first..=f` of ring `own` from the bounds of
+    /// The earliest of `first..=f` at which an operand of `op` (`¬`, `∧`,
+    /// `∨`) may have bounds other than a frame before: `f` for one of delay
+    /// 0 (its value there is new, the others final), the earliest time the
+    /// sweep by the changed part wrote for the node swept last
+    /// ([`Monitor::lattice_sweep`]; its time final now, `f − delay`, is
+    /// before `first`: the operands share the delay), `first` for any other.
+    fn operands_written_from(&self, op: Op, first: u64, f: u64) -> u64 {
+        let table = &self.plan.table;
+        let from = op.operands().map(|x| {
+            let x = table.base(x);
+            match self.swept_from {
+                _ if table.node_delay(x) == 0 => f,
+                (swept, written) if swept == x => written,
+                _ => first,
+            }
+        });
+        from.min().unwrap_or(first).max(first)
+    }
+
+    /// Writes each open time `from..=f` of ring `own` from the bounds of
     /// its operands' rings at that time (`combine`; a single operand's
-    /// second is the first's ring again), each ring's slot stepped.
+    /// second is the first's ring again), each ring's slot stepped; and of
+    /// `first..from`, where the operands are as a frame before, the times
+    /// flagged new then (rewritten, the same bounds, to clear the flag).
     #[inline(always)]
     fn pointwise<B: Bound>(
         &mut self,
         own: &Cursor,
         [cx, cy]: [Cursor; 2],
         first: u64,
+        from: u64,
         f: u64,
         mut combine: impl FnMut((B, B), (B, B)) -> (B, B),
     ) {
         let (mut sx, mut sy, mut so) = (cx.index(first), cy.index(first), own.index(first));
         for t in first..f + 1 {
-            let rings = self.rings();
-            let (x, y) = (B::read_at(&rings, &cx, sx), B::read_at(&rings, &cy, sy));
-            let bounds = combine(x, y);
-            B::write(self, own, so, bounds, t == f, false);
+            let stale = t < from && self.state.get(own.slot_at(so) + FLAGS).is_some_and(|w| w & NEW == 0);
+            if !stale {
+                let rings = self.rings();
+                let (x, y) = (B::read_at(&rings, &cx, sx), B::read_at(&rings, &cy, sy));
+                let bounds = combine(x, y);
+                B::write(self, own, so, bounds, t == f, false);
+            }
             (sx, sy, so) = (cx.next(sx), cy.next(sy), own.next(so));
         }
     }

@@ -95,6 +95,10 @@ pub struct Monitor<'t, 's> {
     /// The last closed combination whose early verdicts were asked for, as
     /// their walks read it (built from the table, [`tree_walk`]).
     tree_walk: tree_walk::TreeWalk,
+    /// During the interval pass: the node last swept by the part that
+    /// changed, and the earliest of its open times written (its readers `¬`,
+    /// `∧`, `∨` rewrite only the times their operands wrote).
+    swept_from: (NodeId, u64),
     /// During the interval pass: where the next past window over an open
     /// operand keeps its extrema (a field, not a local of the pass's loop:
     /// the loop over every node then keeps one register less).
@@ -229,6 +233,7 @@ impl<'t, 's> Monitor<'t, 's> {
             flush_next: 0,
             early_next: EarlyCursor::START,
             tree_walk: tree_walk::TreeWalk::NONE,
+            swept_from: (NodeId(u32::MAX), 0),
             past_next: 0,
             stats: Stats::default(),
         };
@@ -279,6 +284,7 @@ impl<'t, 's> Monitor<'t, 's> {
             flush_next: self.flush_next,
             early_next: self.early_next,
             tree_walk: self.tree_walk,
+            swept_from: self.swept_from,
             past_next: self.past_next,
             stats: self.stats,
         })

@@ -254,6 +254,8 @@ impl Monitor<'_, '_> {
     /// same bits), over the ring words themselves — the operand's slots
     /// stepped in both passes, the results written to the node's ring as the
     /// forward pass makes them, no window element built or stored twice.
+    /// The earliest open time it wrote (`first` but for the walk back from
+    /// the newest time below: the slots before it are as they were).
     pub(super) fn lattice_sweep<const MAX: bool, const AHEAD: bool>(
         &mut self,
         own: &Cursor,
@@ -262,7 +264,7 @@ impl Monitor<'_, '_> {
         window: crate::table::Window,
         first: u64,
         f: u64,
-    ) {
+    ) -> u64 {
         let combine = |p: f32, q: f32| if MAX { or(p, q) } else { and(p, q) };
         let identity = if MAX { <f32 as Bound>::BOTTOM } else { <f32 as Bound>::TOP };
         let b = window.hi as u64;
@@ -317,12 +319,15 @@ impl Monitor<'_, '_> {
             };
             // Without a seen value: the newest opens, the one before keeps its bounds.
             let opening = with_unseen((identity, identity));
+            let mut written = f;
             for t in (first..f + 1).rev().take_while(|&t| t + a > f).take(2) {
                 write(head, t, opening, t == f);
+                written = t;
             }
             // The newest with a seen value: `x(f)` alone.
-            let Some(newest) = f.checked_sub(a).filter(|&t| t >= first) else { return };
+            let Some(newest) = f.checked_sub(a).filter(|&t| t >= first) else { return written };
             write(head, newest, with_unseen((combine(v.0, identity), combine(v.1, identity))), newest == f);
+            written = newest;
             let mut own_slot = own.index(newest);
             for _ in first..newest {
                 own_slot = own.previous(own_slot);
@@ -337,8 +342,9 @@ impl Monitor<'_, '_> {
                     break;
                 }
                 super::early::write_slot(slot, new_lo, new_hi, false, false);
+                written -= 1;
             }
-            return;
+            return written;
         }
         if AHEAD && first + b > f {
             let a = u64::from(window.lo);
@@ -356,7 +362,7 @@ impl Monitor<'_, '_> {
                 }
                 own_slot = own.previous(own_slot);
             }
-            return;
+            return first;
         }
         // Backward: each position's fold to the end of its block, kept for
         // the first `count` positions (`lo`, `hi` words in the scratch).
@@ -424,5 +430,6 @@ impl Monitor<'_, '_> {
             }
             own_slot = if AHEAD { own.next(own_slot) } else { own.previous(own_slot) };
         }
+        first
     }
 }
