@@ -519,6 +519,41 @@ fn booleans_over_swept_windows_are_the_old_passes() {
     run_then_reset(&words, 2, frames, 15);
 }
 
+/// [`booleans_over_swept_windows_are_the_old_passes`] behind delay lines
+/// (a table the loader takes but the compiler does not write): an `∨` of
+/// delay 6 over `F[0,3] z` and a comparison, each through a delay line, so
+/// that the window's value becomes final at one of the `∨`'s open times —
+/// which the `∨` must rewrite although the window's walk did not reach it.
+#[test]
+fn booleans_over_delayed_windows_are_the_old_passes() {
+    use etl::runtime::table::{InputKind, Sense, TableBuilder, Window};
+    let mut b = TableBuilder::new();
+    let (x, z) = (b.input("x", InputKind::Scalar), b.input("z", InputKind::Scalar));
+    let (x, z) = (b.node(Op::Input { input: x }).unwrap(), b.node(Op::Input { input: z }).unwrap());
+    let low = b.node(Op::Cmp { signal: x, sense: Sense::Below, threshold: 0.0 }).unwrap();
+    let high = b.node(Op::Cmp { signal: z, sense: Sense::Above, threshold: 0.5 }).unwrap();
+    let f = b.node(Op::Eventually { x: high, window: Window { lo: 0, hi: 3 } }).unwrap();
+    let (f6, low6) = (b.align(f, 6).unwrap(), b.align(low, 6).unwrap());
+    let or = b.node(Op::Or { x: low6, y: f6 }).unwrap();
+    let not = b.node(Op::Not { x: f6 }).unwrap();
+    let over_or = b.node(Op::Always { x: or, window: Window { lo: 0, hi: 2 } }).unwrap();
+    let over_not = b.node(Op::Eventually { x: not, window: Window { lo: 0, hi: 2 } }).unwrap();
+    b.spec("or_delayed", or);
+    b.spec("over_or", over_or);
+    b.spec("not_delayed", not);
+    b.spec("over_not", over_not);
+    let words = b.finish().unwrap();
+    let (table, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&words)).unwrap();
+    assert_eq!(table.node_delay(or), 6);
+    assert_eq!(table.closed_specs() & 0b101, 0, "the ∨ and the ¬ are read by another spec: swept");
+    let frames: Vec<f32> = (0..80)
+        .flat_map(|i| {
+            [[0.5f32, -0.25, 1.0, -1.0, 0.0, 0.75][(i * 5) % 6], [0.75, -0.5, 0.6, 0.25, 1.5, 0.0, -1.0][(i * 3) % 7]]
+        })
+        .collect();
+    run_then_reset(&words, 2, frames, 15);
+}
+
 /// [`run_table`] over a hand-written table of inputs `x` in `[0, 1]` and `y`
 /// in `[-1, 1]`: 60 frames that touch 0 and both range ends, the trace
 /// finished and the monitor reset, then 12 frames more.

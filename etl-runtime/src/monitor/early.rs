@@ -546,17 +546,20 @@ impl<'t> Monitor<'t, '_> {
 
     /// The earliest of `first..=f` at which an operand of `op` (`¬`, `∧`,
     /// `∨`) may have bounds other than a frame before: `f` for one of delay
-    /// 0 (its value there is new, the others final), the earliest time the
-    /// sweep by the changed part wrote for the node swept last
-    /// ([`Monitor::lattice_sweep`]; its time final now, `f − delay`, is
-    /// before `first`: the operands share the delay), `first` for any other.
+    /// 0 (its value there is new, the others final); for the node swept
+    /// last by the part that changed ([`Monitor::lattice_sweep`]), the
+    /// earliest time it wrote, or its time final now (`f − delay`) if that
+    /// is one of ours (it is behind a delay line: the operands share their
+    /// delay, not their bases'); `first` for any other.
     fn operands_written_from(&self, op: Op, first: u64, f: u64) -> u64 {
         let table = &self.plan.table;
         let from = op.operands().map(|x| {
             let x = table.base(x);
+            let delay = u64::from(table.node_delay(x));
+            let final_now = f.checked_sub(delay).filter(|&t| t >= first).unwrap_or(f);
             match self.swept_from {
-                _ if table.node_delay(x) == 0 => f,
-                (swept, written) if swept == x => written,
+                _ if delay == 0 => f,
+                (swept, written) if swept == x => written.min(final_now),
                 _ => first,
             }
         });
