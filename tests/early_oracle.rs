@@ -498,11 +498,7 @@ fn booleans_over_swept_windows_are_the_old_passes() {
                spec over_not = G[0, 2] (!(F[1, 4] (z > 0.25)))\n\
                spec two = F[0, 3] (z > 0) || G[0, 5] (x > -0.5)\n\
                spec over_two = G[0, 2] (F[0, 3] (z > 0) || G[0, 5] (x > -0.5))\n";
-    let words = etl::compiler::compile_source(src, ".".as_ref()).unwrap_or_else(|d| panic!("{}", d[0].message));
-    let (table, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&words)).unwrap();
-    for s in [0, 2, 4, 6] {
-        assert_eq!(table.closed_specs() >> s & 1, 0, "spec {s} is read by another: swept");
-    }
+    let words = with_swept_specs(src, &[0, 2, 4, 6]);
     // `z` back and forth (a window's walk stops after a few times while the
     // boolean above it changes elsewhere), rising for a stretch, falling;
     // `x` over its range.
@@ -552,6 +548,17 @@ fn booleans_over_delayed_windows_are_the_old_passes() {
         })
         .collect();
     run_then_reset(&words, 2, frames, 15);
+}
+
+/// The table of `src`, whose specs `swept` are each read by another spec
+/// (so no closed spec keeps them: the window sweep does).
+fn with_swept_specs(src: &str, swept: &[usize]) -> Vec<u32> {
+    let words = etl::compiler::compile_source(src, ".".as_ref()).unwrap_or_else(|d| panic!("{}", d[0].message));
+    let (table, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&words)).unwrap();
+    for s in swept {
+        assert_eq!(table.closed_specs() >> s & 1, 0, "spec {s} is read by another: swept");
+    }
+    words
 }
 
 /// [`run_table`] over a hand-written table of inputs `x` in `[0, 1]` and `y`
@@ -619,11 +626,7 @@ fn swept_windows_over_values_are_the_old_passes() {
                spec over_f_opens = G[0, 2] (F[2, 6] (x >= 1.5))\n\
                spec g_opens_held = G[3, 7] (x >= -1.5)\n\
                spec over_g_opens = F[0, 3] (G[3, 7] (x >= -1.5))\n";
-    let words = etl::compiler::compile_source(src, ".".as_ref()).unwrap_or_else(|d| panic!("{}", d[0].message));
-    let (table, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&words)).unwrap();
-    for s in [0, 2, 4, 6] {
-        assert_eq!(table.closed_specs() >> s & 1, 0, "spec {s} is read by another: swept");
-    }
+    let words = with_swept_specs(src, &[0, 2, 4, 6]);
     // `z` rising for a stretch (every open time changes), then falling, then
     // back and forth; `x` over its range.
     let frames: Vec<f32> = (0..90)
