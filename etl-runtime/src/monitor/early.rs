@@ -202,7 +202,7 @@ impl Rings<'_, '_> {
 
     /// Operand `x`'s ring (through delay lines) around frame `f`.
     pub(super) fn operand(&self, x: NodeId, f: u64) -> Cursor {
-        self.record_cursor(self.table.base_record(x), f)
+        self.record_cursor(self.table.base_record(x).map(|(_, r)| r), f)
     }
 }
 
@@ -305,9 +305,7 @@ impl Stepper {
 /// sign became certain is flagged decided, and new at this frame, once.
 #[inline(always)]
 pub(super) fn write_slot([l, h, flags]: &mut [u32; 3], lo: f32, hi: f32, fresh: bool, is_final: bool) {
-    // A fresh slot keeps nothing: a mask, not a branch (fresh and not
-    // alternate from node to node within a frame).
-    let mut kept = *flags & DECIDED & u32::from(!fresh).wrapping_neg();
+    let mut kept = if fresh { 0 } else { *flags & DECIDED };
     let decided = lo > 0.0 || hi < 0.0;
     if decided && kept & DECIDED == 0 && !is_final {
         kept = DECIDED | NEW;
@@ -554,8 +552,7 @@ impl<'t> Monitor<'t, '_> {
     fn operands_written_from(&self, op: Op, first: u64, f: u64) -> u64 {
         let table = &self.plan.table;
         let from = op.operands().map(|x| {
-            let x = table.base(x);
-            let delay = u64::from(table.node_delay(x));
+            let (x, delay) = table.base_record(x).map_or((x, 0), |(n, r)| (n, u64::from(r.delay())));
             let final_now = f.checked_sub(delay).filter(|&t| t >= first).unwrap_or(f);
             match self.swept_from {
                 _ if delay == 0 => f,

@@ -517,15 +517,15 @@ impl<'a> MonitorTable<'a> {
         self.node_record(i).map(NodeRecord::new)
     }
 
-    /// The record of [`MonitorTable::base`]`(i)`: the node whose values
-    /// (and interval ring) node `i` has. `None` only for a node the table
-    /// does not have.
+    /// [`MonitorTable::base`]`(i)` — the node whose values (and interval
+    /// ring) node `i` has — and its record. `None` only for a node the
+    /// table does not have.
     #[inline]
-    pub(crate) fn base_record(&self, mut i: NodeId) -> Option<NodeRecord<'a>> {
+    pub(crate) fn base_record(&self, mut i: NodeId) -> Option<(NodeId, NodeRecord<'a>)> {
         loop {
             let r = NodeRecord::new(self.node_record(i)?);
             if !r.is_delay() {
-                return Some(r);
+                return Some((i, r));
             }
             // The loader checked that every operand comes before its reader.
             i = r.x();
