@@ -31,9 +31,9 @@ fn per_frame_early(words: &[u32], frames: &[f32], skip: usize, reps: usize) -> f
 /// [`window_flatness`] with early verdicts (issue 15's goal: w = 10000
 /// within 1.5× of w = 10). Each row's window `w` is kept implicitly (a
 /// closed spec, monitor/closed*.rs, an inner window of one in
-/// monitor/closed_inner.rs) or swept from extrema (a past window over an
-/// open operand, monitor/past_open.rs); only parts of bounded delay are
-/// swept.
+/// monitor/closed_inner.rs, or of a past window in monitor/closed_past.rs)
+/// or swept from extrema (a past window over an open operand,
+/// monitor/past_open.rs); only parts of bounded delay are swept.
 pub fn flatness(quick: bool) {
     println!("\n## Early verdicts: per-frame cost of one temporal node against its window (scalar inputs)");
     println!("{}", window_header());
@@ -88,15 +88,15 @@ fn windows_in_turns<const N: usize>(
 /// is neither closed, nor a past window over an open operand reaching back
 /// its delay, nor kept implicitly, so the sweep rewrites its open bounds
 /// every frame: until over an operand with open times, a window over a long
-/// until, a short past window over a long future one.
+/// until, a since over a long window. (A short past window over a long
+/// window over values is flat since monitor/closed_past.rs: a flatness row.)
 /// w = 10, 100, 1000 (the sweep at w = 10000 takes minutes).
-const SWEPT_SHAPES: [(&str, &str); 7] = [
+const SWEPT_SHAPES: [(&str, &str); 6] = [
     ("G10(p→Fq)", "G[0, 10] ((p > 0) -> F[0, W] (q > 0))"),
     ("F10(F∧G)", "F[0, 10] (F[0, W] (p > 0) && G[0, W] (q > 0))"),
     ("(F10p)U q", "(F[0, 10] (p > 0)) U[0, W] (q > 0.9)"),
     ("pU(F5q)", "(p > -0.9) U[0, W] (F[0, 5] (q > 0.9))"),
     ("G10(pU q)", "G[0, 10] ((p > 0) U[0, W] (q > 0))"),
-    ("H5(F p)", "H[0, 5] (F[0, W] (p > 0))"),
     ("(G p)S10 q", "(G[0, W] (p > 0)) S[0, 10] (q > 0)"),
 ];
 

@@ -469,6 +469,56 @@ fn past_windows_over_open_operands_are_the_old_passes() {
     run_hand_written(&words);
 }
 
+/// Past windows over implicit inner windows (`monitor/closed_past.rs`): `O`
+/// and `H` over `F` and `G` over values, windows that start late (`a > 0`,
+/// `c > 0`), shorter and longer than the inner delay, one time long, and
+/// range ends that decide the inner window as it opens (`x ≤ −0.5` never
+/// holds, `x ≥ −0.5` always does) — against the old pass, on the
+/// hand-written frames and on random ones over unbounded inputs.
+const PAST_OVER_INNER: &str = "input x: f32 in [0, 1]\n\
+               input y: f32 in [-1, 1]\n\
+               spec h_f = H[0, 3] (F[0, 9] (x >= 0.75))\n\
+               spec h_g = H[1, 4] (G[2, 8] (y > -0.5))\n\
+               spec o_f = O[0, 2] (F[1, 11] (y > 0.6))\n\
+               spec o_g = O[2, 5] (G[0, 7] (x > 0.1))\n\
+               spec wide_h = H[0, 12] (F[0, 4] (y > 0))\n\
+               spec wide_o = O[1, 9] (G[0, 3] (y < 0.5))\n\
+               spec late = H[3, 6] (F[0, 8] (x > 0.5))\n\
+               spec one = H[2, 2] (F[0, 6] (x > 0.5))\n\
+               spec late_inner = O[0, 1] (F[4, 9] (y > 0))\n\
+               spec h_f_never = H[0, 2] (F[0, 6] (x <= -0.5))\n\
+               spec h_g_always = H[0, 3] (G[1, 6] (x >= -0.5))\n\
+               spec o_f_never = O[1, 3] (F[0, 5] (x <= -0.5))\n\
+               spec o_g_always = O[0, 2] (G[0, 5] (x >= -0.5))\n\
+               spec h_g_never = H[0, 4] (G[0, 6] (x <= -0.5))\n\
+               spec o_f_always = O[0, 4] (F[2, 6] (x >= -0.5))\n";
+
+#[test]
+fn past_windows_over_implicit_inner_windows_are_the_old_passes() {
+    let words =
+        etl::compiler::compile_source(PAST_OVER_INNER, ".".as_ref()).unwrap_or_else(|d| panic!("{}", d[0].message));
+    let (table, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&words)).unwrap();
+    assert_eq!(table.closed_specs(), (1 << table.spec_count()) - 1, "every spec is closed");
+    for s in 0..table.spec_count() {
+        assert!(table.is_past_closed(SpecId(s as u32)), "spec {s} keeps its inner window implicitly");
+    }
+    run_hand_written(&words);
+    // Unbounded inputs (no range end decides), random frames.
+    let unbounded = PAST_OVER_INNER.replace(" in [0, 1]", "").replace(" in [-1, 1]", "");
+    let words = etl::compiler::compile_source(&unbounded, ".".as_ref()).unwrap_or_else(|d| panic!("{}", d[0].message));
+    let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+    let frames: Vec<f32> = (0..600)
+        .map(|_| {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            // Values on both sides of each threshold, a few exactly on one.
+            [-0.5f32, 0.0, 0.1, 0.5, 0.6, 0.75][(seed % 6) as usize] + if seed >> 40 & 1 == 0 { 0.0 } else { 0.05 }
+        })
+        .collect();
+    run_then_reset(&words, 2, frames, 40);
+}
+
 /// [`run_table`] over every frame of `frames` (`width` floats each), then
 /// the trace finished and the monitor reset, then its first `again` frames
 /// once more.

@@ -40,7 +40,7 @@ pub fn memory_report(table: &MonitorTable<'_>) -> String {
         // How the interval pass keeps this spec's open times (docs/PERFORMANCE.md, "Early verdicts").
         let closed = i < 64 && table.closed_specs() >> i & 1 == 1;
         let id = etl_runtime::table::SpecId(i as u32);
-        let (nested, partly) = (table.is_nested_closed(id), table.is_partly_swept(id));
+        let (nested, partly) = (table.is_nested_closed(id) || table.is_past_closed(id), table.is_partly_swept(id));
         let early = match (spec.delay, closed, nested, partly) {
             (0, ..) => "",
             (_, true, true, true) => {

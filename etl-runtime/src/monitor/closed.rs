@@ -41,6 +41,7 @@
 //! spec's open times.
 
 use super::Monitor;
+use super::closed_past::PAST;
 use super::early::Bound;
 use crate::table::{NodeId, Op, SpecId};
 use crate::witness::Witnessed;
@@ -49,9 +50,11 @@ use crate::witness::Witnessed;
 /// windows and a window over an operand with open times have layouts of
 /// their own, [`super::closed_tree`], [`super::closed_nested`]).
 pub(crate) const CLOSED_WORDS: usize = {
-    let (tree, nested) = (super::closed_tree::TREE_WORDS, super::closed_nested::NESTED_WORDS);
+    let (tree, nested, past) =
+        (super::closed_tree::TREE_WORDS, super::closed_nested::NESTED_WORDS, super::closed_past::PAST_WORDS);
     let most = if tree > WINDOW_WORDS { tree } else { WINDOW_WORDS };
-    if nested > most { nested } else { most }
+    let most = if nested > most { nested } else { most };
+    if past > most { past } else { most }
 };
 
 /// The root, as the monitor was built: its [`Shape`] (every layout's first
@@ -278,6 +281,11 @@ impl<'t> Monitor<'t, '_> {
                     *w |= bit;
                 }
             };
+            if super::closed_past::past_inner(&table, root).is_some() {
+                self.init_past(base, root, delay, extrema, &mut mark);
+                extrema += super::closed_past::past_inner_words(&table, root);
+                continue;
+            }
             let Some(Window { shape, psi, phi, window }) = Window::of(table.node(root)) else {
                 self.init_tree(base, root, delay, &mut mark);
                 continue;
@@ -346,6 +354,8 @@ impl<'t> Monitor<'t, '_> {
             } else if shape == Some(NESTED) {
                 self.nested_tick(s, base, f);
                 true
+            } else if shape == Some(PAST) {
+                self.past_tick(base, f)
             } else if self.witnesses {
                 self.closed_tick::<Witnessed>(base, f)
             } else {
@@ -449,6 +459,7 @@ impl<'t> Monitor<'t, '_> {
         match self.state.get(base + SHAPE).copied() {
             Some(TREE) => return self.tree_verdict(s, base, offset).map(last_at_newest),
             Some(NESTED) => return self.nested_verdict(s, base, offset).map(last_at_newest),
+            Some(PAST) => return self.past_verdict(s, base, offset),
             _ => {}
         }
         let len = self.closed_word(base + RUN_LEN);
@@ -520,8 +531,10 @@ impl<'t> Monitor<'t, '_> {
     /// Bounds of spec `s`'s closed root at open time `t` after frame `f`.
     pub(super) fn closed_interval(&self, s: usize, t: u64, f: u64) -> Option<(f32, f32)> {
         let base = self.closed_base(s)?;
-        if self.state.get(base + SHAPE) == Some(&NESTED) {
-            return self.nested_interval(s, base, t, f);
+        match self.state.get(base + SHAPE) {
+            Some(&NESTED) => return self.nested_interval(s, base, t, f),
+            Some(&PAST) => return self.past_interval(base, t, f),
+            _ => {}
         }
         match self.closed_root(base) {
             Some(root) => Some(self.closed_fold::<f32>(root, t, f)),

@@ -48,6 +48,14 @@ pub(super) const EXTREMA: usize = 4;
 /// root and the root of no spec.
 pub(crate) fn implicit_inner(table: &MonitorTable<'_>, root: NodeId) -> Option<NodeId> {
     let (Op::Eventually { x, .. } | Op::Always { x, .. }) = table.node(root) else { return None };
+    inner_window_of(table, root, x)
+}
+
+/// `x`, if it can be kept as an implicit inner window of `root` (a window's
+/// or, [`super::closed_past`], a past window's operand): `F[a,b] y` or
+/// `G[a,b] y` with a delay and `y` of delay 0, read by no node but `root`
+/// and the root of no spec.
+pub(super) fn inner_window_of(table: &MonitorTable<'_>, root: NodeId, x: NodeId) -> Option<NodeId> {
     let (Op::Eventually { x: y, .. } | Op::Always { x: y, .. }) = table.node(x) else { return None };
     let only_root_reads = (0..table.node_count())
         .map(|i| NodeId(i as u32))
@@ -91,13 +99,18 @@ pub(super) struct Inner {
     pub(super) eventually: bool,
     /// Whether `y`'s range end alone decides the other way
     /// ([`Shape::range_end`]: `G` over values all above 0, `F` all below).
-    agrees: bool,
-    a: u64,
+    pub(super) agrees: bool,
+    pub(super) a: u64,
     /// `1 + ` the last hit and the last miss of `y` (0: none).
-    hit: u64,
-    miss: u64,
+    pub(super) hit: u64,
+    pub(super) miss: u64,
     /// Its words.
-    region: usize,
+    pub(super) region: usize,
+    /// `y`, the entries of its extrema ([`window_width`]), and the range end
+    /// of `y` that `x`'s unseen frames take: decoded once per walk.
+    pub(super) y: NodeId,
+    pub(super) width: usize,
+    pub(super) range_end: f32,
 }
 
 /// The last hit and miss of an inner window a frame before ([`Inner`]'s).
@@ -188,27 +201,29 @@ impl Monitor<'_, '_> {
             hit: self.closed_word(region + HIT),
             miss: self.closed_word(region + MISS),
             region,
-        })
-    }
-
-    /// The extrema of inner window `x`'s operand `y` after frame `f`.
-    fn inner_extrema(&self, x: NodeId, inner: &Inner, f: u64) -> Option<Extrema> {
-        let (eventually, y, window) = decode(&self.plan.table, x)?;
-        Some(Extrema {
-            region: inner.region + EXTREMA,
+            y,
             width: window_width(window),
-            entry: extrema::POSITION,
-            values: self.rings().operand(y, f),
-            max: eventually,
+            range_end: end,
         })
     }
 
-    /// Frame `f`'s tick of implicit inner window `x` (of delay `delay`):
+    /// The extrema of an inner window's operand `y` after frame `f`.
+    fn inner_extrema(&self, inner: &Inner, f: u64) -> Extrema {
+        Extrema {
+            region: inner.region + EXTREMA,
+            width: inner.width,
+            entry: extrema::POSITION,
+            values: self.rings().operand(inner.y, f),
+            max: inner.eventually,
+        }
+    }
+
+    /// Frame `f`'s tick of an implicit inner window (of delay `delay`):
     /// `y(f)` a hit or a miss, and pushed on its extrema. Returns the last
     /// hit and miss of the frame before.
-    pub(super) fn inner_tick(&mut self, x: NodeId, inner: &mut Inner, f: u64, delay: u64) -> Before {
+    pub(super) fn inner_tick(&mut self, inner: &mut Inner, f: u64, delay: u64) -> Before {
         let before = Before { hit: inner.hit, miss: inner.miss };
-        let Some(ys) = self.inner_extrema(x, inner, f) else { return before };
+        let ys = self.inner_extrema(inner, f);
         // The suffixes asked for start at `x`'s open times plus `a`.
         let lowest = (f + 1).saturating_sub(delay) + inner.a;
         (inner.hit, inner.miss) = self.window_tick(&ys, inner.region, lowest, f, (inner.hit, inner.miss));
@@ -247,15 +262,11 @@ impl Monitor<'_, '_> {
         (hit, miss)
     }
 
-    /// Bounds of implicit inner window `x` at its open time `k` after frame
+    /// Bounds of an implicit inner window at its open time `k` after frame
     /// `f`: `with_unseen(S(k + a))`.
-    pub(super) fn inner_bounds<B: Bound>(&self, x: NodeId, inner: &Inner, k: u64, f: u64) -> (B, B) {
-        let (Some(ys), Some((eventually, y, _))) = (self.inner_extrema(x, inner, f), decode(&self.plan.table, x))
-        else {
-            return window_bounds::<B>(inner.eventually, None, 0.0);
-        };
+    pub(super) fn inner_bounds<B: Bound>(&self, inner: &Inner, k: u64, f: u64) -> (B, B) {
         let j = k + inner.a;
-        let s = if j <= f { self.extremum::<B>(&ys, j) } else { None };
-        window_bounds(eventually, s, range_end(&self.plan.table, eventually, y))
+        let s = if j <= f { self.extremum::<B>(&self.inner_extrema(inner, f), j) } else { None };
+        window_bounds(inner.eventually, s, inner.range_end)
     }
 }

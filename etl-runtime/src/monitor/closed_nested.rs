@@ -133,9 +133,8 @@ struct Outer {
     /// The extrema's first word, and the spec's state's.
     extrema: usize,
     base: usize,
-    /// `x`, and its signs if it is an implicit inner window
+    /// `x`'s signs if it is an implicit inner window
     /// ([`super::closed_inner`]; its open bounds are not in its ring).
-    x: NodeId,
     inner: Option<Inner>,
     /// Where `x`'s words are if it is an implicit combination
     /// ([`super::closed_combination`]; loaded where asked: a kilobyte).
@@ -264,7 +263,6 @@ impl<'t> Monitor<'t, '_> {
             xs: rings.cursor(x, f),
             extrema,
             base,
-            x,
             inner,
             combination,
         })
@@ -292,7 +290,7 @@ impl<'t> Monitor<'t, '_> {
     pub(super) fn nested_tick(&mut self, s: usize, base: usize, f: u64) {
         let Some(mut o) = self.outer(s, base, f) else { return };
         let before = match &mut o.inner {
-            Some(inner) => Some(self.inner_tick(o.x, inner, f, o.x_delay)),
+            Some(inner) => Some(self.inner_tick(inner, f, o.x_delay)),
             None => None,
         };
         let first = (f + 1).saturating_sub(o.delay);
@@ -636,7 +634,7 @@ impl<'t> Monitor<'t, '_> {
         }
         let (_, combine) = o.fold::<B>();
         let k = inner.fold_end(o.eventually, seen.start, seen.end - 1);
-        let (l, h) = self.inner_bounds::<B>(o.x, inner, k, o.f);
+        let (l, h) = self.inner_bounds::<B>(inner, k, o.f);
         (combine(acc.0, l), combine(acc.1, h))
     }
 

@@ -5,7 +5,9 @@
 //! a frame and computes its signals, [`pass`] runs the formula nodes (their
 //! per-frame steps in [`node`]), [`batch`] many frames per pass, [`early`] the
 //! early verdicts (its window sweep in [`sweep`]; closed windows and
-//! combinations, kept in constant time, in [`closed`] and [`closed_tree`]);
+//! combinations, kept in constant time, in [`closed`] and [`closed_tree`];
+//! windows over open operands in [`closed_nested`], past ones over windows
+//! over values in [`closed_past`]);
 //! [`verdict`] and [`error`] are what it reports.
 
 mod batch;
@@ -13,6 +15,7 @@ mod closed;
 mod closed_combination;
 mod closed_inner;
 mod closed_nested;
+mod closed_past;
 mod closed_tree;
 mod early;
 mod error;
@@ -30,6 +33,7 @@ mod witnesses;
 
 pub(crate) use closed::{CLOSED_WORDS, Window as ClosedWindow};
 pub(crate) use closed_nested::{implicit_operand, is_nested, nested_words};
+pub(crate) use closed_past::{past_inner, past_inner_words};
 pub(crate) use closed_tree::Tree as ClosedTree;
 pub use error::{BatchError, FrameError, StorageError};
 pub use frame::check_frame;

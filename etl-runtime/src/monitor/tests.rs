@@ -388,6 +388,16 @@ fn window_table(closed: bool) -> Vec<u32> {
     let both = b.node(Op::And { x: short, y: long }).unwrap();
     let g_both = b.node(Op::Always { x: both, window: Window { lo: 1, hi: 1 } }).unwrap();
     roots.extend([g_g, f_f, g_both]);
+    // Past windows over windows over values, the inner one implicit
+    // (`closed_past`): `O` over `F`, `H` over `G` with `a > 0`, `H` over an
+    // `F` its range end decides.
+    let inner_f2 = b.node(Op::Eventually { x: p, window: Window { lo: 1, hi: 4 } }).unwrap();
+    let inner_g2 = b.node(Op::Always { x: q, window: Window { lo: 2, hi: 4 } }).unwrap();
+    let inner_never = b.node(Op::Eventually { x: never_true, window: Window { lo: 0, hi: 4 } }).unwrap();
+    let o_f = b.node(Op::Once { x: inner_f2, window: Window { lo: 0, hi: 2 } }).unwrap();
+    let h_g = b.node(Op::Historically { x: inner_g2, window: Window { lo: 1, hi: 3 } }).unwrap();
+    let h_never = b.node(Op::Historically { x: inner_never, window: Window { lo: 0, hi: 1 } }).unwrap();
+    roots.extend([o_f, h_g, h_never]);
     for (i, &root) in roots.iter().enumerate() {
         if !closed {
             b.node(Op::Not { x: root }).unwrap();
@@ -404,7 +414,10 @@ fn closed_windows_decide_as_the_window_sweep_does() {
     let (closed, swept) = (window_table(true), window_table(false));
     let (closed, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&closed)).unwrap();
     let (swept, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&swept)).unwrap();
-    assert_eq!(closed.closed_specs(), 0xf_ffff, "every spec's root is a closed window, combination or nested window");
+    assert_eq!(closed.closed_specs(), 0x7f_ffff, "every spec's root is a closed window, combination or nested window");
+    for s in [20, 21, 22] {
+        assert!(closed.is_past_closed(SpecId(s)), "spec {s} is a past window over an implicit inner window");
+    }
     // (The response's delay, 2, is within twice its root's window: swept.)
     for s in [11, 17, 18, 19] {
         assert!(!closed.is_partly_swept(SpecId(s)), "spec {s}'s operand is implicit");

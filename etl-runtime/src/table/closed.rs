@@ -1,5 +1,5 @@
 //! Which specs are *closed* (their early verdicts kept without a sweep of
-//! their own: `monitor::closed`, `closed_tree`, `closed_nested`), found once
+//! their own: `monitor::closed`, `closed_tree`, `closed_nested`, `closed_past`), found once
 //! at load time, and what their state needs.
 
 use super::{MonitorTable, NodeId, SpecId};
@@ -13,7 +13,9 @@ impl MonitorTable<'_> {
     /// which the sweep keeps ([`MonitorTable::is_partly_swept`]) — and nodes
     /// of delay 0 (`monitor::closed_tree`), or
     /// is `F` or `G` over an operand with open times of its own
-    /// (`monitor::closed_nested`: [`MonitorTable::is_nested_closed`]); and
+    /// (`monitor::closed_nested`: [`MonitorTable::is_nested_closed`]), or
+    /// `O` or `H` over an `F`/`G` window over such operands read by it alone
+    /// (`monitor::closed_past`: [`MonitorTable::is_past_closed`]); and
     /// no node outside reads the root or the combination's nodes, and no
     /// other spec's root is among them — their open times' bounds are then
     /// needed by nobody but the spec itself, so the interval pass keeps them
@@ -45,23 +47,40 @@ impl MonitorTable<'_> {
             && ((crate::monitor::is_nested(self, root) && crate::monitor::implicit_operand(self, root).is_none())
                 || crate::monitor::ClosedTree::of(self, root).is_some_and(|t| t.swept_leaves() > 0))
     }
-    /// Words of the closed specs' windows over open operands' extrema
-    /// ([`crate::monitor::nested_words`] each).
+    /// Whether spec `s` is closed ([`MonitorTable::closed_specs`]) with a
+    /// root `O` or `H` over a window over values (`H[0,5] F[0,1000] p`):
+    /// neither keeps open bounds, and the root's decisions follow from the
+    /// last positions of each sign (`monitor::closed_past`).
+    pub fn is_past_closed(&self, s: SpecId) -> bool {
+        self.is_closed(s.index()) && crate::monitor::past_inner(self, self.spec_slot(s).0).is_some()
+    }
+    /// Words of the closed specs' extrema after their states, in spec order:
+    /// a window over an open operand's ([`crate::monitor::nested_words`]), a
+    /// past window over an implicit inner window's
+    /// ([`crate::monitor::past_inner_words`]).
     pub(super) fn nested_words(&self) -> usize {
         let mut mask = self.layout.closed_specs;
         let mut words = 0usize;
         while mask != 0 {
             let s = mask.trailing_zeros();
             mask &= mask - 1;
-            words = words.saturating_add(crate::monitor::nested_words(self, self.spec_slot(SpecId(s)).0));
+            let root = self.spec_slot(SpecId(s)).0;
+            let own = crate::monitor::nested_words(self, root) + crate::monitor::past_inner_words(self, root);
+            words = words.saturating_add(own);
         }
         words
     }
     /// Words of the past windows over open operands' extrema
-    /// ([`crate::monitor::past_words`] each).
+    /// ([`crate::monitor::past_words`] each), but for the closed specs' roots
+    /// (which keep their own, [`MonitorTable::is_past_closed`]).
     pub(super) fn past_words(&self) -> usize {
+        let closed_root = |n: NodeId| {
+            (0..self.spec_count().min(64)).any(|s| self.is_closed(s) && self.spec_slot(SpecId(s as u32)).0 == n)
+        };
         (0..self.node_count())
-            .fold(0usize, |words, n| words.saturating_add(crate::monitor::past_words(self, NodeId(n as u32))))
+            .map(|n| NodeId(n as u32))
+            .filter(|&n| !closed_root(n))
+            .fold(0usize, |words, n| words.saturating_add(crate::monitor::past_words(self, n)))
     }
     /// The index of spec `s`'s closed-window state, if it has one.
     pub(crate) fn closed_slot(&self, s: usize) -> Option<usize> {
@@ -83,11 +102,14 @@ impl MonitorTable<'_> {
             // The nodes whose open bounds the spec keeps itself: the root, or
             // a combination's (their other readers would need them).
             let tree = if closed_window { None } else { crate::monitor::ClosedTree::of(self, root) };
-            // A window over an operand with open times keeps its own only.
+            // A window over an operand with open times keeps its own only; a
+            // past window over an implicit inner window, its own and the inner
+            // one's (which nothing else reads).
             let nested = crate::monitor::is_nested(self, root);
+            let past = crate::monitor::past_inner(self, root).is_some();
             let kept: &[NodeId] = match &tree {
                 Some(tree) => &tree.nodes[..tree.node_count],
-                None if closed_window || nested => core::slice::from_ref(&root),
+                None if closed_window || nested || past => core::slice::from_ref(&root),
                 None => continue,
             };
             let read_outside = (0..self.node_count())
