@@ -133,6 +133,8 @@ struct Outer {
     /// The extrema's first word, and the spec's state's.
     extrema: usize,
     base: usize,
+    /// `x` (a base, not a delay line).
+    x: NodeId,
     /// `x`'s signs if it is an implicit inner window
     /// ([`super::closed_inner`]; its open bounds are not in its ring).
     inner: Option<Inner>,
@@ -263,6 +265,7 @@ impl<'t> Monitor<'t, '_> {
             xs: rings.cursor(x, f),
             extrema,
             base,
+            x,
             inner,
             combination,
         })
@@ -328,10 +331,18 @@ impl<'t> Monitor<'t, '_> {
             return self.nested_span(&o, f, span);
         }
         let mut previous_a = None;
-        let mut slot = o.xs.index(lowest);
-        for k in lowest..f + 1 {
+        // If the interval pass swept `x` last, by the part that changed, its
+        // open times flagged new are in that part: the scan starts there
+        // (and looks at the time final now, below it, first).
+        let scan_from = match self.swept_from {
+            (n, written) if n == o.x => written.max(lowest),
+            _ => lowest,
+        };
+        let final_first = final_now.filter(|&k| k >= lowest && k < scan_from);
+        let mut slot = o.xs.index(final_first.unwrap_or(scan_from));
+        for k in final_first.into_iter().chain(scan_from..f + 1) {
             let at = o.xs.slot_at(slot);
-            slot = o.xs.next(slot);
+            slot = if Some(k) == final_first { o.xs.index(scan_from) } else { o.xs.next(slot) };
             let Some(&[lo, hi, flags]) = self.state.get(at..at + 3) else { continue };
             let (lo, hi) = (f32::from_bits(lo), f32::from_bits(hi));
             let new = if Some(k) == final_now { flags & DECIDED == 0 } else { flags & NEW != 0 };

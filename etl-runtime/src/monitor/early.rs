@@ -505,15 +505,19 @@ impl<'t> Monitor<'t, '_> {
         match op {
             Op::Not { .. } => {
                 let from = changed();
-                self.pointwise::<B>(own, rings, first, from, f, |(l, h), _| (h.negated(), l.negated()))
+                self.pointwise::<B>(own, rings, first, from, f, |(l, h), _| (h.negated(), l.negated()));
+                // Its readers may look at the part written alone.
+                self.swept_from = (n, from);
             }
             Op::And { .. } => {
                 let from = changed();
-                self.pointwise::<B>(own, rings, first, from, f, |(a, b), (c, e)| (a.min(c), b.min(e)))
+                self.pointwise::<B>(own, rings, first, from, f, |(a, b), (c, e)| (a.min(c), b.min(e)));
+                self.swept_from = (n, from);
             }
             Op::Or { .. } => {
                 let from = changed();
-                self.pointwise::<B>(own, rings, first, from, f, |(a, b), (c, e)| (a.max(c), b.max(e)))
+                self.pointwise::<B>(own, rings, first, from, f, |(a, b), (c, e)| (a.max(c), b.max(e)));
+                self.swept_from = (n, from);
             }
             Op::OnceUnbounded { .. } => self.pointwise::<B>(own, rings, first, first, f, |(l, h), _| {
                 run = (run.0.max(l), run.1.max(h));
@@ -545,8 +549,8 @@ impl<'t> Monitor<'t, '_> {
     /// The earliest of `first..=f` at which an operand of `op` (`¬`, `∧`,
     /// `∨`) may have bounds other than a frame before: `f` for one of delay
     /// 0 (its value there is new, the others final); for the node swept
-    /// last by the part that changed ([`Monitor::lattice_sweep`]), the
-    /// earliest time it wrote, or its time final now (`f − delay`) if that
+    /// last by the part that changed ([`Monitor::lattice_sweep`], or a `¬`,
+    /// `∧`, `∨` itself), the earliest time it wrote, or its time final now (`f − delay`) if that
     /// is one of ours (it is behind a delay line: the operands share their
     /// delay, not their bases'); `first` for any other.
     fn operands_written_from(&self, op: Op, first: u64, f: u64) -> u64 {

@@ -101,7 +101,8 @@ pub struct Monitor<'t, 's> {
     tree_walk: tree_walk::TreeWalk,
     /// During the interval pass: the node last swept by the part that
     /// changed, and the earliest of its open times written (its readers `¬`,
-    /// `∧`, `∨` rewrite only the times their operands wrote).
+    /// `∧`, `∨` rewrite only the times their operands wrote; a nested
+    /// window over it looks for newly decided times there alone).
     swept_from: (NodeId, u64),
     /// During the interval pass: where the next past window over an open
     /// operand keeps its extrema (a field, not a local of the pass's loop:
