@@ -466,7 +466,8 @@ mod tests {
             seed ^= seed << 17;
             seed % m
         };
-        for _ in 0..20_000 {
+        // Miri runs the same cases, fewer (it interprets every step).
+        for _ in 0..if cfg!(miri) { 300 } else { 20_000 } {
             let mut spans = || -> [Span; 3] {
                 core::array::from_fn(|_| {
                     let x = next(24);
