@@ -519,6 +519,53 @@ fn past_windows_over_implicit_inner_windows_are_the_old_passes() {
     run_then_reset(&words, 2, frames, 40);
 }
 
+/// One random past window over a window over a comparison
+/// ([`PAST_OVER_INNER`]'s class): `O`/`H`, `F`/`G`, windows with `d > a`,
+/// thresholds inside and outside the inputs' declared range `[-1, 1]`.
+fn past_over_inner() -> impl Strategy<Value = String> {
+    let window = |most: u32| (0..=most, 0..=most).prop_map(|(lo, len)| (lo, lo + len));
+    (any::<bool>(), window(6), any::<bool>(), window(8), any::<bool>(), any::<bool>(), 0usize..6).prop_map(
+        |(once, (a, b), eventually, (c, d), on_x, above, threshold)| {
+            // The inner window reaches past the root's `a`: the spec has a delay.
+            let d = d.max(a + 1);
+            let root = if once { "O" } else { "H" };
+            let inner = if eventually { "F" } else { "G" };
+            let signal = if on_x { "x" } else { "y" };
+            let sense = if above { ">" } else { "<" };
+            let threshold = [-1.5, -0.5, 0.0, 0.25, 0.5, 1.5][threshold];
+            format!("{root}[{a}, {b}] ({inner}[{c}, {d}] ({signal} {sense} {threshold}))")
+        },
+    )
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 1000, ..ProptestConfig::default() })]
+
+    /// Random past windows over windows over values (`monitor/closed_past.rs`)
+    /// against the old pass, with NaN frames, forks, `finish` and `reset`.
+    #[test]
+    fn random_past_windows_over_inner_windows_are_the_old_passes(
+        specs in proptest::collection::vec(past_over_inner(), 1..4),
+        ranged in any::<bool>(),
+        values in proptest::collection::vec((0usize..7, 0usize..7), 0..90),
+        events in events(),
+    ) {
+        let range = if ranged { " in [-1, 1]" } else { "" };
+        let mut src = format!("input x: f32{range}\ninput y: f32{range}\n");
+        for (i, spec) in specs.iter().enumerate() {
+            src += &format!("spec s{i} = {spec}\n");
+        }
+        let words = etl::compiler::compile_source(&src, ".".as_ref()).unwrap_or_else(|d| panic!("{}", d[0].message));
+        let (table, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&words)).unwrap();
+        // Alone, a spec is of the class (beside others, a shared inner
+        // window makes both swept).
+        prop_assert!(specs.len() > 1 || table.is_past_closed(SpecId(0)), "{src}");
+        let level = [-1.0f32, -0.5, -0.25, 0.0, 0.25, 0.5, 1.0];
+        let frames = values.iter().flat_map(|&(i, j)| [level[i], level[j]]).collect();
+        run_table(&words, &Trace::from_frames(2, frames), &events);
+    }
+}
+
 /// [`run_table`] over every frame of `frames` (`width` floats each), then
 /// the trace finished and the monitor reset, then its first `again` frames
 /// once more.
