@@ -87,16 +87,16 @@ fn windows_in_turns<const N: usize>(
 /// and the shapes still linear in a window — a node with a long delay that
 /// is neither closed, nor a past window over an open operand reaching back
 /// its delay, nor kept implicitly, so the sweep rewrites its open bounds
-/// every frame: until over an operand with open times, a window over a long
-/// until, a since over a long window. (A short past window over a long
-/// window over values is flat since monitor/closed_past.rs: a flatness row.)
+/// every frame: until over an operand with open times, a since over a long
+/// window. (A short past window over a long window over values is flat
+/// since monitor/closed_past.rs, a window over a long until over values
+/// since the until's sweep by the part that changed: flatness rows.)
 /// w = 10, 100, 1000 (the sweep at w = 10000 takes minutes).
-const SWEPT_SHAPES: [(&str, &str); 6] = [
+const SWEPT_SHAPES: [(&str, &str); 5] = [
     ("G10(p→Fq)", "G[0, 10] ((p > 0) -> F[0, W] (q > 0))"),
     ("F10(F∧G)", "F[0, 10] (F[0, W] (p > 0) && G[0, W] (q > 0))"),
     ("(F10p)U q", "(F[0, 10] (p > 0)) U[0, W] (q > 0.9)"),
     ("pU(F5q)", "(p > -0.9) U[0, W] (F[0, 5] (q > 0.9))"),
-    ("G10(pU q)", "G[0, 10] ((p > 0) U[0, W] (q > 0))"),
     ("(G p)S10 q", "(G[0, W] (p > 0)) S[0, 10] (q > 0)"),
 ];
 

@@ -140,7 +140,7 @@ fn per_frame_compiled(words: &[u32], pass: &CompiledPass, frames: &[f32], reps: 
 /// with open times), a window `W` beside a short nested one (a combination
 /// with a swept leaf), a past window `W` over a response and a since `W`
 /// over an open `ψ` (their final parts from extrema: `monitor/past_open.rs`).
-const WINDOW_SHAPES: [(&str, &str); 13] = [
+const WINDOW_SHAPES: [(&str, &str); 14] = [
     ("F", "F[0, W] (p > 0)"),
     ("G", "G[0, W] (p > 0)"),
     ("O", "O[0, W] (p > 0)"),
@@ -154,6 +154,7 @@ const WINDOW_SHAPES: [(&str, &str); 13] = [
     ("F10(G p)", "F[0, 10] (G[0, W] (p > 0))"),
     ("G10(F p)", "G[0, 10] (F[0, W] (p > 0))"),
     ("H5(F p)", "H[0, 5] (F[0, W] (p > 0))"),
+    ("G10(pU q)", "G[0, 10] ((p > 0) U[0, W] (q > 0))"),
 ];
 
 /// The window tables' header, and a row of ns per frame at w = 10 … 10000.

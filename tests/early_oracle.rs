@@ -704,6 +704,39 @@ fn combinations_needing_some_bounds_are_the_old_passes() {
     run_then_reset(&words, 4, frames, 12);
 }
 
+/// Untils over values that the window sweep keeps (each another spec's root
+/// and operand: `monitor/sweep.rs`'s `until_sweep`, the recurrence walked
+/// back from the newest time while bounds change or a time is flagged new a
+/// frame before) — `a = 0`, `1` and `≥ 2`, a `ψ` whose range end decides
+/// each time as it opens, `φ` that mostly holds (long runs), unbounded
+/// inputs — against the old pass: every record once, every interval.
+#[test]
+fn swept_untils_over_values_are_the_old_passes() {
+    let src = "input x: f32 in [-1, 1]\n\
+               input z: f32\n\
+               spec u_now = (x > -0.75) U[0, 6] (z > 0.5)\n\
+               spec over_u_now = G[0, 3] ((x > -0.75) U[0, 6] (z > 0.5))\n\
+               spec u_late = (z > -0.5) U[1, 5] (x > 0.25)\n\
+               spec over_u_late = F[0, 2] ((z > -0.5) U[1, 5] (x > 0.25))\n\
+               spec u_opens_failed = (z > 0) U[2, 6] (x >= 1.5)\n\
+               spec over_u_opens = G[0, 2] ((z > 0) U[2, 6] (x >= 1.5))\n\
+               spec u_long = (z > -2) U[0, 12] (x > 0.6)\n\
+               spec over_u_long = F[0, 4] ((z > -2) U[0, 12] (x > 0.6))\n";
+    let words = with_swept_specs(src, &[0, 2, 4, 6]);
+    // `z` rising for a stretch, then falling, then back and forth; `x` over its range.
+    let frames: Vec<f32> = (0..90)
+        .flat_map(|i| {
+            let z = match i {
+                0..30 => i as f32 / 10.0 - 1.0,
+                30..50 => 3.0 - (i - 30) as f32 / 5.0,
+                _ => [0.75, -0.25, 0.25, 1.5, -1.0, 0.6][i % 6],
+            };
+            [[0.0f32, 0.5, 1.0, -0.5, -1.0, 0.25, 0.75][(i * 3) % 7], z]
+        })
+        .collect();
+    run_then_reset(&words, 2, frames, 15);
+}
+
 /// Windows over values that the window sweep keeps (each is another spec's
 /// root or operand, so no closed spec keeps it: `monitor/sweep.rs`'s walk
 /// back from the newest time, which rewrites only the times whose bounds

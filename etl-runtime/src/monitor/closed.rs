@@ -348,18 +348,19 @@ impl<'t> Monitor<'t, '_> {
             let s = mask.trailing_zeros() as usize;
             mask &= mask - 1;
             let shape = self.state.get(base + SHAPE).copied();
-            any |= if shape == Some(TREE) {
-                self.tree_tick(base, f);
-                true
-            } else if shape == Some(NESTED) {
-                self.nested_tick(s, base, f);
-                true
-            } else if shape == Some(PAST) {
-                self.past_tick(base, f)
-            } else if self.witnesses {
-                self.closed_tick::<Witnessed>(base, f)
-            } else {
-                self.closed_tick::<f32>(base, f)
+            // A single window first: the commonest, and the cheapest frame.
+            any |= match shape {
+                Some(TREE) => {
+                    self.tree_tick(base, f);
+                    true
+                }
+                Some(NESTED) => {
+                    self.nested_tick(s, base, f);
+                    true
+                }
+                Some(PAST) => self.past_tick(base, f),
+                _ if self.witnesses => self.closed_tick::<Witnessed>(base, f),
+                _ => self.closed_tick::<f32>(base, f),
             };
             base += CLOSED_WORDS;
         }

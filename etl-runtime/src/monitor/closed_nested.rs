@@ -334,10 +334,7 @@ impl<'t> Monitor<'t, '_> {
         // If the interval pass swept `x` last, by the part that changed, its
         // open times flagged new are in that part: the scan starts there
         // (and looks at the time final now, below it, first).
-        let scan_from = match self.swept_from {
-            (n, written) if n == o.x => written.max(lowest),
-            _ => lowest,
-        };
+        let scan_from = self.swept_from.written(o.x).map_or(lowest, |written| written.max(lowest));
         let final_first = final_now.filter(|&k| k >= lowest && k < scan_from);
         let mut slot = o.xs.index(final_first.unwrap_or(scan_from));
         for k in final_first.into_iter().chain(scan_from..f + 1) {

@@ -313,12 +313,58 @@ pub(super) fn write_slot([l, h, flags]: &mut [u32; 3], lo: f32, hi: f32, fresh: 
     (*l, *h, *flags) = (lo.to_bits(), hi.to_bits(), kept);
 }
 
+/// The nodes the interval pass swept last by the part that changed this
+/// frame (a window over values, an until over values, a `¬`/`∧`/`∨`), each
+/// with the earliest of its open times it wrote: its readers look at that
+/// part alone. The last few: a reader's operands are swept shortly before
+/// it (`φ U[2,b] ψ` compiles to an `∧` of the until and a short window
+/// swept after it).
+#[derive(Clone, Copy, Debug)]
+pub(super) struct SweptParts {
+    nodes: [(NodeId, u64); SweptParts::KEPT],
+    /// Where the next goes (the oldest is written over), and how many of
+    /// `nodes` are this frame's.
+    next: usize,
+    len: usize,
+}
+
+impl SweptParts {
+    const KEPT: usize = 4;
+    pub(super) const NONE: SweptParts =
+        SweptParts { nodes: [(NodeId(u32::MAX), 0); SweptParts::KEPT], next: 0, len: 0 };
+
+    /// A new frame: none yet (the entries stay, unread).
+    #[inline]
+    fn clear(&mut self) {
+        (self.next, self.len) = (0, 0);
+    }
+
+    /// Node `n` was swept, its open times from `written` on.
+    fn record(&mut self, n: NodeId, written: u64) {
+        if let Some(slot) = self.nodes.get_mut(self.next) {
+            *slot = (n, written);
+        }
+        self.next = if self.next + 1 >= Self::KEPT { 0 } else { self.next + 1 };
+        self.len = (self.len + 1).min(Self::KEPT);
+    }
+
+    /// The earliest open time of `n` written this frame, if it is one of them.
+    #[inline]
+    pub(super) fn written(&self, n: NodeId) -> Option<u64> {
+        self.nodes.get(..self.len)?.iter().find(|&&(m, _)| m == n).map(|&(_, written)| written)
+    }
+}
+
 /// Word of a ring slot's flags.
 pub(super) const FLAGS: usize = 2;
 /// Slot flag: an early verdict was emitted for this time.
 pub(super) const DECIDED: u32 = 1;
 /// Slot flag: ... at this frame.
 pub(super) const NEW: u32 = 2;
+/// The flags word's bits from here up, in a `¬`/`∧`/`∨`'s newest slot: `1 +`
+/// how many of its newest open times it wrote at that frame (0: unknown), so
+/// that the next frame looks for the times it flagged new there alone.
+pub(super) const WRITTEN: u32 = 8;
 
 impl<'t> Monitor<'t, '_> {
     /// The interval rings, to read.
@@ -349,7 +395,7 @@ impl<'t> Monitor<'t, '_> {
     /// The interval pass after frame `f = tick − 1`.
     pub(super) fn interval_pass(&mut self) {
         let f = self.tick - 1;
-        self.swept_from = (NodeId(u32::MAX), 0);
+        self.swept_from.clear();
         let signals = self.plan.table.signal_count();
         // The past windows over open operands' extrema, in node order.
         self.past_next = self.layout.past;
@@ -454,10 +500,14 @@ impl<'t> Monitor<'t, '_> {
             Op::Historically { x, window } if B::PLAIN => {
                 self.lattice_sweep::<false, false>(own, op, x, window, first, f)
             }
+            Op::Until { phi, psi, window } if B::PLAIN => match self.until_sweep(own, [psi, phi], window, first, f) {
+                Some(written) => written,
+                None => return self.open_times_whole::<B>(n, op, own, first, f),
+            },
             _ => return self.open_times_whole::<B>(n, op, own, first, f),
         };
         // Its readers may look at the part written alone.
-        self.swept_from = (n, written);
+        self.swept_from.record(n, written);
     }
 
     /// [`Monitor::open_times`] of the nodes whose every open time is written.
@@ -507,17 +557,17 @@ impl<'t> Monitor<'t, '_> {
                 let from = changed();
                 self.pointwise::<B>(own, rings, first, from, f, |(l, h), _| (h.negated(), l.negated()));
                 // Its readers may look at the part written alone.
-                self.swept_from = (n, from);
+                self.swept_from.record(n, from);
             }
             Op::And { .. } => {
                 let from = changed();
                 self.pointwise::<B>(own, rings, first, from, f, |(a, b), (c, e)| (a.min(c), b.min(e)));
-                self.swept_from = (n, from);
+                self.swept_from.record(n, from);
             }
             Op::Or { .. } => {
                 let from = changed();
                 self.pointwise::<B>(own, rings, first, from, f, |(a, b), (c, e)| (a.max(c), b.max(e)));
-                self.swept_from = (n, from);
+                self.swept_from.record(n, from);
             }
             Op::OnceUnbounded { .. } => self.pointwise::<B>(own, rings, first, first, f, |(l, h), _| {
                 run = (run.0.max(l), run.1.max(h));
@@ -552,16 +602,19 @@ impl<'t> Monitor<'t, '_> {
     /// last by the part that changed ([`Monitor::lattice_sweep`], or a `¬`,
     /// `∧`, `∨` itself), the earliest time it wrote, or its time final now (`f − delay`) if that
     /// is one of ours (it is behind a delay line: the operands share their
-    /// delay, not their bases'); `first` for any other.
+    /// delay, not their bases'); for any other, its open times and the one
+    /// final now, `f − delay` on (a short window behind a long delay line
+    /// beside a long until: `φ U[a,b] ψ` with `a > 0` compiles to one).
     fn operands_written_from(&self, op: Op, first: u64, f: u64) -> u64 {
         let table = &self.plan.table;
         let from = op.operands().map(|x| {
             let (x, delay) = table.base_record(x).map_or((x, 0), |(n, r)| (n, u64::from(r.delay())));
             let final_now = f.checked_sub(delay).filter(|&t| t >= first).unwrap_or(f);
-            match self.swept_from {
+            match self.swept_from.written(x) {
                 _ if delay == 0 => f,
-                (swept, written) if swept == x => written.min(final_now),
-                _ => first,
+                Some(written) => written.min(final_now),
+                // Any other: its open times, and the one final now.
+                None => f.saturating_sub(delay),
             }
         });
         from.min().unwrap_or(first).max(first)
@@ -582,8 +635,19 @@ impl<'t> Monitor<'t, '_> {
         f: u64,
         mut combine: impl FnMut((B, B), (B, B)) -> (B, B),
     ) {
-        let (mut sx, mut sy, mut so) = (cx.index(first), cy.index(first), own.index(first));
-        for t in first..f + 1 {
+        // Last frame's newly flagged times lie in the part it wrote, which
+        // its newest slot remembers ([`WRITTEN`]; none: every open time).
+        let back = f
+            .checked_sub(1)
+            .filter(|&newest| newest >= first)
+            .and_then(|newest| self.state.get(own.slot(newest) + FLAGS))
+            .map_or(0, |w| u64::from(w >> WRITTEN));
+        let scan = match back {
+            0 => first,
+            back => (f - 1).saturating_sub(back - 1).clamp(first, from.max(first)),
+        };
+        let (mut sx, mut sy, mut so) = (cx.index(scan), cy.index(scan), own.index(scan));
+        for t in scan..f + 1 {
             let stale = t < from && self.state.get(own.slot_at(so) + FLAGS).is_some_and(|w| w & NEW == 0);
             if !stale {
                 let rings = self.rings();
@@ -592,6 +656,15 @@ impl<'t> Monitor<'t, '_> {
                 B::write(self, own, so, bounds, t == f, false);
             }
             (sx, sy, so) = (cx.next(sx), cy.next(sy), own.next(so));
+        }
+        // This frame's newly flagged times are in `from..=f` (the earlier
+        // ones rewritten only to clear a flag): `1 +` how far back, in the
+        // newest slot's flags word (0 if it does not fit).
+        let written = f - from.min(f) + 1;
+        if let Some(w) = self.state.get_mut(own.slot(f) + FLAGS)
+            && written < 1 << (32 - WRITTEN)
+        {
+            *w |= (written as u32) << WRITTEN;
         }
     }
 

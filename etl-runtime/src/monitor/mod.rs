@@ -99,11 +99,11 @@ pub struct Monitor<'t, 's> {
     /// The last closed combination whose early verdicts were asked for, as
     /// their walks read it (built from the table, [`tree_walk`]).
     tree_walk: tree_walk::TreeWalk,
-    /// During the interval pass: the node last swept by the part that
-    /// changed, and the earliest of its open times written (its readers `¬`,
-    /// `∧`, `∨` rewrite only the times their operands wrote; a nested
-    /// window over it looks for newly decided times there alone).
-    swept_from: (NodeId, u64),
+    /// During the interval pass: the nodes last swept by the part that
+    /// changed, and the earliest of each one's open times written (its
+    /// readers `¬`, `∧`, `∨` rewrite only the times their operands wrote; a
+    /// nested window over it looks for newly decided times there alone).
+    swept_from: early::SweptParts,
     /// During the interval pass: where the next past window over an open
     /// operand keeps its extrema (a field, not a local of the pass's loop:
     /// the loop over every node then keeps one register less).
@@ -238,7 +238,7 @@ impl<'t, 's> Monitor<'t, 's> {
             flush_next: 0,
             early_next: EarlyCursor::START,
             tree_walk: tree_walk::TreeWalk::NONE,
-            swept_from: (NodeId(u32::MAX), 0),
+            swept_from: early::SweptParts::NONE,
             past_next: 0,
             stats: Stats::default(),
         };

@@ -432,4 +432,78 @@ impl Monitor<'_, '_> {
         }
         first
     }
+
+    /// The open times `first..=f` of `φ U[a,b] ψ` (`operands` `[ψ, φ]`) over
+    /// plain bounds by the part that changed, if both operands have delay 0
+    /// (their values final) and the ring has a slot for each open time; the
+    /// earliest open time written. Else `None`: [`Monitor::windowed`] then.
+    ///
+    /// Every open window reaches past `f` (the node's delay is `b`), so an
+    /// open time's bounds come from its seen part `[j, f]` (`j = t + a`) by
+    /// the until recurrence backwards: `C(j) = max(ψ(j), min(φ(j), C(j + 1)))`,
+    /// from `C(f + 1)` = `−∞` for `lo` (the unseen frames may be absent) and
+    /// `range(ψ).hi` for `hi` — the window sweep's `u` and
+    /// `max(u, min(range(ψ).hi, m))`, the same elements under `max` and `min`,
+    /// so the same bits. A new frame changes `C(f + 1)` alone, and `C(j)`
+    /// depends on `C(j + 1)` and final values: walking back from the newest
+    /// seen position, once a time's bounds are as before so are all older
+    /// ones'. The walk also goes on over last frame's newly decided times
+    /// to clear their flag: the closed until's rule ([`super::closed`]) makes
+    /// them one run, ending at the newest time with a seen value (and the
+    /// time that opened), which the walk starts next to.
+    pub(super) fn until_sweep(
+        &mut self,
+        own: &Cursor,
+        [psi, phi]: [NodeId; 2],
+        window: crate::table::Window,
+        first: u64,
+        f: u64,
+    ) -> Option<u64> {
+        let table = self.plan.table;
+        let (a, b) = (u64::from(window.lo), u64::from(window.hi));
+        let final_operands = table.node_delay(psi) == 0 && table.node_delay(phi) == 0;
+        if first + b <= f || !final_operands || f - first >= own.capacity() as u64 {
+            return None;
+        }
+        let shape = super::closed::Shape::Until;
+        let end = shape.range_end(&table, psi);
+        let (psis, phis) = (self.rings().operand(psi, f), self.rings().operand(phi, f));
+        let write = |m: &mut Self, t: u64, (lo, hi): (f32, f32), fresh: bool, force: bool| {
+            let at = own.slot(t);
+            let slot = m.state.get_mut(at..at + 3).and_then(|s| <&mut [u32; 3]>::try_from(s).ok())?;
+            let same = lo.to_bits() == slot[0] && hi.to_bits() == slot[1];
+            if same && !force && slot[2] & super::early::NEW == 0 {
+                return None;
+            }
+            super::early::write_slot(slot, lo, hi, fresh, false);
+            Some(())
+        };
+        // Without a seen value: the newest opens, the one before keeps its
+        // bounds (its flag cleared).
+        let opening = shape.with_unseen(<f32 as Bound>::BOTTOM, <f32 as Bound>::BOTTOM, <f32 as Bound>::TOP, end);
+        let mut written = f;
+        for t in (first..f + 1).rev().take_while(|&t| t + a > f).take(2) {
+            write(self, t, opening, t == f, true);
+            written = t;
+        }
+        let Some(newest) = f.checked_sub(a).filter(|&t| t >= first) else { return Some(written) };
+        // `C(f + 1)` of `lo` and of `hi`.
+        let mut next = (<f32 as Bound>::BOTTOM, end);
+        let (mut sp, mut sf) = (Stepper::new(psis), Stepper::new(phis));
+        for t in (first..newest + 1).rev() {
+            let j = t + a;
+            let rings = self.rings();
+            let (q, p) = (
+                <f32 as Bound>::read_at(&rings, &psis, sp.index(j)).0,
+                <f32 as Bound>::read_at(&rings, &phis, sf.index(j)).0,
+            );
+            next = (or(q, and(p, next.0)), or(q, and(p, next.1)));
+            // The newest seen time is new (its seen part was empty).
+            if write(self, t, next, t == f, t == newest).is_none() {
+                break;
+            }
+            written = t;
+        }
+        Some(written)
+    }
 }
