@@ -1,8 +1,9 @@
 //! The interval pass's window sweep ([`super::early`]): all of a windowed
 //! node's open times in one pass over its operands' bounds — van Herk /
 //! Gil-Werman blocks in the scratch — for the nodes no closed spec keeps;
-//! a future window over final values only at the open times whose bounds
-//! the newest value changes ([`Monitor::lattice_sweep`]).
+//! a future window or an until over final values only at the open times
+//! whose bounds the newest value changes ([`Monitor::lattice_sweep`],
+//! [`Monitor::until_sweep`]).
 
 use super::Monitor;
 use super::early::{Bound, Cursor, Rings, Stepper};
