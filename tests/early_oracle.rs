@@ -704,6 +704,22 @@ fn combinations_needing_some_bounds_are_the_old_passes() {
     run_then_reset(&words, 4, frames, 12);
 }
 
+/// 90 frames of `(x, z)`: `z` rising for a stretch (every open time of a
+/// window over it changes), then falling, then back and forth; `x` over its
+/// range `[-1, 1]`.
+fn rising_then_falling() -> Vec<f32> {
+    (0..90)
+        .flat_map(|i| {
+            let z = match i {
+                0..30 => i as f32 / 10.0 - 1.0,
+                30..50 => 3.0 - (i - 30) as f32 / 5.0,
+                _ => [0.75, -0.25, 0.25, 1.5, -1.0, 0.6][i % 6],
+            };
+            [[0.0f32, 0.5, 1.0, -0.5, -1.0, 0.25, 0.75][(i * 3) % 7], z]
+        })
+        .collect()
+}
+
 /// Untils over values that the window sweep keeps (each another spec's root
 /// and operand: `monitor/sweep.rs`'s `until_sweep`, the recurrence walked
 /// back from the newest time while bounds change or a time is flagged new a
@@ -723,18 +739,7 @@ fn swept_untils_over_values_are_the_old_passes() {
                spec u_long = (z > -2) U[0, 12] (x > 0.6)\n\
                spec over_u_long = F[0, 4] ((z > -2) U[0, 12] (x > 0.6))\n";
     let words = with_swept_specs(src, &[0, 2, 4, 6]);
-    // `z` rising for a stretch, then falling, then back and forth; `x` over its range.
-    let frames: Vec<f32> = (0..90)
-        .flat_map(|i| {
-            let z = match i {
-                0..30 => i as f32 / 10.0 - 1.0,
-                30..50 => 3.0 - (i - 30) as f32 / 5.0,
-                _ => [0.75, -0.25, 0.25, 1.5, -1.0, 0.6][i % 6],
-            };
-            [[0.0f32, 0.5, 1.0, -0.5, -1.0, 0.25, 0.75][(i * 3) % 7], z]
-        })
-        .collect();
-    run_then_reset(&words, 2, frames, 15);
+    run_then_reset(&words, 2, rising_then_falling(), 15);
 }
 
 /// Windows over values that the window sweep keeps (each is another spec's
@@ -757,17 +762,5 @@ fn swept_windows_over_values_are_the_old_passes() {
                spec g_opens_held = G[3, 7] (x >= -1.5)\n\
                spec over_g_opens = F[0, 3] (G[3, 7] (x >= -1.5))\n";
     let words = with_swept_specs(src, &[0, 2, 4, 6]);
-    // `z` rising for a stretch (every open time changes), then falling, then
-    // back and forth; `x` over its range.
-    let frames: Vec<f32> = (0..90)
-        .flat_map(|i| {
-            let z = match i {
-                0..30 => i as f32 / 10.0 - 1.0,
-                30..50 => 3.0 - (i - 30) as f32 / 5.0,
-                _ => [0.75, -0.25, 0.25, 1.5, -1.0, 0.6][i % 6],
-            };
-            [[0.0f32, 0.5, 1.0, -0.5, -1.0, 0.25, 0.75][(i * 3) % 7], z]
-        })
-        .collect();
-    run_then_reset(&words, 2, frames, 15);
+    run_then_reset(&words, 2, rising_then_falling(), 15);
 }
