@@ -749,7 +749,9 @@ impl<'t> Monitor<'t, '_> {
     /// O(1) for most specs: the interval pass keeps every open time's bounds
     /// in the spec root's ring, and this reads its slot. A spec with a closed
     /// window ([`crate::MonitorTable::closed_specs`]) keeps them implicitly:
-    /// an open time's bounds are folded from its window then, O(b − a).
+    /// an open time's bounds are folded from its window then, O(b − a) (a
+    /// past window over a window over values,
+    /// [`crate::MonitorTable::is_past_closed`]: two bisections, O(log w)).
     pub fn interval(&self, spec: SpecId, t: u64) -> Option<Range> {
         if !self.early || spec.index() >= self.plan.table.spec_count() || self.end.is_some() {
             return None;
