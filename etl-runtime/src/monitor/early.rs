@@ -724,10 +724,13 @@ impl<'t> Monitor<'t, '_> {
         }
         let first = (f + 1).saturating_sub(d);
         // This spec's open times from `first + offset` on, slot by slot
-        // (one division for the spec, none per time: the slots are stepped).
+        // (one division for the spec, none per time: the slots are stepped);
+        // if the root was swept by the part that changed, its times flagged
+        // new are in that part.
+        let from = (first + offset).max(self.swept_from.written(root).unwrap_or(0));
         let cursor = self.rings().cursor(root, f);
-        let mut slot = cursor.index(first + offset);
-        let t = (first + offset..f + 1).find(|_| {
+        let mut slot = cursor.index(from);
+        let t = (from..f + 1).find(|_| {
             let flagged = self.state.get(cursor.slot_at(slot) + FLAGS).is_some_and(|w| w & NEW != 0);
             slot = cursor.next(slot);
             flagged
