@@ -25,6 +25,7 @@ pub(crate) mod node;
 mod pass;
 mod past_open;
 mod plan;
+mod ring;
 mod sweep;
 mod tree_walk;
 mod verdict;
