@@ -48,7 +48,7 @@ use super::Monitor;
 use super::closed::{NESTED, SHAPE, Shape};
 use super::closed_combination::Combination;
 use super::closed_inner::Inner;
-use super::early::{Bound, Cursor, DECIDED, FLAGS, NEW};
+use super::early::{Bound, Cursor, DECIDED, FLAGS, NEW, Written};
 use super::extrema::{self, Extrema};
 use crate::table::{NodeId, Op, SLOT_WORDS, SpecId};
 use crate::witness::Witnessed;
@@ -332,25 +332,29 @@ impl<'t> Monitor<'t, '_> {
         }
         let mut previous_a = None;
         // If the interval pass swept `x` last, by the part that changed, its
-        // open times flagged new are in that part: the scan starts there
-        // (and looks at the time final now, below it, first).
-        let scan_from = self.swept_from.written(o.x).map_or(lowest, |written| written.max(lowest));
-        let final_first = final_now.filter(|&k| k >= lowest && k < scan_from);
-        let mut slot = o.xs.index(final_first.unwrap_or(scan_from));
-        for k in final_first.into_iter().chain(scan_from..f + 1) {
-            let at = o.xs.slot_at(slot);
-            slot = if Some(k) == final_first { o.xs.index(scan_from) } else { o.xs.next(slot) };
-            let Some(&[lo, hi, flags]) = self.state.get(at..at + 3) else { continue };
-            let (lo, hi) = (f32::from_bits(lo), f32::from_bits(hi));
-            let new = if Some(k) == final_now { flags & DECIDED == 0 } else { flags & NEW != 0 };
-            if !new || !(lo > 0.0 || hi < 0.0) {
-                continue;
-            }
-            // `D` is `P` for `F`, `N` for `G`.
-            if (lo > 0.0) == o.eventually {
-                self.nested_meets(&o, None, k, first, &mut span);
-            } else {
-                self.nested_run(&o, None, k, first, &mut previous_a, &mut span);
+        // open times flagged new are in the parts written: the scan looks
+        // there (and at the time final now, below them, first).
+        let parts = self.swept_from.written(o.x).unwrap_or(Written::from(0)).within(lowest, f + 1);
+        let final_first = final_now.filter(|&k| k >= lowest && !parts.iter().any(|p| p.contains(&k)));
+        let segments = [final_first.map_or(0..0, |k| k..k + 1), parts[0].clone(), parts[1].clone()];
+        for segment in segments.into_iter().filter(|s| !s.is_empty()) {
+            // One division a segment; the slots are stepped.
+            let mut slot = o.xs.index(segment.start);
+            for k in segment {
+                let at = o.xs.slot_at(slot);
+                slot = o.xs.next(slot);
+                let Some(&[lo, hi, flags]) = self.state.get(at..at + 3) else { continue };
+                let (lo, hi) = (f32::from_bits(lo), f32::from_bits(hi));
+                let new = if Some(k) == final_now { flags & DECIDED == 0 } else { flags & NEW != 0 };
+                if !new || !(lo > 0.0 || hi < 0.0) {
+                    continue;
+                }
+                // `D` is `P` for `F`, `N` for `G`.
+                if (lo > 0.0) == o.eventually {
+                    self.nested_meets(&o, None, k, first, &mut span);
+                } else {
+                    self.nested_run(&o, None, k, first, &mut previous_a, &mut span);
+                }
             }
         }
         self.nested_span(&o, f, span);

@@ -159,15 +159,40 @@ impl Bound for Witnessed {
     }
 }
 
+/// The open times of a node the interval pass wrote this frame: its newest
+/// from `from` on and, for an until over operands with open times
+/// ([`Monitor::until_sweep`]), its oldest too — from its first open time up
+/// to `oldest_to` (not included; 0: none), the times whose windows are
+/// wholly seen. A reader looking for the times flagged new looks at both.
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+pub(super) struct Written {
+    pub(super) from: u64,
+    pub(super) oldest_to: u64,
+}
+
+impl Written {
+    /// The times from `from` on alone.
+    pub(super) const fn from(from: u64) -> Written {
+        Written { from, oldest_to: 0 }
+    }
+
+    /// The times of `first..to` written, in time order, as at most two
+    /// ranges: the oldest part, then the newest.
+    pub(super) fn within(self, first: u64, to: u64) -> [core::ops::Range<u64>; 2] {
+        let oldest = first..self.oldest_to.min(self.from).min(to);
+        [oldest.clone(), self.from.max(first).max(oldest.end)..to]
+    }
+}
+
 /// The nodes the interval pass swept last by the part that changed this
-/// frame (a window over values, an until over values, a `¬`/`∧`/`∨`), each
-/// with the earliest of its open times it wrote: its readers look at that
-/// part alone. The last few: a reader's operands are swept shortly before
-/// it (`φ U[2,b] ψ` compiles to an `∧` of the until and a short window
-/// swept after it).
+/// frame (a window over values, an until, a `¬`/`∧`/`∨`), each with the
+/// open times it wrote ([`Written`]): its readers look at those alone. The
+/// last few: a reader's operands are swept shortly before it
+/// (`φ U[2,b] ψ` compiles to an `∧` of the until and a short window swept
+/// after it).
 #[derive(Clone, Copy, Debug)]
 pub(super) struct SweptParts {
-    nodes: [(NodeId, u64); SweptParts::KEPT],
+    nodes: [(NodeId, Written); SweptParts::KEPT],
     /// Where the next goes (the oldest is written over), and how many of
     /// `nodes` are this frame's.
     next: usize,
@@ -177,7 +202,7 @@ pub(super) struct SweptParts {
 impl SweptParts {
     const KEPT: usize = 4;
     pub(super) const NONE: SweptParts =
-        SweptParts { nodes: [(NodeId(u32::MAX), 0); SweptParts::KEPT], next: 0, len: 0 };
+        SweptParts { nodes: [(NodeId(u32::MAX), Written::from(0)); SweptParts::KEPT], next: 0, len: 0 };
 
     /// A new frame: none yet (the entries stay, unread).
     #[inline]
@@ -185,8 +210,8 @@ impl SweptParts {
         (self.next, self.len) = (0, 0);
     }
 
-    /// Node `n` was swept, its open times from `written` on.
-    fn record(&mut self, n: NodeId, written: u64) {
+    /// Node `n` was swept, its open times `written`.
+    fn record(&mut self, n: NodeId, written: Written) {
         if let Some(slot) = self.nodes.get_mut(self.next) {
             *slot = (n, written);
         }
@@ -194,9 +219,9 @@ impl SweptParts {
         self.len = (self.len + 1).min(Self::KEPT);
     }
 
-    /// The earliest open time of `n` written this frame, if it is one of them.
+    /// The open times of `n` written this frame, if it is one of them.
     #[inline]
-    pub(super) fn written(&self, n: NodeId) -> Option<u64> {
+    pub(super) fn written(&self, n: NodeId) -> Option<Written> {
         self.nodes.get(..self.len)?.iter().find(|&&(m, _)| m == n).map(|&(_, written)| written)
     }
 }
@@ -329,16 +354,24 @@ impl<'t> Monitor<'t, '_> {
             return;
         }
         let written = match op {
-            Op::Eventually { x, window } if B::PLAIN => self.lattice_sweep::<true, true>(own, op, x, window, first, f),
-            Op::Always { x, window } if B::PLAIN => self.lattice_sweep::<false, true>(own, op, x, window, first, f),
-            Op::Once { x, window } if B::PLAIN => self.lattice_sweep::<true, false>(own, op, x, window, first, f),
-            Op::Historically { x, window } if B::PLAIN => {
-                self.lattice_sweep::<false, false>(own, op, x, window, first, f)
+            Op::Eventually { x, window } if B::PLAIN => {
+                Written::from(self.lattice_sweep::<true, true>(own, op, x, window, first, f))
             }
-            Op::Until { phi, psi, window } if B::PLAIN => match self.until_sweep(own, [psi, phi], window, first, f) {
-                Some(written) => written,
-                None => return self.open_times_whole::<B>(n, op, own, first, f),
-            },
+            Op::Always { x, window } if B::PLAIN => {
+                Written::from(self.lattice_sweep::<false, true>(own, op, x, window, first, f))
+            }
+            Op::Once { x, window } if B::PLAIN => {
+                Written::from(self.lattice_sweep::<true, false>(own, op, x, window, first, f))
+            }
+            Op::Historically { x, window } if B::PLAIN => {
+                Written::from(self.lattice_sweep::<false, false>(own, op, x, window, first, f))
+            }
+            Op::Until { phi, psi, window } if B::PLAIN => {
+                match self.until_sweep(n, own, [psi, phi], window, first, f) {
+                    Some(written) => written,
+                    None => return self.open_times_whole::<B>(n, op, own, first, f),
+                }
+            }
             _ => return self.open_times_whole::<B>(n, op, own, first, f),
         };
         // Its readers may look at the part written alone.
@@ -392,17 +425,17 @@ impl<'t> Monitor<'t, '_> {
                 let from = changed();
                 self.pointwise::<B>(own, rings, first, from, f, |(l, h), _| (h.negated(), l.negated()));
                 // Its readers may look at the part written alone.
-                self.swept_from.record(n, from);
+                self.swept_from.record(n, Written::from(from));
             }
             Op::And { .. } => {
                 let from = changed();
                 self.pointwise::<B>(own, rings, first, from, f, |(a, b), (c, e)| (a.min(c), b.min(e)));
-                self.swept_from.record(n, from);
+                self.swept_from.record(n, Written::from(from));
             }
             Op::Or { .. } => {
                 let from = changed();
                 self.pointwise::<B>(own, rings, first, from, f, |(a, b), (c, e)| (a.max(c), b.max(e)));
-                self.swept_from.record(n, from);
+                self.swept_from.record(n, Written::from(from));
             }
             Op::OnceUnbounded { .. } => self.pointwise::<B>(own, rings, first, first, f, |(l, h), _| {
                 run = (run.0.max(l), run.1.max(h));
@@ -440,14 +473,16 @@ impl<'t> Monitor<'t, '_> {
     /// delay, not their bases'); for any other, its open times and the one
     /// final now, `f − delay` on (a short window behind a long delay line
     /// beside a long until: `φ U[a,b] ψ` with `a > 0` compiles to one).
-    fn operands_written_from(&self, op: Op, first: u64, f: u64) -> u64 {
+    pub(super) fn operands_written_from(&self, op: Op, first: u64, f: u64) -> u64 {
         let table = &self.plan.table;
         let from = op.operands().map(|x| {
             let (x, delay) = table.base_record(x).map_or((x, 0), |(n, r)| (n, u64::from(r.delay())));
             let final_now = f.checked_sub(delay).filter(|&t| t >= first).unwrap_or(f);
             match self.swept_from.written(x) {
                 _ if delay == 0 => f,
-                Some(written) => written.min(final_now),
+                // Its oldest open times too: all of them.
+                Some(Written { oldest_to, .. }) if oldest_to > 0 => f.saturating_sub(delay),
+                Some(written) => written.from.min(final_now),
                 // Any other: its open times, and the one final now.
                 None => f.saturating_sub(delay),
             }
@@ -561,15 +596,18 @@ impl<'t> Monitor<'t, '_> {
         // This spec's open times from `first + offset` on, slot by slot
         // (one division for the spec, none per time: the slots are stepped);
         // if the root was swept by the part that changed, its times flagged
-        // new are in that part.
-        let from = (first + offset).max(self.swept_from.written(root).unwrap_or(0));
+        // new are in the parts written.
+        let written = self.swept_from.written(root).unwrap_or(Written::from(0));
         let cursor = self.rings().cursor(root, f);
-        let mut slot = cursor.index(from);
-        let t = (from..f + 1).find(|_| {
-            let flagged = self.state.get(cursor.slot_at(slot) + FLAGS).is_some_and(|w| w & NEW != 0);
-            slot = cursor.next(slot);
-            flagged
-        })?;
+        let t =
+            written.within(first + offset, f + 1).into_iter().filter(|times| !times.is_empty()).find_map(|times| {
+                let mut slot = cursor.index(times.start);
+                times.into_iter().find(|_| {
+                    let flagged = self.state.get(cursor.slot_at(slot) + FLAGS).is_some_and(|w| w & NEW != 0);
+                    slot = cursor.next(slot);
+                    flagged
+                })
+            })?;
         let (lo, hi) = self.bounds(root, t);
         // The bound that decided it: `hi` of a violation, `lo` of a satisfaction.
         let witness = self.witnesses.then(|| {

@@ -6,9 +6,10 @@
 //! [`Monitor::until_sweep`]).
 
 use super::Monitor;
-use super::early::{Bound, Cursor, Rings, Stepper};
+use super::early::{Bound, Cursor, Rings, Stepper, Written};
 use crate::robustness::{and, or};
 use crate::table::{NodeId, Op};
+use crate::window::{Blocks, Monoid, Summary, Until};
 
 /// What a windowed node's bounds fold over its window: the maximum (`F`,
 /// `O`), the minimum (`G`, `H`), or the until/since summary (`U`, `S`) —
@@ -434,36 +435,50 @@ impl Monitor<'_, '_> {
         first
     }
 
-    /// The open times `first..=f` of `φ U[a,b] ψ` (`operands` `[ψ, φ]`) over
-    /// plain bounds by the part that changed, if both operands have delay 0
-    /// (their values final) and the ring has a slot for each open time; the
-    /// earliest open time written. Else `None`: [`Monitor::windowed`] then.
+    /// The open times `first..=f` of until `n`, `φ U[a,b] ψ` (`operands`
+    /// `[ψ, φ]`), over plain bounds by the part that changed, if its window
+    /// is wider than its operands' delay `d` (`n`'s delay less `b`) and its
+    /// ring has a slot for each open time; the times written. Else `None`:
+    /// [`Monitor::windowed`] then.
     ///
-    /// Every open window reaches past `f` (the node's delay is `b`), so an
-    /// open time's bounds come from its seen part `[j, f]` (`j = t + a`) by
-    /// the until recurrence backwards: `C(j) = max(ψ(j), min(φ(j), C(j + 1)))`,
-    /// from `C(f + 1)` = `−∞` for `lo` (the unseen frames may be absent) and
-    /// `range(ψ).hi` for `hi` — the window sweep's `u` and
-    /// `max(u, min(range(ψ).hi, m))`, the same elements under `max` and `min`,
-    /// so the same bits. A new frame changes `C(f + 1)` alone, and `C(j)`
-    /// depends on `C(j + 1)` and final values: walking back from the newest
-    /// seen position, once a time's bounds are as before so are all older
-    /// ones'. The walk also goes on over last frame's newly decided times
-    /// to clear their flag: the closed until's rule ([`super::closed`]) makes
-    /// them one run, ending at the newest time with a seen value (and the
-    /// time that opened), which the walk starts next to.
+    /// A time whose window reaches past `f` (`t + b > f`) has its bounds
+    /// from its seen part `[j, f]` (`j = t + a`) by the until recurrence
+    /// backwards: `C(j) = max(ψ(j), min(φ(j), C(j + 1)))`, from `C(f + 1)` =
+    /// `−∞` for `lo` (the unseen frames may be absent) and `range(ψ).hi` for
+    /// `hi`, over `lo`'s and `hi`'s operand bounds — the window sweep's `u`
+    /// and `max(u, min(range(ψ).hi, m))`, the same elements under `max` and
+    /// `min`, so the same bits. A new frame changes `C(f + 1)` and the
+    /// operands' bounds from the part they wrote on alone: walking back from
+    /// the newest seen position, once a time's bounds are as before and its
+    /// position is below that part, so are all older ones'. The walk also
+    /// goes on over last frame's newly decided times to clear their flag:
+    /// over operands of delay 0 the closed until's rule ([`super::closed`])
+    /// makes them one run, ending at the newest time with a seen value (and
+    /// the time that opened), which the walk starts next to; over operands
+    /// with open times, down to where last frame's walk wrote (its newest
+    /// slot remembers, [`super::early::WRITTEN`]).
+    ///
+    /// The `d` oldest times' windows are wholly seen (`t + b ≤ f`), their
+    /// final part `[t + a, f − d]` one fold of the value pass's own window
+    /// (the last values it holds, [`Blocks::last`]: O(1) but in the `d`
+    /// frames of a block where it folds raw values), their open part
+    /// `(f − d, t + b]` the operands' bounds, each folded onto the one
+    /// before: O(d) for all, written at every frame.
     pub(super) fn until_sweep(
         &mut self,
+        n: NodeId,
         own: &Cursor,
         [psi, phi]: [NodeId; 2],
         window: crate::table::Window,
         first: u64,
         f: u64,
-    ) -> Option<u64> {
+    ) -> Option<Written> {
         let table = self.plan.table;
         let (a, b) = (u64::from(window.lo), u64::from(window.hi));
-        let final_operands = table.node_delay(psi) == 0 && table.node_delay(phi) == 0;
-        if first + b <= f || !final_operands || f - first >= own.capacity() as u64 {
+        // The operands' delay, and the newest position final in both.
+        let d = u64::from(table.node_delay(n)).checked_sub(b)?;
+        let newest_final = f.checked_sub(d);
+        if f - first >= own.capacity() as u64 || (d > 0 && (newest_final.is_none() || u64::from(window.width()) <= d)) {
             return None;
         }
         let shape = super::closed::Shape::Until;
@@ -479,32 +494,110 @@ impl Monitor<'_, '_> {
             super::early::write_slot(slot, lo, hi, fresh, false);
             Some(())
         };
+        // The times whose windows are wholly seen: `t + b ≤ f`.
+        let closing_to = (f + 1).saturating_sub(b).max(first);
+        if let Some(e) = newest_final.filter(|_| closing_to > first) {
+            self.closing_untils(n, own, [psis, phis], window, first..closing_to, e);
+        }
+        // Last frame's walk wrote from here on (over operands of delay 0,
+        // every time it flagged new is next to where this one starts).
+        let floor = match d {
+            0 => f,
+            _ => f
+                .checked_sub(1)
+                .filter(|&newest| newest >= first)
+                .and_then(|newest| self.state.get(own.slot(newest) + super::early::FLAGS))
+                .map_or(first, |w| match u64::from(w >> super::early::WRITTEN) {
+                    0 => first,
+                    back => (f - 1).saturating_sub(back - 1),
+                }),
+        };
+        // Below this position the operands' bounds are a frame before's.
+        let changed = self.operands_written_from(Op::Until { phi, psi, window }, 0, f);
         // Without a seen value: the newest opens, the one before keeps its
         // bounds (its flag cleared).
         let opening = shape.with_unseen(<f32 as Bound>::BOTTOM, <f32 as Bound>::BOTTOM, <f32 as Bound>::TOP, end);
         let mut written = f;
-        for t in (first..f + 1).rev().take_while(|&t| t + a > f).take(2) {
+        for t in (closing_to..f + 1).rev().take_while(|&t| t + a > f).take(2) {
             write(self, t, opening, t == f, true);
             written = t;
         }
-        let Some(newest) = f.checked_sub(a).filter(|&t| t >= first) else { return Some(written) };
-        // `C(f + 1)` of `lo` and of `hi`.
-        let mut next = (<f32 as Bound>::BOTTOM, end);
-        let (mut sp, mut sf) = (Stepper::new(psis), Stepper::new(phis));
-        for t in (first..newest + 1).rev() {
-            let j = t + a;
-            let rings = self.rings();
-            let (q, p) = (
-                <f32 as Bound>::read_at(&rings, &psis, sp.index(j)).0,
-                <f32 as Bound>::read_at(&rings, &phis, sf.index(j)).0,
-            );
-            next = (or(q, and(p, next.0)), or(q, and(p, next.1)));
-            // The newest seen time is new (its seen part was empty).
-            if write(self, t, next, t == f, t == newest).is_none() {
-                break;
+        if let Some(newest) = f.checked_sub(a).filter(|&t| t >= closing_to) {
+            // `C(f + 1)` of `lo` and of `hi`.
+            let mut next = (<f32 as Bound>::BOTTOM, end);
+            let (mut sp, mut sf) = (Stepper::new(psis), Stepper::new(phis));
+            for t in (closing_to..newest + 1).rev() {
+                let j = t + a;
+                let rings = self.rings();
+                let (q, p) = (
+                    <f32 as Bound>::read_at(&rings, &psis, sp.index(j)),
+                    <f32 as Bound>::read_at(&rings, &phis, sf.index(j)),
+                );
+                next = (or(q.0, and(p.0, next.0)), or(q.1, and(p.1, next.1)));
+                // The newest seen time is new (its seen part was empty).
+                if write(self, t, next, t == f, t == newest).is_some() {
+                    written = t;
+                } else if j < changed && t < floor {
+                    break;
+                }
             }
-            written = t;
         }
-        Some(written)
+        // This frame's newly flagged times: `1 +` how far back the walk went,
+        // in the newest slot's flags word (0 if it does not fit).
+        let back = f - written + 1;
+        if d > 0
+            && back < 1 << (32 - super::early::WRITTEN)
+            && let Some(w) = self.state.get_mut(own.slot(f) + super::early::FLAGS)
+        {
+            *w |= (back as u32) << super::early::WRITTEN;
+        }
+        Some(Written { from: written, oldest_to: if closing_to > first { closing_to } else { 0 } })
+    }
+
+    /// The bounds of until `n`'s open times `times`, whose windows are wholly
+    /// seen, `e` the newest position final in both operands
+    /// ([`Monitor::until_sweep`]): the value pass's window's last values
+    /// from `t + a` on, then the operands' bounds after `e`.
+    fn closing_untils(
+        &mut self,
+        n: NodeId,
+        own: &Cursor,
+        [psis, phis]: [Cursor; 2],
+        window: crate::table::Window,
+        times: core::ops::Range<u64>,
+        e: u64,
+    ) {
+        let (a, b) = (u64::from(window.lo), u64::from(window.hi));
+        let region = self.plan.table.node_state_offset(n);
+        let words = self.plan.table.node_state_words(n);
+        // The open part so far, `(e, t + b]`, of `lo` and of `hi`.
+        let mut open = (Until::IDENTITY, Until::IDENTITY);
+        let mut to = e;
+        let (mut sp, mut sf) = (Stepper::new(psis), Stepper::new(phis));
+        for t in times {
+            while to < t + b {
+                to += 1;
+                let rings = self.rings();
+                let (q, p) = (
+                    <f32 as Bound>::read_at(&rings, &psis, sp.index(to)),
+                    <f32 as Bound>::read_at(&rings, &phis, sf.index(to)),
+                );
+                open = (
+                    Until::combine(open.0, Summary { u: q.0, m: p.0 }),
+                    Until::combine(open.1, Summary { u: q.1, m: p.1 }),
+                );
+            }
+            // `[t + a, e]`: `e − t − a + 1` values, fewer than the window's
+            // width (`t` is open), and at least one (the window is wider
+            // than the operands' delay).
+            let count = (e + 1).saturating_sub(t + a) as u32;
+            let Some(state) = self.state.get_mut(region..region + words) else { return };
+            let seen = Blocks::<Until>::new(state, window.width()).last(count);
+            let (lo, hi) = (Until::combine(seen, open.0).u, Until::combine(seen, open.1).u);
+            let at = own.slot(t);
+            if let Some(slot) = self.state.get_mut(at..at + 3).and_then(|s| <&mut [u32; 3]>::try_from(s).ok()) {
+                super::early::write_slot(slot, lo, hi, false, false);
+            }
+        }
     }
 }
