@@ -84,14 +84,16 @@ fn windows_in_turns<const N: usize>(
 /// Wider shapes (issue 15): a window over a long combination, flat once the
 /// combination is kept implicitly (its delay over twice the root's window:
 /// `monitor/closed_combination.rs`; at w = 10 it is swept, cheaper there),
-/// and the shapes still linear in a window — a node with a long delay that
-/// is neither closed, nor a past window over an open operand reaching back
-/// its delay, nor kept implicitly, so the sweep rewrites its open bounds
-/// every frame: until over an operand with open times, a since over a long
-/// window. (A short past window over a long window over values is flat
+/// and shapes whose long node the sweep keeps by the part that changed: an
+/// until over an operand with open times (`until_sweep`, monitor/sweep.rs),
+/// a short since over a long window (monitor/past_part.rs; at w = 10 the
+/// window is as long as the operand's delay and monitor/past_open.rs takes
+/// it). Such a sweep costs what its operands change a frame, which grows
+/// slowly with the window on random inputs (the records of a running `min`
+/// or `max`). (A short past window over a long window over values is flat
 /// since monitor/closed_past.rs, a window over a long until over values
 /// since the until's sweep by the part that changed: flatness rows.)
-/// w = 10, 100, 1000 (the sweep at w = 10000 takes minutes).
+/// w = 10, 100, 1000.
 const SWEPT_SHAPES: [(&str, &str); 5] = [
     ("G10(p→Fq)", "G[0, 10] ((p > 0) -> F[0, W] (q > 0))"),
     ("F10(F∧G)", "F[0, 10] (F[0, W] (p > 0) && G[0, W] (q > 0))"),

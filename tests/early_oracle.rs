@@ -634,3 +634,14 @@ fn run_levels(src: &str, values: &[(usize, usize)], events: &[Event]) {
     let frames = values.iter().flat_map(|&(i, j)| [level[i], level[j]]).collect();
     run_table(&words, &Trace::from_frames(2, frames), events);
 }
+
+/// A source over inputs `x` and `y` (each in `[-1, 1]` if `ranged`) with
+/// the specs `each(i, spec)` writes for each of `specs`.
+fn two_input_source(ranged: bool, specs: &[String], each: impl Fn(usize, &str) -> String) -> String {
+    let range = if ranged { " in [-1, 1]" } else { "" };
+    let mut src = format!("input x: f32{range}\ninput y: f32{range}\n");
+    for (i, spec) in specs.iter().enumerate() {
+        src += &each(i, spec);
+    }
+    src
+}

@@ -2,14 +2,14 @@
 //! (`monitor/past_open.rs`) and over implicit inner windows
 //! (`monitor/closed_past.rs`).
 
-use super::{events, run_hand_written, run_levels, run_then_reset};
+use super::{events, run_hand_written, run_levels, run_then_reset, two_input_source};
 use etl::runtime::MonitorTable;
 use etl::runtime::table::SpecId;
 use proptest::prelude::*;
 
 /// Past windows over operands with open times (`monitor/past_open.rs` when
-/// the window reaches back at least the operand's delay; the block sweep
-/// otherwise) — `O`, `H`, with `a > 0`, over a response, over until, a
+/// the window reaches back at least the operand's delay;
+/// `monitor/past_part.rs` otherwise) — `O`, `H`, with `a > 0`, over a response, over until, a
 /// window shorter than the operand's delay, one inside a combination; since
 /// over an open `ψ`, over both open, over an open `φ` (the other aligned by
 /// a delay line) — against the old pass.
@@ -112,16 +112,94 @@ proptest! {
         values in proptest::collection::vec((0usize..7, 0usize..7), 0..90),
         events in events(),
     ) {
-        let range = if ranged { " in [-1, 1]" } else { "" };
-        let mut src = format!("input x: f32{range}\ninput y: f32{range}\n");
-        for (i, spec) in specs.iter().enumerate() {
-            src += &format!("spec s{i} = {spec}\n");
-        }
+        let src = two_input_source(ranged, &specs, |i, spec| format!("spec s{i} = {spec}\n"));
         let words = etl::compiler::compile_source(&src, ".".as_ref()).unwrap_or_else(|d| panic!("{}", d[0].message));
         let (table, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&words)).unwrap();
         // Alone, a spec is of the class (beside others, a shared inner
         // window makes both swept).
         prop_assert!(specs.len() > 1 || table.is_past_closed(SpecId(0)), "{src}");
+        run_levels(&src, &values, &events);
+    }
+}
+
+/// Past windows shorter than their operands' delay (`monitor/past_part.rs`:
+/// only the open times whose windows hold a position an operand changed are
+/// swept) — since over a long `φ`, over a long `ψ`, with `a > 0`; `O` and
+/// `H` over windows, a boolean, an until; one read by a window, and a past
+/// window over one — against the old pass: every record once, every
+/// interval. Each is another spec's operand too (a shared node), so that
+/// no closed spec keeps it.
+#[test]
+fn short_past_windows_over_long_operands_are_the_old_passes() {
+    let src = "input x: f32 in [-1, 1]\n\
+               input z: f32\n\
+               spec since_phi = (G[0, 9] (z > -0.5)) S[0, 3] (x > 0)\n\
+               spec over_since_phi = F[0, 2] ((G[0, 9] (z > -0.5)) S[0, 3] (x > 0))\n\
+               spec since_psi = (x > -0.75) S[0, 2] (F[0, 8] (z > 0.5))\n\
+               spec since_late = (F[0, 8] (z > 0.5)) S[1, 4] (G[0, 6] (x > -0.5))\n\
+               spec once = O[0, 2] (G[0, 8] (z > 0))\n\
+               spec over_once = G[0, 1] (O[0, 2] (G[0, 8] (z > 0)))\n\
+               spec hist_late = H[1, 3] (F[0, 7] (z > 0.25))\n\
+               spec over_hist = F[0, 3] (H[1, 3] (F[0, 7] (z > 0.25)))\n\
+               spec hist_bool = H[0, 2] ((x > 0) || F[0, 6] (z > 0.5))\n\
+               spec once_until = O[0, 3] ((z > -0.5) U[0, 7] (x > 0.5))\n\
+               spec past_of_past = H[0, 1] (O[0, 2] (G[0, 8] (z > 0)))\n";
+    let words = super::with_swept_specs(src, &[0, 2, 4, 6, 8, 9]);
+    run_then_reset(&words, 2, super::rising_then_falling(), 15);
+}
+
+/// One random past window shorter than its operand's delay: `O`, `H` or a
+/// since, over a window (or an until) over a comparison, its end before the
+/// operand's delay; a since's other operand a comparison or a window of
+/// another delay (its time final now elsewhere).
+fn short_past_over_long() -> impl Strategy<Value = String> {
+    let value = (any::<bool>(), any::<bool>(), 0usize..6).prop_map(|(on_x, above, threshold)| {
+        let signal = if on_x { "x" } else { "y" };
+        let sense = if above { ">" } else { "<" };
+        format!("({signal} {sense} {})", [-1.5, -0.5, 0.0, 0.25, 0.5, 1.5][threshold])
+    });
+    let long = (0usize..3, 2u32..12, value.clone(), value.clone()).prop_map(|(kind, d, v, w)| {
+        let long = match kind {
+            0 => format!("(F[0, {d}] {v})"),
+            1 => format!("(G[0, {d}] {v})"),
+            _ => format!("({w} U[0, {d}] {v})"),
+        };
+        (long, d)
+    });
+    // A since's other operand: a comparison, or a window with a delay of its own.
+    let other = (0usize..3, 1u32..5, value.clone()).prop_map(|(kind, c, v)| match kind {
+        0 => v,
+        1 => format!("(F[0, {c}] {v})"),
+        _ => format!("(G[0, {c}] {v})"),
+    });
+    (0usize..4, long, 0u32..3, 0u32..12, other).prop_map(|(root, (long, d), a, b, other)| {
+        // The window ends before the operand's delay.
+        let b = a + b % (d - a.min(d - 1)).max(1);
+        let (a, b) = (a.min(d - 1), b.min(d - 1));
+        match root {
+            0 => format!("O[{a}, {b}] {long}"),
+            1 => format!("H[{a}, {b}] {long}"),
+            2 => format!("{other} S[{a}, {b}] {long}"),
+            _ => format!("{long} S[{a}, {b}] {other}"),
+        }
+    })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 1000, ..ProptestConfig::default() })]
+
+    /// Random past windows shorter than their operands' delay
+    /// (`monitor/past_part.rs`), each a spec's root and read by a window of
+    /// another spec (so that no closed spec keeps it), against the old pass,
+    /// with NaN frames, forks, `finish` and `reset`.
+    #[test]
+    fn random_short_past_windows_over_long_operands_are_the_old_passes(
+        specs in proptest::collection::vec(short_past_over_long(), 1..3),
+        ranged in any::<bool>(),
+        values in proptest::collection::vec((0usize..7, 0usize..7), 0..90),
+        events in events(),
+    ) {
+        let src = two_input_source(ranged, &specs, |i, spec| format!("spec p{i} = {spec}\nspec over{i} = F[0, 2] ({spec})\n"));
         run_levels(&src, &values, &events);
     }
 }

@@ -1,7 +1,7 @@
 //! Untils that the window sweep keeps (`monitor/sweep.rs`'s `until_sweep`)
 //! against the old pass: over values and over operands with open times.
 
-use super::{events, rising_then_falling, run_levels, run_then_reset, with_swept_specs};
+use super::{events, rising_then_falling, run_levels, run_then_reset, two_input_source, with_swept_specs};
 use proptest::prelude::*;
 
 /// Untils over values that the window sweep keeps (each another spec's root
@@ -89,11 +89,7 @@ proptest! {
         values in proptest::collection::vec((0usize..7, 0usize..7), 0..90),
         events in events(),
     ) {
-        let range = if ranged { " in [-1, 1]" } else { "" };
-        let mut src = format!("input x: f32{range}\ninput y: f32{range}\n");
-        for (i, until) in untils.iter().enumerate() {
-            src += &format!("spec u{i} = {until}\nspec over{i} = G[0, 2] ({until})\n");
-        }
+        let src = two_input_source(ranged, &untils, |i, until| format!("spec u{i} = {until}\nspec over{i} = G[0, 2] ({until})\n"));
         run_levels(&src, &values, &events);
     }
 }

@@ -355,17 +355,24 @@ impl<'t> Monitor<'t, '_> {
         }
         let written = match op {
             Op::Eventually { x, window } if B::PLAIN => {
-                Written::from(self.lattice_sweep::<true, true>(own, op, x, window, first, f))
+                Written::from(self.lattice_sweep::<true, true>(own, op, x, window, first, f, f))
             }
             Op::Always { x, window } if B::PLAIN => {
-                Written::from(self.lattice_sweep::<false, true>(own, op, x, window, first, f))
+                Written::from(self.lattice_sweep::<false, true>(own, op, x, window, first, f, f))
             }
-            Op::Once { x, window } if B::PLAIN => {
-                Written::from(self.lattice_sweep::<true, false>(own, op, x, window, first, f))
-            }
-            Op::Historically { x, window } if B::PLAIN => {
-                Written::from(self.lattice_sweep::<false, false>(own, op, x, window, first, f))
-            }
+            // Past windows: where their operands changed if they can.
+            Op::Once { x, window } if B::PLAIN => match self.past_part_sweep(op, own, first, f) {
+                Some(written) => written,
+                None => Written::from(self.lattice_sweep::<true, false>(own, op, x, window, first, f, f)),
+            },
+            Op::Historically { x, window } if B::PLAIN => match self.past_part_sweep(op, own, first, f) {
+                Some(written) => written,
+                None => Written::from(self.lattice_sweep::<false, false>(own, op, x, window, first, f, f)),
+            },
+            Op::Since { .. } if B::PLAIN => match self.past_part_sweep(op, own, first, f) {
+                Some(written) => written,
+                None => return self.open_times_whole::<B>(n, op, own, first, f),
+            },
             Op::Until { phi, psi, window } if B::PLAIN => {
                 match self.until_sweep(n, own, [psi, phi], window, first, f) {
                     Some(written) => written,
@@ -382,15 +389,15 @@ impl<'t> Monitor<'t, '_> {
     #[inline(always)]
     fn open_times_whole<B: Bound>(&mut self, n: NodeId, op: Op, own: &Cursor, first: u64, f: u64) {
         match op {
-            Op::Eventually { x, window } => self.windowed::<B, MaxFold, true>(own, op, [x, x], window, first, f),
-            Op::Always { x, window } => self.windowed::<B, MinFold, true>(own, op, [x, x], window, first, f),
-            Op::Once { x, window } => self.windowed::<B, MaxFold, false>(own, op, [x, x], window, first, f),
-            Op::Historically { x, window } => self.windowed::<B, MinFold, false>(own, op, [x, x], window, first, f),
+            Op::Eventually { x, window } => self.windowed::<B, MaxFold, true>(own, op, [x, x], window, first, f, f),
+            Op::Always { x, window } => self.windowed::<B, MinFold, true>(own, op, [x, x], window, first, f, f),
+            Op::Once { x, window } => self.windowed::<B, MaxFold, false>(own, op, [x, x], window, first, f, f),
+            Op::Historically { x, window } => self.windowed::<B, MinFold, false>(own, op, [x, x], window, first, f, f),
             Op::Until { phi, psi, window } => {
-                self.windowed::<B, UntilFold, true>(own, op, [psi, phi], window, first, f)
+                self.windowed::<B, UntilFold, true>(own, op, [psi, phi], window, first, f, f)
             }
             Op::Since { phi, psi, window } => {
-                self.windowed::<B, SinceFold, false>(own, op, [psi, phi], window, first, f)
+                self.windowed::<B, SinceFold, false>(own, op, [psi, phi], window, first, f, f)
             }
             Op::Not { .. }
             | Op::And { .. }

@@ -24,6 +24,7 @@ mod frame;
 pub(crate) mod node;
 mod pass;
 mod past_open;
+mod past_part;
 mod plan;
 mod ring;
 mod sweep;

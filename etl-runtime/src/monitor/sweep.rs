@@ -1,9 +1,9 @@
 //! The interval pass's window sweep ([`super::early`]): all of a windowed
 //! node's open times in one pass over its operands' bounds — van Herk /
 //! Gil-Werman blocks in the scratch — for the nodes no closed spec keeps;
-//! a future window or an until over final values only at the open times
-//! whose bounds the newest value changes ([`Monitor::lattice_sweep`],
-//! [`Monitor::until_sweep`]).
+//! a future window over final values, or an until over operands wider than
+//! their delay, only at the open times whose bounds the newest frame changes
+//! ([`Monitor::lattice_sweep`], [`Monitor::until_sweep`]).
 
 use super::Monitor;
 use super::early::{Bound, Cursor, Rings, Stepper, Written};
@@ -152,8 +152,9 @@ fn sweep<B: Bound, F: Fold, const AHEAD: bool>(
     }
 }
 
-/// The operand positions a windowed node's sweep reads at frame `f`, its
-/// open times being `first..=f`.
+/// The operand positions a windowed node's sweep reads at frame `f`, the
+/// open times it writes being `first..=newest` (`newest` is `f` ahead: a
+/// past window may write some of its open times alone).
 struct Positions {
     /// Positions read: position `i` is time `origin + i` ahead, `origin − i`
     /// behind — future windows from the first open time's start on, past
@@ -168,18 +169,18 @@ struct Positions {
 
 impl Positions {
     #[inline(always)]
-    fn of<const AHEAD: bool>(window: crate::table::Window, first: u64, f: u64) -> Positions {
+    fn of<const AHEAD: bool>(window: crate::table::Window, first: u64, newest: u64, f: u64) -> Positions {
         let (a, b) = (window.lo as u64, window.hi as u64);
         let (len, origin) = if AHEAD {
             let start = first + a;
             (if start > f { 0 } else { (f - start + 1) as usize }, start)
         } else {
-            match f.checked_sub(a) {
+            match newest.checked_sub(a) {
                 Some(e) if e >= first.saturating_sub(b) => ((e - first.saturating_sub(b) + 1) as usize, e),
                 _ => (0, 0),
             }
         };
-        let open = (f + 1 - first) as usize;
+        let open = (if AHEAD { f } else { newest } + 1).saturating_sub(first) as usize;
         Positions { len, origin, open, count: open.min(len) }
     }
 }
@@ -193,7 +194,9 @@ impl Monitor<'_, '_> {
     /// without NaN or `−0.0` (and witnesses in one total order) give the same
     /// result in any bracketing.
     /// `F` is the window's fold, `AHEAD` its direction, `operands` the
-    /// element's (`x` twice, or `ψ` then `φ`).
+    /// element's (`x` twice, or `ψ` then `φ`); a past window writes its open
+    /// times `first..=newest` alone (a future one all, `newest` is `f`).
+    #[allow(clippy::too_many_arguments)]
     pub(super) fn windowed<B: Bound, F: Fold, const AHEAD: bool>(
         &mut self,
         own: &Cursor,
@@ -201,11 +204,12 @@ impl Monitor<'_, '_> {
         operands: [NodeId; 2],
         window: crate::table::Window,
         first: u64,
+        newest: u64,
         f: u64,
     ) {
         let table = self.plan.table;
         let b = window.hi as u64;
-        let Positions { len, origin, open, count } = Positions::of::<AHEAD>(window, first, f);
+        let Positions { len, origin, open, count } = Positions::of::<AHEAD>(window, first, newest, f);
         let words = F::BOUNDS * B::WORDS;
         {
             let (head, scratch) = self.state.split_at_mut(self.layout.scratch.min(self.state.len()));
@@ -233,10 +237,10 @@ impl Monitor<'_, '_> {
         let ahead = if AHEAD { super::closed::Window::of(op) } else { None };
         let unseen = ahead.map(|w| (w.shape, w.shape.range_end(&table, w.psi)));
         // The ring slot of each time written, stepped rather than divided for.
-        let mut slot = own.index(if AHEAD { first } else { f });
+        let mut slot = own.index(if AHEAD { first } else { newest });
         for j in 0..open {
             // Open time `t`'s window starts at position `j`.
-            let t = if AHEAD { first + j as u64 } else { f - j as u64 };
+            let t = if AHEAD { first + j as u64 } else { newest - j as u64 };
             let e = if j < count {
                 Elem::<B>::load::<F>(self.state.get(self.layout.scratch + j * words..).unwrap_or(&[]))
             } else {
@@ -257,7 +261,10 @@ impl Monitor<'_, '_> {
     /// stepped in both passes, the results written to the node's ring as the
     /// forward pass makes them, no window element built or stored twice.
     /// The earliest open time it wrote (`first` but for the walk back from
-    /// the newest time below: the slots before it are as they were).
+    /// the newest time below: the slots before it are as they were). A past
+    /// window writes its open times `first..=newest` alone (`newest` is `f`
+    /// ahead).
+    #[allow(clippy::too_many_arguments)]
     pub(super) fn lattice_sweep<const MAX: bool, const AHEAD: bool>(
         &mut self,
         own: &Cursor,
@@ -265,12 +272,13 @@ impl Monitor<'_, '_> {
         x: NodeId,
         window: crate::table::Window,
         first: u64,
+        newest: u64,
         f: u64,
     ) -> u64 {
         let combine = |p: f32, q: f32| if MAX { or(p, q) } else { and(p, q) };
         let identity = if MAX { <f32 as Bound>::BOTTOM } else { <f32 as Bound>::TOP };
         let b = window.hi as u64;
-        let Positions { len, origin, open, count } = Positions::of::<AHEAD>(window, first, f);
+        let Positions { len, origin, open, count } = Positions::of::<AHEAD>(window, first, newest, f);
         let w = (window.width() as usize).max(1);
         let unseen = if AHEAD { super::closed::Window::of(op) } else { None }
             .map(|win| (win.shape, win.shape.range_end(&self.plan.table, win.psi)));
@@ -393,10 +401,10 @@ impl Monitor<'_, '_> {
         // unseen frames may add, written to the node's ring.
         let mut prefix = (identity, identity);
         let mut ahead_slot = cx.index(if AHEAD { origin + (w as u64 - 1) } else { origin.wrapping_sub(w as u64 - 1) });
-        let mut own_slot = own.index(if AHEAD { first } else { f });
+        let mut own_slot = own.index(if AHEAD { first } else { newest });
         let mut offset = 0;
         for j in 0..open {
-            let t = if AHEAD { first + j as u64 } else { f - j as u64 };
+            let t = if AHEAD { first + j as u64 } else { newest - j as u64 };
             let e = if j < count {
                 if offset == 0 {
                     prefix = (identity, identity);
