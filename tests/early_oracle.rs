@@ -554,8 +554,9 @@ fn run_hand_written(words: &[u32]) {
 /// an unbounded input, `F`'s `lo` is not needed; an open `F` over an
 /// unbounded input has `hi = +∞` without its fold) — parts over declared
 /// ranges, whose range ends are finite (and may decide a window as it
-/// opens), beside parts over unbounded inputs, under `∧`, `∨` and `¬` —
-/// against the old pass.
+/// opens, or while it is open: the turns of a window's sign that may decide
+/// the root, `TreeWalk::window_need`), beside parts over unbounded inputs,
+/// under `∧`, `∨` and `¬` — against the old pass.
 #[test]
 fn combinations_needing_some_bounds_are_the_old_passes() {
     let src = "input x: f32 in [0, 1]\n\
@@ -572,10 +573,17 @@ fn combinations_needing_some_bounds_are_the_old_passes() {
                spec negated_first = !(F[0, 3] (z > 0.25)) && G[0, 5] (w > -0.25)\n\
                spec negated_under_or = (!(F[0, 3] (z > 0.75)) && G[0, 5] (w > -0.5)) || F[0, 2] (x >= 0.9)\n\
                spec fails_by_range = F[0, 4] (x >= 1.5) && G[0, 6] (w > 0.1)\n\
-               spec holds_by_range = G[0, 4] (x >= -0.5) || F[0, 6] (z > 0.1)\n";
+               spec holds_by_range = G[0, 4] (x >= -0.5) || F[0, 6] (z > 0.1)\n\
+               spec open_fails_by_range = F[0, 8] (x >= 1.5) || G[0, 5] (w > 0.1)\n\
+               spec open_holds_by_range = G[0, 8] (x >= -0.5) && F[0, 5] (z > 0.1)\n";
     let words = etl::compiler::compile_source(src, ".".as_ref()).unwrap_or_else(|d| panic!("{}", d[0].message));
     let (table, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&words)).unwrap();
-    assert_eq!(table.closed_specs(), 0b111_1111_1111, "every spec is a closed combination: {:b}", table.closed_specs());
+    assert_eq!(
+        table.closed_specs(),
+        0b1_1111_1111_1111,
+        "every spec is a closed combination: {:b}",
+        table.closed_specs()
+    );
     let values = [0.0f32, 0.5, 1.0, 0.25, 0.0, 0.75, 1.0, 0.0, 0.6, 0.1, 0.9, 0.3];
     let frames: Vec<f32> = (0..80)
         .flat_map(|i| {

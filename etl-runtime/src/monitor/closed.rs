@@ -494,6 +494,21 @@ impl<'t> Monitor<'t, '_> {
         };
         let root = self.closed_root(base)?;
         let (q, p) = (a, b);
+        let r = B::unseen(root.range_end);
+        let bounds = |acc: B| {
+            if holds {
+                let lo = acc.min(q);
+                (lo, lo.max(r.min(acc.min(p))))
+            } else {
+                (acc, acc.max(r.min(p)))
+            }
+        };
+        if len == 1 {
+            // The run is the time whose seen part is `[f, f]`: `min φ[s, f − 1]`
+            // has no element, `max ψ[s, f]` one, `ψ(f)` (its ring holds
+            // the same bits), without the fold.
+            return Some(bounds(if holds { B::TOP } else { B::BOTTOM.max(q) }));
+        }
         let scratch = self.layout.scratch;
         if offset == 0 {
             // The run's suffix folds over `[s, f]`, newest first, into the
@@ -520,13 +535,7 @@ impl<'t> Monitor<'t, '_> {
             }
         }
         let acc = B::load(self.state.get(scratch + offset as usize * B::WORDS..).unwrap_or(&[]));
-        let r = B::unseen(root.range_end);
-        Some(if holds {
-            let lo = acc.min(q);
-            (lo, lo.max(r.min(acc.min(p))))
-        } else {
-            (acc, acc.max(r.min(p)))
-        })
+        Some(bounds(acc))
     }
 
     /// Bounds of spec `s`'s closed root at open time `t` after frame `f`.

@@ -394,12 +394,19 @@ impl<'t> Monitor<'t, '_> {
         }
         let mut next = f;
         for (i, leaf) in w.plan.windows().iter().enumerate() {
-            let (run_first, run_len) = (self.leaf_word(w, i, L_RUN_FIRST), self.leaf_word(w, i, L_RUN_LEN));
-            if run_len > 0 && t < run_first + run_len {
-                next = next.min(t.max(run_first));
+            // Only the turns of its sign that may decide the root
+            // ([`TreeWalk::window_need`]): a run turns an `F` to `holds`, a
+            // `G` to `fails`; its time final now to its value's sign.
+            let (need, node) = w.plan.window_need(i);
+            if if leaf.eventually() { need.holds } else { need.fails } {
+                let (run_first, run_len) = (self.leaf_word(w, i, L_RUN_FIRST), self.leaf_word(w, i, L_RUN_LEN));
+                if run_len > 0 && t < run_first + run_len {
+                    next = next.min(t.max(run_first));
+                }
             }
             if let Some(done) = f.checked_sub(leaf.delay)
                 && done >= t
+                && need.has_sign_of(<f32 as Bound>::current(self, node))
             {
                 next = next.min(done);
             }
