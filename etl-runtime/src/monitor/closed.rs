@@ -417,7 +417,9 @@ impl<'t> Monitor<'t, '_> {
         w[RUN_FIRST..RUN_FIRST + 2].copy_from_slice(&split(run_first));
         w[RUN_LEN..RUN_LEN + 2].copy_from_slice(&split(run_len));
         w[RUN_KIND] = run.map_or(0, |r| r as u32);
-        for (i, moved) in moved.into_iter().enumerate() {
+        // `F` and `G` keep one last position, until four.
+        let kept_lasts = if root.shape == Shape::Until { moved.len() } else { 1 };
+        for (i, moved) in moved.into_iter().enumerate().take(kept_lasts) {
             // Written either way: a select, not a branch on the values' signs.
             let kept = if moved { f + 1 } else { last(w, i) };
             w[LAST + 2 * i..LAST + 2 * i + 2].copy_from_slice(&split(kept));
