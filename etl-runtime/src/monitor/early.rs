@@ -31,6 +31,9 @@ pub(super) trait Bound: Copy {
     fn min(self, other: Self) -> Self;
     fn max(self, other: Self) -> Self;
     fn negated(self) -> Self;
+    /// Whether two bounds are the same bits (a sweep by the part that
+    /// changed stops at a time whose bounds are as before).
+    fn same(self, other: Self) -> bool;
     /// A node's range end: what an unseen frame may hold (no witness).
     fn unseen(v: f32) -> Self;
     /// `[lo, hi]` at time `k` of the node whose ring `c` is (a base, not a delay line).
@@ -66,6 +69,9 @@ impl Bound for f32 {
     }
     fn negated(self) -> f32 {
         not(self)
+    }
+    fn same(self, other: f32) -> bool {
+        self.to_bits() == other.to_bits()
     }
     fn unseen(v: f32) -> f32 {
         v
@@ -112,6 +118,9 @@ impl Bound for Witnessed {
     }
     fn negated(self) -> Witnessed {
         Witnessed::negated(self)
+    }
+    fn same(self, other: Witnessed) -> bool {
+        self.rho.to_bits() == other.rho.to_bits() && self.witness == other.witness
     }
     fn unseen(v: f32) -> Witnessed {
         Witnessed { rho: v, witness: Witness::HIGH }
@@ -360,25 +369,34 @@ impl<'t> Monitor<'t, '_> {
             Op::Always { x, window } if B::PLAIN => {
                 Written::from(self.lattice_sweep::<false, true>(own, op, x, window, first, f, f))
             }
+            // Witnessed: the walk alone, where it applies.
+            Op::Eventually { x, window } => match self.lattice_walk::<B, true>(own, op, x, window, first, f) {
+                Some(from) => Written::from(from),
+                None => return self.open_times_whole::<B>(n, op, own, first, f),
+            },
+            Op::Always { x, window } => match self.lattice_walk::<B, false>(own, op, x, window, first, f) {
+                Some(from) => Written::from(from),
+                None => return self.open_times_whole::<B>(n, op, own, first, f),
+            },
             // Past windows: where their operands changed if they can.
-            Op::Once { x, window } if B::PLAIN => match self.past_part_sweep(op, own, first, f) {
+            Op::Once { x, window } => match self.past_part_sweep::<B>(op, own, first, f) {
                 Some(written) => written,
-                None => Written::from(self.lattice_sweep::<true, false>(own, op, x, window, first, f, f)),
+                None if B::PLAIN => Written::from(self.lattice_sweep::<true, false>(own, op, x, window, first, f, f)),
+                None => return self.open_times_whole::<B>(n, op, own, first, f),
             },
-            Op::Historically { x, window } if B::PLAIN => match self.past_part_sweep(op, own, first, f) {
+            Op::Historically { x, window } => match self.past_part_sweep::<B>(op, own, first, f) {
                 Some(written) => written,
-                None => Written::from(self.lattice_sweep::<false, false>(own, op, x, window, first, f, f)),
+                None if B::PLAIN => Written::from(self.lattice_sweep::<false, false>(own, op, x, window, first, f, f)),
+                None => return self.open_times_whole::<B>(n, op, own, first, f),
             },
-            Op::Since { .. } if B::PLAIN => match self.past_part_sweep(op, own, first, f) {
+            Op::Since { .. } => match self.past_part_sweep::<B>(op, own, first, f) {
                 Some(written) => written,
                 None => return self.open_times_whole::<B>(n, op, own, first, f),
             },
-            Op::Until { phi, psi, window } if B::PLAIN => {
-                match self.until_sweep(n, own, [psi, phi], window, first, f) {
-                    Some(written) => written,
-                    None => return self.open_times_whole::<B>(n, op, own, first, f),
-                }
-            }
+            Op::Until { phi, psi, window } => match self.until_sweep::<B>(n, own, [psi, phi], window, first, f) {
+                Some(written) => written,
+                None => return self.open_times_whole::<B>(n, op, own, first, f),
+            },
             _ => return self.open_times_whole::<B>(n, op, own, first, f),
         };
         // Its readers may look at the part written alone.

@@ -30,6 +30,7 @@ mod ring;
 mod sweep;
 mod tree_walk;
 mod verdict;
+mod walk_witnessed;
 mod witness_pass;
 mod witnesses;
 

@@ -27,8 +27,8 @@
 //! (a window as long as the delay is [`super::past_open`]'s).
 
 use super::Monitor;
-use super::early::{Cursor, FLAGS, NEW, WRITTEN, Written};
-use super::sweep::SinceFold;
+use super::early::{Bound, Cursor, FLAGS, NEW, WRITTEN, Written};
+use super::sweep::{MaxFold, MinFold, SinceFold};
 use crate::table::{NodeId, Op};
 use core::ops::Range;
 
@@ -37,11 +37,13 @@ use core::ops::Range;
 const RANGES: usize = 3;
 
 impl Monitor<'_, '_> {
-    /// The open times `first..=f` of past window `n` (`op`, its ring `own`)
-    /// over plain bounds, swept where its operands changed, if every open
-    /// time has a slot of its own; the times written. Else `None`: the block
-    /// sweep takes all of them.
-    pub(super) fn past_part_sweep(&mut self, op: Op, own: &Cursor, first: u64, f: u64) -> Option<Written> {
+    /// The open times `first..=f` of past window `op` (its ring `own`),
+    /// swept where its operands changed, if every open time has a slot of
+    /// its own; the times written. Else `None`: the block sweep takes all of
+    /// them. Plain bounds `O` and `H` sweep the ring words
+    /// ([`Monitor::lattice_sweep`]), the others the elements
+    /// ([`Monitor::windowed`]; with witnesses, each bound's too).
+    pub(super) fn past_part_sweep<B: Bound>(&mut self, op: Op, own: &Cursor, first: u64, f: u64) -> Option<Written> {
         let (window, operands) = match op {
             Op::Once { x, window } | Op::Historically { x, window } => (window, [x, x]),
             Op::Since { phi, psi, window } => (window, [psi, phi]),
@@ -78,13 +80,17 @@ impl Monitor<'_, '_> {
         for r in merged.iter().filter(|r| !r.is_empty()) {
             let newest = r.end - 1;
             match op {
-                Op::Once { x, .. } => {
+                Op::Once { x, .. } if B::PLAIN => {
                     self.lattice_sweep::<true, false>(own, op, x, window, r.start, newest, f);
                 }
-                Op::Historically { x, .. } => {
+                Op::Historically { x, .. } if B::PLAIN => {
                     self.lattice_sweep::<false, false>(own, op, x, window, r.start, newest, f);
                 }
-                _ => self.windowed::<f32, SinceFold, false>(own, op, operands, window, r.start, newest, f),
+                Op::Once { .. } => self.windowed::<B, MaxFold, false>(own, op, operands, window, r.start, newest, f),
+                Op::Historically { .. } => {
+                    self.windowed::<B, MinFold, false>(own, op, operands, window, r.start, newest, f)
+                }
+                _ => self.windowed::<B, SinceFold, false>(own, op, operands, window, r.start, newest, f),
             }
         }
         // The newest range's start, for the next frame's flags (0 if it does

@@ -472,7 +472,7 @@ impl Monitor<'_, '_> {
     /// frames of a block where it folds raw values), their open part
     /// `(f − d, t + b]` the operands' bounds, each folded onto the one
     /// before: O(d) for all, written at every frame.
-    pub(super) fn until_sweep(
+    pub(super) fn until_sweep<B: Bound>(
         &mut self,
         n: NodeId,
         own: &Cursor,
@@ -486,20 +486,27 @@ impl Monitor<'_, '_> {
         // The operands' delay, and the newest position final in both.
         let d = u64::from(table.node_delay(n)).checked_sub(b)?;
         let newest_final = f.checked_sub(d);
-        if f - first >= own.capacity() as u64 || (d > 0 && (newest_final.is_none() || u64::from(window.width()) <= d)) {
+        // Witnessed bounds over operands of delay 0 alone: the value pass's
+        // window that the oldest times fold is plain.
+        let swept = d == 0 || (B::PLAIN && newest_final.is_some() && u64::from(window.width()) > d);
+        if f - first >= own.capacity() as u64 || !swept {
             return None;
         }
         let shape = super::closed::Shape::Until;
         let end = shape.range_end(&table, psi);
         let (psis, phis) = (self.rings().operand(psi, f), self.rings().operand(phi, f));
-        let write = |m: &mut Self, t: u64, (lo, hi): (f32, f32), fresh: bool, force: bool| {
-            let at = own.slot(t);
-            let slot = m.state.get_mut(at..at + 3).and_then(|s| <&mut [u32; 3]>::try_from(s).ok())?;
-            let same = lo.to_bits() == slot[0] && hi.to_bits() == slot[1];
-            if same && !force && slot[2] & super::early::NEW == 0 {
-                return None;
+        let write = |m: &mut Self, t: u64, (lo, hi): (B, B), fresh: bool, force: bool| {
+            let i = own.index(t);
+            let at = own.slot_at(i);
+            let &[l, h, flags] = m.state.get(at..at + 3)? else { return None };
+            if !force && flags & super::early::NEW == 0 {
+                // Plain bounds are the slot's words; witnessed ones read their witnesses too.
+                let (l, h) = if B::PLAIN { (B::load(&[l]), B::load(&[h])) } else { B::read_at(&m.rings(), own, i) };
+                if l.same(lo) && h.same(hi) {
+                    return None;
+                }
             }
-            super::early::write_slot(slot, lo, hi, fresh, false);
+            B::write(m, own, i, (lo, hi), fresh, false);
             Some(())
         };
         // The times whose windows are wholly seen: `t + b ≤ f`.
@@ -521,10 +528,14 @@ impl Monitor<'_, '_> {
                 }),
         };
         // Below this position the operands' bounds are a frame before's.
-        let changed = self.operands_written_from(Op::Until { phi, psi, window }, 0, f);
+        let changed = match d {
+            // Operands of delay 0: final but at `f`.
+            0 => f,
+            _ => self.operands_written_from(Op::Until { phi, psi, window }, 0, f),
+        };
         // Without a seen value: the newest opens, the one before keeps its
         // bounds (its flag cleared).
-        let opening = shape.with_unseen(<f32 as Bound>::BOTTOM, <f32 as Bound>::BOTTOM, <f32 as Bound>::TOP, end);
+        let opening = shape.with_unseen(B::BOTTOM, B::BOTTOM, B::TOP, end);
         let mut written = f;
         for t in (closing_to..f + 1).rev().take_while(|&t| t + a > f).take(2) {
             write(self, t, opening, t == f, true);
@@ -532,16 +543,13 @@ impl Monitor<'_, '_> {
         }
         if let Some(newest) = f.checked_sub(a).filter(|&t| t >= closing_to) {
             // `C(f + 1)` of `lo` and of `hi`.
-            let mut next = (<f32 as Bound>::BOTTOM, end);
+            let mut next = (B::BOTTOM, B::unseen(end));
             let (mut sp, mut sf) = (Stepper::new(psis), Stepper::new(phis));
             for t in (closing_to..newest + 1).rev() {
                 let j = t + a;
                 let rings = self.rings();
-                let (q, p) = (
-                    <f32 as Bound>::read_at(&rings, &psis, sp.index(j)),
-                    <f32 as Bound>::read_at(&rings, &phis, sf.index(j)),
-                );
-                next = (or(q.0, and(p.0, next.0)), or(q.1, and(p.1, next.1)));
+                let (q, p) = (B::read_at(&rings, &psis, sp.index(j)), B::read_at(&rings, &phis, sf.index(j)));
+                next = (q.0.max(p.0.min(next.0)), q.1.max(p.1.min(next.1)));
                 // The newest seen time is new (its seen part was empty).
                 if write(self, t, next, t == f, t == newest).is_some() {
                     written = t;
