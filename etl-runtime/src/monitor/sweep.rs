@@ -444,10 +444,13 @@ impl Monitor<'_, '_> {
     }
 
     /// The open times `first..=f` of until `n`, `φ U[a,b] ψ` (`operands`
-    /// `[ψ, φ]`), over plain bounds by the part that changed, if its window
-    /// is wider than its operands' delay `d` (`n`'s delay less `b`) and its
-    /// ring has a slot for each open time; the times written. Else `None`:
-    /// [`Monitor::windowed`] then.
+    /// `[ψ, φ]`), by the part that changed, if its window is wider than its
+    /// operands' delay `d` (`n`'s delay less `b`) and its ring has a slot for
+    /// each open time; the times written. Else `None`: [`Monitor::windowed`]
+    /// then. Witnessed bounds need `d = 0` (the oldest times' fold below
+    /// reads the value pass's window, which is plain); `min` and `max` over
+    /// them are those of one total order, so the recurrence gives the window
+    /// sweep's witnesses too.
     ///
     /// A time whose window reaches past `f` (`t + b > f`) has its bounds
     /// from its seen part `[j, f]` (`j = t + a`) by the until recurrence
