@@ -477,11 +477,8 @@ impl Monitor<'_, '_> {
             Sign::default(),
             |_, l| if k + l.delay <= frame { final_sign(&l.ring) } else { l.open_sign(k, now) },
             final_sign,
-            [
-                |a, b| Sign { holds: a.holds && b.holds, fails: a.fails || b.fails },
-                |a, b| Sign { holds: a.holds || b.holds, fails: a.fails && b.fails },
-            ],
-            |a| Sign { holds: a.fails, fails: a.holds },
+            [Sign::and, Sign::or],
+            Sign::not,
         )
     }
 

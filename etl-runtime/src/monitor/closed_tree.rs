@@ -223,15 +223,40 @@ impl Need {
 
 /// A time's sign as far as the frames seen tell: `lo > 0`, `hi < 0` (also
 /// an implicit combination's, [`super::closed_combination`]).
-#[derive(Clone, Copy, Default)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub(super) struct Sign {
     pub(super) holds: bool,
     pub(super) fails: bool,
 }
 
 impl Sign {
+    /// Both signs: a set of signs that leaves either possible.
+    pub(super) const BOTH: Sign = Sign { holds: true, fails: true };
+    pub(super) const NONE: Sign = Sign { holds: false, fails: false };
+
     pub(super) fn decided(self) -> bool {
         self.holds || self.fails
+    }
+    /// `∧`'s sign from its operands' (`min` is monotone).
+    pub(super) fn and(self, other: Sign) -> Sign {
+        Sign { holds: self.holds && other.holds, fails: self.fails || other.fails }
+    }
+    /// `∨`'s.
+    pub(super) fn or(self, other: Sign) -> Sign {
+        Sign { holds: self.holds || other.holds, fails: self.fails && other.fails }
+    }
+    /// `¬`'s.
+    pub(super) fn not(self) -> Sign {
+        Sign { holds: self.fails, fails: self.holds }
+    }
+    /// Both sets of signs together (of a step reached twice).
+    pub(super) fn union(self, other: Sign) -> Sign {
+        Sign { holds: self.holds || other.holds, fails: self.fails || other.fails }
+    }
+    /// Whether a final value `v`'s sign is one of these (0 is neither: it
+    /// decides nothing).
+    pub(super) fn has_sign_of(self, v: f32) -> bool {
+        (self.holds && v > 0.0) || (self.fails && v < 0.0)
     }
     /// Of bounds `[lo, hi]`.
     pub(super) fn of(lo: f32, hi: f32) -> Sign {
@@ -464,18 +489,9 @@ impl<'t> Monitor<'t, '_> {
                 Sign { holds: v > 0.0, fails: v < 0.0 }
             } else {
                 match step.kind {
-                    Kind::And(x, y) => {
-                        let (a, b) = (sign(&signs, x), sign(&signs, y));
-                        Sign { holds: a.holds && b.holds, fails: a.fails || b.fails }
-                    }
-                    Kind::Or(x, y) => {
-                        let (a, b) = (sign(&signs, x), sign(&signs, y));
-                        Sign { holds: a.holds || b.holds, fails: a.fails && b.fails }
-                    }
-                    Kind::Not(x) => {
-                        let a = sign(&signs, x);
-                        Sign { holds: a.fails, fails: a.holds }
-                    }
+                    Kind::And(x, y) => sign(&signs, x).and(sign(&signs, y)),
+                    Kind::Or(x, y) => sign(&signs, x).or(sign(&signs, y)),
+                    Kind::Not(x) => sign(&signs, x).not(),
                     Kind::Window(l) => match w.plan.windows().get(usize::from(l)) {
                         // The last position of the deciding sign inside the seen part `[t + a, f]`.
                         Some(leaf) => {

@@ -12,6 +12,7 @@
 //! several once per combination and frame that has verdicts.
 
 use super::closed::{Root, Shape};
+use super::closed_tree::Sign;
 use super::closed_tree::{MAX_LEAVES, MAX_NODES, Tree};
 use crate::MonitorTable;
 use crate::table::{NodeId, NodeRecord, Op};
@@ -81,37 +82,9 @@ pub(super) struct TreeWalk {
     swept: [SweptLeaf; MAX_LEAVES],
     swept_count: usize,
     /// Each window's node, and which turns of its sign can decide the root
-    /// ([`Signs::needed`]).
+    /// ([`TreeWalk::window_need`]).
     window_nodes: [NodeId; MAX_LEAVES],
-    window_needs: [Signs; MAX_LEAVES],
-}
-
-/// Two signs, `holds` (`> 0`) and `fails` (`< 0`), each there or not: the
-/// signs a step may take at the root's open times, or the turns of a
-/// step's sign that may decide the root.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub(super) struct Signs {
-    pub(super) holds: bool,
-    pub(super) fails: bool,
-}
-
-impl Signs {
-    const BOTH: Signs = Signs { holds: true, fails: true };
-    const NONE: Signs = Signs { holds: false, fails: false };
-
-    fn swapped(self) -> Signs {
-        Signs { holds: self.fails, fails: self.holds }
-    }
-
-    fn or(self, other: Signs) -> Signs {
-        Signs { holds: self.holds || other.holds, fails: self.fails || other.fails }
-    }
-
-    /// Whether a final value `v`'s sign is one of these (0 is neither: it
-    /// decides nothing).
-    pub(super) fn has_sign_of(self, v: f32) -> bool {
-        (self.holds && v > 0.0) || (self.fails && v < 0.0)
-    }
+    window_needs: [Sign; MAX_LEAVES],
 }
 
 impl TreeWalk {
@@ -127,7 +100,7 @@ impl TreeWalk {
         swept: [SweptLeaf { node: NodeId(0), delay: 0 }; MAX_LEAVES],
         swept_count: 0,
         window_nodes: [NodeId(0); MAX_LEAVES],
-        window_needs: [Signs::BOTH; MAX_LEAVES],
+        window_needs: [Sign::BOTH; MAX_LEAVES],
     };
 
     /// Spec `spec`'s combination, rooted at `root`, if it is one
@@ -170,29 +143,23 @@ impl TreeWalk {
     /// range end is below 0 (`G`: may fail, holds only above); `∧`, `∨`, `¬`
     /// from their children's (a superset: their children's signs are taken
     /// as independent).
-    fn possible(&self) -> [Signs; MAX_STEPS] {
-        let mut signs = [Signs::BOTH; MAX_STEPS];
+    fn possible(&self) -> [Sign; MAX_STEPS] {
+        let mut signs = [Sign::BOTH; MAX_STEPS];
         for (i, step) in self.steps().iter().enumerate() {
-            let of = |signs: &[Signs; MAX_STEPS], c: u8| signs.get(usize::from(c)).copied().unwrap_or(Signs::BOTH);
+            let of = |signs: &[Sign; MAX_STEPS], c: u8| signs.get(usize::from(c)).copied().unwrap_or(Sign::BOTH);
             let s = if u64::from(step.delay) < self.delay {
-                Signs::BOTH
+                Sign::BOTH
             } else {
                 match step.kind {
-                    Kind::And(x, y) => {
-                        let (a, b) = (of(&signs, x), of(&signs, y));
-                        Signs { holds: a.holds && b.holds, fails: a.fails || b.fails }
-                    }
-                    Kind::Or(x, y) => {
-                        let (a, b) = (of(&signs, x), of(&signs, y));
-                        Signs { holds: a.holds || b.holds, fails: a.fails && b.fails }
-                    }
-                    Kind::Not(x) => of(&signs, x).swapped(),
+                    Kind::And(x, y) => of(&signs, x).and(of(&signs, y)),
+                    Kind::Or(x, y) => of(&signs, x).or(of(&signs, y)),
+                    Kind::Not(x) => of(&signs, x).not(),
                     Kind::Window(l) => match self.windows().get(usize::from(l)) {
-                        Some(w) if w.eventually() => Signs { holds: true, fails: w.range_end < 0.0 },
-                        Some(w) => Signs { holds: w.range_end > 0.0, fails: true },
-                        None => Signs::BOTH,
+                        Some(w) if w.eventually() => Sign { holds: true, fails: w.range_end < 0.0 },
+                        Some(w) => Sign { holds: w.range_end > 0.0, fails: true },
+                        None => Sign::BOTH,
                     },
-                    Kind::Swept | Kind::Final => Signs::BOTH,
+                    Kind::Swept | Kind::Final => Sign::BOTH,
                 }
             };
             if let Some(slot) = signs.get_mut(i) {
@@ -209,34 +176,34 @@ impl TreeWalk {
     /// fail), a `¬` swaps them. The root's sign at a time changes only where
     /// a leaf's does (`min` and `max` are monotone), so a window's run or
     /// newly final time turning its sign a way no path needs decides nothing.
-    fn needed(&self) -> [Signs; MAX_LEAVES] {
+    fn needed(&self) -> [Sign; MAX_LEAVES] {
         let possible = self.possible();
-        let of = |c: u8| possible.get(usize::from(c)).copied().unwrap_or(Signs::BOTH);
-        let mut need = [Signs::NONE; MAX_STEPS];
+        let of = |c: u8| possible.get(usize::from(c)).copied().unwrap_or(Sign::BOTH);
+        let mut need = [Sign::NONE; MAX_STEPS];
         if let Some(root) = need.get_mut(self.root) {
-            *root = possible.get(self.root).copied().unwrap_or(Signs::BOTH);
+            *root = possible.get(self.root).copied().unwrap_or(Sign::BOTH);
         }
-        let mut windows = [Signs::NONE; MAX_LEAVES];
+        let mut windows = [Sign::NONE; MAX_LEAVES];
         for (i, step) in self.steps().iter().enumerate().rev() {
-            let n = need.get(i).copied().unwrap_or(Signs::BOTH);
-            let mut give = |c: u8, s: Signs| {
+            let n = need.get(i).copied().unwrap_or(Sign::BOTH);
+            let mut give = |c: u8, s: Sign| {
                 if let Some(slot) = need.get_mut(usize::from(c)) {
-                    *slot = slot.or(s);
+                    *slot = slot.union(s);
                 }
             };
             match step.kind {
                 Kind::And(x, y) => {
-                    give(x, Signs { holds: n.holds && of(y).holds, fails: n.fails });
-                    give(y, Signs { holds: n.holds && of(x).holds, fails: n.fails });
+                    give(x, Sign { holds: n.holds && of(y).holds, fails: n.fails });
+                    give(y, Sign { holds: n.holds && of(x).holds, fails: n.fails });
                 }
                 Kind::Or(x, y) => {
-                    give(x, Signs { holds: n.holds, fails: n.fails && of(y).fails });
-                    give(y, Signs { holds: n.holds, fails: n.fails && of(x).fails });
+                    give(x, Sign { holds: n.holds, fails: n.fails && of(y).fails });
+                    give(y, Sign { holds: n.holds, fails: n.fails && of(x).fails });
                 }
-                Kind::Not(x) => give(x, n.swapped()),
+                Kind::Not(x) => give(x, n.not()),
                 Kind::Window(l) => {
                     if let Some(slot) = windows.get_mut(usize::from(l)) {
-                        *slot = slot.or(n);
+                        *slot = slot.union(n);
                     }
                 }
                 Kind::Swept | Kind::Final => {}
@@ -247,9 +214,9 @@ impl TreeWalk {
 
     /// Which turns of window `i`'s sign may decide the root, and its node.
     #[inline]
-    pub(super) fn window_need(&self, i: usize) -> (Signs, NodeId) {
+    pub(super) fn window_need(&self, i: usize) -> (Sign, NodeId) {
         (
-            self.window_needs.get(i).copied().unwrap_or(Signs::BOTH),
+            self.window_needs.get(i).copied().unwrap_or(Sign::BOTH),
             self.window_nodes.get(i).copied().unwrap_or(NodeId(0)),
         )
     }
