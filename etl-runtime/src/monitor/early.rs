@@ -265,6 +265,62 @@ impl<'t> Monitor<'t, '_> {
     pub(super) fn interval_pass(&mut self) {
         let f = self.tick - 1;
         self.swept_from.clear();
+        self.final_values(f);
+        if self.sweeps_open_times {
+            self.open_sweeps(f);
+        }
+        let closed_may_decide = self.closed_pass(f);
+        // Where `Verdicts` starts on this frame's early verdicts: nowhere if
+        // only closed specs can have any and none of them may.
+        self.early_next = if closed_may_decide || !self.plan.open_specs_closed {
+            super::EarlyCursor::START
+        } else {
+            super::EarlyCursor::DONE
+        };
+    }
+
+    /// Writes each ring's final value, that of `t = f − delay`, at slot
+    /// `t mod cap` (no cursor: most nodes need none after it). Before any
+    /// sweep: a node's sweep reads only its operands, and its own ring
+    /// outside this slot.
+    #[inline]
+    fn final_values(&mut self, f: u64) {
+        let signals = self.plan.table.signal_count();
+        let rings = self.plan.table.state_words();
+        for (k, r) in self.plan.formula.iter().map(NodeRecord::new).enumerate() {
+            let cap = r.ring_capacity() as u64;
+            if cap == 0 || r.is_delay() {
+                continue;
+            }
+            let Some(t) = f.checked_sub(r.delay() as u64) else { continue };
+            let (i, slot) = (signals + k, (t % cap) as usize);
+            if self.witnesses {
+                let v = self.witnessed_at(i);
+                let own = self.rings().cursor_at(r.ring_offset(), cap, f);
+                Bound::write(self, &own, slot, (v, v), t == f, true);
+            } else {
+                let v = f32::from_bits(self.state.get(i).copied().unwrap_or(0));
+                self.write(rings + r.ring_offset() + slot * SLOT_WORDS as usize, v, v, t == f, true);
+            }
+        }
+    }
+
+    /// Whether some node's open times are swept by [`Monitor::open_sweeps`]:
+    /// a ring, a delay, and no closed spec keeping it (fixed by the table;
+    /// computed once the closed specs have marked their nodes).
+    pub(super) fn has_open_sweeps(&self) -> bool {
+        let signals = self.plan.table.signal_count();
+        self.plan.formula.iter().map(NodeRecord::new).enumerate().any(|(k, r)| {
+            r.ring_capacity() != 0
+                && !r.is_delay()
+                && r.delay() != 0
+                && !self.kept_by_closed_spec(NodeId((signals + k) as u32))
+        })
+    }
+
+    /// The open times of every node that has them and no closed spec keeps,
+    /// in node order (operands before their readers).
+    fn open_sweeps(&mut self, f: u64) {
         let signals = self.plan.table.signal_count();
         // The past windows over open operands' extrema, in node order.
         self.past_next = self.layout.past;
@@ -274,23 +330,8 @@ impl<'t> Monitor<'t, '_> {
             if cap == 0 || r.is_delay() {
                 continue;
             }
-            let i = signals + k;
-            let n = NodeId(i as u32);
+            let n = NodeId((signals + k) as u32);
             let d = r.delay() as u64;
-            if let Some(t) = f.checked_sub(d) {
-                // The final value's slot, `t mod cap` (no cursor: most nodes
-                // need none after it).
-                let slot = (t % cap) as usize;
-                if self.witnesses {
-                    let v = self.witnessed_at(i);
-                    let own = self.rings().cursor_at(r.ring_offset(), cap, f);
-                    Bound::write(self, &own, slot, (v, v), t == f, true);
-                } else {
-                    let v = f32::from_bits(self.state.get(i).copied().unwrap_or(0));
-                    let at = self.plan.table.state_words() + r.ring_offset() + slot * SLOT_WORDS as usize;
-                    self.write(at, v, v, t == f, true);
-                }
-            }
             // Delay 0: no open times. A closed spec keeps its nodes' own.
             if d == 0 || self.kept_by_closed_spec(n) {
                 continue;
@@ -309,14 +350,6 @@ impl<'t> Monitor<'t, '_> {
                 self.open_times::<f32>(n, op, &own, first_open, f);
             }
         }
-        let closed_may_decide = self.closed_pass(f);
-        // Where `Verdicts` starts on this frame's early verdicts: nowhere if
-        // only closed specs can have any and none of them may.
-        self.early_next = if closed_may_decide || !self.plan.open_specs_closed {
-            super::EarlyCursor::START
-        } else {
-            super::EarlyCursor::DONE
-        };
     }
 
     /// [`Monitor::open_times`] of node `n` (record `r`) if it is a past

@@ -111,6 +111,10 @@ pub struct Monitor<'t, 's> {
     /// operand keeps its extrema (a field, not a local of the pass's loop:
     /// the loop over every node then keeps one register less).
     past_next: usize,
+    /// Whether the interval pass sweeps some node's open times
+    /// ([`Monitor::has_open_sweeps`]; else it writes final values, then runs
+    /// the closed specs). Set by `reset`.
+    sweeps_open_times: bool,
     stats: Stats,
 }
 
@@ -243,6 +247,7 @@ impl<'t, 's> Monitor<'t, 's> {
             tree_walk: tree_walk::TreeWalk::NONE,
             swept_from: early::SweptParts::NONE,
             past_next: 0,
+            sweeps_open_times: false,
             stats: Stats::default(),
         };
         m.reset();
@@ -294,6 +299,7 @@ impl<'t, 's> Monitor<'t, 's> {
             tree_walk: self.tree_walk,
             swept_from: self.swept_from,
             past_next: self.past_next,
+            sweeps_open_times: self.sweeps_open_times,
             stats: self.stats,
         })
     }
@@ -354,6 +360,7 @@ impl<'t, 's> Monitor<'t, 's> {
             self.reset_witnesses();
         }
         self.init_closed();
+        self.sweeps_open_times = self.early && self.has_open_sweeps();
         self.tick = 0;
         self.end = None;
         self.flush_next = 0;
