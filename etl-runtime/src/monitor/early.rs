@@ -265,9 +265,15 @@ impl<'t> Monitor<'t, '_> {
     pub(super) fn interval_pass(&mut self) {
         let f = self.tick - 1;
         self.swept_from.clear();
-        self.final_values(f);
         if self.sweeps_open_times {
             self.open_sweeps(f);
+        } else {
+            // Closed specs alone: the final values, then their pass.
+            for (k, r) in self.plan.formula.iter().map(NodeRecord::new).enumerate() {
+                if r.ring_capacity() != 0 && !r.is_delay() {
+                    self.final_value(k, r, f);
+                }
+            }
         }
         let closed_may_decide = self.closed_pass(f);
         // Where `Verdicts` starts on this frame's early verdicts: nowhere if
@@ -279,29 +285,22 @@ impl<'t> Monitor<'t, '_> {
         };
     }
 
-    /// Writes each ring's final value, that of `t = f − delay`, at slot
-    /// `t mod cap` (no cursor: most nodes need none after it). Before any
-    /// sweep: a node's sweep reads only its operands, and its own ring
-    /// outside this slot.
-    #[inline]
-    fn final_values(&mut self, f: u64) {
-        let signals = self.plan.table.signal_count();
-        let rings = self.plan.table.state_words();
-        for (k, r) in self.plan.formula.iter().map(NodeRecord::new).enumerate() {
-            let cap = r.ring_capacity() as u64;
-            if cap == 0 || r.is_delay() {
-                continue;
-            }
-            let Some(t) = f.checked_sub(r.delay() as u64) else { continue };
-            let (i, slot) = (signals + k, (t % cap) as usize);
-            if self.witnesses {
-                let v = self.witnessed_at(i);
-                let own = self.rings().cursor_at(r.ring_offset(), cap, f);
-                Bound::write(self, &own, slot, (v, v), t == f, true);
-            } else {
-                let v = f32::from_bits(self.state.get(i).copied().unwrap_or(0));
-                self.write(rings + r.ring_offset() + slot * SLOT_WORDS as usize, v, v, t == f, true);
-            }
+    /// Writes the final value of formula node `k` (record `r`, with a ring),
+    /// that of `t = f − delay`, at slot `t mod cap` (no cursor: most nodes
+    /// need none after it).
+    #[inline(always)]
+    fn final_value(&mut self, k: usize, r: NodeRecord<'_>, f: u64) {
+        let cap = r.ring_capacity() as u64;
+        let Some(t) = f.checked_sub(r.delay() as u64) else { return };
+        let (i, slot) = (self.plan.table.signal_count() + k, (t % cap) as usize);
+        if self.witnesses {
+            let v = self.witnessed_at(i);
+            let own = self.rings().cursor_at(r.ring_offset(), cap, f);
+            Bound::write(self, &own, slot, (v, v), t == f, true);
+        } else {
+            let v = f32::from_bits(self.state.get(i).copied().unwrap_or(0));
+            let at = self.plan.table.state_words() + r.ring_offset() + slot * SLOT_WORDS as usize;
+            self.write(at, v, v, t == f, true);
         }
     }
 
@@ -318,8 +317,9 @@ impl<'t> Monitor<'t, '_> {
         })
     }
 
-    /// The open times of every node that has them and no closed spec keeps,
-    /// in node order (operands before their readers).
+    /// Each node's final value, and the open times of every node that has
+    /// them and no closed spec keeps, in node order (operands before their
+    /// readers).
     fn open_sweeps(&mut self, f: u64) {
         let signals = self.plan.table.signal_count();
         // The past windows over open operands' extrema, in node order.
@@ -330,6 +330,7 @@ impl<'t> Monitor<'t, '_> {
             if cap == 0 || r.is_delay() {
                 continue;
             }
+            self.final_value(k, r, f);
             let n = NodeId((signals + k) as u32);
             let d = r.delay() as u64;
             // Delay 0: no open times. A closed spec keeps its nodes' own.
