@@ -55,6 +55,13 @@ use core::fmt;
 
 /// A streaming monitor over a loaded table and caller-supplied state.
 ///
+/// The state lives in the caller's storage; the `Monitor` value itself holds
+/// the table's plan, its position in the trace and the decoded walk of the
+/// last closed combination whose verdicts it was asked for (so that a frame
+/// decodes nothing). It is at most 1024 bytes on `thumbv7em-none-eabihf`
+/// (`examples/firmware` fails to build otherwise) and about 1.3 KB on 64-bit
+/// hosts: on firmware, count it in the stack of the task that owns it.
+///
 /// ```
 /// # fn main() -> Result<(), Box<dyn std::error::Error>> {
 /// # let words = etl_runtime::doc_example_table(); // spec `slow = G[0,9] (speed < 0.5)`

@@ -24,6 +24,12 @@ use heapless::Deque;
 
 mod spec_monitor;
 
+/// The size of a `Monitor` value (its state is the caller's `state` array),
+/// as its doc states: this task's stack holds it. A change that grows it
+/// fails this build until the doc and the budget are updated.
+const MONITOR_BYTES: usize = 1024;
+const _: () = assert!(core::mem::size_of::<Monitor<'static, 'static>>() <= MONITOR_BYTES);
+
 /// Tables are loaded from 4-byte-aligned memory.
 #[repr(C, align(4))]
 struct Aligned<T: ?Sized>(T);
