@@ -380,18 +380,20 @@ impl<'t> Monitor<'t, '_> {
         let r = root.range_end;
         let (run, after, moved) = match root.shape {
             Shape::Eventually if r < 0.0 => (Some(Run::Opening), 0, [q > 0.0, false, false, false]),
+            Shape::Always if r > 0.0 => (Some(Run::Opening), 0, [q < 0.0, false, false, false]),
+            // Plain bounds: the same run without a branch on the signs.
+            Shape::Eventually | Shape::Always if B::PLAIN => return Self::closed_window_tick(w, root, q, f),
             Shape::Eventually => {
                 ((q > 0.0).then_some(Run::Newest), last(w, LAST_PSI_POSITIVE), [q > 0.0, false, false, false])
             }
-            Shape::Always if r > 0.0 => (Some(Run::Opening), 0, [q < 0.0, false, false, false]),
             Shape::Always => {
                 ((q < 0.0).then_some(Run::Newest), last(w, LAST_PSI_POSITIVE), [q < 0.0, false, false, false])
             }
+            Shape::Until if r < 0.0 => (Some(Run::Opening), 0, [q > 0.0, p <= 0.0, q >= 0.0, p < 0.0]),
+            Shape::Until if B::PLAIN => return Self::until_tick(w, root, (q, p), f),
             Shape::Until => {
                 let moved = [q > 0.0, p <= 0.0, q >= 0.0, p < 0.0];
-                if r < 0.0 {
-                    (Some(Run::Opening), 0, moved)
-                } else if q > 0.0 {
+                if q > 0.0 {
                     (Some(Run::UntilHolds), last(w, LAST_PSI_POSITIVE).max(last(w, LAST_PHI_NOT_POSITIVE)), moved)
                 } else if q < 0.0 && p < 0.0 {
                     (Some(Run::UntilFails), last(w, LAST_PSI_NOT_NEGATIVE).max(last(w, LAST_PHI_NEGATIVE)), moved)
@@ -443,6 +445,71 @@ impl<'t> Monitor<'t, '_> {
             bounds.1.store(hi);
         }
         true
+    }
+
+    /// [`Monitor::closed_tick`] of an `F` (`G`) whose operand may be positive
+    /// (negative) unseen, over plain bounds, without a branch on the newest
+    /// value's sign (as [`Monitor::until_tick`]): the run is the open times
+    /// whose seen part starts after the last hit (`F`: `x > 0`, `G`: `x < 0`)
+    /// if `x(f)` is one, and its bounds `x(f)`'s with the unseen range end.
+    #[inline]
+    fn closed_window_tick(w: &mut [u32], root: Root, x: f32, f: u64) -> bool {
+        let Some(w) = w.get_mut(..CLOSED_WORDS) else { return false };
+        let at = LAST + 2 * LAST_PSI_POSITIVE;
+        let last = u64::from(w[at]) | (u64::from(w[at + 1]) << 32);
+        let hit = if root.eventually() { x > 0.0 } else { x < 0.0 };
+        let first = (f + 1).saturating_sub(root.delay);
+        let from = (first + root.window_lo).max(last);
+        let decided = hit & (from <= f);
+        let (run_first, run_len) = if decided { (from - root.window_lo, f - from + 1) } else { (0, 0) };
+        let split = |v: u64| [v as u32, (v >> 32) as u32];
+        w[RUN_FIRST..RUN_FIRST + 2].copy_from_slice(&split(run_first));
+        w[RUN_LEN..RUN_LEN + 2].copy_from_slice(&split(run_len));
+        w[RUN_KIND] = u32::from(decided).wrapping_neg() & Run::Newest as u32;
+        let mask = u64::from(hit).wrapping_neg();
+        w[at..at + 2].copy_from_slice(&split(last ^ ((last ^ (f + 1)) & mask)));
+        // The newest value decides the run: it is every run time's fold.
+        let (lo, hi) = root.shape.with_unseen(x, x, <f32 as Bound>::TOP, root.range_end);
+        w[RUN_BOUNDS] = lo.to_bits();
+        w[RUN_BOUNDS + 1] = hi.to_bits();
+        decided
+    }
+
+    /// [`Monitor::closed_tick`] of an until whose `ψ` may be positive unseen
+    /// (`range(ψ).hi ≥ 0`), over plain bounds, without a branch on the values' signs: every word
+    /// is written either way, from selects (the signs are the data's; a
+    /// mispredicted branch costs more than these writes). The run's bounds
+    /// are `(ψ(f), φ(f))`, stored whether or not there is a run (read only
+    /// if there is). Whether the run has a time.
+    #[inline]
+    fn until_tick(w: &mut [u32], root: Root, (q, p): (f32, f32), f: u64) -> bool {
+        let Some(w) = w.get_mut(..CLOSED_WORDS) else { return false };
+        let last = |w: &[u32], i: usize| u64::from(w[LAST + 2 * i]) | (u64::from(w[LAST + 2 * i + 1]) << 32);
+        let (holds, fails) = (q > 0.0, (q < 0.0) & (p < 0.0));
+        // Satisfied by `ψ(f)`: the `s` after the last `φ ≤ 0` and the last
+        // `ψ > 0`; violated: after the last `φ < 0` and the last `ψ ≥ 0`.
+        let after = if holds {
+            last(w, LAST_PSI_POSITIVE).max(last(w, LAST_PHI_NOT_POSITIVE))
+        } else {
+            last(w, LAST_PSI_NOT_NEGATIVE).max(last(w, LAST_PHI_NEGATIVE))
+        };
+        let first = (f + 1).saturating_sub(root.delay);
+        let from = (first + root.window_lo).max(after);
+        let decided = (holds | fails) & (from <= f);
+        let (run_first, run_len) = if decided { (from - root.window_lo, f - from + 1) } else { (0, 0) };
+        let kind = if holds { Run::UntilHolds as u32 } else { Run::UntilFails as u32 };
+        let split = |v: u64| [v as u32, (v >> 32) as u32];
+        w[RUN_FIRST..RUN_FIRST + 2].copy_from_slice(&split(run_first));
+        w[RUN_LEN..RUN_LEN + 2].copy_from_slice(&split(run_len));
+        w[RUN_KIND] = if decided { kind } else { 0 };
+        for (i, moved) in [q > 0.0, p <= 0.0, q >= 0.0, p < 0.0].into_iter().enumerate() {
+            // A mask, not `if`: the compiler makes a branch of that.
+            let (old, mask) = (last(w, i), u64::from(moved).wrapping_neg());
+            w[LAST + 2 * i..LAST + 2 * i + 2].copy_from_slice(&split(old ^ ((old ^ (f + 1)) & mask)));
+        }
+        w[RUN_BOUNDS] = q.to_bits();
+        w[RUN_BOUNDS + 1] = p.to_bits();
+        decided
     }
 
     /// The early verdict at `offset` in closed spec `s`'s run of this frame

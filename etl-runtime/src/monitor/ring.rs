@@ -153,12 +153,11 @@ impl Stepper {
 /// sign became certain is flagged decided, and new at this frame, once.
 #[inline(always)]
 pub(super) fn write_slot([l, h, flags]: &mut [u32; 3], lo: f32, hi: f32, fresh: bool, is_final: bool) {
-    let mut kept = if fresh { 0 } else { *flags & DECIDED };
-    let decided = lo > 0.0 || hi < 0.0;
-    if decided && kept & DECIDED == 0 && !is_final {
-        kept = DECIDED | NEW;
-    }
-    (*l, *h, *flags) = (lo.to_bits(), hi.to_bits(), kept);
+    // Masks, not branches: `fresh` and the signs are the data's (a
+    // mispredicted branch costs more than the whole write).
+    let kept = *flags & DECIDED & u32::from(!fresh).wrapping_neg();
+    let newly = ((lo > 0.0) | (hi < 0.0)) & (kept == 0) & !is_final;
+    (*l, *h, *flags) = (lo.to_bits(), hi.to_bits(), kept | (u32::from(newly).wrapping_neg() & (DECIDED | NEW)));
 }
 
 /// Word of a ring slot's flags.
