@@ -324,15 +324,15 @@ impl<'t> Monitor<'t, '_> {
             let decides = if leaf.eventually { v > 0.0 } else { v < 0.0 };
             let first = (f + 1).saturating_sub(leaf.delay);
             let from = (first + leaf.window_lo).max(leaf.last);
-            let (run_first, run_len) =
-                if decides && from <= f { (from - leaf.window_lo, f - from + 1) } else { (0, 0) };
+            // Selects and a mask, not branches: the sign is the data's.
+            let run = decides & (from <= f);
+            let (run_first, run_len) = if run { (from - leaf.window_lo, f - from + 1) } else { (0, 0) };
+            let last = leaf.last ^ ((leaf.last ^ (f + 1)) & u64::from(decides).wrapping_neg());
             let split = |v: u64| [v as u32, (v >> 32) as u32];
             if let Some(w) = self.state.get_mut(at..at + LEAF_WORDS) {
                 w[L_RUN_FIRST..L_RUN_FIRST + 2].copy_from_slice(&split(run_first));
                 w[L_RUN_LEN..L_RUN_LEN + 2].copy_from_slice(&split(run_len));
-                if decides {
-                    w[L_LAST..L_LAST + 2].copy_from_slice(&split(f + 1));
-                }
+                w[L_LAST..L_LAST + 2].copy_from_slice(&split(last));
             }
         }
         let Some((root, _)) = self.tree_root(base) else { return };
