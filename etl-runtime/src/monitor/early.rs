@@ -602,7 +602,12 @@ impl<'t> Monitor<'t, '_> {
         self.early && self.early_next.spec < self.plan.table.spec_count()
     }
 
-    /// The next early verdict of this frame, for [`crate::Verdicts`].
+    /// The next early verdict of this frame, for [`crate::Verdicts`]. Inline:
+    /// `Verdicts::next` is, in the caller's crate, and a call here from there
+    /// cost a fifth of the early step (its verdict returned through memory;
+    /// `cargo bench --bench suite -- early`: `G[0,50] p` 2.9× → 2.6× the
+    /// plain step, `G[0,30](p → F[0,10] q)` 12.8× → 9.3×).
+    #[inline]
     pub(super) fn next_early_verdict(&mut self) -> Option<Verdict> {
         if self.end.is_some() {
             return None;
