@@ -28,6 +28,7 @@ mod past_part;
 mod plan;
 mod ring;
 mod sweep;
+mod swept_parts;
 mod tree_walk;
 mod verdict;
 mod walk_witnessed;
