@@ -160,6 +160,14 @@ impl Shape {
     }
 }
 
+/// A last position after frame `f`: `f + 1` if the operand `moved` there
+/// (had the sign it keeps), else `last` — by a mask, not a branch (the sign
+/// is the data's; `if moved` compiles to a branch).
+#[inline(always)]
+pub(super) fn last_moved(last: u64, moved: bool, f: u64) -> u64 {
+    last ^ ((last ^ (f + 1)) & u64::from(moved).wrapping_neg())
+}
+
 /// The [`SHAPE`] word of a combination of windows ([`super::closed_tree`]).
 pub(super) const TREE: u32 = 4;
 /// The [`SHAPE`] word of a window over an operand with open times ([`super::closed_nested`]).
@@ -466,8 +474,7 @@ impl<'t> Monitor<'t, '_> {
         w[RUN_FIRST..RUN_FIRST + 2].copy_from_slice(&split(run_first));
         w[RUN_LEN..RUN_LEN + 2].copy_from_slice(&split(run_len));
         w[RUN_KIND] = u32::from(decided).wrapping_neg() & Run::Newest as u32;
-        let mask = u64::from(hit).wrapping_neg();
-        w[at..at + 2].copy_from_slice(&split(last ^ ((last ^ (f + 1)) & mask)));
+        w[at..at + 2].copy_from_slice(&split(last_moved(last, hit, f)));
         // The newest value decides the run: it is every run time's fold.
         let (lo, hi) = root.shape.with_unseen(x, x, <f32 as Bound>::TOP, root.range_end);
         w[RUN_BOUNDS] = lo.to_bits();
@@ -476,11 +483,11 @@ impl<'t> Monitor<'t, '_> {
     }
 
     /// [`Monitor::closed_tick`] of an until whose `ψ` may be positive unseen
-    /// (`range(ψ).hi ≥ 0`), over plain bounds, without a branch on the values' signs: every word
-    /// is written either way, from selects (the signs are the data's; a
-    /// mispredicted branch costs more than these writes). The run's bounds
-    /// are `(ψ(f), φ(f))`, stored whether or not there is a run (read only
-    /// if there is). Whether the run has a time.
+    /// (`range(ψ).hi ≥ 0`), over plain bounds, without a branch on the
+    /// values' signs: every word is written either way, from selects (the
+    /// signs are the data's; a mispredicted branch costs more than these
+    /// writes). The run's bounds are `(ψ(f), φ(f))`, stored whether or not
+    /// there is a run (read only if there is). Whether the run has a time.
     #[inline]
     fn until_tick(w: &mut [u32], root: Root, (q, p): (f32, f32), f: u64) -> bool {
         let Some(w) = w.get_mut(..CLOSED_WORDS) else { return false };
@@ -503,9 +510,8 @@ impl<'t> Monitor<'t, '_> {
         w[RUN_LEN..RUN_LEN + 2].copy_from_slice(&split(run_len));
         w[RUN_KIND] = if decided { kind } else { 0 };
         for (i, moved) in [q > 0.0, p <= 0.0, q >= 0.0, p < 0.0].into_iter().enumerate() {
-            // A mask, not `if`: the compiler makes a branch of that.
-            let (old, mask) = (last(w, i), u64::from(moved).wrapping_neg());
-            w[LAST + 2 * i..LAST + 2 * i + 2].copy_from_slice(&split(old ^ ((old ^ (f + 1)) & mask)));
+            let kept = last_moved(last(w, i), moved, f);
+            w[LAST + 2 * i..LAST + 2 * i + 2].copy_from_slice(&split(kept));
         }
         w[RUN_BOUNDS] = q.to_bits();
         w[RUN_BOUNDS + 1] = p.to_bits();

@@ -327,7 +327,7 @@ impl<'t> Monitor<'t, '_> {
             // Selects and a mask, not branches: the sign is the data's.
             let run = decides & (from <= f);
             let (run_first, run_len) = if run { (from - leaf.window_lo, f - from + 1) } else { (0, 0) };
-            let last = leaf.last ^ ((leaf.last ^ (f + 1)) & u64::from(decides).wrapping_neg());
+            let last = super::closed::last_moved(leaf.last, decides, f);
             let split = |v: u64| [v as u32, (v >> 32) as u32];
             if let Some(w) = self.state.get_mut(at..at + LEAF_WORDS) {
                 w[L_RUN_FIRST..L_RUN_FIRST + 2].copy_from_slice(&split(run_first));
