@@ -430,8 +430,7 @@ impl<'t> Monitor<'t, '_> {
         // `F` and `G` keep one last position, until four.
         let kept_lasts = if root.shape == Shape::Until { moved.len() } else { 1 };
         for (i, moved) in moved.into_iter().enumerate().take(kept_lasts) {
-            // Written either way: a select, not a branch on the values' signs.
-            let kept = if moved { f + 1 } else { last(w, i) };
+            let kept = last_moved(last(w, i), moved, f);
             w[LAST + 2 * i..LAST + 2 * i + 2].copy_from_slice(&split(kept));
         }
         if run_len == 0 {
