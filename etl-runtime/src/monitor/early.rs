@@ -211,8 +211,8 @@ impl<'t> Monitor<'t, '_> {
         }
         let closed_may_decide = self.closed_pass(f);
         // Where `Verdicts` starts on this frame's early verdicts: nowhere if
-        // only closed specs can have any and none of them may.
-        // (A mask, not a branch: whether a closed spec may decide is the data's.)
+        // only closed specs can have any and none of them may (by a mask, not
+        // a branch: whether one may is the data's).
         let any = closed_may_decide | !self.plan.open_specs_closed;
         let spec = super::EarlyCursor::DONE.spec & usize::from(!any).wrapping_neg();
         self.early_next = super::EarlyCursor { spec, ..super::EarlyCursor::START };
