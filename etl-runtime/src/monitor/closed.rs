@@ -160,6 +160,20 @@ impl Shape {
     }
 }
 
+/// This frame's run of a window of first offset `window_lo` and delay
+/// `delay` whose newest value `decides`: the open times `t ∈ (f − delay, f]`
+/// whose seen part `[t + a, f]` starts at or after `after` (a last position
+/// plus one: no earlier start is still undecided) — whether there is one,
+/// its first time and its length (`0, 0` if none), by selects.
+#[inline(always)]
+pub(super) fn run_after(decides: bool, after: u64, window_lo: u64, delay: u64, f: u64) -> (bool, u64, u64) {
+    let first = (f + 1).saturating_sub(delay);
+    let from = (first + window_lo).max(after);
+    let run = decides & (from <= f);
+    let (run_first, run_len) = if run { (from - window_lo, f - from + 1) } else { (0, 0) };
+    (run, run_first, run_len)
+}
+
 /// A last position after frame `f`: `f + 1` if the operand `moved` there
 /// (had the sign it keeps), else `last` — by a mask, not a branch (the sign
 /// is the data's; `if moved` compiles to a branch).
@@ -414,12 +428,11 @@ impl<'t> Monitor<'t, '_> {
         // `s = t + a`. The run: `t = f` alone as it opens, or the times whose
         // `s` lies in `[max(first + a, after), f]` (`after` is a last
         // position plus one: no earlier `s` is still undecided).
-        let first = (f + 1).saturating_sub(root.delay);
         let (run_first, run_len) = match run {
             Some(Run::Opening) => (f, 1),
             Some(Run::Newest | Run::UntilHolds | Run::UntilFails) => {
-                let from = (first + root.window_lo).max(after);
-                if from > f { (0, 0) } else { (from - root.window_lo, f - from + 1) }
+                let (_, first, len) = run_after(true, after, root.window_lo, root.delay, f);
+                (first, len)
             }
             None => (0, 0),
         };
@@ -465,10 +478,7 @@ impl<'t> Monitor<'t, '_> {
         let at = LAST + 2 * LAST_PSI_POSITIVE;
         let last = u64::from(w[at]) | (u64::from(w[at + 1]) << 32);
         let hit = if root.eventually() { x > 0.0 } else { x < 0.0 };
-        let first = (f + 1).saturating_sub(root.delay);
-        let from = (first + root.window_lo).max(last);
-        let decided = hit & (from <= f);
-        let (run_first, run_len) = if decided { (from - root.window_lo, f - from + 1) } else { (0, 0) };
+        let (decided, run_first, run_len) = run_after(hit, last, root.window_lo, root.delay, f);
         let split = |v: u64| [v as u32, (v >> 32) as u32];
         w[RUN_FIRST..RUN_FIRST + 2].copy_from_slice(&split(run_first));
         w[RUN_LEN..RUN_LEN + 2].copy_from_slice(&split(run_len));
@@ -499,10 +509,7 @@ impl<'t> Monitor<'t, '_> {
         } else {
             last(w, LAST_PSI_NOT_NEGATIVE).max(last(w, LAST_PHI_NEGATIVE))
         };
-        let first = (f + 1).saturating_sub(root.delay);
-        let from = (first + root.window_lo).max(after);
-        let decided = (holds | fails) & (from <= f);
-        let (run_first, run_len) = if decided { (from - root.window_lo, f - from + 1) } else { (0, 0) };
+        let (decided, run_first, run_len) = run_after(holds | fails, after, root.window_lo, root.delay, f);
         let kind = if holds { Run::UntilHolds as u32 } else { Run::UntilFails as u32 };
         let split = |v: u64| [v as u32, (v >> 32) as u32];
         w[RUN_FIRST..RUN_FIRST + 2].copy_from_slice(&split(run_first));

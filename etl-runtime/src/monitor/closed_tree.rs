@@ -322,11 +322,8 @@ impl<'t> Monitor<'t, '_> {
             // The newest value decides the window's open times after the
             // last one of its sign (see `closed`): `x > 0` for `F`, `x < 0` for `G`.
             let decides = if leaf.eventually { v > 0.0 } else { v < 0.0 };
-            let first = (f + 1).saturating_sub(leaf.delay);
-            let from = (first + leaf.window_lo).max(leaf.last);
             // Selects and a mask, not branches: the sign is the data's.
-            let run = decides & (from <= f);
-            let (run_first, run_len) = if run { (from - leaf.window_lo, f - from + 1) } else { (0, 0) };
+            let (_, run_first, run_len) = super::closed::run_after(decides, leaf.last, leaf.window_lo, leaf.delay, f);
             let last = super::closed::last_moved(leaf.last, decides, f);
             let split = |v: u64| [v as u32, (v >> 32) as u32];
             if let Some(w) = self.state.get_mut(at..at + LEAF_WORDS) {

@@ -169,6 +169,13 @@ impl Bound for Witnessed {
     }
 }
 
+/// Whether node record `r` has an interval ring of its own (a delay line
+/// reads its base's): the interval pass writes its final values.
+#[inline(always)]
+fn has_own_ring(r: NodeRecord<'_>) -> bool {
+    r.ring_capacity() != 0 && !r.is_delay()
+}
+
 impl<'t> Monitor<'t, '_> {
     /// The interval rings, to read.
     pub(super) fn rings(&self) -> Rings<'_, 't> {
@@ -204,7 +211,7 @@ impl<'t> Monitor<'t, '_> {
         } else {
             // Closed specs alone: the final values, then their pass.
             for (k, r) in self.plan.formula.iter().map(NodeRecord::new).enumerate() {
-                if r.ring_capacity() != 0 && !r.is_delay() {
+                if has_own_ring(r) {
                     self.final_value(k, r, f);
                 }
             }
@@ -242,12 +249,15 @@ impl<'t> Monitor<'t, '_> {
     /// computed once the closed specs have marked their nodes).
     pub(super) fn has_open_sweeps(&self) -> bool {
         let signals = self.plan.table.signal_count();
-        self.plan.formula.iter().map(NodeRecord::new).enumerate().any(|(k, r)| {
-            r.ring_capacity() != 0
-                && !r.is_delay()
-                && r.delay() != 0
-                && !self.kept_by_closed_spec(NodeId((signals + k) as u32))
-        })
+        let mut formula = self.plan.formula.iter().map(NodeRecord::new).enumerate();
+        formula.any(|(k, r)| has_own_ring(r) && self.sweeps(NodeId((signals + k) as u32), r))
+    }
+
+    /// Whether [`Monitor::open_sweeps`] sweeps node `n` (record `r`, with its
+    /// own ring): it has open times (a delay) and no closed spec keeps them.
+    #[inline(always)]
+    fn sweeps(&self, n: NodeId, r: NodeRecord<'_>) -> bool {
+        r.delay() != 0 && !self.kept_by_closed_spec(n)
     }
 
     /// Each node's final value, and the open times of every node that has
@@ -259,17 +269,16 @@ impl<'t> Monitor<'t, '_> {
         self.past_next = self.layout.past;
         // Each record's words read once (no table accessor per field).
         for (k, r) in self.plan.formula.iter().map(NodeRecord::new).enumerate() {
-            let cap = r.ring_capacity() as u64;
-            if cap == 0 || r.is_delay() {
+            if !has_own_ring(r) {
                 continue;
             }
             self.final_value(k, r, f);
             let n = NodeId((signals + k) as u32);
-            let d = r.delay() as u64;
             // Delay 0: no open times. A closed spec keeps its nodes' own.
-            if d == 0 || self.kept_by_closed_spec(n) {
+            if !self.sweeps(n, r) {
                 continue;
             }
+            let (cap, d) = (r.ring_capacity() as u64, r.delay() as u64);
             let own = self.rings().cursor_at(r.ring_offset(), cap, f);
             // Past windows with a delay (and so a ring, and kept by no closed
             // spec) all come this far: their extrema in node order.
