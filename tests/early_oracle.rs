@@ -594,6 +594,59 @@ fn combinations_needing_some_bounds_are_the_old_passes() {
     run_then_reset(&words, 4, frames, 12);
 }
 
+/// Two windows under one `∧` or `∨` (`monitor/closed_pair.rs`: the
+/// commonest combination, its plain verdicts read from its state words
+/// alone) — every pairing of `F` and `G` in both orders, under both, with
+/// windows of one delay and of two (a delay line), offset windows, an
+/// operand shared by both windows, operands over a declared range (whose
+/// range ends may decide a time as it opens, or while it is open) and over
+/// an unbounded one — beside a combination that is not a pair and a single
+/// window (each closed spec's state after the one before) — against the old
+/// pass, with witnesses (the general walks) and without.
+#[test]
+fn pairs_of_windows_are_the_old_passes() {
+    // A window read by two specs keeps its open times on the sweep: each
+    // spec's thresholds are its own (`+ k / 128`, exact in `f32`).
+    let windows = [
+        ("F", "[0, 4]", "x >", 0.2),
+        ("G", "[0, 6]", "z >", -0.5),
+        ("F", "[2, 5]", "z >", 0.25),
+        ("G", "[1, 3]", "x >=", -0.5),
+        ("G", "[0, 4]", "x >=", -1.5),
+        ("F", "[0, 3]", "x >=", 1.5),
+    ];
+    // Every ordered pairing, one table for each of `∧` and `∨`.
+    for op in ["&&", "||"] {
+        let mut specs = Vec::new();
+        for a in &windows {
+            for b in &windows {
+                let k = specs.len() as f32 / 128.0;
+                specs.push(format!("{}{} ({} {}) {op} {}{} ({} {})", a.0, a.1, a.2, a.3 + k, b.0, b.1, b.2, b.3 - k));
+            }
+        }
+        // One operand under both windows.
+        specs.push(format!("F[0, 3] (x > 0.05) {op} G[0, 5] (x > 0.05)"));
+        specs.push("(F[0, 4] (x > 0) && G[0, 4] (z > 0)) || G[0, 2] (x > 0.5)".to_string());
+        specs.push("G[0, 5] (z > 0)".to_string());
+        let mut src = String::from("input x: f32 in [-1, 1]\ninput z: f32\n");
+        for (i, spec) in specs.iter().enumerate() {
+            src += &format!("spec s{i} = {spec}\n");
+        }
+        let words = etl::compiler::compile_source(&src, ".".as_ref()).unwrap_or_else(|d| panic!("{}", d[0].message));
+        let (table, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&words)).unwrap();
+        let closed = table.closed_specs();
+        assert_eq!(closed, (1u64 << specs.len()) - 1, "every spec is closed: {closed:b}");
+        let values = [0.0f32, 0.5, 1.0, 0.25, -0.75, 0.75, -1.0, 0.0, 0.6, 0.1, -0.3, 0.3];
+        let frames: Vec<f32> = (0..90)
+            .flat_map(|i| {
+                let at = |k: usize| values[(i * k + k / 2) % values.len()];
+                [at(1), (at(5) - 0.1) * 3.0]
+            })
+            .collect();
+        run_then_reset(&words, 2, frames, 20);
+    }
+}
+
 /// 90 frames of `(x, z)`: `z` rising for a stretch (every open time of a
 /// window over it changes), then falling, then back and forth; `x` over its
 /// range `[-1, 1]`.

@@ -41,6 +41,7 @@
 //! spec's open times.
 
 use super::Monitor;
+use super::closed_pair::PAIR;
 use super::closed_past::PAST;
 use super::early::Bound;
 use crate::table::{NodeId, Op, SpecId};
@@ -309,7 +310,7 @@ impl<'t> Monitor<'t, '_> {
                 continue;
             }
             let Some(Window { shape, psi, phi, window }) = Window::of(table.node(root)) else {
-                self.init_tree(base, root, delay, &mut mark);
+                self.init_tree(s, base, root, delay, &mut mark);
                 continue;
             };
             mark(self, root);
@@ -372,7 +373,7 @@ impl<'t> Monitor<'t, '_> {
             let shape = self.state.get(base + SHAPE).copied();
             // A single window first: the commonest, and the cheapest frame.
             any |= match shape {
-                Some(TREE) => {
+                Some(TREE | PAIR) => {
                     self.tree_tick(base, f);
                     true
                 }
@@ -539,7 +540,8 @@ impl<'t> Monitor<'t, '_> {
         // `Verdicts` sees the end without another call).
         let last_at_newest = |(v, next): (super::Verdict, u64)| (v, (v.t < v.frame).then_some(next));
         match self.state.get(base + SHAPE).copied() {
-            Some(TREE) => return self.tree_verdict(s, base, offset).map(last_at_newest),
+            Some(PAIR) if !self.witnesses => return self.pair_verdict(s, base, offset).map(last_at_newest),
+            Some(TREE | PAIR) => return self.tree_verdict(s, base, offset).map(last_at_newest),
             Some(NESTED) => return self.nested_verdict(s, base, offset).map(last_at_newest),
             Some(PAST) => return self.past_verdict(s, base, offset),
             _ => {}

@@ -49,20 +49,20 @@ const LEAF_COUNT: usize = 2;
 /// How many swept leaves, whose slots follow the windows' (their node and
 /// delay words only).
 const SWEPT_COUNT: usize = 3;
-const LEAVES: usize = 6;
+pub(super) const LEAVES: usize = 6;
 /// A window's words: its node, shape, operand, first window offset, delay,
 /// the last position (plus one) whose value decides it (`F`: `x > 0`, `G`:
 /// `x < 0`), and this frame's run (first time, length). (What else its walks
 /// need, its range end, is the walk's: [`TreeWalk`].)
-const LEAF_WORDS: usize = 11;
-const L_NODE: usize = 0;
-const L_SHAPE: usize = 1;
-const L_X: usize = 2;
-const L_WINDOW_LO: usize = 3;
-const L_DELAY: usize = 4;
-const L_LAST: usize = 5;
-const L_RUN_FIRST: usize = 7;
-const L_RUN_LEN: usize = 9;
+pub(super) const LEAF_WORDS: usize = 11;
+pub(super) const L_NODE: usize = 0;
+pub(super) const L_SHAPE: usize = 1;
+pub(super) const L_X: usize = 2;
+pub(super) const L_WINDOW_LO: usize = 3;
+pub(super) const L_DELAY: usize = 4;
+pub(super) const L_LAST: usize = 5;
+pub(super) const L_RUN_FIRST: usize = 7;
+pub(super) const L_RUN_LEN: usize = 9;
 
 /// Words of a closed spec's state: a combination's, the larger layout.
 pub(crate) const TREE_WORDS: usize = {
@@ -187,29 +187,6 @@ impl Tree {
     }
 }
 
-/// A window of a combination, from its words.
-#[derive(Clone, Copy)]
-struct Leaf {
-    eventually: bool,
-    x: NodeId,
-    window_lo: u64,
-    delay: u64,
-    last: u64,
-}
-
-impl Leaf {
-    fn of(w: &[u32]) -> Option<Leaf> {
-        let long = |at: usize| Some(u64::from(*w.get(at)?) | (u64::from(*w.get(at + 1)?) << 32));
-        Some(Leaf {
-            eventually: *w.get(L_SHAPE)? == Shape::Eventually as u32,
-            x: NodeId(*w.get(L_X)?),
-            window_lo: u64::from(*w.get(L_WINDOW_LO)?),
-            delay: u64::from(*w.get(L_DELAY)?),
-            last: long(L_LAST)?,
-        })
-    }
-}
-
 /// Which of a node's bounds a walk needs.
 #[derive(Clone, Copy)]
 struct Need {
@@ -264,11 +241,31 @@ impl Sign {
     }
 }
 
+/// A combination's window `w` (its words) at frame `f`, its operand's
+/// newest value `v`: this frame's run and the last position moved on.
+#[inline(always)]
+pub(super) fn leaf_tick(w: &mut [u32; LEAF_WORDS], v: f32, f: u64) {
+    let long = |w: &[u32; LEAF_WORDS], k: usize| u64::from(w[k]) | (u64::from(w[k + 1]) << 32);
+    // The newest value decides the window's open times after the last one
+    // of its sign (see `closed`): `x > 0` for `F`, `x < 0` for `G`.
+    let decides = if w[L_SHAPE] == Shape::Eventually as u32 { v > 0.0 } else { v < 0.0 };
+    // Selects and a mask, not branches: the sign is the data's.
+    let last = long(w, L_LAST);
+    let (_, run_first, run_len) =
+        super::closed::run_after(decides, last, u64::from(w[L_WINDOW_LO]), u64::from(w[L_DELAY]), f);
+    let last = super::closed::last_moved(last, decides, f);
+    let split = |v: u64| [v as u32, (v >> 32) as u32];
+    w[L_RUN_FIRST..L_RUN_FIRST + 2].copy_from_slice(&split(run_first));
+    w[L_RUN_LEN..L_RUN_LEN + 2].copy_from_slice(&split(run_len));
+    w[L_LAST..L_LAST + 2].copy_from_slice(&split(last));
+}
+
 impl<'t> Monitor<'t, '_> {
     /// Writes a combination's state at `base` (its words zeroed) and marks
     /// its nodes as kept here.
     pub(super) fn init_tree(
         &mut self,
+        s: usize,
         base: usize,
         root: NodeId,
         delay: u32,
@@ -305,6 +302,8 @@ impl<'t> Monitor<'t, '_> {
             put(self, at + L_WINDOW_LO, window.lo);
             put(self, at + L_DELAY, table.node_delay(n));
         }
+        // Two windows under one `∧` or `∨`: a pair ([`super::closed_pair`]).
+        self.init_pair(s, base, root);
     }
 
     fn tree_root(&self, base: usize) -> Option<(NodeId, u64)> {
@@ -317,19 +316,10 @@ impl<'t> Monitor<'t, '_> {
         let count = self.state.get(base + LEAF_COUNT).map_or(0, |&c| (c as usize).min(MAX_LEAVES));
         for i in 0..count {
             let at = base + LEAVES + i * LEAF_WORDS;
-            let Some(leaf) = self.state.get(at..at + LEAF_WORDS).and_then(Leaf::of) else { continue };
-            let v = f32::from_bits(self.state.get(leaf.x.index()).copied().unwrap_or(0));
-            // The newest value decides the window's open times after the
-            // last one of its sign (see `closed`): `x > 0` for `F`, `x < 0` for `G`.
-            let decides = if leaf.eventually { v > 0.0 } else { v < 0.0 };
-            // Selects and a mask, not branches: the sign is the data's.
-            let (_, run_first, run_len) = super::closed::run_after(decides, leaf.last, leaf.window_lo, leaf.delay, f);
-            let last = super::closed::last_moved(leaf.last, decides, f);
-            let split = |v: u64| [v as u32, (v >> 32) as u32];
-            if let Some(w) = self.state.get_mut(at..at + LEAF_WORDS) {
-                w[L_RUN_FIRST..L_RUN_FIRST + 2].copy_from_slice(&split(run_first));
-                w[L_RUN_LEN..L_RUN_LEN + 2].copy_from_slice(&split(run_len));
-                w[L_LAST..L_LAST + 2].copy_from_slice(&split(last));
+            let Some(&x) = self.state.get(at + L_X) else { continue };
+            let v = f32::from_bits(self.state.get(x as usize).copied().unwrap_or(0));
+            if let Some(w) = self.state.get_mut(at..at + LEAF_WORDS).and_then(|w| w.try_into().ok()) {
+                leaf_tick(w, v, f);
             }
         }
         let Some((root, _)) = self.tree_root(base) else { return };
@@ -378,8 +368,15 @@ impl<'t> Monitor<'t, '_> {
     /// The first word of `step`'s ring slot for time `t`.
     #[inline]
     fn slot_word(&self, step: Step, t: u64) -> usize {
-        let cap = u64::from(step.cap).max(1);
-        self.plan.table.state_words() + step.ring as usize + (t % cap) as usize * SLOT_WORDS as usize
+        self.ring_slot_word(step.ring, step.cap, t)
+    }
+
+    /// The first word of the slot for time `t` of the ring at offset `ring`
+    /// (in the early state) with `cap` slots.
+    #[inline(always)]
+    pub(super) fn ring_slot_word(&self, ring: u32, cap: u32, t: u64) -> usize {
+        let cap = u64::from(cap).max(1);
+        self.plan.table.state_words() + ring as usize + (t % cap) as usize * SLOT_WORDS as usize
     }
 
     /// `step`'s bounds at `t` in its ring: its final value, or a swept

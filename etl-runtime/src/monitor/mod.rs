@@ -15,6 +15,7 @@ mod closed;
 mod closed_combination;
 mod closed_inner;
 mod closed_nested;
+mod closed_pair;
 mod closed_past;
 mod closed_tree;
 mod early;
