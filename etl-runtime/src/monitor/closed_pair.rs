@@ -13,8 +13,9 @@
 //! window's sign may decide the root, the rings), written at `reset` in
 //! the words of the two windows a pair does not have. A call reads one
 //! slice, and a time's sign and bounds are two windows' and one `min` or
-//! `max`: `cargo bench --bench suite -- early` measured
-//! `F[0,20] p ∧ G[0,50] q` at 4.0–4.4× the plain step through the walks.
+//! `max`. `cargo bench --bench suite -- early` measured
+//! `F[0,20] p ∧ G[0,50] q` at 4.0–4.4× the plain step through the walks,
+//! and at 3.1–3.3× here (docs/PERFORMANCE.md).
 //!
 //! The candidates are the walks' ([`Monitor::tree_verdict`]): each window's
 //! run where its turn may decide the root ([`TreeWalk::window_need`]), its
