@@ -80,15 +80,6 @@ fn pair_of(walk: &TreeWalk) -> Option<(bool, [(usize, Step); 2])> {
     Some((or, [side(x)?, side(y)?]))
 }
 
-/// A window's sign at a time no frame of which is seen: its range end's.
-fn opening_sign(eventually: bool, range_end: f32) -> Sign {
-    if eventually {
-        Sign { holds: false, fails: range_end < 0.0 }
-    } else {
-        Sign { holds: range_end > 0.0, fails: false }
-    }
-}
-
 /// One operand after frame `f`, from the pair's words.
 #[derive(Clone, Copy)]
 struct Side {
@@ -102,10 +93,11 @@ struct Side {
     cap: u32,
     /// The last position (plus one) whose value decides it.
     last: u64,
-    /// This frame's run, `[run_first, run_end)` (empty if its turn cannot
-    /// decide the root).
+    /// This frame's run, `[run_first, run_end)`, and where it ends as a
+    /// candidate (`run_first` if its turn cannot decide the root).
     run_first: u64,
     run_end: u64,
+    candidates_end: u64,
     /// Its time final at this frame, if its value's sign may decide the root
     /// (else `u64::MAX`).
     done: u64,
@@ -119,17 +111,17 @@ impl Side {
         let leaf = LEAVES + (w[at + S_LEAF] as usize & 1) * LEAF_WORDS;
         let long = |i: usize| u64::from(w[leaf + i]) | (u64::from(w[leaf + i + 1]) << 32);
         let eventually = w[leaf + L_SHAPE] == Shape::Eventually as u32;
-        let need = w[at + S_NEED];
+        let need = Sign { holds: w[at + S_NEED] & 1 != 0, fails: w[at + S_NEED] & 2 != 0 };
         let (run_first, delay) = (long(L_RUN_FIRST), u64::from(w[leaf + L_DELAY]));
         // A run turns an `F` to `holds`, a `G` to `fails`.
-        let run_decides = need & if eventually { 1 } else { 2 } != 0;
-        let run_end = if run_decides { run_first + long(L_RUN_LEN) } else { 0 };
+        let run_decides = if eventually { need.holds } else { need.fails };
+        let run_end = run_first + long(L_RUN_LEN);
+        let candidates_end = if run_decides { run_end } else { run_first };
         let done = match f.checked_sub(delay) {
             Some(done) => {
                 // Its own node's newest value: its time final at this frame.
                 let v = <f32 as Bound>::current(m, NodeId(w[leaf + L_NODE]));
-                let decides = (need & 1 != 0 && v > 0.0) || (need & 2 != 0 && v < 0.0);
-                if decides { done } else { u64::MAX }
+                if need.has_sign_of(v) { done } else { u64::MAX }
             }
             None => u64::MAX,
         };
@@ -144,6 +136,7 @@ impl Side {
             last: long(L_LAST),
             run_first,
             run_end,
+            candidates_end,
             done,
         }
     }
@@ -158,7 +151,7 @@ impl Side {
     /// The first of its candidates at or after `t`, else `u64::MAX`.
     #[inline(always)]
     fn candidate(&self, t: u64) -> u64 {
-        let run = if t < self.run_end { t.max(self.run_first) } else { u64::MAX };
+        let run = if t < self.candidates_end { t.max(self.run_first) } else { u64::MAX };
         let done = if self.done >= t { self.done } else { u64::MAX };
         run.min(done)
     }
@@ -172,12 +165,7 @@ impl Side {
             let (v, _) = self.final_value(m, t);
             return Sign { holds: v > 0.0, fails: v < 0.0 };
         }
-        let inside = self.last > t + self.window_lo;
-        if self.eventually {
-            Sign { holds: inside, fails: self.range_end < 0.0 }
-        } else {
-            Sign { holds: self.range_end > 0.0, fails: inside }
-        }
+        Sign::open_window(self.eventually, self.last > t + self.window_lo, self.range_end)
     }
 
     /// Its bounds at `t` (the walk's window step, `tree_bounds_plain`): those
@@ -187,20 +175,8 @@ impl Side {
         if t + self.delay <= f {
             return self.final_value(m, t);
         }
-        let shape = if self.eventually { Shape::Eventually } else { Shape::Always };
-        if t >= self.run_first && t < self.run_end {
-            // In its run of this frame: the newest value is the fold.
-            let v = <f32 as Bound>::current(m, NodeId(self.x));
-            return shape.with_unseen(v, v, TOP, self.range_end);
-        }
-        // Open: the fold is `lo` and `hi` both, but the unseen frames make
-        // `F`'s `hi` `+∞` (`G`'s `lo` `−∞`) if the range end is.
-        let folded = if self.eventually {
-            need_lo || (need_hi && self.range_end != TOP)
-        } else {
-            need_hi || (need_lo && self.range_end != BOTTOM)
-        };
-        if folded { m.closed_fold::<f32>(self.root(), t, f) } else { (BOTTOM, TOP) }
+        let in_run = t >= self.run_first && t < self.run_end;
+        m.open_window_bounds(self.root(), in_run, t, f, need_lo, need_hi)
     }
 
     /// Its final value at `t` (both bounds' words), from its ring.
@@ -231,7 +207,8 @@ impl Monitor<'_, '_> {
             let (need, _) = walk.window_need(leaf);
             let window = walk.windows().get(leaf).copied().unwrap_or(Root::NONE);
             let range_end = window.range_end;
-            opening[k] = opening_sign(window.eventually(), range_end);
+            // A time as it opens: nothing inside.
+            opening[k] = Sign::open_window(window.eventually(), false, range_end);
             let at = P_SIDES + k * SIDE_WORDS;
             put(at + S_LEAF, leaf as u32);
             put(at + S_RANGE_END, range_end.to_bits());

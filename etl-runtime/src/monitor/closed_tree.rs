@@ -235,6 +235,18 @@ impl Sign {
     pub(super) fn has_sign_of(self, v: f32) -> bool {
         (self.holds && v > 0.0) || (self.fails && v < 0.0)
     }
+    /// An open `F`/`G` window's (over an operand of delay 0): an `F` holds
+    /// with a hit `inside` its seen part and fails only by its range end
+    /// below 0; a `G` fails with a miss inside and holds only by its range
+    /// end above 0.
+    #[inline(always)]
+    pub(super) fn open_window(eventually: bool, inside: bool, range_end: f32) -> Sign {
+        if eventually {
+            Sign { holds: inside, fails: range_end < 0.0 }
+        } else {
+            Sign { holds: range_end > 0.0, fails: inside }
+        }
+    }
     /// Of bounds `[lo, hi]`.
     pub(super) fn of(lo: f32, hi: f32) -> Sign {
         Sign { holds: lo > 0.0, fails: hi < 0.0 }
@@ -490,11 +502,7 @@ impl<'t> Monitor<'t, '_> {
                         // The last position of the deciding sign inside the seen part `[t + a, f]`.
                         Some(leaf) => {
                             let inside = self.leaf_word(w, l.into(), L_LAST) > t + leaf.window_lo;
-                            if leaf.eventually() {
-                                Sign { holds: inside, fails: leaf.range_end < 0.0 }
-                            } else {
-                                Sign { holds: leaf.range_end > 0.0, fails: inside }
-                            }
+                            Sign::open_window(leaf.eventually(), inside, leaf.range_end)
                         }
                         None => Sign::default(),
                     },
@@ -593,23 +601,39 @@ impl<'t> Monitor<'t, '_> {
             }
             Kind::Window(l) => {
                 let Some(&leaf) = w.plan.windows().get(usize::from(l)) else { return unknown };
-                if self.in_run(w, l.into(), t) {
-                    // In its run of this frame: the newest value is the fold.
-                    let v = <f32 as Bound>::current(self, leaf.psi);
-                    return leaf.shape.with_unseen(v, v, TOP, leaf.range_end);
-                }
-                // Open: the fold is `lo` and `hi` both, but the unseen frames
-                // make `F`'s `hi` `+∞` (`G`'s `lo` `−∞`) if the range end is.
-                let folded = if leaf.eventually() {
-                    need.lo || (need.hi && leaf.range_end != TOP)
-                } else {
-                    need.hi || (need.lo && leaf.range_end != BOTTOM)
-                };
-                if folded { self.closed_fold::<f32>(leaf, t, f) } else { unknown }
+                self.open_window_bounds(leaf, self.in_run(w, l.into(), t), t, f, need.lo, need.hi)
             }
             Kind::Swept => self.step_bounds::<f32>(step, t, f),
             Kind::Final => unknown,
         }
+    }
+
+    /// An open window's plain bounds at `t` after frame `f` (`leaf`, a
+    /// window over an operand of delay 0; `in_run`: `t` is in its run of
+    /// this frame), those asked for (`need_lo`, `need_hi`), placeholders for
+    /// the others. In its run the newest value is the fold. Otherwise the
+    /// fold is `lo` and `hi` both, O(b − a), but the unseen frames make `F`'s
+    /// `hi` `+∞` (`G`'s `lo` `−∞`) if the range end is: then no fold.
+    #[inline(always)]
+    pub(super) fn open_window_bounds(
+        &self,
+        leaf: super::closed::Root,
+        in_run: bool,
+        t: u64,
+        f: u64,
+        need_lo: bool,
+        need_hi: bool,
+    ) -> (f32, f32) {
+        if in_run {
+            let v = <f32 as Bound>::current(self, leaf.psi);
+            return leaf.shape.with_unseen(v, v, TOP, leaf.range_end);
+        }
+        let folded = if leaf.eventually() {
+            need_lo || (need_hi && leaf.range_end != TOP)
+        } else {
+            need_hi || (need_lo && leaf.range_end != BOTTOM)
+        };
+        if folded { self.closed_fold::<f32>(leaf, t, f) } else { (BOTTOM, TOP) }
     }
 
     /// Bounds of combination `s` (state at `base`) at open time `t`.

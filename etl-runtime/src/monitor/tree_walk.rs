@@ -154,9 +154,9 @@ impl TreeWalk {
                     Kind::And(x, y) => of(&signs, x).and(of(&signs, y)),
                     Kind::Or(x, y) => of(&signs, x).or(of(&signs, y)),
                     Kind::Not(x) => of(&signs, x).not(),
+                    // Open: a hit (a miss) may lie inside.
                     Kind::Window(l) => match self.windows().get(usize::from(l)) {
-                        Some(w) if w.eventually() => Sign { holds: true, fails: w.range_end < 0.0 },
-                        Some(w) => Sign { holds: w.range_end > 0.0, fails: true },
+                        Some(w) => Sign::open_window(w.eventually(), true, w.range_end),
                         None => Sign::BOTH,
                     },
                     Kind::Swept | Kind::Final => Sign::BOTH,
