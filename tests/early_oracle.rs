@@ -19,6 +19,7 @@ use std::collections::HashSet;
 
 mod combinations;
 mod past;
+mod responses;
 mod until;
 
 /// The old interval pass, over a table and the final node values a monitor

@@ -43,6 +43,7 @@
 use super::Monitor;
 use super::closed_pair::PAIR;
 use super::closed_past::PAST;
+use super::closed_response::RESPONSE;
 use super::early::Bound;
 use crate::table::{NodeId, Op, SpecId};
 use crate::witness::Witnessed;
@@ -316,6 +317,12 @@ impl<'t> Monitor<'t, '_> {
             mark(self, root);
             if super::closed_nested::is_nested(&table, root) {
                 self.init_nested(base, root, delay, extrema, &mut mark);
+                // Without witnesses a response keeps its operand implicitly.
+                if let Some(parts) = super::closed_response::response_of(&table, root).filter(|_| !self.witnesses) {
+                    mark(self, parts.x);
+                    mark(self, parts.window);
+                    self.init_response(s, base, parts);
+                }
                 extrema += super::closed_nested::nested_words(&table, root);
                 continue;
             }
@@ -379,6 +386,10 @@ impl<'t> Monitor<'t, '_> {
                 }
                 Some(NESTED) => {
                     self.nested_tick(s, base, f);
+                    true
+                }
+                Some(RESPONSE) => {
+                    self.response_tick(base, f);
                     true
                 }
                 Some(PAST) => self.past_tick(base, f),
@@ -543,6 +554,7 @@ impl<'t> Monitor<'t, '_> {
             Some(PAIR) if !self.witnesses => return self.pair_verdict(s, base, offset).map(last_at_newest),
             Some(TREE | PAIR) => return self.tree_verdict(s, base, offset).map(last_at_newest),
             Some(NESTED) => return self.nested_verdict(s, base, offset).map(last_at_newest),
+            Some(RESPONSE) => return self.response_verdict(s, base, offset).map(last_at_newest),
             Some(PAST) => return self.past_verdict(s, base, offset),
             _ => {}
         }
@@ -626,6 +638,7 @@ impl<'t> Monitor<'t, '_> {
         let base = self.closed_base(s)?;
         match self.state.get(base + SHAPE) {
             Some(&NESTED) => return self.nested_interval(s, base, t, f),
+            Some(&RESPONSE) => return self.response_interval(base, t, f),
             Some(&PAST) => return self.past_interval(base, t, f),
             _ => {}
         }

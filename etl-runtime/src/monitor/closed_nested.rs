@@ -60,15 +60,15 @@ use crate::witness::Witnessed;
 /// decided (first, end; `u64`s), where its extrema are (a `u64`), and two
 /// runs of `A` it found (first, end each: positions all in `A`, which stay
 /// there — a later look back through them jumps over them).
-const X: usize = 1;
+pub(super) const X: usize = 1;
 const EVENTUALLY: usize = 2;
-const WINDOW_LO: usize = 3;
-const WINDOW_HI: usize = 4;
-const DELAY: usize = 5;
-const RANGE_END: usize = 6;
-const SPAN_FIRST: usize = 7;
-const SPAN_END: usize = 9;
-const EXTREMA: usize = 11;
+pub(super) const WINDOW_LO: usize = 3;
+pub(super) const WINDOW_HI: usize = 4;
+pub(super) const DELAY: usize = 5;
+pub(super) const RANGE_END: usize = 6;
+pub(super) const SPAN_FIRST: usize = 7;
+pub(super) const SPAN_END: usize = 9;
+pub(super) const EXTREMA: usize = 11;
 const RUNS: usize = 13;
 /// How `x` is kept implicitly ([`Implicit`], its words after the extrema),
 /// or 0: in its ring by the sweep.

@@ -17,6 +17,7 @@ mod closed_inner;
 mod closed_nested;
 mod closed_pair;
 mod closed_past;
+mod closed_response;
 mod closed_tree;
 mod early;
 mod error;

@@ -1,0 +1,368 @@
+//! Early verdicts of a *response*, `G[a,b] (c ∨ F[0,d] q)` with `c` and `q`
+//! of delay 0 — `G[0,30] (p → F[0,10] q)` — without witnesses.
+//!
+//! Its state is a nested spec's ([`super::closed_nested`]: the root's
+//! ring flags, the span of this frame's decisions, the extrema of `x`'s
+//! final values), and its verdicts are the nested pass's, bit for bit. But
+//! the operand `x = c ∨ F[0,d] q` keeps no open bounds: the window sweep
+//! would rewrite `F`'s and `x`'s open times at every frame, and the nested
+//! tick would scan them for new signs. Here both follow from four
+//! positions. At an open position `s` (`f − d < s ≤ f`) the sweep's bounds
+//! are `lo_x(s) = c(s) ∨ max q[s, f]` and `hi_x(s) = c(s) ∨ max(max q[s, f],
+//! range(q).hi)`, so
+//! - `s` is in `P` (`lo_x > 0`) exactly when `c(s) > 0` or the last `q > 0`
+//!   is at or after `s`;
+//! - `s` is never in `N` (`hi_x < 0`): [`response_of`] asks
+//!   `range(q).hi ≥ 0`. The members of `N` are the final positions with
+//!   `x < 0`, one a frame, in time order.
+//!
+//! A position that is not in `P` is a *hole*. The holes are the final
+//! positions with `x ≤ 0` and the open ones after the last `q > 0` with
+//! `c ≤ 0`; so the newest hole before the newest frame is the newest final
+//! one or the newest `c ≤ 0`, whichever is newer and still a hole. `G`'s open
+//! time `t` (seen part `[t + a, min(t + b, f)]`) is violated once its seen
+//! part meets `N`, and satisfied once its window is wholly seen and has no
+//! hole (the range of `x` ends at or below 0: [`response_of`] asks it, so
+//! the unseen frames never agree). At a frame:
+//! - a new member `k` of `N` (the position final now, if its value is
+//!   below 0) decides the open times whose seen part holds it, but for
+//!   those that hold the member before, which it decided;
+//! - `q(f) > 0` puts every open position in `P`: the run of `P` is then
+//!   from the newest final hole to `f`, and the times newly satisfied are
+//!   those whose window lies in it and reaches a position that may have
+//!   been a hole, after the last `q > 0` (as many as the frames since it);
+//! - else the newest position in `P` completes `t = f − b` only, if no hole
+//!   is in its window.
+//!
+//! A verdict's bounds fold its seen part: the final part from the extrema
+//! (a bisection), the open part (at most `d` positions) from `c`'s and `q`'s
+//! rings, `max q[s, f]` walked down from `f` — the sweep's combines of the
+//! same values, so the same bits — then the unseen frames' range end; a
+//! [`Monitor::interval`] query folds the same, O(d) after the bisection.
+//! Witnessed verdicts keep the nested pass (the sweep writes `x`'s ring).
+
+use super::Monitor;
+use super::closed::SHAPE;
+use super::closed_nested::{DELAY, EXTREMA, NESTED_WORDS, RANGE_END, SPAN_END, SPAN_FIRST, WINDOW_HI, WINDOW_LO, X};
+use super::early::{Bound, Cursor, DECIDED, FLAGS, NEW};
+use super::extrema::{self, Extrema};
+use crate::MonitorTable;
+use crate::robustness::{BOTTOM, TOP, and, or};
+use crate::table::{NodeId, Op, SpecId};
+
+/// The [`SHAPE`] word of a response.
+pub(super) const RESPONSE: u32 = 8;
+
+/// A response's words after a nested spec's ([`NESTED_WORDS`], whose
+/// parameters, span and extrema it shares): `c`, `q`, `F`'s delay `d`,
+/// `range(q).hi`, then `1 +` four positions (`u64`s; 0: none yet) — the
+/// last `q > 0`, the newest final hole (`x ≤ 0`), the newest member of `N`
+/// (`x < 0`), the newest `c ≤ 0`.
+const C: usize = NESTED_WORDS;
+const Q: usize = C + 1;
+const D: usize = Q + 1;
+const Q_HI: usize = D + 1;
+const LAST_Q: usize = Q_HI + 1;
+const LAST_HOLE: usize = LAST_Q + 2;
+const LAST_N: usize = LAST_HOLE + 2;
+const LAST_C: usize = LAST_N + 2;
+/// The rings it reads, each its offset and capacity: the root's (its
+/// flags), `x`'s (its final values), `c`'s and `q`'s.
+const RINGS: usize = LAST_C + 2;
+const RESPONSE_WORDS: usize = RINGS + 8;
+const _: () = assert!(RESPONSE_WORDS <= super::closed::CLOSED_WORDS, "a response's words fit a closed spec's");
+
+/// A response's nodes: `x = c ∨ F[0,d] q`, its `F`, `c` and `q` (bases of
+/// delay 0), and `d`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct Parts {
+    pub(crate) x: NodeId,
+    pub(crate) window: NodeId,
+    pub(crate) c: NodeId,
+    pub(crate) q: NodeId,
+    pub(crate) d: u32,
+}
+
+/// Spec root `root` as a response, if it is one: `G[a,b] x` with
+/// `x = c ∨ F[0,d] q` (either order; `c` through its delay line), `c` and
+/// `q` of delay 0 with rings that hold `x`'s open positions, `range(q).hi ≥
+/// 0` (so `x` is never below 0 while open), `x` read by the root alone and `F` by `x` alone, neither a
+/// spec's root, `range(x).lo ≤ 0` (else every time holds as it opens: the
+/// nested pass's rule), and `x` kept in its ring by the sweep (an implicit
+/// combination's delay is long: [`super::closed_nested::implicit_operand`]).
+pub(crate) fn response_of(table: &MonitorTable<'_>, root: NodeId) -> Option<Parts> {
+    let Op::Always { x, .. } = table.node(root) else { return None };
+    let Op::Or { x: left, y: right } = table.node(x) else { return None };
+    let window_of = |n: NodeId| match table.node(n) {
+        Op::Eventually { x: q, window } if window.lo == 0 && table.node_delay(q) == 0 => Some((q, window.hi)),
+        _ => None,
+    };
+    let (window, (q, d), c) = match (window_of(left), window_of(right)) {
+        (Some(w), _) => (left, w, table.base(right)),
+        (None, Some(w)) => (right, w, table.base(left)),
+        (None, None) => return None,
+    };
+    // `x`'s open positions.
+    let holds = |n: NodeId| table.node_record_of(n).is_some_and(|r| r.ring_capacity() >= d as usize);
+    let read_only_by = |n: NodeId, reader: NodeId| {
+        (0..table.node_count())
+            .map(|i| NodeId(i as u32))
+            .all(|m| m == reader || table.node(m).operands().all(|o| o != n))
+    };
+    let a_root = (0..table.spec_count()).any(|s| [x, window].contains(&table.spec_slot(SpecId(s as u32)).0));
+    let fits = d > 0
+        && table.node_delay(c) == 0
+        && table.node_delay(x) == d
+        && table.node_delay(window) == d
+        && holds(c)
+        && holds(q)
+        && table.node_range(q).hi >= 0.0
+        && read_only_by(x, root)
+        && read_only_by(window, x)
+        && !a_root
+        && table.node_range(x).lo <= 0.0
+        && super::closed_nested::implicit_operand(table, root).is_none();
+    fits.then_some(Parts { x, window, c, q, d })
+}
+
+/// A response at a frame: its parameters and the rings it reads.
+struct Response {
+    a: u64,
+    b: u64,
+    d: u64,
+    /// The spec's delay, `b + d`.
+    delay: u64,
+    /// `range(x).lo` (the unseen frames' end) and `range(q).hi`.
+    x_lo: f32,
+    q_hi: f32,
+    x: NodeId,
+    c: NodeId,
+    q: NodeId,
+    f: u64,
+    /// The rings of the root (its flags), `x` (its final values), `c`, `q`.
+    own: Cursor,
+    xs: Cursor,
+    cs: Cursor,
+    qs: Cursor,
+    extrema: usize,
+}
+
+impl Response {
+    /// `x`'s final values' extrema (`min`: the root is `G`).
+    fn extrema(&self) -> Extrema {
+        let width = (self.b.saturating_sub(self.a) + 1) as usize;
+        Extrema { region: self.extrema, width, entry: extrema::POSITION, values: self.xs, max: false }
+    }
+}
+
+impl Monitor<'_, '_> {
+    /// Makes the nested spec at `base` (written by `init_nested`) a response
+    /// of `parts` ([`response_of`]); its positions start at none.
+    pub(super) fn init_response(&mut self, s: usize, base: usize, parts: Parts) {
+        let table = self.plan.table;
+        let q_hi = table.node_range(parts.q).hi;
+        let (root, _) = table.spec_slot(SpecId(s as u32));
+        let ring =
+            |n: NodeId| table.node_record_of(n).map_or((0, 0), |r| (r.ring_offset() as u32, r.ring_capacity() as u32));
+        let [(r0, r1), (r2, r3), (r4, r5), (r6, r7)] = [root, parts.x, parts.c, parts.q].map(ring);
+        let words = [(SHAPE, RESPONSE), (C, parts.c.0), (Q, parts.q.0), (D, parts.d), (Q_HI, q_hi.to_bits())];
+        let rings = [r0, r1, r2, r3, r4, r5, r6, r7].into_iter().enumerate().map(|(i, w)| (RINGS + i, w));
+        for (at, word) in words.into_iter().chain(rings) {
+            if let Some(w) = self.state.get_mut(base + at) {
+                *w = word;
+            }
+        }
+    }
+
+    /// The response whose state is at `base`, after frame `f`.
+    #[inline(always)]
+    fn response(&self, base: usize, f: u64) -> Option<Response> {
+        let w = |at: usize| self.state.get(base + at).copied();
+        let (x, c, q) = (NodeId(w(X)?), NodeId(w(C)?), NodeId(w(Q)?));
+        let rings = self.rings();
+        let ring = |i: usize| Some(rings.cursor_at(w(RINGS + 2 * i)? as usize, u64::from(w(RINGS + 2 * i + 1)?), f));
+        Some(Response {
+            a: u64::from(w(WINDOW_LO)?),
+            b: u64::from(w(WINDOW_HI)?),
+            d: u64::from(w(D)?),
+            delay: u64::from(w(DELAY)?),
+            x_lo: f32::from_bits(w(RANGE_END)?),
+            q_hi: f32::from_bits(w(Q_HI)?),
+            x,
+            c,
+            q,
+            f,
+            own: ring(0)?,
+            xs: ring(1)?,
+            cs: ring(2)?,
+            qs: ring(3)?,
+            extrema: usize::try_from(self.closed_word(base + EXTREMA)).ok()?,
+        })
+    }
+
+    /// A response's frame `f`: the open times it decides, flagged in the
+    /// root's ring, their span kept for the verdicts.
+    pub(super) fn response_tick(&mut self, base: usize, f: u64) {
+        let Some(r) = self.response(base, f) else { return };
+        let first = (f + 1).saturating_sub(r.delay);
+        // Last frame's verdicts are no longer new (the one of them now final
+        // was rewritten by the interval pass); the newest time opens undecided.
+        let (span_first, span_end) = (self.closed_word(base + SPAN_FIRST), self.closed_word(base + SPAN_END));
+        for t in span_first.max(first)..span_end.min(f) {
+            if let Some(w) = self.state.get_mut(r.own.slot(t) + FLAGS) {
+                *w &= !NEW;
+            }
+        }
+        if let Some(w) = self.state.get_mut(r.own.slot(f) + FLAGS) {
+            *w = 0;
+        }
+        let final_now = f.checked_sub(r.d);
+        self.extrema_tick::<f32>(&r.extrema(), first + r.a, final_now);
+        let mut span = (u64::MAX, 0);
+        let [last_q, mut last_hole, mut last_n, last_c] =
+            [LAST_Q, LAST_HOLE, LAST_N, LAST_C].map(|at| self.closed_word(base + at));
+        let (cf, qf) = (<f32 as Bound>::current(self, r.c), <f32 as Bound>::current(self, r.q));
+        // The one new member of `N` a frame may have: the position final now,
+        // if its value is below 0 (open, its `hi` was at least `range(q).hi`).
+        if let Some(k) = final_now {
+            let v = <f32 as Bound>::current(self, r.x);
+            if v <= 0.0 {
+                last_hole = k + 1;
+            }
+            if v < 0.0 {
+                self.response_meets(&r, k, first, &mut last_n, &mut span);
+            }
+        }
+        if qf > 0.0 {
+            // Every open position (and the one final now: its value is at
+            // least `q(f)`) is in `P`: the run is `[last_hole, f]`. The
+            // windows wholly seen in it that reach a position after the last
+            // `q > 0` (one that may have been a hole).
+            let newly = last_q.max(final_now.unwrap_or(0));
+            let from = last_hole.saturating_sub(r.a).max(newly.saturating_sub(r.b)).max(first);
+            if let Some(to) = f.checked_sub(r.b) {
+                for t in from..to + 1 {
+                    self.response_decide(&r, t, &mut span);
+                }
+            }
+        } else if cf > 0.0
+            && let Some(t) = f.checked_sub(r.b).filter(|&t| t >= first)
+        {
+            // The newest position alone is new in `P`: it completes `f − b`'s
+            // window, whose newest hole before `f` is the newest final one
+            // or the newest `c ≤ 0` if that is after the last `q > 0` (no
+            // `q > 0` in its window: a hole, open or final).
+            let hole = last_hole.max(if last_c > last_q { last_c } else { 0 });
+            if hole <= t + r.a {
+                self.response_decide(&r, t, &mut span);
+            }
+        }
+        let last_q = if qf > 0.0 { f + 1 } else { last_q };
+        let last_c = if cf <= 0.0 { f + 1 } else { last_c };
+        for (at, v) in [(LAST_Q, last_q), (LAST_HOLE, last_hole), (LAST_N, last_n), (LAST_C, last_c)] {
+            self.set_closed_word(base + at, v);
+        }
+        let (span_first, span_end) = if span.0 < span.1 { span } else { (0, 0) };
+        self.set_closed_word(base + SPAN_FIRST, span_first);
+        self.set_closed_word(base + SPAN_END, span_end);
+    }
+
+    /// `k` new in `N` (members come in time order; `last_n` is `1 +` the
+    /// one before): the open times whose seen part holds it are decided,
+    /// but for those whose seen part holds the one before, which were.
+    fn response_meets(&mut self, r: &Response, k: u64, first: u64, last_n: &mut u64, span: &mut (u64, u64)) {
+        let from = k.saturating_sub(r.b).max(first).max(last_n.saturating_sub(r.a));
+        *last_n = k + 1;
+        let Some(last) = k.checked_sub(r.a).map(|t| t.min(r.f)) else { return };
+        for t in from..last + 1 {
+            self.response_decide(r, t, span);
+        }
+    }
+
+    /// Open time `t` is decided: flagged, unless it was before, with its
+    /// bounds at this frame in its slot's other words (an open time's are
+    /// not read: its `interval` folds them anew), where its verdict reads
+    /// them without decoding the response again.
+    #[inline(always)]
+    fn response_decide(&mut self, r: &Response, t: u64, span: &mut (u64, u64)) {
+        let at = r.own.slot(t);
+        if self.state.get(at + FLAGS).is_some_and(|&w| w & DECIDED == 0) {
+            let (lo, hi) = self.response_bounds(r, t);
+            if let Some(slot) = self.state.get_mut(at..at + 3) {
+                slot.copy_from_slice(&[lo.to_bits(), hi.to_bits(), DECIDED | NEW]);
+            }
+            *span = (span.0.min(t), span.1.max(t + 1));
+        }
+    }
+
+    /// The next early verdict of response `s` (state at `base`) from the
+    /// `offset`-th time of this frame's span on, and the offset to go on from.
+    pub(super) fn response_verdict(&self, s: usize, base: usize, offset: u64) -> Option<(super::Verdict, u64)> {
+        let (first, end) = (self.closed_word(base + SPAN_FIRST), self.closed_word(base + SPAN_END));
+        if first + offset >= end {
+            return None;
+        }
+        let f = self.tick.checked_sub(1)?;
+        let w = |at: usize| self.state.get(base + RINGS + at).copied();
+        let own = self.rings().cursor_at(w(0)? as usize, u64::from(w(1)?), f);
+        let t = (first + offset..end).find(|&t| self.state.get(own.slot(t) + FLAGS).is_some_and(|w| w & NEW != 0))?;
+        let (lo, hi) = match self.state.get(own.slot(t)..own.slot(t) + 2) {
+            Some(&[lo, hi]) => (f32::from_bits(lo), f32::from_bits(hi)),
+            _ => return None,
+        };
+        let v = super::Verdict { spec: SpecId(s as u32), t, frame: f, lo, hi, is_final: false, witness: None };
+        Some((v, t + 1 - first))
+    }
+
+    /// Bounds of the response whose state is at `base` at open time `t` after frame
+    /// `f`: a bisection of the extrema, then O(d).
+    pub(super) fn response_interval(&self, base: usize, t: u64, f: u64) -> Option<(f32, f32)> {
+        let r = self.response(base, f)?;
+        Some(self.response_bounds(&r, t))
+    }
+
+    /// The root's bounds at open time `t`: the `min` of `x`'s over its seen
+    /// part — the final part's from the extrema, each open position's from
+    /// `c` and `max q[s, f]` — then `range(x).lo` if its window reaches past
+    /// the newest frame (the sweep's [`super::closed::Shape::with_unseen`]).
+    fn response_bounds(&self, r: &Response, t: u64) -> (f32, f32) {
+        let f = r.f;
+        let open = (f + 1).saturating_sub(r.d);
+        let (from, end) = (t + r.a, (t + r.b).min(f));
+        let mut acc = (TOP, TOP);
+        if from < open
+            && let Some(v) = self.extremum::<f32>(&r.extrema(), from)
+        {
+            acc = (v, v);
+        }
+        let low = from.max(open);
+        if low <= end {
+            // `max q[s, f]` from `f` down to the seen part's first open position.
+            let (mut ci, mut qi) = (r.cs.index(f), r.qs.index(f));
+            let mut q_max = BOTTOM;
+            let mut s = f;
+            loop {
+                let q = f32::from_bits(self.state.get(r.qs.slot_at(qi)).copied().unwrap_or(0));
+                q_max = or(q_max, q);
+                if s <= end {
+                    let c = f32::from_bits(self.state.get(r.cs.slot_at(ci)).copied().unwrap_or(0));
+                    acc.0 = and(acc.0, or(c, q_max));
+                    // (Over an unbounded `q` each is `+∞`: nothing to fold.)
+                    if r.q_hi != TOP {
+                        acc.1 = and(acc.1, or(c, or(q_max, r.q_hi)));
+                    }
+                }
+                if s == low {
+                    break;
+                }
+                s -= 1;
+                ci = r.cs.previous(ci);
+                qi = r.qs.previous(qi);
+            }
+        }
+        if t + r.b > f {
+            acc.0 = and(acc.0, r.x_lo);
+        }
+        acc
+    }
+}

@@ -1,0 +1,54 @@
+//! Responses, `G[a,b] (c ∨ F[0,d] q)` (`monitor/closed_response.rs`: the
+//! operand kept from four positions, not swept), against the old pass.
+
+use super::run_then_reset;
+use etl::runtime::MonitorTable;
+
+/// Responses with and without offsets, `a = b`, `d = 1` and `d` at twice the
+/// root's window (the longest kept from positions; longer is an implicit
+/// combination), the window first or second under `∨`, `q` over a declared
+/// range or not, `c` over a declared range or a distance-free input, and
+/// beside them windows over `∨` that are not responses: `x`'s range above 0
+/// (every time holds as it opens), a window read by another spec, an `F`
+/// root. Each with witnesses too (the nested pass) and against every
+/// interval query, then `finish`, `reset` and frames again.
+#[test]
+fn responses_are_the_old_passes() {
+    let specs = [
+        "G[0, 6] ((x > 0) -> F[0, 3] (z > 0))",
+        "G[2, 5] ((z > 0.5) -> F[0, 2] (x > 0.25))",
+        "G[0, 4] (F[0, 3] (z > -0.25) || (x < -0.5))",
+        "G[3, 3] ((x > -0.5) -> F[0, 1] (z > 0.25))",
+        "G[0, 2] ((z > 0) -> F[0, 6] (x > 0.5))",
+        "G[4, 9] ((z > 0.25) -> F[0, 3] (x >= 0))",
+        "G[0, 5] ((x >= 0.75) -> F[0, 4] (x > 0.75))",
+        "G[1, 4] ((x <= 0.25) || F[0, 2] (y > -0.5))",
+        // Not responses: `x` above 0 always, a shared window, an `F` root.
+        "G[0, 3] ((x >= -2) || F[0, 2] (z > 0))",
+        "G[0, 3] ((x > 0.1) -> F[0, 2] (z > 0.1))",
+        "F[0, 2] (z > 0.1)",
+        "F[0, 4] ((x > 0) || F[0, 2] (z > 0.5))",
+    ];
+    let mut src = String::from("input x: f32 in [-1, 1]\ninput y: f32 in [-1, -0.25]\ninput z: f32\n");
+    for (i, spec) in specs.iter().enumerate() {
+        src += &format!("spec s{i} = {spec}\n");
+    }
+    let words = etl::compiler::compile_source(&src, ".".as_ref()).unwrap_or_else(|d| panic!("{}", d[0].message));
+    let (table, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&words)).unwrap();
+    assert_eq!(table.spec_count(), specs.len());
+    // `z` in stretches: long without a hit (violations), alternating, rising.
+    let values = [0.0f32, 0.5, 1.0, 0.25, -0.75, 0.75, -1.0, 0.0, 0.6, 0.1, -0.3, 0.3];
+    let frames: Vec<f32> = (0..140)
+        .flat_map(|i| {
+            let at = |k: usize| values[(i * k + k / 2) % values.len()];
+            let z = match i {
+                30..45 => -0.5,
+                70..80 => (i - 70) as f32 / 6.0 - 0.8,
+                100..106 => 0.0,
+                _ => (at(5) - 0.1) * 3.0,
+            };
+            [at(1), -0.25 - 0.75 * at(7).abs(), z]
+        })
+        .collect();
+    run_then_reset(&words, 3, frames, 25);
+}
