@@ -110,7 +110,10 @@ pub(crate) fn nested_words(table: &crate::MonitorTable<'_>, root: NodeId) -> usi
                 Some((Implicit::Combination, x)) => super::closed_combination::combination_words(table, x),
                 None => 0,
             };
-            extrema::words(window.width() as usize, extrema::POSITION) + inner
+            // A response keeps its minima there instead (more words: its
+            // entries hold their values; with witnesses it is nested).
+            let extrema = extrema::words(window.width() as usize, extrema::POSITION) + inner;
+            extrema.max(super::closed_response::minima_words(table, root))
         }
         _ => 0,
     }

@@ -45,7 +45,7 @@ use super::Monitor;
 use super::closed::SHAPE;
 use super::closed_nested::{DELAY, EXTREMA, NESTED_WORDS, RANGE_END, SPAN_END, SPAN_FIRST, WINDOW_HI, WINDOW_LO, X};
 use super::early::{Bound, Cursor, DECIDED, FLAGS, NEW};
-use super::extrema::{self, Extrema};
+use super::minima::{self, Minima};
 use crate::MonitorTable;
 use crate::robustness::{BOTTOM, TOP, and, or};
 use crate::table::{NodeId, Op, SpecId};
@@ -67,10 +67,22 @@ const LAST_HOLE: usize = LAST_Q + 2;
 const LAST_N: usize = LAST_HOLE + 2;
 const LAST_C: usize = LAST_N + 2;
 /// The rings it reads, each its offset and capacity: the root's (its
-/// flags), `x`'s (its final values), `c`'s and `q`'s.
+/// flags and decided bounds), `c`'s and `q`'s (their values).
 const RINGS: usize = LAST_C + 2;
-const RESPONSE_WORDS: usize = RINGS + 8;
+const RESPONSE_WORDS: usize = RINGS + 6;
 const _: () = assert!(RESPONSE_WORDS <= super::closed::CLOSED_WORDS, "a response's words fit a closed spec's");
+
+/// Words of spec root `root`'s minima if it is a response ([`minima`]:
+/// those of `x`'s final values in the open times' seen parts, `b − a + 1`
+/// entries, then those of `lo_x` at its open positions, `d + 1`), else 0.
+pub(crate) fn minima_words(table: &MonitorTable<'_>, root: NodeId) -> usize {
+    match (table.node(root), response_of(table, root)) {
+        (Op::Always { window, .. }, Some(parts)) => {
+            minima::words(window.width() as usize) + minima::words(parts.d as usize + 1)
+        }
+        _ => 0,
+    }
+}
 
 /// A response's nodes: `x = c ∨ F[0,d] q`, its `F`, `c` and `q` (bases of
 /// delay 0), and `d`.
@@ -139,19 +151,24 @@ struct Response {
     c: NodeId,
     q: NodeId,
     f: u64,
-    /// The rings of the root (its flags), `x` (its final values), `c`, `q`.
+    /// The rings of the root (its flags), `c` and `q`.
     own: Cursor,
-    xs: Cursor,
     cs: Cursor,
     qs: Cursor,
-    extrema: usize,
+    /// Where the minima of `x`'s final values are (`b − a + 1` entries),
+    /// and those of its open positions (`d + 1`).
+    finals: usize,
+    opens: usize,
 }
 
 impl Response {
-    /// `x`'s final values' extrema (`min`: the root is `G`).
-    fn extrema(&self) -> Extrema {
-        let width = (self.b.saturating_sub(self.a) + 1) as usize;
-        Extrema { region: self.extrema, width, entry: extrema::POSITION, values: self.xs, max: false }
+    /// Entries of the final values' minima: the root's window.
+    fn width(&self) -> usize {
+        (self.b.saturating_sub(self.a) + 1) as usize
+    }
+    /// Entries of the open minima.
+    fn open_cap(&self) -> usize {
+        self.d as usize + 1
     }
 }
 
@@ -164,9 +181,9 @@ impl Monitor<'_, '_> {
         let (root, _) = table.spec_slot(SpecId(s as u32));
         let ring =
             |n: NodeId| table.node_record_of(n).map_or((0, 0), |r| (r.ring_offset() as u32, r.ring_capacity() as u32));
-        let [(r0, r1), (r2, r3), (r4, r5), (r6, r7)] = [root, parts.x, parts.c, parts.q].map(ring);
+        let [(r0, r1), (r2, r3), (r4, r5)] = [root, parts.c, parts.q].map(ring);
         let words = [(SHAPE, RESPONSE), (C, parts.c.0), (Q, parts.q.0), (D, parts.d), (Q_HI, q_hi.to_bits())];
-        let rings = [r0, r1, r2, r3, r4, r5, r6, r7].into_iter().enumerate().map(|(i, w)| (RINGS + i, w));
+        let rings = [r0, r1, r2, r3, r4, r5].into_iter().enumerate().map(|(i, w)| (RINGS + i, w));
         for (at, word) in words.into_iter().chain(rings) {
             if let Some(w) = self.state.get_mut(base + at) {
                 *w = word;
@@ -181,9 +198,11 @@ impl Monitor<'_, '_> {
         let (x, c, q) = (NodeId(w(X)?), NodeId(w(C)?), NodeId(w(Q)?));
         let rings = self.rings();
         let ring = |i: usize| Some(rings.cursor_at(w(RINGS + 2 * i)? as usize, u64::from(w(RINGS + 2 * i + 1)?), f));
+        let (a, b) = (u64::from(w(WINDOW_LO)?), u64::from(w(WINDOW_HI)?));
+        let extrema = usize::try_from(self.closed_word(base + EXTREMA)).ok()?;
         Some(Response {
-            a: u64::from(w(WINDOW_LO)?),
-            b: u64::from(w(WINDOW_HI)?),
+            a,
+            b,
             d: u64::from(w(D)?),
             delay: u64::from(w(DELAY)?),
             x_lo: f32::from_bits(w(RANGE_END)?),
@@ -193,10 +212,10 @@ impl Monitor<'_, '_> {
             q,
             f,
             own: ring(0)?,
-            xs: ring(1)?,
-            cs: ring(2)?,
-            qs: ring(3)?,
-            extrema: usize::try_from(self.closed_word(base + EXTREMA)).ok()?,
+            cs: ring(1)?,
+            qs: ring(2)?,
+            finals: extrema,
+            opens: extrema + minima::words((b.saturating_sub(a) + 1) as usize),
         })
     }
 
@@ -217,11 +236,11 @@ impl Monitor<'_, '_> {
             *w = 0;
         }
         let final_now = f.checked_sub(r.d);
-        self.extrema_tick::<f32>(&r.extrema(), first + r.a, final_now);
         let mut span = (u64::MAX, 0);
         let [last_q, mut last_hole, mut last_n, last_c] =
             [LAST_Q, LAST_HOLE, LAST_N, LAST_C].map(|at| self.closed_word(base + at));
         let (cf, qf) = (<f32 as Bound>::current(self, r.c), <f32 as Bound>::current(self, r.q));
+        self.minima_tick(&r, first, final_now, cf, qf);
         // The one new member of `N` a frame may have: the position final now,
         // if its value is below 0 (open, its `hi` was at least `range(q).hi`).
         if let Some(k) = final_now {
@@ -321,6 +340,29 @@ impl Monitor<'_, '_> {
         Some(self.response_bounds(&r, t))
     }
 
+    /// Both minima moved on to frame `f`: of the final values, those before
+    /// the open times' seen parts dropped and the one final now pushed; of
+    /// the open positions, the one final now dropped, every value raised to
+    /// `q(f)`, and `f` pushed with `c(f) ∨ q(f)`.
+    #[inline(always)]
+    fn minima_tick(&mut self, r: &Response, first: u64, final_now: Option<u64>, cf: f32, qf: f32) {
+        let x = <f32 as Bound>::current(self, r.x);
+        let (finals, opens) = (r.finals, r.opens);
+        if let Some(mut m) = self.state.get_mut(finals..).and_then(|w| Minima::open(w, r.width())) {
+            m.drop_below(first + r.a);
+            if let Some(k) = final_now {
+                m.push(k, x);
+            }
+            m.done();
+        }
+        if let Some(mut m) = self.state.get_mut(opens..).and_then(|w| Minima::open(w, r.open_cap())) {
+            m.drop_below((r.f + 1).saturating_sub(r.d));
+            m.raise(qf);
+            m.push(r.f, or(cf, qf));
+            m.done();
+        }
+    }
+
     /// The root's bounds at open time `t`: the `min` of `x`'s over its seen
     /// part — the final part's from the extrema, each open position's from
     /// `c` and `max q[s, f]` — then `range(x).lo` if its window reaches past
@@ -331,12 +373,20 @@ impl Monitor<'_, '_> {
         let (from, end) = (t + r.a, (t + r.b).min(f));
         let mut acc = (TOP, TOP);
         if from < open
-            && let Some(v) = self.extremum::<f32>(&r.extrema(), from)
+            && let Some(v) = self.state.get(r.finals..).and_then(|w| minima::minimum(w, r.width(), from))
         {
             acc = (v, v);
         }
         let low = from.max(open);
-        if low <= end {
+        if low <= end && end == f {
+            // A suffix of the open positions: the open minima's, and each
+            // `hi` is `lo ∨ range(q).hi` (`min` of those is the `min`'s).
+            let m = self.state.get(r.opens..).and_then(|w| minima::minimum(w, r.open_cap(), low)).unwrap_or(TOP);
+            acc.0 = and(acc.0, m);
+            if r.q_hi != TOP {
+                acc.1 = and(acc.1, or(m, r.q_hi));
+            }
+        } else if low <= end {
             // `max q[s, f]` from `f` down to the seen part's first open position.
             let (mut ci, mut qi) = (r.cs.index(f), r.qs.index(f));
             let mut q_max = BOTTOM;

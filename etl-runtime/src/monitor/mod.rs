@@ -23,6 +23,7 @@ mod early;
 mod error;
 mod extrema;
 mod frame;
+mod minima;
 pub(crate) mod node;
 mod pass;
 mod past_open;

@@ -420,7 +420,8 @@ fn closed_windows_decide_as_the_window_sweep_does() {
     for s in [20, 21, 22] {
         assert!(closed.is_past_closed(SpecId(s)), "spec {s} is a past window over an implicit inner window");
     }
-    // (The response's delay, 2, is within twice its root's window: swept.)
+    // (The response's delay, 2, is within twice its root's window: kept
+    // from positions, `closed_response`, and swept with witnesses.)
     for s in [11, 17, 18, 19] {
         assert!(!closed.is_partly_swept(SpecId(s)), "spec {s}'s operand is implicit");
     }

@@ -1,0 +1,178 @@
+//! *Minima*: the monotone queue of a sliding `min`, with each kept
+//! position's value beside it — the positions whose value is below every
+//! value after them, oldest first, in a ring of the early state. The `min`
+//! over `[j, newest]` is the value of the first kept position `≥ j` (a
+//! bisection). A frame drops positions from the front, may raise every
+//! value to a floor, and pushes the newest over the kept values it is at
+//! or below: constant amortized time.
+//!
+//! [`super::extrema`] is the same queue over a signal's final values, read
+//! from its interval ring; here the values are kept, because a response's
+//! open positions have no ring value ([`super::closed_response`]: `lo_x`
+//! rises with each `q(f)`), and reading them beside the positions spares
+//! the ring lookups.
+//!
+//! ```text
+//! words: HEAD LEN | position (u64, low word first) value (f32) | …  (cap entries)
+//! ```
+
+/// A queue's words: the first kept entry's index, how many are kept, then
+/// its entries.
+const HEAD: usize = 0;
+const LEN: usize = 1;
+const ENTRIES: usize = 2;
+/// Words of an entry: a position and its value.
+const ENTRY: usize = 3;
+
+/// Words of minima of `cap` entries.
+pub(super) const fn words(cap: usize) -> usize {
+    ENTRIES + ENTRY * cap
+}
+
+/// A queue of `cap` entries (at least 1) over the words `w`
+/// ([`words`]`(cap)` of them).
+pub(super) struct Minima<'w> {
+    w: &'w mut [u32],
+    cap: usize,
+    head: usize,
+    len: usize,
+}
+
+/// The first kept entry and the count, from words `w` (clamped to `cap`:
+/// a queue is only ever written by [`Minima::done`]).
+fn span(w: &[u32], cap: usize) -> (usize, usize) {
+    let head = w.get(HEAD).map_or(0, |&h| h as usize).min(cap.saturating_sub(1));
+    (head, w.get(LEN).map_or(0, |&l| l as usize).min(cap))
+}
+
+/// The word of entry `i` from `head`, in a ring of `cap`.
+fn entry_at(head: usize, i: usize, cap: usize) -> usize {
+    let k = head + i;
+    ENTRIES + ENTRY * if k >= cap { k - cap } else { k }
+}
+
+fn entry(w: &[u32], at: usize) -> (u64, f32) {
+    match w.get(at..at + ENTRY) {
+        Some(&[lo, hi, v]) => (u64::from(lo) | (u64::from(hi) << 32), f32::from_bits(v)),
+        _ => (u64::MAX, crate::robustness::TOP),
+    }
+}
+
+impl<'w> Minima<'w> {
+    /// The queue in `w`, to move on (`None` if `w` is short).
+    pub(super) fn open(w: &'w mut [u32], cap: usize) -> Option<Minima<'w>> {
+        let cap = cap.max(1);
+        let w = w.get_mut(..words(cap))?;
+        let (head, len) = span(w, cap);
+        Some(Minima { w, cap, head, len })
+    }
+
+    fn at(&self, i: usize) -> (u64, f32) {
+        entry(self.w, entry_at(self.head, i, self.cap))
+    }
+
+    fn pop_front(&mut self) {
+        self.head = if self.head + 1 >= self.cap { 0 } else { self.head + 1 };
+        self.len -= 1;
+    }
+
+    /// Drops the kept positions below `lowest`.
+    pub(super) fn drop_below(&mut self, lowest: u64) {
+        while self.len > 0 && self.at(0).0 < lowest {
+            self.pop_front();
+        }
+    }
+
+    /// Raises every value to at least `floor`: those at or below it become
+    /// it, and of them only the newest stays (the one kept that others after
+    /// it are not below).
+    pub(super) fn raise(&mut self, floor: f32) {
+        while self.len > 1 && self.at(1).1 <= floor {
+            self.pop_front();
+        }
+        if self.len > 0 && self.at(0).1 < floor {
+            let at = entry_at(self.head, 0, self.cap) + 2;
+            if let Some(v) = self.w.get_mut(at) {
+                *v = floor.to_bits();
+            }
+        }
+    }
+
+    /// Pushes position `k` (newer than every kept one) with value `v`,
+    /// over the kept values at or above it.
+    pub(super) fn push(&mut self, k: u64, v: f32) {
+        while self.len > 0 && self.at(self.len - 1).1 >= v {
+            self.len -= 1;
+        }
+        if self.len == self.cap {
+            // Cannot happen (the owner's `cap` holds every position asked
+            // for): drop the oldest rather than overrun.
+            self.pop_front();
+        }
+        let at = entry_at(self.head, self.len, self.cap);
+        if let Some(e) = self.w.get_mut(at..at + ENTRY) {
+            e.copy_from_slice(&[k as u32, (k >> 32) as u32, v.to_bits()]);
+        }
+        self.len += 1;
+    }
+
+    /// Writes the span back.
+    pub(super) fn done(self) {
+        if let Some(w) = self.w.get_mut(HEAD..LEN + 1) {
+            w.copy_from_slice(&[self.head as u32, self.len as u32]);
+        }
+    }
+}
+
+/// The `min` over `[j, newest pushed]` of the queue of `cap` entries in
+/// `w`: the value of the first kept position `≥ j`, if there is one.
+pub(super) fn minimum(w: &[u32], cap: usize, j: u64) -> Option<f32> {
+    let cap = cap.max(1);
+    let (head, len) = span(w, cap);
+    // Positions increase from the first: a bisection.
+    let (mut lo, mut hi) = (0, len);
+    while lo < hi {
+        let mid = lo + (hi - lo) / 2;
+        if entry(w, entry_at(head, mid, cap)).0 < j { lo = mid + 1 } else { hi = mid }
+    }
+    (lo < len).then(|| entry(w, entry_at(head, lo, cap)).1)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use alloc::vec;
+    use alloc::vec::Vec;
+
+    /// Against a fold over every position kept by hand, with drops and
+    /// raises, through the ring's wrap.
+    #[test]
+    fn minima_are_the_fold() {
+        let cap = 5;
+        let mut w = vec![0u32; words(cap)];
+        // (position, value) of every position still asked for.
+        let mut all: Vec<(u64, f32)> = Vec::new();
+        let values = [0.5f32, -1.0, 2.0, 0.25, 0.25, 3.0, -0.5, 1.0, 1.5, 0.0, -2.0, 0.75];
+        for k in 0..60u64 {
+            let v = values[(k as usize * 7) % values.len()];
+            let lowest = k.saturating_sub(cap as u64 - 1);
+            let floor = (k % 3 == 0).then(|| values[(k as usize * 5) % values.len()]);
+            let mut m = Minima::open(&mut w, cap).unwrap();
+            m.drop_below(lowest);
+            all.retain(|&(p, _)| p >= lowest);
+            if let Some(floor) = floor {
+                m.raise(floor);
+                for e in &mut all {
+                    e.1 = e.1.max(floor);
+                }
+            }
+            m.push(k, v);
+            m.done();
+            all.push((k, v));
+            for j in lowest..=k + 1 {
+                let want = all.iter().filter(|&&(p, _)| p >= j).map(|&(_, v)| v).reduce(f32::min);
+                assert_eq!(minimum(&w, cap, j), want, "min over [{j}, {k}]");
+            }
+        }
+    }
+}
