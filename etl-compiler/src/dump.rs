@@ -43,6 +43,9 @@ pub fn memory_report(table: &MonitorTable<'_>) -> String {
         let (nested, partly) = (table.is_nested_closed(id) || table.is_past_closed(id), table.is_partly_swept(id));
         let early = match (spec.delay, closed, nested, partly) {
             (0, ..) => "",
+            (_, true, true, _) if table.is_response(id) => {
+                "; early verdicts in constant amortized time a frame (a response over values: nothing is swept; its operand with witnesses)"
+            }
             (_, true, true, true) => {
                 "; early verdicts from its operand's (a window over an operand with open times: only the operand is swept)"
             }

@@ -41,6 +41,7 @@ mod witnesses;
 pub(crate) use closed::{CLOSED_WORDS, Window as ClosedWindow};
 pub(crate) use closed_nested::{implicit_operand, is_nested, nested_words};
 pub(crate) use closed_past::{past_inner, past_inner_words};
+pub(crate) use closed_response::response_of;
 pub(crate) use closed_tree::Tree as ClosedTree;
 pub use error::{BatchError, FrameError, StorageError};
 pub use frame::check_frame;

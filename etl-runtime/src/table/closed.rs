@@ -32,6 +32,14 @@ impl MonitorTable<'_> {
     pub fn is_nested_closed(&self, s: SpecId) -> bool {
         self.is_closed(s.index()) && crate::monitor::is_nested(self, self.spec_slot(s).0)
     }
+    /// Whether spec `s` is a nested closed spec that is a *response*,
+    /// `G[a,b] (c ∨ F[0,d] q)` over values (`monitor::closed_response`):
+    /// without witnesses its operand keeps no open bounds either, and a
+    /// frame costs constant amortized time; with witnesses the sweep keeps
+    /// the operand ([`MonitorTable::is_partly_swept`]).
+    pub fn is_response(&self, s: SpecId) -> bool {
+        self.is_closed(s.index()) && crate::monitor::response_of(self, self.spec_slot(s).0).is_some()
+    }
     /// Whether spec `s` is closed ([`MonitorTable::closed_specs`]) with parts
     /// the window sweep still keeps, in time linear in their delays a frame:
     /// a nested window's operand ([`MonitorTable::is_nested_closed`]) unless
