@@ -221,6 +221,8 @@ impl Monitor<'_, '_> {
 
     /// A response's frame `f`: the open times it decides, flagged in the
     /// root's ring, their span kept for the verdicts.
+    /// Out of line: the closed pass's other shapes do not carry it.
+    #[inline(never)]
     pub(super) fn response_tick(&mut self, base: usize, f: u64) {
         let Some(r) = self.response(base, f) else { return };
         let first = (f + 1).saturating_sub(r.delay);
