@@ -155,6 +155,9 @@ struct Response {
     own: Cursor,
     cs: Cursor,
     qs: Cursor,
+    /// `1 +` its four positions ([`LAST_Q`] …), and last frame's span.
+    positions: [u64; 4],
+    spans: [u64; 2],
     /// Where the minima of `x`'s final values are (`b − a + 1` entries),
     /// and those of its open positions (`d + 1`).
     finals: usize,
@@ -194,28 +197,30 @@ impl Monitor<'_, '_> {
     /// The response whose state is at `base`, after frame `f`.
     #[inline(always)]
     fn response(&self, base: usize, f: u64) -> Option<Response> {
-        let w = |at: usize| self.state.get(base + at).copied();
-        let (x, c, q) = (NodeId(w(X)?), NodeId(w(C)?), NodeId(w(Q)?));
+        // Its words read once, as one array (no bounds check a word).
+        let w: &[u32; RESPONSE_WORDS] = self.state.get(base..base + RESPONSE_WORDS)?.try_into().ok()?;
         let rings = self.rings();
-        let ring = |i: usize| Some(rings.cursor_at(w(RINGS + 2 * i)? as usize, u64::from(w(RINGS + 2 * i + 1)?), f));
-        let (a, b) = (u64::from(w(WINDOW_LO)?), u64::from(w(WINDOW_HI)?));
-        let extrema = usize::try_from(self.closed_word(base + EXTREMA)).ok()?;
+        let ring = |i: usize| rings.cursor_at(w[RINGS + 2 * i] as usize, u64::from(w[RINGS + 2 * i + 1]), f);
+        let (a, b) = (u64::from(w[WINDOW_LO]), u64::from(w[WINDOW_HI]));
+        let extrema = w[EXTREMA] as usize;
         Some(Response {
             a,
             b,
-            d: u64::from(w(D)?),
-            delay: u64::from(w(DELAY)?),
-            x_lo: f32::from_bits(w(RANGE_END)?),
-            q_hi: f32::from_bits(w(Q_HI)?),
-            x,
-            c,
-            q,
+            d: u64::from(w[D]),
+            delay: u64::from(w[DELAY]),
+            x_lo: f32::from_bits(w[RANGE_END]),
+            q_hi: f32::from_bits(w[Q_HI]),
+            x: NodeId(w[X]),
+            c: NodeId(w[C]),
+            q: NodeId(w[Q]),
             f,
-            own: ring(0)?,
-            cs: ring(1)?,
-            qs: ring(2)?,
+            own: ring(0),
+            cs: ring(1),
+            qs: ring(2),
             finals: extrema,
             opens: extrema + minima::words((b.saturating_sub(a) + 1) as usize),
+            positions: [LAST_Q, LAST_HOLE, LAST_N, LAST_C].map(|at| u64::from(w[at]) | (u64::from(w[at + 1]) << 32)),
+            spans: [SPAN_FIRST, SPAN_END].map(|at| u64::from(w[at]) | (u64::from(w[at + 1]) << 32)),
         })
     }
 
@@ -228,7 +233,7 @@ impl Monitor<'_, '_> {
         let first = (f + 1).saturating_sub(r.delay);
         // Last frame's verdicts are no longer new (the one of them now final
         // was rewritten by the interval pass); the newest time opens undecided.
-        let (span_first, span_end) = (self.closed_word(base + SPAN_FIRST), self.closed_word(base + SPAN_END));
+        let [span_first, span_end] = r.spans;
         for t in span_first.max(first)..span_end.min(f) {
             if let Some(w) = self.state.get_mut(r.own.slot(t) + FLAGS) {
                 *w &= !NEW;
@@ -239,8 +244,7 @@ impl Monitor<'_, '_> {
         }
         let final_now = f.checked_sub(r.d);
         let mut span = (u64::MAX, 0);
-        let [last_q, mut last_hole, mut last_n, last_c] =
-            [LAST_Q, LAST_HOLE, LAST_N, LAST_C].map(|at| self.closed_word(base + at));
+        let [last_q, mut last_hole, mut last_n, last_c] = r.positions;
         let (cf, qf) = (<f32 as Bound>::current(self, r.c), <f32 as Bound>::current(self, r.q));
         self.minima_tick(&r, first, final_now, cf, qf);
         // The one new member of `N` a frame may have: the position final now,
@@ -280,12 +284,24 @@ impl Monitor<'_, '_> {
         }
         let last_q = if qf > 0.0 { f + 1 } else { last_q };
         let last_c = if cf <= 0.0 { f + 1 } else { last_c };
-        for (at, v) in [(LAST_Q, last_q), (LAST_HOLE, last_hole), (LAST_N, last_n), (LAST_C, last_c)] {
-            self.set_closed_word(base + at, v);
-        }
         let (span_first, span_end) = if span.0 < span.1 { span } else { (0, 0) };
-        self.set_closed_word(base + SPAN_FIRST, span_first);
-        self.set_closed_word(base + SPAN_END, span_end);
+        let longs = [
+            (LAST_Q, last_q),
+            (LAST_HOLE, last_hole),
+            (LAST_N, last_n),
+            (LAST_C, last_c),
+            (SPAN_FIRST, span_first),
+            (SPAN_END, span_end),
+        ];
+        let words = self
+            .state
+            .get_mut(base..base + RESPONSE_WORDS)
+            .and_then(|w| <&mut [u32; RESPONSE_WORDS]>::try_from(w).ok());
+        if let Some(w) = words {
+            for (at, v) in longs {
+                (w[at], w[at + 1]) = (v as u32, (v >> 32) as u32);
+            }
+        }
     }
 
     /// `k` new in `N` (members come in time order; `last_n` is `1 +` the
