@@ -335,13 +335,14 @@ impl Monitor<'_, '_> {
     /// The next early verdict of response `s` (state at `base`) from the
     /// `offset`-th time of this frame's span on, and the offset to go on from.
     pub(super) fn response_verdict(&self, s: usize, base: usize, offset: u64) -> Option<(super::Verdict, u64)> {
-        let (first, end) = (self.closed_word(base + SPAN_FIRST), self.closed_word(base + SPAN_END));
+        let w: &[u32; RESPONSE_WORDS] = self.state.get(base..base + RESPONSE_WORDS)?.try_into().ok()?;
+        let long = |at: usize| u64::from(w[at]) | (u64::from(w[at + 1]) << 32);
+        let (first, end) = (long(SPAN_FIRST), long(SPAN_END));
         if first + offset >= end {
             return None;
         }
         let f = self.tick.checked_sub(1)?;
-        let w = |at: usize| self.state.get(base + RINGS + at).copied();
-        let own = self.rings().cursor_at(w(0)? as usize, u64::from(w(1)?), f);
+        let own = self.rings().cursor_at(w[RINGS] as usize, u64::from(w[RINGS + 1]), f);
         let t = (first + offset..end).find(|&t| self.state.get(own.slot(t) + FLAGS).is_some_and(|w| w & NEW != 0))?;
         let (lo, hi) = match self.state.get(own.slot(t)..own.slot(t) + 2) {
             Some(&[lo, hi]) => (f32::from_bits(lo), f32::from_bits(hi)),
