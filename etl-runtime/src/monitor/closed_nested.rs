@@ -43,6 +43,10 @@
 //! open part, at most `x`'s delay, from `x`'s ring, as does a
 //! [`Monitor::interval`] query. `cargo bench --bench suite -- early` times a
 //! window over a response at w = 10 … 10000.
+//!
+//! Without witnesses, a response over values, `G[a,b] (c ∨ F[0,d] q)`, keeps
+//! this state but neither the sweep of `x` nor this tick: its times follow
+//! from four positions ([`super::closed_response`]).
 
 use super::Monitor;
 use super::closed::{NESTED, SHAPE, Shape};
