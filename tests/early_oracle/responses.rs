@@ -4,9 +4,9 @@
 use super::run_then_reset;
 use etl::runtime::MonitorTable;
 
-/// Responses with and without offsets, `a = b`, `d = 1` and `d` at twice the
-/// root's window (the longest kept from positions; longer is an implicit
-/// combination), the window first or second under `∨`, `q` over a declared
+/// Responses with and without offsets, `a = b`, `d = 1`, `d` at twice the
+/// root's window and past it (with witnesses, swept up to there and an
+/// implicit combination past it), the window first or second under `∨`, `q` over a declared
 /// range or not, `c` over a declared range or a distance-free input, and
 /// beside them windows over `∨` that are not responses: `x`'s range above 0
 /// (every time holds as it opens), a window read by another spec, an `F`
@@ -20,6 +20,7 @@ fn responses_are_the_old_passes() {
         "G[0, 4] (F[0, 3] (z > -0.25) || (x < -0.5))",
         "G[3, 3] ((x > -0.5) -> F[0, 1] (z > 0.25))",
         "G[0, 2] ((z > 0) -> F[0, 6] (x > 0.5))",
+        "G[1, 3] ((z > -0.5) -> F[0, 20] (x > 0.8))",
         "G[4, 9] ((z > 0.25) -> F[0, 3] (x >= 0))",
         "G[0, 5] ((x >= 0.75) -> F[0, 4] (x > 0.75))",
         "G[1, 4] ((x <= 0.25) || F[0, 2] (y > -0.5))",

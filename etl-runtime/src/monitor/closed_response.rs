@@ -47,7 +47,7 @@ use super::closed_nested::{DELAY, EXTREMA, NESTED_WORDS, RANGE_END, SPAN_END, SP
 use super::early::{Bound, Cursor, DECIDED, FLAGS, NEW};
 use super::minima::{self, Minima};
 use crate::MonitorTable;
-use crate::robustness::{BOTTOM, TOP, and, or};
+use crate::robustness::{BOTTOM, TOP, and, not, or};
 use crate::table::{NodeId, Op, SpecId};
 
 /// The [`SHAPE`] word of a response.
@@ -69,19 +69,30 @@ const LAST_C: usize = LAST_N + 2;
 /// The rings it reads, each its offset and capacity: the root's (its
 /// flags and decided bounds), `c`'s and `q`'s (their values).
 const RINGS: usize = LAST_C + 2;
-const RESPONSE_WORDS: usize = RINGS + 6;
+/// Whether `F` is *long*, `d` over twice the root's window: it then keeps
+/// the maxima of `q` (a verdict's `max q(end, f]` by a bisection); a short
+/// one walks them from `q`'s ring (at most `d` values, as the swept pass).
+const LONG: usize = RINGS + 6;
+const RESPONSE_WORDS: usize = LONG + 1;
 const _: () = assert!(RESPONSE_WORDS <= super::closed::CLOSED_WORDS, "a response's words fit a closed spec's");
 
 /// Words of spec root `root`'s minima if it is a response ([`minima`]:
 /// those of `x`'s final values in the open times' seen parts, `b − a + 1`
-/// entries, then those of `lo_x` at its open positions, `d + 1`), else 0.
+/// entries, then those of `lo_x` at its open positions, `d + 1`, and if `F`
+/// is long ([`LONG`]) those of `−q` there, `d + 1`), else 0.
 pub(crate) fn minima_words(table: &MonitorTable<'_>, root: NodeId) -> usize {
     match (table.node(root), response_of(table, root)) {
         (Op::Always { window, .. }, Some(parts)) => {
-            minima::words(window.width() as usize) + minima::words(parts.d as usize + 1)
+            let open = minima::words(parts.d as usize + 1);
+            minima::words(window.width() as usize) + open + if is_long(parts.d, window) { open } else { 0 }
         }
         _ => 0,
     }
+}
+
+/// Whether an `F` of delay `d` under a root of `window` is long ([`LONG`]).
+fn is_long(d: u32, window: crate::table::Window) -> bool {
+    u64::from(d) > 2 * u64::from(window.width())
 }
 
 /// A response's nodes: `x = c ∨ F[0,d] q`, its `F`, `c` and `q` (bases of
@@ -99,9 +110,10 @@ pub(crate) struct Parts {
 /// `x = c ∨ F[0,d] q` (either order; `c` through its delay line), `c` and
 /// `q` of delay 0 with rings that hold `x`'s open positions, `range(q).hi ≥
 /// 0` (so `x` is never below 0 while open), `x` read by the root alone and `F` by `x` alone, neither a
-/// spec's root, `range(x).lo ≤ 0` (else every time holds as it opens: the
-/// nested pass's rule), and `x` kept in its ring by the sweep (an implicit
-/// combination's delay is long: [`super::closed_nested::implicit_operand`]).
+/// spec's root, and `range(x).lo ≤ 0` (else every time holds as it opens:
+/// the nested pass's rule). Whatever `d`: with witnesses, a long one is an
+/// implicit combination ([`super::closed_nested::implicit_operand`]), a
+/// short one swept.
 pub(crate) fn response_of(table: &MonitorTable<'_>, root: NodeId) -> Option<Parts> {
     let Op::Always { x, .. } = table.node(root) else { return None };
     let Op::Or { x: left, y: right } = table.node(x) else { return None };
@@ -132,8 +144,7 @@ pub(crate) fn response_of(table: &MonitorTable<'_>, root: NodeId) -> Option<Part
         && read_only_by(x, root)
         && read_only_by(window, x)
         && !a_root
-        && table.node_range(x).lo <= 0.0
-        && super::closed_nested::implicit_operand(table, root).is_none();
+        && table.node_range(x).lo <= 0.0;
     fits.then_some(Parts { x, window, c, q, d })
 }
 
@@ -162,6 +173,10 @@ struct Response {
     /// and those of its open positions (`d + 1`).
     finals: usize,
     opens: usize,
+    /// Where the maxima of `q` over the open positions are, if `F` is long:
+    /// the minima of `−q` (`d + 1` entries; `0 − q` and back is `q`, bit
+    /// for bit).
+    q_maxima: Option<usize>,
 }
 
 impl Response {
@@ -185,12 +200,30 @@ impl Monitor<'_, '_> {
         let ring =
             |n: NodeId| table.node_record_of(n).map_or((0, 0), |r| (r.ring_offset() as u32, r.ring_capacity() as u32));
         let [(r0, r1), (r2, r3), (r4, r5)] = [root, parts.c, parts.q].map(ring);
-        let words = [(SHAPE, RESPONSE), (C, parts.c.0), (Q, parts.q.0), (D, parts.d), (Q_HI, q_hi.to_bits())];
+        let long = match table.node(root) {
+            Op::Always { window, .. } => is_long(parts.d, window),
+            _ => false,
+        };
+        let words = [
+            (SHAPE, RESPONSE),
+            (C, parts.c.0),
+            (Q, parts.q.0),
+            (D, parts.d),
+            (Q_HI, q_hi.to_bits()),
+            (LONG, u32::from(long)),
+        ];
         let rings = [r0, r1, r2, r3, r4, r5].into_iter().enumerate().map(|(i, w)| (RINGS + i, w));
         for (at, word) in words.into_iter().chain(rings) {
             if let Some(w) = self.state.get_mut(base + at) {
                 *w = word;
             }
+        }
+        // Its minima start empty (an implicit combination's program, for
+        // the witnessed pass, may have been written there).
+        let region = usize::try_from(self.closed_word(base + EXTREMA)).unwrap_or(usize::MAX);
+        let words = minima_words(&table, root);
+        if let Some(w) = self.state.get_mut(region..region.saturating_add(words)) {
+            w.fill(0);
         }
     }
 
@@ -219,6 +252,9 @@ impl Monitor<'_, '_> {
             qs: ring(2),
             finals: extrema,
             opens: extrema + minima::words((b.saturating_sub(a) + 1) as usize),
+            q_maxima: (w[LONG] != 0).then(|| {
+                extrema + minima::words((b.saturating_sub(a) + 1) as usize) + minima::words(w[D] as usize + 1)
+            }),
             positions: [LAST_Q, LAST_HOLE, LAST_N, LAST_C].map(|at| u64::from(w[at]) | (u64::from(w[at + 1]) << 32)),
             spans: [SPAN_FIRST, SPAN_END].map(|at| u64::from(w[at]) | (u64::from(w[at + 1]) << 32)),
         })
@@ -380,6 +416,13 @@ impl Monitor<'_, '_> {
             m.push(r.f, or(cf, qf));
             m.done();
         }
+        if let Some(mut m) =
+            r.q_maxima.and_then(|at| self.state.get_mut(at..)).and_then(|w| Minima::open(w, r.open_cap()))
+        {
+            m.drop_below((r.f + 1).saturating_sub(r.d));
+            m.push(r.f, not(qf));
+            m.done();
+        }
     }
 
     /// The root's bounds at open time `t`: the `min` of `x`'s over its seen
@@ -406,20 +449,33 @@ impl Monitor<'_, '_> {
                 acc.1 = and(acc.1, or(m, r.q_hi));
             }
         } else if low <= end {
-            // `max q[s, f]` from `f` down to the seen part's first open position.
-            let (mut ci, mut qi) = (r.cs.index(f), r.qs.index(f));
-            let mut q_max = BOTTOM;
-            let mut s = f;
+            // `max q[s, f]` from the seen part's end down to its first open
+            // position, from `max q(end, f]` (`end < f`): a long `F`'s
+            // maxima's, a short one's walked from `q`'s ring.
+            let (mut ci, mut qi) = (r.cs.index(end), r.qs.index(end));
+            let mut q_max = match r.q_maxima {
+                Some(at) => {
+                    self.state.get(at..).and_then(|w| minima::minimum(w, r.open_cap(), end + 1)).map_or(BOTTOM, not)
+                }
+                None => {
+                    let mut i = r.qs.index(f);
+                    let mut q_max = BOTTOM;
+                    for _ in end..f {
+                        q_max = or(q_max, f32::from_bits(self.state.get(r.qs.slot_at(i)).copied().unwrap_or(0)));
+                        i = r.qs.previous(i);
+                    }
+                    q_max
+                }
+            };
+            let mut s = end;
             loop {
                 let q = f32::from_bits(self.state.get(r.qs.slot_at(qi)).copied().unwrap_or(0));
                 q_max = or(q_max, q);
-                if s <= end {
-                    let c = f32::from_bits(self.state.get(r.cs.slot_at(ci)).copied().unwrap_or(0));
-                    acc.0 = and(acc.0, or(c, q_max));
-                    // (Over an unbounded `q` each is `+∞`: nothing to fold.)
-                    if r.q_hi != TOP {
-                        acc.1 = and(acc.1, or(c, or(q_max, r.q_hi)));
-                    }
+                let c = f32::from_bits(self.state.get(r.cs.slot_at(ci)).copied().unwrap_or(0));
+                acc.0 = and(acc.0, or(c, q_max));
+                // (Over an unbounded `q` each is `+∞`: nothing to fold.)
+                if r.q_hi != TOP {
+                    acc.1 = and(acc.1, or(c, or(q_max, r.q_hi)));
                 }
                 if s == low {
                     break;
