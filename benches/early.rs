@@ -82,9 +82,10 @@ fn windows_in_turns<const N: usize>(
 }
 
 /// Wider shapes (issue 15): a window over a long combination, flat once the
-/// combination is kept implicitly (its delay over twice the root's window:
-/// `monitor/closed_combination.rs`; at w = 10 it is swept, cheaper there),
-/// and shapes whose long node the sweep keeps by the part that changed: an
+/// combination is kept implicitly (`F10(F∧G)`: its delay over twice the
+/// root's window, `monitor/closed_combination.rs`; at w = 10 it is swept,
+/// cheaper there; `G10(p→Fq)` is a response at every w,
+/// `monitor/closed_response.rs`), and shapes whose long node the sweep keeps by the part that changed: an
 /// until over an operand with open times (`until_sweep`, monitor/sweep.rs),
 /// a short since over a long window (monitor/past_part.rs; at w = 10 the
 /// window is as long as the operand's delay and monitor/past_open.rs takes
