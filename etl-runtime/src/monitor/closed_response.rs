@@ -2,8 +2,9 @@
 //! of delay 0 — `G[0,30] (p → F[0,10] q)` — without witnesses.
 //!
 //! Its state is a nested spec's ([`super::closed_nested`]: the root's
-//! ring flags, the span of this frame's decisions, the extrema of `x`'s
-//! final values), and its verdicts are the nested pass's, bit for bit. But
+//! ring flags, the span of this frame's decisions; its region after the
+//! closed states holds minima instead of extrema), and its verdicts are
+//! the nested pass's, bit for bit. But
 //! the operand `x = c ∨ F[0,d] q` keeps no open bounds: the window sweep
 //! would rewrite `F`'s and `x`'s open times at every frame, and the nested
 //! tick would scan them for new signs. Here both follow from four
@@ -34,12 +35,18 @@
 //! - else the newest position in `P` completes `t = f − b` only, if no hole
 //!   is in its window.
 //!
-//! A verdict's bounds fold its seen part: the final part from the extrema
-//! (a bisection), the open part (at most `d` positions) from `c`'s and `q`'s
-//! rings, `max q[s, f]` walked down from `f` — the sweep's combines of the
-//! same values, so the same bits — then the unseen frames' range end; a
-//! [`Monitor::interval`] query folds the same, O(d) after the bisection.
-//! Witnessed verdicts keep the nested pass (the sweep writes `x`'s ring).
+//! A verdict's bounds fold its seen part — the sweep's combines of the
+//! same values, so the same bits — then the unseen frames' range end. The
+//! final part's `min` is a bisection of the minima of `x`'s final values
+//! ([`super::minima`]). The open part's, if the seen part reaches the
+//! newest frame, is a bisection of the minima of the open positions' `lo_x`
+//! (raised to `q(f)` at every frame: each is `c(s) ∨ max q[s, f]`), its `hi`
+//! that `min ∨ range(q).hi`; if it ends before (`end < f`), its positions
+//! are folded from `c`'s and `q`'s rings, from `max q(end, f]` — a
+//! bisection of the maxima of `q` if `F` is long ([`LONG`]), else walked
+//! from `q`'s ring. A [`Monitor::interval`] query folds the same: O(log)
+//! of the windows, and O(b − a) (a short `F`: O(d)) for a part that ends
+//! early. Witnessed verdicts keep the nested pass.
 
 use super::Monitor;
 use super::closed::SHAPE;
@@ -388,8 +395,9 @@ impl Monitor<'_, '_> {
         Some((v, t + 1 - first))
     }
 
-    /// Bounds of the response whose state is at `base` at open time `t` after frame
-    /// `f`: a bisection of the extrema, then O(d).
+    /// Bounds of the response whose state is at `base` at open time `t`
+    /// after frame `f` ([`Monitor::response_bounds`]: bisections of the
+    /// minima, and a fold of a seen part that ends before `f`).
     pub(super) fn response_interval(&self, base: usize, t: u64, f: u64) -> Option<(f32, f32)> {
         let r = self.response(base, f)?;
         Some(self.response_bounds(&r, t))
@@ -426,9 +434,10 @@ impl Monitor<'_, '_> {
     }
 
     /// The root's bounds at open time `t`: the `min` of `x`'s over its seen
-    /// part — the final part's from the extrema, each open position's from
-    /// `c` and `max q[s, f]` — then `range(x).lo` if its window reaches past
-    /// the newest frame (the sweep's [`super::closed::Shape::with_unseen`]).
+    /// part — the final part's from the minima of the final values, the
+    /// open part's from the open minima or each position's `c ∨ max q[s, f]`
+    /// — then `range(x).lo` if its window reaches past the newest frame (the
+    /// sweep's [`super::closed::Shape::with_unseen`]).
     fn response_bounds(&self, r: &Response, t: u64) -> (f32, f32) {
         let f = r.f;
         let open = (f + 1).saturating_sub(r.d);
