@@ -35,8 +35,8 @@ impl MonitorTable<'_> {
     /// Whether spec `s` is a nested closed spec that is a *response*,
     /// `G[a,b] (c ∨ F[0,d] q)` over values (`monitor::closed_response`):
     /// without witnesses its operand keeps no open bounds either, and a
-    /// frame costs constant amortized time; with witnesses the sweep keeps
-    /// the operand ([`MonitorTable::is_partly_swept`]).
+    /// frame costs constant amortized time; with witnesses it is nested as
+    /// before (a short operand swept: [`MonitorTable::is_partly_swept`]).
     pub fn is_response(&self, s: SpecId) -> bool {
         self.is_closed(s.index()) && crate::monitor::response_of(self, self.spec_slot(s).0).is_some()
     }
