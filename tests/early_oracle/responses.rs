@@ -1,8 +1,9 @@
 //! Responses, `G[a,b] (c ∨ F[0,d] q)` (`monitor/closed_response.rs`: the
 //! operand kept from four positions, not swept), against the old pass.
 
-use super::run_then_reset;
+use super::{events, run_levels, run_then_reset, two_input_source};
 use etl::runtime::MonitorTable;
+use proptest::prelude::*;
 
 /// Responses with and without offsets, `a = b`, `d = 1`, `d` at twice the
 /// root's window and past it (with witnesses, swept up to there and an
@@ -52,4 +53,42 @@ fn responses_are_the_old_passes() {
         })
         .collect();
     run_then_reset(&words, 3, frames, 25);
+}
+
+/// A random response `G[a,b] (c ∨ F[0,d] q)` (or `p → F[0,d] q`, the window
+/// first or second), `d` from 1 to past twice the root's window, over `x`
+/// and `y` with thresholds on both sides of their levels.
+fn response() -> impl Strategy<Value = String> {
+    let value = (any::<bool>(), any::<bool>(), 0usize..6).prop_map(|(on_x, above, threshold)| {
+        let signal = if on_x { "x" } else { "y" };
+        let sense = if above { ">" } else { "<=" };
+        format!("({signal} {sense} {})", [-1.5, -0.5, 0.0, 0.25, 0.5, 1.5][threshold])
+    });
+    (value.clone(), value, 0u32..3, 0u32..6, 1u32..14, 0usize..3).prop_map(|(c, q, a, len, d, form)| {
+        let later = format!("F[0, {d}] {q}");
+        let now = match form {
+            0 => format!("{c} -> {later}"),
+            1 => format!("{c} || {later}"),
+            _ => format!("{later} || {c}"),
+        };
+        format!("G[{a}, {}] ({now})", a + len)
+    })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 1000, ..ProptestConfig::default() })]
+
+    /// Random responses (each a closed spec, most of them kept from
+    /// positions; those whose ranges rule it out nested), against the old
+    /// pass, with NaN frames, forks, `finish` and `reset`.
+    #[test]
+    fn random_responses_are_the_old_passes(
+        responses in proptest::collection::vec(response(), 1..4),
+        ranged in any::<bool>(),
+        values in proptest::collection::vec((0usize..7, 0usize..7), 0..120),
+        events in events(),
+    ) {
+        let src = two_input_source(ranged, &responses, |i, spec| format!("spec r{i} = {spec}\n"));
+        run_levels(&src, &values, &events);
+    }
 }
