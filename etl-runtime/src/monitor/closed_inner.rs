@@ -57,11 +57,16 @@ pub(crate) fn implicit_inner(table: &MonitorTable<'_>, root: NodeId) -> Option<N
 /// and the root of no spec.
 pub(super) fn inner_window_of(table: &MonitorTable<'_>, root: NodeId, x: NodeId) -> Option<NodeId> {
     let (Op::Eventually { x: y, .. } | Op::Always { x: y, .. }) = table.node(x) else { return None };
-    let only_root_reads = (0..table.node_count())
+    (table.node_delay(y) == 0 && table.node_delay(x) > 0 && read_alone(table, x, root)).then_some(x)
+}
+
+/// Whether node `n` is read by no node but `reader` and is the root of no
+/// spec: a closed spec rooted above it may keep it without its open bounds.
+pub(super) fn read_alone(table: &MonitorTable<'_>, n: NodeId, reader: NodeId) -> bool {
+    let only_reader = (0..table.node_count())
         .map(|i| NodeId(i as u32))
-        .all(|m| m == root || table.node(m).operands().all(|o| o != x));
-    let no_spec = (0..table.spec_count()).all(|s| table.spec_slot(SpecId(s as u32)).0 != x);
-    (table.node_delay(y) == 0 && table.node_delay(x) > 0 && only_root_reads && no_spec).then_some(x)
+        .all(|m| m == reader || table.node(m).operands().all(|o| o != n));
+    only_reader && (0..table.spec_count()).all(|s| table.spec_slot(SpecId(s as u32)).0 != n)
 }
 
 /// Words of the implicit inner window `x` ([`implicit_inner`]).

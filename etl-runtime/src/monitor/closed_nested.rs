@@ -304,17 +304,8 @@ impl<'t> Monitor<'t, '_> {
             None => None,
         };
         let first = (f + 1).saturating_sub(o.delay);
-        // Last frame's verdicts are no longer new (the one of them now final
-        // was rewritten by the interval pass); the newest time opens undecided.
-        let (span_first, span_end) = (self.closed_word(base + SPAN_FIRST), self.closed_word(base + SPAN_END));
-        for t in span_first.max(first)..span_end.min(f) {
-            if let Some(w) = self.state.get_mut(o.own.slot(t) + FLAGS) {
-                *w &= !NEW;
-            }
-        }
-        if let Some(w) = self.state.get_mut(o.own.slot(f) + FLAGS) {
-            *w = 0;
-        }
+        let span = (self.closed_word(base + SPAN_FIRST), self.closed_word(base + SPAN_END));
+        self.open_root_frame(&o.own, first, span, f);
         let mut span = (u64::MAX, 0);
         let final_now = f.checked_sub(o.x_delay);
         if self.witnesses {
@@ -365,6 +356,23 @@ impl<'t> Monitor<'t, '_> {
             }
         }
         self.nested_span(&o, f, span);
+    }
+
+    /// The root's flags at frame `f` (its ring `own`, its open times from
+    /// `first`): last frame's verdicts (`span`, first and end) are no longer
+    /// new — the one of them now final was rewritten by the interval pass —
+    /// and the newest time opens undecided. Shared with
+    /// [`super::closed_response`].
+    #[inline(always)]
+    pub(super) fn open_root_frame(&mut self, own: &Cursor, first: u64, (span_first, span_end): (u64, u64), f: u64) {
+        for t in span_first.max(first)..span_end.min(f) {
+            if let Some(w) = self.state.get_mut(own.slot(t) + FLAGS) {
+                *w &= !NEW;
+            }
+        }
+        if let Some(w) = self.state.get_mut(own.slot(f) + FLAGS) {
+            *w = 0;
+        }
     }
 
     /// [`Monitor::nested_tick`]'s new members of an implicit inner window

@@ -135,12 +135,6 @@ pub(crate) fn response_of(table: &MonitorTable<'_>, root: NodeId) -> Option<Part
     };
     // `x`'s open positions.
     let holds = |n: NodeId| table.node_record_of(n).is_some_and(|r| r.ring_capacity() >= d as usize);
-    let read_only_by = |n: NodeId, reader: NodeId| {
-        (0..table.node_count())
-            .map(|i| NodeId(i as u32))
-            .all(|m| m == reader || table.node(m).operands().all(|o| o != n))
-    };
-    let a_root = (0..table.spec_count()).any(|s| [x, window].contains(&table.spec_slot(SpecId(s as u32)).0));
     let fits = d > 0
         && table.node_delay(c) == 0
         && table.node_delay(x) == d
@@ -148,9 +142,8 @@ pub(crate) fn response_of(table: &MonitorTable<'_>, root: NodeId) -> Option<Part
         && holds(c)
         && holds(q)
         && table.node_range(q).hi >= 0.0
-        && read_only_by(x, root)
-        && read_only_by(window, x)
-        && !a_root
+        && super::closed_inner::read_alone(table, x, root)
+        && super::closed_inner::read_alone(table, window, x)
         && table.node_range(x).lo <= 0.0;
     fits.then_some(Parts { x, window, c, q, d })
 }
@@ -274,17 +267,8 @@ impl Monitor<'_, '_> {
     pub(super) fn response_tick(&mut self, base: usize, f: u64) {
         let Some(r) = self.response(base, f) else { return };
         let first = (f + 1).saturating_sub(r.delay);
-        // Last frame's verdicts are no longer new (the one of them now final
-        // was rewritten by the interval pass); the newest time opens undecided.
         let [span_first, span_end] = r.spans;
-        for t in span_first.max(first)..span_end.min(f) {
-            if let Some(w) = self.state.get_mut(r.own.slot(t) + FLAGS) {
-                *w &= !NEW;
-            }
-        }
-        if let Some(w) = self.state.get_mut(r.own.slot(f) + FLAGS) {
-            *w = 0;
-        }
+        self.open_root_frame(&r.own, first, (span_first, span_end), f);
         let final_now = f.checked_sub(r.d);
         let mut span = (u64::MAX, 0);
         let [last_q, mut last_hole, mut last_n, last_c] = r.positions;
