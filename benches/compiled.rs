@@ -34,7 +34,7 @@ pub mod peer0 {
     pub const STATE_WORDS: usize = 58;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 512;
+    pub const STATE_WORDS_WITH_EARLY: usize = 521;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 174;
@@ -97,7 +97,7 @@ pub mod peer1 {
     pub const STATE_WORDS: usize = 119;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 933;
+    pub const STATE_WORDS_WITH_EARLY: usize = 954;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 357;
@@ -173,7 +173,7 @@ pub mod peer2 {
     pub const STATE_WORDS: usize = 69;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 663;
+    pub const STATE_WORDS_WITH_EARLY: usize = 684;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 207;
@@ -246,7 +246,7 @@ pub mod peer3 {
     pub const STATE_WORDS: usize = 53;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 367;
+    pub const STATE_WORDS_WITH_EARLY: usize = 380;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 159;
@@ -308,7 +308,7 @@ pub mod peer4 {
     pub const STATE_WORDS: usize = 58;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 208;
+    pub const STATE_WORDS_WITH_EARLY: usize = 213;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 174;
@@ -370,7 +370,7 @@ pub mod peer5 {
     pub const STATE_WORDS: usize = 87;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 297;
+    pub const STATE_WORDS_WITH_EARLY: usize = 306;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 261;
@@ -442,7 +442,7 @@ pub mod peer6 {
     pub const STATE_WORDS: usize = 57;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 177;
+    pub const STATE_WORDS_WITH_EARLY: usize = 186;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 171;
@@ -512,7 +512,7 @@ pub mod peer7 {
     pub const STATE_WORDS: usize = 53;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 173;
+    pub const STATE_WORDS_WITH_EARLY: usize = 182;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 159;
@@ -562,7 +562,7 @@ pub mod frame {
     pub const STATE_WORDS: usize = 582;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 3202;
+    pub const STATE_WORDS_WITH_EARLY: usize = 3279;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 1746;

@@ -292,8 +292,9 @@ impl<'t> Monitor<'t, '_> {
         }
         let table = self.plan.table;
         let mut mask = table.closed_specs();
-        // Windows over open operands' extrema, in spec order after the marks.
-        let mut extrema = self.layout.nested;
+        // Windows over open operands' extrema, in spec order after the marks
+        // and the rings list.
+        let mut extrema = self.layout.final_rings + super::final_rings::words(&table);
         while mask != 0 {
             let s = mask.trailing_zeros() as usize;
             mask &= mask - 1;
@@ -554,7 +555,7 @@ impl<'t> Monitor<'t, '_> {
             Some(PAIR) if !self.witnesses => return self.pair_verdict(s, base, offset).map(last_at_newest),
             Some(TREE | PAIR) => return self.tree_verdict(s, base, offset).map(last_at_newest),
             Some(NESTED) => return self.nested_verdict(s, base, offset).map(last_at_newest),
-            Some(RESPONSE) => return self.response_verdict(s, base, offset).map(last_at_newest),
+            Some(RESPONSE) => return self.response_verdict(s, base, offset),
             Some(PAST) => return self.past_verdict(s, base, offset),
             _ => {}
         }

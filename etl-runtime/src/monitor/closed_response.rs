@@ -80,7 +80,10 @@ const RINGS: usize = LAST_C + 2;
 /// the maxima of `q` (a verdict's `max q(end, f]` by a bisection); a short
 /// one walks them from `q`'s ring (at most `d` values, as the swept pass).
 const LONG: usize = RINGS + 6;
-const RESPONSE_WORDS: usize = LONG + 1;
+/// The root ring's index of this frame's span's first time (its verdicts
+/// find their slots from it, without the ring's `f mod cap`).
+const SPAN_SLOT: usize = LONG + 1;
+const RESPONSE_WORDS: usize = SPAN_SLOT + 1;
 const _: () = assert!(RESPONSE_WORDS <= super::closed::CLOSED_WORDS, "a response's words fit a closed spec's");
 
 /// Words of spec root `root`'s minima if it is a response ([`minima`]:
@@ -162,10 +165,11 @@ struct Response {
     c: NodeId,
     q: NodeId,
     f: u64,
-    /// The rings of the root (its flags), `c` and `q`.
+    /// The root's ring (its flags), and where `c`'s and `q`'s are (offset
+    /// and capacity: their cursors are made only to fold a seen part).
     own: Cursor,
-    cs: Cursor,
-    qs: Cursor,
+    c_ring: (usize, u64),
+    q_ring: (usize, u64),
     /// `1 +` its four positions ([`LAST_Q`] …), and last frame's span.
     positions: [u64; 4],
     spans: [u64; 2],
@@ -233,7 +237,8 @@ impl Monitor<'_, '_> {
         // Its words read once, as one array (no bounds check a word).
         let w: &[u32; RESPONSE_WORDS] = self.state.get(base..base + RESPONSE_WORDS)?.try_into().ok()?;
         let rings = self.rings();
-        let ring = |i: usize| rings.cursor_at(w[RINGS + 2 * i] as usize, u64::from(w[RINGS + 2 * i + 1]), f);
+        let ring = |i: usize| (w[RINGS + 2 * i] as usize, u64::from(w[RINGS + 2 * i + 1]));
+        let (own, _) = ring(0);
         let (a, b) = (u64::from(w[WINDOW_LO]), u64::from(w[WINDOW_HI]));
         let extrema = w[EXTREMA] as usize;
         Some(Response {
@@ -247,9 +252,9 @@ impl Monitor<'_, '_> {
             c: NodeId(w[C]),
             q: NodeId(w[Q]),
             f,
-            own: ring(0),
-            cs: ring(1),
-            qs: ring(2),
+            own: rings.cursor_at(own, u64::from(w[RINGS + 1]), f),
+            c_ring: ring(1),
+            q_ring: ring(2),
             finals: extrema,
             opens: extrema + minima::words((b.saturating_sub(a) + 1) as usize),
             q_maxima: (w[LONG] != 0).then(|| {
@@ -311,7 +316,8 @@ impl Monitor<'_, '_> {
         }
         let last_q = if qf > 0.0 { f + 1 } else { last_q };
         let last_c = if cf <= 0.0 { f + 1 } else { last_c };
-        let (span_first, span_end) = if span.0 < span.1 { span } else { (0, 0) };
+        let (span_first, span_end, span_slot) =
+            if span.0 < span.1 { (span.0, span.1, r.own.index(span.0) as u32) } else { (0, 0, 0) };
         let longs = [
             (LAST_Q, last_q),
             (LAST_HOLE, last_hole),
@@ -328,6 +334,7 @@ impl Monitor<'_, '_> {
             for (at, v) in longs {
                 (w[at], w[at + 1]) = (v as u32, (v >> 32) as u32);
             }
+            w[SPAN_SLOT] = span_slot;
         }
     }
 
@@ -360,23 +367,28 @@ impl Monitor<'_, '_> {
     }
 
     /// The next early verdict of response `s` (state at `base`) from the
-    /// `offset`-th time of this frame's span on, and the offset to go on from.
-    pub(super) fn response_verdict(&self, s: usize, base: usize, offset: u64) -> Option<(super::Verdict, u64)> {
+    /// `offset`-th time of this frame's span on, and the offset to go on
+    /// from, `None` after the span's last (the newest time decided: its end
+    /// is exact).
+    #[inline]
+    pub(super) fn response_verdict(&self, s: usize, base: usize, offset: u64) -> Option<(super::Verdict, Option<u64>)> {
         let w: &[u32; RESPONSE_WORDS] = self.state.get(base..base + RESPONSE_WORDS)?.try_into().ok()?;
         let long = |at: usize| u64::from(w[at]) | (u64::from(w[at + 1]) << 32);
         let (first, end) = (long(SPAN_FIRST), long(SPAN_END));
-        if first + offset >= end {
-            return None;
-        }
-        let f = self.tick.checked_sub(1)?;
-        let own = self.rings().cursor_at(w[RINGS] as usize, u64::from(w[RINGS + 1]), f);
-        let t = (first + offset..end).find(|&t| self.state.get(own.slot(t) + FLAGS).is_some_and(|w| w & NEW != 0))?;
-        let (lo, hi) = match self.state.get(own.slot(t)..own.slot(t) + 2) {
+        // The span's times are open ones: fewer than the ring's slots.
+        let (ring, cap) = (self.plan.table.state_words() + w[RINGS] as usize, u64::from(w[RINGS + 1]));
+        let slot = |t: u64| {
+            let i = u64::from(w[SPAN_SLOT]) + (t - first);
+            ring + (if i >= cap { i - cap } else { i }) as usize * crate::table::SLOT_WORDS as usize
+        };
+        let t = (first + offset..end).find(|&t| self.state.get(slot(t) + FLAGS).is_some_and(|w| w & NEW != 0))?;
+        let (lo, hi) = match self.state.get(slot(t)..slot(t) + 2) {
             Some(&[lo, hi]) => (f32::from_bits(lo), f32::from_bits(hi)),
             _ => return None,
         };
+        let f = self.tick.checked_sub(1)?;
         let v = super::Verdict { spec: SpecId(s as u32), t, frame: f, lo, hi, is_final: false, witness: None };
-        Some((v, t + 1 - first))
+        Some((v, (t + 1 < end).then_some(t + 1 - first)))
     }
 
     /// Bounds of the response whose state is at `base` at open time `t`
@@ -445,26 +457,28 @@ impl Monitor<'_, '_> {
             // `max q[s, f]` from the seen part's end down to its first open
             // position, from `max q(end, f]` (`end < f`): a long `F`'s
             // maxima's, a short one's walked from `q`'s ring.
-            let (mut ci, mut qi) = (r.cs.index(end), r.qs.index(end));
+            let rings = self.rings();
+            let (cs, qs) = [r.c_ring, r.q_ring].map(|(at, cap)| rings.cursor_at(at, cap, f)).into();
+            let (mut ci, mut qi) = (cs.index(end), qs.index(end));
             let mut q_max = match r.q_maxima {
                 Some(at) => {
                     self.state.get(at..).and_then(|w| minima::minimum(w, r.open_cap(), end + 1)).map_or(BOTTOM, not)
                 }
                 None => {
-                    let mut i = r.qs.index(f);
+                    let mut i = qs.index(f);
                     let mut q_max = BOTTOM;
                     for _ in end..f {
-                        q_max = or(q_max, f32::from_bits(self.state.get(r.qs.slot_at(i)).copied().unwrap_or(0)));
-                        i = r.qs.previous(i);
+                        q_max = or(q_max, f32::from_bits(self.state.get(qs.slot_at(i)).copied().unwrap_or(0)));
+                        i = qs.previous(i);
                     }
                     q_max
                 }
             };
             let mut s = end;
             loop {
-                let q = f32::from_bits(self.state.get(r.qs.slot_at(qi)).copied().unwrap_or(0));
+                let q = f32::from_bits(self.state.get(qs.slot_at(qi)).copied().unwrap_or(0));
                 q_max = or(q_max, q);
-                let c = f32::from_bits(self.state.get(r.cs.slot_at(ci)).copied().unwrap_or(0));
+                let c = f32::from_bits(self.state.get(cs.slot_at(ci)).copied().unwrap_or(0));
                 acc.0 = and(acc.0, or(c, q_max));
                 // (Over an unbounded `q` each is `+∞`: nothing to fold.)
                 if r.q_hi != TOP {
@@ -474,8 +488,8 @@ impl Monitor<'_, '_> {
                     break;
                 }
                 s -= 1;
-                ci = r.cs.previous(ci);
-                qi = r.qs.previous(qi);
+                ci = cs.previous(ci);
+                qi = qs.previous(qi);
             }
         }
         if t + r.b > f {

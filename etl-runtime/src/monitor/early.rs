@@ -10,10 +10,11 @@
 //! the operand's range. Every operator is monotone in its operands (negation
 //! swaps the bounds), so bounds of the result come from bounds of the operands.
 
+use super::final_rings::has_own_ring;
 use super::sweep::{MaxFold, MinFold, SinceFold, UntilFold};
 use super::{Monitor, Verdict};
 use crate::robustness::{BOTTOM, TOP, and, not, or};
-use crate::table::{NodeId, NodeRecord, Op, Range, SLOT_WORDS, SpecId};
+use crate::table::{NodeId, NodeRecord, Op, Range, SpecId};
 use crate::witness::{Witness, Witnessed};
 
 pub(super) use super::ring::{Cursor, DECIDED, FLAGS, NEW, Rings, Stepper, WITNESS_SLOT_WORDS, WRITTEN, write_slot};
@@ -169,13 +170,6 @@ impl Bound for Witnessed {
     }
 }
 
-/// Whether node record `r` has an interval ring of its own (a delay line
-/// reads its base's): the interval pass writes its final values.
-#[inline(always)]
-fn has_own_ring(r: NodeRecord<'_>) -> bool {
-    r.ring_capacity() != 0 && !r.is_delay()
-}
-
 impl<'t> Monitor<'t, '_> {
     /// The interval rings, to read.
     pub(super) fn rings(&self) -> Rings<'_, 't> {
@@ -210,11 +204,7 @@ impl<'t> Monitor<'t, '_> {
             self.open_sweeps(f);
         } else {
             // Closed specs alone: the final values, then their pass.
-            for (k, r) in self.plan.formula.iter().map(NodeRecord::new).enumerate() {
-                if has_own_ring(r) {
-                    self.final_value(k, r, f);
-                }
-            }
+            self.write_final_rings(f);
         }
         let closed_may_decide = self.closed_pass(f);
         // Where `Verdicts` starts on this frame's early verdicts: nowhere if
@@ -225,22 +215,21 @@ impl<'t> Monitor<'t, '_> {
         self.early_next = super::EarlyCursor { spec, ..super::EarlyCursor::START };
     }
 
-    /// Writes the final value of formula node `k` (record `r`, with a ring),
-    /// that of `t = f − delay`, at slot `t mod cap` (no cursor: most nodes
-    /// need none after it).
+    /// Writes the final value of the node whose value is state word `i`
+    /// (with a ring at `ring` of `cap` slots, and `delay`), that of
+    /// `t = f − delay`, at slot `t mod cap` (no cursor: most nodes need none
+    /// after it).
     #[inline(always)]
-    fn final_value(&mut self, k: usize, r: NodeRecord<'_>, f: u64) {
-        let cap = r.ring_capacity() as u64;
-        let Some(t) = f.checked_sub(r.delay() as u64) else { return };
-        let (i, slot) = (self.plan.table.signal_count() + k, (t % cap) as usize);
+    pub(super) fn final_value(&mut self, i: usize, ring: usize, cap: u32, delay: u32, f: u64) {
+        let cap = u64::from(cap.max(1));
+        let Some(t) = f.checked_sub(u64::from(delay)) else { return };
+        let slot = (t % cap) as usize;
         if self.witnesses {
             let v = self.witnessed_at(i);
-            let own = self.rings().cursor_at(r.ring_offset(), cap, f);
+            let own = self.rings().cursor_at(ring, cap, f);
             Bound::write(self, &own, slot, (v, v), t == f, true);
         } else {
-            let v = f32::from_bits(self.state.get(i).copied().unwrap_or(0));
-            let at = self.plan.table.state_words() + r.ring_offset() + slot * SLOT_WORDS as usize;
-            self.write(at, v, v, t == f, true);
+            super::ring::write_final(self.state, self.plan.table.state_words() + ring, i, slot, t == f);
         }
     }
 
@@ -272,7 +261,7 @@ impl<'t> Monitor<'t, '_> {
             if !has_own_ring(r) {
                 continue;
             }
-            self.final_value(k, r, f);
+            self.final_value(signals + k, r.ring_offset(), r.ring_capacity() as u32, r.delay(), f);
             let n = NodeId((signals + k) as u32);
             // Delay 0: no open times. A closed spec keeps its nodes' own.
             if !self.sweeps(n, r) {

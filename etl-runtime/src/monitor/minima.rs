@@ -32,53 +32,69 @@ pub(super) const fn words(cap: usize) -> usize {
 /// A queue of `cap` entries (at least 1) over the words `w`
 /// ([`words`]`(cap)` of them).
 pub(super) struct Minima<'w> {
-    w: &'w mut [u32],
-    cap: usize,
+    span: &'w mut [u32],
+    /// Exactly `cap` entries.
+    entries: &'w mut [[u32; ENTRY]],
     head: usize,
     len: usize,
 }
 
-/// The first kept entry and the count, from words `w` (clamped to `cap`:
-/// a queue is only ever written by [`Minima::done`]).
+/// The first kept entry and the count, from the span words `w` (clamped to
+/// `cap`: a queue is only ever written by [`Minima::done`]).
 fn span(w: &[u32], cap: usize) -> (usize, usize) {
     let head = w.get(HEAD).map_or(0, |&h| h as usize).min(cap.saturating_sub(1));
     (head, w.get(LEN).map_or(0, |&l| l as usize).min(cap))
 }
 
-/// The word of entry `i` from `head`, in a ring of `cap`.
-fn entry_at(head: usize, i: usize, cap: usize) -> usize {
-    let k = head + i;
-    ENTRIES + ENTRY * if k >= cap { k - cap } else { k }
+/// The span words and the `cap` entries of the queue in `w`.
+fn parts(w: &[u32], cap: usize) -> Option<(&[u32], &[[u32; ENTRY]])> {
+    let (span, entries) = w.get(..words(cap))?.split_at_checked(ENTRIES)?;
+    Some((span, entries.as_chunks::<ENTRY>().0))
 }
 
-fn entry(w: &[u32], at: usize) -> (u64, f32) {
-    match w.get(at..at + ENTRY) {
-        Some(&[lo, hi, v]) => (u64::from(lo) | (u64::from(hi) << 32), f32::from_bits(v)),
-        _ => (u64::MAX, crate::robustness::TOP),
-    }
+/// The index of entry `i` from `head` (`head < cap`, `i < cap`), in a ring
+/// of `cap`.
+fn index(head: usize, i: usize, cap: usize) -> usize {
+    let k = head + i;
+    if k >= cap { k - cap } else { k }
 }
+
+fn position(e: &[u32; ENTRY]) -> u64 {
+    u64::from(e[0]) | (u64::from(e[1]) << 32)
+}
+
+fn value(e: &[u32; ENTRY]) -> f32 {
+    f32::from_bits(e[2])
+}
+
+/// What a missing entry reads as (none is: `index` stays below `cap`).
+const NONE: [u32; ENTRY] = [u32::MAX, u32::MAX, crate::robustness::TOP.to_bits()];
 
 impl<'w> Minima<'w> {
     /// The queue in `w`, to move on (`None` if `w` is short).
     pub(super) fn open(w: &'w mut [u32], cap: usize) -> Option<Minima<'w>> {
         let cap = cap.max(1);
-        let w = w.get_mut(..words(cap))?;
-        let (head, len) = span(w, cap);
-        Some(Minima { w, cap, head, len })
+        let (span_words, entries) = w.get_mut(..words(cap))?.split_at_mut_checked(ENTRIES)?;
+        let (head, len) = span(span_words, cap);
+        Some(Minima { span: span_words, entries: entries.as_chunks_mut::<ENTRY>().0, head, len })
     }
 
-    fn at(&self, i: usize) -> (u64, f32) {
-        entry(self.w, entry_at(self.head, i, self.cap))
+    fn cap(&self) -> usize {
+        self.entries.len()
+    }
+
+    fn at(&self, i: usize) -> &[u32; ENTRY] {
+        self.entries.get(index(self.head, i, self.cap())).unwrap_or(&NONE)
     }
 
     fn pop_front(&mut self) {
-        self.head = if self.head + 1 >= self.cap { 0 } else { self.head + 1 };
+        self.head = if self.head + 1 >= self.cap() { 0 } else { self.head + 1 };
         self.len -= 1;
     }
 
     /// Drops the kept positions below `lowest`.
     pub(super) fn drop_below(&mut self, lowest: u64) {
-        while self.len > 0 && self.at(0).0 < lowest {
+        while self.len > 0 && position(self.at(0)) < lowest {
             self.pop_front();
         }
     }
@@ -87,13 +103,13 @@ impl<'w> Minima<'w> {
     /// it, and of them only the newest stays (the one kept that others after
     /// it are not below).
     pub(super) fn raise(&mut self, floor: f32) {
-        while self.len > 1 && self.at(1).1 <= floor {
+        while self.len > 1 && value(self.at(1)) <= floor {
             self.pop_front();
         }
-        if self.len > 0 && self.at(0).1 < floor {
-            let at = entry_at(self.head, 0, self.cap) + 2;
-            if let Some(v) = self.w.get_mut(at) {
-                *v = floor.to_bits();
+        if self.len > 0 && value(self.at(0)) < floor {
+            let at = index(self.head, 0, self.cap());
+            if let Some(e) = self.entries.get_mut(at) {
+                e[2] = floor.to_bits();
             }
         }
     }
@@ -101,24 +117,24 @@ impl<'w> Minima<'w> {
     /// Pushes position `k` (newer than every kept one) with value `v`,
     /// over the kept values at or above it.
     pub(super) fn push(&mut self, k: u64, v: f32) {
-        while self.len > 0 && self.at(self.len - 1).1 >= v {
+        while self.len > 0 && value(self.at(self.len - 1)) >= v {
             self.len -= 1;
         }
-        if self.len == self.cap {
+        if self.len == self.cap() {
             // Cannot happen (the owner's `cap` holds every position asked
             // for): drop the oldest rather than overrun.
             self.pop_front();
         }
-        let at = entry_at(self.head, self.len, self.cap);
-        if let Some(e) = self.w.get_mut(at..at + ENTRY) {
-            e.copy_from_slice(&[k as u32, (k >> 32) as u32, v.to_bits()]);
+        let at = index(self.head, self.len, self.cap());
+        if let Some(e) = self.entries.get_mut(at) {
+            *e = [k as u32, (k >> 32) as u32, v.to_bits()];
         }
         self.len += 1;
     }
 
     /// Writes the span back.
     pub(super) fn done(self) {
-        if let Some(w) = self.w.get_mut(HEAD..LEN + 1) {
+        if let Some(w) = self.span.get_mut(HEAD..LEN + 1) {
             w.copy_from_slice(&[self.head as u32, self.len as u32]);
         }
     }
@@ -128,14 +144,21 @@ impl<'w> Minima<'w> {
 /// `w`: the value of the first kept position `≥ j`, if there is one.
 pub(super) fn minimum(w: &[u32], cap: usize, j: u64) -> Option<f32> {
     let cap = cap.max(1);
-    let (head, len) = span(w, cap);
+    let (span_words, entries) = parts(w, cap)?;
+    let (head, len) = span(span_words, cap);
+    let at = |i: usize| entries.get(index(head, i, cap)).unwrap_or(&NONE);
+    // The whole queue asked for (its first kept position at or after `j`):
+    // its first value, without a bisection.
+    if len > 0 && position(at(0)) >= j {
+        return Some(value(at(0)));
+    }
     // Positions increase from the first: a bisection.
     let (mut lo, mut hi) = (0, len);
     while lo < hi {
         let mid = lo + (hi - lo) / 2;
-        if entry(w, entry_at(head, mid, cap)).0 < j { lo = mid + 1 } else { hi = mid }
+        if position(at(mid)) < j { lo = mid + 1 } else { hi = mid }
     }
-    (lo < len).then(|| entry(w, entry_at(head, lo, cap)).1)
+    (lo < len).then(|| value(at(lo)))
 }
 
 #[cfg(test)]

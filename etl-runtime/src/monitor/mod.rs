@@ -22,6 +22,7 @@ mod closed_tree;
 mod early;
 mod error;
 mod extrema;
+mod final_rings;
 mod frame;
 mod minima;
 pub(crate) mod node;
@@ -44,6 +45,7 @@ pub(crate) use closed_past::{past_inner, past_inner_words};
 pub(crate) use closed_response::response_of;
 pub(crate) use closed_tree::Tree as ClosedTree;
 pub use error::{BatchError, FrameError, StorageError};
+pub(crate) use final_rings::words as final_rings_words;
 pub use frame::check_frame;
 pub(crate) use past_open::past_words;
 pub use verdict::{Finish, Stats, Verdict, Verdicts};
@@ -372,6 +374,9 @@ impl<'t, 's> Monitor<'t, 's> {
             self.reset_witnesses();
         }
         self.init_closed();
+        if self.early {
+            self.init_final_rings();
+        }
         self.sweeps_open_times = self.early && self.has_open_sweeps();
         self.tick = 0;
         self.end = None;

@@ -149,6 +149,18 @@ impl Stepper {
     }
 }
 
+/// Writes the value at state word `i` into slot `slot` of the ring at word
+/// `ring` as a final value (`fresh`: of the newest frame). A function of the
+/// state alone: a loop over rings keeps the state's address in a register.
+#[inline(always)]
+pub(super) fn write_final(state: &mut [u32], ring: usize, i: usize, slot: usize, fresh: bool) {
+    let v = f32::from_bits(state.get(i).copied().unwrap_or(0));
+    let at = ring + slot * SLOT_WORDS as usize;
+    if let Some(slot) = state.get_mut(at..at + 3).and_then(|s| <&mut [u32; 3]>::try_from(s).ok()) {
+        write_slot(slot, v, v, fresh, true);
+    }
+}
+
 /// Writes `[lo, hi]` into a ring slot, with its flags: an open time whose
 /// sign became certain is flagged decided, and new at this frame, once.
 #[inline(always)]

@@ -192,12 +192,14 @@ pub(crate) struct StateLayout {
     pub scratch: usize,
     /// The closed windows' states (early verdicts, if any spec has one):
     /// [`crate::monitor::CLOSED_WORDS`] a closed spec, then (`closed_marks`)
-    /// a bit per node marking the nodes they keep. Last.
+    /// a bit per node marking the nodes they keep.
     pub closed: usize,
     pub closed_marks: usize,
-    /// After the marks, each window over an open operand's extrema of its
-    /// operand's final values ([`crate::monitor::nested_words`]), in spec order.
-    pub nested: usize,
+    /// After the marks, the rings whose final values a frame writes
+    /// ([`crate::monitor::final_rings_words`]), then each window over an
+    /// open operand's extrema of its operand's final values
+    /// ([`crate::monitor::nested_words`]), in spec order.
+    pub final_rings: usize,
     /// After those, each past window over an open operand's extrema
     /// ([`crate::monitor::past_words`]), in node order.
     pub past: usize,
@@ -290,12 +292,12 @@ impl<'a> MonitorTable<'a> {
         let closed_count = self.layout.closed_specs.count_ones() as usize;
         let closed_marks = closed.saturating_add(closed_count.saturating_mul(crate::monitor::CLOSED_WORDS));
         let marks = if early && closed_count > 0 { self.node_count().div_ceil(32) } else { 0 };
-        let nested = closed_marks.saturating_add(marks);
-        let nested_words = if early { self.nested_words() } else { 0 };
-        let past = nested.saturating_add(nested_words);
+        let final_rings = closed_marks.saturating_add(marks);
+        let nested_words = if early { crate::monitor::final_rings_words(self) + self.nested_words() } else { 0 };
+        let past = final_rings.saturating_add(nested_words);
         let past_words = if early { self.past_words() } else { 0 };
         let total = if early { past.saturating_add(past_words) } else { closed };
-        StateLayout { witness, early_witness, scratch, closed, closed_marks, nested, past, total }
+        StateLayout { witness, early_witness, scratch, closed, closed_marks, final_rings, past, total }
     }
     /// This table with other witness keys (tests compare the two widths).
     #[cfg(test)]

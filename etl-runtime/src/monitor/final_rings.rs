@@ -1,0 +1,101 @@
+//! The interval rings whose final values a frame writes when no node's open
+//! times are swept (every spec with open times is closed), listed once as
+//! the monitor is built: a frame walks the list instead of decoding every
+//! formula node's record to find the nodes that have a ring, and leaves
+//! out the rings no one reads — a response's operand and its `F` without
+//! witnesses ([`super::closed_response`] keeps them implicitly; each is
+//! read by the other alone, or by the root).
+//!
+//! ```text
+//! words: COUNT | value word, ring offset, capacity, delay | …  (one entry per own ring)
+//! ```
+//!
+//! `G[0,30](p → F[0,10] q)` lists three of its five rings. Callgrind, peer
+//! frames of the probe: 1917 → 1805 instructions a frame, and
+//! `F[0,20] p ∧ G[0,50] q` (all four rings listed) 1612 → 1570, the record
+//! decodes and the state's reloaded address gone.
+
+use super::Monitor;
+use crate::MonitorTable;
+use crate::table::{NodeId, NodeRecord};
+
+const COUNT: usize = 0;
+const ENTRIES: usize = 1;
+/// Words of an entry: the node's value word in the state, its ring's offset
+/// in the early state and capacity, its delay.
+const ENTRY: usize = 4;
+
+/// Whether node record `r` has an interval ring of its own (a delay line
+/// reads its base's): the interval pass writes its final values.
+#[inline(always)]
+pub(super) fn has_own_ring(r: NodeRecord<'_>) -> bool {
+    r.ring_capacity() != 0 && !r.is_delay()
+}
+
+/// Words of the list for `table`: an entry for every formula node with a
+/// ring of its own (those left out leave theirs unused).
+pub(crate) fn words(table: &MonitorTable<'_>) -> usize {
+    let own = (table.signal_count()..table.node_count())
+        .filter_map(|n| table.node_record_of(NodeId(n as u32)))
+        .filter(|&r| has_own_ring(r))
+        .count();
+    ENTRIES + ENTRY * own
+}
+
+impl Monitor<'_, '_> {
+    /// Lists the rings a frame writes, in node order, after the closed
+    /// specs' states were set up (a response says whose rings no one reads).
+    pub(super) fn init_final_rings(&mut self) {
+        let (table, witnesses) = (self.plan.table, self.witnesses);
+        let unread = |n: NodeId| {
+            !witnesses
+                && (0..table.spec_count().min(64)).filter(|&s| table.is_closed(s)).any(|s| {
+                    let (root, _) = table.spec_slot(crate::table::SpecId(s as u32));
+                    super::closed_response::response_of(&table, root).is_some_and(|p| p.x == n || p.window == n)
+                })
+        };
+        let at = self.layout.final_rings;
+        let signals = table.signal_count();
+        let mut count = 0;
+        for (k, r) in self.plan.formula.iter().map(NodeRecord::new).enumerate() {
+            if !has_own_ring(r) || unread(NodeId((signals + k) as u32)) {
+                continue;
+            }
+            let entry = [(signals + k) as u32, r.ring_offset() as u32, r.ring_capacity() as u32, r.delay()];
+            if let Some(w) = self.state.get_mut(at + ENTRIES + ENTRY * count..at + ENTRIES + ENTRY * (count + 1)) {
+                w.copy_from_slice(&entry);
+                count += 1;
+            }
+        }
+        if let Some(w) = self.state.get_mut(at + COUNT) {
+            *w = count as u32;
+        }
+    }
+
+    /// The final values of frame `f` into the listed rings.
+    pub(super) fn write_final_rings(&mut self, f: u64) {
+        let at = self.layout.final_rings;
+        let count = self.state.get(at + COUNT).map_or(0, |&c| c as usize);
+        let entry = |state: &[u32], e: usize| match state.get(at + ENTRIES + ENTRY * e..at + ENTRIES + ENTRY * (e + 1))
+        {
+            Some(&[value, ring, cap, delay]) => Some((value as usize, ring as usize, cap, delay)),
+            _ => None,
+        };
+        if self.witnesses {
+            for e in 0..count {
+                let Some((value, ring, cap, delay)) = entry(self.state, e) else { return };
+                self.final_value(value, ring, cap, delay, f);
+            }
+            return;
+        }
+        // The state borrowed once: no reload of its address after each write.
+        let rings = self.plan.table.state_words();
+        let state = &mut *self.state;
+        for e in 0..count {
+            let Some((value, ring, cap, delay)) = entry(state, e) else { return };
+            let Some(t) = f.checked_sub(u64::from(delay)) else { continue };
+            let slot = (t % u64::from(cap.max(1))) as usize;
+            super::ring::write_final(state, rings + ring, value, slot, t == f);
+        }
+    }
+}
