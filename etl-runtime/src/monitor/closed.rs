@@ -389,10 +389,7 @@ impl<'t> Monitor<'t, '_> {
                     self.nested_tick(s, base, f);
                     true
                 }
-                Some(RESPONSE) => {
-                    self.response_tick(base, f);
-                    true
-                }
+                Some(RESPONSE) => self.response_tick(base, f),
                 Some(PAST) => self.past_tick(base, f),
                 _ if self.witnesses => self.closed_tick::<Witnessed>(base, f),
                 _ => self.closed_tick::<f32>(base, f),

@@ -238,6 +238,7 @@ impl Monitor<'_, '_> {
         let w: &[u32; RESPONSE_WORDS] = self.state.get(base..base + RESPONSE_WORDS)?.try_into().ok()?;
         let rings = self.rings();
         let ring = |i: usize| (w[RINGS + 2 * i] as usize, u64::from(w[RINGS + 2 * i + 1]));
+        let long = |at: usize| u64::from(w[at]) | (u64::from(w[at + 1]) << 32);
         let (own, _) = ring(0);
         let (a, b) = (u64::from(w[WINDOW_LO]), u64::from(w[WINDOW_HI]));
         let extrema = w[EXTREMA] as usize;
@@ -260,17 +261,18 @@ impl Monitor<'_, '_> {
             q_maxima: (w[LONG] != 0).then(|| {
                 extrema + minima::words((b.saturating_sub(a) + 1) as usize) + minima::words(w[D] as usize + 1)
             }),
-            positions: [LAST_Q, LAST_HOLE, LAST_N, LAST_C].map(|at| u64::from(w[at]) | (u64::from(w[at + 1]) << 32)),
-            spans: [SPAN_FIRST, SPAN_END].map(|at| u64::from(w[at]) | (u64::from(w[at + 1]) << 32)),
+            // (Not an array's `map`: it is a call.)
+            positions: [long(LAST_Q), long(LAST_HOLE), long(LAST_N), long(LAST_C)],
+            spans: [long(SPAN_FIRST), long(SPAN_END)],
         })
     }
 
     /// A response's frame `f`: the open times it decides, flagged in the
-    /// root's ring, their span kept for the verdicts.
+    /// root's ring, their span kept for the verdicts; whether it decided any.
     /// Out of line: the closed pass's other shapes do not carry it.
     #[inline(never)]
-    pub(super) fn response_tick(&mut self, base: usize, f: u64) {
-        let Some(r) = self.response(base, f) else { return };
+    pub(super) fn response_tick(&mut self, base: usize, f: u64) -> bool {
+        let Some(r) = self.response(base, f) else { return false };
         let first = (f + 1).saturating_sub(r.delay);
         let [span_first, span_end] = r.spans;
         self.open_root_frame(&r.own, first, (span_first, span_end), f);
@@ -336,6 +338,7 @@ impl Monitor<'_, '_> {
             }
             w[SPAN_SLOT] = span_slot;
         }
+        span_first < span_end
     }
 
     /// `k` new in `N` (members come in time order; `last_n` is `1 +` the
@@ -434,6 +437,7 @@ impl Monitor<'_, '_> {
     /// open part's from the open minima or each position's `c ∨ max q[s, f]`
     /// — then `range(x).lo` if its window reaches past the newest frame (the
     /// sweep's [`super::closed::Shape::with_unseen`]).
+    #[inline(always)]
     fn response_bounds(&self, r: &Response, t: u64) -> (f32, f32) {
         let f = r.f;
         let open = (f + 1).saturating_sub(r.d);
