@@ -142,6 +142,7 @@ impl<'w> Minima<'w> {
 
 /// The `min` over `[j, newest pushed]` of the queue of `cap` entries in
 /// `w`: the value of the first kept position `≥ j`, if there is one.
+#[inline]
 pub(super) fn minimum(w: &[u32], cap: usize, j: u64) -> Option<f32> {
     let cap = cap.max(1);
     let (span_words, entries) = parts(w, cap)?;
