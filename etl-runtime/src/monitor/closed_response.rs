@@ -418,8 +418,14 @@ impl Monitor<'_, '_> {
             m.done();
         }
         if let Some(mut m) = self.state.get_mut(opens..).and_then(|w| Minima::open(w, r.open_cap())) {
-            m.drop_below((r.f + 1).saturating_sub(r.d));
-            m.raise(qf);
+            if cf <= qf {
+                // Raised to `q(f)`, every value is at or above `c(f) ∨ q(f)`
+                // (`q(f)`, or `c(f)` equal to it), which the push drops.
+                m.clear();
+            } else {
+                m.drop_below((r.f + 1).saturating_sub(r.d));
+                m.raise(qf);
+            }
             m.push(r.f, or(cf, qf));
             m.done();
         }

@@ -114,6 +114,12 @@ impl<'w> Minima<'w> {
         }
     }
 
+    /// Drops every kept position (a push after a raise to a floor at or
+    /// above the pushed value would).
+    pub(super) fn clear(&mut self) {
+        self.len = 0;
+    }
+
     /// Pushes position `k` (newer than every kept one) with value `v`,
     /// over the kept values at or above it.
     pub(super) fn push(&mut self, k: u64, v: f32) {
