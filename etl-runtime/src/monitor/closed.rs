@@ -319,7 +319,7 @@ impl<'t> Monitor<'t, '_> {
             if super::closed_nested::is_nested(&table, root) {
                 self.init_nested(base, root, delay, extrema, &mut mark);
                 // Without witnesses a response keeps its operand implicitly.
-                if let Some(parts) = super::closed_response::response_of(&table, root).filter(|_| !self.witnesses) {
+                if let Some(parts) = super::closed_response::running_response(&table, root, self.witnesses) {
                     mark(self, parts.x);
                     mark(self, parts.window);
                     self.init_response(s, base, parts);

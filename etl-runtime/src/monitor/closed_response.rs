@@ -151,6 +151,13 @@ pub(crate) fn response_of(table: &MonitorTable<'_>, root: NodeId) -> Option<Part
     fits.then_some(Parts { x, window, c, q, d })
 }
 
+/// The response spec root `root` runs as, if any: without witnesses. With
+/// them it is a nested spec, whose pass reads `x`'s and `F`'s rings; without,
+/// neither ring is read ([`super::final_rings`] leaves them out).
+pub(crate) fn running_response(table: &MonitorTable<'_>, root: NodeId, witnesses: bool) -> Option<Parts> {
+    if witnesses { None } else { response_of(table, root) }
+}
+
 /// A response at a frame: its parameters and the rings it reads.
 struct Response {
     a: u64,

@@ -221,15 +221,13 @@ impl<'t> Monitor<'t, '_> {
     /// after it).
     #[inline(always)]
     pub(super) fn final_value(&mut self, i: usize, ring: usize, cap: u32, delay: u32, f: u64) {
-        let cap = u64::from(cap.max(1));
-        let Some(t) = f.checked_sub(u64::from(delay)) else { return };
-        let slot = (t % cap) as usize;
+        let Some((slot, fresh)) = super::ring::final_slot(f, cap, delay) else { return };
         if self.witnesses {
             let v = self.witnessed_at(i);
-            let own = self.rings().cursor_at(ring, cap, f);
-            Bound::write(self, &own, slot, (v, v), t == f, true);
+            let own = self.rings().cursor_at(ring, u64::from(cap), f);
+            Bound::write(self, &own, slot, (v, v), fresh, true);
         } else {
-            super::ring::write_final(self.state, self.plan.table.state_words() + ring, i, slot, t == f);
+            super::ring::write_final(self.state, self.plan.table.state_words() + ring, i, slot, fresh);
         }
     }
 

@@ -48,11 +48,11 @@ impl Monitor<'_, '_> {
     pub(super) fn init_final_rings(&mut self) {
         let (table, witnesses) = (self.plan.table, self.witnesses);
         let unread = |n: NodeId| {
-            !witnesses
-                && (0..table.spec_count().min(64)).filter(|&s| table.is_closed(s)).any(|s| {
-                    let (root, _) = table.spec_slot(crate::table::SpecId(s as u32));
-                    super::closed_response::response_of(&table, root).is_some_and(|p| p.x == n || p.window == n)
-                })
+            (0..table.spec_count().min(64)).filter(|&s| table.is_closed(s)).any(|s| {
+                let (root, _) = table.spec_slot(crate::table::SpecId(s as u32));
+                super::closed_response::running_response(&table, root, witnesses)
+                    .is_some_and(|p| p.x == n || p.window == n)
+            })
         };
         let at = self.layout.final_rings;
         let signals = table.signal_count();
@@ -93,9 +93,9 @@ impl Monitor<'_, '_> {
         let state = &mut *self.state;
         for e in 0..count {
             let Some((value, ring, cap, delay)) = entry(state, e) else { return };
-            let Some(t) = f.checked_sub(u64::from(delay)) else { continue };
-            let slot = (t % u64::from(cap.max(1))) as usize;
-            super::ring::write_final(state, rings + ring, value, slot, t == f);
+            if let Some((slot, fresh)) = super::ring::final_slot(f, cap, delay) {
+                super::ring::write_final(state, rings + ring, value, slot, fresh);
+            }
         }
     }
 }

@@ -149,6 +149,15 @@ impl Stepper {
     }
 }
 
+/// The slot of a ring of `cap` slots that a node of `delay` writes its final
+/// value into after frame `f` — that of `t = f − delay`, `t mod cap` — and
+/// whether it is the newest frame's; `None` before its first.
+#[inline(always)]
+pub(super) fn final_slot(f: u64, cap: u32, delay: u32) -> Option<(usize, bool)> {
+    let t = f.checked_sub(u64::from(delay))?;
+    Some(((t % u64::from(cap.max(1))) as usize, t == f))
+}
+
 /// Writes the value at state word `i` into slot `slot` of the ring at word
 /// `ring` as a final value (`fresh`: of the newest frame). A function of the
 /// state alone: a loop over rings keeps the state's address in a register.
