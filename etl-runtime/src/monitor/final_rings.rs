@@ -99,3 +99,65 @@ impl Monitor<'_, '_> {
         }
     }
 }
+
+#[cfg(all(test, feature = "alloc"))]
+mod tests {
+    use super::*;
+    use crate::Options;
+    use crate::table::{InputKind, Op, Sense, TableBuilder, Window};
+    use alloc::vec;
+    use alloc::vec::Vec;
+
+    /// `G[0,4] (p ∨ F[0,2] q)`, a response, and `F[0,3] p` beside it.
+    fn table() -> Vec<u32> {
+        let mut b = TableBuilder::new();
+        let bounds = crate::table::Range { lo: -1.0, hi: 1.0 };
+        let s = b.constrained_input("s", InputKind::Scalar, false, bounds).unwrap();
+        let s = b.node(Op::Input { input: s }).unwrap();
+        let p = b.node(Op::Cmp { signal: s, sense: Sense::Above, threshold: 0.0 }).unwrap();
+        let q = b.node(Op::Cmp { signal: s, sense: Sense::Below, threshold: 0.5 }).unwrap();
+        let later = b.node(Op::Eventually { x: q, window: Window { lo: 0, hi: 2 } }).unwrap();
+        let now = b.align(p, 2).unwrap();
+        let x = b.node(Op::Or { x: now, y: later }).unwrap();
+        let response = b.node(Op::Always { x, window: Window { lo: 0, hi: 4 } }).unwrap();
+        let reach = b.node(Op::Eventually { x: p, window: Window { lo: 0, hi: 3 } }).unwrap();
+        b.spec("response", response);
+        b.spec("reach", reach);
+        b.finish().unwrap()
+    }
+
+    /// The listed nodes: each entry's value word, less the signals.
+    fn listed(m: &Monitor<'_, '_>) -> Vec<u32> {
+        let at = m.layout.final_rings;
+        let count = m.state[at + COUNT] as usize;
+        let signals = m.plan.table.signal_count() as u32;
+        (0..count).map(|e| m.state[at + ENTRIES + ENTRY * e] - signals).collect()
+    }
+
+    /// Every formula node with a ring of its own is listed, but a
+    /// response's operand and its `F` without witnesses; with them all are.
+    #[test]
+    fn the_list_leaves_out_what_no_one_reads() {
+        let words = table();
+        let (table, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&words)).unwrap();
+        let root = table.spec_slot(crate::table::SpecId(0)).0;
+        let parts = super::super::closed_response::response_of(&table, root).expect("spec 0 is a response");
+        let signals = table.signal_count();
+        let own: Vec<u32> = (signals..table.node_count())
+            .filter(|&n| table.node_record_of(NodeId(n as u32)).is_some_and(has_own_ring))
+            .map(|n| (n - signals) as u32)
+            .collect();
+        assert!(
+            own.contains(&((parts.x.index() - signals) as u32))
+                && own.contains(&((parts.window.index() - signals) as u32))
+        );
+        for witnesses in [false, true] {
+            let options = Options { early: true, witnesses };
+            let mut state = vec![0u32; table.state_words_for(options)];
+            let m = Monitor::with_options(table, &mut state, options).unwrap();
+            let unread = [parts.x, parts.window].map(|n| (n.index() - signals) as u32);
+            let want: Vec<u32> = own.iter().copied().filter(|n| witnesses || !unread.contains(n)).collect();
+            assert_eq!(listed(&m), want, "witnesses: {witnesses}");
+        }
+    }
+}
