@@ -365,9 +365,15 @@ impl<'t> Monitor<'t, '_> {
     /// [`super::closed_response`].
     #[inline(always)]
     pub(super) fn open_root_frame(&mut self, own: &Cursor, first: u64, (span_first, span_end): (u64, u64), f: u64) {
-        for t in span_first.max(first)..span_end.min(f) {
-            if let Some(w) = self.state.get_mut(own.slot(t) + FLAGS) {
-                *w &= !NEW;
+        let (from, end) = (span_first.max(first), span_end.min(f));
+        if from < end {
+            // Consecutive slots: one index, then a step each.
+            let mut i = own.index(from);
+            for _ in from..end {
+                if let Some(w) = self.state.get_mut(own.slot_at(i) + FLAGS) {
+                    *w &= !NEW;
+                }
+                i = own.next(i);
             }
         }
         if let Some(w) = self.state.get_mut(own.slot(f) + FLAGS) {
