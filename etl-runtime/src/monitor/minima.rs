@@ -123,15 +123,23 @@ impl<'w> Minima<'w> {
     /// Pushes position `k` (newer than every kept one) with value `v`,
     /// over the kept values at or above it.
     pub(super) fn push(&mut self, k: u64, v: f32) {
-        while self.len > 0 && value(self.at(self.len - 1)) >= v {
-            self.len -= 1;
+        // From the newest kept entry back, a step each (no index from the
+        // first).
+        let cap = self.cap();
+        let mut at = index(self.head, self.len, cap);
+        while self.len > 0 {
+            let before = if at == 0 { cap - 1 } else { at - 1 };
+            if value(self.entries.get(before).unwrap_or(&NONE)) < v {
+                break;
+            }
+            (at, self.len) = (before, self.len - 1);
         }
-        if self.len == self.cap() {
+        if self.len == cap {
             // Cannot happen (the owner's `cap` holds every position asked
             // for): drop the oldest rather than overrun.
             self.pop_front();
+            at = index(self.head, self.len, cap);
         }
-        let at = index(self.head, self.len, self.cap());
         if let Some(e) = self.entries.get_mut(at) {
             *e = [k as u32, (k >> 32) as u32, v.to_bits()];
         }
@@ -175,33 +183,47 @@ mod tests {
     use alloc::vec::Vec;
 
     /// Against a fold over every position kept by hand, with drops and
-    /// raises, through the ring's wrap.
+    /// raises, through the ring's wrap: queues of 1 to 7 entries over runs
+    /// that rise (the queue fills), fall and tie, with and without raises.
     #[test]
     fn minima_are_the_fold() {
-        let cap = 5;
-        let mut w = vec![0u32; words(cap)];
-        // (position, value) of every position still asked for.
-        let mut all: Vec<(u64, f32)> = Vec::new();
         let values = [0.5f32, -1.0, 2.0, 0.25, 0.25, 3.0, -0.5, 1.0, 1.5, 0.0, -2.0, 0.75];
-        for k in 0..60u64 {
-            let v = values[(k as usize * 7) % values.len()];
-            let lowest = k.saturating_sub(cap as u64 - 1);
-            let floor = (k % 3 == 0).then(|| values[(k as usize * 5) % values.len()]);
-            let mut m = Minima::open(&mut w, cap).unwrap();
-            m.drop_below(lowest);
-            all.retain(|&(p, _)| p >= lowest);
-            if let Some(floor) = floor {
-                m.raise(floor);
-                for e in &mut all {
-                    e.1 = e.1.max(floor);
+        let mut seed = 0x9e37_79b9u32;
+        for cap in 1..=7usize {
+            for pattern in 0..4 {
+                let mut w = vec![0u32; words(cap)];
+                // (position, value) of every position still asked for.
+                let mut all: Vec<(u64, f32)> = Vec::new();
+                for k in 0..80u64 {
+                    seed ^= seed << 13;
+                    seed ^= seed >> 17;
+                    seed ^= seed << 5;
+                    let v = match pattern {
+                        0 => values[(k as usize * 7) % values.len()],
+                        // Rising runs: every position stays, through the wrap.
+                        1 => (k % 11) as f32,
+                        2 => values[seed as usize % values.len()],
+                        _ => (seed % 3) as f32 - 1.0,
+                    };
+                    let lowest = k.saturating_sub(cap as u64 - 1);
+                    let floor = (pattern != 1 && k % 3 == 0).then(|| values[(k as usize * 5) % values.len()]);
+                    let mut m = Minima::open(&mut w, cap).unwrap();
+                    m.drop_below(lowest);
+                    all.retain(|&(p, _)| p >= lowest);
+                    if let Some(floor) = floor {
+                        m.raise(floor);
+                        for e in &mut all {
+                            e.1 = e.1.max(floor);
+                        }
+                    }
+                    m.push(k, v);
+                    m.done();
+                    all.push((k, v));
+                    for j in lowest..=k + 1 {
+                        let want = all.iter().filter(|&&(p, _)| p >= j).map(|&(_, v)| v).reduce(f32::min);
+                        assert_eq!(minimum(&w, cap, j), want, "cap {cap}, pattern {pattern}: min over [{j}, {k}]");
+                    }
                 }
-            }
-            m.push(k, v);
-            m.done();
-            all.push((k, v));
-            for j in lowest..=k + 1 {
-                let want = all.iter().filter(|&&(p, _)| p >= j).map(|&(_, v)| v).reduce(f32::min);
-                assert_eq!(minimum(&w, cap, j), want, "min over [{j}, {k}]");
             }
         }
     }
