@@ -83,18 +83,24 @@ impl<'w> Minima<'w> {
         self.entries.len()
     }
 
-    fn at(&self, i: usize) -> &[u32; ENTRY] {
-        self.entries.get(index(self.head, i, self.cap())).unwrap_or(&NONE)
+    /// The entry at ring index `i` (below `cap`).
+    fn entry(&self, i: usize) -> &[u32; ENTRY] {
+        self.entries.get(i).unwrap_or(&NONE)
+    }
+
+    /// The ring index after `i`.
+    fn next(&self, i: usize) -> usize {
+        if i + 1 >= self.cap() { 0 } else { i + 1 }
     }
 
     fn pop_front(&mut self) {
-        self.head = if self.head + 1 >= self.cap() { 0 } else { self.head + 1 };
+        self.head = self.next(self.head);
         self.len -= 1;
     }
 
     /// Drops the kept positions below `lowest`.
     pub(super) fn drop_below(&mut self, lowest: u64) {
-        while self.len > 0 && position(self.at(0)) < lowest {
+        while self.len > 0 && position(self.entry(self.head)) < lowest {
             self.pop_front();
         }
     }
@@ -103,12 +109,12 @@ impl<'w> Minima<'w> {
     /// it, and of them only the newest stays (the one kept that others after
     /// it are not below).
     pub(super) fn raise(&mut self, floor: f32) {
-        while self.len > 1 && value(self.at(1)) <= floor {
+        while self.len > 1 && value(self.entry(self.next(self.head))) <= floor {
             self.pop_front();
         }
-        if self.len > 0 && value(self.at(0)) < floor {
-            let at = index(self.head, 0, self.cap());
-            if let Some(e) = self.entries.get_mut(at) {
+        if self.len > 0 && value(self.entry(self.head)) < floor {
+            let head = self.head;
+            if let Some(e) = self.entries.get_mut(head) {
                 e[2] = floor.to_bits();
             }
         }
