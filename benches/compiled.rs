@@ -34,7 +34,7 @@ pub mod peer0 {
     pub const STATE_WORDS: usize = 58;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 521;
+    pub const STATE_WORDS_WITH_EARLY: usize = 523;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 174;
@@ -97,7 +97,7 @@ pub mod peer1 {
     pub const STATE_WORDS: usize = 119;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 954;
+    pub const STATE_WORDS_WITH_EARLY: usize = 959;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 357;
@@ -173,7 +173,7 @@ pub mod peer2 {
     pub const STATE_WORDS: usize = 69;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 684;
+    pub const STATE_WORDS_WITH_EARLY: usize = 689;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 207;
@@ -246,7 +246,7 @@ pub mod peer3 {
     pub const STATE_WORDS: usize = 53;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 380;
+    pub const STATE_WORDS_WITH_EARLY: usize = 383;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 159;
@@ -308,7 +308,7 @@ pub mod peer4 {
     pub const STATE_WORDS: usize = 58;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 213;
+    pub const STATE_WORDS_WITH_EARLY: usize = 214;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 174;
@@ -370,7 +370,7 @@ pub mod peer5 {
     pub const STATE_WORDS: usize = 87;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 306;
+    pub const STATE_WORDS_WITH_EARLY: usize = 308;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 261;
@@ -442,7 +442,7 @@ pub mod peer6 {
     pub const STATE_WORDS: usize = 57;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 186;
+    pub const STATE_WORDS_WITH_EARLY: usize = 188;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 171;
@@ -512,7 +512,7 @@ pub mod peer7 {
     pub const STATE_WORDS: usize = 53;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 182;
+    pub const STATE_WORDS_WITH_EARLY: usize = 184;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 159;
@@ -562,7 +562,7 @@ pub mod frame {
     pub const STATE_WORDS: usize = 582;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 3279;
+    pub const STATE_WORDS_WITH_EARLY: usize = 3298;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 1746;

@@ -113,7 +113,7 @@ pub mod f1 {
     pub const STATE_WORDS: usize = 73;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 476;
+    pub const STATE_WORDS_WITH_EARLY: usize = 485;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 292;
@@ -262,7 +262,7 @@ pub mod f2 {
     pub const STATE_WORDS: usize = 227;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 1227;
+    pub const STATE_WORDS_WITH_EARLY: usize = 1248;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 908;
@@ -440,7 +440,7 @@ pub mod f3 {
     pub const STATE_WORDS: usize = 48;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 124;
+    pub const STATE_WORDS_WITH_EARLY: usize = 127;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 192;
@@ -570,7 +570,7 @@ pub mod f4 {
     pub const STATE_WORDS: usize = 146;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 348;
+    pub const STATE_WORDS_WITH_EARLY: usize = 357;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 584;
@@ -781,7 +781,7 @@ pub mod f5 {
     pub const STATE_WORDS: usize = 175;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 1071;
+    pub const STATE_WORDS_WITH_EARLY: usize = 1088;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 700;
@@ -930,7 +930,7 @@ pub mod f6 {
     pub const STATE_WORDS: usize = 112;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 274;
+    pub const STATE_WORDS_WITH_EARLY: usize = 279;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 448;
@@ -1224,7 +1224,7 @@ pub mod f9 {
     pub const STATE_WORDS: usize = 16;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 33;
+    pub const STATE_WORDS_WITH_EARLY: usize = 34;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 48;
@@ -1303,7 +1303,7 @@ pub mod f10 {
     pub const STATE_WORDS: usize = 45;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 278;
+    pub const STATE_WORDS_WITH_EARLY: usize = 284;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 135;
@@ -1429,7 +1429,7 @@ pub mod f11 {
     pub const STATE_WORDS: usize = 204;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 1333;
+    pub const STATE_WORDS_WITH_EARLY: usize = 1346;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 816;
@@ -1588,7 +1588,7 @@ pub mod f12 {
     pub const STATE_WORDS: usize = 24;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 197;
+    pub const STATE_WORDS_WITH_EARLY: usize = 200;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 72;
@@ -1701,7 +1701,7 @@ pub mod f13 {
     pub const STATE_WORDS: usize = 163;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 901;
+    pub const STATE_WORDS_WITH_EARLY: usize = 920;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 652;
@@ -2008,7 +2008,7 @@ pub mod f16 {
     pub const STATE_WORDS: usize = 212;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 1100;
+    pub const STATE_WORDS_WITH_EARLY: usize = 1116;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 848;
@@ -2162,7 +2162,7 @@ pub mod f17 {
     pub const STATE_WORDS: usize = 103;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 620;
+    pub const STATE_WORDS_WITH_EARLY: usize = 630;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 412;
@@ -2314,7 +2314,7 @@ pub mod f18 {
     pub const STATE_WORDS: usize = 139;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 774;
+    pub const STATE_WORDS_WITH_EARLY: usize = 790;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 556;
@@ -2475,7 +2475,7 @@ pub mod f19 {
     pub const STATE_WORDS: usize = 19;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 120;
+    pub const STATE_WORDS_WITH_EARLY: usize = 123;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 76;
@@ -2562,7 +2562,7 @@ pub mod f20 {
     pub const STATE_WORDS: usize = 70;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 423;
+    pub const STATE_WORDS_WITH_EARLY: usize = 432;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 280;
@@ -2658,7 +2658,7 @@ pub mod f21 {
     pub const STATE_WORDS: usize = 98;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 715;
+    pub const STATE_WORDS_WITH_EARLY: usize = 723;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 392;
@@ -2774,7 +2774,7 @@ pub mod f22 {
     pub const STATE_WORDS: usize = 166;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 803;
+    pub const STATE_WORDS_WITH_EARLY: usize = 819;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 664;
@@ -2928,7 +2928,7 @@ pub mod f23 {
     pub const STATE_WORDS: usize = 77;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 458;
+    pub const STATE_WORDS_WITH_EARLY: usize = 467;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 308;
@@ -3031,7 +3031,7 @@ pub mod f24 {
     pub const STATE_WORDS: usize = 30;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 217;
+    pub const STATE_WORDS_WITH_EARLY: usize = 221;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 120;
@@ -3186,7 +3186,7 @@ pub mod f25 {
     pub const STATE_WORDS: usize = 378;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 1673;
+    pub const STATE_WORDS_WITH_EARLY: usize = 1711;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 1512;
@@ -3463,7 +3463,7 @@ pub mod f26 {
     pub const STATE_WORDS: usize = 58;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 227;
+    pub const STATE_WORDS_WITH_EARLY: usize = 233;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 232;
@@ -3584,7 +3584,7 @@ pub mod f27 {
     pub const STATE_WORDS: usize = 71;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 282;
+    pub const STATE_WORDS_WITH_EARLY: usize = 287;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 284;
@@ -3695,7 +3695,7 @@ pub mod f28 {
     pub const STATE_WORDS: usize = 92;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 298;
+    pub const STATE_WORDS_WITH_EARLY: usize = 306;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 368;
@@ -3907,7 +3907,7 @@ pub mod f30 {
     pub const STATE_WORDS: usize = 248;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 1267;
+    pub const STATE_WORDS_WITH_EARLY: usize = 1289;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 992;
@@ -4124,7 +4124,7 @@ pub mod f31 {
     pub const STATE_WORDS: usize = 197;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 786;
+    pub const STATE_WORDS_WITH_EARLY: usize = 801;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 788;
@@ -4298,7 +4298,7 @@ pub mod f32 {
     pub const STATE_WORDS: usize = 62;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 120;
+    pub const STATE_WORDS_WITH_EARLY: usize = 123;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 248;
@@ -4490,7 +4490,7 @@ pub mod f34 {
     pub const STATE_WORDS: usize = 78;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 384;
+    pub const STATE_WORDS_WITH_EARLY: usize = 394;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 312;
@@ -4694,7 +4694,7 @@ pub mod f36 {
     pub const STATE_WORDS: usize = 15;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 134;
+    pub const STATE_WORDS_WITH_EARLY: usize = 136;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 45;
@@ -4812,7 +4812,7 @@ pub mod f37 {
     pub const STATE_WORDS: usize = 378;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 2177;
+    pub const STATE_WORDS_WITH_EARLY: usize = 2209;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 1512;
@@ -5062,7 +5062,7 @@ pub mod f38 {
     pub const STATE_WORDS: usize = 86;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 384;
+    pub const STATE_WORDS_WITH_EARLY: usize = 393;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 344;
@@ -5198,7 +5198,7 @@ pub mod f39 {
     pub const STATE_WORDS: usize = 43;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 286;
+    pub const STATE_WORDS_WITH_EARLY: usize = 290;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 172;

@@ -222,6 +222,13 @@ impl<'t> Monitor<'t, '_> {
     #[inline(always)]
     pub(super) fn final_value(&mut self, i: usize, ring: usize, cap: u32, delay: u32, f: u64) {
         let Some((slot, fresh)) = super::ring::final_slot(f, cap, delay) else { return };
+        self.final_value_at(i, ring, cap, slot, fresh, f);
+    }
+
+    /// [`Monitor::final_value`] into slot `slot` of its ring, known to be
+    /// `(f − delay) mod cap` (`fresh`: `delay` is 0).
+    #[inline(always)]
+    pub(super) fn final_value_at(&mut self, i: usize, ring: usize, cap: u32, slot: usize, fresh: bool, f: u64) {
         if self.witnesses {
             let v = self.witnessed_at(i);
             let own = self.rings().cursor_at(ring, u64::from(cap), f);

@@ -7,8 +7,14 @@
 //! read by the other alone, or by the root).
 //!
 //! ```text
-//! words: COUNT | value word, ring offset, capacity, delay | …  (one entry per own ring)
+//! words: COUNT | value word, ring offset, capacity, delay, slot | …  (one entry per own ring)
 //! ```
+//!
+//! An entry's `slot` is where the next final value goes, `t mod capacity`
+//! for `t = f − delay`, stepped by one a frame rather than divided: on
+//! this VM's Xeon the four or five 32-bit divisions a frame took (one a
+//! ring) were the only ones of the step, and they cost about as long as
+//! the plain step's own work on its operands.
 //!
 //! `G[0,30](p → F[0,10] q)` lists three of its five rings. Callgrind, peer
 //! frames of the probe: 1917 → 1805 instructions a frame, and
@@ -22,8 +28,9 @@ use crate::table::{NodeId, NodeRecord};
 const COUNT: usize = 0;
 const ENTRIES: usize = 1;
 /// Words of an entry: the node's value word in the state, its ring's offset
-/// in the early state and capacity, its delay.
-const ENTRY: usize = 4;
+/// in the early state and capacity, its delay, the slot of its next final
+/// value.
+const ENTRY: usize = 5;
 
 /// Whether node record `r` has an interval ring of its own (a delay line
 /// reads its base's): the interval pass writes its final values.
@@ -61,7 +68,8 @@ impl Monitor<'_, '_> {
             if !has_own_ring(r) || unread(NodeId((signals + k) as u32)) {
                 continue;
             }
-            let entry = [(signals + k) as u32, r.ring_offset() as u32, r.ring_capacity() as u32, r.delay()];
+            // The first final value is that of `t = 0`, in slot 0.
+            let entry = [(signals + k) as u32, r.ring_offset() as u32, r.ring_capacity() as u32, r.delay(), 0];
             if let Some(w) = self.state.get_mut(at + ENTRIES + ENTRY * count..at + ENTRIES + ENTRY * (count + 1)) {
                 w.copy_from_slice(&entry);
                 count += 1;
@@ -72,19 +80,18 @@ impl Monitor<'_, '_> {
         }
     }
 
-    /// The final values of frame `f` into the listed rings.
+    /// The final values of frame `f` into the listed rings, each at its
+    /// entry's slot, which then steps to the next one. Called once a frame,
+    /// so the slots stay `(f − delay) mod capacity`.
     pub(super) fn write_final_rings(&mut self, f: u64) {
         let at = self.layout.final_rings;
         let count = self.state.get(at + COUNT).map_or(0, |&c| c as usize);
-        let entry = |state: &[u32], e: usize| match state.get(at + ENTRIES + ENTRY * e..at + ENTRIES + ENTRY * (e + 1))
-        {
-            Some(&[value, ring, cap, delay]) => Some((value as usize, ring as usize, cap, delay)),
-            _ => None,
-        };
         if self.witnesses {
             for e in 0..count {
-                let Some((value, ring, cap, delay)) = entry(self.state, e) else { return };
-                self.final_value(value, ring, cap, delay, f);
+                let Some((value, ring, cap, slot, fresh)) = next_slot(self.state, at + ENTRIES + ENTRY * e, f) else {
+                    continue;
+                };
+                self.final_value_at(value, ring, cap, slot, fresh, f);
             }
             return;
         }
@@ -92,12 +99,27 @@ impl Monitor<'_, '_> {
         let rings = self.plan.table.state_words();
         let state = &mut *self.state;
         for e in 0..count {
-            let Some((value, ring, cap, delay)) = entry(state, e) else { return };
-            if let Some((slot, fresh)) = super::ring::final_slot(f, cap, delay) {
+            if let Some((value, ring, _, slot, fresh)) = next_slot(state, at + ENTRIES + ENTRY * e, f) {
                 super::ring::write_final(state, rings + ring, value, slot, fresh);
             }
         }
     }
+}
+
+/// The entry at state word `words` after frame `f`: its value word, ring
+/// offset and capacity, the slot its final value goes into and whether
+/// that is the newest frame's; `None` before its first. Its slot steps on.
+#[inline(always)]
+fn next_slot(state: &mut [u32], words: usize, f: u64) -> Option<(usize, usize, u32, usize, bool)> {
+    let entry: &mut [u32; ENTRY] = state.get_mut(words..words + ENTRY)?.try_into().ok()?;
+    let [value, ring, cap, delay, slot] = *entry;
+    if f < u64::from(delay) {
+        return None;
+    }
+    // A select, not a division: the wrap is rare and not mispredicted.
+    let next = slot + 1;
+    entry[ENTRY - 1] = if next >= cap { 0 } else { next };
+    Some((value as usize, ring as usize, cap, slot as usize, delay == 0))
 }
 
 #[cfg(all(test, feature = "alloc"))]

@@ -20,7 +20,7 @@ pub const PASS: CompiledPass = CompiledPass { fingerprint: 0x97d7734f10b345b2, r
 pub const STATE_WORDS: usize = 78;
 /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
 #[allow(dead_code)]
-pub const STATE_WORDS_WITH_EARLY: usize = 575;
+pub const STATE_WORDS_WITH_EARLY: usize = 578;
 /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
 #[allow(dead_code)]
 pub const STATE_WORDS_WITH_WITNESSES: usize = 234;
