@@ -26,10 +26,20 @@ fn the_monitor_and_the_reference_agree_on_the_real_patch_trace() {
     assert_eq!(code, 0, "{err}");
     let (code, eval, _) = etlc(&["eval", &spec, "--trace", &trace]);
     assert_eq!((code, &eval), (0, &run), "etlc run == etlc eval, bit for bit");
-    assert!(
-        err.contains("spec `reach`: ρ(0) = 15 (satisfied)") && err.contains("`no_pedestrian`: ρ(0) = -15"),
-        "{err}"
-    );
+    // The last bits of a chamfer distance are the CPU's (the AVX-512F, AVX2
+    // and portable kernels round their sums differently): 15 on one machine
+    // is 14.999999 on another, so the values are compared within f32 rounding.
+    for (spec, want) in [("reach", 15.0), ("no_pedestrian", -15.0)] {
+        let rho = rho_at_0(&err, spec).unwrap_or_else(|| panic!("no ρ(0) of `{spec}` in:\n{err}"));
+        assert!((rho - want).abs() <= 1e-4, "`{spec}`: ρ(0) = {rho}, not {want}:\n{err}");
+        assert_eq!(rho > 0.0, want > 0.0, "`{spec}`: the verdict's sign");
+    }
+}
+
+/// `ρ(0)` of `spec` in `etlc run`'s summary (`spec `name`: ρ(0) = v (…)`).
+fn rho_at_0(summary: &str, spec: &str) -> Option<f64> {
+    let line = summary.lines().find(|l| l.contains(&format!("spec `{spec}`: ρ(0) = ")))?;
+    line.split("ρ(0) = ").nth(1)?.split_whitespace().next()?.parse().ok()
 }
 
 #[test]
