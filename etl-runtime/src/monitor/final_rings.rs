@@ -11,10 +11,12 @@
 //! ```
 //!
 //! An entry's `slot` is where the next final value goes, `t mod capacity`
-//! for `t = f − delay`, stepped by one a frame rather than divided: on
-//! this VM's Xeon the four or five 32-bit divisions a frame took (one a
-//! ring) were the only ones of the step, and they cost about as long as
-//! the plain step's own work on its operands.
+//! for `t = f − delay`, stepped by one a frame rather than divided: the
+//! divisions (one a listed ring, four or five a frame) were most of the
+//! closed-only frame's — the plain step has none. Callgrind, peer
+//! frames: `G[0,30](p → F[0,10] q)` 1621 → 1612 instructions a frame,
+//! `F[0,20] p ∧ G[0,50] q` 1574 → 1559 (a division is one instruction
+//! though it takes many cycles, which an instruction count does not show).
 //!
 //! `G[0,30](p → F[0,10] q)` lists three of its five rings. Callgrind, peer
 //! frames of the probe: 1917 → 1805 instructions a frame, and
