@@ -90,30 +90,33 @@ impl Monitor<'_, '_> {
         let count = self.state.get(at + COUNT).map_or(0, |&c| c as usize);
         if self.witnesses {
             for e in 0..count {
-                let Some((value, ring, cap, slot, fresh)) = next_slot(self.state, at + ENTRIES + ENTRY * e, f) else {
+                let words = at + ENTRIES + ENTRY * e;
+                let entry = self.state.get_mut(words..words + ENTRY).and_then(|w| w.try_into().ok());
+                let Some((value, ring, cap, slot, fresh)) = entry.and_then(|e| next_slot(e, f)) else {
                     continue;
                 };
                 self.final_value_at(value, ring, cap, slot, fresh, f);
             }
             return;
         }
-        // The state borrowed once: no reload of its address after each write.
+        // The list lies after the values and rings it names (`StateLayout`):
+        // split there once, its entries are whole chunks (no bounds check
+        // an entry), and the state's address stays in a register.
         let rings = self.plan.table.state_words();
-        let state = &mut *self.state;
-        for e in 0..count {
-            if let Some((value, ring, _, slot, fresh)) = next_slot(state, at + ENTRIES + ENTRY * e, f) {
+        let Some((state, list)) = self.state.split_at_mut_checked(at + ENTRIES) else { return };
+        for entry in list.as_chunks_mut::<ENTRY>().0.iter_mut().take(count) {
+            if let Some((value, ring, _, slot, fresh)) = next_slot(entry, f) {
                 super::ring::write_final(state, rings + ring, value, slot, fresh);
             }
         }
     }
 }
 
-/// The entry at state word `words` after frame `f`: its value word, ring
-/// offset and capacity, the slot its final value goes into and whether
-/// that is the newest frame's; `None` before its first. Its slot steps on.
+/// List entry `entry` after frame `f`: its value word, ring offset and
+/// capacity, the slot its final value goes into and whether that is the
+/// newest frame's; `None` before its first. Its slot steps on.
 #[inline(always)]
-fn next_slot(state: &mut [u32], words: usize, f: u64) -> Option<(usize, usize, u32, usize, bool)> {
-    let entry: &mut [u32; ENTRY] = state.get_mut(words..words + ENTRY)?.try_into().ok()?;
+fn next_slot(entry: &mut [u32; ENTRY], f: u64) -> Option<(usize, usize, u32, usize, bool)> {
     let [value, ring, cap, delay, slot] = *entry;
     if f < u64::from(delay) {
         return None;
