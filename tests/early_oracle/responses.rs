@@ -7,7 +7,9 @@ use proptest::prelude::*;
 
 /// Responses with and without offsets, `a = b`, `d = 1`, `d` at twice the
 /// root's window and past it (with witnesses, swept up to there and an
-/// implicit combination past it), the window first or second under `∨`, `q` over a declared
+/// implicit combination past it), `d` and the window both past the fold's
+/// limit (a raise tree of the open positions, `FOLD_MAX` = 20; `d` past
+/// twice the window too), the window first or second under `∨`, `q` over a declared
 /// range or not, `c` over a declared range or a distance-free input, and
 /// beside them windows over `∨` that are not responses: `x`'s range above 0
 /// (every time holds as it opens), a window read by another spec, an `F`
@@ -25,6 +27,10 @@ fn responses_are_the_old_passes() {
         "G[4, 9] ((z > 0.25) -> F[0, 3] (x >= 0))",
         "G[0, 5] ((x >= 0.75) -> F[0, 4] (x > 0.75))",
         "G[1, 4] ((x <= 0.25) || F[0, 2] (y > -0.5))",
+        "G[0, 24] ((x > 0) -> F[0, 22] (z > 0))",
+        "G[3, 28] ((z > -0.5) -> F[0, 30] (x > 0.8))",
+        "G[0, 21] (F[0, 21] (z > -0.25) || (x < -0.5))",
+        "G[2, 22] ((x > -0.5) -> F[0, 45] (z > 0.25))",
         // Not responses: `x` above 0 always, a shared window, an `F` root.
         "G[0, 3] ((x >= -2) || F[0, 2] (z > 0))",
         "G[0, 3] ((x > 0.1) -> F[0, 2] (z > 0.1))",
@@ -38,9 +44,15 @@ fn responses_are_the_old_passes() {
     let words = etl::compiler::compile_source(&src, ".".as_ref()).unwrap_or_else(|d| panic!("{}", d[0].message));
     let (table, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&words)).unwrap();
     assert_eq!(table.spec_count(), specs.len());
+    // All but the last four are responses (the four past the fold's limit
+    // among them: the raise tree runs).
+    let responses: Vec<bool> =
+        (0..specs.len()).map(|s| table.is_response(etl::runtime::table::SpecId(s as u32))).collect();
+    assert_eq!(responses.iter().filter(|&&r| r).count(), specs.len() - 4, "{responses:?}");
+    assert!(responses[9..13].iter().all(|&r| r), "{responses:?}");
     // `z` in stretches: long without a hit (violations), alternating, rising.
     let values = [0.0f32, 0.5, 1.0, 0.25, -0.75, 0.75, -1.0, 0.0, 0.6, 0.1, -0.3, 0.3];
-    let frames: Vec<f32> = (0..140)
+    let frames: Vec<f32> = (0..160)
         .flat_map(|i| {
             let at = |k: usize| values[(i * k + k / 2) % values.len()];
             let z = match i {
@@ -73,6 +85,37 @@ fn response() -> impl Strategy<Value = String> {
         };
         format!("G[{a}, {}] ({now})", a + len)
     })
+}
+
+/// A random response whose `d` and window are about the fold's limit
+/// (`FOLD_MAX` = 20): below it both, either, or past it both (a raise tree).
+fn wide_response() -> impl Strategy<Value = String> {
+    let value = (any::<bool>(), 0usize..4).prop_map(|(on_x, threshold)| {
+        let signal = if on_x { "x" } else { "y" };
+        format!("({signal} > {})", [-0.5, 0.0, 0.25, 0.5][threshold])
+    });
+    (value.clone(), value, 0u32..3, 17u32..24, 17u32..26, any::<bool>()).prop_map(|(c, q, a, len, d, implies)| {
+        let op = if implies { "->" } else { "||" };
+        format!("G[{a}, {}] ({c} {op} F[0, {d}] {q})", a + len)
+    })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 200, ..ProptestConfig::default() })]
+
+    /// Random responses about the fold's limit, with and without a raise
+    /// tree, against the old pass (frames enough to fill the tree's ring
+    /// and wrap it).
+    #[test]
+    fn random_wide_responses_are_the_old_passes(
+        responses in proptest::collection::vec(wide_response(), 1..3),
+        ranged in any::<bool>(),
+        values in proptest::collection::vec((0usize..7, 0usize..7), 40..140),
+        events in events(),
+    ) {
+        let src = two_input_source(ranged, &responses, |i, spec| format!("spec w{i} = {spec}\n"));
+        run_levels(&src, &values, &events);
+    }
 }
 
 proptest! {

@@ -38,21 +38,29 @@
 //! A verdict's bounds fold its seen part — the sweep's combines of the
 //! same values, so the same bits — then the unseen frames' range end. The
 //! final part's `min` is a bisection of the minima of `x`'s final values
-//! ([`super::minima`]). The open part's, if the seen part reaches the
-//! newest frame, is a bisection of the minima of the open positions' `lo_x`
-//! (raised to `q(f)` at every frame: each is `c(s) ∨ max q[s, f]`), its `hi`
-//! that `min ∨ range(q).hi`; if it ends before (`end < f`), its positions
-//! are folded from `c`'s and `q`'s rings, from `max q(end, f]` — a
-//! bisection of the maxima of `q` if `F` is long ([`LONG`]), else walked
-//! from `q`'s ring. A [`Monitor::interval`] query folds the same: O(log)
-//! of the windows, and O(b − a) (a short `F`: O(d)) for a part that ends
-//! early. Witnessed verdicts keep the nested pass.
+//! ([`super::minima`]). The open part's is the `min` of the open
+//! positions' `lo_x` — each `c(s) ∨ q(s)` as it opens, raised to `q(f)` at
+//! every frame, so `c(s) ∨ max q[s, f]` — and its `hi` that
+//! `min ∨ range(q).hi`:
+//! - with both `d` and the root's window past [`FOLD_MAX`], a range `min`
+//!   of a raise tree ([`super::raise_tree`]): O(log d) whether the seen
+//!   part reaches the newest frame or ends before it;
+//! - else a bisection of minima of `lo_x` if the seen part reaches the
+//!   newest frame, and if it ends before, a fold of its positions (at most
+//!   `min(d, b − a + 1)`, so `FOLD_MAX`: cheaper than the tree's paths at
+//!   that size) from `c`'s and `q`'s rings from `max q(end, f]` — a
+//!   bisection of the maxima of `q` if `F` is long ([`LONG`]), else walked
+//!   from `q`'s ring.
+//!
+//! A [`Monitor::interval`] query reads the same. Witnessed verdicts keep the
+//! nested pass.
 
 use super::Monitor;
 use super::closed::SHAPE;
 use super::closed_nested::{DELAY, EXTREMA, NESTED_WORDS, RANGE_END, SPAN_END, SPAN_FIRST, WINDOW_HI, WINDOW_LO, X};
 use super::early::{Bound, Cursor, DECIDED, FLAGS, NEW};
 use super::minima::{self, Minima};
+use super::raise_tree::{self, RaiseTree};
 use crate::MonitorTable;
 use crate::robustness::{BOTTOM, TOP, and, not, or};
 use crate::table::{NodeId, Op, SpecId};
@@ -74,35 +82,79 @@ const LAST_HOLE: usize = LAST_Q + 2;
 const LAST_N: usize = LAST_HOLE + 2;
 const LAST_C: usize = LAST_N + 2;
 /// The rings it reads, each its offset and capacity: the root's (its
-/// flags and decided bounds), `c`'s and `q`'s (their values).
+/// flags and decided bounds), `c`'s and `q`'s (their values, for a fold).
 const RINGS: usize = LAST_C + 2;
-/// Whether `F` is *long*, `d` over twice the root's window: it then keeps
-/// the maxima of `q` (a verdict's `max q(end, f]` by a bisection); a short
-/// one walks them from `q`'s ring (at most `d` values, as the swept pass).
-const LONG: usize = RINGS + 6;
+/// The raise tree's leaf of the newest frame's position (stepped a frame,
+/// not `f mod d`), if it keeps one ([`FOLD_MAX`]).
+const OPEN_LEAF: usize = RINGS + 6;
+/// How it keeps its open positions: [`SHORT`], [`LONG`] or [`TREE`].
+const OPENS: usize = OPEN_LEAF + 1;
 /// The root ring's index of this frame's span's first time (its verdicts
 /// find their slots from it, without the ring's `f mod cap`).
-const SPAN_SLOT: usize = LONG + 1;
+const SPAN_SLOT: usize = OPENS + 1;
+
+/// [`OPENS`]: minima of `lo_x`, a fold walking `q`'s ring for `max q(end, f]`.
+const SHORT: u32 = 0;
+/// [`OPENS`]: `F` is *long*, `d` over twice the root's window (and no tree):
+/// it also keeps the maxima of `q` (a fold's `max q(end, f]` by a
+/// bisection; a short one walks at most `d` values, as the swept pass).
+const LONG: u32 = 1;
+/// [`OPENS`]: a raise tree of `lo_x` ([`keeps_tree`]).
+const TREE: u32 = 2;
 const RESPONSE_WORDS: usize = SPAN_SLOT + 1;
 const _: () = assert!(RESPONSE_WORDS <= super::closed::CLOSED_WORDS, "a response's words fit a closed spec's");
 
-/// Words of spec root `root`'s minima if it is a response ([`minima`]:
-/// those of `x`'s final values in the open times' seen parts, `b − a + 1`
-/// entries, then those of `lo_x` at its open positions, `d + 1`, and if `F`
-/// is long ([`LONG`]) those of `−q` there, `d + 1`), else 0.
-pub(crate) fn minima_words(table: &MonitorTable<'_>, root: NodeId) -> usize {
-    match (table.node(root), response_of(table, root)) {
-        (Op::Always { window, .. }, Some(parts)) => {
-            let open = minima::words(parts.d as usize + 1);
-            minima::words(window.width() as usize) + open + if is_long(parts.d, window) { open } else { 0 }
-        }
-        _ => 0,
+/// Positions up to which a response folds a seen part that ends before
+/// the newest frame (`min(d, b − a + 1)` of them), keeping its open
+/// positions' `lo_x` in minima; past which (`d` and the root's window
+/// both) it keeps them in a raise tree. Callgrind, peer frames:
+/// `G[0,30](p → F[0,10] q)` 1608 instructions a frame folding, 1695 with
+/// the tree; `G[0,W](p → F[0,W] q)` 1620 / 2434 / 10529 at W = 10 / 100 /
+/// 1000 folding, 1803 / 2062 / 2262 with the tree.
+pub(crate) const FOLD_MAX: u64 = 20;
+
+/// Whether a response whose `F` has delay `d`, under a root window of
+/// `width` times, keeps a raise tree ([`FOLD_MAX`]).
+fn keeps_tree(d: u32, width: u64) -> bool {
+    u64::from(d) > FOLD_MAX && width > FOLD_MAX
+}
+
+/// Whether an `F` of delay `d` under a root window of `width` times is
+/// long ([`LONG`]).
+fn is_long(d: u32, width: u64) -> bool {
+    !keeps_tree(d, width) && u64::from(d) > 2 * width
+}
+
+/// The [`OPENS`] word of a response whose `F` has delay `d`, under a root
+/// window of `width` times.
+fn opens_of(d: u32, width: u64) -> u32 {
+    if keeps_tree(d, width) {
+        TREE
+    } else if is_long(d, width) {
+        LONG
+    } else {
+        SHORT
     }
 }
 
-/// Whether an `F` of delay `d` under a root of `window` is long ([`LONG`]).
-fn is_long(d: u32, window: crate::table::Window) -> bool {
-    u64::from(d) > 2 * u64::from(window.width())
+/// Words of spec root `root`'s region if it is a response, else 0: the
+/// minima of `x`'s final values in the open times' seen parts
+/// ([`minima`], `b − a + 1` entries), then those of `lo_x` at its open
+/// positions (`d + 1`, and if `F` is long those of `−q` there, `d + 1`) or
+/// their raise tree (`d` leaves, [`raise_tree`]).
+pub(crate) fn minima_words(table: &MonitorTable<'_>, root: NodeId) -> usize {
+    match (table.node(root), response_of(table, root)) {
+        (Op::Always { window, .. }, Some(parts)) => {
+            let (d, width) = (parts.d as usize, u64::from(window.width()));
+            let open = if keeps_tree(parts.d, width) {
+                raise_tree::words(d)
+            } else {
+                minima::words(d + 1).saturating_mul(if is_long(parts.d, width) { 2 } else { 1 })
+            };
+            minima::words(width as usize).saturating_add(open)
+        }
+        _ => 0,
+    }
 }
 
 /// A response's nodes: `x = c ∨ F[0,d] q`, its `F`, `c` and `q` (bases of
@@ -181,9 +233,12 @@ struct Response {
     positions: [u64; 4],
     spans: [u64; 2],
     /// Where the minima of `x`'s final values are (`b − a + 1` entries),
-    /// and those of its open positions (`d + 1`).
+    /// and those of its open positions (`d + 1`) or their raise tree.
     finals: usize,
     opens: usize,
+    /// Whether it keeps the tree ([`FOLD_MAX`]), and its leaf of `f`.
+    tree: bool,
+    leaf: usize,
     /// Where the maxima of `q` over the open positions are, if `F` is long:
     /// the minima of `−q` (`d + 1` entries; `0 − q` and back is `q`, bit
     /// for bit).
@@ -195,9 +250,15 @@ impl Response {
     fn width(&self) -> usize {
         (self.b.saturating_sub(self.a) + 1) as usize
     }
-    /// Entries of the open minima.
+    /// Entries of the open minima (`d + 1`: a push precedes the drop of the
+    /// one final now), or leaves of the tree: the open positions,
+    /// `f − d < s ≤ f`.
     fn open_cap(&self) -> usize {
-        self.d as usize + 1
+        if self.tree { (self.d as usize).max(1) } else { self.d as usize + 1 }
+    }
+    /// The first open position.
+    fn open(&self) -> u64 {
+        (self.f + 1).saturating_sub(self.d)
     }
 }
 
@@ -208,20 +269,22 @@ impl Monitor<'_, '_> {
         let table = self.plan.table;
         let q_hi = table.node_range(parts.q).hi;
         let (root, _) = table.spec_slot(SpecId(s as u32));
+        let width = match table.node(root) {
+            Op::Always { window, .. } => Some(u64::from(window.width())),
+            _ => None,
+        };
         let ring =
             |n: NodeId| table.node_record_of(n).map_or((0, 0), |r| (r.ring_offset() as u32, r.ring_capacity() as u32));
         let [(r0, r1), (r2, r3), (r4, r5)] = [root, parts.c, parts.q].map(ring);
-        let long = match table.node(root) {
-            Op::Always { window, .. } => is_long(parts.d, window),
-            _ => false,
-        };
         let words = [
             (SHAPE, RESPONSE),
             (C, parts.c.0),
             (Q, parts.q.0),
             (D, parts.d),
             (Q_HI, q_hi.to_bits()),
-            (LONG, u32::from(long)),
+            // The first frame steps it to leaf 0.
+            (OPEN_LEAF, parts.d.max(1) - 1),
+            (OPENS, width.map_or(SHORT, |w| opens_of(parts.d, w))),
         ];
         let rings = [r0, r1, r2, r3, r4, r5].into_iter().enumerate().map(|(i, w)| (RINGS + i, w));
         for (at, word) in words.into_iter().chain(rings) {
@@ -229,12 +292,22 @@ impl Monitor<'_, '_> {
                 *w = word;
             }
         }
-        // Its minima start empty (an implicit combination's program, for
-        // the witnessed pass, may have been written there).
+        // Its minima start empty, its tree with no value set (an implicit
+        // combination's program, for the witnessed pass, may have been
+        // written there).
         let region = usize::try_from(self.closed_word(base + EXTREMA)).unwrap_or(usize::MAX);
         let words = minima_words(&table, root);
         if let Some(w) = self.state.get_mut(region..region.saturating_add(words)) {
             w.fill(0);
+        }
+        let (finals, cap) = match width {
+            Some(width) if keeps_tree(parts.d, width) => (minima::words(width as usize), parts.d as usize),
+            _ => return,
+        };
+        if let Some(mut tree) =
+            self.state.get_mut(region.saturating_add(finals)..).and_then(|w| RaiseTree::open(w, cap))
+        {
+            tree.clear();
         }
     }
 
@@ -246,7 +319,6 @@ impl Monitor<'_, '_> {
         let rings = self.rings();
         let ring = |i: usize| (w[RINGS + 2 * i] as usize, u64::from(w[RINGS + 2 * i + 1]));
         let long = |at: usize| u64::from(w[at]) | (u64::from(w[at + 1]) << 32);
-        let (own, _) = ring(0);
         let (a, b) = (u64::from(w[WINDOW_LO]), u64::from(w[WINDOW_HI]));
         let extrema = w[EXTREMA] as usize;
         Some(Response {
@@ -260,12 +332,14 @@ impl Monitor<'_, '_> {
             c: NodeId(w[C]),
             q: NodeId(w[Q]),
             f,
-            own: rings.cursor_at(own, u64::from(w[RINGS + 1]), f),
+            own: rings.cursor_at(w[RINGS] as usize, u64::from(w[RINGS + 1]), f),
             c_ring: ring(1),
             q_ring: ring(2),
             finals: extrema,
             opens: extrema + minima::words((b.saturating_sub(a) + 1) as usize),
-            q_maxima: (w[LONG] != 0).then(|| {
+            tree: w[OPENS] == TREE,
+            leaf: (w[OPEN_LEAF] as usize).min((w[D] as usize).max(1) - 1),
+            q_maxima: (w[OPENS] == LONG).then(|| {
                 extrema + minima::words((b.saturating_sub(a) + 1) as usize) + minima::words(w[D] as usize + 1)
             }),
             // (Not an array's `map`: it is a call.)
@@ -279,7 +353,11 @@ impl Monitor<'_, '_> {
     /// Out of line: the closed pass's other shapes do not carry it.
     #[inline(never)]
     pub(super) fn response_tick(&mut self, base: usize, f: u64) -> bool {
-        let Some(r) = self.response(base, f) else { return false };
+        let Some(mut r) = self.response(base, f) else { return false };
+        // `f`'s leaf, a step from the last frame's.
+        if r.tree {
+            r.leaf = if r.leaf + 1 >= r.open_cap() { 0 } else { r.leaf + 1 };
+        }
         let first = (f + 1).saturating_sub(r.delay);
         let [span_first, span_end] = r.spans;
         self.open_root_frame(&r.own, first, (span_first, span_end), f);
@@ -344,6 +422,7 @@ impl Monitor<'_, '_> {
                 (w[at], w[at + 1]) = (v as u32, (v >> 32) as u32);
             }
             w[SPAN_SLOT] = span_slot;
+            w[OPEN_LEAF] = r.leaf as u32;
         }
         span_first < span_end
     }
@@ -409,28 +488,30 @@ impl Monitor<'_, '_> {
         Some(self.response_bounds(&r, t))
     }
 
-    /// Both minima moved on to frame `f`: of the final values, those before
-    /// the open times' seen parts dropped and the one final now pushed; of
-    /// the open positions, the one final now dropped, every value raised to
-    /// `q(f)`, and `f` pushed with `c(f) ∨ q(f)`.
+    /// The minima (or the tree) moved on to frame `f`: of the final values,
+    /// those before the open times' seen parts dropped and the one final now
+    /// pushed; of the open positions, the one final now dropped, every value
+    /// raised to `q(f)`, and `f`'s `c(f) ∨ q(f)` pushed (in the tree: set in
+    /// the leaf of the one final now).
     #[inline(always)]
     fn minima_tick(&mut self, r: &Response, first: u64, final_now: Option<u64>, cf: f32, qf: f32) {
         let x = <f32 as Bound>::current(self, r.x);
-        let (finals, opens) = (r.finals, r.opens);
-        if let Some(mut m) = self.state.get_mut(finals..).and_then(|w| Minima::open(w, r.width())) {
+        if let Some(mut m) = self.state.get_mut(r.finals..).and_then(|w| Minima::open(w, r.width())) {
             m.drop_below(first + r.a);
             if let Some(k) = final_now {
                 m.push(k, x);
             }
             m.done();
         }
-        if let Some(mut m) = self.state.get_mut(opens..).and_then(|w| Minima::open(w, r.open_cap())) {
+        if r.tree {
+            self.open_tree_tick(r, cf, qf);
+        } else if let Some(mut m) = self.state.get_mut(r.opens..).and_then(|w| Minima::open(w, r.open_cap())) {
             if cf <= qf {
                 // Raised to `q(f)`, every value is at or above `c(f) ∨ q(f)`
                 // (`q(f)`, or `c(f)` equal to it), which the push drops.
                 m.clear();
             } else {
-                m.drop_below((r.f + 1).saturating_sub(r.d));
+                m.drop_below(r.open());
                 m.raise(qf);
             }
             m.push(r.f, or(cf, qf));
@@ -439,21 +520,56 @@ impl Monitor<'_, '_> {
         if let Some(mut m) =
             r.q_maxima.and_then(|at| self.state.get_mut(at..)).and_then(|w| Minima::open(w, r.open_cap()))
         {
-            m.drop_below((r.f + 1).saturating_sub(r.d));
+            m.drop_below(r.open());
             m.push(r.f, not(qf));
             m.done();
         }
     }
 
+    /// The tree of the open positions moved on to frame `f`: every value
+    /// raised to `q(f)`, then `f`'s set.
+    #[inline(always)]
+    fn open_tree_tick(&mut self, r: &Response, cf: f32, qf: f32) {
+        if let Some(mut tree) = self.state.get_mut(r.opens..).and_then(|w| RaiseTree::open(w, r.open_cap())) {
+            tree.raise(qf);
+            tree.set(r.leaf, or(cf, qf));
+        }
+    }
+
+    /// The `min` of `lo_x` over the open positions `low ..= end` of a
+    /// response that keeps a tree: the root's if they are all of them, else
+    /// a range of the tree (two if it wraps).
+    #[inline(always)]
+    fn open_minimum(&self, r: &Response, low: u64, end: u64) -> f32 {
+        let Some(w) = self.state.get(r.opens..) else { return TOP };
+        if low == r.open() && end == r.f {
+            return raise_tree::minimum_all(w);
+        }
+        // `f` is at `r.leaf`, an open position `f − s < d` leaves before it.
+        let cap = r.open_cap();
+        let leaf = |s: u64| {
+            let back = (r.f - s) as usize;
+            if back <= r.leaf { r.leaf - back } else { r.leaf + cap - back }
+        };
+        let (l, e) = (leaf(low), leaf(end));
+        if l <= e {
+            raise_tree::minimum(w, cap, l, e)
+        } else {
+            and(raise_tree::minimum(w, cap, l, cap - 1), raise_tree::minimum(w, cap, 0, e))
+        }
+    }
+
     /// The root's bounds at open time `t`: the `min` of `x`'s over its seen
     /// part — the final part's from the minima of the final values, the
-    /// open part's from the open minima or each position's `c ∨ max q[s, f]`
-    /// — then `range(x).lo` if its window reaches past the newest frame (the
-    /// sweep's [`super::closed::Shape::with_unseen`]).
+    /// open part's from the tree, the open minima or each position's
+    /// `c ∨ max q[s, f]` ([`FOLD_MAX`]), each `hi` there `lo ∨ range(q).hi`
+    /// (the `min` of those is the `min`'s) — then `range(x).lo` if its
+    /// window reaches past the newest frame (the sweep's
+    /// [`super::closed::Shape::with_unseen`]).
     #[inline(always)]
     fn response_bounds(&self, r: &Response, t: u64) -> (f32, f32) {
         let f = r.f;
-        let open = (f + 1).saturating_sub(r.d);
+        let open = r.open();
         let (from, end) = (t + r.a, (t + r.b).min(f));
         let mut acc = (TOP, TOP);
         if from < open
@@ -462,11 +578,15 @@ impl Monitor<'_, '_> {
             acc = (v, v);
         }
         let low = from.max(open);
-        if low <= end && end == f {
-            // A suffix of the open positions: the open minima's, and each
-            // `hi` is `lo ∨ range(q).hi` (`min` of those is the `min`'s).
-            let m = self.state.get(r.opens..).and_then(|w| minima::minimum(w, r.open_cap(), low)).unwrap_or(TOP);
+        if low <= end && (r.tree || end == f) {
+            let m = if r.tree {
+                self.open_minimum(r, low, end)
+            } else {
+                // A suffix of the open positions: the open minima's.
+                self.state.get(r.opens..).and_then(|w| minima::minimum(w, r.open_cap(), low)).unwrap_or(TOP)
+            };
             acc.0 = and(acc.0, m);
+            // (Over an unbounded `q` each is `+∞`: nothing to fold.)
             if r.q_hi != TOP {
                 acc.1 = and(acc.1, or(m, r.q_hi));
             }
@@ -497,7 +617,6 @@ impl Monitor<'_, '_> {
                 q_max = or(q_max, q);
                 let c = f32::from_bits(self.state.get(cs.slot_at(ci)).copied().unwrap_or(0));
                 acc.0 = and(acc.0, or(c, q_max));
-                // (Over an unbounded `q` each is `+∞`: nothing to fold.)
                 if r.q_hi != TOP {
                     acc.1 = and(acc.1, or(c, or(q_max, r.q_hi)));
                 }

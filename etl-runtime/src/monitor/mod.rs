@@ -30,6 +30,7 @@ mod pass;
 mod past_open;
 mod past_part;
 mod plan;
+mod raise_tree;
 mod ring;
 mod sweep;
 mod swept_parts;
