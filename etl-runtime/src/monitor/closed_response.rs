@@ -338,7 +338,7 @@ impl Monitor<'_, '_> {
             finals: extrema,
             opens: extrema + minima::words((b.saturating_sub(a) + 1) as usize),
             tree: w[OPENS] == TREE,
-            leaf: (w[OPEN_LEAF] as usize).min((w[D] as usize).max(1) - 1),
+            leaf: w[OPEN_LEAF] as usize,
             q_maxima: (w[OPENS] == LONG).then(|| {
                 extrema + minima::words((b.saturating_sub(a) + 1) as usize) + minima::words(w[D] as usize + 1)
             }),
@@ -545,11 +545,13 @@ impl Monitor<'_, '_> {
         if low == r.open() && end == r.f {
             return raise_tree::minimum_all(w);
         }
-        // `f` is at `r.leaf`, an open position `f − s < d` leaves before it.
+        // `f` is at `r.leaf` (below `d`: stepped so), an open position
+        // `f − s < d` leaves before it.
         let cap = r.open_cap();
+        let newest = r.leaf.min(cap - 1);
         let leaf = |s: u64| {
             let back = (r.f - s) as usize;
-            if back <= r.leaf { r.leaf - back } else { r.leaf + cap - back }
+            if back <= newest { newest - back } else { newest + cap - back }
         };
         let (l, e) = (leaf(low), leaf(end));
         if l <= e {
