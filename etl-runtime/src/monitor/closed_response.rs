@@ -506,14 +506,8 @@ impl Monitor<'_, '_> {
         if r.tree {
             self.open_tree_tick(r, cf, qf);
         } else if let Some(mut m) = self.state.get_mut(r.opens..).and_then(|w| Minima::open(w, r.open_cap())) {
-            if cf <= qf {
-                // Raised to `q(f)`, every value is at or above `c(f) ∨ q(f)`
-                // (`q(f)`, or `c(f)` equal to it), which the push drops.
-                m.clear();
-            } else {
-                m.drop_below(r.open());
-                m.raise(qf);
-            }
+            m.drop_below(r.open());
+            m.raise(qf);
             m.push(r.f, or(cf, qf));
             m.done();
         }

@@ -112,18 +112,12 @@ impl<'w> Minima<'w> {
         while self.len > 1 && value(self.entry(self.next(self.head))) <= floor {
             self.pop_front();
         }
-        if self.len > 0 && value(self.entry(self.head)) < floor {
-            let head = self.head;
-            if let Some(e) = self.entries.get_mut(head) {
-                e[2] = floor.to_bits();
-            }
+        // The front raised by a select, not a branch: whether it was below
+        // the floor is the data's (an empty queue's front is unread).
+        let head = self.head;
+        if let Some(e) = self.entries.get_mut(head) {
+            e[2] = crate::robustness::or(f32::from_bits(e[2]), floor).to_bits();
         }
-    }
-
-    /// Drops every kept position (a push after a raise to a floor at or
-    /// above the pushed value would).
-    pub(super) fn clear(&mut self) {
-        self.len = 0;
     }
 
     /// Pushes position `k` (newer than every kept one) with value `v`,
