@@ -111,7 +111,7 @@ const _: () = assert!(RESPONSE_WORDS <= super::closed::CLOSED_WORDS, "a response
 /// `G[0,30](p → F[0,10] q)` 1608 instructions a frame folding, 1695 with
 /// the tree; `G[0,W](p → F[0,W] q)` 1620 / 2434 / 10529 at W = 10 / 100 /
 /// 1000 folding, 1803 / 2062 / 2262 with the tree.
-pub(crate) const FOLD_MAX: u64 = 20;
+const FOLD_MAX: u64 = 20;
 
 /// Whether a response whose `F` has delay `d`, under a root window of
 /// `width` times, keeps a raise tree ([`FOLD_MAX`]).
