@@ -470,7 +470,13 @@ impl Monitor<'_, '_> {
             let i = u64::from(w[SPAN_SLOT]) + (t - first);
             ring + (if i >= cap { i - cap } else { i }) as usize * crate::table::SLOT_WORDS as usize
         };
-        let t = (first + offset..end).find(|&t| self.state.get(slot(t) + FLAGS).is_some_and(|w| w & NEW != 0))?;
+        // A span's first time is new (the span is that of the times the tick
+        // decided): the first call takes it without a look at its flags.
+        let t = if offset == 0 && first < end {
+            first
+        } else {
+            (first + offset..end).find(|&t| self.state.get(slot(t) + FLAGS).is_some_and(|w| w & NEW != 0))?
+        };
         let (lo, hi) = match self.state.get(slot(t)..slot(t) + 2) {
             Some(&[lo, hi]) => (f32::from_bits(lo), f32::from_bits(hi)),
             _ => return None,
