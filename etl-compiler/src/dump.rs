@@ -44,7 +44,7 @@ pub fn memory_report(table: &MonitorTable<'_>) -> String {
         let early = match (spec.delay, closed, nested, partly) {
             (0, ..) => "",
             (_, true, true, _) if table.is_response(id) => {
-                "; early verdicts in constant amortized time a frame (a response over values: nothing is swept without witnesses)"
+                "; early verdicts in constant amortized time a frame (a response or its dual over values: nothing is swept without witnesses)"
             }
             (_, true, true, true) => {
                 "; early verdicts from its operand's (a window over an operand with open times: only the operand is swept)"

@@ -1,5 +1,7 @@
-//! Responses, `G[a,b] (c ∨ F[0,d] q)` (`monitor/closed_response.rs`: the
-//! operand kept from four positions, not swept), against the old pass.
+//! Responses, `G[a,b] (c ∨ F[0,d] q)`, and their duals, `F[a,b] (c ∧
+//! G[0,d] q)` (`monitor/closed_response.rs`: the operand kept from four
+//! positions, not swept; a dual as the response over negated values),
+//! against the old pass.
 
 use super::{events, run_levels, run_then_reset, two_input_source};
 use etl::runtime::MonitorTable;
@@ -10,10 +12,12 @@ use proptest::prelude::*;
 /// implicit combination past it), `d` and the window both past the fold's
 /// limit (a raise tree of the open positions, `FOLD_MAX` = 20; `d` past
 /// twice the window too), the window first or second under `∨`, `q` over a declared
-/// range or not, `c` over a declared range or a distance-free input, and
-/// beside them windows over `∨` that are not responses: `x`'s range above 0
-/// (every time holds as it opens), a window read by another spec, an `F`
-/// root. Each with witnesses too (the nested pass) and against every
+/// range or not, `c` over a declared range or a distance-free input; duals
+/// of the same kinds (offsets, `a = b`, a long `G`, a tree); and beside
+/// them windows that are not responses: `x`'s range above 0 (every time
+/// holds as it opens), a window read by another spec, an `F` root over `∨`,
+/// a dual whose operand is below 0 always or whose `G`'s operand is above 0
+/// always. Each with witnesses too (the nested pass) and against every
 /// interval query, then `finish`, `reset` and frames again.
 #[test]
 fn responses_are_the_old_passes() {
@@ -31,11 +35,22 @@ fn responses_are_the_old_passes() {
         "G[3, 28] ((z > -0.5) -> F[0, 30] (x > 0.8))",
         "G[0, 21] (F[0, 21] (z > -0.25) || (x < -0.5))",
         "G[2, 22] ((x > -0.5) -> F[0, 45] (z > 0.25))",
-        // Not responses: `x` above 0 always, a shared window, an `F` root.
+        // Duals.
+        "F[0, 6] ((x > 0) && G[0, 3] (z > 0))",
+        "F[2, 5] (G[0, 2] (x > 0.25) && (z > 0.5))",
+        "F[3, 3] ((x > -0.5) && G[0, 1] (z > 0.25))",
+        "F[1, 3] ((z > -0.5) && G[0, 20] (x > -0.8))",
+        "F[0, 4] ((y <= -0.5) && G[0, 2] (z > -0.25))",
+        "F[0, 24] ((x > 0) && G[0, 22] (z > 0))",
+        "F[2, 22] (G[0, 45] (z > -0.25) && (x > -0.5))",
+        // Not responses: `x` above 0 always, a shared window, an `F` root
+        // over `∨`; duals below 0 always and over a `G` above 0 always.
         "G[0, 3] ((x >= -2) || F[0, 2] (z > 0))",
         "G[0, 3] ((x > 0.1) -> F[0, 2] (z > 0.1))",
         "F[0, 2] (z > 0.1)",
         "F[0, 4] ((x > 0) || F[0, 2] (z > 0.5))",
+        "F[0, 3] ((x <= -2) && G[0, 2] (z > 0))",
+        "F[0, 3] ((z > 0) && G[0, 2] (x >= -2))",
     ];
     let mut src = String::from("input x: f32 in [-1, 1]\ninput y: f32 in [-1, -0.25]\ninput z: f32\n");
     for (i, spec) in specs.iter().enumerate() {
@@ -44,12 +59,11 @@ fn responses_are_the_old_passes() {
     let words = etl::compiler::compile_source(&src, ".".as_ref()).unwrap_or_else(|d| panic!("{}", d[0].message));
     let (table, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&words)).unwrap();
     assert_eq!(table.spec_count(), specs.len());
-    // All but the last four are responses (the four past the fold's limit
+    // All but the last six are responses (those past the fold's limit
     // among them: the raise tree runs).
     let responses: Vec<bool> =
         (0..specs.len()).map(|s| table.is_response(etl::runtime::table::SpecId(s as u32))).collect();
-    assert_eq!(responses.iter().filter(|&&r| r).count(), specs.len() - 4, "{responses:?}");
-    assert!(responses[9..13].iter().all(|&r| r), "{responses:?}");
+    assert_eq!(responses, [[true; 20].as_slice(), &[false; 6]].concat());
     // `z` in stretches: long without a hit (violations), alternating, rising.
     let values = [0.0f32, 0.5, 1.0, 0.25, -0.75, 0.75, -1.0, 0.0, 0.6, 0.1, -0.3, 0.3];
     let frames: Vec<f32> = (0..160)
@@ -68,35 +82,45 @@ fn responses_are_the_old_passes() {
 }
 
 /// A random response `G[a,b] (c ∨ F[0,d] q)` (or `p → F[0,d] q`, the window
-/// first or second), `d` from 1 to past twice the root's window, over `x`
-/// and `y` with thresholds on both sides of their levels.
+/// first or second) or dual `F[a,b] (c ∧ G[0,d] q)`, `d` from 1 to past
+/// twice the root's window, over `x` and `y` with thresholds on both sides
+/// of their levels.
 fn response() -> impl Strategy<Value = String> {
     let value = (any::<bool>(), any::<bool>(), 0usize..6).prop_map(|(on_x, above, threshold)| {
         let signal = if on_x { "x" } else { "y" };
         let sense = if above { ">" } else { "<=" };
         format!("({signal} {sense} {})", [-1.5, -0.5, 0.0, 0.25, 0.5, 1.5][threshold])
     });
-    (value.clone(), value, 0u32..3, 0u32..6, 1u32..14, 0usize..3).prop_map(|(c, q, a, len, d, form)| {
-        let later = format!("F[0, {d}] {q}");
-        let now = match form {
-            0 => format!("{c} -> {later}"),
-            1 => format!("{c} || {later}"),
-            _ => format!("{later} || {c}"),
-        };
-        format!("G[{a}, {}] ({now})", a + len)
-    })
+    (value.clone(), value, 0u32..3, 0u32..6, 1u32..14, 0usize..3, any::<bool>()).prop_map(
+        |(c, q, a, len, d, form, dual)| {
+            if dual {
+                let later = format!("G[0, {d}] {q}");
+                let now = if form == 2 { format!("{later} && {c}") } else { format!("{c} && {later}") };
+                return format!("F[{a}, {}] ({now})", a + len);
+            }
+            let later = format!("F[0, {d}] {q}");
+            let now = match form {
+                0 => format!("{c} -> {later}"),
+                1 => format!("{c} || {later}"),
+                _ => format!("{later} || {c}"),
+            };
+            format!("G[{a}, {}] ({now})", a + len)
+        },
+    )
 }
 
-/// A random response whose `d` and window are about the fold's limit
-/// (`FOLD_MAX` = 20): below it both, either, or past it both (a raise tree).
+/// A random response (or dual) whose `d` and window are about the fold's
+/// limit (`FOLD_MAX` = 20): below it both, either, or past it both (a raise
+/// tree).
 fn wide_response() -> impl Strategy<Value = String> {
     let value = (any::<bool>(), 0usize..4).prop_map(|(on_x, threshold)| {
         let signal = if on_x { "x" } else { "y" };
         format!("({signal} > {})", [-0.5, 0.0, 0.25, 0.5][threshold])
     });
-    (value.clone(), value, 0u32..3, 17u32..24, 17u32..26, any::<bool>()).prop_map(|(c, q, a, len, d, implies)| {
-        let op = if implies { "->" } else { "||" };
-        format!("G[{a}, {}] ({c} {op} F[0, {d}] {q})", a + len)
+    (value.clone(), value, 0u32..3, 17u32..24, 17u32..26, 0usize..3).prop_map(|(c, q, a, len, d, form)| match form {
+        0 => format!("G[{a}, {}] ({c} -> F[0, {d}] {q})", a + len),
+        1 => format!("G[{a}, {}] ({c} || F[0, {d}] {q})", a + len),
+        _ => format!("F[{a}, {}] ({c} && G[0, {d}] {q})", a + len),
     })
 }
 

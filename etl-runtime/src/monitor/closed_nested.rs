@@ -44,9 +44,10 @@
 //! [`Monitor::interval`] query. `cargo bench --bench suite -- early` times a
 //! window over a response at w = 10 … 10000.
 //!
-//! Without witnesses, a response over values, `G[a,b] (c ∨ F[0,d] q)`, keeps
-//! this state but neither the sweep of `x` nor this tick: its times follow
-//! from four positions ([`super::closed_response`]).
+//! Without witnesses, a response over values, `G[a,b] (c ∨ F[0,d] q)`, or
+//! its dual, `F[a,b] (c ∧ G[0,d] q)`, keeps this state but neither the
+//! sweep of `x` nor this tick: its times follow from four positions
+//! ([`super::closed_response`]).
 
 use super::Monitor;
 use super::closed::{NESTED, SHAPE, Shape};

@@ -54,6 +54,17 @@
 //!
 //! A [`Monitor::interval`] query reads the same. Witnessed verdicts keep the
 //! nested pass.
+//!
+//! Its *dual*, `F[a,b] (c ∧ G[0,d] q)` — reach and stay: "within `b`, `c`
+//! and then `q` for `d` frames" — is the negation of the response
+//! `G[a,b] (¬c ∨ F[0,d] ¬q)`, and runs as that response over the negated
+//! values of `c`, `q` and `x` (`0 − v`, [`not`]: exact, and never `−0`),
+//! its bounds negated and swapped back as they are given out
+//! ([`Parts::dual`]). Negation reverses the order of the values without
+//! rounding, so every `min` of the negated values is the negated `max` of
+//! the values, bit for bit: the nested pass's bounds. The closed pass runs
+//! each kind its own tick ([`DUAL_RESPONSE`]): a response pays nothing for
+//! its dual.
 
 use super::Monitor;
 use super::closed::SHAPE;
@@ -65,8 +76,10 @@ use crate::MonitorTable;
 use crate::robustness::{BOTTOM, TOP, and, not, or};
 use crate::table::{NodeId, Op, SpecId};
 
-/// The [`SHAPE`] word of a response.
+/// The [`SHAPE`] word of a response, and of a dual ([`Parts::dual`]): the
+/// closed pass runs each its own tick.
 pub(super) const RESPONSE: u32 = 8;
+pub(super) const DUAL_RESPONSE: u32 = 9;
 
 /// A response's words after a nested spec's ([`NESTED_WORDS`], whose
 /// parameters, span and extrema it shares): `c`, `q`, `F`'s delay `d`,
@@ -144,7 +157,7 @@ fn opens_of(d: u32, width: u64) -> u32 {
 /// their raise tree (`d` leaves, [`raise_tree`]).
 pub(crate) fn minima_words(table: &MonitorTable<'_>, root: NodeId) -> usize {
     match (table.node(root), response_of(table, root)) {
-        (Op::Always { window, .. }, Some(parts)) => {
+        (Op::Always { window, .. } | Op::Eventually { window, .. }, Some(parts)) => {
             let (d, width) = (parts.d as usize, u64::from(window.width()));
             let open = if keeps_tree(parts.d, width) {
                 raise_tree::words(d)
@@ -158,7 +171,7 @@ pub(crate) fn minima_words(table: &MonitorTable<'_>, root: NodeId) -> usize {
 }
 
 /// A response's nodes: `x = c ∨ F[0,d] q`, its `F`, `c` and `q` (bases of
-/// delay 0), and `d`.
+/// delay 0), and `d`; or those of its dual.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) struct Parts {
     pub(crate) x: NodeId,
@@ -166,6 +179,12 @@ pub(crate) struct Parts {
     pub(crate) c: NodeId,
     pub(crate) q: NodeId,
     pub(crate) d: u32,
+    /// A *dual* response, `F[a,b] (c ∧ G[0,d] q)` — reach and stay, "some
+    /// time soon `c`, then `q` for `d`": the negation of the response
+    /// `G[a,b] (¬c ∨ F[0,d] ¬q)`. It runs as that response over the
+    /// negated values (`0 − v`: exact, and never `−0`), its bounds negated
+    /// and swapped back: `min`, `max` and negation only, so the same bits.
+    pub(crate) dual: bool,
 }
 
 /// Spec root `root` as a response, if it is one: `G[a,b] x` with
@@ -173,15 +192,33 @@ pub(crate) struct Parts {
 /// `q` of delay 0 with rings that hold `x`'s open positions, `range(q).hi ≥
 /// 0` (so `x` is never below 0 while open), `x` read by the root alone and `F` by `x` alone, neither a
 /// spec's root, and `range(x).lo ≤ 0` (else every time holds as it opens:
-/// the nested pass's rule). Whatever `d`: with witnesses, a long one is an
+/// the nested pass's rule). Or as a dual, `F[a,b] (c ∧ G[0,d] q)` with the
+/// same conditions on the negated ranges (`range(q).lo ≤ 0`,
+/// `range(x).hi ≥ 0`). Whatever `d`: with witnesses, a long one is an
 /// implicit combination ([`super::closed_nested::implicit_operand`]), a
 /// short one swept.
 pub(crate) fn response_of(table: &MonitorTable<'_>, root: NodeId) -> Option<Parts> {
-    let Op::Always { x, .. } = table.node(root) else { return None };
-    let Op::Or { x: left, y: right } = table.node(x) else { return None };
-    let window_of = |n: NodeId| match table.node(n) {
-        Op::Eventually { x: q, window } if window.lo == 0 && table.node_delay(q) == 0 => Some((q, window.hi)),
+    let (x, dual) = match table.node(root) {
+        Op::Always { x, .. } => (x, false),
+        Op::Eventually { x, .. } => (x, true),
+        _ => return None,
+    };
+    let (left, right) = match (table.node(x), dual) {
+        (Op::Or { x, y }, false) | (Op::And { x, y }, true) => (x, y),
+        _ => return None,
+    };
+    let window_of = |n: NodeId| match (table.node(n), dual) {
+        (Op::Eventually { x: q, window }, false) | (Op::Always { x: q, window }, true)
+            if window.lo == 0 && table.node_delay(q) == 0 =>
+        {
+            Some((q, window.hi))
+        }
         _ => None,
+    };
+    // The ranges the response sees: a dual's negated.
+    let range = |n: NodeId| {
+        let r = table.node_range(n);
+        if dual { (not(r.hi), not(r.lo)) } else { (r.lo, r.hi) }
     };
     let (window, (q, d), c) = match (window_of(left), window_of(right)) {
         (Some(w), _) => (left, w, table.base(right)),
@@ -196,11 +233,11 @@ pub(crate) fn response_of(table: &MonitorTable<'_>, root: NodeId) -> Option<Part
         && table.node_delay(window) == d
         && holds(c)
         && holds(q)
-        && table.node_range(q).hi >= 0.0
+        && range(q).1 >= 0.0
         && super::closed_inner::read_alone(table, x, root)
         && super::closed_inner::read_alone(table, window, x)
-        && table.node_range(x).lo <= 0.0;
-    fits.then_some(Parts { x, window, c, q, d })
+        && range(x).0 <= 0.0;
+    fits.then_some(Parts { x, window, c, q, d, dual })
 }
 
 /// The response spec root `root` runs as, if any: without witnesses. With
@@ -243,6 +280,9 @@ struct Response {
     /// the minima of `−q` (`d + 1` entries; `0 − q` and back is `q`, bit
     /// for bit).
     q_maxima: Option<usize>,
+    /// A dual ([`Parts::dual`]): every value read is negated, and the
+    /// bounds given out ([`Response::given`]).
+    dual: bool,
 }
 
 impl Response {
@@ -260,6 +300,16 @@ impl Response {
     fn open(&self) -> u64 {
         (self.f + 1).saturating_sub(self.d)
     }
+    /// A value of `c`, `q` or `x` as the response sees it: a dual's negated.
+    #[inline(always)]
+    fn seen(&self, v: f32) -> f32 {
+        if self.dual { not(v) } else { v }
+    }
+    /// Bounds the response found, as the spec's: a dual's negated and swapped.
+    #[inline(always)]
+    fn given(&self, (lo, hi): (f32, f32)) -> (f32, f32) {
+        if self.dual { (not(hi), not(lo)) } else { (lo, hi) }
+    }
 }
 
 impl Monitor<'_, '_> {
@@ -267,17 +317,19 @@ impl Monitor<'_, '_> {
     /// of `parts` ([`response_of`]); its positions start at none.
     pub(super) fn init_response(&mut self, s: usize, base: usize, parts: Parts) {
         let table = self.plan.table;
-        let q_hi = table.node_range(parts.q).hi;
+        // `range(q).hi` as the response sees it (a dual's `q` negated).
+        let q_range = table.node_range(parts.q);
+        let q_hi = if parts.dual { not(q_range.lo) } else { q_range.hi };
         let (root, _) = table.spec_slot(SpecId(s as u32));
         let width = match table.node(root) {
-            Op::Always { window, .. } => Some(u64::from(window.width())),
+            Op::Always { window, .. } | Op::Eventually { window, .. } => Some(u64::from(window.width())),
             _ => None,
         };
         let ring =
             |n: NodeId| table.node_record_of(n).map_or((0, 0), |r| (r.ring_offset() as u32, r.ring_capacity() as u32));
         let [(r0, r1), (r2, r3), (r4, r5)] = [root, parts.c, parts.q].map(ring);
         let words = [
-            (SHAPE, RESPONSE),
+            (SHAPE, if parts.dual { DUAL_RESPONSE } else { RESPONSE }),
             (C, parts.c.0),
             (Q, parts.q.0),
             (D, parts.d),
@@ -311,9 +363,10 @@ impl Monitor<'_, '_> {
         }
     }
 
-    /// The response whose state is at `base`, after frame `f`.
+    /// The response whose state is at `base`, after frame `f`; `dual`: it is
+    /// a dual ([`DUAL_RESPONSE`]; a constant where a tick is made for each).
     #[inline(always)]
-    fn response(&self, base: usize, f: u64) -> Option<Response> {
+    fn response(&self, base: usize, f: u64, dual: bool) -> Option<Response> {
         // Its words read once, as one array (no bounds check a word).
         let w: &[u32; RESPONSE_WORDS] = self.state.get(base..base + RESPONSE_WORDS)?.try_into().ok()?;
         let rings = self.rings();
@@ -326,7 +379,10 @@ impl Monitor<'_, '_> {
             b,
             d: u64::from(w[D]),
             delay: u64::from(w[DELAY]),
-            x_lo: f32::from_bits(w[RANGE_END]),
+            // The nested spec's range end: `range(x).lo` under `G`, a dual's
+            // `range(x).hi` under `F` (negated, its `lo` as the response
+            // sees it).
+            x_lo: if dual { not(f32::from_bits(w[RANGE_END])) } else { f32::from_bits(w[RANGE_END]) },
             q_hi: f32::from_bits(w[Q_HI]),
             x: NodeId(w[X]),
             c: NodeId(w[C]),
@@ -345,15 +401,19 @@ impl Monitor<'_, '_> {
             // (Not an array's `map`: it is a call.)
             positions: [long(LAST_Q), long(LAST_HOLE), long(LAST_N), long(LAST_C)],
             spans: [long(SPAN_FIRST), long(SPAN_END)],
+            dual,
         })
     }
 
-    /// A response's frame `f`: the open times it decides, flagged in the
-    /// root's ring, their span kept for the verdicts; whether it decided any.
-    /// Out of line: the closed pass's other shapes do not carry it.
+    /// A response's frame `f` (a dual's if `DUAL`): the open times it
+    /// decides, flagged in the root's ring, their span kept for the verdicts;
+    /// whether it decided any. Made for each, so that a response reads its
+    /// values as they are (a dual's negations, were `DUAL` a word, would be
+    /// selects on every value read). Out of line: the closed pass's other
+    /// shapes do not carry it.
     #[inline(never)]
-    pub(super) fn response_tick(&mut self, base: usize, f: u64) -> bool {
-        let Some(mut r) = self.response(base, f) else { return false };
+    pub(super) fn response_tick<const DUAL: bool>(&mut self, base: usize, f: u64) -> bool {
+        let Some(mut r) = self.response(base, f, DUAL) else { return false };
         // `f`'s leaf, a step from the last frame's.
         if r.tree {
             r.leaf = if r.leaf + 1 >= r.open_cap() { 0 } else { r.leaf + 1 };
@@ -364,12 +424,12 @@ impl Monitor<'_, '_> {
         let final_now = f.checked_sub(r.d);
         let mut span = (u64::MAX, 0);
         let [last_q, mut last_hole, mut last_n, last_c] = r.positions;
-        let (cf, qf) = (<f32 as Bound>::current(self, r.c), <f32 as Bound>::current(self, r.q));
+        let (cf, qf) = (r.seen(<f32 as Bound>::current(self, r.c)), r.seen(<f32 as Bound>::current(self, r.q)));
         self.minima_tick(&r, first, final_now, cf, qf);
         // The one new member of `N` a frame may have: the position final now,
         // if its value is below 0 (open, its `hi` was at least `range(q).hi`).
         if let Some(k) = final_now {
-            let v = <f32 as Bound>::current(self, r.x);
+            let v = r.seen(<f32 as Bound>::current(self, r.x));
             if v <= 0.0 {
                 last_hole = k + 1;
             }
@@ -430,6 +490,7 @@ impl Monitor<'_, '_> {
     /// `k` new in `N` (members come in time order; `last_n` is `1 +` the
     /// one before): the open times whose seen part holds it are decided,
     /// but for those whose seen part holds the one before, which were.
+    #[inline(always)]
     fn response_meets(&mut self, r: &Response, k: u64, first: u64, last_n: &mut u64, span: &mut (u64, u64)) {
         let from = k.saturating_sub(r.b).max(first).max(last_n.saturating_sub(r.a));
         *last_n = k + 1;
@@ -447,7 +508,7 @@ impl Monitor<'_, '_> {
     fn response_decide(&mut self, r: &Response, t: u64, span: &mut (u64, u64)) {
         let at = r.own.slot(t);
         if self.state.get(at + FLAGS).is_some_and(|&w| w & DECIDED == 0) {
-            let (lo, hi) = self.response_bounds(r, t);
+            let (lo, hi) = r.given(self.response_bounds(r, t));
             if let Some(slot) = self.state.get_mut(at..at + 3) {
                 slot.copy_from_slice(&[lo.to_bits(), hi.to_bits(), DECIDED | NEW]);
             }
@@ -490,8 +551,9 @@ impl Monitor<'_, '_> {
     /// after frame `f` ([`Monitor::response_bounds`]: bisections of the
     /// minima, and a fold of a seen part that ends before `f`).
     pub(super) fn response_interval(&self, base: usize, t: u64, f: u64) -> Option<(f32, f32)> {
-        let r = self.response(base, f)?;
-        Some(self.response_bounds(&r, t))
+        let dual = self.state.get(base + SHAPE).is_some_and(|&w| w == DUAL_RESPONSE);
+        let r = self.response(base, f, dual)?;
+        Some(r.given(self.response_bounds(&r, t)))
     }
 
     /// The minima (or the tree) moved on to frame `f`: of the final values,
@@ -501,7 +563,7 @@ impl Monitor<'_, '_> {
     /// the leaf of the one final now).
     #[inline(always)]
     fn minima_tick(&mut self, r: &Response, first: u64, final_now: Option<u64>, cf: f32, qf: f32) {
-        let x = <f32 as Bound>::current(self, r.x);
+        let x = r.seen(<f32 as Bound>::current(self, r.x));
         if let Some(mut m) = self.state.get_mut(r.finals..).and_then(|w| Minima::open(w, r.width())) {
             m.drop_below(first + r.a);
             if let Some(k) = final_now {
@@ -567,7 +629,8 @@ impl Monitor<'_, '_> {
     /// `c ∨ max q[s, f]` ([`FOLD_MAX`]), each `hi` there `lo ∨ range(q).hi`
     /// (the `min` of those is the `min`'s) — then `range(x).lo` if its
     /// window reaches past the newest frame (the sweep's
-    /// [`super::closed::Shape::with_unseen`]).
+    /// [`super::closed::Shape::with_unseen`]). As the response sees them: a
+    /// dual's are the spec's through [`Response::given`].
     #[inline(always)]
     fn response_bounds(&self, r: &Response, t: u64) -> (f32, f32) {
         let f = r.f;
@@ -607,7 +670,7 @@ impl Monitor<'_, '_> {
                     let mut i = qs.index(f);
                     let mut q_max = BOTTOM;
                     for _ in end..f {
-                        q_max = or(q_max, f32::from_bits(self.state.get(qs.slot_at(i)).copied().unwrap_or(0)));
+                        q_max = or(q_max, r.seen(f32::from_bits(self.state.get(qs.slot_at(i)).copied().unwrap_or(0))));
                         i = qs.previous(i);
                     }
                     q_max
@@ -615,9 +678,9 @@ impl Monitor<'_, '_> {
             };
             let mut s = end;
             loop {
-                let q = f32::from_bits(self.state.get(qs.slot_at(qi)).copied().unwrap_or(0));
+                let q = r.seen(f32::from_bits(self.state.get(qs.slot_at(qi)).copied().unwrap_or(0)));
                 q_max = or(q_max, q);
-                let c = f32::from_bits(self.state.get(cs.slot_at(ci)).copied().unwrap_or(0));
+                let c = r.seen(f32::from_bits(self.state.get(cs.slot_at(ci)).copied().unwrap_or(0)));
                 acc.0 = and(acc.0, or(c, q_max));
                 if r.q_hi != TOP {
                     acc.1 = and(acc.1, or(c, or(q_max, r.q_hi)));
