@@ -86,7 +86,8 @@ fn windows_in_turns<const N: usize>(
 /// root's window, `monitor/closed_combination.rs`; at w = 10 it is swept,
 /// cheaper there; `G10(p→Fq)` is a response at every w,
 /// `monitor/closed_response.rs`, and `Gw(p→Fw q)` too, past w = 20 with a
-/// raise tree, monitor/raise_tree.rs), and shapes whose long node the sweep keeps by the part that changed: an
+/// raise tree, monitor/raise_tree.rs; `Fw(p∧Gw q)` is its dual, run as it
+/// over negated values), and shapes whose long node the sweep keeps by the part that changed: an
 /// until over an operand with open times (`until_sweep`, monitor/sweep.rs),
 /// a short since over a long window (monitor/past_part.rs; at w = 10 the
 /// window is as long as the operand's delay and monitor/past_open.rs takes
@@ -96,9 +97,10 @@ fn windows_in_turns<const N: usize>(
 /// since monitor/closed_past.rs, a window over a long until over values
 /// since the until's sweep by the part that changed: flatness rows.)
 /// w = 10, 100, 1000.
-const SWEPT_SHAPES: [(&str, &str); 6] = [
+const SWEPT_SHAPES: [(&str, &str); 7] = [
     ("G10(p→Fq)", "G[0, 10] ((p > 0) -> F[0, W] (q > 0))"),
     ("Gw(p→Fw q)", "G[0, W] ((p > 0) -> F[0, W] (q > 0))"),
+    ("Fw(p∧Gw q)", "F[0, W] ((p > 0) && G[0, W] (q > 0))"),
     ("F10(F∧G)", "F[0, 10] (F[0, W] (p > 0) && G[0, W] (q > 0))"),
     ("(F10p)U q", "(F[0, 10] (p > 0)) U[0, W] (q > 0.9)"),
     ("pU(F5q)", "(p > -0.9) U[0, W] (F[0, 5] (q > 0.9))"),
