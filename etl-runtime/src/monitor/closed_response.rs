@@ -76,9 +76,10 @@ use crate::MonitorTable;
 use crate::robustness::{BOTTOM, TOP, and, not, or};
 use crate::table::{NodeId, Op, SpecId};
 
-/// The [`SHAPE`] word of a response, and of a dual ([`Parts::dual`]): the
-/// closed pass runs each its own tick.
+/// The [`SHAPE`] word of a response.
 pub(super) const RESPONSE: u32 = 8;
+/// The [`SHAPE`] word of a dual, `F[a,b] (c ∧ G[0,d] q)` ([`Parts::dual`]):
+/// a word of its own, so that the closed pass runs each kind its own tick.
 pub(super) const DUAL_RESPONSE: u32 = 9;
 
 /// A response's words after a nested spec's ([`NESTED_WORDS`], whose

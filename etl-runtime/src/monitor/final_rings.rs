@@ -2,9 +2,9 @@
 //! times are swept (every spec with open times is closed), listed once as
 //! the monitor is built: a frame walks the list instead of decoding every
 //! formula node's record to find the nodes that have a ring, and leaves
-//! out the rings no one reads — a response's operand and its `F` without
-//! witnesses ([`super::closed_response`] keeps them implicitly; each is
-//! read by the other alone, or by the root).
+//! out the rings no one reads — a response's operand and its `F` (a
+//! dual's `G`) without witnesses ([`super::closed_response`] keeps them
+//! implicitly; each is read by the other alone, or by the root).
 //!
 //! ```text
 //! words: COUNT | value word, ring offset, capacity, delay, slot | …  (one entry per own ring)
