@@ -87,7 +87,7 @@ fn windows_in_turns<const N: usize>(
 /// cheaper there; `G10(p→Fq)` is a response at every w,
 /// `monitor/closed_response.rs`, and `Gw(p→Fw q)` too, past w = 20 with a
 /// raise tree, monitor/raise_tree.rs; `Fw(p∧Gw q)` is its dual, run as it
-/// over negated values), and shapes whose long node the sweep keeps by the part that changed: an
+/// over negated values; `G10(p→F2,w q)` one with a later window), and shapes whose long node the sweep keeps by the part that changed: an
 /// until over an operand with open times (`until_sweep`, monitor/sweep.rs),
 /// a short since over a long window (monitor/past_part.rs; at w = 10 the
 /// window is as long as the operand's delay and monitor/past_open.rs takes
@@ -97,10 +97,11 @@ fn windows_in_turns<const N: usize>(
 /// since monitor/closed_past.rs, a window over a long until over values
 /// since the until's sweep by the part that changed: flatness rows.)
 /// w = 10, 100, 1000.
-const SWEPT_SHAPES: [(&str, &str); 7] = [
+const SWEPT_SHAPES: [(&str, &str); 8] = [
     ("G10(p→Fq)", "G[0, 10] ((p > 0) -> F[0, W] (q > 0))"),
     ("Gw(p→Fw q)", "G[0, W] ((p > 0) -> F[0, W] (q > 0))"),
     ("Fw(p∧Gw q)", "F[0, W] ((p > 0) && G[0, W] (q > 0))"),
+    ("G10(p→F2,w q)", "G[0, 10] ((p > 0) -> F[2, W] (q > 0))"),
     ("F10(F∧G)", "F[0, 10] (F[0, W] (p > 0) && G[0, W] (q > 0))"),
     ("(F10p)U q", "(F[0, 10] (p > 0)) U[0, W] (q > 0.9)"),
     ("pU(F5q)", "(p > -0.9) U[0, W] (F[0, 5] (q > 0.9))"),
@@ -110,12 +111,12 @@ const SWEPT_SHAPES: [(&str, &str); 7] = [
 /// [`flatness`] for [`SWEPT_SHAPES`]: the wider shapes, and what is left to make flat.
 pub fn swept(quick: bool) {
     println!("\n## Early verdicts: wider shapes, and those still swept in time linear in a window (scalar inputs)");
-    println!("{:<12} {:>10} {:>10} {:>10} {:>16}", "shape", "w=10", "w=100", "w=1000", "w=1000 / w=10");
+    println!("{:<14} {:>10} {:>10} {:>10} {:>16}", "shape", "w=10", "w=100", "w=1000", "w=1000 / w=10");
     let mut rng = Rng(1);
     for (name, shape) in SWEPT_SHAPES {
         let ns =
             windows_in_turns(&mut rng, shape, [10, 100, 1000], |w| if quick { (0, 1_000) } else { (w, w + 10_000) }, 1);
-        println!("{:<12} {:>8.1}ns {:>8.1}ns {:>8.1}ns {:>15.2}×", name, ns[0], ns[1], ns[2], ns[2] / ns[0]);
+        println!("{:<14} {:>8.1}ns {:>8.1}ns {:>8.1}ns {:>15.2}×", name, ns[0], ns[1], ns[2], ns[2] / ns[0]);
     }
 }
 

@@ -12,8 +12,10 @@ use proptest::prelude::*;
 /// implicit combination past it), `d` and the window both past the fold's
 /// limit (a raise tree of the open positions, `FOLD_MAX` = 20; `d` past
 /// twice the window too), the window first or second under `∨`, `q` over a declared
-/// range or not, `c` over a declared range or a distance-free input; duals
-/// of the same kinds (offsets, `a = b`, a long `G`, a tree); and beside
+/// range or not, `c` over a declared range or a distance-free input; `F`
+/// starting later (`F[e,d]`: `e = d`, `e` past the root's window, a long
+/// `F`); duals of the same kinds (offsets, `a = b`, a long `G`, a tree, a
+/// later `G`); and beside
 /// them windows that are not responses: `x`'s range above 0 (every time
 /// holds as it opens), a window read by another spec, an `F` root over `∨`,
 /// a dual whose operand is below 0 always or whose `G`'s operand is above 0
@@ -35,6 +37,14 @@ fn responses_are_the_old_passes() {
         "G[3, 28] ((z > -0.5) -> F[0, 30] (x > 0.8))",
         "G[0, 21] (F[0, 21] (z > -0.25) || (x < -0.5))",
         "G[2, 22] ((x > -0.5) -> F[0, 45] (z > 0.25))",
+        // Later windows, `F[e,d]`: `e = d`, `e` past the root's window, a
+        // long `F`, and a dual's `G[e,d]`.
+        "G[0, 6] ((x > 0) -> F[2, 4] (z > 0))",
+        "G[2, 5] (F[1, 3] (z > 0.25) || (x < -0.25))",
+        "G[0, 3] ((x > -0.5) -> F[3, 3] (z > 0))",
+        "G[1, 2] ((z > 0) -> F[5, 9] (x > 0.5))",
+        "G[0, 2] ((x > 0.25) -> F[4, 20] (z > 0.5))",
+        "F[1, 5] ((x > -0.25) && G[2, 6] (z > -0.5))",
         // Duals.
         "F[0, 6] ((x > 0) && G[0, 3] (z > 0))",
         "F[2, 5] (G[0, 2] (x > 0.25) && (z > 0.5))",
@@ -63,7 +73,7 @@ fn responses_are_the_old_passes() {
     // among them: the raise tree runs).
     let responses: Vec<bool> =
         (0..specs.len()).map(|s| table.is_response(etl::runtime::table::SpecId(s as u32))).collect();
-    assert_eq!(responses, [[true; 20].as_slice(), &[false; 6]].concat());
+    assert_eq!(responses, [[true; 26].as_slice(), &[false; 6]].concat());
     // `z` in stretches: long without a hit (violations), alternating, rising.
     let values = [0.0f32, 0.5, 1.0, 0.25, -0.75, 0.75, -1.0, 0.0, 0.6, 0.1, -0.3, 0.3];
     let frames: Vec<f32> = (0..160)
@@ -81,24 +91,26 @@ fn responses_are_the_old_passes() {
     run_then_reset(&words, 3, frames, 25);
 }
 
-/// A random response `G[a,b] (c ∨ F[0,d] q)` (or `p → F[0,d] q`, the window
-/// first or second) or dual `F[a,b] (c ∧ G[0,d] q)`, `d` from 1 to past
-/// twice the root's window, over `x` and `y` with thresholds on both sides
-/// of their levels.
+/// A random response `G[a,b] (c ∨ F[e,d] q)` (or `p → F[e,d] q`, the window
+/// first or second) or dual `F[a,b] (c ∧ G[e,d] q)`, `d` from 1 to past
+/// twice the root's window, `e` 0 or up to 4, over `x` and `y` with
+/// thresholds on both sides of their levels.
 fn response() -> impl Strategy<Value = String> {
     let value = (any::<bool>(), any::<bool>(), 0usize..6).prop_map(|(on_x, above, threshold)| {
         let signal = if on_x { "x" } else { "y" };
         let sense = if above { ">" } else { "<=" };
         format!("({signal} {sense} {})", [-1.5, -0.5, 0.0, 0.25, 0.5, 1.5][threshold])
     });
-    (value.clone(), value, 0u32..3, 0u32..6, 1u32..14, 0usize..3, any::<bool>()).prop_map(
-        |(c, q, a, len, d, form, dual)| {
+    (value.clone(), value, 0u32..3, 0u32..6, 1u32..14, 0usize..3, any::<bool>(), 0u32..8).prop_map(
+        |(c, q, a, len, d, form, dual, e)| {
+            // `F[e,d]` from `e = 0` (half the cases) to `e = d`.
+            let e = if e < 4 { 0 } else { (e - 3).min(d) };
             if dual {
-                let later = format!("G[0, {d}] {q}");
+                let later = format!("G[{e}, {d}] {q}");
                 let now = if form == 2 { format!("{later} && {c}") } else { format!("{c} && {later}") };
                 return format!("F[{a}, {}] ({now})", a + len);
             }
-            let later = format!("F[0, {d}] {q}");
+            let later = format!("F[{e}, {d}] {q}");
             let now = match form {
                 0 => format!("{c} -> {later}"),
                 1 => format!("{c} || {later}"),

@@ -43,7 +43,7 @@
 use super::Monitor;
 use super::closed_pair::PAIR;
 use super::closed_past::PAST;
-use super::closed_response::{DUAL_RESPONSE, RESPONSE};
+use super::closed_response::{DUAL_RESPONSE, LATER_DUAL_RESPONSE, LATER_RESPONSE, RESPONSE};
 use super::early::Bound;
 use crate::table::{NodeId, Op, SpecId};
 use crate::witness::Witnessed;
@@ -389,8 +389,10 @@ impl<'t> Monitor<'t, '_> {
                     self.nested_tick(s, base, f);
                     true
                 }
-                Some(RESPONSE) => self.response_tick::<false>(base, f),
-                Some(DUAL_RESPONSE) => self.response_tick::<true>(base, f),
+                Some(RESPONSE) => self.response_tick::<false, false>(base, f),
+                Some(DUAL_RESPONSE) => self.response_tick::<true, false>(base, f),
+                Some(LATER_RESPONSE) => self.response_tick::<false, true>(base, f),
+                Some(LATER_DUAL_RESPONSE) => self.response_tick::<true, true>(base, f),
                 Some(PAST) => self.past_tick(base, f),
                 _ if self.witnesses => self.closed_tick::<Witnessed>(base, f),
                 _ => self.closed_tick::<f32>(base, f),
@@ -553,7 +555,9 @@ impl<'t> Monitor<'t, '_> {
             Some(PAIR) if !self.witnesses => return self.pair_verdict(s, base, offset).map(last_at_newest),
             Some(TREE | PAIR) => return self.tree_verdict(s, base, offset).map(last_at_newest),
             Some(NESTED) => return self.nested_verdict(s, base, offset).map(last_at_newest),
-            Some(RESPONSE | DUAL_RESPONSE) => return self.response_verdict(s, base, offset),
+            Some(RESPONSE | DUAL_RESPONSE | LATER_RESPONSE | LATER_DUAL_RESPONSE) => {
+                return self.response_verdict(s, base, offset);
+            }
             Some(PAST) => return self.past_verdict(s, base, offset),
             _ => {}
         }
@@ -637,7 +641,9 @@ impl<'t> Monitor<'t, '_> {
         let base = self.closed_base(s)?;
         match self.state.get(base + SHAPE) {
             Some(&NESTED) => return self.nested_interval(s, base, t, f),
-            Some(&(RESPONSE | DUAL_RESPONSE)) => return self.response_interval(base, t, f),
+            Some(&(RESPONSE | DUAL_RESPONSE | LATER_RESPONSE | LATER_DUAL_RESPONSE)) => {
+                return self.response_interval(base, t, f);
+            }
             Some(&PAST) => return self.past_interval(base, t, f),
             _ => {}
         }

@@ -55,6 +55,19 @@
 //! A [`Monitor::interval`] query reads the same. Witnessed verdicts keep the
 //! nested pass.
 //!
+//! A *later* window, `F[e,d] q` with `0 < e ≤` [`FOLD_MAX`] and no tree
+//! ("`q` within `e` to `d` frames"): an open position `s` after `f − e`
+//! has seen no `q` of its window, so `lo_x(s) = c(s)` — in `P` exactly when
+//! `c(s) > 0`, a hole otherwise. Those positions' `c` are minima of their
+//! own (`e + 1` entries, not raised); a position enters the open minima as
+//! its window begins, at frame `s + e`, with `c(s) ∨ q(f)`, and is raised
+//! from then on. A `q(f) > 0` puts in `P` the positions whose window has
+//! begun (those after the last `q > 0`, less `e`); a window it satisfies
+//! may end among the later ones, so the frame looks at their `c` (at most
+//! `e`) as the windows' ends pass them. A fold's position `s` takes
+//! `max q[s + e, f]`. The tick is made for each kind, so the commonest,
+//! `e = 0`, carries none of it ([`LATER_RESPONSE`]).
+//!
 //! Its *dual*, `F[a,b] (c ∧ G[0,d] q)` — reach and stay: "within `b`, `c`
 //! and then `q` for `d` frames" — is the negation of the response
 //! `G[a,b] (¬c ∨ F[0,d] ¬q)`, and runs as that response over the negated
@@ -78,9 +91,23 @@ use crate::table::{NodeId, Op, SpecId};
 
 /// The [`SHAPE`] word of a response.
 pub(super) const RESPONSE: u32 = 8;
-/// The [`SHAPE`] word of a dual, `F[a,b] (c ∧ G[0,d] q)` ([`Parts::dual`]):
-/// a word of its own, so that the closed pass runs each kind its own tick.
+/// The [`SHAPE`] word of a dual, `F[a,b] (c ∧ G[0,d] q)` ([`Parts::dual`]),
+/// and of either with a later window, `F[e,d]` or `G[e,d]` with `e > 0`
+/// ([`Parts::e`]): words of their own, so that the closed pass runs each
+/// kind its own tick, and the commonest pays for none of the others.
 pub(super) const DUAL_RESPONSE: u32 = 9;
+pub(super) const LATER_RESPONSE: u32 = 10;
+pub(super) const LATER_DUAL_RESPONSE: u32 = 11;
+
+/// The [`SHAPE`] word of a response of `parts`.
+fn shape_of(parts: &Parts) -> u32 {
+    match (parts.dual, parts.e > 0) {
+        (false, false) => RESPONSE,
+        (true, false) => DUAL_RESPONSE,
+        (false, true) => LATER_RESPONSE,
+        (true, true) => LATER_DUAL_RESPONSE,
+    }
+}
 
 /// A response's words after a nested spec's ([`NESTED_WORDS`], whose
 /// parameters, span and extrema it shares): `c`, `q`, `F`'s delay `d`,
@@ -106,6 +133,8 @@ const OPENS: usize = OPEN_LEAF + 1;
 /// The root ring's index of this frame's span's first time (its verdicts
 /// find their slots from it, without the ring's `f mod cap`).
 const SPAN_SLOT: usize = OPENS + 1;
+/// `F`'s first offset `e` (`F[e,d] q`; 0 in the commonest response).
+const E: usize = SPAN_SLOT + 1;
 
 /// [`OPENS`]: minima of `lo_x`, a fold walking `q`'s ring for `max q(end, f]`.
 const SHORT: u32 = 0;
@@ -115,7 +144,7 @@ const SHORT: u32 = 0;
 const LONG: u32 = 1;
 /// [`OPENS`]: a raise tree of `lo_x` ([`keeps_tree`]).
 const TREE: u32 = 2;
-const RESPONSE_WORDS: usize = SPAN_SLOT + 1;
+const RESPONSE_WORDS: usize = E + 1;
 const _: () = assert!(RESPONSE_WORDS <= super::closed::CLOSED_WORDS, "a response's words fit a closed spec's");
 
 /// Positions up to which a response folds a seen part that ends before
@@ -155,7 +184,9 @@ fn opens_of(d: u32, width: u64) -> u32 {
 /// minima of `x`'s final values in the open times' seen parts
 /// ([`minima`], `b − a + 1` entries), then those of `lo_x` at its open
 /// positions (`d + 1`, and if `F` is long those of `−q` there, `d + 1`) or
-/// their raise tree (`d` leaves, [`raise_tree`]).
+/// their raise tree (`d` leaves, [`raise_tree`]), then if `F` starts
+/// later, `F[e,d]`, those of `c` at the positions whose `q` window has not
+/// begun (`e + 1`).
 pub(crate) fn minima_words(table: &MonitorTable<'_>, root: NodeId) -> usize {
     match (table.node(root), response_of(table, root)) {
         (Op::Always { window, .. } | Op::Eventually { window, .. }, Some(parts)) => {
@@ -165,7 +196,8 @@ pub(crate) fn minima_words(table: &MonitorTable<'_>, root: NodeId) -> usize {
             } else {
                 minima::words(d + 1).saturating_mul(if is_long(parts.d, width) { 2 } else { 1 })
             };
-            minima::words(width as usize).saturating_add(open)
+            let pending = if parts.e > 0 { minima::words(parts.e as usize + 1) } else { 0 };
+            minima::words(width as usize).saturating_add(open).saturating_add(pending)
         }
         _ => 0,
     }
@@ -180,6 +212,9 @@ pub(crate) struct Parts {
     pub(crate) c: NodeId,
     pub(crate) q: NodeId,
     pub(crate) d: u32,
+    /// `F`'s first offset, `F[e,d] q` (`e ≤ d`): "`q` within `e` to `d`
+    /// frames". Up to the fold's limit ([`keeps_tree`]: none past it).
+    pub(crate) e: u32,
     /// A *dual* response, `F[a,b] (c ∧ G[0,d] q)` — reach and stay, "some
     /// time soon `c`, then `q` for `d`": the negation of the response
     /// `G[a,b] (¬c ∨ F[0,d] ¬q)`. It runs as that response over the
@@ -193,15 +228,17 @@ pub(crate) struct Parts {
 /// `q` of delay 0 with rings that hold `x`'s open positions, `range(q).hi ≥
 /// 0` (so `x` is never below 0 while open), `x` read by the root alone and `F` by `x` alone, neither a
 /// spec's root, and `range(x).lo ≤ 0` (else every time holds as it opens:
-/// the nested pass's rule). Or as a dual, `F[a,b] (c ∧ G[0,d] q)` with the
-/// same conditions on the negated ranges (`range(q).lo ≤ 0`,
-/// `range(x).hi ≥ 0`). Whatever `d`: with witnesses, a long one is an
+/// the nested pass's rule). `F` may start later, `F[e,d] q`, up to
+/// `e =` [`FOLD_MAX`] and but for a response that keeps a raise tree
+/// ([`keeps_tree`]). Or as a dual,
+/// `F[a,b] (c ∧ G[e,d] q)` with the same conditions on the negated ranges
+/// (`range(q).lo ≤ 0`, `range(x).hi ≥ 0`). Whatever `d`: with witnesses, a long one is an
 /// implicit combination ([`super::closed_nested::implicit_operand`]), a
 /// short one swept.
 pub(crate) fn response_of(table: &MonitorTable<'_>, root: NodeId) -> Option<Parts> {
-    let (x, dual) = match table.node(root) {
-        Op::Always { x, .. } => (x, false),
-        Op::Eventually { x, .. } => (x, true),
+    let (x, dual, width) = match table.node(root) {
+        Op::Always { x, window } => (x, false, u64::from(window.width())),
+        Op::Eventually { x, window } => (x, true, u64::from(window.width())),
         _ => return None,
     };
     let (left, right) = match (table.node(x), dual) {
@@ -209,10 +246,8 @@ pub(crate) fn response_of(table: &MonitorTable<'_>, root: NodeId) -> Option<Part
         _ => return None,
     };
     let window_of = |n: NodeId| match (table.node(n), dual) {
-        (Op::Eventually { x: q, window }, false) | (Op::Always { x: q, window }, true)
-            if window.lo == 0 && table.node_delay(q) == 0 =>
-        {
-            Some((q, window.hi))
+        (Op::Eventually { x: q, window }, false) | (Op::Always { x: q, window }, true) if table.node_delay(q) == 0 => {
+            Some((q, window.lo, window.hi))
         }
         _ => None,
     };
@@ -221,24 +256,28 @@ pub(crate) fn response_of(table: &MonitorTable<'_>, root: NodeId) -> Option<Part
         let r = table.node_range(n);
         if dual { (not(r.hi), not(r.lo)) } else { (r.lo, r.hi) }
     };
-    let (window, (q, d), c) = match (window_of(left), window_of(right)) {
+    let (window, (q, e, d), c) = match (window_of(left), window_of(right)) {
         (Some(w), _) => (left, w, table.base(right)),
         (None, Some(w)) => (right, w, table.base(left)),
         (None, None) => return None,
     };
-    // `x`'s open positions.
-    let holds = |n: NodeId| table.node_record_of(n).is_some_and(|r| r.ring_capacity() >= d as usize);
+    // `x`'s open positions (of `q`, the seen frames of their windows).
+    let holds = |n: NodeId, times: u32| table.node_record_of(n).is_some_and(|r| r.ring_capacity() >= times as usize);
     let fits = d > 0
         && table.node_delay(c) == 0
         && table.node_delay(x) == d
         && table.node_delay(window) == d
-        && holds(c)
-        && holds(q)
+        && holds(c, d)
+        && holds(q, d - e.min(d))
         && range(q).1 >= 0.0
         && super::closed_inner::read_alone(table, x, root)
         && super::closed_inner::read_alone(table, window, x)
-        && range(x).0 <= 0.0;
-    fits.then_some(Parts { x, window, c, q, d, dual })
+        && range(x).0 <= 0.0
+        // A later `F` keeps no tree (its positions whose window has not
+        // begun are not raised with the others), and looks at those
+        // positions at a frame with `q > 0`: at most `FOLD_MAX`.
+        && (e == 0 || (u64::from(e) <= FOLD_MAX && !keeps_tree(d, width)));
+    fits.then_some(Parts { x, window, c, q, d, e, dual })
 }
 
 /// The response spec root `root` runs as, if any: without witnesses. With
@@ -253,6 +292,9 @@ struct Response {
     a: u64,
     b: u64,
     d: u64,
+    /// `F`'s first offset (`F[e,d]`): the open positions after `f − e` have
+    /// no `q` seen yet, their `lo_x` is `c`.
+    e: u64,
     /// The spec's delay, `b + d`.
     delay: u64,
     /// `range(x).lo` (the unseen frames' end) and `range(q).hi`.
@@ -301,6 +343,18 @@ impl Response {
     fn open(&self) -> u64 {
         (self.f + 1).saturating_sub(self.d)
     }
+    /// Where the minima of `c` at the positions after `f − e` are (`e + 1`
+    /// entries), if `e > 0`: after the open minima (a later `F` keeps no
+    /// tree) and the maxima of `q`, if it keeps them.
+    fn pending(&self) -> Option<usize> {
+        let after_open = self.q_maxima.unwrap_or(self.opens) + minima::words(self.d as usize + 1);
+        (self.e > 0).then_some(after_open)
+    }
+    /// The first open position whose `q` window has not begun (`f + 1` if
+    /// `e = 0`: none).
+    fn pending_from(&self) -> u64 {
+        (self.f + 1).saturating_sub(self.e)
+    }
     /// A value of `c`, `q` or `x` as the response sees it: a dual's negated.
     #[inline(always)]
     fn seen(&self, v: f32) -> f32 {
@@ -330,10 +384,11 @@ impl Monitor<'_, '_> {
             |n: NodeId| table.node_record_of(n).map_or((0, 0), |r| (r.ring_offset() as u32, r.ring_capacity() as u32));
         let [(r0, r1), (r2, r3), (r4, r5)] = [root, parts.c, parts.q].map(ring);
         let words = [
-            (SHAPE, if parts.dual { DUAL_RESPONSE } else { RESPONSE }),
+            (SHAPE, shape_of(&parts)),
             (C, parts.c.0),
             (Q, parts.q.0),
             (D, parts.d),
+            (E, parts.e),
             (Q_HI, q_hi.to_bits()),
             // The first frame steps it to leaf 0.
             (OPEN_LEAF, parts.d.max(1) - 1),
@@ -365,9 +420,10 @@ impl Monitor<'_, '_> {
     }
 
     /// The response whose state is at `base`, after frame `f`; `dual`: it is
-    /// a dual ([`DUAL_RESPONSE`]; a constant where a tick is made for each).
+    /// a dual, `later`: its window starts later ([`DUAL_RESPONSE`]; constants
+    /// where a tick is made for each kind).
     #[inline(always)]
-    fn response(&self, base: usize, f: u64, dual: bool) -> Option<Response> {
+    fn response(&self, base: usize, f: u64, dual: bool, later: bool) -> Option<Response> {
         // Its words read once, as one array (no bounds check a word).
         let w: &[u32; RESPONSE_WORDS] = self.state.get(base..base + RESPONSE_WORDS)?.try_into().ok()?;
         let rings = self.rings();
@@ -399,6 +455,7 @@ impl Monitor<'_, '_> {
             q_maxima: (w[OPENS] == LONG).then(|| {
                 extrema + minima::words((b.saturating_sub(a) + 1) as usize) + minima::words(w[D] as usize + 1)
             }),
+            e: if later { u64::from(w[E]) } else { 0 },
             // (Not an array's `map`: it is a call.)
             positions: [long(LAST_Q), long(LAST_HOLE), long(LAST_N), long(LAST_C)],
             spans: [long(SPAN_FIRST), long(SPAN_END)],
@@ -406,15 +463,17 @@ impl Monitor<'_, '_> {
         })
     }
 
-    /// A response's frame `f` (a dual's if `DUAL`): the open times it
-    /// decides, flagged in the root's ring, their span kept for the verdicts;
-    /// whether it decided any. Made for each, so that a response reads its
-    /// values as they are (a dual's negations, were `DUAL` a word, would be
-    /// selects on every value read). Out of line: the closed pass's other
+    /// A response's frame `f` (a dual's if `DUAL`, one with a later window if
+    /// `LATER`): the open times it decides, flagged in the root's ring, their
+    /// span kept for the verdicts; whether it decided any. Made for each
+    /// kind, so that a response reads its values as they are (a dual's
+    /// negations, were `DUAL` a word, would be selects on every value read)
+    /// and carries no later window's code (which cost `G30` 100
+    /// instructions a frame of spills). Out of line: the closed pass's other
     /// shapes do not carry it.
     #[inline(never)]
-    pub(super) fn response_tick<const DUAL: bool>(&mut self, base: usize, f: u64) -> bool {
-        let Some(mut r) = self.response(base, f, DUAL) else { return false };
+    pub(super) fn response_tick<const DUAL: bool, const LATER: bool>(&mut self, base: usize, f: u64) -> bool {
+        let Some(mut r) = self.response(base, f, DUAL, LATER) else { return false };
         // `f`'s leaf, a step from the last frame's.
         if r.tree {
             r.leaf = if r.leaf + 1 >= r.open_cap() { 0 } else { r.leaf + 1 };
@@ -439,15 +498,21 @@ impl Monitor<'_, '_> {
             }
         }
         if qf > 0.0 {
-            // Every open position (and the one final now: its value is at
-            // least `q(f)`) is in `P`: the run is `[last_hole, f]`. The
-            // windows wholly seen in it that reach a position after the last
-            // `q > 0` (one that may have been a hole).
-            let newly = last_q.max(final_now.unwrap_or(0));
+            // Every open position whose `q` window has begun (and the one
+            // final now: its value is at least `q(f)`) is in `P`: the run is
+            // `[last_hole, f]` but for a later `F`'s positions whose window
+            // has not (`c ≤ 0` there is a hole). The windows wholly seen in
+            // it that reach a position that may have been a hole, after the
+            // last `q > 0` (less `e`).
+            let newly = last_q.saturating_sub(r.e).max(final_now.unwrap_or(0));
             let from = last_hole.saturating_sub(r.a).max(newly.saturating_sub(r.b)).max(first);
             if let Some(to) = f.checked_sub(r.b) {
-                for t in from..to + 1 {
-                    self.response_decide(&r, t, &mut span);
+                if r.e == 0 {
+                    for t in from..to + 1 {
+                        self.response_decide(&r, t, &mut span);
+                    }
+                } else {
+                    self.response_decide_later(&r, from, to, &mut span);
                 }
             }
         } else if cf > 0.0
@@ -455,9 +520,9 @@ impl Monitor<'_, '_> {
         {
             // The newest position alone is new in `P`: it completes `f − b`'s
             // window, whose newest hole before `f` is the newest final one
-            // or the newest `c ≤ 0` if that is after the last `q > 0` (no
-            // `q > 0` in its window: a hole, open or final).
-            let hole = last_hole.max(if last_c > last_q { last_c } else { 0 });
+            // or the newest `c ≤ 0` if no `q > 0` came `e` or more after it
+            // (no `q > 0` in its window: a hole, open or final).
+            let hole = last_hole.max(if last_c + r.e > last_q { last_c } else { 0 });
             if hole <= t + r.a {
                 self.response_decide(&r, t, &mut span);
             }
@@ -486,6 +551,30 @@ impl Monitor<'_, '_> {
             w[OPEN_LEAF] = r.leaf as u32;
         }
         span_first < span_end
+    }
+
+    /// The times `from ..= to` of a later `F` (`e > 0`) at a frame with
+    /// `q(f) > 0`: each is decided unless its window holds a position whose
+    /// `q` window has not begun with `c ≤ 0` (after `f − e`; read from `c`'s
+    /// ring as the windows' ends pass them, at most `e ≤` [`FOLD_MAX`]).
+    #[inline(never)]
+    fn response_decide_later(&mut self, r: &Response, from: u64, to: u64, span: &mut (u64, u64)) {
+        let cs = self.rings().cursor_at(r.c_ring.0, r.c_ring.1, r.f);
+        // The next pending position to look at, and `1 +` the newest one
+        // seen with `c ≤ 0` (0: none).
+        let (mut next, mut hole) = (r.pending_from(), 0);
+        for t in from..to + 1 {
+            while next <= t + r.b {
+                let c = r.seen(f32::from_bits(self.state.get(cs.slot(next)).copied().unwrap_or(0)));
+                if c <= 0.0 {
+                    hole = next + 1;
+                }
+                next += 1;
+            }
+            if hole <= t + r.a {
+                self.response_decide(r, t, span);
+            }
+        }
     }
 
     /// `k` new in `N` (members come in time order; `last_n` is `1 +` the
@@ -552,8 +641,10 @@ impl Monitor<'_, '_> {
     /// after frame `f` ([`Monitor::response_bounds`]: bisections of the
     /// minima, and a fold of a seen part that ends before `f`).
     pub(super) fn response_interval(&self, base: usize, t: u64, f: u64) -> Option<(f32, f32)> {
-        let dual = self.state.get(base + SHAPE).is_some_and(|&w| w == DUAL_RESPONSE);
-        let r = self.response(base, f, dual)?;
+        let shape = self.state.get(base + SHAPE).copied();
+        let dual = matches!(shape, Some(DUAL_RESPONSE | LATER_DUAL_RESPONSE));
+        let later = matches!(shape, Some(LATER_RESPONSE | LATER_DUAL_RESPONSE));
+        let r = self.response(base, f, dual, later)?;
         Some(r.given(self.response_bounds(&r, t)))
     }
 
@@ -572,12 +663,24 @@ impl Monitor<'_, '_> {
             }
             m.done();
         }
+        // A later `F`'s position `f − e` begins its `q` window now, with `c`
+        // from its ring (a response that keeps a tree has `e = 0`).
+        let started = if r.e == 0 { Some((r.f, cf)) } else { self.started_now(r) };
         if r.tree {
             self.open_tree_tick(r, cf, qf);
         } else if let Some(mut m) = self.state.get_mut(r.opens..).and_then(|w| Minima::open(w, r.open_cap())) {
             m.drop_below(r.open());
             m.raise(qf);
-            m.push(r.f, or(cf, qf));
+            if let Some((s, c)) = started {
+                m.push(s, or(c, qf));
+            }
+            m.done();
+        }
+        if let Some(mut m) =
+            r.pending().and_then(|at| self.state.get_mut(at..)).and_then(|w| Minima::open(w, r.e as usize + 1))
+        {
+            m.drop_below(r.pending_from());
+            m.push(r.f, cf);
             m.done();
         }
         if let Some(mut m) =
@@ -587,6 +690,17 @@ impl Monitor<'_, '_> {
             m.push(r.f, not(qf));
             m.done();
         }
+    }
+
+    /// The open position whose `q` window begins at this frame, `f − e`
+    /// (`e > 0`), and its `c` as the response sees it; `None` if it is not
+    /// open (`e = d`: it is final now).
+    #[inline(never)]
+    fn started_now(&self, r: &Response) -> Option<(u64, f32)> {
+        let s = r.f.checked_sub(r.e).filter(|&s| s >= r.open())?;
+        let cs = self.rings().cursor_at(r.c_ring.0, r.c_ring.1, r.f);
+        let c = f32::from_bits(self.state.get(cs.slot(s)).copied().unwrap_or(0));
+        Some((s, r.seen(c)))
     }
 
     /// The tree of the open positions moved on to frame `f`: every value
@@ -648,8 +762,13 @@ impl Monitor<'_, '_> {
             let m = if r.tree {
                 self.open_minimum(r, low, end)
             } else {
-                // A suffix of the open positions: the open minima's.
-                self.state.get(r.opens..).and_then(|w| minima::minimum(w, r.open_cap(), low)).unwrap_or(TOP)
+                // A suffix of the open positions: the open minima's (those
+                // whose `q` window has begun), and of a later `F` the
+                // pending positions' `c`.
+                let started =
+                    self.state.get(r.opens..).and_then(|w| minima::minimum(w, r.open_cap(), low)).unwrap_or(TOP);
+                let pending = r.pending().and_then(|at| self.state.get(at..));
+                and(started, pending.and_then(|w| minima::minimum(w, r.e as usize + 1, low)).unwrap_or(TOP))
             };
             acc.0 = and(acc.0, m);
             // (Over an unbounded `q` each is `+∞`: nothing to fold.)
@@ -662,15 +781,18 @@ impl Monitor<'_, '_> {
             // maxima's, a short one's walked from `q`'s ring.
             let rings = self.rings();
             let (cs, qs) = [r.c_ring, r.q_ring].map(|(at, cap)| rings.cursor_at(at, cap, f)).into();
-            let (mut ci, mut qi) = (cs.index(end), qs.index(end));
+            // Position `s`'s `q` window begins at `s + e` (none seen if past `f`).
+            let (mut ci, mut qi) = (cs.index(end), qs.index((end + r.e).min(f)));
             let mut q_max = match r.q_maxima {
-                Some(at) => {
-                    self.state.get(at..).and_then(|w| minima::minimum(w, r.open_cap(), end + 1)).map_or(BOTTOM, not)
-                }
+                Some(at) => self
+                    .state
+                    .get(at..)
+                    .and_then(|w| minima::minimum(w, r.open_cap(), end + r.e + 1))
+                    .map_or(BOTTOM, not),
                 None => {
                     let mut i = qs.index(f);
                     let mut q_max = BOTTOM;
-                    for _ in end..f {
+                    for _ in (end + r.e)..f {
                         q_max = or(q_max, r.seen(f32::from_bits(self.state.get(qs.slot_at(i)).copied().unwrap_or(0))));
                         i = qs.previous(i);
                     }
@@ -679,8 +801,11 @@ impl Monitor<'_, '_> {
             };
             let mut s = end;
             loop {
-                let q = r.seen(f32::from_bits(self.state.get(qs.slot_at(qi)).copied().unwrap_or(0)));
-                q_max = or(q_max, q);
+                if s + r.e <= f {
+                    let q = r.seen(f32::from_bits(self.state.get(qs.slot_at(qi)).copied().unwrap_or(0)));
+                    q_max = or(q_max, q);
+                    qi = qs.previous(qi);
+                }
                 let c = r.seen(f32::from_bits(self.state.get(cs.slot_at(ci)).copied().unwrap_or(0)));
                 acc.0 = and(acc.0, or(c, q_max));
                 if r.q_hi != TOP {
@@ -691,7 +816,6 @@ impl Monitor<'_, '_> {
                 }
                 s -= 1;
                 ci = cs.previous(ci);
-                qi = qs.previous(qi);
             }
         }
         if t + r.b > f {

@@ -33,8 +33,8 @@ impl MonitorTable<'_> {
         self.is_closed(s.index()) && crate::monitor::is_nested(self, self.spec_slot(s).0)
     }
     /// Whether spec `s` is a nested closed spec that is a *response*,
-    /// `G[a,b] (c ∨ F[0,d] q)` over values, or its dual, `F[a,b] (c ∧
-    /// G[0,d] q)` (`monitor::closed_response`):
+    /// `G[a,b] (c ∨ F[e,d] q)` over values, or its dual, `F[a,b] (c ∧
+    /// G[e,d] q)` (`monitor::closed_response`; `e` up to 20):
     /// without witnesses its operand keeps no open bounds either, and a
     /// frame costs constant amortized time; with witnesses it is nested as
     /// before (a short operand swept: [`MonitorTable::is_partly_swept`]).
