@@ -781,32 +781,44 @@ impl Monitor<'_, '_> {
             // maxima's, a short one's walked from `q`'s ring.
             let rings = self.rings();
             let (cs, qs) = [r.c_ring, r.q_ring].map(|(at, cap)| rings.cursor_at(at, cap, f)).into();
-            // Position `s`'s `q` window begins at `s + e` (none seen if past `f`).
-            let (mut ci, mut qi) = (cs.index(end), qs.index((end + r.e).min(f)));
+            // Position `s`'s `q` window begins at `s + e`: a later window's
+            // positions after `f − e` first, by `c` alone, then those whose
+            // window has begun, each `c(s) ∨ max q[s + e, f]` from
+            // `max q(end + e, f]` (`end + e` at most `f` there).
+            let mut ci = cs.index(end);
+            let mut s = end;
+            let c_at = |ci: usize| r.seen(f32::from_bits(self.state.get(cs.slot_at(ci)).copied().unwrap_or(0)));
+            while s + r.e > f {
+                let c = c_at(ci);
+                acc.0 = and(acc.0, c);
+                if r.q_hi != TOP {
+                    acc.1 = and(acc.1, or(c, r.q_hi));
+                }
+                if s == low {
+                    return self.response_unseen(r, t, acc);
+                }
+                s -= 1;
+                ci = cs.previous(ci);
+            }
+            let mut qi = qs.index(s + r.e);
             let mut q_max = match r.q_maxima {
-                Some(at) => self
-                    .state
-                    .get(at..)
-                    .and_then(|w| minima::minimum(w, r.open_cap(), end + r.e + 1))
-                    .map_or(BOTTOM, not),
+                Some(at) => {
+                    self.state.get(at..).and_then(|w| minima::minimum(w, r.open_cap(), s + r.e + 1)).map_or(BOTTOM, not)
+                }
                 None => {
                     let mut i = qs.index(f);
                     let mut q_max = BOTTOM;
-                    for _ in (end + r.e)..f {
+                    for _ in (s + r.e)..f {
                         q_max = or(q_max, r.seen(f32::from_bits(self.state.get(qs.slot_at(i)).copied().unwrap_or(0))));
                         i = qs.previous(i);
                     }
                     q_max
                 }
             };
-            let mut s = end;
             loop {
-                if s + r.e <= f {
-                    let q = r.seen(f32::from_bits(self.state.get(qs.slot_at(qi)).copied().unwrap_or(0)));
-                    q_max = or(q_max, q);
-                    qi = qs.previous(qi);
-                }
-                let c = r.seen(f32::from_bits(self.state.get(cs.slot_at(ci)).copied().unwrap_or(0)));
+                let q = r.seen(f32::from_bits(self.state.get(qs.slot_at(qi)).copied().unwrap_or(0)));
+                q_max = or(q_max, q);
+                let c = c_at(ci);
                 acc.0 = and(acc.0, or(c, q_max));
                 if r.q_hi != TOP {
                     acc.1 = and(acc.1, or(c, or(q_max, r.q_hi)));
@@ -816,9 +828,17 @@ impl Monitor<'_, '_> {
                 }
                 s -= 1;
                 ci = cs.previous(ci);
+                qi = qs.previous(qi);
             }
         }
-        if t + r.b > f {
+        self.response_unseen(r, t, acc)
+    }
+
+    /// `acc`, the `min` of a seen part's bounds, with the unseen frames'
+    /// range end if time `t`'s window reaches past the newest frame.
+    #[inline(always)]
+    fn response_unseen(&self, r: &Response, t: u64, mut acc: (f32, f32)) -> (f32, f32) {
+        if t + r.b > r.f {
             acc.0 = and(acc.0, r.x_lo);
         }
         acc
