@@ -1,0 +1,146 @@
+//! A response's bounds at an open time ([`Monitor::response_bounds`]): the
+//! `min` of its operand's bounds over the time's seen part, from the minima
+//! of the final values, the open minima (or the raise tree) and a later
+//! window's positions' `c`, or a fold of the open positions where the seen
+//! part ends before the newest frame; then the unseen frames' range end.
+//! The tick ([`super`]) reads them for each time it decides, and a
+//! [`Monitor::interval`] query for any.
+
+use super::Response;
+use crate::monitor::Monitor;
+use crate::monitor::minima;
+use crate::monitor::raise_tree;
+use crate::robustness::{BOTTOM, TOP, and, not, or};
+
+impl Monitor<'_, '_> {
+    /// The `min` of `lo_x` over the open positions `low ..= end` of a
+    /// response that keeps a tree: the root's if they are all of them, else
+    /// a range of the tree (two if it wraps).
+    #[inline(always)]
+    fn open_minimum(&self, r: &Response, low: u64, end: u64) -> f32 {
+        let Some(w) = self.state.get(r.opens..) else { return TOP };
+        if low == r.open() && end == r.f {
+            return raise_tree::minimum_all(w);
+        }
+        // `f` is at `r.leaf` (below `d`: stepped so), an open position
+        // `f − s < d` leaves before it.
+        let cap = r.open_cap();
+        let newest = r.leaf.min(cap - 1);
+        let leaf = |s: u64| {
+            let back = (r.f - s) as usize;
+            if back <= newest { newest - back } else { newest + cap - back }
+        };
+        let (l, e) = (leaf(low), leaf(end));
+        if l <= e {
+            raise_tree::minimum(w, cap, l, e)
+        } else {
+            and(raise_tree::minimum(w, cap, l, cap - 1), raise_tree::minimum(w, cap, 0, e))
+        }
+    }
+
+    /// The root's bounds at open time `t`: the `min` of `x`'s over its seen
+    /// part — the final part's from the minima of the final values, the
+    /// open part's from the tree, the open minima or each position's
+    /// `c ∨ max q[s, f]` ([`super::FOLD_MAX`]), each `hi` there `lo ∨ range(q).hi`
+    /// (the `min` of those is the `min`'s) — then `range(x).lo` if its
+    /// window reaches past the newest frame (the sweep's
+    /// [`crate::monitor::closed::Shape::with_unseen`]). As the response sees them: a
+    /// dual's are the spec's through [`Response::given`].
+    #[inline(always)]
+    pub(super) fn response_bounds(&self, r: &Response, t: u64) -> (f32, f32) {
+        let f = r.f;
+        let open = r.open();
+        let (from, end) = (t + r.a, (t + r.b).min(f));
+        let mut acc = (TOP, TOP);
+        if from < open
+            && let Some(v) = self.state.get(r.finals..).and_then(|w| minima::minimum(w, r.width(), from))
+        {
+            acc = (v, v);
+        }
+        let low = from.max(open);
+        if low <= end && (r.tree || end == f) {
+            let m = if r.tree {
+                self.open_minimum(r, low, end)
+            } else {
+                // A suffix of the open positions: the open minima's (those
+                // whose `q` window has begun), and of a later `F` the
+                // pending positions' `c`.
+                let started =
+                    self.state.get(r.opens..).and_then(|w| minima::minimum(w, r.open_cap(), low)).unwrap_or(TOP);
+                let pending = r.pending().and_then(|at| self.state.get(at..));
+                and(started, pending.and_then(|w| minima::minimum(w, r.e as usize + 1, low)).unwrap_or(TOP))
+            };
+            acc.0 = and(acc.0, m);
+            // (Over an unbounded `q` each is `+∞`: nothing to fold.)
+            if r.q_hi != TOP {
+                acc.1 = and(acc.1, or(m, r.q_hi));
+            }
+        } else if low <= end {
+            // `max q[s, f]` from the seen part's end down to its first open
+            // position, from `max q(end, f]` (`end < f`): a long `F`'s
+            // maxima's, a short one's walked from `q`'s ring.
+            let rings = self.rings();
+            let (cs, qs) = [r.c_ring, r.q_ring].map(|(at, cap)| rings.cursor_at(at, cap, f)).into();
+            // Position `s`'s `q` window begins at `s + e`: a later window's
+            // positions after `f − e` first, by `c` alone, then those whose
+            // window has begun, each `c(s) ∨ max q[s + e, f]` from
+            // `max q(end + e, f]` (`end + e` at most `f` there).
+            let mut ci = cs.index(end);
+            let mut s = end;
+            let c_at = |ci: usize| r.seen(f32::from_bits(self.state.get(cs.slot_at(ci)).copied().unwrap_or(0)));
+            while s + r.e > f {
+                let c = c_at(ci);
+                acc.0 = and(acc.0, c);
+                if r.q_hi != TOP {
+                    acc.1 = and(acc.1, or(c, r.q_hi));
+                }
+                if s == low {
+                    return self.response_unseen(r, t, acc);
+                }
+                s -= 1;
+                ci = cs.previous(ci);
+            }
+            let mut qi = qs.index(s + r.e);
+            let mut q_max = match r.q_maxima {
+                Some(at) => {
+                    self.state.get(at..).and_then(|w| minima::minimum(w, r.open_cap(), s + r.e + 1)).map_or(BOTTOM, not)
+                }
+                None => {
+                    let mut i = qs.index(f);
+                    let mut q_max = BOTTOM;
+                    for _ in (s + r.e)..f {
+                        q_max = or(q_max, r.seen(f32::from_bits(self.state.get(qs.slot_at(i)).copied().unwrap_or(0))));
+                        i = qs.previous(i);
+                    }
+                    q_max
+                }
+            };
+            loop {
+                let q = r.seen(f32::from_bits(self.state.get(qs.slot_at(qi)).copied().unwrap_or(0)));
+                q_max = or(q_max, q);
+                let c = c_at(ci);
+                acc.0 = and(acc.0, or(c, q_max));
+                if r.q_hi != TOP {
+                    acc.1 = and(acc.1, or(c, or(q_max, r.q_hi)));
+                }
+                if s == low {
+                    break;
+                }
+                s -= 1;
+                ci = cs.previous(ci);
+                qi = qs.previous(qi);
+            }
+        }
+        self.response_unseen(r, t, acc)
+    }
+
+    /// `acc`, the `min` of a seen part's bounds, with the unseen frames'
+    /// range end if time `t`'s window reaches past the newest frame.
+    #[inline(always)]
+    fn response_unseen(&self, r: &Response, t: u64, mut acc: (f32, f32)) -> (f32, f32) {
+        if t + r.b > r.f {
+            acc.0 = and(acc.0, r.x_lo);
+        }
+        acc
+    }
+}

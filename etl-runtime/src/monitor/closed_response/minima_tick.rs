@@ -1,0 +1,78 @@
+//! A response's minima moved on a frame ([`Monitor::minima_tick`]): those of
+//! `x`'s final values, those of its open positions' `lo_x` (raised to
+//! `q(f)`, or their raise tree), of a long `F`'s `q`, and of a later
+//! window's positions' `c`.
+
+use super::Response;
+use crate::monitor::Monitor;
+use crate::monitor::early::Bound;
+use crate::monitor::minima::Minima;
+use crate::monitor::raise_tree::RaiseTree;
+use crate::robustness::{not, or};
+
+impl Monitor<'_, '_> {
+    /// The minima (or the tree) moved on to frame `f`: of the final values,
+    /// those before the open times' seen parts dropped and the one final now
+    /// pushed; of the open positions, the one final now dropped, every value
+    /// raised to `q(f)`, and `f`'s `c(f) ∨ q(f)` pushed (in the tree: set in
+    /// the leaf of the one final now).
+    #[inline(always)]
+    pub(super) fn minima_tick(&mut self, r: &Response, first: u64, final_now: Option<u64>, cf: f32, qf: f32) {
+        let x = r.seen(<f32 as Bound>::current(self, r.x));
+        if let Some(mut m) = self.state.get_mut(r.finals..).and_then(|w| Minima::open(w, r.width())) {
+            m.drop_below(first + r.a);
+            if let Some(k) = final_now {
+                m.push(k, x);
+            }
+            m.done();
+        }
+        // A later `F`'s position `f − e` begins its `q` window now, with `c`
+        // from its ring (a response that keeps a tree has `e = 0`).
+        let started = if r.e == 0 { Some((r.f, cf)) } else { self.started_now(r) };
+        if r.tree {
+            self.open_tree_tick(r, cf, qf);
+        } else if let Some(mut m) = self.state.get_mut(r.opens..).and_then(|w| Minima::open(w, r.open_cap())) {
+            m.drop_below(r.open());
+            m.raise(qf);
+            if let Some((s, c)) = started {
+                m.push(s, or(c, qf));
+            }
+            m.done();
+        }
+        if let Some(mut m) =
+            r.pending().and_then(|at| self.state.get_mut(at..)).and_then(|w| Minima::open(w, r.e as usize + 1))
+        {
+            m.drop_below(r.pending_from());
+            m.push(r.f, cf);
+            m.done();
+        }
+        if let Some(mut m) =
+            r.q_maxima.and_then(|at| self.state.get_mut(at..)).and_then(|w| Minima::open(w, r.open_cap()))
+        {
+            m.drop_below(r.open());
+            m.push(r.f, not(qf));
+            m.done();
+        }
+    }
+
+    /// The open position whose `q` window begins at this frame, `f − e`
+    /// (`e > 0`), and its `c` as the response sees it; `None` if it is not
+    /// open (`e = d`: it is final now).
+    #[inline(never)]
+    fn started_now(&self, r: &Response) -> Option<(u64, f32)> {
+        let s = r.f.checked_sub(r.e).filter(|&s| s >= r.open())?;
+        let cs = self.rings().cursor_at(r.c_ring.0, r.c_ring.1, r.f);
+        let c = f32::from_bits(self.state.get(cs.slot(s)).copied().unwrap_or(0));
+        Some((s, r.seen(c)))
+    }
+
+    /// The tree of the open positions moved on to frame `f`: every value
+    /// raised to `q(f)`, then `f`'s set.
+    #[inline(always)]
+    fn open_tree_tick(&mut self, r: &Response, cf: f32, qf: f32) {
+        if let Some(mut tree) = self.state.get_mut(r.opens..).and_then(|w| RaiseTree::open(w, r.open_cap())) {
+            tree.raise(qf);
+            tree.set(r.leaf, or(cf, qf));
+        }
+    }
+}
