@@ -471,8 +471,8 @@ impl Monitor<'_, '_> {
     /// span kept for the verdicts; whether it decided any. Made for each
     /// kind, so that a response reads its values as they are (a dual's
     /// negations, were `DUAL` a word, would be selects on every value read)
-    /// and carries no later window's code (which cost `G30` 100
-    /// instructions a frame of spills). Out of line: the closed pass's other
+    /// and carries no later window's code (in one tick with it, `G30` went
+    /// 1634 → 1762 instructions a frame, in spills). Out of line: the closed pass's other
     /// shapes do not carry it.
     #[inline(never)]
     pub(super) fn response_tick<const DUAL: bool, const LATER: bool>(&mut self, base: usize, f: u64) -> bool {
