@@ -45,6 +45,15 @@ fn responses_are_the_old_passes() {
         "G[1, 2] ((z > 0) -> F[5, 9] (x > 0.5))",
         "G[0, 2] ((x > 0.25) -> F[4, 20] (z > 0.5))",
         "F[1, 5] ((x > -0.25) && G[2, 6] (z > -0.5))",
+        // Later windows past the fold's limit: beside a raise tree (`e`
+        // small, past 20, `= d`; a dual), past it without one (the root's
+        // window short; a long `F`).
+        "G[0, 24] ((x > 0) -> F[3, 22] (z > 0))",
+        "G[2, 25] ((z > -0.5) -> F[22, 30] (x > 0.8))",
+        "G[1, 22] ((x > -0.5) -> F[21, 21] (z > 0.25))",
+        "F[0, 23] ((x > 0) && G[5, 24] (z > 0))",
+        "G[0, 4] ((x > 0) -> F[25, 30] (z > 0))",
+        "G[0, 3] ((z > 0) -> F[24, 45] (x > 0.5))",
         // Duals.
         "F[0, 6] ((x > 0) && G[0, 3] (z > 0))",
         "F[2, 5] (G[0, 2] (x > 0.25) && (z > 0.5))",
@@ -73,7 +82,7 @@ fn responses_are_the_old_passes() {
     // among them: the raise tree runs).
     let responses: Vec<bool> =
         (0..specs.len()).map(|s| table.is_response(etl::runtime::table::SpecId(s as u32))).collect();
-    assert_eq!(responses, [[true; 26].as_slice(), &[false; 6]].concat());
+    assert_eq!(responses, [[true; 32].as_slice(), &[false; 6]].concat());
     // `z` in stretches: long without a hit (violations), alternating, rising.
     let values = [0.0f32, 0.5, 1.0, 0.25, -0.75, 0.75, -1.0, 0.0, 0.6, 0.1, -0.3, 0.3];
     let frames: Vec<f32> = (0..160)
@@ -123,17 +132,24 @@ fn response() -> impl Strategy<Value = String> {
 
 /// A random response (or dual) whose `d` and window are about the fold's
 /// limit (`FOLD_MAX` = 20): below it both, either, or past it both (a raise
-/// tree).
+/// tree); its `F` starting at 0 or later (`F[e,d]`, `e` up to `d`).
 fn wide_response() -> impl Strategy<Value = String> {
     let value = (any::<bool>(), 0usize..4).prop_map(|(on_x, threshold)| {
         let signal = if on_x { "x" } else { "y" };
         format!("({signal} > {})", [-0.5, 0.0, 0.25, 0.5][threshold])
     });
-    (value.clone(), value, 0u32..3, 17u32..24, 17u32..26, 0usize..3).prop_map(|(c, q, a, len, d, form)| match form {
-        0 => format!("G[{a}, {}] ({c} -> F[0, {d}] {q})", a + len),
-        1 => format!("G[{a}, {}] ({c} || F[0, {d}] {q})", a + len),
-        _ => format!("F[{a}, {}] ({c} && G[0, {d}] {q})", a + len),
-    })
+    (value.clone(), value, 0u32..3, 17u32..24, 17u32..26, 0usize..3, 0usize..8).prop_map(
+        |(c, q, a, len, d, form, e)| {
+            // `F[e,d]`: `e = 0` in three cases of eight, then small, about
+            // the limit, and `d`.
+            let e = [0, 0, 0, 1, 4, 19, 22, d][e].min(d);
+            match form {
+                0 => format!("G[{a}, {}] ({c} -> F[{e}, {d}] {q})", a + len),
+                1 => format!("G[{a}, {}] ({c} || F[{e}, {d}] {q})", a + len),
+                _ => format!("F[{a}, {}] ({c} && G[{e}, {d}] {q})", a + len),
+            }
+        },
+    )
 }
 
 proptest! {

@@ -55,16 +55,22 @@
 //! A [`Monitor::interval`] query reads the same. Witnessed verdicts keep the
 //! nested pass.
 //!
-//! A *later* window, `F[e,d] q` with `0 < e ≤` [`FOLD_MAX`] and no tree
-//! ("`q` within `e` to `d` frames"): an open position `s` after `f − e`
-//! has seen no `q` of its window, so `lo_x(s) = c(s)` — in `P` exactly when
-//! `c(s) > 0`, a hole otherwise. Those positions' `c` are minima of their
-//! own (`e + 1` entries, not raised); a position enters the open minima as
-//! its window begins, at frame `s + e`, with `c(s) ∨ q(f)`, and is raised
-//! from then on. A `q(f) > 0` puts in `P` the positions whose window has
-//! begun (those after the last `q > 0`, less `e`); a window it satisfies
-//! may end among the later ones, so the frame looks at their `c` (at most
-//! `e`) as the windows' ends pass them. A fold's position `s` takes
+//! A *later* window, `F[e,d] q` with `0 < e ≤ d` ("`q` within `e` to `d`
+//! frames"): an open position `s` after `f − e` is *pending*, it has seen
+//! no `q` of its window, so `lo_x(s) = c(s)` — in `P` exactly when
+//! `c(s) > 0`, a hole otherwise. The pending positions' `c` are minima of
+//! their own (`e + 1` entries, not raised), or beside a raise tree a tree
+//! of their own without raises (`e` leaves: its ranges may end before the
+//! newest frame); a position enters the open minima (or sets its leaf of
+//! the raise tree, `+∞` while pending) as its window begins, at frame
+//! `s + e`, with `c(s) ∨ q(f)`, and is raised from then on. A `q(f) > 0`
+//! puts in `P` the positions whose window has begun (those after the last
+//! `q > 0`, less `e`, are new there); the windows it satisfies are the one
+//! wholly seen now, if it holds no pending hole, and those that hold a hole
+//! new in `P` and end before the first pending one: a run, found from the
+//! holes (the positions with `c ≤ 0` from the one final now on, in a ring
+//! of [`positions`]), not by looking at every window that reaches a pending
+//! position (there are `e` of them). A fold's position `s` takes
 //! `max q[s + e, f]`. The tick is made for each kind, so the commonest,
 //! `e = 0`, carries none of it ([`LATER_RESPONSE`]).
 //!
@@ -84,6 +90,7 @@ use super::closed::SHAPE;
 use super::closed_nested::{DELAY, EXTREMA, NESTED_WORDS, RANGE_END, SPAN_END, SPAN_FIRST, WINDOW_HI, WINDOW_LO, X};
 use super::early::{Bound, Cursor, DECIDED, FLAGS, NEW};
 use super::minima;
+use super::positions;
 use super::raise_tree::{self, RaiseTree};
 use crate::MonitorTable;
 use crate::robustness::not;
@@ -183,24 +190,63 @@ fn opens_of(d: u32, width: u64) -> u32 {
     }
 }
 
-/// Words of spec root `root`'s region if it is a response, else 0: the
-/// minima of `x`'s final values in the open times' seen parts
-/// ([`minima`], `b − a + 1` entries), then those of `lo_x` at its open
-/// positions (`d + 1`, and if `F` is long those of `−q` there, `d + 1`) or
-/// their raise tree (`d` leaves, [`raise_tree`]), then if `F` starts
-/// later, `F[e,d]`, those of `c` at the positions whose `q` window has not
-/// begun (`e + 1`).
+/// Where a response keeps its queues, in words from its region's start
+/// (the spec's extrema word): the minima of `x`'s final values in the open
+/// times' seen parts ([`minima`], `b − a + 1` entries) first, then
+/// - those of `lo_x` at its open positions (`d + 1`) or their raise tree
+///   (`d` leaves, [`raise_tree`]): `opens`;
+/// - if `F` is long, the minima of `−q` there (`d + 1`): `q_maxima`;
+/// - if `F` starts later, `F[e,d]`, the `c` of the positions whose `q`
+///   window has not begun: minima (`e + 1`), or a tree without raises (`e`
+///   leaves) beside a raise tree, whose ranges may end before the newest
+///   frame: `pending`; then the ring of the holes, the positions with `c ≤
+///   0` among `[f − d, f]` ([`positions`], `d + 1`): `holes`.
+///
+/// Saturating: a window no state holds asks for words no state has.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+struct Layout {
+    opens: usize,
+    q_maxima: Option<usize>,
+    pending: Option<usize>,
+    holes: usize,
+    words: usize,
+}
+
+/// The [`Layout`] of a response with a root window of `width` times, `F`'s
+/// delay `d` and first offset `e`, keeping its open positions as `opens`
+/// says ([`OPENS`]).
+#[inline(always)]
+fn layout(width: usize, d: usize, e: usize, opens: u32) -> Layout {
+    let queue = minima::words;
+    let open_words = if opens == TREE { raise_tree::words(d) } else { queue(d.saturating_add(1)) };
+    let after_finals = queue(width);
+    let after_opens = after_finals.saturating_add(open_words);
+    let (q_maxima, pending) = match opens {
+        LONG => (Some(after_opens), after_opens.saturating_add(open_words)),
+        _ => (None, after_opens),
+    };
+    let pending_words = match (e, opens) {
+        (0, _) => 0,
+        (_, TREE) => raise_tree::words(e),
+        _ => queue(e.saturating_add(1)),
+    };
+    let holes = pending.saturating_add(pending_words);
+    Layout {
+        opens: after_finals,
+        q_maxima,
+        pending: (e > 0).then_some(pending),
+        holes,
+        words: holes.saturating_add(if e == 0 { 0 } else { positions::words(d.saturating_add(1)) }),
+    }
+}
+
+/// Words of spec root `root`'s region if it is a response ([`Layout`]),
+/// else 0.
 pub(crate) fn minima_words(table: &MonitorTable<'_>, root: NodeId) -> usize {
     match (table.node(root), response_of(table, root)) {
         (Op::Always { window, .. } | Op::Eventually { window, .. }, Some(parts)) => {
-            let (d, width) = (parts.d as usize, u64::from(window.width()));
-            let open = if keeps_tree(parts.d, width) {
-                raise_tree::words(d)
-            } else {
-                minima::words(d + 1).saturating_mul(if is_long(parts.d, width) { 2 } else { 1 })
-            };
-            let pending = if parts.e > 0 { minima::words(parts.e as usize + 1) } else { 0 };
-            minima::words(width as usize).saturating_add(open).saturating_add(pending)
+            let width = u64::from(window.width());
+            layout(width as usize, parts.d as usize, parts.e as usize, opens_of(parts.d, width)).words
         }
         _ => 0,
     }
@@ -216,7 +262,7 @@ pub(crate) struct Parts {
     pub(crate) q: NodeId,
     pub(crate) d: u32,
     /// `F`'s first offset, `F[e,d] q` (`e ≤ d`): "`q` within `e` to `d`
-    /// frames". Up to the fold's limit ([`keeps_tree`]: none past it).
+    /// frames".
     pub(crate) e: u32,
     /// A *dual* response, `F[a,b] (c ∧ G[0,d] q)` — reach and stay, "some
     /// time soon `c`, then `q` for `d`": the negation of the response
@@ -231,17 +277,15 @@ pub(crate) struct Parts {
 /// `q` of delay 0 with rings that hold `x`'s open positions, `range(q).hi ≥
 /// 0` (so `x` is never below 0 while open), `x` read by the root alone and `F` by `x` alone, neither a
 /// spec's root, and `range(x).lo ≤ 0` (else every time holds as it opens:
-/// the nested pass's rule). `F` may start later, `F[e,d] q`, up to
-/// `e =` [`FOLD_MAX`] and but for a response that keeps a raise tree
-/// ([`keeps_tree`]). Or as a dual,
+/// the nested pass's rule). `F` may start later, `F[e,d] q`. Or as a dual,
 /// `F[a,b] (c ∧ G[e,d] q)` with the same conditions on the negated ranges
 /// (`range(q).lo ≤ 0`, `range(x).hi ≥ 0`). Whatever `d`: with witnesses, a long one is an
 /// implicit combination ([`super::closed_nested::implicit_operand`]), a
 /// short one swept.
 pub(crate) fn response_of(table: &MonitorTable<'_>, root: NodeId) -> Option<Parts> {
-    let (x, dual, width) = match table.node(root) {
-        Op::Always { x, window } => (x, false, u64::from(window.width())),
-        Op::Eventually { x, window } => (x, true, u64::from(window.width())),
+    let (x, dual) = match table.node(root) {
+        Op::Always { x, .. } => (x, false),
+        Op::Eventually { x, .. } => (x, true),
         _ => return None,
     };
     let (left, right) = match (table.node(x), dual) {
@@ -275,11 +319,7 @@ pub(crate) fn response_of(table: &MonitorTable<'_>, root: NodeId) -> Option<Part
         && range(q).1 >= 0.0
         && super::closed_inner::read_alone(table, x, root)
         && super::closed_inner::read_alone(table, window, x)
-        && range(x).0 <= 0.0
-        // A later `F` keeps no tree (its positions whose window has not
-        // begun are not raised with the others), and looks at those
-        // positions at a frame with `q > 0`: at most `FOLD_MAX`.
-        && (e == 0 || (u64::from(e) <= FOLD_MAX && !keeps_tree(d, width)));
+        && range(x).0 <= 0.0;
     fits.then_some(Parts { x, window, c, q, d, e, dual })
 }
 
@@ -326,6 +366,10 @@ struct Response {
     /// the minima of `−q` (`d + 1` entries; `0 − q` and back is `q`, bit
     /// for bit).
     q_maxima: Option<usize>,
+    /// Where a later window's pending positions' `c` are (minima, or a tree
+    /// beside a raise tree), and the ring of the holes ([`Layout`]).
+    pending: Option<usize>,
+    holes: usize,
     /// A dual ([`Parts::dual`]): every value read is negated, and the
     /// bounds given out ([`Response::given`]).
     dual: bool,
@@ -346,12 +390,13 @@ impl Response {
     fn open(&self) -> u64 {
         (self.f + 1).saturating_sub(self.d)
     }
-    /// Where the minima of `c` at the positions after `f − e` are (`e + 1`
-    /// entries), if `e > 0`: after the open minima (a later `F` keeps no
-    /// tree) and the maxima of `q`, if it keeps them.
-    fn pending(&self) -> Option<usize> {
-        let after_open = self.q_maxima.unwrap_or(self.opens) + minima::words(self.d as usize + 1);
-        (self.e > 0).then_some(after_open)
+    /// The raise tree's leaf of open position `s` (`f − d < s ≤ f`): `f`'s
+    /// is `leaf` (below `d`: stepped so), `s` is `f − s` leaves before it.
+    fn open_leaf(&self, s: u64) -> usize {
+        let cap = self.open_cap();
+        let newest = self.leaf.min(cap - 1);
+        let back = (self.f - s) as usize;
+        if back <= newest { newest - back } else { newest + cap - back }
     }
     /// The first open position whose `q` window has not begun (`f + 1` if
     /// `e = 0`: none).
@@ -411,14 +456,17 @@ impl Monitor<'_, '_> {
         if let Some(w) = self.state.get_mut(region..region.saturating_add(words)) {
             w.fill(0);
         }
-        let (finals, cap) = match width {
-            Some(width) if keeps_tree(parts.d, width) => (minima::words(width as usize), parts.d as usize),
-            _ => return,
-        };
-        if let Some(mut tree) =
-            self.state.get_mut(region.saturating_add(finals)..).and_then(|w| RaiseTree::open(w, cap))
-        {
-            tree.clear();
+        let Some(width) = width.filter(|&width| keeps_tree(parts.d, width)) else { return };
+        let at = layout(width as usize, parts.d as usize, parts.e as usize, TREE);
+        // The open positions' tree, and a later window's pending positions'.
+        let trees = [(Some(at.opens), parts.d as usize), (at.pending, parts.e as usize)];
+        for (offset, cap) in trees {
+            if let Some(mut tree) = offset
+                .and_then(|offset| self.state.get_mut(region.saturating_add(offset)..))
+                .and_then(|w| RaiseTree::open(w, cap))
+            {
+                tree.clear();
+            }
         }
     }
 
@@ -434,6 +482,8 @@ impl Monitor<'_, '_> {
         let long = |at: usize| u64::from(w[at]) | (u64::from(w[at + 1]) << 32);
         let (a, b) = (u64::from(w[WINDOW_LO]), u64::from(w[WINDOW_HI]));
         let extrema = w[EXTREMA] as usize;
+        let e = if later { u64::from(w[E]) } else { 0 };
+        let at = layout((b.saturating_sub(a) + 1) as usize, w[D] as usize, e as usize, w[OPENS]);
         Some(Response {
             a,
             b,
@@ -452,13 +502,13 @@ impl Monitor<'_, '_> {
             c_ring: ring(1),
             q_ring: ring(2),
             finals: extrema,
-            opens: extrema + minima::words((b.saturating_sub(a) + 1) as usize),
+            opens: extrema.saturating_add(at.opens),
             tree: w[OPENS] == TREE,
             leaf: w[OPEN_LEAF] as usize,
-            q_maxima: (w[OPENS] == LONG).then(|| {
-                extrema + minima::words((b.saturating_sub(a) + 1) as usize) + minima::words(w[D] as usize + 1)
-            }),
-            e: if later { u64::from(w[E]) } else { 0 },
+            q_maxima: at.q_maxima.map(|q| extrema.saturating_add(q)),
+            pending: at.pending.map(|p| extrema.saturating_add(p)),
+            holes: extrema.saturating_add(at.holes),
+            e,
             // (Not an array's `map`: it is a call.)
             positions: [long(LAST_Q), long(LAST_HOLE), long(LAST_N), long(LAST_C)],
             spans: [long(SPAN_FIRST), long(SPAN_END)],
@@ -515,7 +565,7 @@ impl Monitor<'_, '_> {
                         self.response_decide(&r, t, &mut span);
                     }
                 } else {
-                    self.response_decide_later(&r, from, to, &mut span);
+                    self.response_decide_later(&r, newly, from, to, &mut span);
                 }
             }
         } else if cf > 0.0
@@ -556,27 +606,46 @@ impl Monitor<'_, '_> {
         span_first < span_end
     }
 
-    /// The times `from ..= to` of a later `F` (`e > 0`) at a frame with
-    /// `q(f) > 0`: each is decided unless its window holds a position whose
-    /// `q` window has not begun with `c ≤ 0` (after `f − e`; read from `c`'s
-    /// ring as the windows' ends pass them, at most `e ≤` [`FOLD_MAX`]).
+    /// The times `from ..= to` of a later `F` (`e > 0`) decided at a frame
+    /// with `q(f) > 0`, the open positions after `newly` (and before
+    /// `f − e`) new in `P`. A time is decided if its window holds no hole
+    /// now: none final (`from` is after them), none begun (all are in `P`),
+    /// and none pending (`c ≤ 0` after `f − e`, [`Layout`]'s holes). Those
+    /// newly decided are the one whose window is wholly seen now (`to`),
+    /// and those whose window holds a hole new in `P` and ends before the
+    /// first pending hole — one run, from the oldest such hole less `b` to
+    /// the newest less `a`. (Of the run, those between two holes a window
+    /// apart were decided before: as many as the positions between, new in
+    /// `P` once. So a frame costs the times it decides and its holes new in
+    /// `P`, whatever `e`.)
     #[inline(never)]
-    fn response_decide_later(&mut self, r: &Response, from: u64, to: u64, span: &mut (u64, u64)) {
-        let cs = self.rings().cursor_at(r.c_ring.0, r.c_ring.1, r.f);
-        // The next pending position to look at, and `1 +` the newest one
-        // seen with `c ≤ 0` (0: none).
-        let (mut next, mut hole) = (r.pending_from(), 0);
-        for t in from..to + 1 {
-            while next <= t + r.b {
-                let c = r.seen(f32::from_bits(self.state.get(cs.slot(next)).copied().unwrap_or(0)));
-                if c <= 0.0 {
-                    hole = next + 1;
+    fn response_decide_later(&mut self, r: &Response, newly: u64, from: u64, to: u64, span: &mut (u64, u64)) {
+        let pending_from = r.pending_from();
+        let cap = r.d as usize + 1;
+        let Some(holes) = self.state.get(r.holes..).and_then(|w| positions::Kept::read(w, cap)) else { return };
+        // The holes about `f − e`, and the newest: found from the newest
+        // back (few are pending, `e` at most).
+        let pending = holes.below(pending_from);
+        let first_pending = holes.get(pending);
+        let newest = holes.newest().filter(|&h| h >= pending_from);
+        let newest_new = pending.checked_sub(1).and_then(|i| holes.get(i)).filter(|&h| h >= newly);
+        let oldest_new = newest_new.and_then(|_| holes.get(holes.below(newly)));
+        if let (Some(oldest_new), Some(newest_new)) = (oldest_new, newest_new) {
+            let low = from.max(oldest_new.saturating_sub(r.b));
+            let high = match first_pending {
+                Some(h) => h.checked_sub(r.b + 1),
+                None => Some(to),
+            };
+            if let Some(high) = high.and_then(|h| newest_new.checked_sub(r.a).map(|n| h.min(n).min(to))) {
+                for t in low..high + 1 {
+                    self.response_decide(r, t, span);
                 }
-                next += 1;
             }
-            if hole <= t + r.a {
-                self.response_decide(r, t, span);
-            }
+        }
+        // The window wholly seen now: its pending part `[to + a, f]` (or
+        // from `f − e`) without a hole.
+        if to >= from && newest.is_none_or(|h| h < to + r.a) {
+            self.response_decide(r, to, span);
         }
     }
 

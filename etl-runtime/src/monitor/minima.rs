@@ -16,17 +16,14 @@
 //! words: HEAD LEN | position (u64, low word first) value (f32) | …  (cap entries)
 //! ```
 
-/// A queue's words: the first kept entry's index, how many are kept, then
-/// its entries.
-const HEAD: usize = 0;
-const LEN: usize = 1;
-const ENTRIES: usize = 2;
-/// Words of an entry: a position and its value.
+use super::entry_ring::{self, index, position};
+
+/// Words of an entry: a position and its value ([`entry_ring`]).
 const ENTRY: usize = 3;
 
 /// Words of minima of `cap` entries.
 pub(super) const fn words(cap: usize) -> usize {
-    ENTRIES + ENTRY * cap
+    entry_ring::words(ENTRY, cap)
 }
 
 /// A queue of `cap` entries (at least 1) over the words `w`
@@ -39,30 +36,6 @@ pub(super) struct Minima<'w> {
     len: usize,
 }
 
-/// The first kept entry and the count, from the span words `w` (clamped to
-/// `cap`: a queue is only ever written by [`Minima::done`]).
-fn span(w: &[u32], cap: usize) -> (usize, usize) {
-    let head = w.get(HEAD).map_or(0, |&h| h as usize).min(cap.saturating_sub(1));
-    (head, w.get(LEN).map_or(0, |&l| l as usize).min(cap))
-}
-
-/// The span words and the `cap` entries of the queue in `w`.
-fn parts(w: &[u32], cap: usize) -> Option<(&[u32], &[[u32; ENTRY]])> {
-    let (span, entries) = w.get(..words(cap))?.split_at_checked(ENTRIES)?;
-    Some((span, entries.as_chunks::<ENTRY>().0))
-}
-
-/// The index of entry `i` from `head` (`head < cap`, `i < cap`), in a ring
-/// of `cap`.
-fn index(head: usize, i: usize, cap: usize) -> usize {
-    let k = head + i;
-    if k >= cap { k - cap } else { k }
-}
-
-fn position(e: &[u32; ENTRY]) -> u64 {
-    u64::from(e[0]) | (u64::from(e[1]) << 32)
-}
-
 fn value(e: &[u32; ENTRY]) -> f32 {
     f32::from_bits(e[2])
 }
@@ -73,10 +46,8 @@ const NONE: [u32; ENTRY] = [u32::MAX, u32::MAX, crate::robustness::TOP.to_bits()
 impl<'w> Minima<'w> {
     /// The queue in `w`, to move on (`None` if `w` is short).
     pub(super) fn open(w: &'w mut [u32], cap: usize) -> Option<Minima<'w>> {
-        let cap = cap.max(1);
-        let (span_words, entries) = w.get_mut(..words(cap))?.split_at_mut_checked(ENTRIES)?;
-        let (head, len) = span(span_words, cap);
-        Some(Minima { span: span_words, entries: entries.as_chunks_mut::<ENTRY>().0, head, len })
+        let (span, entries, head, len) = entry_ring::open::<ENTRY>(w, cap)?;
+        Some(Minima { span, entries, head, len })
     }
 
     fn cap(&self) -> usize {
@@ -148,9 +119,7 @@ impl<'w> Minima<'w> {
 
     /// Writes the span back.
     pub(super) fn done(self) {
-        if let Some(w) = self.span.get_mut(HEAD..LEN + 1) {
-            w.copy_from_slice(&[self.head as u32, self.len as u32]);
-        }
+        entry_ring::write_span(self.span, self.head, self.len);
     }
 }
 
@@ -159,8 +128,7 @@ impl<'w> Minima<'w> {
 #[inline]
 pub(super) fn minimum(w: &[u32], cap: usize, j: u64) -> Option<f32> {
     let cap = cap.max(1);
-    let (span_words, entries) = parts(w, cap)?;
-    let (head, len) = span(span_words, cap);
+    let (entries, head, len) = entry_ring::read::<ENTRY>(w, cap)?;
     let at = |i: usize| entries.get(index(head, i, cap)).unwrap_or(&NONE);
     // The whole queue asked for (its first kept position at or after `j`):
     // its first value, without a bisection.

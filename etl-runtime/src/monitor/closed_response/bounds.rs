@@ -22,19 +22,28 @@ impl Monitor<'_, '_> {
         if low == r.open() && end == r.f {
             return raise_tree::minimum_all(w);
         }
-        // `f` is at `r.leaf` (below `d`: stepped so), an open position
-        // `f − s < d` leaves before it.
         let cap = r.open_cap();
-        let newest = r.leaf.min(cap - 1);
-        let leaf = |s: u64| {
-            let back = (r.f - s) as usize;
-            if back <= newest { newest - back } else { newest + cap - back }
-        };
-        let (l, e) = (leaf(low), leaf(end));
+        let (l, e) = (r.open_leaf(low), r.open_leaf(end));
         if l <= e {
             raise_tree::minimum(w, cap, l, e)
         } else {
             and(raise_tree::minimum(w, cap, l, cap - 1), raise_tree::minimum(w, cap, 0, e))
+        }
+    }
+
+    /// The `min` of `c` over a later window's pending positions `low ..=
+    /// end` (`f − e < low ≤ end ≤ f`) beside a raise tree: a range of their
+    /// tree at `at` (two if it wraps; position `s` is leaf `s mod e`).
+    #[inline(always)]
+    fn pending_minimum(&self, r: &Response, at: usize, low: u64, end: u64) -> f32 {
+        let Some(w) = self.state.get(at..) else { return TOP };
+        let e = r.e.max(1);
+        let (l, h) = ((low % e) as usize, (end % e) as usize);
+        let cap = e as usize;
+        if l <= h {
+            raise_tree::minimum(w, cap, l, h)
+        } else {
+            and(raise_tree::minimum(w, cap, l, cap - 1), raise_tree::minimum(w, cap, 0, h))
         }
     }
 
@@ -60,14 +69,20 @@ impl Monitor<'_, '_> {
         let low = from.max(open);
         if low <= end && (r.tree || end == f) {
             let m = if r.tree {
-                self.open_minimum(r, low, end)
+                // The started positions' (a pending one's leaf is `+∞`
+                // there), and a later window's pending ones'.
+                let pending = match r.pending {
+                    Some(at) if end >= r.pending_from() => self.pending_minimum(r, at, low.max(r.pending_from()), end),
+                    _ => TOP,
+                };
+                and(self.open_minimum(r, low, end), pending)
             } else {
                 // A suffix of the open positions: the open minima's (those
                 // whose `q` window has begun), and of a later `F` the
                 // pending positions' `c`.
                 let started =
                     self.state.get(r.opens..).and_then(|w| minima::minimum(w, r.open_cap(), low)).unwrap_or(TOP);
-                let pending = r.pending().and_then(|at| self.state.get(at..));
+                let pending = r.pending.and_then(|at| self.state.get(at..));
                 and(started, pending.and_then(|w| minima::minimum(w, r.e as usize + 1, low)).unwrap_or(TOP))
             };
             acc.0 = and(acc.0, m);

@@ -7,8 +7,9 @@ use super::Response;
 use crate::monitor::Monitor;
 use crate::monitor::early::Bound;
 use crate::monitor::minima::Minima;
+use crate::monitor::positions::Positions;
 use crate::monitor::raise_tree::RaiseTree;
-use crate::robustness::{not, or};
+use crate::robustness::{TOP, not, or};
 
 impl Monitor<'_, '_> {
     /// The minima (or the tree) moved on to frame `f`: of the final values,
@@ -30,7 +31,7 @@ impl Monitor<'_, '_> {
         // from its ring (a response that keeps a tree has `e = 0`).
         let started = if r.e == 0 { Some((r.f, cf)) } else { self.started_now(r) };
         if r.tree {
-            self.open_tree_tick(r, cf, qf);
+            self.open_tree_tick(r, started, qf);
         } else if let Some(mut m) = self.state.get_mut(r.opens..).and_then(|w| Minima::open(w, r.open_cap())) {
             m.drop_below(r.open());
             m.raise(qf);
@@ -39,12 +40,8 @@ impl Monitor<'_, '_> {
             }
             m.done();
         }
-        if let Some(mut m) =
-            r.pending().and_then(|at| self.state.get_mut(at..)).and_then(|w| Minima::open(w, r.e as usize + 1))
-        {
-            m.drop_below(r.pending_from());
-            m.push(r.f, cf);
-            m.done();
+        if let Some(at) = r.pending {
+            self.pending_tick(r, at, cf);
         }
         if let Some(mut m) =
             r.q_maxima.and_then(|at| self.state.get_mut(at..)).and_then(|w| Minima::open(w, r.open_cap()))
@@ -67,12 +64,46 @@ impl Monitor<'_, '_> {
     }
 
     /// The tree of the open positions moved on to frame `f`: every value
-    /// raised to `q(f)`, then `f`'s set.
+    /// raised to `q(f)`, then the started position's set — `f`'s, or a later
+    /// window's `f − e` (`f`'s leaf, the one final now's, is then `+∞`: it
+    /// is pending).
     #[inline(always)]
-    fn open_tree_tick(&mut self, r: &Response, cf: f32, qf: f32) {
+    fn open_tree_tick(&mut self, r: &Response, started: Option<(u64, f32)>, qf: f32) {
         if let Some(mut tree) = self.state.get_mut(r.opens..).and_then(|w| RaiseTree::open(w, r.open_cap())) {
             tree.raise(qf);
-            tree.set(r.leaf, or(cf, qf));
+            if r.e > 0 {
+                tree.set(r.leaf, TOP);
+            }
+            if let Some((s, c)) = started {
+                tree.set(r.open_leaf(s), or(c, qf));
+            }
+        }
+    }
+
+    /// A later window's pending positions (`f − e < s ≤ f`) moved on to
+    /// frame `f` (the queues at `at`, [`super::Layout`]): `f`'s `c` pushed on
+    /// their minima (those that began their window dropped) or set in their
+    /// tree (leaf `f mod e`, the one that began now's); and the holes, the
+    /// positions with `c ≤ 0`, kept from the one final now on (it may have
+    /// been a hole before this frame's `q`).
+    #[inline(always)]
+    fn pending_tick(&mut self, r: &Response, at: usize, cf: f32) {
+        let e = r.e as usize;
+        if r.tree {
+            if let Some(mut tree) = self.state.get_mut(at..).and_then(|w| RaiseTree::open(w, e)) {
+                tree.set((r.f % r.e.max(1)) as usize, cf);
+            }
+        } else if let Some(mut m) = self.state.get_mut(at..).and_then(|w| Minima::open(w, e + 1)) {
+            m.drop_below(r.pending_from());
+            m.push(r.f, cf);
+            m.done();
+        }
+        if let Some(mut holes) = self.state.get_mut(r.holes..).and_then(|w| Positions::open(w, r.d as usize + 1)) {
+            holes.drop_below(r.f.saturating_sub(r.d));
+            if cf <= 0.0 {
+                holes.push(r.f);
+            }
+            holes.done();
         }
     }
 }
