@@ -66,7 +66,10 @@ fn windows_in_turns<const N: usize>(
 ) -> [f64; N] {
     let runs = windows.map(|w| {
         let words = table(
-            &format!("input p: f32\ninput q: f32\nspec s = {}", shape.replace('W', &w.to_string())),
+            &format!(
+                "input p: f32\ninput q: f32\nspec s = {}",
+                shape.replace("W/2", &(w / 2).to_string()).replace('W', &w.to_string())
+            ),
             ".".as_ref(),
         );
         let (skip, n) = frames(w);
@@ -87,7 +90,9 @@ fn windows_in_turns<const N: usize>(
 /// cheaper there; `G10(p→Fq)` is a response at every w,
 /// `monitor/closed_response.rs`, and `Gw(p→Fw q)` too, past w = 20 with a
 /// raise tree, monitor/raise_tree.rs; `Fw(p∧Gw q)` is its dual, run as it
-/// over negated values; `G10(p→F2,w q)` one with a later window), and shapes whose long node the sweep keeps by the part that changed: an
+/// over negated values; `G10(p→F2,w q)` one with a later window, and
+/// `Gw(p→Fw/2,w q)` one whose later window grows with the root's, past
+/// w = 20 beside a raise tree; `W/2` is half of w), and shapes whose long node the sweep keeps by the part that changed: an
 /// until over an operand with open times (`until_sweep`, monitor/sweep.rs),
 /// a short since over a long window (monitor/past_part.rs; at w = 10 the
 /// window is as long as the operand's delay and monitor/past_open.rs takes
@@ -97,11 +102,12 @@ fn windows_in_turns<const N: usize>(
 /// since monitor/closed_past.rs, a window over a long until over values
 /// since the until's sweep by the part that changed: flatness rows.)
 /// w = 10, 100, 1000.
-const SWEPT_SHAPES: [(&str, &str); 8] = [
+const SWEPT_SHAPES: [(&str, &str); 9] = [
     ("G10(p→Fq)", "G[0, 10] ((p > 0) -> F[0, W] (q > 0))"),
     ("Gw(p→Fw q)", "G[0, W] ((p > 0) -> F[0, W] (q > 0))"),
     ("Fw(p∧Gw q)", "F[0, W] ((p > 0) && G[0, W] (q > 0))"),
     ("G10(p→F2,w q)", "G[0, 10] ((p > 0) -> F[2, W] (q > 0))"),
+    ("Gw(p→Fw/2,w q)", "G[0, W] ((p > 0) -> F[W/2, W] (q > 0))"),
     ("F10(F∧G)", "F[0, 10] (F[0, W] (p > 0) && G[0, W] (q > 0))"),
     ("(F10p)U q", "(F[0, 10] (p > 0)) U[0, W] (q > 0.9)"),
     ("pU(F5q)", "(p > -0.9) U[0, W] (F[0, 5] (q > 0.9))"),
