@@ -28,7 +28,7 @@ impl Monitor<'_, '_> {
             m.done();
         }
         // A later `F`'s position `f − e` begins its `q` window now, with `c`
-        // from its ring (a response that keeps a tree has `e = 0`).
+        // from its ring.
         let started = if r.e == 0 { Some((r.f, cf)) } else { self.started_now(r) };
         if r.tree {
             self.open_tree_tick(r, started, qf);
