@@ -43,7 +43,7 @@
 use super::Monitor;
 use super::closed_pair::PAIR;
 use super::closed_past::PAST;
-use super::closed_response::{DUAL_RESPONSE, LATER_DUAL_RESPONSE, LATER_RESPONSE, RESPONSE};
+use super::closed_response::{self, DUAL_RESPONSE, LATER_DUAL_RESPONSE, LATER_RESPONSE, RESPONSE};
 use super::early::Bound;
 use crate::table::{NodeId, Op, SpecId};
 use crate::witness::Witnessed;
@@ -555,7 +555,7 @@ impl<'t> Monitor<'t, '_> {
             Some(PAIR) if !self.witnesses => return self.pair_verdict(s, base, offset).map(last_at_newest),
             Some(TREE | PAIR) => return self.tree_verdict(s, base, offset).map(last_at_newest),
             Some(NESTED) => return self.nested_verdict(s, base, offset).map(last_at_newest),
-            Some(RESPONSE | DUAL_RESPONSE | LATER_RESPONSE | LATER_DUAL_RESPONSE) => {
+            Some(shape) if closed_response::kind_of(shape).is_some() => {
                 return self.response_verdict(s, base, offset);
             }
             Some(PAST) => return self.past_verdict(s, base, offset),
@@ -641,7 +641,7 @@ impl<'t> Monitor<'t, '_> {
         let base = self.closed_base(s)?;
         match self.state.get(base + SHAPE) {
             Some(&NESTED) => return self.nested_interval(s, base, t, f),
-            Some(&(RESPONSE | DUAL_RESPONSE | LATER_RESPONSE | LATER_DUAL_RESPONSE)) => {
+            Some(&shape) if closed_response::kind_of(shape).is_some() => {
                 return self.response_interval(base, t, f);
             }
             Some(&PAST) => return self.past_interval(base, t, f),

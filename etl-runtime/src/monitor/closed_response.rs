@@ -119,6 +119,19 @@ fn shape_of(parts: &Parts) -> u32 {
     }
 }
 
+/// The kind of response a [`SHAPE`] word names — whether it is a dual, and
+/// whether its window starts later ([`shape_of`]'s inverse) — if it names
+/// one.
+pub(super) const fn kind_of(shape: u32) -> Option<(bool, bool)> {
+    match shape {
+        RESPONSE => Some((false, false)),
+        DUAL_RESPONSE => Some((true, false)),
+        LATER_RESPONSE => Some((false, true)),
+        LATER_DUAL_RESPONSE => Some((true, true)),
+        _ => None,
+    }
+}
+
 /// A response's words after a nested spec's ([`NESTED_WORDS`], whose
 /// parameters, span and extrema it shares): `c`, `q`, `F`'s delay `d`,
 /// `range(q).hi`, then `1 +` four positions (`u64`s; 0: none yet) — the
@@ -713,9 +726,7 @@ impl Monitor<'_, '_> {
     /// after frame `f` ([`Monitor::response_bounds`]: bisections of the
     /// minima, and a fold of a seen part that ends before `f`).
     pub(super) fn response_interval(&self, base: usize, t: u64, f: u64) -> Option<(f32, f32)> {
-        let shape = self.state.get(base + SHAPE).copied();
-        let dual = matches!(shape, Some(DUAL_RESPONSE | LATER_DUAL_RESPONSE));
-        let later = matches!(shape, Some(LATER_RESPONSE | LATER_DUAL_RESPONSE));
+        let (dual, later) = kind_of(*self.state.get(base + SHAPE)?)?;
         let r = self.response(base, f, dual, later)?;
         Some(r.given(self.response_bounds(&r, t)))
     }

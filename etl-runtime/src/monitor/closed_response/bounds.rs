@@ -110,7 +110,7 @@ impl Monitor<'_, '_> {
                     acc.1 = and(acc.1, or(c, r.q_hi));
                 }
                 if s == low {
-                    return self.response_unseen(r, t, acc);
+                    return r.unseen(t, acc);
                 }
                 s -= 1;
                 ci = cs.previous(ci);
@@ -146,15 +146,17 @@ impl Monitor<'_, '_> {
                 qi = qs.previous(qi);
             }
         }
-        self.response_unseen(r, t, acc)
+        r.unseen(t, acc)
     }
+}
 
+impl Response {
     /// `acc`, the `min` of a seen part's bounds, with the unseen frames'
     /// range end if time `t`'s window reaches past the newest frame.
     #[inline(always)]
-    fn response_unseen(&self, r: &Response, t: u64, mut acc: (f32, f32)) -> (f32, f32) {
-        if t + r.b > r.f {
-            acc.0 = and(acc.0, r.x_lo);
+    fn unseen(&self, t: u64, mut acc: (f32, f32)) -> (f32, f32) {
+        if t + self.b > self.f {
+            acc.0 = and(acc.0, self.x_lo);
         }
         acc
     }
