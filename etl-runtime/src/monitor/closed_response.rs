@@ -42,14 +42,14 @@
 //! positions' `lo_x` — each `c(s) ∨ q(s)` as it opens, raised to `q(f)` at
 //! every frame, so `c(s) ∨ max q[s, f]` — and its `hi` that
 //! `min ∨ range(q).hi`:
-//! - with both `d` and the root's window past [`FOLD_MAX`], a range `min`
+//! - with both `d` and the root's window past [`FOLD_MAX`](layout::FOLD_MAX), a range `min`
 //!   of a raise tree ([`super::raise_tree`]): O(log d) whether the seen
 //!   part reaches the newest frame or ends before it;
 //! - else a bisection of minima of `lo_x` if the seen part reaches the
 //!   newest frame, and if it ends before, a fold of its positions (at most
 //!   `min(d, b − a + 1)`, so `FOLD_MAX`: cheaper than the tree's paths at
 //!   that size) from `c`'s and `q`'s rings from `max q(end, f]` — a
-//!   bisection of the maxima of `q` if `F` is long ([`LONG`]), else walked
+//!   bisection of the maxima of `q` if `F` is long ([`LONG`](layout::LONG)), else walked
 //!   from `q`'s ring.
 //!
 //! A [`Monitor::interval`] query reads the same. Witnessed verdicts keep the
@@ -89,15 +89,18 @@ use super::Monitor;
 use super::closed::SHAPE;
 use super::closed_nested::{DELAY, EXTREMA, NESTED_WORDS, RANGE_END, SPAN_END, SPAN_FIRST, WINDOW_HI, WINDOW_LO, X};
 use super::early::{Bound, Cursor, DECIDED, FLAGS, NEW};
-use super::minima;
 use super::positions;
-use super::raise_tree::{self, RaiseTree};
+use super::raise_tree::RaiseTree;
 use crate::MonitorTable;
 use crate::robustness::not;
 use crate::table::{NodeId, Op, SpecId};
 
 mod bounds;
+mod layout;
 mod minima_tick;
+
+pub(crate) use layout::minima_words;
+use layout::{SHORT, TREE, keeps_tree, layout, opens_of};
 
 /// The [`SHAPE`] word of a response.
 pub(super) const RESPONSE: u32 = 8;
@@ -149,9 +152,9 @@ const LAST_C: usize = LAST_N + 2;
 /// flags and decided bounds), `c`'s and `q`'s (their values, for a fold).
 const RINGS: usize = LAST_C + 2;
 /// The raise tree's leaf of the newest frame's position (stepped a frame,
-/// not `f mod d`), if it keeps one ([`FOLD_MAX`]).
+/// not `f mod d`), if it keeps one ([`FOLD_MAX`](layout::FOLD_MAX)).
 const OPEN_LEAF: usize = RINGS + 6;
-/// How it keeps its open positions: [`SHORT`], [`LONG`] or [`TREE`].
+/// How it keeps its open positions: [`SHORT`], [`LONG`](layout::LONG) or [`TREE`].
 const OPENS: usize = OPEN_LEAF + 1;
 /// The root ring's index of this frame's span's first time (its verdicts
 /// find their slots from it, without the ring's `f mod cap`).
@@ -159,111 +162,8 @@ const SPAN_SLOT: usize = OPENS + 1;
 /// `F`'s first offset `e` (`F[e,d] q`; 0 in the commonest response).
 const E: usize = SPAN_SLOT + 1;
 
-/// [`OPENS`]: minima of `lo_x`, a fold walking `q`'s ring for `max q(end, f]`.
-const SHORT: u32 = 0;
-/// [`OPENS`]: `F` is *long*, `d` over twice the root's window (and no tree):
-/// it also keeps the maxima of `q` (a fold's `max q(end, f]` by a
-/// bisection; a short one walks at most `d` values, as the swept pass).
-const LONG: u32 = 1;
-/// [`OPENS`]: a raise tree of `lo_x` ([`keeps_tree`]).
-const TREE: u32 = 2;
 const RESPONSE_WORDS: usize = E + 1;
 const _: () = assert!(RESPONSE_WORDS <= super::closed::CLOSED_WORDS, "a response's words fit a closed spec's");
-
-/// Positions up to which a response folds a seen part that ends before
-/// the newest frame (`min(d, b − a + 1)` of them), keeping its open
-/// positions' `lo_x` in minima; past which (`d` and the root's window
-/// both) it keeps them in a raise tree. Callgrind, peer frames:
-/// `G[0,30](p → F[0,10] q)` 1608 instructions a frame folding, 1695 with
-/// the tree; `G[0,W](p → F[0,W] q)` 1620 / 2434 / 10529 at W = 10 / 100 /
-/// 1000 folding, 1803 / 2062 / 2262 with the tree.
-const FOLD_MAX: u64 = 20;
-
-/// Whether a response whose `F` has delay `d`, under a root window of
-/// `width` times, keeps a raise tree ([`FOLD_MAX`]).
-fn keeps_tree(d: u32, width: u64) -> bool {
-    u64::from(d) > FOLD_MAX && width > FOLD_MAX
-}
-
-/// Whether an `F` of delay `d` under a root window of `width` times is
-/// long ([`LONG`]).
-fn is_long(d: u32, width: u64) -> bool {
-    !keeps_tree(d, width) && u64::from(d) > 2 * width
-}
-
-/// The [`OPENS`] word of a response whose `F` has delay `d`, under a root
-/// window of `width` times.
-fn opens_of(d: u32, width: u64) -> u32 {
-    if keeps_tree(d, width) {
-        TREE
-    } else if is_long(d, width) {
-        LONG
-    } else {
-        SHORT
-    }
-}
-
-/// Where a response keeps its queues, in words from its region's start
-/// (the spec's extrema word): the minima of `x`'s final values in the open
-/// times' seen parts ([`minima`], `b − a + 1` entries) first, then
-/// - those of `lo_x` at its open positions (`d + 1`) or their raise tree
-///   (`d` leaves, [`raise_tree`]): `opens`;
-/// - if `F` is long, the minima of `−q` there (`d + 1`): `q_maxima`;
-/// - if `F` starts later, `F[e,d]`, the `c` of the positions whose `q`
-///   window has not begun: minima (`e + 1`), or a tree without raises (`e`
-///   leaves) beside a raise tree, whose ranges may end before the newest
-///   frame: `pending`; then the ring of the holes, the positions with `c ≤
-///   0` among `[f − d, f]` ([`positions`], `d + 1`): `holes`.
-///
-/// Saturating: a window no state holds asks for words no state has.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-struct Layout {
-    opens: usize,
-    q_maxima: Option<usize>,
-    pending: Option<usize>,
-    holes: usize,
-    words: usize,
-}
-
-/// The [`Layout`] of a response with a root window of `width` times, `F`'s
-/// delay `d` and first offset `e`, keeping its open positions as `opens`
-/// says ([`OPENS`]).
-#[inline(always)]
-fn layout(width: usize, d: usize, e: usize, opens: u32) -> Layout {
-    let queue = minima::words;
-    let open_words = if opens == TREE { raise_tree::words(d) } else { queue(d.saturating_add(1)) };
-    let after_finals = queue(width);
-    let after_opens = after_finals.saturating_add(open_words);
-    let (q_maxima, pending) = match opens {
-        LONG => (Some(after_opens), after_opens.saturating_add(open_words)),
-        _ => (None, after_opens),
-    };
-    let pending_words = match (e, opens) {
-        (0, _) => 0,
-        (_, TREE) => raise_tree::words(e),
-        _ => queue(e.saturating_add(1)),
-    };
-    let holes = pending.saturating_add(pending_words);
-    Layout {
-        opens: after_finals,
-        q_maxima,
-        pending: (e > 0).then_some(pending),
-        holes,
-        words: holes.saturating_add(if e == 0 { 0 } else { positions::words(d.saturating_add(1)) }),
-    }
-}
-
-/// Words of spec root `root`'s region if it is a response ([`Layout`]),
-/// else 0.
-pub(crate) fn minima_words(table: &MonitorTable<'_>, root: NodeId) -> usize {
-    match (table.node(root), response_of(table, root)) {
-        (Op::Always { window, .. } | Op::Eventually { window, .. }, Some(parts)) => {
-            let width = u64::from(window.width());
-            layout(width as usize, parts.d as usize, parts.e as usize, opens_of(parts.d, width)).words
-        }
-        _ => 0,
-    }
-}
 
 /// A response's nodes: `x = c ∨ F[0,d] q`, its `F`, `c` and `q` (bases of
 /// delay 0), and `d`; or those of its dual.
@@ -372,7 +272,7 @@ struct Response {
     /// and those of its open positions (`d + 1`) or their raise tree.
     finals: usize,
     opens: usize,
-    /// Whether it keeps the tree ([`FOLD_MAX`]), and its leaf of `f`.
+    /// Whether it keeps the tree ([`FOLD_MAX`](layout::FOLD_MAX)), and its leaf of `f`.
     tree: bool,
     leaf: usize,
     /// Where the maxima of `q` over the open positions are, if `F` is long:
@@ -380,7 +280,7 @@ struct Response {
     /// for bit).
     q_maxima: Option<usize>,
     /// Where a later window's pending positions' `c` are (minima, or a tree
-    /// beside a raise tree), and the ring of the holes ([`Layout`]).
+    /// beside a raise tree), and the ring of the holes ([`Layout`](layout::Layout)).
     pending: Option<usize>,
     holes: usize,
     /// A dual ([`Parts::dual`]): every value read is negated, and the
@@ -623,7 +523,7 @@ impl Monitor<'_, '_> {
     /// with `q(f) > 0`, the open positions after `newly` (and before
     /// `f − e`) new in `P`. A time is decided if its window holds no hole
     /// now: none final (`from` is after them), none begun (all are in `P`),
-    /// and none pending (`c ≤ 0` after `f − e`, [`Layout`]'s holes). Those
+    /// and none pending (`c ≤ 0` after `f − e`, [`Layout`](layout::Layout)'s holes). Those
     /// newly decided are the one whose window is wholly seen now (`to`),
     /// and those whose window holds a hole new in `P` and ends before the
     /// first pending hole — one run, from the oldest such hole less `b` to

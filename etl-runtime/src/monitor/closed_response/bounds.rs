@@ -50,7 +50,7 @@ impl Monitor<'_, '_> {
     /// The root's bounds at open time `t`: the `min` of `x`'s over its seen
     /// part — the final part's from the minima of the final values, the
     /// open part's from the tree, the open minima or each position's
-    /// `c ∨ max q[s, f]` ([`super::FOLD_MAX`]), each `hi` there `lo ∨ range(q).hi`
+    /// `c ∨ max q[s, f]` ([`super::layout::FOLD_MAX`]), each `hi` there `lo ∨ range(q).hi`
     /// (the `min` of those is the `min`'s) — then `range(x).lo` if its
     /// window reaches past the newest frame (the sweep's
     /// [`crate::monitor::closed::Shape::with_unseen`]). As the response sees them: a

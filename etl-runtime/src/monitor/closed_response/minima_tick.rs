@@ -81,7 +81,7 @@ impl Monitor<'_, '_> {
     }
 
     /// A later window's pending positions (`f − e < s ≤ f`) moved on to
-    /// frame `f` (the queues at `at`, [`super::Layout`]): `f`'s `c` pushed on
+    /// frame `f` (the queues at `at`, [`super::layout::Layout`]): `f`'s `c` pushed on
     /// their minima (those that began their window dropped) or set in their
     /// tree (leaf `f mod e`, the one that began now's); and the holes, the
     /// positions with `c ≤ 0`, kept from the one final now on (it may have

@@ -1,0 +1,113 @@
+//! Where a response keeps its state past its words ([`Layout`]): how it
+//! keeps its open positions ([`super::OPENS`]: minima, with a long `F`'s
+//! maxima of `q`, or a raise tree) and, with a later window, its pending
+//! positions and holes; the words of its region.
+
+use super::response_of;
+use crate::MonitorTable;
+use crate::monitor::{minima, positions, raise_tree};
+use crate::table::{NodeId, Op};
+
+/// [`OPENS`](super::OPENS): minima of `lo_x`, a fold walking `q`'s ring for `max q(end, f]`.
+pub(super) const SHORT: u32 = 0;
+/// [`OPENS`](super::OPENS): `F` is *long*, `d` over twice the root's window (and no tree):
+/// it also keeps the maxima of `q` (a fold's `max q(end, f]` by a
+/// bisection; a short one walks at most `d` values, as the swept pass).
+pub(super) const LONG: u32 = 1;
+/// [`OPENS`](super::OPENS): a raise tree of `lo_x` ([`keeps_tree`]).
+pub(super) const TREE: u32 = 2;
+
+/// Positions up to which a response folds a seen part that ends before
+/// the newest frame (`min(d, b − a + 1)` of them), keeping its open
+/// positions' `lo_x` in minima; past which (`d` and the root's window
+/// both) it keeps them in a raise tree. Callgrind, peer frames:
+/// `G[0,30](p → F[0,10] q)` 1608 instructions a frame folding, 1695 with
+/// the tree; `G[0,W](p → F[0,W] q)` 1620 / 2434 / 10529 at W = 10 / 100 /
+/// 1000 folding, 1803 / 2062 / 2262 with the tree.
+pub(super) const FOLD_MAX: u64 = 20;
+
+/// Whether a response whose `F` has delay `d`, under a root window of
+/// `width` times, keeps a raise tree ([`FOLD_MAX`]).
+pub(super) fn keeps_tree(d: u32, width: u64) -> bool {
+    u64::from(d) > FOLD_MAX && width > FOLD_MAX
+}
+
+/// Whether an `F` of delay `d` under a root window of `width` times is
+/// long ([`LONG`]).
+fn is_long(d: u32, width: u64) -> bool {
+    !keeps_tree(d, width) && u64::from(d) > 2 * width
+}
+
+/// The [`OPENS`](super::OPENS) word of a response whose `F` has delay `d`, under a root
+/// window of `width` times.
+pub(super) fn opens_of(d: u32, width: u64) -> u32 {
+    if keeps_tree(d, width) {
+        TREE
+    } else if is_long(d, width) {
+        LONG
+    } else {
+        SHORT
+    }
+}
+
+/// Where a response keeps its queues, in words from its region's start
+/// (the spec's extrema word): the minima of `x`'s final values in the open
+/// times' seen parts ([`minima`], `b − a + 1` entries) first, then
+/// - those of `lo_x` at its open positions (`d + 1`) or their raise tree
+///   (`d` leaves, [`raise_tree`]): `opens`;
+/// - if `F` is long, the minima of `−q` there (`d + 1`): `q_maxima`;
+/// - if `F` starts later, `F[e,d]`, the `c` of the positions whose `q`
+///   window has not begun: minima (`e + 1`), or a tree without raises (`e`
+///   leaves) beside a raise tree, whose ranges may end before the newest
+///   frame: `pending`; then the ring of the holes, the positions with `c ≤
+///   0` among `[f − d, f]` ([`positions`], `d + 1`): `holes`.
+///
+/// Saturating: a window no state holds asks for words no state has.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) struct Layout {
+    pub(super) opens: usize,
+    pub(super) q_maxima: Option<usize>,
+    pub(super) pending: Option<usize>,
+    pub(super) holes: usize,
+    pub(super) words: usize,
+}
+
+/// The [`Layout`] of a response with a root window of `width` times, `F`'s
+/// delay `d` and first offset `e`, keeping its open positions as `opens`
+/// says ([`OPENS`](super::OPENS)).
+#[inline(always)]
+pub(super) fn layout(width: usize, d: usize, e: usize, opens: u32) -> Layout {
+    let queue = minima::words;
+    let open_words = if opens == TREE { raise_tree::words(d) } else { queue(d.saturating_add(1)) };
+    let after_finals = queue(width);
+    let after_opens = after_finals.saturating_add(open_words);
+    let (q_maxima, pending) = match opens {
+        LONG => (Some(after_opens), after_opens.saturating_add(open_words)),
+        _ => (None, after_opens),
+    };
+    let pending_words = match (e, opens) {
+        (0, _) => 0,
+        (_, TREE) => raise_tree::words(e),
+        _ => queue(e.saturating_add(1)),
+    };
+    let holes = pending.saturating_add(pending_words);
+    Layout {
+        opens: after_finals,
+        q_maxima,
+        pending: (e > 0).then_some(pending),
+        holes,
+        words: holes.saturating_add(if e == 0 { 0 } else { positions::words(d.saturating_add(1)) }),
+    }
+}
+
+/// Words of spec root `root`'s region if it is a response ([`Layout`]),
+/// else 0.
+pub(crate) fn minima_words(table: &MonitorTable<'_>, root: NodeId) -> usize {
+    match (table.node(root), response_of(table, root)) {
+        (Op::Always { window, .. } | Op::Eventually { window, .. }, Some(parts)) => {
+            let width = u64::from(window.width());
+            layout(width as usize, parts.d as usize, parts.e as usize, opens_of(parts.d, width)).words
+        }
+        _ => 0,
+    }
+}
