@@ -34,7 +34,7 @@ impl MonitorTable<'_> {
     }
     /// Whether spec `s` is a nested closed spec that is a *response*,
     /// `G[a,b] (c ∨ F[e,d] q)` over values, or its dual, `F[a,b] (c ∧
-    /// G[e,d] q)` (`monitor::closed_response`; `e` up to 20):
+    /// G[e,d] q)` (`monitor::closed_response`; any `e ≤ d`):
     /// without witnesses its operand keeps no open bounds either, and a
     /// frame costs constant amortized time; with witnesses it is nested as
     /// before (a short operand swept: [`MonitorTable::is_partly_swept`]).
