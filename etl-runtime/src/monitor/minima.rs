@@ -27,14 +27,8 @@ pub(super) const fn words(cap: usize) -> usize {
 }
 
 /// A queue of `cap` entries (at least 1) over the words `w`
-/// ([`words`]`(cap)` of them).
-pub(super) struct Minima<'w> {
-    span: &'w mut [u32],
-    /// Exactly `cap` entries.
-    entries: &'w mut [[u32; ENTRY]],
-    head: usize,
-    len: usize,
-}
+/// ([`words`]`(cap)` of them): a ring of a position and its value each.
+pub(super) type Minima<'w> = entry_ring::Ring<'w, ENTRY>;
 
 fn value(e: &[u32; ENTRY]) -> f32 {
     f32::from_bits(e[2])
@@ -43,37 +37,10 @@ fn value(e: &[u32; ENTRY]) -> f32 {
 /// What a missing entry reads as (none is: `index` stays below `cap`).
 const NONE: [u32; ENTRY] = [u32::MAX, u32::MAX, crate::robustness::TOP.to_bits()];
 
-impl<'w> Minima<'w> {
-    /// The queue in `w`, to move on (`None` if `w` is short).
-    pub(super) fn open(w: &'w mut [u32], cap: usize) -> Option<Minima<'w>> {
-        let (span, entries, head, len) = entry_ring::open::<ENTRY>(w, cap)?;
-        Some(Minima { span, entries, head, len })
-    }
-
-    fn cap(&self) -> usize {
-        self.entries.len()
-    }
-
+impl Minima<'_> {
     /// The entry at ring index `i` (below `cap`).
     fn entry(&self, i: usize) -> &[u32; ENTRY] {
         self.entries.get(i).unwrap_or(&NONE)
-    }
-
-    /// The ring index after `i`.
-    fn next(&self, i: usize) -> usize {
-        if i + 1 >= self.cap() { 0 } else { i + 1 }
-    }
-
-    fn pop_front(&mut self) {
-        self.head = self.next(self.head);
-        self.len -= 1;
-    }
-
-    /// Drops the kept positions below `lowest`.
-    pub(super) fn drop_below(&mut self, lowest: u64) {
-        while self.len > 0 && position(self.entry(self.head)) < lowest {
-            self.pop_front();
-        }
     }
 
     /// Raises every value to at least `floor`: those at or below it become
@@ -115,11 +82,6 @@ impl<'w> Minima<'w> {
             *e = [k as u32, (k >> 32) as u32, v.to_bits()];
         }
         self.len += 1;
-    }
-
-    /// Writes the span back.
-    pub(super) fn done(self) {
-        entry_ring::write_span(self.span, self.head, self.len);
     }
 }
 

@@ -26,33 +26,9 @@ pub(super) const fn words(cap: usize) -> usize {
 }
 
 /// A ring of `cap` positions (at least 1) over the words `w`, to change.
-pub(super) struct Positions<'w> {
-    span: &'w mut [u32],
-    /// Exactly `cap` entries.
-    entries: &'w mut [[u32; ENTRY]],
-    head: usize,
-    len: usize,
-}
+pub(super) type Positions<'w> = entry_ring::Ring<'w, ENTRY>;
 
-impl<'w> Positions<'w> {
-    /// The ring in `w`, to change (`None` if `w` is short).
-    pub(super) fn open(w: &'w mut [u32], cap: usize) -> Option<Positions<'w>> {
-        let (span, entries, head, len) = entry_ring::open::<ENTRY>(w, cap)?;
-        Some(Positions { span, entries, head, len })
-    }
-
-    fn pop_front(&mut self) {
-        self.head = if self.head + 1 >= self.entries.len() { 0 } else { self.head + 1 };
-        self.len -= 1;
-    }
-
-    /// Drops the kept positions below `lowest`.
-    pub(super) fn drop_below(&mut self, lowest: u64) {
-        while self.len > 0 && self.entries.get(self.head).is_some_and(|e| position(e) < lowest) {
-            self.pop_front();
-        }
-    }
-
+impl Positions<'_> {
     /// Pushes position `k`, after every kept one.
     pub(super) fn push(&mut self, k: u64) {
         let cap = self.entries.len();
@@ -65,11 +41,6 @@ impl<'w> Positions<'w> {
             *e = [k as u32, (k >> 32) as u32];
         }
         self.len += 1;
-    }
-
-    /// Writes the span back.
-    pub(super) fn done(self) {
-        entry_ring::write_span(self.span, self.head, self.len);
     }
 }
 
