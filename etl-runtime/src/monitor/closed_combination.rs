@@ -84,7 +84,17 @@ pub(crate) fn implicit_combination(table: &MonitorTable<'_>, root: NodeId) -> Op
         .map(|i| NodeId(i as u32))
         .any(|m| m != root && !nodes.contains(&m) && table.node(m).operands().any(|o| nodes.contains(&o)));
     let a_root = (0..table.spec_count()).any(|s| nodes.contains(&table.spec_slot(SpecId(s as u32)).0));
-    (!read_outside && !a_root).then_some(x)
+    // A bound folds each window's final value and each value of delay 0 at
+    // the root's open times, as old as `f − D_x + 1`: their rings must hold
+    // `D_x` times. (A window shorter than `x` may have a ring for its own
+    // delay alone, and would read a newer time's slot:
+    // `F[0,0] (F[0,1] p → F[0,3] p)` gave `interval(0)` a `lo` of 0 for 0.5.)
+    let delay = table.node_delay(x) as usize;
+    let holds = |n: &NodeId| table.node_record_of(*n).is_some_and(|r| r.ring_capacity() >= delay);
+    let p = program(table, nodes)?;
+    let windows_hold = nodes.iter().filter(|&&n| window(table, n).is_some()).all(holds);
+    let values_hold = p.values.get(..p.value_count).unwrap_or(&[]).iter().all(holds);
+    (!read_outside && !a_root && windows_hold && values_hold).then_some(x)
 }
 
 /// The nodes of combination `x` in evaluation order, if its windows are
