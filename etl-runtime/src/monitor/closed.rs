@@ -41,9 +41,7 @@
 //! spec's open times.
 
 use super::Monitor;
-use super::closed_pair::PAIR;
-use super::closed_past::PAST;
-use super::closed_response::{self, DUAL_RESPONSE, LATER_DUAL_RESPONSE, LATER_RESPONSE, RESPONSE};
+use super::closed_kind::ClosedKind;
 use super::early::Bound;
 use crate::table::{NodeId, Op, SpecId};
 use crate::witness::Witnessed;
@@ -59,12 +57,13 @@ pub(crate) const CLOSED_WORDS: usize = {
     if past > most { past } else { most }
 };
 
-/// The root, as the monitor was built: its [`Shape`] (every layout's first
-/// word), its operands (`x`, or `ψ` then `φ`), its window's first offset,
-/// its delay, and the range end of its operand that bounds the unseen frames
-/// (`F`: `range(x).hi`, `G`: `range(x).lo`, `U`: `range(ψ).hi`) — read every
+/// The root, as the monitor was built: its kind (every layout's first
+/// word, [`ClosedKind::word`]: here that of a window's [`Shape`]), its
+/// operands (`x`, or `ψ` then `φ`), its window's first offset, its delay,
+/// and the range end of its operand that bounds the unseen frames (`F`:
+/// `range(x).hi`, `G`: `range(x).lo`, `U`: `range(ψ).hi`) — read every
 /// frame, decoded once.
-pub(super) const SHAPE: usize = 0;
+pub(super) const KIND: usize = 0;
 const OPERANDS: usize = 1;
 const WINDOW_LO: usize = 3;
 pub(super) const DELAY: usize = 4;
@@ -184,11 +183,6 @@ pub(super) fn last_moved(last: u64, moved: bool, f: u64) -> u64 {
     last ^ ((last ^ (f + 1)) & u64::from(moved).wrapping_neg())
 }
 
-/// The [`SHAPE`] word of a combination of windows ([`super::closed_tree`]).
-pub(super) const TREE: u32 = 4;
-/// The [`SHAPE`] word of a window over an operand with open times ([`super::closed_nested`]).
-pub(super) const NESTED: u32 = 5;
-
 /// What decided this frame's run of times, which says how their bounds are
 /// computed.
 #[derive(Clone, Copy, PartialEq, Eq, Debug)]
@@ -213,6 +207,20 @@ impl Run {
             4 => Some(Run::UntilFails),
             _ => None,
         }
+    }
+}
+
+/// The bounds of a time in an until's run from `acc`, the fold of its seen
+/// part (`min φ[s, f − 1]` if the run `holds`, `max ψ[s, f]` if it fails),
+/// `ψ(f)` and `φ(f)`, and `r`, the unseen frames' `range(ψ).hi` (not a
+/// closure: one the inliner may leave out of line).
+#[inline(always)]
+fn until_run_bounds<B: Bound>(acc: B, holds: bool, (q, p): (B, B), r: B) -> (B, B) {
+    if holds {
+        let lo = acc.min(q);
+        (lo, lo.max(r.min(acc.min(p))))
+    } else {
+        (acc, acc.max(r.min(p)))
     }
 }
 
@@ -242,13 +250,8 @@ impl Root {
     /// From a closed spec's state words.
     #[inline]
     fn of(w: &[u32; CLOSED_WORDS]) -> Option<Root> {
-        let shape = match w[SHAPE] {
-            1 => Shape::Eventually,
-            2 => Shape::Always,
-            3 => Shape::Until,
-            // A combination's layout ([`super::closed_tree`]), or none.
-            _ => return None,
-        };
+        // Another kind's layout, or none.
+        let shape = ClosedKind::of_word(w[KIND])?.shape()?;
         Some(Root {
             shape,
             psi: NodeId(w[OPERANDS]),
@@ -329,7 +332,7 @@ impl<'t> Monitor<'t, '_> {
             }
             let range_end = shape.range_end(&table, psi);
             let params = [
-                (SHAPE, shape as u32),
+                (KIND, ClosedKind::window(shape).word()),
                 (OPERANDS, psi.0),
                 (OPERANDS + 1, phi.0),
                 (WINDOW_LO, window.lo),
@@ -378,24 +381,28 @@ impl<'t> Monitor<'t, '_> {
         while mask != 0 {
             let s = mask.trailing_zeros() as usize;
             mask &= mask - 1;
-            let shape = self.state.get(base + SHAPE).copied();
-            // A single window first: the commonest, and the cheapest frame.
-            any |= match shape {
-                Some(TREE | PAIR) => {
+            any |= match self.state.get(base + KIND).copied().and_then(ClosedKind::of_word) {
+                Some(ClosedKind::Tree | ClosedKind::Pair) => {
                     self.tree_tick(base, f);
                     true
                 }
-                Some(NESTED) => {
+                Some(ClosedKind::Nested) => {
                     self.nested_tick(s, base, f);
                     true
                 }
-                Some(RESPONSE) => self.response_tick::<false, false>(base, f),
-                Some(DUAL_RESPONSE) => self.response_tick::<true, false>(base, f),
-                Some(LATER_RESPONSE) => self.response_tick::<false, true>(base, f),
-                Some(LATER_DUAL_RESPONSE) => self.response_tick::<true, true>(base, f),
-                Some(PAST) => self.past_tick(base, f),
-                _ if self.witnesses => self.closed_tick::<Witnessed>(base, f),
-                _ => self.closed_tick::<f32>(base, f),
+                Some(ClosedKind::Response) => self.response_tick::<false, false>(base, f),
+                Some(ClosedKind::DualResponse) => self.response_tick::<true, false>(base, f),
+                Some(ClosedKind::LaterResponse) => self.response_tick::<false, true>(base, f),
+                Some(ClosedKind::LaterDualResponse) => self.response_tick::<true, true>(base, f),
+                Some(ClosedKind::Past) => self.past_tick(base, f),
+                Some(ClosedKind::Eventually | ClosedKind::Always | ClosedKind::Until) if self.witnesses => {
+                    self.closed_tick::<Witnessed>(base, f)
+                }
+                Some(ClosedKind::Eventually | ClosedKind::Always | ClosedKind::Until) => {
+                    self.closed_tick::<f32>(base, f)
+                }
+                // A state not set up decides nothing.
+                None => false,
             };
             base += CLOSED_WORDS;
         }
@@ -551,16 +558,23 @@ impl<'t> Monitor<'t, '_> {
         // in time order: after one at the newest time there is none (and
         // `Verdicts` sees the end without another call).
         let last_at_newest = |(v, next): (super::Verdict, u64)| (v, (v.t < v.frame).then_some(next));
-        match self.state.get(base + SHAPE).copied() {
-            Some(PAIR) if !self.witnesses => return self.pair_verdict(s, base, offset).map(last_at_newest),
-            Some(TREE | PAIR) => return self.tree_verdict(s, base, offset).map(last_at_newest),
-            Some(NESTED) => return self.nested_verdict(s, base, offset).map(last_at_newest),
-            Some(shape) if closed_response::kind_of(shape).is_some() => {
-                return self.response_verdict(s, base, offset);
-            }
-            Some(PAST) => return self.past_verdict(s, base, offset),
-            _ => {}
+        match ClosedKind::of_word(*self.state.get(base + KIND)?)? {
+            ClosedKind::Eventually | ClosedKind::Always | ClosedKind::Until => self.window_verdict(s, base, offset),
+            ClosedKind::Pair if !self.witnesses => self.pair_verdict(s, base, offset).map(last_at_newest),
+            ClosedKind::Tree | ClosedKind::Pair => self.tree_verdict(s, base, offset).map(last_at_newest),
+            ClosedKind::Nested => self.nested_verdict(s, base, offset).map(last_at_newest),
+            ClosedKind::Response
+            | ClosedKind::DualResponse
+            | ClosedKind::LaterResponse
+            | ClosedKind::LaterDualResponse => self.response_verdict(s, base, offset),
+            ClosedKind::Past => self.past_verdict(s, base, offset),
         }
+    }
+
+    /// [`Monitor::closed_verdict`] of a single window: the `offset`-th time
+    /// of this frame's run.
+    #[inline(always)]
+    fn window_verdict(&mut self, s: usize, base: usize, offset: u64) -> Option<(super::Verdict, Option<u64>)> {
         let len = self.closed_word(base + RUN_LEN);
         if offset >= len {
             return None;
@@ -580,7 +594,7 @@ impl<'t> Monitor<'t, '_> {
     }
 
     /// Bounds of time `t`, the `offset`-th of this frame's run of `len`.
-    #[inline]
+    #[inline(always)]
     fn closed_run_bounds<B: Bound>(&mut self, base: usize, t: u64, f: u64, offset: u64, len: u64) -> Option<(B, B)> {
         let run = Run::from_word(*self.state.get(base + RUN_KIND)?)?;
         let words = |at: usize| self.state.get(base + RUN_BOUNDS + at..).unwrap_or(&[]);
@@ -593,14 +607,7 @@ impl<'t> Monitor<'t, '_> {
         let root = self.closed_root(base)?;
         let (q, p) = (a, b);
         let r = B::unseen(root.range_end);
-        let bounds = |acc: B| {
-            if holds {
-                let lo = acc.min(q);
-                (lo, lo.max(r.min(acc.min(p))))
-            } else {
-                (acc, acc.max(r.min(p)))
-            }
-        };
+        let bounds = |acc: B| until_run_bounds(acc, holds, (q, p), r);
         if len == 1 {
             // The run is the time whose seen part is `[f, f]`: `min φ[s, f − 1]`
             // has no element, `max ψ[s, f]` one, `ψ(f)` (its ring holds
@@ -639,17 +646,17 @@ impl<'t> Monitor<'t, '_> {
     /// Bounds of spec `s`'s closed root at open time `t` after frame `f`.
     pub(super) fn closed_interval(&self, s: usize, t: u64, f: u64) -> Option<(f32, f32)> {
         let base = self.closed_base(s)?;
-        match self.state.get(base + SHAPE) {
-            Some(&NESTED) => return self.nested_interval(s, base, t, f),
-            Some(&shape) if closed_response::kind_of(shape).is_some() => {
-                return self.response_interval(base, t, f);
+        match ClosedKind::of_word(*self.state.get(base + KIND)?)? {
+            ClosedKind::Eventually | ClosedKind::Always | ClosedKind::Until => {
+                self.closed_root(base).map(|root| self.closed_fold::<f32>(root, t, f))
             }
-            Some(&PAST) => return self.past_interval(base, t, f),
-            _ => {}
-        }
-        match self.closed_root(base) {
-            Some(root) => Some(self.closed_fold::<f32>(root, t, f)),
-            None => self.tree_interval(s, base, t, f),
+            ClosedKind::Tree | ClosedKind::Pair => self.tree_interval(s, base, t, f),
+            ClosedKind::Nested => self.nested_interval(s, base, t, f),
+            ClosedKind::Response
+            | ClosedKind::DualResponse
+            | ClosedKind::LaterResponse
+            | ClosedKind::LaterDualResponse => self.response_interval(base, t, f),
+            ClosedKind::Past => self.past_interval(base, t, f),
         }
     }
 

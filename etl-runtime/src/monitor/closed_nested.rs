@@ -50,15 +50,16 @@
 //! ([`super::closed_response`]).
 
 use super::Monitor;
-use super::closed::{NESTED, SHAPE, Shape};
+use super::closed::{KIND, Shape};
 use super::closed_combination::Combination;
 use super::closed_inner::Inner;
+use super::closed_kind::ClosedKind;
 use super::early::{Bound, Cursor, DECIDED, FLAGS, NEW, Written};
 use super::extrema::{self, Extrema};
 use crate::table::{NodeId, Op, SLOT_WORDS, SpecId};
 use crate::witness::Witnessed;
 
-/// A nested spec's words after [`SHAPE`]: the operand `x` (its base, not a
+/// A nested spec's words after [`KIND`]: the operand `x` (its base, not a
 /// delay line), whether the root is `F`, its window, its delay (the
 /// spec's), the range end of `x` its unseen frames take (`F`:
 /// `range(x).hi`, `G`: `range(x).lo`), the span of times this frame
@@ -230,7 +231,7 @@ impl<'t> Monitor<'t, '_> {
             None => {}
         }
         let params = [
-            (SHAPE, NESTED),
+            (KIND, ClosedKind::Nested.word()),
             (X, table.base(x).0),
             (EVENTUALLY, u32::from(shape == Shape::Eventually)),
             (WINDOW_LO, window.lo),

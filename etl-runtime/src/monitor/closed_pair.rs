@@ -26,7 +26,8 @@
 //! reported once, whichever path reports it.
 
 use super::Monitor;
-use super::closed::{DELAY, Root, SHAPE, Shape};
+use super::closed::{DELAY, KIND, Root, Shape};
+use super::closed_kind::ClosedKind;
 use super::closed_tree::{
     L_DELAY, L_LAST, L_NODE, L_RUN_FIRST, L_RUN_LEN, L_SHAPE, L_WINDOW_LO, L_X, LEAF_WORDS, LEAVES, Sign, TREE_WORDS,
 };
@@ -34,9 +35,6 @@ use super::early::{Bound, DECIDED, FLAGS};
 use super::tree_walk::{Kind, Step, TreeWalk};
 use crate::robustness::{BOTTOM, TOP, and, or};
 use crate::table::{NodeId, SpecId};
-
-/// The [`SHAPE`] word of a pair.
-pub(super) const PAIR: u32 = 7;
 
 /// A pair's words past its two windows', in the slots of the two it does
 /// not have: whether the root is an `∨`, whether the range ends decide a
@@ -192,7 +190,7 @@ impl Side {
 
 impl Monitor<'_, '_> {
     /// Makes the combination spec `s` (state at `base`, written by
-    /// `init_tree`) a pair if it is one: its [`SHAPE`] and its words.
+    /// `init_tree`) a pair if it is one: its [`KIND`] and its words.
     pub(super) fn init_pair(&mut self, s: usize, base: usize, root: NodeId) {
         let Some(walk) = TreeWalk::of(&self.plan.table, s, root) else { return };
         let Some((or, sides)) = pair_of(&walk) else { return };
@@ -221,7 +219,7 @@ impl Monitor<'_, '_> {
         put(P_OR, u32::from(or));
         put(P_ROOT_RING, root.ring);
         put(P_ROOT_CAP, root.cap);
-        put(SHAPE, PAIR);
+        put(KIND, ClosedKind::Pair.word());
     }
 
     /// The next early verdict of pair `s` (state at `base`) from time

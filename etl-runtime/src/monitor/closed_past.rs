@@ -40,18 +40,16 @@
 //! record and query against the old pass.
 
 use super::Monitor;
-use super::closed::SHAPE;
+use super::closed::KIND;
 use super::closed_inner::{self, Inner};
+use super::closed_kind::ClosedKind;
 use super::early::Bound;
 use super::extrema::{self, Extrema};
 use crate::MonitorTable;
 use crate::table::{NodeId, Op, SpecId};
 use crate::witness::Witnessed;
 
-/// The [`SHAPE`] word of a past window over an implicit inner window.
-pub(super) const PAST: u32 = 6;
-
-/// A past spec's words after [`SHAPE`]: `x`, whether the root is `O`, its
+/// A past spec's words after [`KIND`]: `x`, whether the root is `O`, its
 /// window, its delay (the spec's), `x`'s delay, where its extrema are
 /// (`x`'s final values', then the inner window's words), the inner window
 /// as decoded once (`y`, its window's start `c`, its extrema's entries,
@@ -264,7 +262,7 @@ impl<'t> Monitor<'t, '_> {
         // The inner window's parameters, decoded here once.
         let Some(inner) = self.inner(x, 0) else { return };
         let params = [
-            (SHAPE, PAST),
+            (KIND, ClosedKind::Past.word()),
             (X, x.0),
             (ROOT_MAX, u32::from(matches!(table.node(root), Op::Once { .. }))),
             (WINDOW_LO, window.lo),

@@ -72,7 +72,7 @@
 //! of [`positions`]), not by looking at every window that reaches a pending
 //! position (there are `e` of them). A fold's position `s` takes
 //! `max q[s + e, f]`. The tick is made for each kind, so the commonest,
-//! `e = 0`, carries none of it ([`LATER_RESPONSE`]).
+//! `e = 0`, carries none of it ([`ClosedKind::Response`]).
 //!
 //! Its *dual*, `F[a,b] (c ∧ G[0,d] q)` — reach and stay: "within `b`, `c`
 //! and then `q` for `d` frames" — is the negation of the response
@@ -82,11 +82,12 @@
 //! ([`Parts::dual`]). Negation reverses the order of the values without
 //! rounding, so every `min` of the negated values is the negated `max` of
 //! the values, bit for bit: the nested pass's bounds. The closed pass runs
-//! each kind its own tick ([`DUAL_RESPONSE`]): a response pays nothing for
+//! each kind its own tick ([`ClosedKind::Response`]): a response pays nothing for
 //! its dual.
 
 use super::Monitor;
-use super::closed::SHAPE;
+use super::closed::KIND;
+use super::closed_kind::ClosedKind;
 use super::closed_nested::{DELAY, EXTREMA, NESTED_WORDS, RANGE_END, SPAN_END, SPAN_FIRST, WINDOW_HI, WINDOW_LO, X};
 use super::early::{Bound, Cursor, DECIDED, FLAGS, NEW};
 use super::positions;
@@ -102,37 +103,11 @@ mod minima_tick;
 pub(crate) use layout::minima_words;
 use layout::{SHORT, TREE, keeps_tree, layout, opens_of};
 
-/// The [`SHAPE`] word of a response.
-pub(super) const RESPONSE: u32 = 8;
-/// The [`SHAPE`] word of a dual, `F[a,b] (c ∧ G[0,d] q)` ([`Parts::dual`]),
-/// and of either with a later window, `F[e,d]` or `G[e,d]` with `e > 0`
-/// ([`Parts::e`]): words of their own, so that the closed pass runs each
-/// kind its own tick, and the commonest pays for none of the others.
-pub(super) const DUAL_RESPONSE: u32 = 9;
-pub(super) const LATER_RESPONSE: u32 = 10;
-pub(super) const LATER_DUAL_RESPONSE: u32 = 11;
-
-/// The [`SHAPE`] word of a response of `parts`.
-fn shape_of(parts: &Parts) -> u32 {
-    match (parts.dual, parts.e > 0) {
-        (false, false) => RESPONSE,
-        (true, false) => DUAL_RESPONSE,
-        (false, true) => LATER_RESPONSE,
-        (true, true) => LATER_DUAL_RESPONSE,
-    }
-}
-
-/// The kind of response a [`SHAPE`] word names — whether it is a dual, and
-/// whether its window starts later ([`shape_of`]'s inverse) — if it names
-/// one.
-pub(super) const fn kind_of(shape: u32) -> Option<(bool, bool)> {
-    match shape {
-        RESPONSE => Some((false, false)),
-        DUAL_RESPONSE => Some((true, false)),
-        LATER_RESPONSE => Some((false, true)),
-        LATER_DUAL_RESPONSE => Some((true, true)),
-        _ => None,
-    }
+/// The kind of a response of `parts`: a dual, `F[a,b] (c ∧ G[0,d] q)`
+/// ([`Parts::dual`]), and either with a later window, `F[e,d]` or `G[e,d]`
+/// with `e > 0` ([`Parts::e`]), are kinds of their own.
+fn kind_of(parts: &Parts) -> ClosedKind {
+    ClosedKind::response(parts.dual, parts.e > 0)
 }
 
 /// A response's words after a nested spec's ([`NESTED_WORDS`], whose
@@ -345,7 +320,7 @@ impl Monitor<'_, '_> {
             |n: NodeId| table.node_record_of(n).map_or((0, 0), |r| (r.ring_offset() as u32, r.ring_capacity() as u32));
         let [(r0, r1), (r2, r3), (r4, r5)] = [root, parts.c, parts.q].map(ring);
         let words = [
-            (SHAPE, shape_of(&parts)),
+            (KIND, kind_of(&parts).word()),
             (C, parts.c.0),
             (Q, parts.q.0),
             (D, parts.d),
@@ -384,7 +359,7 @@ impl Monitor<'_, '_> {
     }
 
     /// The response whose state is at `base`, after frame `f`; `dual`: it is
-    /// a dual, `later`: its window starts later ([`DUAL_RESPONSE`]; constants
+    /// a dual, `later`: its window starts later ([`ClosedKind::Response`]; constants
     /// where a tick is made for each kind).
     #[inline(always)]
     fn response(&self, base: usize, f: u64, dual: bool, later: bool) -> Option<Response> {
@@ -626,7 +601,7 @@ impl Monitor<'_, '_> {
     /// after frame `f` ([`Monitor::response_bounds`]: bisections of the
     /// minima, and a fold of a seen part that ends before `f`).
     pub(super) fn response_interval(&self, base: usize, t: u64, f: u64) -> Option<(f32, f32)> {
-        let (dual, later) = kind_of(*self.state.get(base + SHAPE)?)?;
+        let (dual, later) = ClosedKind::of_word(*self.state.get(base + KIND)?)?.response_parts()?;
         let r = self.response(base, f, dual, later)?;
         Some(r.given(self.response_bounds(&r, t)))
     }

@@ -29,7 +29,8 @@
 //! ([`super::tree_walk`]), decoded from the table once.
 
 use super::Monitor;
-use super::closed::{DELAY, SHAPE, Shape, TREE};
+use super::closed::{DELAY, KIND, Shape};
+use super::closed_kind::ClosedKind;
 use super::early::{Bound, DECIDED, FLAGS, NEW};
 use super::tree_walk::{Kind, MAX_STEPS, Step, TreeWalk};
 use crate::MonitorTable;
@@ -42,7 +43,7 @@ use crate::witness::Witnessed;
 pub(crate) const MAX_LEAVES: usize = 4;
 pub(crate) const MAX_NODES: usize = 16;
 
-/// A combination's state: [`TREE`] at [`SHAPE`], its root, how
+/// A combination's state: [`ClosedKind::Tree`] at [`KIND`], its root, how
 /// many windows, its delay at [`DELAY`]; then each window's.
 const ROOT: usize = 1;
 const LEAF_COUNT: usize = 2;
@@ -293,7 +294,7 @@ impl<'t> Monitor<'t, '_> {
                 *w = v;
             }
         };
-        put(self, SHAPE, TREE);
+        put(self, KIND, ClosedKind::Tree.word());
         put(self, ROOT, root.0);
         put(self, LEAF_COUNT, (tree.leaf_count - tree.swept) as u32);
         put(self, SWEPT_COUNT, tree.swept as u32);

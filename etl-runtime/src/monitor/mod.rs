@@ -14,6 +14,7 @@ mod batch;
 mod closed;
 mod closed_combination;
 mod closed_inner;
+mod closed_kind;
 mod closed_nested;
 mod closed_pair;
 mod closed_past;

@@ -185,7 +185,8 @@ pub(super) fn write_slot([l, h, flags]: &mut [u32; 3], lo: f32, hi: f32, fresh: 
 pub(super) const FLAGS: usize = 2;
 /// Slot flag: an early verdict was emitted for this time.
 pub(super) const DECIDED: u32 = 1;
-/// Slot flag: ... at this frame.
+/// Slot flag: [`DECIDED`] at this frame (its early verdict is this frame's;
+/// cleared when the next frame writes the slot).
 pub(super) const NEW: u32 = 2;
 /// The flags word's bits from here up, in a `¬`/`∧`/`∨`'s newest slot: `1 +`
 /// how many of its newest open times it wrote at that frame (0: unknown), so
