@@ -5,8 +5,9 @@ use crate::compiler::{AlignedBytes, check_source, lower};
 use crate::runtime::table::seal;
 use crate::runtime::{Monitor, MonitorTable, TableError};
 
-/// Loads `bytes` as a table; if valid, steps a monitor over a few frames (with
-/// and without early verdicts, one by one and in a batch) and finishes it.
+/// Loads `bytes` as a table; if valid, steps a monitor over a few dozen frames
+/// (with and without early verdicts, one by one and in a batch, asking for
+/// bounds at open times) and finishes it.
 /// Then the same with the checksum rewritten ([`seal`]), so that a mutated
 /// table reaches the checks behind it. Must never panic, whatever the bytes.
 ///
@@ -30,6 +31,11 @@ fn step_some_frames(table: MonitorTable<'_>) {
     if table.state_words() > 1 << 20 || table.frame_len() > 1 << 16 {
         return; // valid, but too large to exercise cheaply
     }
+    // Enough frames for windows to slide and early verdicts to come (fewer
+    // for a large state, which each frame may sweep whole).
+    let count = if table.state_words_with_early() > 1 << 16 { 8 } else { 48 };
+    let frames = fuzz_frames(fingerprint(&table), table.frame_len(), count);
+    let specs = table.spec_count() as u32;
     for early in [false, true] {
         let words = if early { table.state_words_with_early() } else { table.state_words() };
         if words > 1 << 21 {
@@ -39,21 +45,66 @@ fn step_some_frames(table: MonitorTable<'_>) {
         let monitor =
             if early { Monitor::with_early_verdicts(table, &mut state) } else { Monitor::new(table, &mut state) };
         let Ok(mut monitor) = monitor else { return };
-        for k in 0..8 {
-            let frame = vec![0.25 * k as f32 - 1.0; table.frame_len()];
-            let _ = monitor.step(&frame).map(Iterator::count);
-            let _ = monitor.interval(etl_runtime_spec(0), k);
+        let len = table.frame_len();
+        let frame = |k: usize| frames.get(k * len..(k + 1) * len).unwrap_or(&[]);
+        for k in 0..count / 2 {
+            let _ = monitor.step(frame(k)).map(Iterator::count);
+            // Every spec's bounds at a few of the open times (and some that are not).
+            for s in 0..specs.min(4) {
+                for t in [0, k as u64 / 2, k as u64] {
+                    let _ = monitor.interval(etl_runtime_spec(s), t);
+                }
+            }
         }
-        // The same frames again, batched three per pass, after a fork.
+        // The rest of the frames batched three per pass, after a fork; the
+        // monitor one by one.
+        let rest = frames.get(len * (count / 2)..).unwrap_or(&[]);
         let mut fork_state = vec![0u32; words];
         if let Ok(mut fork) = monitor.fork_into(&mut fork_state) {
-            let frames: Vec<f32> = (0..8).flat_map(|k| vec![0.5 - 0.25 * k as f32; table.frame_len()]).collect();
             let mut scratch = vec![0u32; 3 * fork.batch_words_per_frame()];
-            let _ = fork.step_batch(&frames, &mut scratch, |_| {});
+            let _ = fork.step_batch(rest, &mut scratch, |_| {});
             let _ = fork.finish().take(100_000).count();
+        }
+        for k in count / 2..count {
+            let _ = monitor.step(frame(k)).map(Iterator::count);
         }
         let _ = monitor.finish().take(100_000).count();
     }
+}
+
+/// A hash of the table's words (FNV-1a), so that each table is stepped over
+/// frames of its own and a saved input replays the same frames.
+fn fingerprint(table: &MonitorTable<'_>) -> u64 {
+    table.as_words().iter().fold(0xcbf2_9ce4_8422_2325u64, |h, &w| (h ^ u64::from(w)).wrapping_mul(0x0100_0000_01b3))
+}
+
+/// `count` frames of `len` values from a xorshift seeded by `seed`: most in
+/// `[−1, 1]` (where the grammar's thresholds and declared ranges lie, so
+/// that the values cross them), some exactly `0` or `±1` (range ends), a few
+/// huge (`±3e38`: a distance that overflows) or NaN (the frame is rejected,
+/// the run goes on).
+fn fuzz_frames(seed: u64, len: usize, count: usize) -> Vec<f32> {
+    let mut x = seed | 1;
+    let mut next = || {
+        x ^= x << 13;
+        x ^= x >> 7;
+        x ^= x << 17;
+        x
+    };
+    (0..len * count)
+        .map(|_| {
+            let r = next();
+            match r % 64 {
+                0 => f32::NAN,
+                1 => 3e38,
+                2 => -3e38,
+                3..=6 => 0.0,
+                7..=9 => 1.0,
+                10..=12 => -1.0,
+                _ => (r >> 40) as f32 / (1u64 << 23) as f32 - 1.0,
+            }
+        })
+        .collect()
 }
 
 fn etl_runtime_spec(i: u32) -> crate::runtime::table::SpecId {

@@ -354,10 +354,17 @@ impl<'t, 's> Monitor<'t, 's> {
         for i in 0..self.plan.table.node_count() {
             let id = NodeId(i as u32);
             let at = self.plan.table.node_state_offset(id);
-            let region = &mut self.state[at..at + self.plan.table.node_state_words(id)];
+            // In the state (the loader checked every region, and the state's
+            // length was checked against the table's).
+            let Some(region) = self.state.get_mut(at..at + self.plan.table.node_state_words(id)) else { continue };
+            let mut first = |v: f32| {
+                if let Some(w) = region.first_mut() {
+                    *w = v.to_bits();
+                }
+            };
             match self.plan.table.node(id) {
-                Op::OnceUnbounded { .. } | Op::SinceUnbounded { .. } => region[0] = robustness::BOTTOM.to_bits(),
-                Op::HistoricallyUnbounded { .. } => region[0] = robustness::TOP.to_bits(),
+                Op::OnceUnbounded { .. } | Op::SinceUnbounded { .. } => first(robustness::BOTTOM),
+                Op::HistoricallyUnbounded { .. } => first(robustness::TOP),
                 Op::Eventually { .. } | Op::Once { .. } => Blocks::<Max>::reset(region),
                 Op::Always { .. } | Op::Historically { .. } => Blocks::<Min>::reset(region),
                 Op::Until { .. } => Blocks::<Until>::reset(region),
