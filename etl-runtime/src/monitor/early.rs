@@ -349,17 +349,17 @@ impl<'t> Monitor<'t, '_> {
                 None => return self.open_times_whole::<B>(n, op, own, first, f),
             },
             // Past windows: where their operands changed if they can.
-            Op::Once { x, window } => match self.past_part_sweep::<B>(op, own, first, f) {
+            Op::Once { x, window } => match self.past_part_sweep::<B>(n, op, own, first, f) {
                 Some(written) => written,
                 None if B::PLAIN => Written::from(self.lattice_sweep::<true, false>(own, op, x, window, first, f, f)),
                 None => return self.open_times_whole::<B>(n, op, own, first, f),
             },
-            Op::Historically { x, window } => match self.past_part_sweep::<B>(op, own, first, f) {
+            Op::Historically { x, window } => match self.past_part_sweep::<B>(n, op, own, first, f) {
                 Some(written) => written,
                 None if B::PLAIN => Written::from(self.lattice_sweep::<false, false>(own, op, x, window, first, f, f)),
                 None => return self.open_times_whole::<B>(n, op, own, first, f),
             },
-            Op::Since { .. } => match self.past_part_sweep::<B>(op, own, first, f) {
+            Op::Since { .. } => match self.past_part_sweep::<B>(n, op, own, first, f) {
                 Some(written) => written,
                 None => return self.open_times_whole::<B>(n, op, own, first, f),
             },

@@ -22,14 +22,22 @@
 //! the newest of which its newest slot remembers ([`super::early::WRITTEN`]),
 //! the one around the time final now a time before this frame's.
 //!
+//! A plain since's times around the time final now, whose windows straddle
+//! the newest position final in both operands, are not swept by blocks:
+//! each one's final part is a fold of the value pass's own window, its open
+//! part a running fold of the operands' bounds
+//! ([`Monitor::since_straddling`]; `(G[0,100] p) S[0,10] q` 10754 → 8630
+//! instructions a frame on random frames).
+//!
 //! A frame costs the part its operands wrote plus `O(b − a)` for the time
 //! final now: flat in the operands' delay, linear in the window's own width
 //! (a window as long as the delay is [`super::past_open`]'s).
 
 use super::Monitor;
-use super::early::{Bound, Cursor, FLAGS, NEW, WRITTEN, Written};
+use super::early::{Bound, Cursor, FLAGS, NEW, Stepper, WRITTEN, Written};
 use super::sweep::{MaxFold, MinFold, SinceFold};
 use crate::table::{NodeId, Op};
+use crate::window::{Blocks, Monoid, Since, Summary};
 use core::ops::Range;
 
 /// At most this many ranges of open times a frame sweeps: the part written
@@ -43,7 +51,14 @@ impl Monitor<'_, '_> {
     /// them. Plain bounds `O` and `H` sweep the ring words
     /// ([`Monitor::lattice_sweep`]), the others the elements
     /// ([`Monitor::windowed`]; with witnesses, each bound's too).
-    pub(super) fn past_part_sweep<B: Bound>(&mut self, op: Op, own: &Cursor, first: u64, f: u64) -> Option<Written> {
+    pub(super) fn past_part_sweep<B: Bound>(
+        &mut self,
+        n: NodeId,
+        op: Op,
+        own: &Cursor,
+        first: u64,
+        f: u64,
+    ) -> Option<Written> {
         let (window, operands) = match op {
             Op::Once { x, window } | Op::Historically { x, window } => (window, [x, x]),
             Op::Since { phi, psi, window } => (window, [psi, phi]),
@@ -59,6 +74,10 @@ impl Monitor<'_, '_> {
         // opened, at least), and around each operand's time final now.
         let mut ranges: [Range<u64>; RANGES] = core::array::from_fn(|_| 0..0);
         let mut newest_from = f;
+        // The newest position final in both operands (the oldest open
+        // times' windows straddle it).
+        let d = operands.into_iter().map(|x| self.base_delay(x).1).max().unwrap_or(0);
+        let mut straddling = 0..0;
         for (i, x) in operands.into_iter().enumerate() {
             let (base, delay) = self.base_delay(x);
             let changed = match (delay, self.swept_from.written(base)) {
@@ -70,14 +89,33 @@ impl Monitor<'_, '_> {
             newest_from = newest_from.min(changed.saturating_add(a));
             if let Some(k) = f.checked_sub(delay).filter(|_| delay > 0 && (i == 0 || x != operands[0])) {
                 ranges[1 + i] = clip(k + a..k + b + 1, &open);
+                if delay == d {
+                    straddling = ranges[1 + i].clone();
+                }
             }
         }
         ranges[0] = clip(newest_from..f + 1, &open);
-        let merged = merge(ranges);
+        let merged = merge(ranges.clone());
         let swept: u64 = merged.iter().map(|r| r.end - r.start).sum();
         // As much as all of them: one sweep of all (the same bits).
-        let merged = if swept * 2 > f + 1 - first { [open.clone(), 0..0, 0..0] } else { merged };
-        for r in merged.iter().filter(|r| !r.is_empty()) {
+        let all = swept * 2 > f + 1 - first;
+        let merged = if all { [open.clone(), 0..0, 0..0] } else { merged };
+        // A plain since's times straddling the newest final position, apart
+        // if no other range meets them: their final part from the value
+        // pass's own window. The others swept as before.
+        let others = merge(ranges.map(|r| if r == straddling { 0..0 } else { r }));
+        let apart = matches!(op, Op::Since { .. })
+            && B::PLAIN
+            && !all
+            && !straddling.is_empty()
+            && others.iter().all(|r| r.end <= straddling.start || straddling.end <= r.start);
+        let swept = if apart {
+            self.since_straddling(n, own, operands, window, straddling, f - d, f);
+            &others
+        } else {
+            &merged
+        };
+        for r in swept.iter().filter(|r| !r.is_empty()) {
             let newest = r.end - 1;
             match op {
                 Op::Once { x, .. } if B::PLAIN => {
@@ -103,6 +141,61 @@ impl Monitor<'_, '_> {
             *w |= (back as u32) << WRITTEN;
         }
         Some(written_of(&merged, first, newest_start))
+    }
+
+    /// The bounds of a plain since `n`'s open times `times`, whose windows
+    /// `[t − b, t − a]` straddle `e`, the newest position final in both
+    /// operands `[ψ, φ]`: the final part `[t − b, e]` one fold of the value
+    /// pass's own window (the last values it holds, [`Blocks::last`]: O(1)
+    /// but in the frames of a block where it folds raw values, once a
+    /// frame), the open part `(e, t − a]` the operands' bounds folded onto
+    /// the one before — O(b − a) reads a frame where the block sweep read
+    /// each of the `2(b − a)` positions twice. The summary's `min` and `max`
+    /// over bounds without NaN or `−0.0` are the block sweep's bits in any
+    /// bracketing.
+    #[allow(clippy::too_many_arguments)]
+    fn since_straddling(
+        &mut self,
+        n: NodeId,
+        own: &Cursor,
+        [psi, phi]: [NodeId; 2],
+        window: crate::table::Window,
+        times: Range<u64>,
+        e: u64,
+        f: u64,
+    ) {
+        let (a, b) = (u64::from(window.lo), u64::from(window.hi));
+        let region = self.plan.table.node_state_offset(n);
+        let words = self.plan.table.node_state_words(n);
+        let rings = self.rings();
+        let (psis, phis) = (rings.operand(psi, f), rings.operand(phi, f));
+        let (mut sp, mut sf) = (Stepper::new(psis), Stepper::new(phis));
+        // The open part so far, `(e, t − a]`, of `lo` and of `hi`.
+        let mut open = (Since::IDENTITY, Since::IDENTITY);
+        let mut to = e;
+        let mut slot = own.index(times.start);
+        for t in times {
+            while to < t - a {
+                to += 1;
+                let rings = self.rings();
+                let (q, p) = (
+                    <f32 as Bound>::read_at(&rings, &psis, sp.index(to)),
+                    <f32 as Bound>::read_at(&rings, &phis, sf.index(to)),
+                );
+                open = (
+                    Since::combine(open.0, Summary { u: q.0, m: p.0 }),
+                    Since::combine(open.1, Summary { u: q.1, m: p.1 }),
+                );
+            }
+            // `[t − b, e]`: `e + b − t + 1` values, at least one and fewer
+            // than the window's width (`t − a > e`).
+            let count = (e + b + 1).saturating_sub(t) as u32;
+            let Some(state) = self.state.get_mut(region..region + words) else { return };
+            let seen = Blocks::<Since>::new(state, window.width()).last(count);
+            let (lo, hi) = (Since::combine(seen, open.0).u, Since::combine(seen, open.1).u);
+            <f32 as Bound>::write(self, own, slot, (lo, hi), t == f, false);
+            slot = own.next(slot);
+        }
     }
 
     /// Clears the flag of each of last frame's newly decided times: in its
