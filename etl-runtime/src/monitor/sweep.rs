@@ -530,11 +530,13 @@ impl Monitor<'_, '_> {
                     back => (f - 1).saturating_sub(back - 1),
                 }),
         };
-        // Below this position the operands' bounds are a frame before's.
+        // Below this position the operands' bounds are a frame before's, of
+        // those the walk's times read (from `closing_to + a` on: an
+        // operand's time final now below it is the closing times' alone).
         let changed = match d {
             // Operands of delay 0: final but at `f`.
             0 => f,
-            _ => self.operands_written_from(Op::Until { phi, psi, window }, 0, f),
+            _ => self.operands_written_from(Op::Until { phi, psi, window }, closing_to + a, f),
         };
         // Without a seen value: the newest opens, the one before keeps its
         // bounds (its flag cleared).
