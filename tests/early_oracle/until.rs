@@ -53,6 +53,30 @@ fn swept_untils_over_open_operands_are_the_old_passes() {
     run_then_reset(&words, 2, rising_then_falling(), 15);
 }
 
+/// Untils over operands with open times that no other spec reads (lone:
+/// the sweep keeps a closing time's bounds — its window wholly seen, its
+/// operands open — only until it is decided, and `interval` folds that
+/// window anew) — `ψ` or `φ` a window, both, behind delay lines, windows
+/// as wide as the operands' delay and wider (`a > 0` compiles to a
+/// combination around an until with `a = 0`), a `ψ` that mostly
+/// holds and one that seldom does (times left undecided as their windows
+/// close), a range end that decides each time as it opens — against the old
+/// pass: every record once, every interval.
+#[test]
+fn lone_untils_over_open_operands_are_the_old_passes() {
+    let src = "input x: f32 in [-1, 1]\n\
+               input z: f32\n\
+               spec u_psi = (x > -0.75) U[0, 8] (F[0, 3] (z > 0.5))\n\
+               spec u_phi = (F[0, 4] (x > 0.25)) U[0, 9] (z > 0.9)\n\
+               spec u_both = (G[0, 2] (z > -1)) U[0, 7] (F[0, 3] (x > 0.5))\n\
+               spec u_late = (F[0, 2] (z > 0)) U[0, 9] (x >= 1.5)\n\
+               spec u_wide = (F[0, 3] (x > -0.5)) U[0, 12] (G[0, 5] (z > 0.25))\n\
+               spec u_seldom = (G[0, 3] (x > -0.9)) U[0, 10] (F[0, 2] (z > 1.5))\n\
+               spec u_delayed = (x > 0) U[0, 6] (G[0, 4] (z > -0.5))\n";
+    let words = with_swept_specs(src, &[0, 1, 2, 3, 4, 5, 6]);
+    run_then_reset(&words, 2, rising_then_falling(), 15);
+}
+
 /// One random until over operands with open times, or values: `φ` and `ψ`
 /// each a comparison or a window over one, windows as wide as the operands'
 /// delay, wider and narrower, thresholds inside and outside the inputs'
@@ -90,6 +114,19 @@ proptest! {
         events in events(),
     ) {
         let src = two_input_source(ranged, &untils, |i, until| format!("spec u{i} = {until}\nspec over{i} = G[0, 2] ({until})\n"));
+        run_levels(&src, &values, &events);
+    }
+
+    /// The same untils read by nothing else (lone: a closing time's bounds
+    /// kept only until it is decided, `interval` folding its window anew).
+    #[test]
+    fn random_lone_untils_over_open_operands_are_the_old_passes(
+        untils in proptest::collection::vec(until_over_open_operands(), 1..3),
+        ranged in any::<bool>(),
+        values in proptest::collection::vec((0usize..7, 0usize..7), 0..90),
+        events in events(),
+    ) {
+        let src = two_input_source(ranged, &untils, |i, until| format!("spec u{i} = {until}\n"));
         run_levels(&src, &values, &events);
     }
 }

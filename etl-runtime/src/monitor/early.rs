@@ -628,6 +628,10 @@ impl<'t> Monitor<'t, '_> {
     /// an open time's bounds are folded from its window then, O(b − a) (a
     /// past window over a window over values,
     /// [`crate::MonitorTable::is_past_closed`]: two bisections, O(log w)).
+    /// A spec whose root is an until over operands with open times that
+    /// nothing else reads keeps the bounds of a time whose window is wholly
+    /// seen (its operands still open) only until the time is decided: such
+    /// a time's are folded from its window, O(b − a).
     pub fn interval(&self, spec: SpecId, t: u64) -> Option<Range> {
         if !self.early || spec.index() >= self.plan.table.spec_count() || self.end.is_some() {
             return None;
@@ -640,7 +644,14 @@ impl<'t> Monitor<'t, '_> {
             return None;
         }
         let closed = if t + (delay as u64) > f { self.closed_interval(spec.index(), t, f) } else { None };
-        let (lo, hi) = closed.unwrap_or_else(|| self.bounds(root, t));
+        // A lone until's closing times keep their bounds only until decided.
+        let lone = match self.plan.table.node(root) {
+            Op::Until { window, .. } if t + u64::from(window.hi) <= f && t + (delay as u64) > f => {
+                if self.is_lone_until(root) { self.lone_until_interval(root, t, f) } else { None }
+            }
+            _ => None,
+        };
+        let (lo, hi) = closed.or(lone).unwrap_or_else(|| self.bounds(root, t));
         Some(Range { lo, hi })
     }
 }

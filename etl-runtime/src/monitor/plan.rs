@@ -6,7 +6,7 @@
 
 use super::frame::{FiniteCheck, finite_check};
 use crate::compiled;
-use crate::table::{MonitorTable, NODE_WORDS, NodeId, NodeRecord, SPEC_WORDS, SpecId};
+use crate::table::{MonitorTable, NODE_WORDS, NodeId, NodeRecord, Op, SPEC_WORDS, SpecId};
 
 /// What [`super::Monitor`] knows of its table before the first frame.
 #[derive(Clone, Copy)]
@@ -36,6 +36,12 @@ pub(super) struct Plan<'t> {
     /// ([`MonitorTable::closed_specs`]): a frame in which no closed spec
     /// may have one then has none, and `Verdicts` needs no look for them.
     pub(super) open_specs_closed: bool,
+    /// The specs (of the first 16) whose root is an until over operands with
+    /// open times that no other node or spec reads ([`lone_until`]): the
+    /// sweep keeps the bounds of their closing times (windows wholly seen,
+    /// operands open) only until each is decided, and
+    /// [`super::Monitor::interval`] folds a closing time's window anew.
+    pub(super) lone_untils: u16,
     /// The steady pass compiled to Rust, if one was given
     /// ([`super::Monitor::use_compiled`]); else the interpreter's.
     pub(super) compiled: Option<compiled::SteadyFn>,
@@ -58,7 +64,23 @@ impl<'t> Plan<'t> {
             comparisons: formula.iter().take_while(|r| NodeRecord::new(r).is_cmp()).count(),
             open_specs_closed: (0..table.spec_count())
                 .all(|s| table.spec_slot(SpecId(s as u32)).1 == 0 || table.is_closed(s)),
+            lone_untils: (0..table.spec_count().min(16))
+                .filter(|&s| lone_until(&table, SpecId(s as u32)))
+                .fold(0, |mask, s| mask | 1 << s),
             compiled: None,
         }
     }
+}
+
+/// Whether spec `s`'s root is an until over operands with open times (a
+/// delay beyond its window's) that no other node reads and no other spec
+/// has as its root: its open bounds are read by its own early verdicts and
+/// [`super::Monitor::interval`] alone.
+fn lone_until(table: &MonitorTable<'_>, s: SpecId) -> bool {
+    let (root, _) = table.spec_slot(s);
+    let Op::Until { window, .. } = table.node(root) else { return false };
+    let opens = table.node_delay(root) > window.hi;
+    let read = (0..table.node_count()).any(|m| table.node(NodeId(m as u32)).operands().any(|x| x == root));
+    let shared = (0..table.spec_count()).any(|o| o != s.index() && table.spec_slot(SpecId(o as u32)).0 == root);
+    opens && !read && !shared
 }

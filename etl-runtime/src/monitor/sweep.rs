@@ -514,8 +514,12 @@ impl Monitor<'_, '_> {
         };
         // The times whose windows are wholly seen: `t + b ≤ f`.
         let closing_to = (f + 1).saturating_sub(b).max(first);
+        // Of a lone until's closing times, those it flagged new (the others
+        // kept their bounds); of any other's, all of them.
+        let mut closing_written = closing_to;
         if let Some(e) = newest_final.filter(|_| closing_to > first) {
-            self.closing_untils(n, own, [psis, phis], window, first..closing_to, e);
+            let lone = self.is_lone_until(n);
+            closing_written = self.closing_untils(n, own, [psis, phis], window, first..closing_to, e, lone);
         }
         // Last frame's walk wrote from here on (over operands of delay 0,
         // every time it flagged new is next to where this one starts).
@@ -572,13 +576,22 @@ impl Monitor<'_, '_> {
         {
             *w |= (back as u32) << super::early::WRITTEN;
         }
-        Some(Written { from: written, oldest_to: if closing_to > first { closing_to } else { 0 } })
+        Some(Written { from: written, oldest_to: if closing_written > first { closing_written } else { 0 } })
     }
 
     /// The bounds of until `n`'s open times `times`, whose windows are wholly
     /// seen, `e` the newest position final in both operands
     /// ([`Monitor::until_sweep`]): the value pass's window's last values
-    /// from `t + a` on, then the operands' bounds after `e`.
+    /// from `t + a` on, then the operands' bounds after `e`. Of a `lone`
+    /// until ([`Monitor::is_lone_until`]: its bounds are read by its own
+    /// verdicts and [`Monitor::interval`] alone) only the times not yet
+    /// decided — the others' flags lose last frame's new mark, their bounds
+    /// are left as they were (`interval` folds a closing time's window
+    /// anew), and the operands are read only up to the newest undecided
+    /// one's window: a frame costs a look at each closing time's flags
+    /// where it cost a fold. One past the newest time flagged new here
+    /// (lone), or `times`' end.
+    #[allow(clippy::too_many_arguments)]
     fn closing_untils(
         &mut self,
         n: NodeId,
@@ -587,7 +600,10 @@ impl Monitor<'_, '_> {
         window: crate::table::Window,
         times: core::ops::Range<u64>,
         e: u64,
-    ) {
+        lone: bool,
+    ) -> u64 {
+        let end = times.end;
+        let mut newly_end = 0;
         let (a, b) = (u64::from(window.lo), u64::from(window.hi));
         let region = self.plan.table.node_state_offset(n);
         let words = self.plan.table.node_state_words(n);
@@ -596,6 +612,19 @@ impl Monitor<'_, '_> {
         let mut to = e;
         let (mut sp, mut sf) = (Stepper::new(psis), Stepper::new(phis));
         for t in times {
+            if lone {
+                let at = own.slot(t) + super::early::FLAGS;
+                match self.state.get_mut(at) {
+                    // Decided: as `write_slot` leaves it (no new mark, no
+                    // count of written times).
+                    Some(w) if *w & super::early::DECIDED != 0 => {
+                        *w = super::early::DECIDED;
+                        continue;
+                    }
+                    Some(_) => {}
+                    None => return end,
+                }
+            }
             while to < t + b {
                 to += 1;
                 let rings = self.rings();
@@ -612,13 +641,50 @@ impl Monitor<'_, '_> {
             // width (`t` is open), and at least one (the window is wider
             // than the operands' delay).
             let count = (e + 1).saturating_sub(t + a) as u32;
-            let Some(state) = self.state.get_mut(region..region + words) else { return };
+            let Some(state) = self.state.get_mut(region..region + words) else { return end };
             let seen = Blocks::<Until>::new(state, window.width()).last(count);
             let (lo, hi) = (Until::combine(seen, open.0).u, Until::combine(seen, open.1).u);
             let at = own.slot(t);
             if let Some(slot) = self.state.get_mut(at..at + 3).and_then(|s| <&mut [u32; 3]>::try_from(s).ok()) {
                 super::early::write_slot(slot, lo, hi, false, false);
+                if slot[2] & super::early::NEW != 0 {
+                    newly_end = t + 1;
+                }
             }
         }
+        if lone { newly_end } else { end }
+    }
+
+    /// Whether until `n` is a lone until's root ([`super::plan::Plan::lone_untils`]).
+    #[inline]
+    pub(super) fn is_lone_until(&self, n: NodeId) -> bool {
+        let mut mask = self.plan.lone_untils;
+        while mask != 0 {
+            let s = mask.trailing_zeros();
+            mask &= mask - 1;
+            if self.plan.table.spec_slot(crate::table::SpecId(s)).0 == n {
+                return true;
+            }
+        }
+        false
+    }
+
+    /// Bounds of lone until `root` (`φ U[a,b] ψ`) at a closing time `t`
+    /// (`t + b ≤ f`) after frame `f`: its window folded from the operands'
+    /// rings, newest first — `C(j) = max(ψ(j), min(φ(j), C(j + 1)))` from
+    /// `−∞` past the window, over `lo`'s and `hi`'s bounds (final values
+    /// before the operands' open positions): O(b − a). The same elements
+    /// under `max` and `min` as the sweep's, so the same bits.
+    pub(super) fn lone_until_interval(&self, root: NodeId, t: u64, f: u64) -> Option<(f32, f32)> {
+        let Op::Until { phi, psi, window } = self.plan.table.node(root) else { return None };
+        let (a, b) = (u64::from(window.lo), u64::from(window.hi));
+        let rings = self.rings();
+        let (psis, phis) = (rings.operand(psi, f), rings.operand(phi, f));
+        let mut c = (Until::IDENTITY.u, Until::IDENTITY.u);
+        for j in (t + a..t + b + 1).rev() {
+            let (q, p) = (<f32 as Bound>::read(&rings, &psis, j), <f32 as Bound>::read(&rings, &phis, j));
+            c = (q.0.max(p.0.min(c.0)), q.1.max(p.1.min(c.1)));
+        }
+        Some(c)
     }
 }
