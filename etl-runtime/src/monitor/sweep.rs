@@ -6,7 +6,7 @@
 //! ([`Monitor::lattice_sweep`], [`Monitor::until_sweep`]).
 
 use super::Monitor;
-use super::early::{Bound, Cursor, Rings, Stepper, Written};
+use super::early::{Bound, Cursor, Rings, Stepper, WRITTEN, Written};
 use crate::robustness::{and, or};
 use crate::table::{NodeId, Op};
 use crate::window::{Blocks, Monoid, Summary, Until};
@@ -587,10 +587,11 @@ impl Monitor<'_, '_> {
     /// verdicts and [`Monitor::interval`] alone) only the times not yet
     /// decided — the others' flags lose last frame's new mark, their bounds
     /// are left as they were (`interval` folds a closing time's window
-    /// anew), and the operands are read only up to the newest undecided
-    /// one's window: a frame costs a look at each closing time's flags
-    /// where it cost a fold. One past the newest time flagged new here
-    /// (lone), or `times`' end.
+    /// anew), runs of them are jumped over, and the operands are read only
+    /// up to the newest undecided one's window: a frame costs the closing
+    /// times undecided or decided last frame and the runs between them,
+    /// where it cost a fold of each. One past the newest time flagged new
+    /// here (lone), or `times`' end.
     #[allow(clippy::too_many_arguments)]
     fn closing_untils(
         &mut self,
@@ -611,18 +612,35 @@ impl Monitor<'_, '_> {
         let mut open = (Until::IDENTITY, Until::IDENTITY);
         let mut to = e;
         let (mut sp, mut sf) = (Stepper::new(psis), Stepper::new(phis));
-        for t in times {
+        // A lone until's decided closing times are jumped over by runs: the
+        // first two of a run of decided times (no new mark) hold, in their
+        // flags' bits from `WRITTEN` up, how far the run goes (the oldest
+        // leaves a frame, so the second is the next frame's first). Only
+        // with `b ≥ 2`: the newest slot's bits there are the walk's count
+        // ([`super::early::WRITTEN`]), and the newest closing time `f − b`
+        // is then never the newest slot of the frame before, `f − 1`.
+        let skips = lone && b >= 2;
+        let mut run: Option<u64> = None;
+        let mut t = times.start;
+        while t < end {
             if lone {
                 let at = own.slot(t) + super::early::FLAGS;
-                match self.state.get_mut(at) {
-                    // Decided: as `write_slot` leaves it (no new mark, no
-                    // count of written times).
-                    Some(w) if *w & super::early::DECIDED != 0 => {
-                        *w = super::early::DECIDED;
-                        continue;
-                    }
-                    Some(_) => {}
-                    None => return end,
+                let Some(w) = self.state.get_mut(at) else { return end };
+                // The time that closed this frame: its bits there may be the
+                // walk's count from when it was the newest, not a run's.
+                let flags = if t + 1 == end { *w & (super::early::DECIDED | super::early::NEW) } else { *w };
+                if flags & super::early::DECIDED != 0 {
+                    // As `write_slot` leaves it (no new mark), a run's
+                    // length kept.
+                    let skip = if skips && flags & super::early::NEW == 0 { flags >> WRITTEN } else { 0 };
+                    *w = super::early::DECIDED | skip << WRITTEN;
+                    let skip = u64::from(skip);
+                    run.get_or_insert(t);
+                    t += skip.max(1);
+                    continue;
+                }
+                if let Some(r) = run.take().filter(|_| skips) {
+                    self.mark_run(own, r, t);
                 }
             }
             while to < t + b {
@@ -651,8 +669,24 @@ impl Monitor<'_, '_> {
                     newly_end = t + 1;
                 }
             }
+            t += 1;
+        }
+        if let Some(r) = run.filter(|_| skips) {
+            self.mark_run(own, r, end);
         }
         if lone { newly_end } else { end }
+    }
+
+    /// Marks the run of decided closing times `r..end` (no new mark among
+    /// them) in its first two slots' flags: how far it goes from each
+    /// (none if that does not fit; the run is then looked at time by time).
+    fn mark_run(&mut self, own: &Cursor, r: u64, end: u64) {
+        for k in [r, r + 1].into_iter().filter(|&k| k < end) {
+            let len = end - k;
+            if let Some(w) = self.state.get_mut(own.slot(k) + super::early::FLAGS) {
+                *w = super::early::DECIDED | if len < 1 << (32 - WRITTEN) { (len as u32) << WRITTEN } else { 0 };
+            }
+        }
     }
 
     /// Whether until `n` is a lone until's root ([`super::plan::Plan::lone_untils`]).
