@@ -118,3 +118,29 @@ fn short_past_windows_and_untils_over_open_operands_bound_their_final_values() {
     // Past the operands' delay, the ranges swept are a few of the open times.
     early_bounds_hold_their_final_values(table, 8, 30);
 }
+
+/// Untils over operands with open times that nothing else reads (lone: a
+/// closing time's bounds kept only until it is decided, runs of decided ones
+/// jumped over, `interval` folding such a time's window anew): their bounds
+/// hold the final values and only narrow (Miri runs this: the runs' flag
+/// words and the on-demand fold; `tests/early_oracle/until.rs` checks them
+/// bit for bit).
+#[test]
+fn lone_untils_over_open_operands_bound_their_final_values() {
+    let mut b = TableBuilder::new();
+    let (p, q) = two_predicates(&mut b);
+    let soon = b.node(Op::Eventually { x: q, window: Window { lo: 0, hi: 3 } }).unwrap();
+    let hold = b.align(p, 3).unwrap();
+    let until = b.node(Op::Until { phi: hold, psi: soon, window: Window { lo: 0, hi: 8 } }).unwrap();
+    let kept = b.node(Op::Always { x: p, window: Window { lo: 0, hi: 4 } }).unwrap();
+    let now = b.align(q, 4).unwrap();
+    let other = b.node(Op::Until { phi: kept, psi: now, window: Window { lo: 0, hi: 6 } }).unwrap();
+    b.spec("until", until);
+    b.spec("other", other);
+    let words = b.finish().unwrap();
+    let (table, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&words)).unwrap();
+    let mut state = vec![0u32; table.state_words_with_early()];
+    let m = Monitor::with_early_verdicts(table, &mut state).unwrap();
+    assert_eq!(m.plan.lone_untils, 0b11, "both untils are lone");
+    early_bounds_hold_their_final_values(table, 2, 40);
+}
