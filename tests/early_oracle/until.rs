@@ -1,11 +1,11 @@
-//! Untils that the window sweep keeps (`monitor/sweep.rs`'s `until_sweep`)
+//! Untils that the window sweep keeps (`monitor/until_sweep.rs`)
 //! against the old pass: over values and over operands with open times.
 
 use super::{events, rising_then_falling, run_levels, run_then_reset, two_input_source, with_swept_specs};
 use proptest::prelude::*;
 
 /// Untils over values that the window sweep keeps (each another spec's root
-/// and operand: `monitor/sweep.rs`'s `until_sweep`, the recurrence walked
+/// and operand: `monitor/until_sweep.rs`, the recurrence walked
 /// back from the newest time while bounds change or a time is flagged new a
 /// frame before) — `a = 0`, `1` and `≥ 2`, a `ψ` whose range end decides
 /// each time as it opens, `φ` that mostly holds (long runs), unbounded
@@ -27,7 +27,7 @@ fn swept_untils_over_values_are_the_old_passes() {
 }
 
 /// Untils over operands with open times that the window sweep keeps (each
-/// another spec's root and operand: `monitor/sweep.rs`'s `until_sweep`, the
+/// another spec's root and operand: `monitor/until_sweep.rs`, the
 /// times whose windows are wholly seen from the value pass's own window and
 /// the operands' open bounds, the others walked back while bounds or
 /// operands change or a time was written a frame before) — `ψ` or `φ` a
@@ -104,7 +104,7 @@ proptest! {
 
     /// Random untils over operands with open times, each a spec's root and
     /// read by a window of another spec (so that the window sweep keeps it:
-    /// `monitor/sweep.rs`'s `until_sweep`), against the old pass, with NaN
+    /// `monitor/until_sweep.rs`), against the old pass, with NaN
     /// frames, forks, `finish` and `reset`.
     #[test]
     fn random_untils_over_open_operands_are_the_old_passes(

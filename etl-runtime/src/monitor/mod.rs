@@ -38,6 +38,7 @@ mod ring;
 mod sweep;
 mod swept_parts;
 mod tree_walk;
+mod until_sweep;
 mod verdict;
 mod walk_witnessed;
 mod witness_pass;

@@ -37,7 +37,7 @@ use super::Monitor;
 use super::early::{Bound, Cursor, FLAGS, NEW, Stepper, WRITTEN, Written};
 use super::sweep::{MaxFold, MinFold, SinceFold};
 use crate::table::{NodeId, Op};
-use crate::window::{Blocks, Monoid, Since, Summary};
+use crate::window::{Blocks, Monoid, Since};
 use core::ops::Range;
 
 /// At most this many ranges of open times a frame sweeps: the part written
@@ -169,7 +169,7 @@ impl Monitor<'_, '_> {
         let words = self.plan.table.node_state_words(n);
         let rings = self.rings();
         let (psis, phis) = (rings.operand(psi, f), rings.operand(phi, f));
-        let (mut sp, mut sf) = (Stepper::new(psis), Stepper::new(phis));
+        let mut steppers = [Stepper::new(psis), Stepper::new(phis)];
         // The open part so far, `(e, t − a]`, of `lo` and of `hi`.
         let mut open = (Since::IDENTITY, Since::IDENTITY);
         let mut to = e;
@@ -177,15 +177,7 @@ impl Monitor<'_, '_> {
         for t in times {
             while to < t - a {
                 to += 1;
-                let rings = self.rings();
-                let (q, p) = (
-                    <f32 as Bound>::read_at(&rings, &psis, sp.index(to)),
-                    <f32 as Bound>::read_at(&rings, &phis, sf.index(to)),
-                );
-                open = (
-                    Since::combine(open.0, Summary { u: q.0, m: p.0 }),
-                    Since::combine(open.1, Summary { u: q.1, m: p.1 }),
-                );
+                open = self.summary_after::<Since>(&mut steppers, to, open);
             }
             // `[t − b, e]`: `e + b − t + 1` values, at least one and fewer
             // than the window's width (`t − a > e`).
