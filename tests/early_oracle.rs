@@ -219,6 +219,10 @@ impl<'t> OldPass<'t> {
 #[derive(Clone, Debug)]
 enum Event {
     Frame(usize),
+    /// A frame whose `Verdicts` is dropped after its first `k` verdicts
+    /// (final and early): those left are discarded, and the next frames'
+    /// are the oracle's (which decides each time once, whatever is taken).
+    Partly(usize, usize),
     /// A frame with a NaN: rejected, nothing changes.
     Nan,
     /// The monitor continues in a copy of its state.
@@ -281,7 +285,21 @@ fn run_table(words: &[u32], trace: &Trace, events: &[Event]) {
                 }
                 f += 1;
             }
-            Event::Frame(_) => {}
+            Event::Partly(i, k) if !frames.is_empty() => {
+                let frame = frames[i % frames.len()];
+                let early = |v: &etl::runtime::Verdict| !v.is_final;
+                let record = |v: etl::runtime::Verdict| (v.spec.index(), v.t, v.frame, v.lo.to_bits(), v.hi.to_bits());
+                let got: Vec<Record> =
+                    m.step(frame).expect("a valid frame").take(k).filter(early).map(record).collect();
+                m.fork_into(&mut snapshot).unwrap();
+                let want = oracle.frame(f, &snapshot[..table.node_count()]);
+                assert_eq!(got, want[..got.len()], "the early verdicts taken of frame {f}");
+                let witnessed: Vec<Record> =
+                    w.step(frame).expect("a valid frame").take(k).filter(early).map(record).collect();
+                assert_eq!(witnessed, want[..witnessed.len()], "the early verdicts with witnesses taken of frame {f}");
+                f += 1;
+            }
+            Event::Frame(_) | Event::Partly(..) => {}
             Event::Nan => {
                 let mut bad = frames.first().map_or(vec![0.0; table.frame_len()], |x| x.to_vec());
                 if let Some(x) = bad.first_mut() {
@@ -310,6 +328,7 @@ fn run_table(words: &[u32], trace: &Trace, events: &[Event]) {
 fn events() -> impl Strategy<Value = Vec<Event>> {
     let event = prop_oneof![
         40 => any::<usize>().prop_map(Event::Frame),
+        2 => (any::<usize>(), 0..3usize).prop_map(|(i, k)| Event::Partly(i, k)),
         1 => Just(Event::Nan),
         1 => Just(Event::Fork),
         1 => Just(Event::FinishAndReset),
@@ -432,6 +451,35 @@ fn run_then_reset(words: &[u32], width: usize, frames: Vec<f32>, again: usize) {
     let events: Vec<Event> =
         (0..count).map(Event::Frame).chain([Event::FinishAndReset]).chain((0..again).map(Event::Frame)).collect();
     run_table(words, &trace, &events);
+}
+
+/// Verdicts left in a dropped `Verdicts` (none taken, or only the first one
+/// or two) are discarded: the next frames' early verdicts are the oracle's,
+/// which decides each time once whatever was taken. A combination's are
+/// found as they are taken (and their times flagged decided then): before
+/// the monitor took what was left ahead of the next tick, a time left once
+/// was a candidate again at a later frame and came then, with that frame's
+/// bounds. Over a pair, a combination of three windows, a response, a
+/// nested window, a lone until, a since and windows on the sweep, with and
+/// without witnesses; every third frame dropped after 0, 1 or 2 verdicts.
+#[test]
+fn verdicts_left_in_a_dropped_iterator_are_discarded() {
+    let src = "input x: f32 in [0, 1]\n\
+               input y: f32 in [-1, 1]\n\
+               spec pair = F[0, 5] (x > 0.5) && G[0, 8] (y > -0.5)\n\
+               spec tree = G[0, 5] (x > 0.2 || F[0, 3] (y > 0)) && F[0, 4] (y > 0.5)\n\
+               spec response = G[0, 6] (x > 0.5 -> F[0, 3] (y > 0))\n\
+               spec nested = G[0, 4] (F[0, 3] (y > 0.5))\n\
+               spec lone = (F[0, 3] (x > 0.5)) U[0, 4] (y > 0.5)\n\
+               spec since = (x > 0.1) S[0, 5] (y > 0.5)\n\
+               spec swept = F[0, 4] (y > 0.25)\n\
+               spec over_swept = G[0, 3] (F[0, 4] (y > 0.25))\n";
+    let words = with_swept_specs(src, &[6]);
+    let values = [0.0f32, 0.5, 1.0, 0.25, 0.0, 0.75, 1.0, 0.0, 0.6, 0.1];
+    let frames: Vec<f32> = (0..90).flat_map(|i| [values[i % 10], values[(i * 3 + 1) % 10] * 2.0 - 1.0]).collect();
+    let events: Vec<Event> =
+        (0..90).map(|i| if i % 3 == 1 { Event::Partly(i, i / 3 % 3) } else { Event::Frame(i) }).collect();
+    run_table(&words, &Trace::from_frames(2, frames), &events);
 }
 
 /// `¬`, `∧`, `∨` that the window sweep keeps (each another spec's operand),

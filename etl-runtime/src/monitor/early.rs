@@ -539,6 +539,18 @@ impl<'t> Monitor<'t, '_> {
         self.early && self.early_next.spec < self.plan.table.spec_count()
     }
 
+    /// Takes the early verdicts of the last frame that its [`crate::Verdicts`] left
+    /// (dropped part way), before the next tick: they are discarded, as
+    /// [`crate::Verdicts`] says, and not found again at a later frame. (A
+    /// combination's are looked for as they are taken, and their times
+    /// flagged decided then: one left was a candidate again at a later frame,
+    /// and came with that frame's bounds.) Out of line: a monitor whose
+    /// verdicts are all taken never calls it.
+    #[inline(never)]
+    pub(super) fn discard_early_verdicts(&mut self) {
+        while self.next_early_verdict().is_some() {}
+    }
+
     /// The next early verdict of this frame, for [`crate::Verdicts`]. Inline:
     /// `Verdicts::next` is, in the caller's crate, and a call here from there
     /// cost a fifth of the early step (its verdict returned through memory;

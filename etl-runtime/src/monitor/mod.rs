@@ -486,6 +486,9 @@ impl<'t, 's> Monitor<'t, 's> {
     /// verdicts: out of line, so that the steady path keeps its registers.
     #[inline(never)]
     fn first_or_early_tick(&mut self) {
+        if self.early_verdicts_left() {
+            self.discard_early_verdicts();
+        }
         if self.steady == SteadyPath::WithEarly && !self.witnesses && self.tick >= self.plan.steady_from {
             // The steady value pass itself, without `run_tick`'s tests.
             self.steady_tick();

@@ -54,8 +54,10 @@ pub struct Stats {
 }
 
 /// The verdicts a frame made final (and, with early verdicts on, those whose
-/// sign became certain), from [`Monitor::step`]. They are computed
-/// already; dropping the iterator discards the ones not yet taken.
+/// sign became certain), from [`Monitor::step`]. Most are computed already
+/// (a combination's early verdicts are found as they are taken); dropping
+/// the iterator discards the ones not yet taken: none of them comes at a
+/// later frame.
 #[derive(Debug)]
 pub struct Verdicts<'m, 't, 's> {
     pub(super) monitor: &'m mut Monitor<'t, 's>,
