@@ -229,6 +229,8 @@ enum Event {
     Fork,
     /// `finish` (its verdicts final, no early ones, no intervals), then `reset`.
     FinishAndReset,
+    /// `reset` in the middle of the trace.
+    Reset,
 }
 
 fn run(formulas: Vec<Formula>, trace: &Trace, events: &[Event]) {
@@ -312,6 +314,12 @@ fn run_table(words: &[u32], trace: &Trace, events: &[Event]) {
                 m = m.fork_into(storage()).unwrap();
                 w = w.fork_into(witness_storage()).unwrap();
             }
+            Event::Reset => {
+                m.reset();
+                w.reset();
+                oracle = OldPass::new(table);
+                f = 0;
+            }
             Event::FinishAndReset => {
                 assert!(m.finish().all(|v| v.is_final), "no early verdicts in the flush");
                 assert!(m.interval(SpecId(0), f.saturating_sub(1)).is_none(), "no intervals once finished");
@@ -332,6 +340,7 @@ fn events() -> impl Strategy<Value = Vec<Event>> {
         1 => Just(Event::Nan),
         1 => Just(Event::Fork),
         1 => Just(Event::FinishAndReset),
+        1 => Just(Event::Reset),
     ];
     proptest::collection::vec(event, 0..160)
 }

@@ -393,6 +393,8 @@ impl<'t, 's> Monitor<'t, 's> {
         self.tick = 0;
         self.end = None;
         self.flush_next = 0;
+        // No frame yet: no early verdicts left to take.
+        self.early_next = EarlyCursor::DONE;
         self.stats = Stats::default();
     }
 
