@@ -77,6 +77,23 @@ fn lone_untils_over_open_operands_are_the_old_passes() {
     run_then_reset(&words, 2, rising_then_falling(), 15);
 }
 
+/// Lone untils on both sides of the 32 specs the plan looks at for them
+/// (`Plan::lone_untils`, a `u32`): specs 30 and 31 are kept as lone untils,
+/// 32 and 33 swept as any until — the same records and intervals either
+/// way, against the old pass.
+#[test]
+fn lone_untils_past_the_first_32_specs_are_the_old_passes() {
+    let mut src = String::from("input x: f32 in [-1, 1]\ninput z: f32\n");
+    for k in 0..30 {
+        src += &format!("spec filler_{k} = G[0, 2] (x > {})\n", k as f32 / 40.0 - 0.5);
+    }
+    for k in 30..34 {
+        src += &format!("spec u_{k} = (F[0, 4] (x > 0.25)) U[0, 9] (z > {})\n", 0.5 + k as f32 / 100.0);
+    }
+    let words = with_swept_specs(&src, &[30, 31, 32, 33]);
+    run_then_reset(&words, 2, rising_then_falling(), 15);
+}
+
 /// One random until over operands with open times, or values: `φ` and `ψ`
 /// each a comparison or a window over one, windows as wide as the operands'
 /// delay, wider and narrower, thresholds inside and outside the inputs'

@@ -36,12 +36,12 @@ pub(super) struct Plan<'t> {
     /// ([`MonitorTable::closed_specs`]): a frame in which no closed spec
     /// may have one then has none, and `Verdicts` needs no look for them.
     pub(super) open_specs_closed: bool,
-    /// The specs (of the first 16) whose root is an until over operands with
+    /// The specs (of the first 32) whose root is an until over operands with
     /// open times that no other node or spec reads ([`lone_until`]): the
     /// sweep keeps the bounds of their closing times (windows wholly seen,
     /// operands open) only until each is decided, and
     /// [`super::Monitor::interval`] folds a closing time's window anew.
-    pub(super) lone_untils: u16,
+    pub(super) lone_untils: u32,
     /// The steady pass compiled to Rust, if one was given
     /// ([`super::Monitor::use_compiled`]); else the interpreter's.
     pub(super) compiled: Option<compiled::SteadyFn>,
@@ -64,7 +64,7 @@ impl<'t> Plan<'t> {
             comparisons: formula.iter().take_while(|r| NodeRecord::new(r).is_cmp()).count(),
             open_specs_closed: (0..table.spec_count())
                 .all(|s| table.spec_slot(SpecId(s as u32)).1 == 0 || table.is_closed(s)),
-            lone_untils: (0..table.spec_count().min(16))
+            lone_untils: (0..table.spec_count().min(32))
                 .filter(|&s| lone_until(&table, SpecId(s as u32)))
                 .fold(0, |mask, s| mask | 1 << s),
             compiled: None,
