@@ -96,20 +96,31 @@ impl Monitor<'_, '_> {
         let open_from = last_final.map_or(0, |k| k + 1);
         let mut open = (identity, identity);
         let mut next_open = open_from;
+        // `x`'s ring slot of `next_open`, stepped with it.
+        let mut x_slot = xs.index(next_open);
         let mut own_slot = own.index(first);
+        // The first kept position `≥ t − b`: the windows' starts rise with
+        // `t`, so a step forward now and then, not a bisection a time.
+        let (head, len) = self.extrema_span(&extrema);
+        let mut kept = 0;
         for t in first..f + 1 {
             let (lo, hi) = match t.checked_sub(a) {
                 // The window `[t − b, t − a]` before the trace: empty.
                 None => (identity, identity),
                 Some(end) => {
                     while next_open <= end {
-                        let (l, h) = B::read(&self.rings(), &xs, next_open);
+                        let (l, h) = B::read_at(&self.rings(), &xs, x_slot);
                         open = (combine(open.0, l), combine(open.1, h));
                         next_open += 1;
+                        x_slot = xs.next(x_slot);
                     }
                     let start = t.saturating_sub(b);
-                    match last_final.filter(|&k| start <= k).and_then(|_| self.first_kept(&extrema, start)) {
-                        Some(k) => {
+                    while kept < len && self.kept_position(&extrema, head, kept) < start {
+                        kept += 1;
+                    }
+                    match last_final.filter(|&k| start <= k && kept < len) {
+                        Some(_) => {
+                            let k = self.kept_position(&extrema, head, kept);
                             let v = B::read(&self.rings(), &xs, k).0;
                             (combine(v, open.0), combine(v, open.1))
                         }
@@ -184,7 +195,12 @@ impl Monitor<'_, '_> {
         // The open part's summaries `(u, m)` of `lo` and of `hi`, in time order.
         let (mut lo, mut hi) = ((B::BOTTOM, B::TOP), (B::BOTTOM, B::TOP));
         let mut next_open = last_final.map_or(0, |k| k + 1);
+        // The operands' ring slots of `next_open`, stepped with it.
+        let (mut psi_slot, mut phi_slot) = (psis.index(next_open), phis.index(next_open));
         let mut own_slot = own.index(first);
+        // The first kept position `≥ t − b`, stepped forward as `t` rises
+        // (as [`Monitor::past_open_sweep`]'s).
+        let mut at = 0;
         for t in first..f + 1 {
             let bounds = match t.checked_sub(a) {
                 // The window before the trace: empty.
@@ -193,17 +209,17 @@ impl Monitor<'_, '_> {
                     while next_open <= end {
                         let rings = self.rings();
                         let ((pl, ph), (fl, fh)) =
-                            (B::read(&rings, &psis, next_open), B::read(&rings, &phis, next_open));
+                            (B::read_at(&rings, &psis, psi_slot), B::read_at(&rings, &phis, phi_slot));
                         lo = (lo.0.min(fl).max(pl), lo.1.min(fl));
                         hi = (hi.0.min(fh).max(ph), hi.1.min(fh));
                         next_open += 1;
+                        (psi_slot, phi_slot) = (psis.next(psi_slot), phis.next(phi_slot));
                     }
                     let start = t.saturating_sub(b);
-                    let head = self.extrema_span(&kept).0;
-                    let found = last_final
-                        .filter(|&k| start <= k)
-                        .and_then(|_| self.first_kept_at(&kept, start))
-                        .map(|i| value(self, slot(head, i)));
+                    while at < len && self.kept_position(&kept, head, at) < start {
+                        at += 1;
+                    }
+                    let found = last_final.filter(|&k| start <= k && at < len).map(|_| value(self, slot(head, at)));
                     match found {
                         Some(u) => (u.min(lo.1).max(lo.0), u.min(hi.1).max(hi.0)),
                         None => (lo.0, hi.0),
