@@ -101,8 +101,14 @@ fn windows_in_turns<const N: usize>(
 /// or `max`). (A short past window over a long window over values is flat
 /// since monitor/closed_past.rs, a window over a long until over values
 /// since the until's sweep by the part that changed: flatness rows.)
+/// Then both windows of an until over a window growing (`(Fw p)U w q`: a
+/// lone until, its closing times kept until decided, monitor/until_sweep.rs),
+/// and the shapes still linear in `w`: the same until read by another node
+/// (its closing times folded every frame), and a past window as long as its
+/// operand's delay, under a since or another window (monitor/past_open.rs
+/// rewrites every open time every frame).
 /// w = 10, 100, 1000.
-const SWEPT_SHAPES: [(&str, &str); 9] = [
+const SWEPT_SHAPES: [(&str, &str); 13] = [
     ("G10(p→Fq)", "G[0, 10] ((p > 0) -> F[0, W] (q > 0))"),
     ("Gw(p→Fw q)", "G[0, W] ((p > 0) -> F[0, W] (q > 0))"),
     ("Fw(p∧Gw q)", "F[0, W] ((p > 0) && G[0, W] (q > 0))"),
@@ -112,17 +118,21 @@ const SWEPT_SHAPES: [(&str, &str); 9] = [
     ("(F10p)U q", "(F[0, 10] (p > 0)) U[0, W] (q > 0.9)"),
     ("pU(F5q)", "(p > -0.9) U[0, W] (F[0, 5] (q > 0.9))"),
     ("(G p)S10 q", "(G[0, W] (p > 0)) S[0, 10] (q > 0)"),
+    ("(Fw p)U w q", "(F[0, W] (p > 0)) U[0, W] (q > 0.9)"),
+    ("G10((Fw p)U w q)", "G[0, 10] ((F[0, W] (p > 0)) U[0, W] (q > 0.9))"),
+    ("(Gw p)S w q", "(G[0, W] (p > 0)) S[0, W] (q > 0)"),
+    ("G10(Ow Gw p)", "G[0, 10] (O[0, W] (G[0, W] (p > 0)))"),
 ];
 
 /// [`flatness`] for [`SWEPT_SHAPES`]: the wider shapes, and what is left to make flat.
 pub fn swept(quick: bool) {
     println!("\n## Early verdicts: wider shapes, and those still swept in time linear in a window (scalar inputs)");
-    println!("{:<14} {:>10} {:>10} {:>10} {:>16}", "shape", "w=10", "w=100", "w=1000", "w=1000 / w=10");
+    println!("{:<18} {:>10} {:>10} {:>10} {:>16}", "shape", "w=10", "w=100", "w=1000", "w=1000 / w=10");
     let mut rng = Rng(1);
     for (name, shape) in SWEPT_SHAPES {
         let ns =
             windows_in_turns(&mut rng, shape, [10, 100, 1000], |w| if quick { (0, 1_000) } else { (w, w + 10_000) }, 1);
-        println!("{:<14} {:>8.1}ns {:>8.1}ns {:>8.1}ns {:>15.2}×", name, ns[0], ns[1], ns[2], ns[2] / ns[0]);
+        println!("{:<18} {:>8.1}ns {:>8.1}ns {:>8.1}ns {:>15.2}×", name, ns[0], ns[1], ns[2], ns[2] / ns[0]);
     }
 }
 
