@@ -144,3 +144,54 @@ fn lone_untils_over_open_operands_bound_their_final_values() {
     assert_eq!(m.plan.lone_untils, 0b11, "both untils are lone");
     early_bounds_hold_their_final_values(table, 2, 40);
 }
+
+/// Early verdicts left in a dropped `Verdicts` — none taken, or the first
+/// one — are discarded: every later frame's verdicts are those of a monitor
+/// that took everything. A pair (`F ∧ G`, whose verdicts are found as they
+/// are taken) and a combination of three windows (the walks'), with and
+/// without witnesses (Miri runs this: `discard_early_verdicts`).
+#[test]
+fn verdicts_left_in_a_dropped_iterator_are_not_delivered_later() {
+    let mut b = TableBuilder::new();
+    let (p, q) = two_predicates(&mut b);
+    let f = b.node(Op::Eventually { x: p, window: Window { lo: 0, hi: 2 } }).unwrap();
+    let g = b.node(Op::Always { x: q, window: Window { lo: 0, hi: 4 } }).unwrap();
+    let f = b.align(f, 4).unwrap();
+    let pair = b.node(Op::And { x: f, y: g }).unwrap();
+    // The tree's windows its own: a closed spec's nodes are read by it alone.
+    let h = b.node(Op::Always { x: p, window: Window { lo: 0, hi: 3 } }).unwrap();
+    let h = b.align(h, 4).unwrap();
+    let g2 = b.node(Op::Always { x: q, window: Window { lo: 1, hi: 4 } }).unwrap();
+    let f2 = b.node(Op::Eventually { x: q, window: Window { lo: 0, hi: 1 } }).unwrap();
+    let f2 = b.align(f2, 4).unwrap();
+    let either = b.node(Op::Or { x: h, y: g2 }).unwrap();
+    let tree = b.node(Op::And { x: either, y: f2 }).unwrap();
+    b.spec("pair", pair);
+    b.spec("tree", tree);
+    let words = b.finish().unwrap();
+    let (table, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&words)).unwrap();
+    assert!(table.is_closed(0) && table.is_closed(1), "both are closed combinations");
+    let values = [0.0f32, 0.5, -0.75, 1.0, 0.25, -1.0, 0.3, -0.2, 0.0, 0.9, -0.5, 0.25];
+    let frames = if cfg!(miri) { 16 } else { 60 };
+    let frame = |i: usize| [values[i % values.len()], values[(i * 5 + 3) % values.len()]];
+    for witnesses in [false, true] {
+        let options = Options { early: true, witnesses };
+        let mut all_state = vec![0u32; table.state_words_for(options)];
+        let mut all = Monitor::with_options(table, &mut all_state, options).unwrap();
+        let want: Vec<Vec<_>> = (0..frames).map(|i| all.step(&frame(i)).unwrap().collect()).collect();
+        assert!(want.iter().flatten().any(|v| !v.is_final), "early verdicts, witnesses {witnesses}");
+        for (dropped, taken) in [(5, 0), (6, 1), (9, 0), (11, 1)] {
+            let mut state = vec![0u32; table.state_words_for(options)];
+            let mut m = Monitor::with_options(table, &mut state, options).unwrap();
+            for (i, want) in want.iter().enumerate() {
+                let got: Vec<_> = if i == dropped {
+                    m.step(&frame(i)).unwrap().take(taken).collect()
+                } else {
+                    m.step(&frame(i)).unwrap().collect()
+                };
+                let want = if i == dropped { &want[..taken.min(want.len())] } else { &want[..] };
+                assert_eq!(got, want, "frame {i}, frame {dropped} dropped after {taken}, witnesses {witnesses}");
+            }
+        }
+    }
+}
