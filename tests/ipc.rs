@@ -22,11 +22,44 @@ fn child() {
     std::process::exit(i32::from(code));
 }
 
-/// A child process whose output is read as it comes (so a full pipe never blocks it).
+/// A child process whose output is read as it comes (so a full pipe never
+/// blocks it, and a test can wait for what it has printed so far). Dropped
+/// while running — a test that failed before it finished — it is killed, so
+/// a failure leaves no process behind to disturb the next test.
 struct Proc {
     child: Child,
-    out: std::thread::JoinHandle<String>,
-    err: std::thread::JoinHandle<String>,
+    out: Output,
+    err: Output,
+}
+
+/// What a child has written to one of its pipes so far, read by a thread.
+struct Output {
+    text: std::sync::Arc<std::sync::Mutex<String>>,
+    reader: Option<std::thread::JoinHandle<()>>,
+}
+
+impl Output {
+    fn read(mut pipe: impl std::io::Read + Send + 'static) -> Output {
+        let text = std::sync::Arc::new(std::sync::Mutex::new(String::new()));
+        let sink = std::sync::Arc::clone(&text);
+        let reader = std::thread::spawn(move || {
+            let mut chunk = [0u8; 4096];
+            while let Ok(n @ 1..) = pipe.read(&mut chunk) {
+                sink.lock().unwrap().push_str(&String::from_utf8_lossy(&chunk[..n]));
+            }
+        });
+        Output { text, reader: Some(reader) }
+    }
+    fn so_far(&self) -> String {
+        self.text.lock().unwrap().clone()
+    }
+    /// Everything, once the pipe is closed.
+    fn all(&mut self) -> String {
+        if let Some(reader) = self.reader.take() {
+            reader.join().unwrap();
+        }
+        self.so_far()
+    }
 }
 
 impl Proc {
@@ -39,6 +72,29 @@ impl Proc {
     fn wait(&mut self) -> std::io::Result<std::process::ExitStatus> {
         self.child.wait()
     }
+    /// Waits (at most 30 s) until the child has printed `count` verdict rows:
+    /// a fault injected then hits a process known to be under way, however
+    /// loaded the machine (a fixed sleep may kill it before it started).
+    fn wait_for_rows(&self, count: usize) {
+        let deadline = std::time::Instant::now() + Duration::from_secs(30);
+        while rows(&self.out.so_far()).len() < count {
+            assert!(
+                std::time::Instant::now() < deadline,
+                "no {count} verdict rows in 30 s; stderr: {}",
+                self.err.so_far()
+            );
+            std::thread::sleep(Duration::from_millis(5));
+        }
+    }
+}
+
+impl Drop for Proc {
+    fn drop(&mut self) {
+        if self.child.try_wait().is_ok_and(|status| status.is_none()) {
+            let _ = self.child.kill();
+            let _ = self.child.wait();
+        }
+    }
 }
 
 fn spawn(args: &[&str]) -> Proc {
@@ -49,15 +105,8 @@ fn spawn(args: &[&str]) -> Proc {
         .stderr(Stdio::piped())
         .spawn()
         .expect("start a child process");
-    let read = |mut r: Box<dyn std::io::Read + Send>| {
-        std::thread::spawn(move || {
-            let mut s = String::new();
-            let _ = r.read_to_string(&mut s);
-            s
-        })
-    };
-    let out = read(Box::new(child.stdout.take().unwrap()));
-    let err = read(Box::new(child.stderr.take().unwrap()));
+    let out = Output::read(child.stdout.take().unwrap());
+    let err = Output::read(child.stderr.take().unwrap());
     Proc { child, out, err }
 }
 
@@ -68,12 +117,27 @@ fn finish(mut p: Proc) -> (i32, String, String) {
         if std::time::Instant::now() > deadline {
             let _ = p.child.kill();
             let _ = p.child.wait();
-            panic!("child hung; stderr: {}", p.err.join().unwrap());
+            panic!("child hung; stderr: {}", p.err.all());
         }
         std::thread::sleep(Duration::from_millis(20));
     }
     let code = p.child.wait().unwrap().code().unwrap_or(-1);
-    (code, p.out.join().unwrap(), p.err.join().unwrap())
+    (code, p.out.all(), p.err.all())
+}
+
+/// Cleans up, when dropped, the shared memory of the processes a test
+/// killed — also when the test fails before its own check
+/// ([`reclaim_dead_nodes`]), so that one failure's dead nodes do not fail
+/// the next run on the same machine.
+struct DeadNodesCleaned;
+
+impl Drop for DeadNodesCleaned {
+    fn drop(&mut self) {
+        use iceoryx2::prelude::*;
+        if let Ok(node) = NodeBuilder::new().create::<ipc::Service>() {
+            let _ = node.try_cleanup_dead_nodes();
+        }
+    }
 }
 
 /// Reclaims the shared memory of processes a test killed, and checks nothing is left.
@@ -273,16 +337,31 @@ fn temp_dir(name: &str) -> std::path::PathBuf {
 
 #[test]
 fn a_publisher_that_dies_is_a_gap_and_the_monitor_keeps_running() {
+    let _cleanup = DeadNodesCleaned;
     let service = prefix("publisher-dies");
     let spec = example("spec.etl");
     let monitor = start_monitor(&service, "512", &["--exit-after-idle", "2"]);
-    let args =
-        ["replay", &example("trace.npy"), "--spec", &spec, "--service", &service, "--rate", "200", "--buffer", "512"];
-    let mut first = spawn(&args);
-    std::thread::sleep(Duration::from_millis(300));
+    let replay = |rate| {
+        spawn(&[
+            "replay",
+            &example("trace.npy"),
+            "--spec",
+            &spec,
+            "--service",
+            &service,
+            "--rate",
+            rate,
+            "--buffer",
+            "512",
+        ])
+    };
+    // The first publisher dies once the monitor has its frames (its 150
+    // frames at 100 a second take 1.5 s: it is killed well before its end).
+    let mut first = replay("100");
+    monitor.wait_for_rows(10);
     first.kill().unwrap(); // SIGKILL: no goodbye
     let _ = first.wait();
-    let second = spawn(&args);
+    let second = replay("200");
     assert_eq!(finish(second).0, 0);
     let (code, out, err) = finish(monitor);
     assert_eq!(code, 0, "{err}");
@@ -301,11 +380,15 @@ fn a_publisher_that_dies_is_a_gap_and_the_monitor_keeps_running() {
 
 #[test]
 fn a_restarted_monitor_joins_late_with_fresh_state_and_the_publisher_never_blocks() {
+    let _cleanup = DeadNodesCleaned;
     let service = prefix("monitor-dies");
     let spec = example("spec.etl");
     let mut first = start_monitor(&service, "512", &[]);
-    let replay = start_replay(&example("trace.npy"), Some(&spec), &service, "100", "512");
-    std::thread::sleep(Duration::from_millis(500));
+    // 150 frames at 50 a second: 3 s, so that the second monitor joins
+    // while the replay runs, whatever the machine's load.
+    let replay = start_replay(&example("trace.npy"), Some(&spec), &service, "50", "512");
+    // The first monitor dies once it has monitored frames.
+    first.wait_for_rows(5);
     first.kill().unwrap();
     let _ = first.wait();
     // No settling pause here: it must join while the replay is still running.
