@@ -35,6 +35,7 @@ use super::early::{Bound, DECIDED, FLAGS};
 use super::tree_walk::{Kind, Step, TreeWalk};
 use crate::robustness::{BOTTOM, TOP, and, or};
 use crate::table::{NodeId, SpecId};
+use core::hint::select_unpredictable as select;
 
 /// A pair's words past its two windows', in the slots of the two it does
 /// not have: whether the root is an `∨`, whether the range ends decide a
@@ -76,6 +77,12 @@ fn pair_of(walk: &TreeWalk) -> Option<(bool, [(usize, Step); 2])> {
         }
     };
     Some((or, [side(x)?, side(y)?]))
+}
+
+/// The earlier of two candidate times, by a select ([`Side::candidate`]).
+#[inline(always)]
+fn earliest(a: u64, b: u64) -> u64 {
+    select(a < b, a, b)
 }
 
 /// One operand after frame `f`, from the pair's words.
@@ -149,9 +156,12 @@ impl Side {
     /// The first of its candidates at or after `t`, else `u64::MAX`.
     #[inline(always)]
     fn candidate(&self, t: u64) -> u64 {
-        let run = if t < self.candidates_end { t.max(self.run_first) } else { u64::MAX };
-        let done = if self.done >= t { self.done } else { u64::MAX };
-        run.min(done)
+        // Selects, not branches: which side's candidate comes first is the
+        // data's (as branches, a mispredicted one a frame and a half on
+        // `F[0,20] p ∧ G[0,50] q` in cachegrind's branch simulation).
+        let run = select(t < self.candidates_end, select(t > self.run_first, t, self.run_first), u64::MAX);
+        let done = select(self.done >= t, self.done, u64::MAX);
+        earliest(run, done)
     }
 
     /// Its sign at `t` (the walk's window step): a final time's value's; an
@@ -238,7 +248,7 @@ impl Monitor<'_, '_> {
         let mut t = first + offset;
         // (`newest` is `f`: a candidate until `t` is past it.)
         while t <= f {
-            t = x.candidate(t).min(y.candidate(t)).min(newest);
+            t = earliest(earliest(x.candidate(t), y.candidate(t)), newest);
             if t > f {
                 break;
             }
