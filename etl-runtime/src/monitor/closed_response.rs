@@ -42,6 +42,12 @@
 //! positions' `lo_x` — each `c(s) ∨ q(s)` as it opens, raised to `q(f)` at
 //! every frame, so `c(s) ∨ max q[s, f]` — and its `hi` that
 //! `min ∨ range(q).hi`:
+//! - with `F[0,d]` and `d` at most [`ARRAY_MAX`](layout::ARRAY_MAX), the
+//!   values themselves, a ring of `d`, all raised at every frame (a
+//!   vector `max`, no branch) and a seen part's `min` a fold of its
+//!   positions' (at most `d`), whether it reaches the newest frame or
+//!   ends before: no queue's pops, no walk of `c`'s and `q`'s rings
+//!   (`G[0,30](p → F[0,10] q)` 1672 → 1625 instructions a frame);
 //! - with both `d` and the root's window past [`FOLD_MAX`](layout::FOLD_MAX), a range `min`
 //!   of a raise tree ([`super::raise_tree`]): O(log d) whether the seen
 //!   part reaches the newest frame or ends before it;
@@ -101,7 +107,7 @@ mod layout;
 mod minima_tick;
 
 pub(crate) use layout::minima_words;
-use layout::{SHORT, TREE, keeps_tree, layout, opens_of};
+use layout::{ARRAY, SHORT, TREE, keeps_tree, layout, opens_of};
 
 /// The kind of a response of `parts`: a dual, `F[a,b] (c ∧ G[0,d] q)`
 /// ([`Parts::dual`]), and either with a later window, `F[e,d]` or `G[e,d]`
@@ -126,8 +132,9 @@ const LAST_C: usize = LAST_N + 2;
 /// The rings it reads, each its offset and capacity: the root's (its
 /// flags and decided bounds), `c`'s and `q`'s (their values, for a fold).
 const RINGS: usize = LAST_C + 2;
-/// The raise tree's leaf of the newest frame's position (stepped a frame,
-/// not `f mod d`), if it keeps one ([`FOLD_MAX`](layout::FOLD_MAX)).
+/// The raise tree's leaf (or [`ARRAY`]'s value) of the newest frame's
+/// position (stepped a frame, not `f mod d`), if it keeps one
+/// ([`FOLD_MAX`](layout::FOLD_MAX)).
 const OPEN_LEAF: usize = RINGS + 6;
 /// How it keeps its open positions: [`SHORT`], [`LONG`](layout::LONG) or [`TREE`].
 const OPENS: usize = OPEN_LEAF + 1;
@@ -247,8 +254,10 @@ struct Response {
     /// and those of its open positions (`d + 1`) or their raise tree.
     finals: usize,
     opens: usize,
-    /// Whether it keeps the tree ([`FOLD_MAX`](layout::FOLD_MAX)), and its leaf of `f`.
+    /// Whether it keeps the tree ([`FOLD_MAX`](layout::FOLD_MAX)) or the
+    /// values ([`ARRAY`]), and the leaf (or value) of `f`.
     tree: bool,
+    array: bool,
     leaf: usize,
     /// Where the maxima of `q` over the open positions are, if `F` is long:
     /// the minima of `−q` (`d + 1` entries; `0 − q` and back is `q`, bit
@@ -269,17 +278,18 @@ impl Response {
         (self.b.saturating_sub(self.a) + 1) as usize
     }
     /// Entries of the open minima (`d + 1`: a push precedes the drop of the
-    /// one final now), or leaves of the tree: the open positions,
-    /// `f − d < s ≤ f`.
+    /// one final now), or leaves of the tree (values of [`ARRAY`]): the
+    /// open positions, `f − d < s ≤ f`.
     fn open_cap(&self) -> usize {
-        if self.tree { (self.d as usize).max(1) } else { self.d as usize + 1 }
+        if self.tree || self.array { (self.d as usize).max(1) } else { self.d as usize + 1 }
     }
     /// The first open position.
     fn open(&self) -> u64 {
         (self.f + 1).saturating_sub(self.d)
     }
-    /// The raise tree's leaf of open position `s` (`f − d < s ≤ f`): `f`'s
-    /// is `leaf` (below `d`: stepped so), `s` is `f − s` leaves before it.
+    /// The raise tree's leaf (or [`ARRAY`]'s value) of open position `s`
+    /// (`f − d < s ≤ f`): `f`'s is `leaf` (below `d`: stepped so), `s` is
+    /// `f − s` leaves before it.
     fn open_leaf(&self, s: u64) -> usize {
         let cap = self.open_cap();
         let newest = self.leaf.min(cap - 1);
@@ -328,7 +338,7 @@ impl Monitor<'_, '_> {
             (Q_HI, q_hi.to_bits()),
             // The first frame steps it to leaf 0.
             (OPEN_LEAF, parts.d.max(1) - 1),
-            (OPENS, width.map_or(SHORT, |w| opens_of(parts.d, w))),
+            (OPENS, width.map_or(SHORT, |w| opens_of(parts.d, parts.e, w))),
         ];
         let rings = [r0, r1, r2, r3, r4, r5].into_iter().enumerate().map(|(i, w)| (RINGS + i, w));
         for (at, word) in words.into_iter().chain(rings) {
@@ -392,6 +402,7 @@ impl Monitor<'_, '_> {
             finals: extrema,
             opens: extrema.saturating_add(at.opens),
             tree: w[OPENS] == TREE,
+            array: w[OPENS] == ARRAY,
             leaf: w[OPEN_LEAF] as usize,
             q_maxima: at.q_maxima.map(|q| extrema.saturating_add(q)),
             pending: at.pending.map(|p| extrema.saturating_add(p)),
@@ -411,12 +422,27 @@ impl Monitor<'_, '_> {
     /// negations, were `DUAL` a word, would be selects on every value read)
     /// and carries no later window's code (in one tick with it, `G30` went
     /// 1634 → 1762 instructions a frame, in spills). Out of line: the closed pass's other
-    /// shapes do not carry it.
+    /// shapes do not carry it. Its open positions kept as values
+    /// ([`ARRAY`]) or not, each its own frame too: in one with the other
+    /// layouts, the minima's cost 80 instructions a frame more.
     #[inline(never)]
     pub(super) fn response_tick<const DUAL: bool, const LATER: bool>(&mut self, base: usize, f: u64) -> bool {
+        if !LATER && self.state.get(base + OPENS) == Some(&ARRAY) {
+            self.response_frame::<DUAL, LATER, true>(base, f)
+        } else {
+            self.response_frame::<DUAL, LATER, false>(base, f)
+        }
+    }
+
+    /// [`Monitor::response_tick`] of a response that keeps its open
+    /// positions as values ([`ARRAY`]) if `VALUES`.
+    #[inline(always)]
+    fn response_frame<const DUAL: bool, const LATER: bool, const VALUES: bool>(&mut self, base: usize, f: u64) -> bool {
         let Some(mut r) = self.response(base, f, DUAL, LATER) else { return false };
+        // A constant from here on.
+        r.array = VALUES;
         // `f`'s leaf, a step from the last frame's.
-        if r.tree {
+        if r.tree || r.array {
             r.leaf = if r.leaf + 1 >= r.open_cap() { 0 } else { r.leaf + 1 };
         }
         let first = (f + 1).saturating_sub(r.delay);

@@ -31,6 +31,27 @@ impl Monitor<'_, '_> {
         }
     }
 
+    /// The `min` of `lo_x` over the open positions `low ..= end` of a
+    /// response that keeps their values ([`super::layout::ARRAY`]): a fold
+    /// of one run of the ring, or two if it wraps.
+    #[inline(always)]
+    fn open_values_minimum(&self, r: &Response, low: u64, end: u64) -> f32 {
+        let cap = r.open_cap();
+        let Some(values) = self.state.get(r.opens..r.opens.saturating_add(cap)) else { return TOP };
+        if low == r.open() && end == r.f && r.f + 1 >= r.d {
+            // All of them (the commonest: a window wholly seen now; the
+            // first `d` frames have fewer open positions than values), in
+            // the ring's order: `min` is exact, any order gives its bits.
+            return minimum_of(values);
+        }
+        let (l, e) = (r.open_leaf(low), r.open_leaf(end));
+        if l <= e {
+            values.get(l..=e).map_or(TOP, minimum_of)
+        } else {
+            and(values.get(l..).map_or(TOP, minimum_of), values.get(..=e).map_or(TOP, minimum_of))
+        }
+    }
+
     /// The `min` of `c` over a later window's pending positions `low ..=
     /// end` (`f − e < low ≤ end ≤ f`) beside a raise tree: a range of their
     /// tree at `at` (two if it wraps; position `s` is leaf `s mod e`).
@@ -67,8 +88,10 @@ impl Monitor<'_, '_> {
             acc = (v, v);
         }
         let low = from.max(open);
-        if low <= end && (r.tree || end == f) {
-            let m = if r.tree {
+        if low <= end && (r.tree || r.array || end == f) {
+            let m = if r.array {
+                self.open_values_minimum(r, low, end)
+            } else if r.tree {
                 // The started positions' (a pending one's leaf is `+∞`
                 // there), and a later window's pending ones'.
                 let pending = match r.pending {
@@ -160,4 +183,10 @@ impl Response {
         }
         acc
     }
+}
+
+/// The `min` of the values `run` (their bits), `+∞` if none.
+#[inline(always)]
+fn minimum_of(run: &[u32]) -> f32 {
+    run.iter().fold(TOP, |m, &v| and(m, f32::from_bits(v)))
 }

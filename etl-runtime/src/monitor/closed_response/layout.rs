@@ -16,6 +16,17 @@ pub(super) const SHORT: u32 = 0;
 pub(super) const LONG: u32 = 1;
 /// [`OPENS`](super::OPENS): a raise tree of `lo_x` ([`keeps_tree`]).
 pub(super) const TREE: u32 = 2;
+/// [`OPENS`](super::OPENS): `F` is *short* and starts at once (`F[0,d]`,
+/// `d ≤` [`ARRAY_MAX`]): `lo_x` of each open position in a ring of `d`
+/// values, all raised to `q(f)` at every frame (no branch: a
+/// queue's pops are the data's), a seen part's `min` a fold of its
+/// positions' values, whether it ends at the newest frame or before (no
+/// walk of `c`'s and `q`'s rings).
+pub(super) const ARRAY: u32 = 3;
+
+/// The longest `F` whose open positions' `lo_x` are kept as values
+/// ([`ARRAY`]): a frame raises `d` of them, a verdict folds at most `d`.
+pub(super) const ARRAY_MAX: u32 = 16;
 
 /// Positions up to which a response folds a seen part that ends before
 /// the newest frame (`min(d, b − a + 1)` of them), keeping its open
@@ -38,10 +49,12 @@ fn is_long(d: u32, width: u64) -> bool {
     !keeps_tree(d, width) && u64::from(d) > 2 * width
 }
 
-/// The [`OPENS`](super::OPENS) word of a response whose `F` has delay `d`, under a root
-/// window of `width` times.
-pub(super) fn opens_of(d: u32, width: u64) -> u32 {
-    if keeps_tree(d, width) {
+/// The [`OPENS`](super::OPENS) word of a response whose `F` has delay `d` and
+/// first offset `e`, under a root window of `width` times.
+pub(super) fn opens_of(d: u32, e: u32, width: u64) -> u32 {
+    if e == 0 && d <= ARRAY_MAX {
+        ARRAY
+    } else if keeps_tree(d, width) {
         TREE
     } else if is_long(d, width) {
         LONG
@@ -53,8 +66,8 @@ pub(super) fn opens_of(d: u32, width: u64) -> u32 {
 /// Where a response keeps its queues, in words from its region's start
 /// (the spec's extrema word): the minima of `x`'s final values in the open
 /// times' seen parts ([`minima`], `b − a + 1` entries) first, then
-/// - those of `lo_x` at its open positions (`d + 1`) or their raise tree
-///   (`d` leaves, [`raise_tree`]): `opens`;
+/// - those of `lo_x` at its open positions (`d + 1`), their raise tree
+///   (`d` leaves, [`raise_tree`]) or their values (`d`, [`ARRAY`]): `opens`;
 /// - if `F` is long, the minima of `−q` there (`d + 1`): `q_maxima`;
 /// - if `F` starts later, `F[e,d]`, the `c` of the positions whose `q`
 ///   window has not begun: minima (`e + 1`), or a tree without raises (`e`
@@ -78,7 +91,11 @@ pub(super) struct Layout {
 #[inline(always)]
 pub(super) fn layout(width: usize, d: usize, e: usize, opens: u32) -> Layout {
     let queue = minima::words;
-    let open_words = if opens == TREE { raise_tree::words(d) } else { queue(d.saturating_add(1)) };
+    let open_words = match opens {
+        TREE => raise_tree::words(d),
+        ARRAY => d,
+        _ => queue(d.saturating_add(1)),
+    };
     let after_finals = queue(width);
     let after_opens = after_finals.saturating_add(open_words);
     let (q_maxima, pending) = match opens {
@@ -106,8 +123,31 @@ pub(crate) fn minima_words(table: &MonitorTable<'_>, root: NodeId) -> usize {
     match (table.node(root), response_of(table, root)) {
         (Op::Always { window, .. } | Op::Eventually { window, .. }, Some(parts)) => {
             let width = u64::from(window.width());
-            layout(width as usize, parts.d as usize, parts.e as usize, opens_of(parts.d, width)).words
+            layout(width as usize, parts.d as usize, parts.e as usize, opens_of(parts.d, parts.e, width)).words
         }
         _ => 0,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Each way of keeping the open positions where its doc says.
+    #[test]
+    fn each_layout_takes_its_windows() {
+        // Values: `F[0,d]`, `d` up to 16, whatever the root's window.
+        for (d, width) in [(1, 1), (10, 31), (16, 3), (16, 1000)] {
+            assert_eq!(opens_of(d, 0, width), ARRAY, "F[0,{d}] under {width} times");
+        }
+        // A later window never: its pending positions are not raised.
+        assert_eq!(opens_of(10, 2, 31), SHORT);
+        // Past 16: minima and a fold, a long `F`'s maxima, a raise tree.
+        assert_eq!(opens_of(17, 0, 13), SHORT);
+        assert_eq!(opens_of(20, 0, 3), LONG);
+        assert_eq!(opens_of(21, 0, 21), TREE);
+        // The values take `d` words, the minima `d + 1` entries.
+        assert_eq!(layout(31, 10, 0, ARRAY).words, minima::words(31) + 10);
+        assert_eq!(layout(31, 10, 0, SHORT).words, minima::words(31) + minima::words(11));
     }
 }

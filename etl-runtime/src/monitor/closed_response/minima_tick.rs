@@ -30,7 +30,9 @@ impl Monitor<'_, '_> {
         // A later `F`'s position `f − e` begins its `q` window now, with `c`
         // from its ring.
         let started = if r.e == 0 { Some((r.f, cf)) } else { self.started_now(r) };
-        if r.tree {
+        if r.array {
+            self.open_values_tick(r, cf, qf);
+        } else if r.tree {
             self.open_tree_tick(r, started, qf);
         } else if let Some(mut m) = self.state.get_mut(r.opens..).and_then(|w| Minima::open(w, r.open_cap())) {
             m.drop_below(r.open());
@@ -61,6 +63,22 @@ impl Monitor<'_, '_> {
         let cs = self.rings().cursor_at(r.c_ring.0, r.c_ring.1, r.f);
         let c = f32::from_bits(self.state.get(cs.slot(s)).copied().unwrap_or(0));
         Some((s, r.seen(c)))
+    }
+
+    /// The values of the open positions ([`super::layout::ARRAY`]) moved
+    /// on to frame `f`: every one raised to `q(f)` (the one final now's
+    /// too, written over next), then `f`'s, `c(f) ∨ q(f)`, in its place.
+    #[inline(always)]
+    fn open_values_tick(&mut self, r: &Response, cf: f32, qf: f32) {
+        let cap = r.open_cap();
+        if let Some(values) = self.state.get_mut(r.opens..r.opens.saturating_add(cap)) {
+            for v in values.iter_mut() {
+                *v = or(f32::from_bits(*v), qf).to_bits();
+            }
+            if let Some(v) = values.get_mut(r.leaf) {
+                *v = or(cf, qf).to_bits();
+            }
+        }
     }
 
     /// The tree of the open positions moved on to frame `f`: every value
