@@ -9,7 +9,7 @@ use proptest::prelude::*;
 
 /// Responses with and without offsets, `a = b`, `d = 1`, `d` at twice the
 /// root's window and past it (with witnesses, swept up to there and an
-/// implicit combination past it), `d` up to 16 (the open positions kept
+/// implicit combination past it), `d` up to 32 (the open positions kept
 /// as values, `ARRAY_MAX`) and past it, `d` and the window both past the fold's
 /// limit (a raise tree of the open positions, `FOLD_MAX` = 20; `d` past
 /// twice the window too), the window first or second under `∨`, `q` over a declared
@@ -38,10 +38,10 @@ fn responses_are_the_old_passes() {
         "G[3, 28] ((z > -0.5) -> F[0, 30] (x > 0.8))",
         "G[0, 21] (F[0, 21] (z > -0.25) || (x < -0.5))",
         "G[2, 22] ((x > -0.5) -> F[0, 45] (z > 0.25))",
-        // Past the values' limit (`ARRAY_MAX` = 16) and within the fold's:
-        // minima and a fold, a response's and a dual's.
-        "G[0, 12] ((x > 0) -> F[0, 18] (z > 0))",
-        "F[1, 10] ((x > -0.25) && G[0, 17] (z > -0.5))",
+        // Past the values' limit (`ARRAY_MAX` = 32), within twice a window
+        // within the fold's limit: minima and a fold, a response's and a dual's.
+        "G[0, 19] ((x > 0) -> F[0, 36] (z > 0))",
+        "F[1, 20] ((x > -0.25) && G[0, 35] (z > -0.5))",
         // Later windows, `F[e,d]`: `e = d`, `e` past the root's window, a
         // long `F`, and a dual's `G[e,d]`.
         "G[0, 6] ((x > 0) -> F[2, 4] (z > 0))",

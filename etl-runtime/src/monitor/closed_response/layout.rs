@@ -26,7 +26,11 @@ pub(super) const ARRAY: u32 = 3;
 
 /// The longest `F` whose open positions' `lo_x` are kept as values
 /// ([`ARRAY`]): a frame raises `d` of them, a verdict folds at most `d`.
-pub(super) const ARRAY_MAX: u32 = 16;
+/// Measured against the minima and the tree (callgrind, random frames,
+/// instructions a frame): `G[0,30](p → F[0,d] q)` at `d` = 24 1659 against
+/// 1819 (a tree), `G[0,1000](p → F[0,32] q)` 1670 / 1784 (a tree),
+/// `G[0,5](p → F[0,32] q)` 1571 / 1680 (a long `F`).
+pub(super) const ARRAY_MAX: u32 = 32;
 
 /// Positions up to which a response folds a seen part that ends before
 /// the newest frame (`min(d, b − a + 1)` of them), keeping its open
@@ -136,16 +140,16 @@ mod tests {
     /// Each way of keeping the open positions where its doc says.
     #[test]
     fn each_layout_takes_its_windows() {
-        // Values: `F[0,d]`, `d` up to 16, whatever the root's window.
-        for (d, width) in [(1, 1), (10, 31), (16, 3), (16, 1000)] {
+        // Values: `F[0,d]`, `d` up to 32, whatever the root's window.
+        for (d, width) in [(1, 1), (10, 31), (32, 3), (32, 1000)] {
             assert_eq!(opens_of(d, 0, width), ARRAY, "F[0,{d}] under {width} times");
         }
         // A later window never: its pending positions are not raised.
         assert_eq!(opens_of(10, 2, 31), SHORT);
-        // Past 16: minima and a fold, a long `F`'s maxima, a raise tree.
-        assert_eq!(opens_of(17, 0, 13), SHORT);
-        assert_eq!(opens_of(20, 0, 3), LONG);
-        assert_eq!(opens_of(21, 0, 21), TREE);
+        // Past 32: minima and a fold, a long `F`'s maxima, a raise tree.
+        assert_eq!(opens_of(36, 0, 20), SHORT);
+        assert_eq!(opens_of(41, 0, 20), LONG);
+        assert_eq!(opens_of(33, 0, 21), TREE);
         // The values take `d` words, the minima `d + 1` entries.
         assert_eq!(layout(31, 10, 0, ARRAY).words, minima::words(31) + 10);
         assert_eq!(layout(31, 10, 0, SHORT).words, minima::words(31) + minima::words(11));
