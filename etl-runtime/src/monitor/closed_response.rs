@@ -136,7 +136,7 @@ const RINGS: usize = LAST_C + 2;
 /// position (stepped a frame, not `f mod d`), if it keeps one
 /// ([`FOLD_MAX`](layout::FOLD_MAX)).
 const OPEN_LEAF: usize = RINGS + 6;
-/// How it keeps its open positions: [`SHORT`], [`LONG`](layout::LONG) or [`TREE`].
+/// How it keeps its open positions: [`SHORT`], [`LONG`](layout::LONG), [`TREE`] or [`ARRAY`].
 const OPENS: usize = OPEN_LEAF + 1;
 /// The root ring's index of this frame's span's first time (its verdicts
 /// find their slots from it, without the ring's `f mod cap`).
@@ -251,7 +251,8 @@ struct Response {
     positions: [u64; 4],
     spans: [u64; 2],
     /// Where the minima of `x`'s final values are (`b − a + 1` entries),
-    /// and those of its open positions (`d + 1`) or their raise tree.
+    /// and those of its open positions (`d + 1`), their raise tree or their
+    /// values.
     finals: usize,
     opens: usize,
     /// Whether it keeps the tree ([`FOLD_MAX`](layout::FOLD_MAX)) or the
