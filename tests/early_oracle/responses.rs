@@ -137,24 +137,25 @@ fn response() -> impl Strategy<Value = String> {
 
 /// A random response (or dual) whose `d` and window are about the fold's
 /// limit (`FOLD_MAX` = 20): below it both, either, or past it both (a raise
-/// tree); its `F` starting at 0 or later (`F[e,d]`, `e` up to `d`).
+/// tree); or `d` past the values' limit (`ARRAY_MAX` = 32) under such a
+/// window (minima and a fold, or a long `F`); its `F` starting at 0 or
+/// later (`F[e,d]`, `e` up to `d`).
 fn wide_response() -> impl Strategy<Value = String> {
     let value = (any::<bool>(), 0usize..4).prop_map(|(on_x, threshold)| {
         let signal = if on_x { "x" } else { "y" };
         format!("({signal} > {})", [-0.5, 0.0, 0.25, 0.5][threshold])
     });
-    (value.clone(), value, 0u32..3, 17u32..24, 17u32..26, 0usize..3, 0usize..8).prop_map(
-        |(c, q, a, len, d, form, e)| {
-            // `F[e,d]`: `e = 0` in three cases of eight, then small, about
-            // the limit, and `d`.
-            let e = [0, 0, 0, 1, 4, 19, 22, d][e].min(d);
-            match form {
-                0 => format!("G[{a}, {}] ({c} -> F[{e}, {d}] {q})", a + len),
-                1 => format!("G[{a}, {}] ({c} || F[{e}, {d}] {q})", a + len),
-                _ => format!("F[{a}, {}] ({c} && G[{e}, {d}] {q})", a + len),
-            }
-        },
-    )
+    let d = prop_oneof![17u32..26, 33u32..41];
+    (value.clone(), value, 0u32..3, 17u32..24, d, 0usize..3, 0usize..8).prop_map(|(c, q, a, len, d, form, e)| {
+        // `F[e,d]`: `e = 0` in three cases of eight, then small, about
+        // the limit, and `d`.
+        let e = [0, 0, 0, 1, 4, 19, 22, d][e].min(d);
+        match form {
+            0 => format!("G[{a}, {}] ({c} -> F[{e}, {d}] {q})", a + len),
+            1 => format!("G[{a}, {}] ({c} || F[{e}, {d}] {q})", a + len),
+            _ => format!("F[{a}, {}] ({c} && G[{e}, {d}] {q})", a + len),
+        }
+    })
 }
 
 proptest! {
