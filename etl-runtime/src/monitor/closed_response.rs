@@ -225,6 +225,47 @@ pub(crate) fn running_response(table: &MonitorTable<'_>, root: NodeId, witnesses
     if witnesses { None } else { response_of(table, root) }
 }
 
+/// Whether the ring of node `n` is read by the response spec root `root`
+/// runs as (without witnesses) and nothing else: its `c` or `q` when it
+/// keeps its open positions as values ([`ARRAY`]: only the minima's folds
+/// and a later window's started positions read those rings), each read
+/// by the response alone — `q` by its `F`, `c` by `x` through its delay
+/// lines — and no spec's root. The frame then writes neither
+/// ([`super::final_rings`]).
+pub(crate) fn reads_ring_alone(table: &MonitorTable<'_>, root: NodeId, witnesses: bool, n: NodeId) -> bool {
+    let Some(parts) = running_response(table, root, witnesses) else { return false };
+    let width = match table.node(root) {
+        Op::Always { window, .. } | Op::Eventually { window, .. } => u64::from(window.width()),
+        _ => return false,
+    };
+    if opens_of(parts.d, parts.e, width) != ARRAY {
+        return false;
+    }
+    let alone = super::closed_inner::read_alone;
+    if n == parts.q {
+        return alone(table, parts.q, parts.window);
+    }
+    if n != parts.c {
+        return false;
+    }
+    // From `x` down to `c`: `x`'s operand other than `F`, then each delay
+    // line's, every one read by the one above alone.
+    let (Op::Or { x: left, y: right } | Op::And { x: left, y: right }) = table.node(parts.x) else { return false };
+    let (mut reader, mut at) = (parts.x, if left == parts.window { right } else { left });
+    loop {
+        if !alone(table, at, reader) {
+            return false;
+        }
+        if at == parts.c {
+            return true;
+        }
+        match table.node_record_of(at) {
+            Some(r) if r.is_delay() => (reader, at) = (at, r.x()),
+            _ => return false,
+        }
+    }
+}
+
 /// A response at a frame: its parameters and the rings it reads.
 struct Response {
     a: u64,

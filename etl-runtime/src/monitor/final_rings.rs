@@ -4,7 +4,11 @@
 //! formula node's record to find the nodes that have a ring, and leaves
 //! out the rings no one reads — a response's operand and its `F` (a
 //! dual's `G`) without witnesses ([`super::closed_response`] keeps them
-//! implicitly; each is read by the other alone, or by the root).
+//! implicitly; each is read by the other alone, or by the root), and
+//! when it keeps its open positions as values its `c` and `q` too, if
+//! nothing else reads them ([`super::closed_response::reads_ring_alone`]:
+//! `G[0,30](p → F[0,10] q)` lists one ring of five, 1625 → 1547
+//! instructions a frame).
 //!
 //! ```text
 //! words: COUNT | value word, ring offset, capacity, delay, slot | …  (one entry per own ring)
@@ -61,6 +65,7 @@ impl Monitor<'_, '_> {
                 let (root, _) = table.spec_slot(crate::table::SpecId(s as u32));
                 super::closed_response::running_response(&table, root, witnesses)
                     .is_some_and(|p| p.x == n || p.window == n)
+                    || super::closed_response::reads_ring_alone(&table, root, witnesses, n)
             })
         };
         let at = self.layout.final_rings;
@@ -136,7 +141,9 @@ mod tests {
     use alloc::vec::Vec;
 
     /// `G[0,4] (p ∨ F[0,2] q)`, a response, and `F[0,3] p` beside it.
-    fn table() -> Vec<u32> {
+    /// A response `G[0,4](p ∨ F[0,2] q)` (spec 0) and, if `reach`,
+    /// `F[0,3] p` beside it, which reads the response's `c`.
+    fn table(reach: bool) -> Vec<u32> {
         let mut b = TableBuilder::new();
         let bounds = crate::table::Range { lo: -1.0, hi: 1.0 };
         let s = b.constrained_input("s", InputKind::Scalar, false, bounds).unwrap();
@@ -147,9 +154,11 @@ mod tests {
         let now = b.align(p, 2).unwrap();
         let x = b.node(Op::Or { x: now, y: later }).unwrap();
         let response = b.node(Op::Always { x, window: Window { lo: 0, hi: 4 } }).unwrap();
-        let reach = b.node(Op::Eventually { x: p, window: Window { lo: 0, hi: 3 } }).unwrap();
         b.spec("response", response);
-        b.spec("reach", reach);
+        if reach {
+            let reach = b.node(Op::Eventually { x: p, window: Window { lo: 0, hi: 3 } }).unwrap();
+            b.spec("reach", reach);
+        }
         b.finish().unwrap()
     }
 
@@ -162,29 +171,35 @@ mod tests {
     }
 
     /// Every formula node with a ring of its own is listed, but a
-    /// response's operand and its `F` without witnesses; with them all are.
+    /// response's operand and its `F` without witnesses, and, as it keeps
+    /// its open positions as values, its `q` and `c` unless another node
+    /// reads them (here `F[0,3] p` reads `c`); with witnesses all are.
     #[test]
     fn the_list_leaves_out_what_no_one_reads() {
-        let words = table();
-        let (table, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&words)).unwrap();
-        let root = table.spec_slot(crate::table::SpecId(0)).0;
-        let parts = super::super::closed_response::response_of(&table, root).expect("spec 0 is a response");
-        let signals = table.signal_count();
-        let own: Vec<u32> = (signals..table.node_count())
-            .filter(|&n| table.node_record_of(NodeId(n as u32)).is_some_and(has_own_ring))
-            .map(|n| (n - signals) as u32)
-            .collect();
-        assert!(
-            own.contains(&((parts.x.index() - signals) as u32))
-                && own.contains(&((parts.window.index() - signals) as u32))
-        );
-        for witnesses in [false, true] {
-            let options = Options { early: true, witnesses };
-            let mut state = vec![0u32; table.state_words_for(options)];
-            let m = Monitor::with_options(table, &mut state, options).unwrap();
-            let unread = [parts.x, parts.window].map(|n| (n.index() - signals) as u32);
-            let want: Vec<u32> = own.iter().copied().filter(|n| witnesses || !unread.contains(n)).collect();
-            assert_eq!(listed(&m), want, "witnesses: {witnesses}");
+        for reach in [true, false] {
+            let words = table(reach);
+            let (table, _) = MonitorTable::from_bytes(bytemuck::cast_slice(&words)).unwrap();
+            let root = table.spec_slot(crate::table::SpecId(0)).0;
+            let parts = super::super::closed_response::response_of(&table, root).expect("spec 0 is a response");
+            let signals = table.signal_count();
+            let own: Vec<u32> = (signals..table.node_count())
+                .filter(|&n| table.node_record_of(NodeId(n as u32)).is_some_and(has_own_ring))
+                .map(|n| (n - signals) as u32)
+                .collect();
+            let index = |n: NodeId| (n.index() - signals) as u32;
+            assert!([parts.x, parts.window, parts.c, parts.q].iter().all(|&n| own.contains(&index(n))));
+            for witnesses in [false, true] {
+                let options = Options { early: true, witnesses };
+                let mut state = vec![0u32; table.state_words_for(options)];
+                let m = Monitor::with_options(table, &mut state, options).unwrap();
+                let mut unread = vec![parts.x, parts.window, parts.q];
+                if !reach {
+                    unread.push(parts.c);
+                }
+                let unread: Vec<u32> = unread.into_iter().map(index).collect();
+                let want: Vec<u32> = own.iter().copied().filter(|n| witnesses || !unread.contains(n)).collect();
+                assert_eq!(listed(&m), want, "witnesses: {witnesses}, reach: {reach}");
+            }
         }
     }
 }
