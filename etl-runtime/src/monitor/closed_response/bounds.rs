@@ -188,5 +188,14 @@ impl Response {
 /// The `min` of the values `run` (their bits), `+∞` if none.
 #[inline(always)]
 fn minimum_of(run: &[u32]) -> f32 {
-    run.iter().fold(TOP, |m, &v| and(m, f32::from_bits(v)))
+    // Two chains, each a `min` every other value (half the latency of one).
+    let mut pairs = run.chunks_exact(2);
+    let (mut a, mut b) = (TOP, TOP);
+    for pair in &mut pairs {
+        if let &[x, y] = pair {
+            (a, b) = (and(a, f32::from_bits(x)), and(b, f32::from_bits(y)));
+        }
+    }
+    let rest = pairs.remainder().first().map_or(TOP, |&v| f32::from_bits(v));
+    and(and(a, b), rest)
 }
