@@ -140,7 +140,6 @@ mod tests {
     use alloc::vec;
     use alloc::vec::Vec;
 
-    /// `G[0,4] (p ∨ F[0,2] q)`, a response, and `F[0,3] p` beside it.
     /// A response `G[0,4](p ∨ F[0,2] q)` (spec 0) and, if `reach`,
     /// `F[0,3] p` beside it, which reads the response's `c`.
     fn table(reach: bool) -> Vec<u32> {
