@@ -173,7 +173,7 @@ pub mod peer2 {
     pub const STATE_WORDS: usize = 69;
     /// Words of monitor state with early verdicts (`Monitor::with_early_verdicts`).
     #[allow(dead_code)]
-    pub const STATE_WORDS_WITH_EARLY: usize = 664;
+    pub const STATE_WORDS_WITH_EARLY: usize = 623;
     /// Words of monitor state with witnesses (`Monitor::with_options`, `Options { witnesses: true, .. }`).
     #[allow(dead_code)]
     pub const STATE_WORDS_WITH_WITNESSES: usize = 207;

@@ -107,7 +107,7 @@ mod layout;
 mod minima_tick;
 
 pub(crate) use layout::minima_words;
-use layout::{ARRAY, SHORT, TREE, keeps_tree, layout, opens_of};
+use layout::{ARRAY, SHORT, TREE, final_values, keeps_tree, layout, opens_of};
 
 /// The kind of a response of `parts`: a dual, `F[a,b] (c ∧ G[0,d] q)`
 /// ([`Parts::dual`]), and either with a later window, `F[e,d]` or `G[e,d]`
@@ -144,7 +144,11 @@ const SPAN_SLOT: usize = OPENS + 1;
 /// `F`'s first offset `e` (`F[e,d] q`; 0 in the commonest response).
 const E: usize = SPAN_SLOT + 1;
 
-const RESPONSE_WORDS: usize = E + 1;
+/// The slot of the newest final position in the ring of final values,
+/// stepped as each comes, if it keeps one ([`layout::final_values`]).
+const FINAL_LEAF: usize = E + 1;
+
+const RESPONSE_WORDS: usize = FINAL_LEAF + 1;
 const _: () = assert!(RESPONSE_WORDS <= super::closed::CLOSED_WORDS, "a response's words fit a closed spec's");
 
 /// A response's nodes: `x = c ∨ F[0,d] q`, its `F`, `c` and `q` (bases of
@@ -291,7 +295,8 @@ struct Response {
     /// `1 +` its four positions ([`LAST_Q`] …), and last frame's span.
     positions: [u64; 4],
     spans: [u64; 2],
-    /// Where the minima of `x`'s final values are (`b − a + 1` entries),
+    /// Where the minima of `x`'s final values (`b − a + 1` entries, or the
+    /// values themselves, [`layout::final_values`]) are,
     /// and those of its open positions (`d + 1`), their raise tree or their
     /// values.
     finals: usize,
@@ -301,6 +306,10 @@ struct Response {
     tree: bool,
     array: bool,
     leaf: usize,
+    /// Whether it keeps its final values as values ([`layout::final_values`]),
+    /// and the slot of the newest final position there.
+    final_values: bool,
+    final_leaf: usize,
     /// Where the maxima of `q` over the open positions are, if `F` is long:
     /// the minima of `−q` (`d + 1` entries; `0 − q` and back is `q`, bit
     /// for bit).
@@ -378,8 +387,9 @@ impl Monitor<'_, '_> {
             (D, parts.d),
             (E, parts.e),
             (Q_HI, q_hi.to_bits()),
-            // The first frame steps it to leaf 0.
+            // The first frame steps it to leaf 0, the first final position to slot 0.
             (OPEN_LEAF, parts.d.max(1) - 1),
+            (FINAL_LEAF, width.map_or(0, |w| w.max(1) as u32 - 1)),
             (OPENS, width.map_or(SHORT, |w| opens_of(parts.d, parts.e, w))),
         ];
         let rings = [r0, r1, r2, r3, r4, r5].into_iter().enumerate().map(|(i, w)| (RINGS + i, w));
@@ -446,6 +456,8 @@ impl Monitor<'_, '_> {
             tree: w[OPENS] == TREE,
             array: w[OPENS] == ARRAY,
             leaf: w[OPEN_LEAF] as usize,
+            final_values: final_values((b.saturating_sub(a) + 1) as usize, w[OPENS]),
+            final_leaf: w[FINAL_LEAF] as usize,
             q_maxima: at.q_maxima.map(|q| extrema.saturating_add(q)),
             pending: at.pending.map(|p| extrema.saturating_add(p)),
             holes: extrema.saturating_add(at.holes),
@@ -481,8 +493,9 @@ impl Monitor<'_, '_> {
     #[inline(always)]
     fn response_frame<const DUAL: bool, const LATER: bool, const VALUES: bool>(&mut self, base: usize, f: u64) -> bool {
         let Some(mut r) = self.response(base, f, DUAL, LATER) else { return false };
-        // A constant from here on.
+        // Constants from here on (the final values only beside the open ones).
         r.array = VALUES;
+        r.final_values &= VALUES;
         // `f`'s leaf, a step from the last frame's.
         if r.tree || r.array {
             r.leaf = if r.leaf + 1 >= r.open_cap() { 0 } else { r.leaf + 1 };
@@ -491,6 +504,10 @@ impl Monitor<'_, '_> {
         let [span_first, span_end] = r.spans;
         self.open_root_frame(&r.own, first, (span_first, span_end), f);
         let final_now = f.checked_sub(r.d);
+        if VALUES && r.final_values && final_now.is_some() {
+            // The slot of the one final now, a step from the last one's.
+            r.final_leaf = if r.final_leaf + 1 >= r.width() { 0 } else { r.final_leaf + 1 };
+        }
         let mut span = (u64::MAX, 0);
         let [last_q, mut last_hole, mut last_n, last_c] = r.positions;
         let (cf, qf) = (r.seen(<f32 as Bound>::current(self, r.c)), r.seen(<f32 as Bound>::current(self, r.q)));
@@ -558,6 +575,7 @@ impl Monitor<'_, '_> {
             }
             w[SPAN_SLOT] = span_slot;
             w[OPEN_LEAF] = r.leaf as u32;
+            w[FINAL_LEAF] = r.final_leaf as u32;
         }
         span_first < span_end
     }

@@ -52,6 +52,24 @@ impl Monitor<'_, '_> {
         }
     }
 
+    /// The `min` of `x`'s final values at positions `from ..= k` (`k` the
+    /// newest final one, `k − from` below the root's window) of a response
+    /// that keeps them as values ([`super::layout::final_values`]): a fold
+    /// of one run of their ring, or two if it wraps.
+    #[inline(always)]
+    fn final_values_minimum(&self, r: &Response, from: u64, k: u64) -> f32 {
+        let width = r.width();
+        let Some(values) = self.state.get(r.finals..r.finals.saturating_add(width)) else { return TOP };
+        let newest = r.final_leaf.min(width - 1);
+        let back = ((k - from) as usize).min(width - 1);
+        if back <= newest {
+            values.get(newest - back..=newest).map_or(TOP, minimum_of)
+        } else {
+            let start = newest + width - back;
+            and(values.get(start..).map_or(TOP, minimum_of), values.get(..=newest).map_or(TOP, minimum_of))
+        }
+    }
+
     /// The `min` of `c` over a later window's pending positions `low ..=
     /// end` (`f − e < low ≤ end ≤ f`) beside a raise tree: a range of their
     /// tree at `at` (two if it wraps; position `s` is leaf `s mod e`).
@@ -82,10 +100,15 @@ impl Monitor<'_, '_> {
         let open = r.open();
         let (from, end) = (t + r.a, (t + r.b).min(f));
         let mut acc = (TOP, TOP);
-        if from < open
-            && let Some(v) = self.state.get(r.finals..).and_then(|w| minima::minimum(w, r.width(), from))
-        {
-            acc = (v, v);
+        if from < open {
+            let v = if r.final_values {
+                Some(self.final_values_minimum(r, from, open - 1))
+            } else {
+                self.state.get(r.finals..).and_then(|w| minima::minimum(w, r.width(), from))
+            };
+            if let Some(v) = v {
+                acc = (v, v);
+            }
         }
         let low = from.max(open);
         if low <= end && (r.tree || r.array || end == f) {

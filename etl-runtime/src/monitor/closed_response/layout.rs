@@ -24,6 +24,18 @@ pub(super) const TREE: u32 = 2;
 /// walk of `c`'s and `q`'s rings).
 pub(super) const ARRAY: u32 = 3;
 
+/// The widest root window whose open times' final values a response with
+/// [`ARRAY`] keeps as values too ([`final_values`]).
+pub(super) const FINAL_VALUES_MAX: usize = 32;
+
+/// Whether a response keeping its open positions as `opens` says, under
+/// a root window of `width` times, keeps its final values as values, a
+/// ring of `width` (a verdict's fold at most `width` of them), not minima:
+/// with [`ARRAY`] and `width` at most [`FINAL_VALUES_MAX`].
+pub(super) fn final_values(width: usize, opens: u32) -> bool {
+    opens == ARRAY && width <= FINAL_VALUES_MAX
+}
+
 /// The longest `F` whose open positions' `lo_x` are kept as values
 /// ([`ARRAY`]): a frame raises `d` of them, a verdict folds at most `d`.
 /// Measured against the minima and the tree (callgrind, random frames,
@@ -100,7 +112,7 @@ pub(super) fn layout(width: usize, d: usize, e: usize, opens: u32) -> Layout {
         ARRAY => d,
         _ => queue(d.saturating_add(1)),
     };
-    let after_finals = queue(width);
+    let after_finals = if final_values(width, opens) { width } else { queue(width) };
     let after_opens = after_finals.saturating_add(open_words);
     let (q_maxima, pending) = match opens {
         LONG => (Some(after_opens), after_opens.saturating_add(open_words)),
@@ -150,8 +162,11 @@ mod tests {
         assert_eq!(opens_of(36, 0, 20), SHORT);
         assert_eq!(opens_of(41, 0, 20), LONG);
         assert_eq!(opens_of(33, 0, 21), TREE);
-        // The values take `d` words, the minima `d + 1` entries.
-        assert_eq!(layout(31, 10, 0, ARRAY).words, minima::words(31) + 10);
+        // The values take `d` words, the minima `d + 1` entries; under a
+        // window of at most 32 times the final values are values too.
+        assert_eq!(layout(31, 10, 0, ARRAY).words, 31 + 10);
+        assert_eq!(layout(33, 10, 0, ARRAY).words, minima::words(33) + 10);
         assert_eq!(layout(31, 10, 0, SHORT).words, minima::words(31) + minima::words(11));
+        assert!(final_values(32, ARRAY) && !final_values(33, ARRAY) && !final_values(31, SHORT));
     }
 }

@@ -20,7 +20,14 @@ impl Monitor<'_, '_> {
     #[inline(always)]
     pub(super) fn minima_tick(&mut self, r: &Response, first: u64, final_now: Option<u64>, cf: f32, qf: f32) {
         let x = r.seen(<f32 as Bound>::current(self, r.x));
-        if let Some(mut m) = self.state.get_mut(r.finals..).and_then(|w| Minima::open(w, r.width())) {
+        if r.final_values {
+            // The one final now in its slot (none is before the first).
+            if final_now.is_some()
+                && let Some(v) = self.state.get_mut(r.finals.saturating_add(r.final_leaf))
+            {
+                *v = x.to_bits();
+            }
+        } else if let Some(mut m) = self.state.get_mut(r.finals..).and_then(|w| Minima::open(w, r.width())) {
             m.drop_below(first + r.a);
             if let Some(k) = final_now {
                 m.push(k, x);
