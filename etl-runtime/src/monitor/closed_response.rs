@@ -107,7 +107,7 @@ mod layout;
 mod minima_tick;
 
 pub(crate) use layout::minima_words;
-use layout::{ARRAY, SHORT, TREE, final_values, keeps_tree, layout, opens_of};
+use layout::{ARRAY, SHORT, TREE, final_values, keeps_tree, layout, opens_of, root_width};
 
 /// The kind of a response of `parts`: a dual, `F[a,b] (c ∧ G[0,d] q)`
 /// ([`Parts::dual`]), and either with a later window, `F[e,d]` or `G[e,d]`
@@ -238,10 +238,7 @@ pub(crate) fn running_response(table: &MonitorTable<'_>, root: NodeId, witnesses
 /// ([`super::final_rings`]).
 pub(crate) fn reads_ring_alone(table: &MonitorTable<'_>, root: NodeId, witnesses: bool, n: NodeId) -> bool {
     let Some(parts) = running_response(table, root, witnesses) else { return false };
-    let width = match table.node(root) {
-        Op::Always { window, .. } | Op::Eventually { window, .. } => u64::from(window.width()),
-        _ => return false,
-    };
+    let Some(width) = root_width(table, root) else { return false };
     if opens_of(parts.d, parts.e, width) != ARRAY {
         return false;
     }
@@ -373,10 +370,7 @@ impl Monitor<'_, '_> {
         let q_range = table.node_range(parts.q);
         let q_hi = if parts.dual { not(q_range.lo) } else { q_range.hi };
         let (root, _) = table.spec_slot(SpecId(s as u32));
-        let width = match table.node(root) {
-            Op::Always { window, .. } | Op::Eventually { window, .. } => Some(u64::from(window.width())),
-            _ => None,
-        };
+        let width = root_width(&table, root);
         let ring =
             |n: NodeId| table.node_record_of(n).map_or((0, 0), |r| (r.ring_offset() as u32, r.ring_capacity() as u32));
         let [(r0, r1), (r2, r3), (r4, r5)] = [root, parts.c, parts.q].map(ring);

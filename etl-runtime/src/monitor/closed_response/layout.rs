@@ -133,12 +133,20 @@ pub(super) fn layout(width: usize, d: usize, e: usize, opens: u32) -> Layout {
     }
 }
 
+/// The width of a response's root window (`G[a,b]`, a dual's `F[a,b]`):
+/// `b − a + 1`, the times its final values serve.
+pub(super) fn root_width(table: &MonitorTable<'_>, root: NodeId) -> Option<u64> {
+    match table.node(root) {
+        Op::Always { window, .. } | Op::Eventually { window, .. } => Some(u64::from(window.width())),
+        _ => None,
+    }
+}
+
 /// Words of spec root `root`'s region if it is a response ([`Layout`]),
 /// else 0.
 pub(crate) fn minima_words(table: &MonitorTable<'_>, root: NodeId) -> usize {
-    match (table.node(root), response_of(table, root)) {
-        (Op::Always { window, .. } | Op::Eventually { window, .. }, Some(parts)) => {
-            let width = u64::from(window.width());
+    match (root_width(table, root), response_of(table, root)) {
+        (Some(width), Some(parts)) => {
             layout(width as usize, parts.d as usize, parts.e as usize, opens_of(parts.d, parts.e, width)).words
         }
         _ => 0,
