@@ -32,42 +32,20 @@ impl Monitor<'_, '_> {
     }
 
     /// The `min` of `lo_x` over the open positions `low ..= end` of a
-    /// response that keeps their values ([`super::layout::ARRAY`]): a fold
-    /// of one run of the ring, or two if it wraps.
+    /// response that keeps their values ([`super::layout::ARRAY`]).
     #[inline(always)]
     fn open_values_minimum(&self, r: &Response, low: u64, end: u64) -> f32 {
-        let cap = r.open_cap();
-        let Some(values) = self.state.get(r.opens..r.opens.saturating_add(cap)) else { return TOP };
-        if low == r.open() && end == r.f && r.f + 1 >= r.d {
-            // All of them (the commonest: a window wholly seen now; the
-            // first `d` frames have fewer open positions than values), in
-            // the ring's order: `min` is exact, any order gives its bits.
-            return minimum_of(values);
-        }
-        let (l, e) = (r.open_leaf(low), r.open_leaf(end));
-        if l <= e {
-            values.get(l..=e).map_or(TOP, minimum_of)
-        } else {
-            and(values.get(l..).map_or(TOP, minimum_of), values.get(..=e).map_or(TOP, minimum_of))
-        }
+        let Some(values) = self.state.get(r.opens..r.opens.saturating_add(r.open_cap())) else { return TOP };
+        ring_minimum(values, r.open_leaf(end), (end - low) as usize)
     }
 
     /// The `min` of `x`'s final values at positions `from ..= k` (`k` the
     /// newest final one, `k − from` below the root's window) of a response
-    /// that keeps them as values ([`super::layout::final_values`]): a fold
-    /// of one run of their ring, or two if it wraps.
+    /// that keeps them as values ([`super::layout::final_values`]).
     #[inline(always)]
     fn final_values_minimum(&self, r: &Response, from: u64, k: u64) -> f32 {
-        let width = r.width();
-        let Some(values) = self.state.get(r.finals..r.finals.saturating_add(width)) else { return TOP };
-        let newest = r.final_leaf.min(width - 1);
-        let back = ((k - from) as usize).min(width - 1);
-        if back <= newest {
-            values.get(newest - back..=newest).map_or(TOP, minimum_of)
-        } else {
-            let start = newest + width - back;
-            and(values.get(start..).map_or(TOP, minimum_of), values.get(..=newest).map_or(TOP, minimum_of))
-        }
+        let Some(values) = self.state.get(r.finals..r.finals.saturating_add(r.width())) else { return TOP };
+        ring_minimum(values, r.final_leaf, (k - from) as usize)
     }
 
     /// The `min` of `c` over a later window's pending positions `low ..=
@@ -205,6 +183,24 @@ impl Response {
             acc.0 = and(acc.0, self.x_lo);
         }
         acc
+    }
+}
+
+/// The `min` of the `back + 1` values of the ring `values` that end at
+/// slot `newest` (their bits): all of them in one fold, else one run of
+/// the ring or two if it wraps.
+#[inline(always)]
+fn ring_minimum(values: &[u32], newest: usize, back: usize) -> f32 {
+    let Some(last) = values.len().checked_sub(1) else { return TOP };
+    let (newest, back) = (newest.min(last), back.min(last));
+    if back == last {
+        // In the ring's order: `min` is exact, any order gives its bits.
+        minimum_of(values)
+    } else if back <= newest {
+        values.get(newest - back..=newest).map_or(TOP, minimum_of)
+    } else {
+        let start = newest + values.len() - back;
+        and(values.get(start..).map_or(TOP, minimum_of), values.get(..=newest).map_or(TOP, minimum_of))
     }
 }
 
